@@ -1,0 +1,69 @@
+//! What every bridge needs to join a session: the transport, the session and process names,
+//! the aircraft file, the pacing and the step. Built by the launcher from a session file
+//! (`vtol run`) or from command-line flags (`vtol bridge NAME ...`).
+
+use std::path::{Path, PathBuf};
+
+use vtol_dynamics::description::{self, LoadedDescription, Override};
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
+use vtol_messages::bus::{self, Bus, TransportConfig};
+use vtol_messages::{Pacing, Session};
+
+use crate::BridgeError;
+
+/// One bridge's place in a session.
+#[derive(Clone, Debug)]
+pub struct BridgeContext {
+    /// How to reach the other processes.
+    pub transport: TransportConfig,
+    /// The session (topics under `vtol/<session>/`).
+    pub session: Session,
+    /// This process's name (its publisher id is the FNV-1a hash of it).
+    pub process: String,
+    /// The aircraft file the node flies.
+    pub aircraft_path: PathBuf,
+    /// Parameter overrides `PATH=VALUE` applied to it (as the node's `--set`).
+    pub aircraft_set: Vec<String>,
+    /// Pacing of the session: lockstep bridges wait for the inputs of each step.
+    pub pacing: Pacing,
+    /// Fixed step of the node, s.
+    pub dt_s: f64,
+}
+
+/// The aircraft as a bridge sees it: the parsed file (for its hash and mixers) and the built
+/// model with external actuators (the node's configuration in a session).
+pub struct LoadedAircraft {
+    /// Parsed, normalised description.
+    pub description: LoadedDescription,
+    /// The model, actuators external.
+    pub aircraft: Aircraft,
+    /// `AircraftHash::short()`: what every aircraft-specific header carries.
+    pub hash: u64,
+}
+
+impl BridgeContext {
+    /// Connects this process to the session's bus.
+    pub fn connect(&self) -> Result<Bus, BridgeError> {
+        bus::connect(&self.transport, &self.session, &self.process)
+            .map_err(|e| BridgeError::Transport { process: self.process.clone(), why: e.to_string() })
+    }
+
+    /// Reads, parses and builds the aircraft file (actuators external: in a session the
+    /// actuators bridge runs their dynamics).
+    pub fn load_aircraft(&self) -> Result<LoadedAircraft, BridgeError> {
+        load_aircraft(&self.aircraft_path, &self.aircraft_set, ActuatorMode::External)
+    }
+}
+
+/// Reads, parses and builds an aircraft file with overrides.
+pub fn load_aircraft(path: &Path, set: &[String], mode: ActuatorMode) -> Result<LoadedAircraft, BridgeError> {
+    let name = path.display().to_string();
+    let aircraft_err = |why: String| BridgeError::Aircraft { path: name.clone(), why };
+    let text = std::fs::read_to_string(path).map_err(|e| aircraft_err(e.to_string()))?;
+    let overrides =
+        set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
+    let loaded = description::parse(&text, &name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;
+    let aircraft = Aircraft::build(&loaded, mode).map_err(|e| aircraft_err(e.to_string()))?;
+    let hash = loaded.hash.short();
+    Ok(LoadedAircraft { description: loaded, aircraft, hash })
+}

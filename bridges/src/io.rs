@@ -1,0 +1,260 @@
+//! The bus side every bridge shares: validated inputs ([`Input`]), stamped outputs
+//! ([`Output`]) and the 10 Hz [`Health`] report ([`HealthReporter`]).
+//!
+//! A received message is used only if it passes [`Message::validate`] (format, type,
+//! finiteness, counts, codes), comes from this session and aircraft
+//! ([`vtol_messages::MessageHeader::check_origin`]) and is newer than the last one of its
+//! publisher ([`SequenceGate`]: a re-announced duplicate or an old epoch is refused, a
+//! restarted publisher is accepted from sequence 0). Every refusal is counted by reason in
+//! the process's `Health.rejected`; nothing is dropped silently.
+
+use std::time::{Duration, Instant};
+
+use vtol_messages::bus::{Bus, Publisher, Subscriber};
+use vtol_messages::topics::{self, publisher_id, Topic};
+use vtol_messages::{
+    new_epoch, Health, Message, Pacing, ProcessState, RejectReason, SequenceGate, Session, Stamper, MAX_INPUTS,
+};
+
+use crate::BridgeError;
+
+/// Counters of one process's inputs, reported in `Health`.
+#[derive(Clone, Debug, Default)]
+pub struct InputCounters {
+    /// Messages received (all inputs).
+    pub received: u64,
+    /// Messages accepted.
+    pub accepted: u64,
+    /// Refused messages by `RejectReason` code.
+    pub rejected: [u64; vtol_messages::MAX_REJECT_REASONS],
+}
+
+impl InputCounters {
+    /// Refused messages, all reasons.
+    pub fn rejected_total(&self) -> u64 {
+        self.rejected.iter().sum()
+    }
+}
+
+/// A subscriber whose messages are validated before use (see the module doc).
+pub struct Input<M: Message> {
+    sub: Subscriber<M>,
+    gate: SequenceGate,
+    session_id: u64,
+    aircraft_hash: u64,
+    /// Simulation step of the last accepted message.
+    pub last_step: Option<u64>,
+    /// Wall-clock instant of the last accepted message.
+    pub last_at: Option<Instant>,
+}
+
+impl<M: Message> Input<M> {
+    /// Subscribes to `topic`; messages must carry `session`'s id and `aircraft_hash` (0 is
+    /// also accepted for kinds that are not aircraft-specific).
+    pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
+        let sub = bus.subscriber(topic).map_err(|e| BridgeError::Transport {
+            process: bus.process().to_string(),
+            why: e.to_string(),
+        })?;
+        Ok(Input {
+            sub,
+            gate: SequenceGate::new(),
+            session_id: bus.session().id(),
+            aircraft_hash,
+            last_step: None,
+            last_at: None,
+        })
+    }
+
+    /// The topic name.
+    pub fn topic(&self) -> &str {
+        self.sub.topic()
+    }
+
+    fn check(&mut self, msg: &M) -> Result<(), RejectReason> {
+        msg.validate()?;
+        msg.header().check_origin(M::KIND, self.session_id, self.aircraft_hash)?;
+        self.gate.accept(msg.header())
+    }
+
+    fn take(
+        &mut self,
+        got: Result<Option<M>, vtol_messages::ReceiveError>,
+        counters: &mut InputCounters,
+    ) -> Result<Option<Result<M, RejectReason>>, BridgeError> {
+        match got {
+            Ok(None) => Ok(None),
+            Ok(Some(msg)) => {
+                counters.received += 1;
+                match self.check(&msg) {
+                    Ok(()) => {
+                        counters.accepted += 1;
+                        self.last_step = Some(msg.header().step);
+                        self.last_at = Some(Instant::now());
+                        Ok(Some(Ok(msg)))
+                    }
+                    Err(reason) => {
+                        counters.rejected[reason as usize] += 1;
+                        Ok(Some(Err(reason)))
+                    }
+                }
+            }
+            Err(e) => match e.reject_reason() {
+                Some(reason) => {
+                    counters.received += 1;
+                    counters.rejected[reason as usize] += 1;
+                    Ok(Some(Err(reason)))
+                }
+                None => Err(BridgeError::Receive { topic: self.sub.topic().to_string(), why: e.to_string() }),
+            },
+        }
+    }
+
+    /// The next valid queued message, without waiting (refused ones are counted and skipped).
+    pub fn try_next(&mut self, counters: &mut InputCounters) -> Result<Option<M>, BridgeError> {
+        loop {
+            let got = self.sub.try_next();
+            match self.take(got, counters)? {
+                None => return Ok(None),
+                Some(Ok(m)) => return Ok(Some(m)),
+                Some(Err(_)) => continue,
+            }
+        }
+    }
+
+    /// The next valid message, waiting at most until `deadline` (blocked, not spinning).
+    pub fn wait_next_until(&mut self, deadline: Instant, counters: &mut InputCounters) -> Result<Option<M>, BridgeError> {
+        loop {
+            let got = self.sub.wait_next_until(deadline);
+            match self.take(got, counters)? {
+                None => return Ok(None),
+                Some(Ok(m)) => return Ok(Some(m)),
+                Some(Err(_)) if Instant::now() >= deadline => return Ok(None),
+                Some(Err(_)) => continue,
+            }
+        }
+    }
+
+    /// The newest valid queued message, discarding older ones, without waiting.
+    pub fn latest(&mut self, counters: &mut InputCounters) -> Result<Option<M>, BridgeError> {
+        let mut last = None;
+        while let Some(m) = self.try_next(counters)? {
+            last = Some(m);
+        }
+        Ok(last)
+    }
+
+    /// Messages the transport dropped from this input's full queue.
+    pub fn dropped(&self) -> u64 {
+        self.sub.dropped()
+    }
+}
+
+/// A publisher with its own [`Stamper`] (ids, epoch, sequence).
+pub struct Output<M: Message> {
+    publisher: Publisher<M>,
+    stamper: Stamper,
+    /// Messages published.
+    pub published: u64,
+}
+
+impl<M: Message> Output<M> {
+    /// A publisher on `topic` for process `bus.process()` with a fresh epoch.
+    pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
+        let publisher = bus.publisher(topic).map_err(|e| BridgeError::Transport {
+            process: bus.process().to_string(),
+            why: e.to_string(),
+        })?;
+        let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
+        Ok(Output { publisher, stamper, published: 0 })
+    }
+
+    /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.
+    pub fn publish(&mut self, msg: &mut M, step: u64, time_s: f64) -> Result<(), BridgeError> {
+        self.stamper.stamp(msg, step, time_s);
+        self.publisher
+            .publish(msg)
+            .map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
+        self.published += 1;
+        Ok(())
+    }
+
+    /// True if a subscriber is connected.
+    pub fn has_subscribers(&self) -> bool {
+        self.publisher.has_subscribers()
+    }
+}
+
+/// Publishes this process's `Health` at 10 Hz of wall-clock time.
+pub struct HealthReporter {
+    out: Output<Health>,
+    period: Duration,
+    next: Instant,
+    /// The message sent (state, pacing and input kinds are set by the bridge).
+    pub health: Health,
+}
+
+impl HealthReporter {
+    /// A reporter for a process with pacing `pacing`; `inputs` are the kinds of its inputs
+    /// (at most 16), reported in `Health.input_kind`.
+    pub fn new(bus: &Bus, pacing: Pacing, inputs: &[vtol_messages::MessageKind]) -> Result<Self, BridgeError> {
+        let out = Output::new(bus, &topics::health(bus.session()), 0)?;
+        let mut health = Health::default();
+        health.state = ProcessState::Starting.code();
+        health.pacing = pacing.code();
+        health.input_count = inputs.len().min(MAX_INPUTS) as u32;
+        for (i, k) in inputs.iter().take(MAX_INPUTS).enumerate() {
+            health.input_kind[i] = *k as u32;
+            health.input_age[i] = -1.0;
+        }
+        Ok(HealthReporter { out, period: Duration::from_millis(100), next: Instant::now(), health })
+    }
+
+    /// Sets the process state (published at the next report).
+    pub fn set_state(&mut self, state: ProcessState) {
+        self.health.state = state.code();
+    }
+
+    /// Copies the input counters into the report.
+    pub fn update_counters(&mut self, c: &InputCounters) {
+        self.health.received = c.received;
+        self.health.accepted = c.accepted;
+        self.health.rejected = c.rejected;
+    }
+
+    /// Publishes now if the 10 Hz period is due (call it every loop iteration).
+    pub fn tick(&mut self, step: u64, time_s: f64) -> Result<(), BridgeError> {
+        if Instant::now() >= self.next {
+            self.publish_now(step, time_s)?;
+        }
+        Ok(())
+    }
+
+    /// Publishes now.
+    pub fn publish_now(&mut self, step: u64, time_s: f64) -> Result<(), BridgeError> {
+        self.health.step = step;
+        let mut h = self.health;
+        self.out.publish(&mut h, step, time_s)?;
+        self.next = Instant::now() + self.period;
+        Ok(())
+    }
+
+    /// Time until the next report is due (bounds a bridge's waits).
+    pub fn due_in(&self) -> Duration {
+        self.next.saturating_duration_since(Instant::now())
+    }
+}
+
+/// The longest single wait of a bridge loop: a stop request and the Health period are
+/// noticed within it.
+pub const MAX_WAIT: Duration = Duration::from_millis(20);
+
+/// The deadline of the next wait: now + [`MAX_WAIT`], earlier if Health is due.
+pub fn next_deadline(health: &HealthReporter) -> Instant {
+    Instant::now() + MAX_WAIT.min(health.due_in()).max(Duration::from_micros(100))
+}
+
+/// The session of a context (re-exported for bridges' tests).
+pub fn session_of(bus: &Bus) -> &Session {
+    bus.session()
+}

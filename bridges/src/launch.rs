@@ -1,0 +1,151 @@
+//! How a bridge process is started: `vtol bridge NAME --session-file FILE ...` (or the
+//! `vtol-bridge` binary). The launcher (`vtol run`) passes the session name, the transport
+//! endpoints and the pacing it decided; the bridge reads everything else from the file.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use vtol_messages::bus::{self, TransportConfig};
+
+use crate::session::{PacingName, Session, TransportName};
+use crate::{BridgeContext, BridgeError};
+
+/// The bridges, in the order the launcher gives them zenoh ports (after the node).
+pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
+
+/// Flags of a bridge process.
+#[derive(clap::Args, Debug, Clone)]
+pub struct BridgeArgs {
+    /// The session file.
+    #[arg(long)]
+    pub session_file: PathBuf,
+    /// This process's name (default: the bridge's name).
+    #[arg(long)]
+    pub process: Option<String>,
+    /// Session name instead of the file's (sessions side by side never cross-talk).
+    #[arg(long)]
+    pub session_name: Option<String>,
+    /// Transport instead of the file's: iceoryx2, zenoh or inprocess.
+    #[arg(long)]
+    pub transport: Option<String>,
+    /// zenoh: endpoint to listen on (repeatable).
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// zenoh: endpoint to connect to (repeatable).
+    #[arg(long)]
+    pub connect: Vec<String>,
+    /// Pacing instead of the file's: lockstep, realtime or free.
+    #[arg(long)]
+    pub pacing: Option<String>,
+}
+
+/// Parses a transport name.
+pub fn transport_name(s: &str) -> Result<TransportName, String> {
+    match s {
+        "iceoryx2" => Ok(TransportName::Iceoryx2),
+        "zenoh" => Ok(TransportName::Zenoh),
+        "inprocess" | "in_process" | "in-process" => Ok(TransportName::InProcess),
+        other => Err(format!("unknown transport `{other}` (iceoryx2, zenoh or inprocess)")),
+    }
+}
+
+/// Parses a pacing name.
+pub fn pacing_name(s: &str) -> Result<PacingName, String> {
+    match s {
+        "lockstep" => Ok(PacingName::Lockstep),
+        "realtime" => Ok(PacingName::Realtime),
+        "free" => Ok(PacingName::Free),
+        other => Err(format!("unknown pacing `{other}` (lockstep, realtime or free)")),
+    }
+}
+
+/// The bus configuration of one process of `session`.
+pub fn transport_config(session: &Session, listen: &[String], connect: &[String]) -> TransportConfig {
+    let t = &session.file.transport;
+    match t.kind {
+        TransportName::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
+            queue_depth: t.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH),
+            ..Default::default()
+        }),
+        TransportName::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
+            listen: listen.to_vec(),
+            connect: connect.to_vec(),
+            config_file: None,
+            queue_depth: t.queue_depth.unwrap_or(1024),
+        }),
+        TransportName::InProcess => {
+            TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) })
+        }
+    }
+}
+
+/// The context of a process of `session` named `process`.
+pub fn context(session: &Session, process: &str, listen: &[String], connect: &[String]) -> Result<BridgeContext, BridgeError> {
+    let name = vtol_messages::Session::new(&session.file.name).map_err(|e| BridgeError::File {
+        path: session.path.display().to_string(),
+        line: 0,
+        why: e.to_string(),
+    })?;
+    Ok(BridgeContext {
+        transport: transport_config(session, listen, connect),
+        session: name,
+        process: process.to_string(),
+        aircraft_path: session.file.aircraft.clone(),
+        aircraft_set: session.file.set.clone(),
+        pacing: session.file.pacing.wire(),
+        dt_s: session.file.dt_s,
+    })
+}
+
+impl BridgeArgs {
+    /// The session file with this process's overrides applied, and the bridge's context.
+    pub fn load(&self, bridge: &str) -> Result<(Session, BridgeContext), BridgeError> {
+        let mut session = Session::load(&self.session_file)?;
+        let flag = |why: String| BridgeError::File { path: "command line".into(), line: 0, why };
+        if let Some(n) = &self.session_name {
+            session.file.name = n.clone();
+        }
+        if let Some(t) = &self.transport {
+            session.file.transport.kind = transport_name(t).map_err(flag)?;
+        }
+        if let Some(p) = &self.pacing {
+            session.file.pacing = pacing_name(p).map_err(flag)?;
+        }
+        let process = self.process.clone().unwrap_or_else(|| bridge.to_string());
+        let ctx = context(&session, &process, &self.listen, &self.connect)?;
+        Ok((session, ctx))
+    }
+}
+
+/// Runs bridge `bridge` ("pilot", "fcs", "allocation" or "actuators") until `stop` is set;
+/// returns its one-paragraph report.
+pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &AtomicBool) -> Result<String, BridgeError> {
+    let file = &session.file;
+    Ok(match bridge {
+        "pilot" => crate::pilot::run(ctx, file, stop)?.to_string(),
+        "fcs" => crate::fcs::run(ctx, file, stop)?.to_string(),
+        "allocation" => crate::allocation::run(ctx, file, stop)?.to_string(),
+        "actuators" => crate::actuators::run(ctx, file, stop)?.to_string(),
+        other => {
+            return Err(BridgeError::File {
+                path: "command line".into(),
+                line: 0,
+                why: format!("unknown bridge `{other}` ({})", BRIDGES.join(", ")),
+            })
+        }
+    })
+}
+
+/// The process-wide stop flag set by SIGINT/SIGTERM (installed once).
+pub fn signal_flag() -> Result<std::sync::Arc<AtomicBool>, BridgeError> {
+    use std::sync::{Arc, OnceLock};
+    static FLAG: OnceLock<Result<Arc<AtomicBool>, String>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        ctrlc::set_handler(move || f.store(true, std::sync::atomic::Ordering::SeqCst)).map_err(|e| e.to_string())?;
+        Ok(flag)
+    })
+    .clone()
+    .map_err(BridgeError::Signal)
+}

@@ -1,0 +1,101 @@
+//! # vtol-bridges: the ESSENCE loop as separate processes
+//!
+//! The paper's section 8 (ESSENCE, Figures 24 and 25) as bridge processes on the bus
+//! (DESIGN.md "Data flow"):
+//!
+//! ```text
+//! pilot --PilotInput--> fcs --ControlDemand--> allocation --EffectorDemand--> actuators
+//!                        ^                         ^------- EffectorStatus -------+  |
+//!                        +------------ AircraftState, TrimPoint ---- node <-------+--+ EffectorCommand
+//! ```
+//!
+//! Each bridge is a pure core (unit-tested without a bus) and a loop around it
+//! ([`pilot::run`], [`fcs::run`], [`allocation::run`], [`actuators::run`]) that runs the
+//! same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
+//! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
+//! publishes its output stamped with step k, so a session is deterministic whatever the
+//! transport and the machine load. [`session`] is the session file that configures them all.
+
+#![warn(missing_docs)]
+// Bus messages are large fixed-size structs (arrays of 64): filling a default one field by
+// field is clearer than struct-update syntax with every array spelled out.
+#![allow(clippy::field_reassign_with_default)]
+
+pub mod actuators;
+pub mod allocation;
+pub mod context;
+pub mod fcs;
+pub mod io;
+pub mod launch;
+pub mod laws;
+pub mod pilot;
+pub mod session;
+
+pub use context::{BridgeContext, LoadedAircraft};
+
+/// Why a bridge could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum BridgeError {
+    /// The aircraft file could not be read, parsed or built.
+    #[error("aircraft file {path}: {why}")]
+    Aircraft {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// A session or pilot file is malformed: file, line and reason.
+    #[error("{path}:{line}: {why}")]
+    File {
+        /// File.
+        path: String,
+        /// 1-based line (0 when the problem is not tied to a line).
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// A file could not be read.
+    #[error("cannot read {path}: {why}")]
+    Io {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// The bus could not be joined or a port created.
+    #[error("{process}: transport: {why}")]
+    Transport {
+        /// Process.
+        process: String,
+        /// Why.
+        why: String,
+    },
+    /// Publishing failed.
+    #[error("cannot publish on {topic}: {why}")]
+    Publish {
+        /// Topic.
+        topic: String,
+        /// Why.
+        why: String,
+    },
+    /// Receiving failed (not a refused message: those are counted, not errors).
+    #[error("cannot receive on {topic}: {why}")]
+    Receive {
+        /// Topic.
+        topic: String,
+        /// Why.
+        why: String,
+    },
+    /// The model at the trim point is unusable for this bridge (e.g. an uncontrollable
+    /// axis, a singular effectiveness matrix).
+    #[error("{what}: {why}")]
+    Design {
+        /// Which design (e.g. "fcs pitch axis").
+        what: String,
+        /// Why.
+        why: String,
+    },
+    /// The SIGINT/SIGTERM handler could not be installed.
+    #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
+    Signal(String),
+}

@@ -1,0 +1,503 @@
+//! The session file (TOML, `sessions/*.toml`): the aircraft, the initial flight condition,
+//! the transport, the pacing, the processes and their options, the pilot script, the
+//! recording and the CPU placement of one ESSENCE session. `vtol run` reads it, checks it
+//! (and the pilot script and the aircraft file it names) before any process starts, and
+//! every bridge reads its own section from it.
+//!
+//! ```toml
+//! name = "default"                      # topics under vtol/<name>/
+//! aircraft = "../aircraft/lift_cruise.toml"
+//! duration_s = 30.0
+//! dt_s = 0.001
+//! pacing = "lockstep"                   # lockstep | realtime | free
+//! [initial]
+//! airspeed_m_s = 0.0
+//! altitude_m = 50.0
+//! [transport]
+//! kind = "iceoryx2"                     # iceoryx2 | zenoh | in_process
+//! [cpu]
+//! placement = "one_core"                # one_core (default) | unpinned
+//! [pilot]
+//! script = "default_pilot.toml"
+//! [fcs.laws]
+//! pitch = "acah"
+//! [processes.allocation]
+//! restart = true
+//! ```
+//!
+//! Relative paths are taken relative to the session file.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use vtol_messages::Pacing;
+
+use crate::actuators::ActuatorOptions;
+use crate::allocation::AllocationOptions;
+use crate::fcs::FcsOptions;
+use crate::pilot::PilotOptions;
+use crate::BridgeError;
+
+/// Pacing as written in a session file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PacingName {
+    /// Step k+1 only once every input of step k arrived: deterministic.
+    #[default]
+    Lockstep,
+    /// Absolute wall-clock deadlines.
+    Realtime,
+    /// As fast as possible with the latest inputs.
+    Free,
+}
+
+impl PacingName {
+    /// The wire pacing.
+    pub fn wire(self) -> Pacing {
+        match self {
+            PacingName::Lockstep => Pacing::Lockstep,
+            PacingName::Realtime => Pacing::Realtime,
+            PacingName::Free => Pacing::Free,
+        }
+    }
+
+    /// The name (`vtol node --pacing`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PacingName::Lockstep => "lockstep",
+            PacingName::Realtime => "realtime",
+            PacingName::Free => "free",
+        }
+    }
+}
+
+/// The flight condition the node trims at and the session starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialFlight {
+    /// True airspeed, m/s.
+    pub airspeed_m_s: f64,
+    /// Climb rate, m/s.
+    pub climb_rate_m_s: f64,
+    /// Altitude, m.
+    pub altitude_m: f64,
+}
+
+impl Default for InitialFlight {
+    fn default() -> Self {
+        InitialFlight { airspeed_m_s: 0.0, climb_rate_m_s: 0.0, altitude_m: 50.0 }
+    }
+}
+
+/// Transport kind as written in a session file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransportName {
+    /// Shared memory.
+    #[default]
+    Iceoryx2,
+    /// zenoh over loopback TCP.
+    Zenoh,
+    /// Every process a thread of one process.
+    InProcess,
+}
+
+impl TransportName {
+    /// The name (`vtol node --transport`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TransportName::Iceoryx2 => "iceoryx2",
+            TransportName::Zenoh => "zenoh",
+            TransportName::InProcess => "inprocess",
+        }
+    }
+}
+
+/// `[transport]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SessionTransport {
+    /// Which transport.
+    pub kind: TransportName,
+    /// zenoh: process i of the session listens on `tcp/127.0.0.1:(base_port + i)` and
+    /// connects to all the others (a full mesh).
+    pub base_port: u16,
+    /// Receive-queue depth of every subscriber (iceoryx2: every process must agree).
+    pub queue_depth: Option<usize>,
+}
+
+impl Default for SessionTransport {
+    fn default() -> Self {
+        SessionTransport { kind: TransportName::Iceoryx2, base_port: 7600, queue_depth: None }
+    }
+}
+
+/// Where the processes run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Every loop process pinned to `core`: a lockstep ring is about four times faster
+    /// with every hop on one core here (DESIGN.md "Transports": a wake-up across cores
+    /// costs tens of microseconds on this VM).
+    #[default]
+    OneCore,
+    /// Left to the scheduler.
+    Unpinned,
+}
+
+/// `[cpu]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CpuPlacement {
+    /// Placement policy.
+    pub placement: Placement,
+    /// The core of `one_core`.
+    pub core: usize,
+}
+
+/// `[node]`: the node's own options (as `vtol node` flags).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NodeOptions {
+    /// Failsafe when commands stop: hold, idle or trim.
+    pub failsafe: String,
+    /// Valid commands older than this start the failsafe, s.
+    pub command_timeout_s: f64,
+    /// Publish AircraftState every n-th step.
+    pub state_every: u64,
+    /// Publish Loads every n-th step (0: never).
+    pub loads_every: u64,
+}
+
+impl Default for NodeOptions {
+    fn default() -> Self {
+        NodeOptions { failsafe: "trim".into(), command_timeout_s: 0.5, state_every: 1, loads_every: 10 }
+    }
+}
+
+/// `[recording]`: the MCAP recorder (issue 6).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingOptions {
+    /// Record the session.
+    pub enabled: bool,
+    /// The MCAP file (relative to the session file; default `<output_dir>/<name>.mcap`).
+    pub path: Option<PathBuf>,
+}
+
+/// `[processes.NAME]`: how the launcher runs one process.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProcessOptions {
+    /// Run it (a disabled bridge's topic must then come from elsewhere).
+    pub enabled: bool,
+    /// Restart it when it exits before the end of the session.
+    pub restart: bool,
+    /// Pin it to this core instead of the `[cpu]` placement.
+    pub cpu: Option<usize>,
+}
+
+impl Default for ProcessOptions {
+    fn default() -> Self {
+        ProcessOptions { enabled: true, restart: false, cpu: None }
+    }
+}
+
+/// `[processes]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Processes {
+    /// The flight-dynamics node.
+    pub node: ProcessOptions,
+    /// The pilot bridge.
+    pub pilot: ProcessOptions,
+    /// The flight control laws.
+    pub fcs: ProcessOptions,
+    /// The control allocation.
+    pub allocation: ProcessOptions,
+    /// The actuator models.
+    pub actuators: ProcessOptions,
+    /// The MCAP recorder (runs when `[recording] enabled`).
+    pub recorder: ProcessOptions,
+}
+
+/// `[supervision]`: how `vtol run` watches the session.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Supervision {
+    /// Longest wait for every process to report Health at start-up, s.
+    pub connect_timeout_s: f64,
+    /// Most restarts of one process.
+    pub max_restarts: u32,
+    /// Progress line period, s (wall clock).
+    pub progress_s: f64,
+    /// Longest wall-clock time of the whole session after start-up, s (0: 10 × duration
+    /// at realtime, 600 s otherwise).
+    pub max_wall_s: f64,
+}
+
+impl Default for Supervision {
+    fn default() -> Self {
+        Supervision { connect_timeout_s: 60.0, max_restarts: 3, progress_s: 1.0, max_wall_s: 0.0 }
+    }
+}
+
+/// A whole session file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionFile {
+    /// Session name: topics under `vtol/<name>/` (1 to 64 of `[A-Za-z0-9_-]`).
+    pub name: String,
+    /// The aircraft file.
+    pub aircraft: PathBuf,
+    /// Parameter overrides of the aircraft file, `PATH=VALUE`.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// Fixed step, s.
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Pacing.
+    #[serde(default)]
+    pub pacing: PacingName,
+    /// Realtime pacing: wall-clock speed factor (2 = twice as fast as real time).
+    #[serde(default = "one")]
+    pub realtime_factor: f64,
+    /// Initial flight condition.
+    #[serde(default)]
+    pub initial: InitialFlight,
+    /// Transport.
+    #[serde(default)]
+    pub transport: SessionTransport,
+    /// CPU placement.
+    #[serde(default)]
+    pub cpu: CpuPlacement,
+    /// The processes.
+    #[serde(default)]
+    pub processes: Processes,
+    /// Supervision.
+    #[serde(default)]
+    pub supervision: Supervision,
+    /// Node options.
+    #[serde(default)]
+    pub node: NodeOptions,
+    /// Pilot options.
+    #[serde(default)]
+    pub pilot: PilotOptions,
+    /// FCS options.
+    #[serde(default)]
+    pub fcs: FcsOptions,
+    /// Allocation options.
+    #[serde(default)]
+    pub allocation: AllocationOptions,
+    /// Actuator options.
+    #[serde(default)]
+    pub actuators: ActuatorOptions,
+    /// Recording.
+    #[serde(default)]
+    pub recording: RecordingOptions,
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A session file as loaded: where it is, its text, and its content.
+#[derive(Clone, Debug)]
+pub struct Session {
+    /// The file.
+    pub path: PathBuf,
+    /// Its text (recordings store it).
+    pub text: String,
+    /// Its content, relative paths resolved against the file's directory.
+    pub file: SessionFile,
+}
+
+/// The 1-based line of byte `offset` in `text`.
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// The 1-based line where `key` is set inside table `table` ("" = top level; dotted tables
+/// and inline keys `table.key = ...` are recognised), 0 if not found. For errors found
+/// after deserialisation, which carry no span.
+pub fn line_of_key(text: &str, table: &str, key: &str) -> usize {
+    let mut current = String::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('[') {
+            current = line.trim_start_matches('[').trim_end_matches(']').trim().to_string();
+            if current == format!("{table}.{key}") || (table.is_empty() && current == key) {
+                return i + 1;
+            }
+            continue;
+        }
+        let Some((lhs, _)) = line.split_once('=') else { continue };
+        let lhs = lhs.trim().trim_matches('"');
+        let full = if current.is_empty() { lhs.to_string() } else { format!("{current}.{lhs}") };
+        let want = if table.is_empty() { key.to_string() } else { format!("{table}.{key}") };
+        if full == want || (full.starts_with(&want) && full[want.len()..].starts_with('.')) {
+            return i + 1;
+        }
+    }
+    0
+}
+
+/// Resolves `p` against `dir` unless it is absolute.
+pub fn resolve(dir: &Path, p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        dir.join(p)
+    }
+}
+
+impl Session {
+    /// Reads and checks a session file: TOML syntax and types (with the line of the
+    /// problem), then values (positive durations, a valid name, laws allowed on their axes).
+    /// Does not read the files it names: [`Session::check_files`] does.
+    pub fn load(path: &Path) -> Result<Session, BridgeError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+        Session::parse(&text, path)
+    }
+
+    /// [`Session::load`] from text (`path` names it in errors and anchors relative paths).
+    pub fn parse(text: &str, path: &Path) -> Result<Session, BridgeError> {
+        let name = path.display().to_string();
+        let mut file: SessionFile = toml::from_str(text).map_err(|e| BridgeError::File {
+            path: name.clone(),
+            line: e.span().map(|s| line_of_offset(text, s.start)).unwrap_or(0),
+            why: e.message().to_string(),
+        })?;
+        let err = |table: &str, key: &str, why: String| BridgeError::File {
+            path: name.clone(),
+            line: line_of_key(text, table, key),
+            why: if table.is_empty() { format!("{key}: {why}") } else { format!("{table}.{key}: {why}") },
+        };
+        if vtol_messages::Session::new(&file.name).is_err() {
+            return Err(err("", "name", format!("{:?} must be 1 to 64 characters of [A-Za-z0-9_-]", file.name)));
+        }
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(file.duration_s) {
+            return Err(err("", "duration_s", format!("{} must be a positive number of seconds", file.duration_s)));
+        }
+        if !positive(file.dt_s) || file.dt_s > 0.1 {
+            return Err(err("", "dt_s", format!("{} must be in (0, 0.1] s", file.dt_s)));
+        }
+        if !positive(file.realtime_factor) {
+            return Err(err("", "realtime_factor", format!("{} must be positive", file.realtime_factor)));
+        }
+        let i = file.initial;
+        for (k, v) in [("airspeed_m_s", i.airspeed_m_s), ("climb_rate_m_s", i.climb_rate_m_s), ("altitude_m", i.altitude_m)] {
+            if !v.is_finite() {
+                return Err(err("initial", k, format!("{v} must be finite")));
+            }
+        }
+        if i.airspeed_m_s < 0.0 {
+            return Err(err("initial", "airspeed_m_s", "must not be negative".into()));
+        }
+        if file.transport.queue_depth == Some(0) {
+            return Err(err("transport", "queue_depth", "must be at least 1".into()));
+        }
+        if file.transport.kind == TransportName::Zenoh && file.transport.base_port < 1024 {
+            return Err(err("transport", "base_port", format!("{} is a privileged port; use 1024 or above", file.transport.base_port)));
+        }
+        if !["hold", "idle", "trim"].contains(&file.node.failsafe.as_str()) {
+            return Err(err("node", "failsafe", format!("unknown failsafe `{}` (hold, idle or trim)", file.node.failsafe)));
+        }
+        if !positive(file.node.command_timeout_s) {
+            return Err(err("node", "command_timeout_s", "must be positive".into()));
+        }
+        if file.node.state_every == 0 {
+            return Err(err("node", "state_every", "must be at least 1".into()));
+        }
+        file.fcs.laws.check().map_err(|(key, why)| err("fcs.laws", key, why))?;
+        file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;
+        let s = file.supervision;
+        if !positive(s.connect_timeout_s) {
+            return Err(err("supervision", "connect_timeout_s", "must be positive".into()));
+        }
+        if !positive(s.progress_s) {
+            return Err(err("supervision", "progress_s", "must be positive".into()));
+        }
+        if !(s.max_wall_s.is_finite() && s.max_wall_s >= 0.0) {
+            return Err(err("supervision", "max_wall_s", "must be 0 or positive".into()));
+        }
+        if file.pilot.input == crate::pilot::PilotSource::Script && file.pilot.script.is_none() {
+            return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
+        }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        file.aircraft = resolve(dir, &file.aircraft);
+        if let Some(p) = &file.pilot.script {
+            file.pilot.script = Some(resolve(dir, p));
+        }
+        if let Some(p) = &file.recording.path {
+            file.recording.path = Some(resolve(dir, p));
+        }
+        Ok(Session { path: path.to_path_buf(), text: text.to_string(), file })
+    }
+
+    /// The number of steps of the session.
+    pub fn steps(&self) -> u64 {
+        (self.file.duration_s / self.file.dt_s).round() as u64
+    }
+
+    /// The options of process `name` ("node", "pilot", "fcs", "allocation", "actuators",
+    /// "recorder").
+    pub fn process(&self, name: &str) -> Option<ProcessOptions> {
+        let p = &self.file.processes;
+        Some(match name {
+            "node" => p.node,
+            "pilot" => p.pilot,
+            "fcs" => p.fcs,
+            "allocation" => p.allocation,
+            "actuators" => p.actuators,
+            "recorder" => ProcessOptions { enabled: p.recorder.enabled && self.file.recording.enabled, ..p.recorder },
+            _ => return None,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n";
+
+    #[test]
+    fn minimal_session_gets_defaults_and_resolved_paths() {
+        let s = Session::parse(MINIMAL, Path::new("/x/sessions/s.toml")).unwrap();
+        assert_eq!(s.file.dt_s, 1e-3);
+        assert_eq!(s.steps(), 2000);
+        assert_eq!(s.file.pacing, PacingName::Lockstep);
+        assert_eq!(s.file.cpu.placement, Placement::OneCore);
+        assert_eq!(s.file.aircraft, Path::new("/x/sessions/a.toml"));
+        assert_eq!(s.file.pilot.script.as_deref(), Some(Path::new("/x/sessions/p.toml")));
+        assert!(s.process("node").unwrap().enabled);
+        assert!(!s.process("recorder").unwrap().enabled);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_key() {
+        let cases = [
+            (format!("{MINIMAL}bogus = 1\n"), 6, "bogus"),
+            (MINIMAL.replace("duration_s = 2.0", "duration_s = -1.0"), 3, "duration_s"),
+            (MINIMAL.replace("duration_s = 2.0", "duration_s = \"x\""), 3, "invalid type"),
+            (format!("{MINIMAL}[fcs.laws]\npitch = \"acah\"\nroll = \"acah\"\nyaw = \"vrc\"\nvertical = \"vrc\"\n"), 9, "yaw"),
+            (format!("{MINIMAL}[node]\nfailsafe = \"panic\"\n"), 7, "failsafe"),
+            (MINIMAL.replace("name = \"t\"", "name = \"a/b\""), 1, "name"),
+            (format!("{MINIMAL}[transport]\nkind = \"carrier_pigeon\"\n"), 7, "carrier_pigeon"),
+        ];
+        for (text, line, needle) in cases {
+            let e = Session::parse(&text, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("s.toml:{line}:")), "{e}");
+            assert!(e.contains(needle), "{e}");
+        }
+    }
+}
