@@ -27,6 +27,10 @@ pub struct InputCounters {
     pub accepted: u64,
     /// Refused messages by `RejectReason` code.
     pub rejected: [u64; vtol_messages::MAX_REJECT_REASONS],
+    /// Re-sent copies of a message already taken (same publisher, epoch and sequence: the
+    /// node re-announces its last state while it waits in lockstep). Part of the protocol,
+    /// so skipped without counting as a rejection.
+    pub duplicates: u64,
 }
 
 impl InputCounters {
@@ -92,6 +96,10 @@ impl<M: Message> Input<M> {
                         self.last_step = Some(msg.header().step);
                         self.last_at = Some(Instant::now());
                         Ok(Some(Ok(msg)))
+                    }
+                    Err(RejectReason::DuplicateSequence) => {
+                        counters.duplicates += 1;
+                        Ok(Some(Err(RejectReason::DuplicateSequence)))
                     }
                     Err(reason) => {
                         counters.rejected[reason as usize] += 1;
