@@ -43,6 +43,9 @@ pub struct NodeArgs {
     /// Fixed step, s (default 0.001).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Realtime pacing: wall-clock speed factor (2 = twice as fast as real time).
+    #[arg(long)]
+    pub realtime_factor: Option<f64>,
     /// Actuators: internal (the engine runs them) or external (commands are achieved values).
     #[arg(long)]
     pub actuators: Option<String>,
@@ -138,6 +141,9 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     }
     if let Some(v) = a.dt {
         c.dt_s = v;
+    }
+    if let Some(v) = a.realtime_factor {
+        c.realtime_factor = v;
     }
     if let Some(v) = a.airspeed {
         c.initial.airspeed_m_s = v;

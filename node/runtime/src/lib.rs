@@ -48,6 +48,7 @@ pub mod gate;
 pub mod node;
 pub mod pacing;
 pub mod summary;
+pub mod supervisor;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};

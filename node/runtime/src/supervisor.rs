@@ -1,0 +1,322 @@
+//! The session supervisor: starts processes by program and arguments, pins them to a CPU
+//! core, notices when one exits, restarts it if asked, and stops every process it started
+//! (SIGTERM, then SIGKILL after a grace period), by its process id. It knows nothing of
+//! sessions or bridges: `vtol run` builds the [`ProcessSpec`]s.
+
+use std::fs::File;
+use std::path::PathBuf;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use nix::sched::{sched_setaffinity, CpuSet};
+use nix::sys::signal::{kill, Signal};
+use nix::unistd::Pid;
+
+/// One process to run.
+#[derive(Clone, Debug)]
+pub struct ProcessSpec {
+    /// Name in reports (unique).
+    pub name: String,
+    /// The executable.
+    pub program: PathBuf,
+    /// Its arguments.
+    pub args: Vec<String>,
+    /// Pin it to this core.
+    pub cpu: Option<usize>,
+    /// Restart it when it exits on its own.
+    pub restart: bool,
+    /// Most restarts.
+    pub max_restarts: u32,
+    /// Where its stdout and stderr go (appended across restarts); `None`: inherited.
+    pub log: Option<PathBuf>,
+}
+
+/// Why a process could not be started.
+#[derive(Debug, thiserror::Error)]
+pub enum SupervisorError {
+    /// The program could not be spawned.
+    #[error("cannot start {name} ({program}): {source}")]
+    Spawn {
+        /// Process name.
+        name: String,
+        /// Program.
+        program: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Its log file could not be opened.
+    #[error("cannot open the log {path} of {name}: {source}")]
+    Log {
+        /// Process name.
+        name: String,
+        /// Log file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The core could not be set.
+    #[error("cannot pin {name} (pid {pid}) to core {core}: {why}")]
+    Affinity {
+        /// Process name.
+        name: String,
+        /// Its pid.
+        pid: u32,
+        /// Core.
+        core: usize,
+        /// Why.
+        why: String,
+    },
+}
+
+/// Something that happened to a process.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Event {
+    /// Started (or restarted: `restart` > 0) with this pid.
+    Started {
+        /// Process name.
+        name: String,
+        /// Its pid.
+        pid: u32,
+        /// Restart count (0: first start).
+        restart: u32,
+    },
+    /// Exited on its own (not stopped by the supervisor).
+    Exited {
+        /// Process name.
+        name: String,
+        /// Its pid.
+        pid: u32,
+        /// How ("exit code 1", "signal 9").
+        status: String,
+        /// Whether it succeeded (exit code 0).
+        success: bool,
+    },
+}
+
+struct Running {
+    spec: ProcessSpec,
+    child: Option<Child>,
+    restarts: u32,
+    last_status: Option<ExitStatus>,
+}
+
+/// The processes of one session.
+pub struct Supervisor {
+    procs: Vec<Running>,
+    events: Vec<Event>,
+}
+
+/// "exit code N" or "signal N".
+pub fn describe(status: &ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+fn spawn(spec: &ProcessSpec) -> Result<Child, SupervisorError> {
+    let mut cmd = Command::new(&spec.program);
+    cmd.args(&spec.args).stdin(Stdio::null());
+    if let Some(path) = &spec.log {
+        let open = || {
+            File::options().create(true).append(true).open(path).map_err(|source| SupervisorError::Log {
+                name: spec.name.clone(),
+                path: path.display().to_string(),
+                source,
+            })
+        };
+        cmd.stdout(open()?).stderr(open()?);
+    }
+    let child = cmd.spawn().map_err(|source| SupervisorError::Spawn {
+        name: spec.name.clone(),
+        program: spec.program.display().to_string(),
+        source,
+    })?;
+    if let Some(core) = spec.cpu {
+        pin(child.id(), core).map_err(|why| SupervisorError::Affinity {
+            name: spec.name.clone(),
+            pid: child.id(),
+            core,
+            why,
+        })?;
+    }
+    Ok(child)
+}
+
+/// Pins process `pid` (all threads created after this; the main thread now) to `core`.
+pub fn pin(pid: u32, core: usize) -> Result<(), String> {
+    let mut set = CpuSet::new();
+    set.set(core).map_err(|e| e.to_string())?;
+    sched_setaffinity(Pid::from_raw(pid as i32), &set).map_err(|e| e.to_string())
+}
+
+/// Number of cores this process may run on.
+pub fn available_cores() -> usize {
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
+
+impl Supervisor {
+    /// Starts every process in order. On an error, the ones already started are stopped.
+    pub fn start(specs: Vec<ProcessSpec>) -> Result<Supervisor, SupervisorError> {
+        let mut s = Supervisor { procs: Vec::new(), events: Vec::new() };
+        for spec in specs {
+            match spawn(&spec) {
+                Ok(child) => {
+                    s.events.push(Event::Started { name: spec.name.clone(), pid: child.id(), restart: 0 });
+                    s.procs.push(Running { spec, child: Some(child), restarts: 0, last_status: None });
+                }
+                Err(e) => {
+                    s.stop_all(Duration::from_secs(2));
+                    return Err(e);
+                }
+            }
+        }
+        Ok(s)
+    }
+
+    /// The pid of a running process.
+    pub fn pid(&self, name: &str) -> Option<u32> {
+        self.procs.iter().find(|p| p.spec.name == name).and_then(|p| p.child.as_ref().map(|c| c.id()))
+    }
+
+    /// True while process `name` runs.
+    pub fn is_running(&self, name: &str) -> bool {
+        self.pid(name).is_some()
+    }
+
+    /// Restarts so far of process `name`.
+    pub fn restarts(&self, name: &str) -> u32 {
+        self.procs.iter().find(|p| p.spec.name == name).map_or(0, |p| p.restarts)
+    }
+
+    /// Checks every process without blocking: records exits and restarts those that may be.
+    /// Returns what happened since the last call (including the start events).
+    pub fn poll(&mut self) -> Vec<Event> {
+        for p in &mut self.procs {
+            let Some(child) = p.child.as_mut() else { continue };
+            let pid = child.id();
+            let status = match child.try_wait() {
+                Ok(Some(status)) => status,
+                Ok(None) => continue,
+                Err(_) => continue,
+            };
+            p.child = None;
+            p.last_status = Some(status);
+            self.events.push(Event::Exited {
+                name: p.spec.name.clone(),
+                pid,
+                status: describe(&status),
+                success: status.success(),
+            });
+            if p.spec.restart && p.restarts < p.spec.max_restarts {
+                match spawn(&p.spec) {
+                    Ok(c) => {
+                        p.restarts += 1;
+                        self.events.push(Event::Started { name: p.spec.name.clone(), pid: c.id(), restart: p.restarts });
+                        p.child = Some(c);
+                    }
+                    Err(e) => self.events.push(Event::Exited {
+                        name: p.spec.name.clone(),
+                        pid,
+                        status: format!("restart failed: {e}"),
+                        success: false,
+                    }),
+                }
+            }
+        }
+        std::mem::take(&mut self.events)
+    }
+
+    /// Stops every running process: SIGTERM, then SIGKILL to those still running after
+    /// `grace`. Returns (name, how it ended) of every process that was running.
+    pub fn stop_all(&mut self, grace: Duration) -> Vec<(String, String)> {
+        for p in &self.procs {
+            if let Some(c) = &p.child {
+                // Already gone is fine: try_wait below reaps it.
+                let _ = kill(Pid::from_raw(c.id() as i32), Signal::SIGTERM);
+            }
+        }
+        let deadline = Instant::now() + grace;
+        let mut ended = Vec::new();
+        loop {
+            let mut left = 0;
+            for p in &mut self.procs {
+                let Some(c) = p.child.as_mut() else { continue };
+                match c.try_wait() {
+                    Ok(Some(status)) => {
+                        ended.push((p.spec.name.clone(), describe(&status)));
+                        p.last_status = Some(status);
+                        p.child = None;
+                    }
+                    _ => left += 1,
+                }
+            }
+            if left == 0 {
+                return ended;
+            }
+            if Instant::now() >= deadline {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        for p in &mut self.procs {
+            if let Some(mut c) = p.child.take() {
+                let _ = c.kill();
+                let how = c.wait().map(|s| format!("killed after {grace:?} ({})", describe(&s)));
+                ended.push((p.spec.name.clone(), how.unwrap_or_else(|e| format!("kill failed: {e}"))));
+            }
+        }
+        ended
+    }
+}
+
+impl Drop for Supervisor {
+    /// Never leaves a process behind, even when the launcher unwinds.
+    fn drop(&mut self) {
+        self.stop_all(Duration::from_secs(2));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sh(name: &str, script: &str, restart: bool) -> ProcessSpec {
+        ProcessSpec {
+            name: name.into(),
+            program: "/bin/sh".into(),
+            args: vec!["-c".into(), script.into()],
+            cpu: Some(0),
+            restart,
+            max_restarts: 2,
+            log: None,
+        }
+    }
+
+    #[test]
+    fn restarts_crashed_process_and_stops_the_rest() {
+        let mut s = Supervisor::start(vec![sh("crasher", "exit 3", true), sh("sleeper", "sleep 30", false)]).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let mut exits = 0;
+        while s.restarts("crasher") < 2 && Instant::now() < deadline {
+            exits += s.poll().iter().filter(|e| matches!(e, Event::Exited { name, .. } if name == "crasher")).count();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(s.restarts("crasher"), 2, "restarted up to max_restarts");
+        let sleeper = s.pid("sleeper").unwrap();
+        let ended = s.stop_all(Duration::from_secs(5));
+        assert!(ended.iter().any(|(n, how)| n == "sleeper" && how == "signal 15"), "{ended:?}");
+        assert!(exits >= 1);
+        // The sleeper is gone: signal 0 probes for existence.
+        assert!(kill(Pid::from_raw(sleeper as i32), None).is_err());
+    }
+
+    #[test]
+    fn missing_program_is_a_clear_error() {
+        let spec = ProcessSpec { program: "/nonexistent/vtol".into(), ..sh("ghost", "", false) };
+        let e = Supervisor::start(vec![spec]).err().unwrap().to_string();
+        assert!(e.contains("ghost") && e.contains("/nonexistent/vtol"), "{e}");
+    }
+}
