@@ -13,7 +13,8 @@ use glam::{DMat3, DVec3};
 use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
-use crate::rotor::{RotorOperating, RotorOutput};
+use crate::model::Pose;
+use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
 
 /// What surrounds the aircraft.
@@ -69,12 +70,12 @@ impl Diagnostics {
 /// `dx = f(x, u)`. `u` holds effector commands (internal actuators) or achieved values
 /// (external), SI, in the aircraft's effector order.
 pub fn state_derivative(ac: &Aircraft, x: &[f64], u: &[f64], env: &Environment, dx: &mut [f64]) {
-    evaluate_inner(ac, x, u, env, dx, None);
+    evaluate_inner::<false>(ac, x, u, env, dx, None);
 }
 
 /// [`state_derivative`] that also fills `diag`.
 pub fn evaluate(ac: &Aircraft, x: &[f64], u: &[f64], env: &Environment, dx: &mut [f64], diag: &mut Diagnostics) {
-    evaluate_inner(ac, x, u, env, dx, Some(diag));
+    evaluate_inner::<true>(ac, x, u, env, dx, Some(diag));
 }
 
 /// Actuator derivative x' = clamp((clamp(u) − x)/τ, ±rate).
@@ -83,7 +84,8 @@ fn actuator_rate(e: &Effector, state: f64, command: f64) -> f64 {
     ((target - state) / e.actuator.time_constant_s).clamp(-e.actuator.rate_limit, e.actuator.rate_limit)
 }
 
-fn evaluate_inner(
+#[inline(always)]
+fn evaluate_inner<const DIAG: bool>(
     ac: &Aircraft,
     x: &[f64],
     u: &[f64],
@@ -103,9 +105,9 @@ fn evaluate_inner(
             for (i, e) in ac.effectors.iter().enumerate() {
                 dx_actuators[i] = actuator_rate(e, achieved[i], u[i]);
             }
-            derivative_core(ac, x, achieved, Some(&dx_actuators[..n_eff]), env, dx_rigid, elements, diag);
+            derivative_core::<DIAG>(ac, x, achieved, Some(&dx_actuators[..n_eff]), env, dx_rigid, elements, diag);
         }
-        ActuatorMode::External => derivative_core(ac, x, u, None, env, dx_rigid, elements, diag),
+        ActuatorMode::External => derivative_core::<DIAG>(ac, x, u, None, env, dx_rigid, elements, diag),
     }
 }
 
@@ -132,7 +134,10 @@ pub fn rigid_derivative(
     } else {
         None
     };
-    derivative_core(ac, x, effectors, effector_rates, env, dx, elements, diag);
+    match diag {
+        Some(d) => derivative_core::<true>(ac, x, effectors, effector_rates, env, dx, elements, Some(d)),
+        None => derivative_core::<false>(ac, x, effectors, effector_rates, env, dx, elements, None),
+    }
 }
 
 /// Steady values of every element state (rates zero) at the rigid-body state `x` (its first
@@ -160,8 +165,18 @@ pub fn steady_element_states(ac: &Aircraft, x: &[f64], effectors: &[f64], env: &
     }
 }
 
+/// The element loop and the rigid-body equations. `DIAG` = false is the RK4 path: the
+/// compiler drops everything only [`Diagnostics`] reads (rotor power and induced velocity
+/// of the coefficient model, per-element wrenches), so `diag` must be `None` then.
+///
+/// Per element only what its model reads is built (a k_T Ω² rotor reads the density, a
+/// wing the x-z airspeed), and a model whose local wrench has a known shape (an axial
+/// rotor: thrust and torque along the shaft) is turned into body axes along that shape
+/// instead of by two full 3×3 products: the same sums without the terms multiplied by
+/// zero, so the results agree with the general transform to round-off (bit-identical
+/// except for the sign of zero).
 #[allow(clippy::too_many_arguments)]
-fn derivative_core(
+fn derivative_core<const DIAG: bool>(
     ac: &Aircraft,
     x: &[f64],
     effectors: &[f64],
@@ -184,20 +199,35 @@ fn derivative_core(
             continue;
         }
         let pose = ac.pose(i, effectors);
-        let r_be = pose.rotation;
-        let flow = ElementFlow {
-            velocity: to_element(&r_be, v_air + omega.cross(pose.position)),
-            angular_velocity: to_element(&r_be, omega),
-            air,
-        };
-        let (local, mut extra_moment) = match &element.model {
-            ElementModel::None => (Wrench::ZERO, DVec3::ZERO),
-            ElementModel::Airframe(m) => (m.loads(&flow), DVec3::ZERO),
-            ElementModel::Wing(w) => (w.loads(&flow), DVec3::ZERO),
+        let r_be = &pose.rotation;
+        // Velocity of the element origin relative to the air, body axes.
+        let v_body = v_air + omega.cross(pose.position);
+        let w = match &element.model {
+            ElementModel::None => continue,
+            ElementModel::Airframe(m) => {
+                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+                general_wrench(&pose, m.loads(&flow), DVec3::ZERO)
+            }
+            ElementModel::Wing(wing) => {
+                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+                planar_wrench(&pose, wing.loads(&flow))
+            }
             ElementModel::ControlSurface { surface, effector, gain } => {
-                (surface.loads(&flow, gain * effectors[*effector]), DVec3::ZERO)
+                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+                planar_wrench(&pose, surface.loads(&flow, gain * effectors[*effector]))
             }
             ElementModel::Rotor(b) => {
+                let flow = match b.rotor.flow_use() {
+                    FlowUse::Density => ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air },
+                    FlowUse::Velocity => {
+                        ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air }
+                    }
+                    FlowUse::Full => ElementFlow {
+                        velocity: to_element(r_be, v_body),
+                        angular_velocity: to_element(r_be, omega),
+                        air,
+                    },
+                };
                 let op = operating(b, effectors);
                 let out = match element_states.as_mut() {
                     Some((xs, dxs)) if !element.states.is_empty() => {
@@ -213,19 +243,26 @@ fn derivative_core(
                 if let (Some(rates), Some(s)) = (effector_rates, b.speed) {
                     m -= h_per_speed * rates[s];
                 }
-                let wrench = out.wrench;
-                if let Some(d) = diag.as_deref_mut() {
-                    d.rotors[b.rotor_index] = out;
+                let w = if b.rotor.is_axial() {
+                    // Thrust and torque along the shaft (rotor z): one column of the rotation.
+                    let force = r_be.z_axis * out.wrench.force.z;
+                    Wrench::new(force, m + (r_be.z_axis * out.wrench.moment.z + pose.position.cross(force)))
+                } else {
+                    general_wrench(&pose, out.wrench, m)
+                };
+                if DIAG {
+                    if let Some(d) = diag.as_deref_mut() {
+                        d.rotors[b.rotor_index] = out;
+                    }
                 }
-                (wrench, m)
+                w
             }
         };
-        let force = r_be * local.force;
-        extra_moment += r_be * local.moment + pose.position.cross(force);
-        let w = Wrench::new(force, extra_moment);
         total += w;
-        if let Some(d) = diag.as_deref_mut() {
-            d.elements[i] = w;
+        if DIAG {
+            if let Some(d) = diag.as_deref_mut() {
+                d.elements[i] = w;
+            }
         }
     }
 
@@ -256,12 +293,31 @@ fn derivative_core(
     }
 }
 
+/// An element-axes wrench about the element origin, plus `extra_moment` (body axes), as a
+/// body-axes wrench about the CG.
+#[inline(always)]
+fn general_wrench(pose: &Pose, local: Wrench, extra_moment: DVec3) -> Wrench {
+    let force = pose.rotation * local.force;
+    Wrench::new(force, extra_moment + (pose.rotation * local.moment + pose.position.cross(force)))
+}
+
+/// [`general_wrench`] for a wing-like wrench: force in the element x-z plane, moment about
+/// element y (the shape of `lift_drag_moment`; its other components are zero).
+#[inline(always)]
+fn planar_wrench(pose: &Pose, local: Wrench) -> Wrench {
+    let r = &pose.rotation;
+    debug_assert!(local.force.y == 0.0 && local.moment.x == 0.0 && local.moment.z == 0.0);
+    let force = r.x_axis * local.force.x + r.z_axis * local.force.z;
+    Wrench::new(force, DVec3::ZERO + (r.y_axis * local.moment.y + pose.position.cross(force)))
+}
+
 /// Body-axis vector into element axes: Rᵀ·v without forming the transpose.
 #[inline]
 fn to_element(r_be: &DMat3, v: DVec3) -> DVec3 {
     DVec3::new(r_be.x_axis.dot(v), r_be.y_axis.dot(v), r_be.z_axis.dot(v))
 }
 
+#[inline(always)]
 fn operating(b: &RotorBinding, effectors: &[f64]) -> RotorOperating {
     RotorOperating {
         speed_rad_s: b.speed.map_or(0.0, |i| effectors[i]),

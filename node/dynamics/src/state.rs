@@ -29,6 +29,7 @@ impl RigidBody {
         Self { position_ned: DVec3::ZERO, velocity_body: DVec3::ZERO, attitude: DQuat::IDENTITY, rates_body: DVec3::ZERO }
     }
 
+    #[inline]
     pub fn read(x: &[f64]) -> Self {
         Self {
             position_ned: DVec3::new(x[POS], x[POS + 1], x[POS + 2]),

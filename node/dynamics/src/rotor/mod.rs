@@ -242,9 +242,36 @@ impl Rotor {
     }
 }
 
+/// How much of [`ElementFlow`] a rotor model reads; the engine builds only that part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FlowUse {
+    /// Air density only (k_T Ω², k_Q Ω²): velocity and rotation left at zero.
+    Density,
+    /// Air and hub velocity (tables, performance model).
+    Velocity,
+    /// Also the angular velocity of the rotor frame (BEMT).
+    Full,
+}
+
 impl PreparedRotor {
-    /// Loads of the rotor in the flow `flow` (rotor axes) at the operating point `op`.
+    /// What this model reads of the flow (see [`FlowUse`]).
     #[inline]
+    pub(crate) fn flow_use(&self) -> FlowUse {
+        match &self.model {
+            PreparedModel::Coefficients(_) => FlowUse::Density,
+            PreparedModel::Table(_) | PreparedModel::Performance(_) => FlowUse::Velocity,
+            PreparedModel::Bemt(_) => FlowUse::Full,
+        }
+    }
+
+    /// True when the wrench is a thrust along −z and a torque along z only (every model
+    /// but BEMT, whose in-plane forces and hub moments are general).
+    #[inline]
+    pub(crate) fn is_axial(&self) -> bool {
+        !matches!(self.model, PreparedModel::Bemt(_))
+    }
+    /// Loads of the rotor in the flow `flow` (rotor axes) at the operating point `op`.
+    #[inline(always)]
     pub fn evaluate(&self, flow: &ElementFlow, op: &RotorOperating) -> RotorOutput {
         let (a, wrench) = match &self.model {
             PreparedModel::Coefficients(m) => self.axial(m.evaluate(&self.disc, flow, op)),

@@ -1,0 +1,146 @@
+//! The fast derivative path (what RK4 calls) against the diagnostics path and against a
+//! reference element loop written with the general transforms (every element flow built in
+//! full, every local wrench turned by the full 3×3 rotation), on every example aircraft at
+//! a state where every term is non-zero (climb, sideslip, rotation, wind, altitude,
+//! actuators between their limits, element states set).
+//!
+//! * `state_derivative` and `evaluate` give bit-identical derivatives (the RK4 path drops
+//!   only what diagnostics read).
+//! * Each element's wrench in the diagnostics equals the reference to round-off:
+//!   |Δ| ≤ 1e-12·(|reference| + 1), where the shape-aware transforms only drop terms
+//!   multiplied by zero (a few ulps would already be a change in the formulas).
+
+use std::path::PathBuf;
+
+use glam::{DMat3, DVec3};
+use vtol_dynamics::description;
+use vtol_dynamics::dynamics::{evaluate, state_derivative, Diagnostics, Environment};
+use vtol_dynamics::loads::{ElementFlow, Wrench};
+use vtol_dynamics::model::{ActuatorMode, Aircraft, ElementModel};
+use vtol_dynamics::rotor::RotorOperating;
+use vtol_dynamics::state::{RigidBody, ACTUATORS};
+
+const FILES: [&str; 6] = [
+    "quadrotor.toml",
+    "quad_lift_cruise.toml",
+    "lift_cruise.toml",
+    "tandem_tilt.toml",
+    "fixed_wing.toml",
+    "helicopter.toml",
+];
+
+fn load(file: &str) -> Aircraft {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../aircraft").join(file);
+    let text = std::fs::read_to_string(&path).expect("aircraft file");
+    let loaded = description::parse(&text, &path.display().to_string(), &[]).expect("valid aircraft");
+    Aircraft::build(&loaded, ActuatorMode::Internal).expect("builds")
+}
+
+/// A state with every term active: 150 m up, climbing and sideslipping at 14 m/s, banked
+/// and pitched, rotating about all axes; actuators at 30 % of their range (commands at
+/// 70 %, so the actuator rates are non-zero); element states 0.4 m/s.
+fn busy_state(ac: &Aircraft) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; ac.n_states()];
+    RigidBody {
+        position_ned: DVec3::new(10.0, -4.0, -150.0),
+        velocity_body: DVec3::new(13.0, 1.5, -0.8),
+        attitude: RigidBody::attitude_from_euler(0.08, 0.12, 0.4),
+        rates_body: DVec3::new(0.2, -0.1, 0.15),
+    }
+    .write(&mut x);
+    let mut u = vec![0.0; ac.n_effectors()];
+    for (i, e) in ac.effectors.iter().enumerate() {
+        x[ACTUATORS + i] = e.min + 0.3 * (e.max - e.min);
+        u[i] = e.min + 0.7 * (e.max - e.min);
+    }
+    for v in &mut x[ac.element_state_start()..] {
+        *v = 0.4;
+    }
+    (x, u)
+}
+
+fn env() -> Environment {
+    Environment { wind_ned: DVec3::new(-3.0, 2.0, 0.5), ..Environment::default() }
+}
+
+/// Element wrenches, body axes about the CG, by the general transforms.
+fn reference_wrenches(ac: &Aircraft, x: &[f64], dx: &[f64]) -> Vec<Wrench> {
+    let rb = RigidBody::read(x);
+    let r_bn = DMat3::from_quat(rb.attitude).transpose();
+    let e = env();
+    let air = e.atmosphere.at(-rb.position_ned.z);
+    let v_air = rb.velocity_body - r_bn * e.wind_ned;
+    let omega = rb.rates_body;
+    let achieved = &x[ACTUATORS..ACTUATORS + ac.n_effectors()];
+    let rates = &dx[ACTUATORS..ACTUATORS + ac.n_effectors()];
+    let states = &x[ac.element_state_start()..];
+    ac.elements
+        .iter()
+        .enumerate()
+        .map(|(i, el)| {
+            let pose = ac.pose(i, achieved);
+            let r = pose.rotation;
+            let flow = ElementFlow {
+                velocity: r.transpose() * (v_air + omega.cross(pose.position)),
+                angular_velocity: r.transpose() * omega,
+                air,
+            };
+            let (local, gyro) = match &el.model {
+                ElementModel::None => return Wrench::ZERO,
+                ElementModel::Airframe(m) => (m.loads(&flow), DVec3::ZERO),
+                ElementModel::Wing(w) => (w.loads(&flow), DVec3::ZERO),
+                ElementModel::ControlSurface { surface, effector, gain } => {
+                    (surface.loads(&flow, gain * achieved[*effector]), DVec3::ZERO)
+                }
+                ElementModel::Rotor(b) => {
+                    let op = RotorOperating {
+                        speed_rad_s: b.speed.map_or(0.0, |k| achieved[k]),
+                        collective_rad: b.pitch.map_or(0.0, |k| achieved[k]),
+                        thrust_demand_n: b.thrust.map_or(f64::NAN, |k| achieved[k]),
+                        cyclic_cos_rad: b.cyclic_cos.map_or(0.0, |k| achieved[k]),
+                        cyclic_sin_rad: b.cyclic_sin.map_or(0.0, |k| achieved[k]),
+                    };
+                    let s = (!el.states.is_empty()).then(|| &states[el.states.clone()]);
+                    let out = b.rotor.evaluate_with_states(&flow, &op, s, None);
+                    let h = r * b.rotor.angular_momentum(out.speed_rad_s);
+                    let h_dot = b.speed.map_or(DVec3::ZERO, |k| r * b.rotor.angular_momentum(rates[k]));
+                    (out.wrench, -omega.cross(h) - h_dot)
+                }
+            };
+            let force = r * local.force;
+            Wrench::new(force, r * local.moment + pose.position.cross(force) + gyro)
+        })
+        .collect()
+}
+
+fn close(a: DVec3, b: DVec3) -> bool {
+    (a - b).abs().max_element() <= 1e-12 * (b.abs().max_element() + 1.0)
+}
+
+#[test]
+fn fast_path_matches_diagnostics_and_general_transforms() {
+    for file in FILES {
+        let ac = load(file);
+        let (x, u) = busy_state(&ac);
+        let mut fast = vec![0.0; ac.n_states()];
+        let mut full = vec![f64::NAN; ac.n_states()];
+        let mut diag = Diagnostics::new(&ac);
+        state_derivative(&ac, &x, &u, &env(), &mut fast);
+        evaluate(&ac, &x, &u, &env(), &mut full, &mut diag);
+        for (k, (a, b)) in fast.iter().zip(&full).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "{file}: dx[{k}] {a} vs {b}");
+        }
+        assert!(fast.iter().all(|v| v.is_finite()), "{file}: {fast:?}");
+        let reference = reference_wrenches(&ac, &x, &full);
+        let mut loaded = 0;
+        for (i, (got, want)) in diag.elements.iter().zip(&reference).enumerate() {
+            let name = &ac.elements[i].name;
+            assert!(close(got.force, want.force), "{file} {name}: force {} vs {}", got.force, want.force);
+            assert!(close(got.moment, want.moment), "{file} {name}: moment {} vs {}", got.moment, want.moment);
+            loaded += usize::from(want.force.length() > 0.0);
+        }
+        // The state really loads the elements (a test of zeros would prove nothing).
+        let with_model = ac.elements.iter().filter(|e| !matches!(e.model, ElementModel::None)).count();
+        assert_eq!(loaded, with_model, "{file}");
+    }
+}
