@@ -13,6 +13,7 @@ use glam::{DMat3, DVec3};
 use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
+use crate::model::plan::{CoefficientRotorKernel, Kernel};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -194,75 +195,27 @@ fn derivative_core<const DIAG: bool>(
     let v_air = rb.velocity_body - r_bn * env.wind_ned;
 
     let mut total = Wrench::ZERO;
-    for (i, element) in ac.elements.iter().enumerate() {
-        if matches!(element.model, ElementModel::None) {
-            continue;
-        }
-        let pose = ac.pose(i, effectors);
-        let r_be = &pose.rotation;
-        // Velocity of the element origin relative to the air, body axes.
-        let v_body = v_air + omega.cross(pose.position);
-        let w = match &element.model {
-            ElementModel::None => continue,
-            ElementModel::Airframe(m) => {
-                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-                general_wrench(&pose, m.loads(&flow), DVec3::ZERO)
+    let frame = Frame { v_air, omega, air };
+    if DIAG {
+        for i in 0..ac.elements.len() {
+            if matches!(ac.elements[i].model, ElementModel::None) {
+                continue;
             }
-            ElementModel::Wing(wing) => {
-                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-                planar_wrench(&pose, wing.loads(&flow))
-            }
-            ElementModel::ControlSurface { surface, effector, gain } => {
-                let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-                planar_wrench(&pose, surface.loads(&flow, gain * effectors[*effector]))
-            }
-            ElementModel::Rotor(b) => {
-                let flow = match b.rotor.flow_use() {
-                    FlowUse::Density => ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air },
-                    FlowUse::Velocity => {
-                        ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air }
-                    }
-                    FlowUse::Full => ElementFlow {
-                        velocity: to_element(r_be, v_body),
-                        angular_velocity: to_element(r_be, omega),
-                        air,
-                    },
-                };
-                let op = operating(b, effectors);
-                let out = match element_states.as_mut() {
-                    Some((xs, dxs)) if !element.states.is_empty() => {
-                        let r = element.states.clone();
-                        b.rotor.evaluate_with_states(&flow, &op, Some(&xs[r.clone()]), Some(&mut dxs[r]))
-                    }
-                    _ => b.rotor.evaluate(&flow, &op),
-                };
-                // Gyroscopic coupling −ω×h and the reaction to rotor acceleration −ḣ; h lies
-                // along the shaft, so one body-axis vector per unit speed serves both.
-                let h_per_speed = r_be.z_axis * b.rotor.angular_momentum(1.0).z;
-                let mut m = -omega.cross(h_per_speed * out.speed_rad_s);
-                if let (Some(rates), Some(s)) = (effector_rates, b.speed) {
-                    m -= h_per_speed * rates[s];
-                }
-                let w = if b.rotor.is_axial() {
-                    // Thrust and torque along the shaft (rotor z): one column of the rotation.
-                    let force = r_be.z_axis * out.wrench.force.z;
-                    Wrench::new(force, m + (r_be.z_axis * out.wrench.moment.z + pose.position.cross(force)))
-                } else {
-                    general_wrench(&pose, out.wrench, m)
-                };
-                if DIAG {
-                    if let Some(d) = diag.as_deref_mut() {
-                        d.rotors[b.rotor_index] = out;
-                    }
-                }
-                w
-            }
-        };
-        total += w;
-        if DIAG {
+            let w = element_wrench::<DIAG>(ac, i, effectors, effector_rates, &frame, &mut element_states, &mut diag);
+            total += w;
             if let Some(d) = diag.as_deref_mut() {
                 d.elements[i] = w;
             }
+        }
+    } else {
+        // The same elements in the same order (so the same sums), through the kernels.
+        for kernel in &ac.kernels {
+            total += match kernel {
+                Kernel::General(i) => {
+                    element_wrench::<DIAG>(ac, *i, effectors, effector_rates, &frame, &mut element_states, &mut diag)
+                }
+                Kernel::CoefficientRotor(k) => coefficient_rotor(k, effectors, effector_rates, &frame),
+            };
         }
     }
 
@@ -291,6 +244,105 @@ fn derivative_core<const DIAG: bool>(
         d.airspeed_body = v_air;
         d.specific_force = total.force / m;
     }
+}
+
+/// Per-evaluation quantities every element reads.
+struct Frame {
+    /// Velocity of the CG relative to the air, body axes.
+    v_air: DVec3,
+    /// Body rates.
+    omega: DVec3,
+    air: AirState,
+}
+
+/// Wrench of element `i` (body axes, about the CG) through the general path.
+#[inline(always)]
+fn element_wrench<const DIAG: bool>(
+    ac: &Aircraft,
+    i: usize,
+    effectors: &[f64],
+    effector_rates: Option<&[f64]>,
+    frame: &Frame,
+    element_states: &mut Option<(&[f64], &mut [f64])>,
+    diag: &mut Option<&mut Diagnostics>,
+) -> Wrench {
+    let Frame { v_air, omega, air } = *frame;
+    let element = &ac.elements[i];
+    let pose = ac.pose(i, effectors);
+    let r_be = &pose.rotation;
+    // Velocity of the element origin relative to the air, body axes.
+    let v_body = v_air + omega.cross(pose.position);
+    match &element.model {
+        ElementModel::None => Wrench::ZERO,
+        ElementModel::Airframe(m) => {
+            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+            general_wrench(&pose, m.loads(&flow), DVec3::ZERO)
+        }
+        ElementModel::Wing(wing) => {
+            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+            planar_wrench(&pose, wing.loads(&flow))
+        }
+        ElementModel::ControlSurface { surface, effector, gain } => {
+            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
+            planar_wrench(&pose, surface.loads(&flow, gain * effectors[*effector]))
+        }
+        ElementModel::Rotor(b) => {
+            let flow = match b.rotor.flow_use() {
+                FlowUse::Density => ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air },
+                FlowUse::Velocity => {
+                    ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air }
+                }
+                FlowUse::Full => ElementFlow {
+                    velocity: to_element(r_be, v_body),
+                    angular_velocity: to_element(r_be, omega),
+                    air,
+                },
+            };
+            let op = operating(b, effectors);
+            let out = match element_states.as_mut() {
+                Some((xs, dxs)) if !element.states.is_empty() => {
+                    let r = element.states.clone();
+                    b.rotor.evaluate_with_states(&flow, &op, Some(&xs[r.clone()]), Some(&mut dxs[r]))
+                }
+                _ => b.rotor.evaluate(&flow, &op),
+            };
+            // Gyroscopic coupling −ω×h and the reaction to rotor acceleration −ḣ; h lies
+            // along the shaft, so one body-axis vector per unit speed serves both.
+            let h_per_speed = r_be.z_axis * b.rotor.angular_momentum(1.0).z;
+            let mut m = -omega.cross(h_per_speed * out.speed_rad_s);
+            if let (Some(rates), Some(s)) = (effector_rates, b.speed) {
+                m -= h_per_speed * rates[s];
+            }
+            let w = if b.rotor.is_axial() {
+                // Thrust and torque along the shaft (rotor z): one column of the rotation.
+                let force = r_be.z_axis * out.wrench.force.z;
+                Wrench::new(force, m + (r_be.z_axis * out.wrench.moment.z + pose.position.cross(force)))
+            } else {
+                general_wrench(&pose, out.wrench, m)
+            };
+            if DIAG {
+                if let Some(d) = diag.as_deref_mut() {
+                    d.rotors[b.rotor_index] = out;
+                }
+            }
+            w
+        }
+    }
+}
+
+/// [`element_wrench`] of a fixed k_T Ω² rotor, with its constants from the plan: the same
+/// operations in the same order (bit-identical).
+#[inline(always)]
+fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame) -> Wrench {
+    let (kt, kq) = k.model.at_density(frame.air.density);
+    let speed = k.speed.map_or(0.0, |i| effectors[i]);
+    let w2 = speed * speed.abs();
+    let force = k.axis * -(kt * w2);
+    let mut m = -frame.omega.cross(k.h_per_speed * speed);
+    if let (Some(rates), Some(s)) = (effector_rates, k.speed) {
+        m -= k.h_per_speed * rates[s];
+    }
+    Wrench::new(force, m + (k.axis * (k.spin_sign * (kq * w2)) + k.position.cross(force)))
 }
 
 /// An element-axes wrench about the element origin, plus `extra_moment` (body axes), as a

@@ -193,10 +193,11 @@ impl Aircraft {
             inertia_inv: inertia.inverse(),
             cg_datum_m: cg,
             effectors,
-            elements,
             rotors,
             actuator_mode,
             n_element_states,
+            kernels: super::plan::plan(&elements),
+            elements,
         })
     }
 }

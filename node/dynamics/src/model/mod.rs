@@ -3,6 +3,7 @@
 
 mod build;
 mod kinematics;
+pub(crate) mod plan;
 
 pub use build::BuildError;
 pub use kinematics::Pose;
@@ -139,6 +140,8 @@ pub struct Aircraft {
     pub actuator_mode: ActuatorMode,
     /// Total internal states of the element models (sum of [`Element::states`] lengths).
     pub n_element_states: usize,
+    /// The RK4 element loop prepared from `elements` at build time ([`plan`]).
+    pub(crate) kernels: Vec<plan::Kernel>,
 }
 
 impl Aircraft {

@@ -86,6 +86,16 @@ pub(crate) struct PreparedCoefficients {
 }
 
 impl PreparedCoefficients {
+    /// (k_T, k_Q) at density `rho`: scaled by ρ/ρ_ref when the file gives ρ_ref.
+    #[inline(always)]
+    pub(crate) fn at_density(&self, rho: f64) -> (f64, f64) {
+        let scale = match self.inv_rho_ref {
+            Some(inv) => rho * inv,
+            None => 1.0,
+        };
+        (self.kt * scale, self.kq * scale)
+    }
+
     #[inline]
     pub(crate) fn evaluate(
         &self,
@@ -94,12 +104,7 @@ impl PreparedCoefficients {
         op: &RotorOperating,
     ) -> AxialLoads {
         let rho = flow.air.density;
-        let scale = match self.inv_rho_ref {
-            Some(inv) => rho * inv,
-            None => 1.0,
-        };
-        let kt = self.kt * scale;
-        let kq = self.kq * scale;
+        let (kt, kq) = self.at_density(rho);
         let omega = if op.thrust_demand_n.is_finite() && kt != 0.0 {
             let r = op.thrust_demand_n / kt;
             r.signum() * r.abs().sqrt()

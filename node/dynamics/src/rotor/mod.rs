@@ -362,6 +362,14 @@ impl PreparedRotor {
         (a, w)
     }
 
+    /// The k_T Ω² model, when this rotor uses one (the engine's rotor kernel).
+    pub(crate) fn coefficients(&self) -> Option<&coefficient::PreparedCoefficients> {
+        match &self.model {
+            PreparedModel::Coefficients(m) => Some(m),
+            _ => None,
+        }
+    }
+
     /// The BEMT model, when this rotor uses one (analyses, diagnostics, fits).
     pub fn bemt(&self) -> Option<&bemt::PreparedBemt> {
         match &self.model {
