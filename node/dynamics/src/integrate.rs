@@ -28,21 +28,26 @@ impl Rk4 {
         let n = x.len();
         debug_assert_eq!(n, self.tmp.len());
         let [k1, k2, k3, k4] = &mut self.k;
+        let tmp = &mut self.tmp[..n];
+        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
+        let half = 0.5 * dt;
+        // Element-wise loops over equal-length slices (no bounds checks, vectorised); the
+        // same operations in the same order as the textbook form.
+        let stage = |tmp: &mut [f64], x: &[f64], k: &[f64], h: f64| {
+            for ((t, &xi), &ki) in tmp.iter_mut().zip(x).zip(k) {
+                *t = xi + h * ki;
+            }
+        };
         state_derivative(ac, x, u, env, k1);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * dt * k1[i];
-        }
-        state_derivative(ac, &self.tmp, u, env, k2);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * dt * k2[i];
-        }
-        state_derivative(ac, &self.tmp, u, env, k3);
-        for i in 0..n {
-            self.tmp[i] = x[i] + dt * k3[i];
-        }
-        state_derivative(ac, &self.tmp, u, env, k4);
-        for i in 0..n {
-            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        stage(tmp, x, k1, half);
+        state_derivative(ac, tmp, u, env, k2);
+        stage(tmp, x, k2, half);
+        state_derivative(ac, tmp, u, env, k3);
+        stage(tmp, x, k3, dt);
+        state_derivative(ac, tmp, u, env, k4);
+        let sixth = dt / 6.0;
+        for ((((xi, &a), &b), &c), &d) in x.iter_mut().zip(&*k1).zip(&*k2).zip(&*k3).zip(&*k4) {
+            *xi += sixth * (a + 2.0 * b + 2.0 * c + d);
         }
         normalize_quaternion(x);
     }

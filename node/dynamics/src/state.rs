@@ -31,6 +31,8 @@ impl RigidBody {
 
     #[inline]
     pub fn read(x: &[f64]) -> Self {
+        // One length check for the 13 reads.
+        let x = &x[..RIGID_STATES];
         Self {
             position_ned: DVec3::new(x[POS], x[POS + 1], x[POS + 2]),
             velocity_body: DVec3::new(x[VEL], x[VEL + 1], x[VEL + 2]),
