@@ -126,6 +126,7 @@ pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &A
         "fcs" => crate::fcs::run(ctx, file, stop)?.to_string(),
         "allocation" => crate::allocation::run(ctx, file, stop)?.to_string(),
         "actuators" => crate::actuators::run(ctx, file, stop)?.to_string(),
+        "recorder" => crate::recorder::run(ctx, session, stop)?.to_string(),
         other => {
             return Err(BridgeError::File {
                 path: "command line".into(),

@@ -29,6 +29,7 @@ pub mod io;
 pub mod launch;
 pub mod laws;
 pub mod pilot;
+pub mod recorder;
 pub mod session;
 
 pub use context::{BridgeContext, LoadedAircraft};

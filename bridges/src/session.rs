@@ -175,14 +175,30 @@ impl Default for NodeOptions {
     }
 }
 
-/// `[recording]`: the MCAP recorder (issue 6).
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+/// `[recording]`: the MCAP recorder (issue 6, `recorder` module, docs/recording.md).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordingOptions {
     /// Record the session.
     pub enabled: bool,
     /// The MCAP file (relative to the session file; default `<output_dir>/<name>.mcap`).
     pub path: Option<PathBuf>,
+    /// Longest time between two flushes (the current chunk closed and written out), s of
+    /// wall-clock time: what a killed recorder can lose at most.
+    pub flush_s: f64,
+    /// Foxglove pose channels: one pose every n-th AircraftState step (0: none).
+    pub pose_every: u64,
+    /// zstd level of the chunks (1 fastest; 0 = zstd's default, 3).
+    pub zstd_level: u32,
+    /// Receive-queue depth of the recorder's subscribers on zenoh and in-process (iceoryx2:
+    /// the session's `[transport] queue_depth`, a property of the service every process shares).
+    pub queue_depth: usize,
+}
+
+impl Default for RecordingOptions {
+    fn default() -> Self {
+        RecordingOptions { enabled: false, path: None, flush_s: 0.5, pose_every: 10, zstd_level: 1, queue_depth: 4096 }
+    }
 }
 
 /// `[processes.NAME]`: how the launcher runs one process.
@@ -407,6 +423,12 @@ impl Session {
         }
         if file.transport.kind == TransportName::Zenoh && file.transport.base_port < 1024 {
             return Err(err("transport", "base_port", format!("{} is a privileged port; use 1024 or above", file.transport.base_port)));
+        }
+        if !positive(file.recording.flush_s) {
+            return Err(err("recording", "flush_s", format!("{} must be a positive number of seconds", file.recording.flush_s)));
+        }
+        if file.recording.queue_depth == 0 {
+            return Err(err("recording", "queue_depth", "must be at least 1".into()));
         }
         if !["hold", "idle", "trim"].contains(&file.node.failsafe.as_str()) {
             return Err(err("node", "failsafe", format!("unknown failsafe `{}` (hold, idle or trim)", file.node.failsafe)));

@@ -13,6 +13,7 @@ mod linearize;
 mod optimal;
 mod node;
 mod plot;
+mod recording;
 mod scatter;
 mod schema;
 mod simulate;
@@ -51,6 +52,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Run the fixed-step flight-dynamics node on the bus (same flags as `vtol-node`).
     Node(node::Args),
+    /// MCAP recordings of sessions: `info FILE` (channels, counts, durations, metadata), `repair FILE` (rewrite a truncated one complete).
+    Recording(recording::Args),
     /// Fit the 13-parameter analytic airfoil to a polar file (parameters, residuals, PNG).
     FitAirfoil(fit_airfoil::Args),
 }
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(&a),
         Command::Node(a) => node::run(&a),
         Command::FitAirfoil(a) => fit_airfoil::run(&a),
+        Command::Recording(a) => recording::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

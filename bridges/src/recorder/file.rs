@@ -1,0 +1,334 @@
+//! Reading recordings back, complete or not: a linear scan of the data section record by
+//! record, chunks decompressed, up to the first damaged or truncated record (what a recorder
+//! killed mid-chunk leaves: the chunk it was filling has a placeholder length), then
+//! [`summarize`] (`vtol recording info`) and [`repair`] (`vtol recording repair`: rewrite
+//! what was recovered as a complete, indexed file).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use mcap::read::{ChunkReader, LinearReader, Options};
+use mcap::records::{self, Record};
+use serde::Serialize;
+
+use crate::BridgeError;
+
+/// One record of interest met by [`scan`].
+pub enum Item<'a> {
+    /// A schema.
+    Schema {
+        /// Id, name, encoding.
+        header: records::SchemaHeader,
+        /// Schema text.
+        data: &'a [u8],
+    },
+    /// A channel.
+    Channel(records::Channel),
+    /// A message.
+    Message {
+        /// Channel, sequence, times.
+        header: records::MessageHeader,
+        /// Payload.
+        data: &'a [u8],
+    },
+    /// A metadata record.
+    Metadata(records::Metadata),
+    /// An attachment.
+    Attachment {
+        /// Name, media type, times.
+        header: records::AttachmentHeader,
+        /// Content.
+        data: &'a [u8],
+    },
+}
+
+/// How a [`scan`] ended.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ScanEnd {
+    /// The data section ended with its DataEnd record (not truncated).
+    pub data_end: bool,
+    /// The error that stopped the scan early (truncation, damage), if any.
+    pub stopped_by: Option<String>,
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> BridgeError {
+    BridgeError::Io { path: path.display().to_string(), why: e.to_string() }
+}
+
+/// Scans `buf` (a whole MCAP file, perhaps truncated) from the start and calls `visit` for
+/// every schema, channel, message, metadata and attachment record, in file order, until the
+/// DataEnd record or the first record that cannot be read.
+pub fn scan(buf: &[u8], visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeError>) -> Result<ScanEnd, BridgeError> {
+    let reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
+        .map_err(|e| BridgeError::Io { path: "recording".into(), why: format!("not an MCAP file: {e}") })?;
+    let mut end = ScanEnd::default();
+    for record in reader {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                end.stopped_by = Some(e.to_string());
+                break;
+            }
+        };
+        match record {
+            Record::Chunk { header, data } => {
+                // Decode the whole chunk before handing any of it out: a chunk is written
+                // out whole, so a damaged one is dropped whole.
+                let mut inner = Vec::new();
+                let chunk = match ChunkReader::new(header, &data) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        end.stopped_by = Some(format!("chunk: {e}"));
+                        break;
+                    }
+                };
+                let mut bad = None;
+                for r in chunk {
+                    match r {
+                        Ok(r) => inner.push(r),
+                        Err(e) => {
+                            bad = Some(format!("chunk: {e}"));
+                            break;
+                        }
+                    }
+                }
+                if bad.is_some() {
+                    end.stopped_by = bad;
+                    break;
+                }
+                for r in inner {
+                    visit_record(r, visit)?;
+                }
+            }
+            Record::DataEnd(_) => {
+                end.data_end = true;
+                break;
+            }
+            other => visit_record(other, visit)?,
+        }
+    }
+    Ok(end)
+}
+
+fn visit_record(r: Record<'_>, visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeError>) -> Result<(), BridgeError> {
+    match r {
+        Record::Schema { header, data } => visit(Item::Schema { header, data: &data }),
+        Record::Channel(c) => visit(Item::Channel(c)),
+        Record::Message { header, data } => visit(Item::Message { header, data: &data }),
+        Record::Metadata(m) => visit(Item::Metadata(m)),
+        Record::Attachment { header, data, .. } => visit(Item::Attachment { header, data: &data }),
+        _ => Ok(()),
+    }
+}
+
+/// Reads a whole file.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, BridgeError> {
+    std::fs::read(path).map_err(|e| io_err(path, e))
+}
+
+/// True if the file ends with a footer and its summary section can be read: a stock indexed
+/// reader opens it.
+pub fn is_complete(buf: &[u8]) -> bool {
+    matches!(mcap::Summary::read(buf), Ok(Some(s)) if !s.chunk_indexes.is_empty() || s.stats.as_ref().is_some_and(|st| st.message_count == 0))
+}
+
+/// One channel of a recording.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ChannelSummary {
+    /// Channel id.
+    pub id: u16,
+    /// Topic.
+    pub topic: String,
+    /// Schema name.
+    pub schema: String,
+    /// Message encoding.
+    pub encoding: String,
+    /// Messages.
+    pub messages: u64,
+    /// First and last log time, ns.
+    pub log_time_ns: Option<(u64, u64)>,
+    /// First and last publish time, ns.
+    pub publish_time_ns: Option<(u64, u64)>,
+}
+
+/// What `vtol recording info` shows.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RecordingSummary {
+    /// The file has its summary section and footer (an indexed reader opens it).
+    pub complete: bool,
+    /// How the linear scan ended.
+    pub scan: ScanEnd,
+    /// Channels, by id.
+    pub channels: Vec<ChannelSummary>,
+    /// Messages, all channels.
+    pub messages: u64,
+    /// Wall-clock span (last − first log time), s.
+    pub wall_duration_s: f64,
+    /// Simulated span (last − first publish time of the bus channels), s.
+    pub sim_duration_s: f64,
+    /// Metadata records, by name (a name met twice keeps the last).
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Attachments: (name, media type, bytes).
+    pub attachments: Vec<(String, String, usize)>,
+    /// File size, bytes.
+    pub file_bytes: u64,
+}
+
+fn span(r: &mut Option<(u64, u64)>, t: u64) {
+    *r = Some(match *r {
+        None => (t, t),
+        Some((a, b)) => (a.min(t), b.max(t)),
+    });
+}
+
+/// Summarises a recording (complete or truncated).
+pub fn summarize(buf: &[u8]) -> Result<RecordingSummary, BridgeError> {
+    let mut s = RecordingSummary { complete: is_complete(buf), file_bytes: buf.len() as u64, ..Default::default() };
+    let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
+    let mut channels: BTreeMap<u16, ChannelSummary> = BTreeMap::new();
+    s.scan = scan(buf, &mut |item| {
+        match item {
+            Item::Schema { header, .. } => {
+                schemas.insert(header.id, header.name);
+            }
+            Item::Channel(c) => {
+                channels.entry(c.id).or_insert_with(|| ChannelSummary {
+                    id: c.id,
+                    topic: c.topic.clone(),
+                    schema: schemas.get(&c.schema_id).cloned().unwrap_or_default(),
+                    encoding: c.message_encoding.clone(),
+                    ..Default::default()
+                });
+            }
+            Item::Message { header, .. } => {
+                if let Some(c) = channels.get_mut(&header.channel_id) {
+                    c.messages += 1;
+                    span(&mut c.log_time_ns, header.log_time);
+                    span(&mut c.publish_time_ns, header.publish_time);
+                }
+            }
+            Item::Metadata(m) => {
+                s.metadata.insert(m.name, m.metadata);
+            }
+            Item::Attachment { header, data } => s.attachments.push((header.name, header.media_type, data.len())),
+        }
+        Ok(())
+    })?;
+    let mut log = None;
+    let mut publish = None;
+    for c in channels.values() {
+        if let Some((a, b)) = c.log_time_ns {
+            span(&mut log, a);
+            span(&mut log, b);
+        }
+        if let (Some((a, b)), "cdr") = (c.publish_time_ns, c.encoding.as_str()) {
+            span(&mut publish, a);
+            span(&mut publish, b);
+        }
+    }
+    let secs = |r: Option<(u64, u64)>| r.map(|(a, b)| (b - a) as f64 * 1e-9).unwrap_or(0.0);
+    s.wall_duration_s = secs(log);
+    s.sim_duration_s = secs(publish);
+    s.messages = channels.values().map(|c| c.messages).sum();
+    s.channels = channels.into_values().collect();
+    Ok(s)
+}
+
+/// What [`repair`] did.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RepairReport {
+    /// Messages recovered and written.
+    pub messages: u64,
+    /// Channels written.
+    pub channels: usize,
+    /// Metadata records written (plus the `repair` record).
+    pub metadata: usize,
+    /// Attachments written.
+    pub attachments: usize,
+    /// How the scan of the input ended.
+    pub scan: ScanEnd,
+}
+
+impl std::fmt::Display for RepairReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "recovered {} messages on {} channels, {} metadata records, {} attachments",
+            self.messages, self.channels, self.metadata, self.attachments
+        )?;
+        match &self.scan.stopped_by {
+            Some(why) => write!(f, "; input truncated or damaged after that ({why})"),
+            None => write!(f, "; input read to its end"),
+        }
+    }
+}
+
+/// Rewrites what [`scan`] recovers from `input` as a complete, indexed MCAP file at `output`
+/// (same schema and channel ids, same message times and order, metadata and attachments), with
+/// a metadata record `repair` saying what was recovered.
+pub fn repair(input: &[u8], output: &Path) -> Result<RepairReport, BridgeError> {
+    let err = |e: mcap::McapError| io_err(output, e);
+    let profile = header_profile(input).unwrap_or_default();
+    let file = File::create(output).map_err(|e| io_err(output, e))?;
+    let mut w = mcap::WriteOptions::new()
+        .profile(profile)
+        .library(concat!("vtol-bridges ", env!("CARGO_PKG_VERSION"), " (repair)"))
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_threads(0)
+        .create(BufWriter::new(file))
+        .map_err(err)?;
+    let mut report = RepairReport::default();
+    report.scan = scan(input, &mut |item| {
+        match item {
+            Item::Schema { header, data } => {
+                w.add_schema_with_id(header.id, &header.name, &header.encoding, data).map_err(err)?;
+            }
+            Item::Channel(c) => {
+                w.add_channel_with_id(c.id, c.schema_id, &c.topic, &c.message_encoding, &c.metadata).map_err(err)?;
+                report.channels += 1;
+            }
+            Item::Message { header, data } => {
+                w.write_to_known_channel(&header, data).map_err(err)?;
+                report.messages += 1;
+            }
+            Item::Metadata(m) => {
+                w.write_metadata(&m).map_err(err)?;
+                report.metadata += 1;
+            }
+            Item::Attachment { header, data } => {
+                let a = mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name,
+                    media_type: header.media_type,
+                    data: std::borrow::Cow::Borrowed(data),
+                };
+                w.attach(&a).map_err(err)?;
+                report.attachments += 1;
+            }
+        }
+        Ok(())
+    })?;
+    let mut note = BTreeMap::from([
+        ("recovered_messages".to_string(), report.messages.to_string()),
+        ("input_complete".to_string(), report.scan.data_end.to_string()),
+    ]);
+    if let Some(why) = &report.scan.stopped_by {
+        note.insert("stopped_by".into(), why.clone());
+    }
+    w.write_metadata(&records::Metadata { name: "repair".into(), metadata: note }).map_err(err)?;
+    w.finish().map_err(err)?;
+    let mut out = w.into_inner();
+    std::io::Write::flush(&mut out).map_err(|e| io_err(output, e))?;
+    Ok(report)
+}
+
+fn header_profile(buf: &[u8]) -> Option<String> {
+    let mut reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into()).ok()?;
+    match reader.next()? {
+        Ok(Record::Header(h)) => Some(h.profile),
+        _ => None,
+    }
+}
