@@ -28,6 +28,7 @@ pub mod fcs;
 pub mod io;
 pub mod launch;
 pub mod laws;
+pub mod monitor;
 pub mod pilot;
 pub mod recorder;
 pub mod session;

@@ -5,6 +5,7 @@
 
 mod aircraft;
 mod attainable;
+mod bridge;
 mod check;
 mod fit_airfoil;
 mod format;
@@ -14,6 +15,7 @@ mod optimal;
 mod node;
 mod plot;
 mod recording;
+mod run;
 mod scatter;
 mod schema;
 mod simulate;
@@ -52,6 +54,11 @@ enum Command {
     Simulate(simulate::Args),
     /// Run the fixed-step flight-dynamics node on the bus (same flags as `vtol-node`).
     Node(node::Args),
+    /// Run an ESSENCE session: node, pilot, FCS, allocation, actuators (and recorder) as
+    /// separate processes; summary, summary.json and a PNG of commands against responses.
+    Run(run::Args),
+    /// Run one bridge of a session (what `vtol run` starts).
+    Bridge(bridge::Args),
     /// MCAP recordings of sessions: `info FILE` (channels, counts, durations, metadata), `repair FILE` (rewrite a truncated one complete).
     Recording(recording::Args),
     /// Fit the 13-parameter analytic airfoil to a polar file (parameters, residuals, PNG).
@@ -72,6 +79,8 @@ fn main() -> ExitCode {
         Command::Node(a) => node::run(&a),
         Command::FitAirfoil(a) => fit_airfoil::run(&a),
         Command::Recording(a) => recording::run(&a),
+        Command::Run(a) => run::run(&a),
+        Command::Bridge(a) => bridge::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

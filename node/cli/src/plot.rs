@@ -146,3 +146,65 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// One panel of a [`panel_plot`]: curves sharing a y axis.
+pub struct Panel {
+    pub title: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+/// Panels stacked vertically sharing the x axis (time histories, like the paper's
+/// Figure 25); lines only, no markers.
+pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
+    let text = font_available();
+    let err = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let height = 60 + 260 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (1100, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let root = if text { root.titled(title, (FAMILY, 26)).map_err(|e| err(&e))? } else { root };
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    let (x0, x1) = range(panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))), false);
+    for (panel, area) in panels.iter().zip(areas.iter()) {
+        let (y0, y1) = range(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), true);
+        let mut builder = ChartBuilder::on(area);
+        builder.margin(12);
+        if text {
+            builder.caption(&panel.title, (FAMILY, 20)).x_label_area_size(35).y_label_area_size(70);
+        } else {
+            builder.x_label_area_size(5).y_label_area_size(5);
+        }
+        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?;
+        {
+            let mut mesh = chart.configure_mesh();
+            if text {
+                mesh.x_desc(x_label).y_desc(panel.y_label.as_str()).label_style((FAMILY, 15)).axis_desc_style((FAMILY, 16));
+            } else {
+                mesh.x_labels(0).y_labels(0);
+            }
+            mesh.draw().map_err(|e| err(&e))?;
+        }
+        for (i, s) in panel.series.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            let line = chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))
+                .map_err(|e| err(&e))?;
+            if text {
+                line.label(s.name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+        }
+        if text && !panel.series.is_empty() {
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 14))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}

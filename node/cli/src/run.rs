@@ -1,0 +1,655 @@
+//! `vtol run SESSION`: starts every process of an ESSENCE session (node, pilot, FCS,
+//! allocation, actuators, recorder), waits until all report, runs it, supervises them
+//! (a crashed process is reported, and restarted if the session says so), shows progress,
+//! stops every process it started, then prints the summary and writes `summary.json` and a
+//! PNG of commands against responses (the paper's Figure 25) into the output directory.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Context, Result};
+use serde::Serialize;
+use vtol_bridges::launch::{self, BRIDGES};
+use vtol_bridges::laws::{Axis, CommandScaling};
+use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
+use vtol_bridges::session::{Placement, Session, TransportName};
+use vtol_messages::bus::mesh_endpoints;
+use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
+
+use crate::plot::{panel_plot, Panel, Series};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The session file (TOML, e.g. sessions/default.toml).
+    pub session: PathBuf,
+    /// Session name instead of the file's (topics vtol/<name>/; sessions side by side).
+    #[arg(long)]
+    pub session_name: Option<String>,
+    /// Transport instead of the file's: iceoryx2, zenoh or inprocess.
+    #[arg(long)]
+    pub transport: Option<String>,
+    /// zenoh: first loopback port of the session's full mesh instead of the file's.
+    #[arg(long)]
+    pub base_port: Option<u16>,
+    /// Pacing instead of the file's: lockstep, realtime or free.
+    #[arg(long)]
+    pub pacing: Option<String>,
+    /// Simulated duration instead of the file's, s.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// CPU placement instead of the file's: one_core or unpinned.
+    #[arg(long)]
+    pub cpu: Option<String>,
+    /// Where logs, summary.json and the PNG go (default runs/<session name>).
+    #[arg(long)]
+    pub output_dir: Option<PathBuf>,
+    /// No progress lines.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The summary written to `summary.json`.
+#[derive(Serialize)]
+pub struct RunSummary {
+    pub session: String,
+    pub session_file: String,
+    pub aircraft: String,
+    pub transport: String,
+    pub pacing: String,
+    pub placement: String,
+    pub dt_s: f64,
+    pub duration_s: f64,
+    pub steps_expected: u64,
+    pub completed: bool,
+    pub sim_time_s: f64,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+    pub steps_per_s: f64,
+    pub tracking: Vec<CommandReport>,
+    pub all_commands_pass: bool,
+    pub failures: Vec<FailureReport>,
+    pub processes: Vec<ProcessHealth>,
+    pub deadline_misses: u64,
+    pub skipped_steps: u64,
+    pub lateness_max_s: f64,
+    pub rejected_total: u64,
+    pub events: Vec<String>,
+    pub restarts: Vec<(String, u32)>,
+    pub png: Option<String>,
+    /// The position of the first state and of the last, NED, m.
+    pub first_position_ned: [f64; 3],
+    pub last_position_ned: [f64; 3],
+    /// Hash of every recorded state (position, velocity, attitude, rates; bit patterns):
+    /// equal hashes = bit-identical state streams.
+    pub state_stream_hash: String,
+    pub states_received: usize,
+}
+
+fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
+    let f = &mut session.file;
+    if let Some(n) = &a.session_name {
+        vtol_messages::Session::new(n).map_err(|e| anyhow!("--session-name: {e}"))?;
+        f.name = n.clone();
+    }
+    if let Some(t) = &a.transport {
+        f.transport.kind = launch::transport_name(t).map_err(|e| anyhow!("--transport: {e}"))?;
+    }
+    if let Some(p) = a.base_port {
+        f.transport.base_port = p;
+    }
+    if let Some(p) = &a.pacing {
+        f.pacing = launch::pacing_name(p).map_err(|e| anyhow!("--pacing: {e}"))?;
+    }
+    if let Some(d) = a.duration_s {
+        if !(d.is_finite() && d > 0.0) {
+            bail!("--duration-s {d} must be positive");
+        }
+        f.duration_s = d;
+    }
+    if let Some(c) = &a.cpu {
+        f.cpu.placement = match c.as_str() {
+            "one_core" => Placement::OneCore,
+            "unpinned" => Placement::Unpinned,
+            other => bail!("--cpu: unknown placement `{other}` (one_core or unpinned)"),
+        };
+    }
+    Ok(())
+}
+
+/// The enabled processes in port order: node, bridges, recorder.
+fn enabled(session: &Session) -> Vec<&'static str> {
+    let mut names = vec!["node"];
+    names.extend(BRIDGES.iter().copied().filter(|b| session.process(b).is_some_and(|p| p.enabled)));
+    if session.process("recorder").is_some_and(|p| p.enabled) {
+        names.push("recorder");
+    }
+    names
+}
+
+fn node_args(session: &Session, listen: &[String], connect: &[String]) -> Vec<String> {
+    let f = &session.file;
+    let mut a: Vec<String> = vec![
+        "node".into(),
+        "--aircraft".into(),
+        f.aircraft.display().to_string(),
+        "--session".into(),
+        f.name.clone(),
+        "--name".into(),
+        "node".into(),
+        "--transport".into(),
+        f.transport.kind.name().into(),
+        "--pacing".into(),
+        f.pacing.name().into(),
+        "--dt".into(),
+        f.dt_s.to_string(),
+        "--realtime-factor".into(),
+        f.realtime_factor.to_string(),
+        "--actuators".into(),
+        "external".into(),
+        "--airspeed".into(),
+        f.initial.airspeed_m_s.to_string(),
+        "--climb-rate".into(),
+        f.initial.climb_rate_m_s.to_string(),
+        "--altitude".into(),
+        f.initial.altitude_m.to_string(),
+        "--steps".into(),
+        session.steps().to_string(),
+        "--failsafe".into(),
+        f.node.failsafe.clone(),
+        "--timeout".into(),
+        f.node.command_timeout_s.to_string(),
+        "--state-every".into(),
+        f.node.state_every.to_string(),
+        "--loads-every".into(),
+        f.node.loads_every.to_string(),
+    ];
+    if let Some(q) = f.transport.queue_depth {
+        a.extend(["--queue-depth".into(), q.to_string()]);
+    }
+    for s in &f.set {
+        a.extend(["--set".into(), s.clone()]);
+    }
+    for l in listen {
+        a.extend(["--listen".into(), l.clone()]);
+    }
+    for c in connect {
+        a.extend(["--connect".into(), c.clone()]);
+    }
+    a
+}
+
+fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[String]) -> Vec<String> {
+    let f = &session.file;
+    let mut a: Vec<String> = vec![
+        "bridge".into(),
+        name.into(),
+        "--session-file".into(),
+        session.path.display().to_string(),
+        "--session-name".into(),
+        f.name.clone(),
+        "--transport".into(),
+        f.transport.kind.name().into(),
+        "--pacing".into(),
+        f.pacing.name().into(),
+    ];
+    for l in listen {
+        a.extend(["--listen".into(), l.clone()]);
+    }
+    for c in connect {
+        a.extend(["--connect".into(), c.clone()]);
+    }
+    a
+}
+
+/// The zenoh endpoints of process `index` of `count` (the monitor is the last).
+fn endpoints(session: &Session, index: usize, count: usize) -> (Vec<String>, Vec<String>) {
+    if session.file.transport.kind == TransportName::Zenoh {
+        mesh_endpoints(session.file.transport.base_port, index, count)
+    } else {
+        (Vec::new(), Vec::new())
+    }
+}
+
+/// Checks the files the session names before anything starts.
+fn check_files(session: &Session) -> Result<()> {
+    let ctx = launch::context(session, "check", &[], &[])?;
+    let aircraft = ctx.load_aircraft()?;
+    let _ = &aircraft; // pilot script check: wired once pilot::check_script exists
+    Ok(())
+}
+
+/// Processes run as threads (in-process transport).
+struct Threads {
+    stop: Arc<AtomicBool>,
+    handles: Vec<(String, std::thread::JoinHandle<Result<String>>)>,
+}
+
+fn start_threads(session: &Session, names: &[&'static str]) -> Result<Threads> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut handles = Vec::new();
+    for &name in names {
+        let stop_flag = stop.clone();
+        let s = session.clone();
+        let node_cfg = if name == "node" {
+            let a = node_args(session, &[], &[]);
+            let mut argv = vec!["vtol-node".to_string()];
+            argv.extend(a.into_iter().skip(1));
+            Some(parse_node_config(&argv)?)
+        } else {
+            None
+        };
+        let h = std::thread::Builder::new().name(name.to_string()).spawn(move || -> Result<String> {
+            if let Some(cfg) = node_cfg {
+                let summary = vtol_node::run_until(cfg, &stop_flag).map_err(|e| anyhow!("node: {e}"))?;
+                Ok(format!("{summary}"))
+            } else {
+                let ctx = launch::context(&s, name, &[], &[])?;
+                Ok(launch::run_bridge(name, &s, &ctx, &stop_flag)?)
+            }
+        })?;
+        handles.push((name.to_string(), h));
+    }
+    Ok(Threads { stop, handles })
+}
+
+fn parse_node_config(argv: &[String]) -> Result<vtol_node::NodeConfig> {
+    use clap::Parser;
+    #[derive(clap::Parser)]
+    struct NodeCli {
+        #[command(flatten)]
+        node: vtol_node::cli::NodeArgs,
+    }
+    let cli = NodeCli::try_parse_from(argv).map_err(|e| anyhow!("node arguments: {e}"))?;
+    cli.node.to_config().map_err(|e| anyhow!("{e}"))
+}
+
+fn state_hash(samples: &[monitor::Sample]) -> String {
+    // FNV-1a 64 over the bit patterns: cheap, stable, enough to compare two runs.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for s in samples {
+        for v in s.euler.iter().chain(&s.rates).chain(&s.velocity_ned).chain(&s.position_ned).chain([&s.t]) {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    format!("{h:016x}")
+}
+
+pub fn run(a: &Args) -> Result<()> {
+    let mut session = Session::load(&a.session)?;
+    apply_overrides(&mut session, a)?;
+    check_files(&session)?;
+    let f = session.file.clone();
+    let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&f.name));
+    std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
+    let names = enabled(&session);
+    let count = names.len() + 1;
+    let mut processes: Vec<&str> = names.clone();
+    processes.retain(|n| *n != "recorder");
+    let exe = std::env::current_exe().context("cannot find the vtol executable")?;
+    let core = match f.cpu.placement {
+        Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
+        Placement::Unpinned => None,
+    };
+    println!(
+        "vtol run: session {} ({}), {} over {}, {} pacing, dt {} s, {} s; processes {}; {}",
+        f.name,
+        session.path.display(),
+        f.aircraft.display(),
+        f.transport.kind.name(),
+        f.pacing.name(),
+        f.dt_s,
+        f.duration_s,
+        names.join(", "),
+        match core {
+            Some(c) => format!("all on core {c} (a lockstep ring is ~4x faster on one core here)"),
+            None => "unpinned".into(),
+        }
+    );
+    // The monitor joins first so that it hears every process's first Health.
+    let (ml, mc) = endpoints(&session, count - 1, count);
+    let mctx = launch::context(&session, "monitor", &ml, &mc)?;
+    if let Some(c) = core {
+        // The monitor shares the loop's core too: it wakes on every state.
+        let _ = supervisor::pin(std::process::id(), c);
+    }
+    let mut mon = Monitor::new(&mctx, &f, &processes)?;
+    let wall0 = Instant::now();
+    let mut events_log = Vec::new();
+    let mut sup = None;
+    let mut threads = None;
+    if f.transport.kind == TransportName::InProcess {
+        threads = Some(start_threads(&session, &names)?);
+    } else {
+        let specs = names
+            .iter()
+            .enumerate()
+            .map(|(i, &name)| {
+                let (l, c) = endpoints(&session, i, count);
+                let opts = session.process(name).unwrap_or_default();
+                ProcessSpec {
+                    name: name.to_string(),
+                    program: exe.clone(),
+                    args: if name == "node" { node_args(&session, &l, &c) } else { bridge_args(&session, name, &l, &c) },
+                    cpu: opts.cpu.or(core),
+                    restart: opts.restart,
+                    max_restarts: f.supervision.max_restarts,
+                    log: Some(out.join("logs").join(format!("{name}.log"))),
+                }
+            })
+            .collect();
+        sup = Some(Supervisor::start(specs)?);
+    }
+    let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &out);
+    // Stop everything, whatever happened.
+    let mut ended = Vec::new();
+    if let Some(s) = sup.as_mut() {
+        ended = s.stop_all(Duration::from_secs(3));
+    }
+    if let Some(t) = threads {
+        t.stop.store(true, Ordering::SeqCst);
+        for (name, h) in t.handles {
+            match h.join() {
+                Ok(Ok(report)) => events_log.push(format!("{name}: {report}")),
+                Ok(Err(e)) => events_log.push(format!("{name} failed: {e:#}")),
+                Err(_) => events_log.push(format!("{name} panicked")),
+            }
+        }
+    }
+    for (name, how) in ended {
+        events_log.push(format!("{name} stopped ({how})"));
+    }
+    if f.transport.kind == TransportName::Iceoryx2 {
+        vtol_messages::bus::cleanup_dead_iceoryx2_nodes();
+    }
+    let completed = result?;
+    let restarts = names.iter().map(|n| (n.to_string(), sup.as_ref().map_or(0, |s| s.restarts(n)))).collect();
+    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, &out, core)
+}
+
+/// Waits for every process, then until the node has run every step (or stopped). Returns
+/// whether the session ran to its end.
+fn supervise(
+    session: &Session,
+    a: &Args,
+    mon: &mut Monitor,
+    mut sup: Option<&mut Supervisor>,
+    threads: Option<&Threads>,
+    events: &mut Vec<String>,
+    out: &Path,
+) -> Result<bool> {
+    let f = &session.file;
+    let say = |quiet: bool, line: &str| {
+        if !quiet {
+            println!("{line}");
+        }
+    };
+    let pid_dir = out.join("pids");
+    let _ = std::fs::create_dir_all(&pid_dir);
+    let handle_events = |sup: &mut Option<&mut Supervisor>, events: &mut Vec<String>| -> bool {
+        let mut node_done = false;
+        if let Some(s) = sup.as_deref_mut() {
+            for e in s.poll() {
+                let line = match &e {
+                    Event::Started { name, pid, restart } => {
+                        let _ = std::fs::write(pid_dir.join(name), pid.to_string());
+                        if *restart == 0 {
+                            format!("started {name} (pid {pid})")
+                        } else {
+                            format!("restarted {name} (pid {pid}, restart {restart})")
+                        }
+                    }
+                    Event::Exited { name, pid, status, success } => {
+                        if name == "node" {
+                            node_done = true;
+                        }
+                        let log = out.join("logs").join(format!("{name}.log"));
+                        let tail = std::fs::read_to_string(&log)
+                            .map(|t| t.lines().rev().take(3).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" | "))
+                            .unwrap_or_default();
+                        format!(
+                            "{name} (pid {pid}) exited: {status}{}{}",
+                            if *success { "" } else { " — CRASHED" },
+                            if tail.is_empty() { String::new() } else { format!("; log: {tail}") }
+                        )
+                    }
+                };
+                println!("{line}");
+                events.push(line);
+            }
+        }
+        if let Some(t) = threads {
+            if t.handles.iter().any(|(n, h)| n == "node" && h.is_finished()) {
+                node_done = true;
+            }
+        }
+        node_done
+    };
+    // Start-up: every process reports Health.
+    let deadline = Instant::now() + Duration::from_secs_f64(f.supervision.connect_timeout_s);
+    loop {
+        mon.poll(Duration::from_millis(20))?;
+        if handle_events(&mut sup, events) {
+            bail!("the node stopped during start-up (see {}/logs/node.log)", out.display());
+        }
+        let missing = mon.missing();
+        if missing.is_empty() {
+            break;
+        }
+        if Instant::now() >= deadline {
+            bail!(
+                "no Health from {} within {} s of start (see the logs in {}/logs)",
+                missing.join(", "),
+                f.supervision.connect_timeout_s,
+                out.display()
+            );
+        }
+    }
+    say(a.quiet, "all processes connected");
+    let max_wall = if f.supervision.max_wall_s > 0.0 {
+        f.supervision.max_wall_s
+    } else if f.pacing == vtol_bridges::session::PacingName::Realtime {
+        10.0 * f.duration_s / f.realtime_factor + 30.0
+    } else {
+        600.0
+    };
+    let run_deadline = Instant::now() + Duration::from_secs_f64(max_wall);
+    let mut next_progress = Instant::now() + Duration::from_secs_f64(f.supervision.progress_s);
+    loop {
+        mon.poll(Duration::from_millis(20))?;
+        if handle_events(&mut sup, events) {
+            // Let the last messages in.
+            let until = Instant::now() + Duration::from_millis(200);
+            while Instant::now() < until {
+                mon.poll(Duration::from_millis(20))?;
+            }
+            break;
+        }
+        if Instant::now() >= next_progress {
+            next_progress += Duration::from_secs_f64(f.supervision.progress_s);
+            let states: Vec<String> = mon.processes().values().map(|p| format!("{} {}", p.name, p.state)).collect();
+            say(
+                a.quiet,
+                &format!(
+                    "[{:7.2} s / {:.1} s] real-time factor {:6.2} | {}",
+                    mon.sim_time(),
+                    f.duration_s,
+                    mon.realtime_factor(),
+                    states.join(" · ")
+                ),
+            );
+        }
+        if Instant::now() >= run_deadline {
+            events.push(format!("stopped after the wall-clock limit of {max_wall:.0} s"));
+            println!("vtol run: wall-clock limit of {max_wall:.0} s reached; stopping");
+            return Ok(false);
+        }
+    }
+    let end = (session.steps() as f64) * f.dt_s;
+    Ok(mon.sim_time() >= end - 0.5 * f.dt_s)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarize(
+    session: &Session,
+    mon: &mut Monitor,
+    completed: bool,
+    wall: Duration,
+    events: Vec<String>,
+    restarts: Vec<(String, u32)>,
+    out: &Path,
+    core: Option<usize>,
+) -> Result<()> {
+    mon.settle_commands();
+    let f = &session.file;
+    let tracking = mon.tracking();
+    let failures: Vec<FailureReport> = mon
+        .failures
+        .clone()
+        .iter()
+        .filter_map(|&(i, step)| monitor::failure_deviation(&mon.samples, &mon.effector_name(i), step as f64 * f.dt_s, 10.0))
+        .collect();
+    let procs: Vec<ProcessHealth> = mon.processes().values().cloned().collect();
+    let node = mon.processes().get("node");
+    let sim = mon.sim_time();
+    let wall_s = wall.as_secs_f64();
+    let png = out.join(format!("{}.png", f.name));
+    let png_ok = match plot_session(&png, session, mon) {
+        Ok(()) => Some(png.display().to_string()),
+        Err(e) => {
+            eprintln!("warning: no plot: {e:#}");
+            None
+        }
+    };
+    let summary = RunSummary {
+        session: f.name.clone(),
+        session_file: session.path.display().to_string(),
+        aircraft: f.aircraft.display().to_string(),
+        transport: f.transport.kind.name().into(),
+        pacing: f.pacing.name().into(),
+        placement: core.map_or("unpinned".into(), |c| format!("core {c}")),
+        dt_s: f.dt_s,
+        duration_s: f.duration_s,
+        steps_expected: session.steps(),
+        completed,
+        sim_time_s: sim,
+        wall_s,
+        realtime_factor: sim / wall_s.max(1e-9),
+        steps_per_s: mon.samples.len() as f64 / wall_s.max(1e-9),
+        all_commands_pass: tracking.iter().all(|t| t.pass),
+        tracking,
+        failures,
+        deadline_misses: node.map_or(0, |n| n.overruns),
+        skipped_steps: node.map_or(0, |n| n.skipped_steps),
+        lateness_max_s: node.map_or(0.0, |n| n.lateness_max_s),
+        rejected_total: procs.iter().map(|p| p.rejected.values().sum::<u64>()).sum(),
+        processes: procs,
+        events,
+        restarts,
+        png: png_ok,
+        first_position_ned: mon.samples.first().map_or([0.0; 3], |s| s.position_ned),
+        last_position_ned: mon.samples.last().map_or([0.0; 3], |s| s.position_ned),
+        state_stream_hash: state_hash(&mon.samples),
+        states_received: mon.samples.len(),
+    };
+    print_summary(&summary);
+    let json = serde_json::to_string_pretty(&summary)?;
+    std::fs::write(out.join("summary.json"), json).with_context(|| format!("cannot write {}/summary.json", out.display()))?;
+    println!("wrote {}/summary.json", out.display());
+    if !completed {
+        bail!("the session did not run to its end (simulated {sim:.3} s of {:.3} s)", f.duration_s);
+    }
+    Ok(())
+}
+
+fn print_summary(s: &RunSummary) {
+    println!();
+    println!(
+        "session {}: {} ({} steps of {} s), {:.2} s simulated in {:.2} s wall: real-time factor {:.2}, {:.0} steps/s",
+        s.session,
+        if s.completed { "completed" } else { "INCOMPLETE" },
+        s.steps_expected,
+        s.dt_s,
+        s.sim_time_s,
+        s.wall_s,
+        s.realtime_factor,
+        s.steps_per_s
+    );
+    println!("tracking (band, settled within {} s of the command?):", monitor::SETTLE_LIMIT_S);
+    println!(
+        "  {:<9} {:<5} {:>7} {:>7} {:>9} {:>6} {:>10} {:>12} {:>12}",
+        "axis", "law", "from s", "to s", "command", "unit", "settled s", "steady err", "max err >3s"
+    );
+    for t in &s.tracking {
+        println!(
+            "  {:<9} {:<5} {:>7.2} {:>7.2} {:>9.3} {:>6} {:>10} {:>12.4} {:>12.4} {}",
+            t.axis,
+            t.law,
+            t.from_s,
+            t.to_s,
+            t.command,
+            t.unit,
+            t.settled_after_s.map_or("never".into(), |v| format!("{v:.3}")),
+            t.steady_state_error,
+            t.max_error_after_limit,
+            if t.pass { "ok" } else { "FAIL" }
+        );
+    }
+    for fr in &s.failures {
+        println!(
+            "failure of {} at {:.2} s: over the next {:.0} s the aircraft stayed within {:.3} m horizontally ({:.3} m in 3-D) of its position",
+            fr.effector, fr.at_s, fr.window_s, fr.max_horizontal_m, fr.max_distance_m
+        );
+    }
+    println!(
+        "node: deadline misses {}, skipped steps {}, largest lateness {:.3} ms; messages rejected: {}",
+        s.deadline_misses,
+        s.skipped_steps,
+        s.lateness_max_s * 1e3,
+        s.rejected_total
+    );
+    for p in &s.processes {
+        let rej: Vec<String> = p.rejected.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        println!(
+            "  {:<10} last {:<9} states seen {:<30} epochs {}{}{}",
+            p.name,
+            p.state,
+            p.states_seen.join(","),
+            p.epochs,
+            if p.failsafes_seen.is_empty() { String::new() } else { format!(" failsafe {}", p.failsafes_seen.join(",")) },
+            if rej.is_empty() { String::new() } else { format!(" rejected: {}", rej.join(", ")) }
+        );
+    }
+    for (n, r) in &s.restarts {
+        if *r > 0 {
+            println!("  {n} restarted {r} time(s)");
+        }
+    }
+}
+
+/// Commands against responses, one panel per axis (the paper's Figure 25).
+fn plot_session(path: &Path, session: &Session, mon: &Monitor) -> Result<()> {
+    let laws = mon.laws();
+    let every = (mon.samples.len() / 3000).max(1);
+    let mut panels = Vec::new();
+    for (ai, axis) in Axis::ALL.iter().enumerate() {
+        let law = laws.of(*axis);
+        let edge = |v: f64| CommandScaling::si_to_edge(law, v);
+        let pts = |g: &dyn Fn(&monitor::Sample) -> f64| -> Vec<(f64, f64)> {
+            mon.samples.iter().step_by(every).map(|s| (s.t, edge(g(s)))).filter(|p| p.1.is_finite()).collect()
+        };
+        panels.push(Panel {
+            title: format!("{} ({})", axis.name(), law.name()),
+            y_label: CommandScaling::edge_unit(law).into(),
+            series: vec![
+                Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
+                Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
+            ],
+        });
+    }
+    panel_plot(path, &format!("{}: commands and responses", session.file.name), "time, s", &panels)
+}
