@@ -9,11 +9,12 @@
 //! rate from rotor acceleration (known only when the actuators run inside the engine).
 
 use glam::{DMat3, DVec3};
+use wide::f64x4;
 
 use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
-use crate::model::plan::{CoefficientRotorKernel, Kernel};
+use crate::model::plan::{CoefficientRotorKernel, Kernel, RotorGroupKernel};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -210,12 +211,37 @@ fn derivative_core<const DIAG: bool>(
     } else {
         // The same elements in the same order (so the same sums), through the kernels.
         for kernel in &ac.kernels {
-            total += match kernel {
+            match kernel {
                 Kernel::General(i) => {
-                    element_wrench::<DIAG>(ac, *i, effectors, effector_rates, &frame, &mut element_states, &mut diag)
+                    total += element_wrench::<DIAG>(
+                        ac,
+                        *i,
+                        effectors,
+                        effector_rates,
+                        &frame,
+                        &mut element_states,
+                        &mut diag,
+                    )
                 }
-                Kernel::CoefficientRotor(k) => coefficient_rotor(k, effectors, effector_rates, &frame),
-            };
+                Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
+                Kernel::RotorGroup(g) => match rotor_group(g, effectors, effector_rates, &frame) {
+                    // Lane by lane, in element order: the sums of the general path.
+                    Some(lanes) => lanes.into_iter().for_each(|w| total += w),
+                    None => {
+                        for lane in &g.lanes {
+                            total += element_wrench::<DIAG>(
+                                ac,
+                                lane.element,
+                                effectors,
+                                effector_rates,
+                                &frame,
+                                &mut element_states,
+                                &mut diag,
+                            );
+                        }
+                    }
+                },
+            }
         }
     }
 
@@ -343,6 +369,38 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
         m -= k.h_per_speed * rates[s];
     }
     Wrench::new(force, m + (k.axis * (k.spin_sign * (kq * w2)) + k.position.cross(force)))
+}
+
+/// The wrenches of a [`RotorGroupKernel`]'s four rotors (the lanes of
+/// [`crate::rotor::PreparedRotor::speed_driven_x4`]), or `None` when a lane needs the
+/// scalar path. Per lane the operations of [`element_wrench`].
+#[inline(always)]
+fn rotor_group(
+    g: &RotorGroupKernel,
+    effectors: &[f64],
+    effector_rates: Option<&[f64]>,
+    frame: &Frame,
+) -> Option<[Wrench; 4]> {
+    let (mut vx, mut vz, mut speed) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    for (j, lane) in g.lanes.iter().enumerate() {
+        let v = to_element(&lane.rotation, frame.v_air + frame.omega.cross(lane.position));
+        vx[j] = (v.x * v.x + v.y * v.y).sqrt();
+        vz[j] = v.z;
+        speed[j] = lane.speed.map_or(0.0, |i| effectors[i]);
+    }
+    let (thrust, torque, omega) =
+        g.rotor.speed_driven_x4(frame.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))?;
+    let (thrust, torque, omega) = (thrust.to_array(), torque.to_array(), omega.to_array());
+    Some(std::array::from_fn(|j| {
+        let lane = &g.lanes[j];
+        let axis = lane.rotation.z_axis;
+        let force = axis * -thrust[j];
+        let mut m = -frame.omega.cross(lane.h_per_speed * omega[j]);
+        if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
+            m -= lane.h_per_speed * rates[s];
+        }
+        Wrench::new(force, m + (axis * (lane.spin_sign * torque[j]) + lane.position.cross(force)))
+    }))
 }
 
 /// An element-axes wrench about the element origin, plus `extra_moment` (body axes), as a

@@ -6,10 +6,11 @@
 //! (shaft axis, position, angular momentum per unit speed) read once here instead of per
 //! evaluation, so the two give bit-identical derivatives (tests/derivative_paths.rs).
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 use super::{Element, ElementModel};
 use crate::rotor::coefficient::PreparedCoefficients;
+use crate::rotor::PreparedRotor;
 
 /// One element of the RK4 element loop.
 #[derive(Clone, Debug)]
@@ -18,6 +19,30 @@ pub(crate) enum Kernel {
     General(usize),
     /// A k_T Ω² rotor on a fixed mount, speed-driven (no thrust demand, no states).
     CoefficientRotor(CoefficientRotorKernel),
+    /// Four consecutive fixed, speed-driven rotors with one fixed-pitch performance model
+    /// (spins may differ), evaluated on four SIMD lanes.
+    RotorGroup(Box<RotorGroupKernel>),
+}
+
+/// One rotor of a [`RotorGroupKernel`]: its fixed frame and bindings.
+#[derive(Clone, Debug)]
+pub(crate) struct RotorLane {
+    /// Element index (for the scalar fallback).
+    pub element: usize,
+    /// Rotor axes to body axes.
+    pub rotation: DMat3,
+    pub position: DVec3,
+    /// Angular momentum per unit speed, body axes: shaft axis · (−s·J).
+    pub h_per_speed: DVec3,
+    pub spin_sign: f64,
+    pub speed: Option<usize>,
+}
+
+/// Four rotors sharing one aerodynamic model.
+#[derive(Clone, Debug)]
+pub(crate) struct RotorGroupKernel {
+    pub rotor: PreparedRotor,
+    pub lanes: [RotorLane; 4],
 }
 
 /// Constants of a fixed k_T Ω² rotor: thrust −T along the shaft axis, torque s·Q along
@@ -38,25 +63,88 @@ pub(crate) struct CoefficientRotorKernel {
 
 /// The kernels of `elements` (elements without a load model are left out).
 pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
-    elements
-        .iter()
-        .enumerate()
-        .filter(|(_, e)| !matches!(e.model, ElementModel::None))
-        .map(|(i, e)| match &e.model {
-            ElementModel::Rotor(b) if !e.articulated && e.states.is_empty() && b.thrust.is_none() => {
-                match b.rotor.coefficients() {
-                    Some(m) => Kernel::CoefficientRotor(CoefficientRotorKernel {
-                        model: m.clone(),
-                        axis: e.static_pose.rotation.z_axis,
-                        position: e.static_pose.position,
-                        h_per_speed: e.static_pose.rotation.z_axis * b.rotor.angular_momentum(1.0).z,
-                        spin_sign: b.rotor.spin_sign(),
-                        speed: b.speed,
-                    }),
-                    None => Kernel::General(i),
-                }
-            }
+    let mut kernels = Vec::new();
+    let mut i = 0;
+    while i < elements.len() {
+        let e = &elements[i];
+        if matches!(e.model, ElementModel::None) {
+            i += 1;
+            continue;
+        }
+        if let Some(group) = rotor_group(elements, i) {
+            kernels.push(Kernel::RotorGroup(Box::new(group)));
+            i += 4;
+            continue;
+        }
+        kernels.push(match &e.model {
+            ElementModel::Rotor(b) if fixed_speed_driven(e) => match b.rotor.coefficients() {
+                Some(m) => Kernel::CoefficientRotor(CoefficientRotorKernel {
+                    model: m.clone(),
+                    axis: e.static_pose.rotation.z_axis,
+                    position: e.static_pose.position,
+                    h_per_speed: e.static_pose.rotation.z_axis * b.rotor.angular_momentum(1.0).z,
+                    spin_sign: b.rotor.spin_sign(),
+                    speed: b.speed,
+                }),
+                None => Kernel::General(i),
+            },
             _ => Kernel::General(i),
+        });
+        i += 1;
+    }
+    kernels
+}
+
+/// A rotor on a fixed mount, without states, driven by speed (no thrust demand).
+fn fixed_speed_driven(e: &Element) -> bool {
+    matches!(&e.model, ElementModel::Rotor(b) if !e.articulated && e.states.is_empty() && b.thrust.is_none())
+}
+
+/// Elements `i..i + 4` as a [`RotorGroupKernel`], when they are four fixed speed-driven
+/// rotors with one fixed-pitch performance model.
+fn rotor_group(elements: &[Element], i: usize) -> Option<RotorGroupKernel> {
+    let four = elements.get(i..i + 4)?;
+    let ElementModel::Rotor(first) = &four[0].model else { return None };
+    if !first.rotor.is_fixed_pitch_performance() {
+        return None;
+    }
+    let lane = |k: usize| -> Option<RotorLane> {
+        let e = &four[k];
+        let ElementModel::Rotor(b) = &e.model else { return None };
+        (fixed_speed_driven(e) && b.rotor.same_aerodynamics(&first.rotor)).then(|| RotorLane {
+            element: i + k,
+            rotation: e.static_pose.rotation,
+            position: e.static_pose.position,
+            h_per_speed: e.static_pose.rotation.z_axis * b.rotor.angular_momentum(1.0).z,
+            spin_sign: b.rotor.spin_sign(),
+            speed: b.speed,
         })
-        .collect()
+    };
+    Some(RotorGroupKernel { rotor: first.rotor.clone(), lanes: [lane(0)?, lane(1)?, lane(2)?, lane(3)?] })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::description::parse;
+    use crate::model::{ActuatorMode, Aircraft};
+
+    fn kernels(name: &str) -> Vec<Kernel> {
+        let path = format!("{}/../../aircraft/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).expect("aircraft file");
+        let ac = Aircraft::build(&parse(&text, &path, &[]).expect("valid"), ActuatorMode::Internal).expect("builds");
+        ac.kernels
+    }
+
+    #[test]
+    fn example_aircraft_get_their_kernels() {
+        let count = |k: &[Kernel]| {
+            let c = k.iter().filter(|k| matches!(k, Kernel::CoefficientRotor(_))).count();
+            let g = k.iter().filter(|k| matches!(k, Kernel::RotorGroup(_))).count();
+            (c, g)
+        };
+        // Four k_T Ω² rotors; twelve identical performance-model lift rotors in 3 groups.
+        assert_eq!(count(&kernels("quadrotor")), (4, 0));
+        assert_eq!(count(&kernels("lift_cruise")), (0, 3));
+    }
 }

@@ -52,6 +52,8 @@
 //! both branches lie strictly inside (z_B, z_A) for every x < x_C, so each chosen branch is
 //! smooth where it is used.
 
+use wide::f64x4;
+
 /// Johnson's baseline: z_A at x = 0 (climb-positive, normalised).
 pub const VZ_A0: f64 = -1.5;
 /// Johnson's baseline: z_B at x = 0 (climb-positive, normalised).
@@ -161,6 +163,90 @@ pub fn induced_velocity_for_thrust(
     } else {
         v
     }
+}
+
+/// [`induced_velocity_for_thrust`] of four rotors of one disc area at one density, when
+/// every lane takes its hot path (finite non-zero thrust, the region of [`fast_root`] and
+/// its convergence); `None` otherwise, and the caller evaluates the lanes one by one.
+/// Lane for lane the same IEEE operations in the same order as the scalar path (no fused
+/// operations), so the same bits: the engine's groups of identical rotors use it.
+#[inline]
+pub(crate) fn induced_velocity_for_thrust_x4(
+    thrust_n: f64x4,
+    density_kg_m3: f64,
+    disc_area_m2: f64,
+    vx: f64x4,
+    vz: f64x4,
+) -> Option<f64x4> {
+    let sp = f64x4::splat;
+    let t = thrust_n.abs();
+    let two_rho_a = sp(2.0 * density_kg_m3 * disc_area_m2);
+    let inv_vh = (two_rho_a / t).sqrt();
+    let v_h = t * inv_vh / two_rho_a;
+    let hot = t.simd_lt(sp(f64::INFINITY)) & v_h.simd_gt(f64x4::ZERO) & inv_vh.simd_lt(sp(f64::INFINITY));
+    if !hot.all() {
+        return None;
+    }
+    // 1.copysign(T) for finite non-zero T.
+    let sign = thrust_n.simd_lt(f64x4::ZERO).select(sp(-1.0), sp(1.0));
+    let x = vx * inv_vh;
+    let d = sign * vz * inv_vh;
+    // normalized_induced_velocity's hot branch: |x| ≥ x_C or z = −d ≥ 0, then fast_root.
+    let xa = x.abs();
+    let z = d ^ sp(-0.0);
+    if !(xa.simd_ge(sp(VX_C)) | z.simd_ge(f64x4::ZERO)).all() {
+        return None;
+    }
+    let l = fast_root_x4(xa, z)?;
+    Some(sign * (v_h * l))
+}
+
+/// [`fast_root`] on four lanes (see [`induced_velocity_for_thrust_x4`]): each lane stops at
+/// its own convergence with the scalar stop rule; `None` if any lane would decline.
+#[inline(always)]
+fn fast_root_x4(x: f64x4, z: f64x4) -> Option<f64x4> {
+    let sp = f64x4::splat;
+    let zero = f64x4::ZERO;
+    let one = sp(1.0);
+    let x2 = x * x;
+    let z2 = z * z;
+    let region = (z.simd_ge(zero) | (z2.simd_lt(sp(8.0) * x2) & z2.simd_le(sp(4.0) + x2)))
+        & (x2 + z2).simd_le(sp(FAR_FIELD * FAR_FIELD));
+    if !region.all() {
+        return None;
+    }
+    // axial_normal_working(z)
+    let half = sp(0.5) * z;
+    let r = (half * half + one).sqrt();
+    let l_ax = half.simd_gt(zero).select(one / (half + r), r - half);
+    let hi = l_ax * sp(1.0 + 1e-12);
+    // forward_guess(x, l_ax)
+    let a = x * x * l_ax * l_ax;
+    let mut l = a.simd_lt(sp(1.0e3)).select(l_ax * (sp(0.5) * ((a * a + sp(4.0)).sqrt() - a)).sqrt(), one / x);
+    let mut active = zero.simd_eq(zero);
+    let mut root = zero;
+    for _ in 0..FAST_MAX_ITER {
+        let u = z + l;
+        let s = x2 + u * u;
+        let ll = l * l;
+        let f = ll * s - one;
+        let lu = l * u;
+        let a = l * (s + lu);
+        let b = s + sp(4.0) * lu + ll;
+        let step = sp(-2.0) * f * a / (sp(4.0) * a * a - f * b);
+        let next = l + step;
+        let done = step.abs().simd_le(sp(STEP_TOL) * l) & active;
+        root = done.select(next, root);
+        active = active & !done;
+        if active.none() {
+            return Some(root);
+        }
+        l = active.select(next, l);
+        if !((l.simd_gt(zero) & l.simd_le(hi)) | !active).all() {
+            return None;
+        }
+    }
+    None
 }
 
 /// Normalised induced velocity λ = v/v_h at normalised edgewise speed `x` = Vx/v_h (sign

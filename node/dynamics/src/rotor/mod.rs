@@ -370,6 +370,40 @@ impl PreparedRotor {
         }
     }
 
+    /// True when `other` has the same disc and aerodynamic model (spin and inertia may
+    /// differ): rotors that can be evaluated together.
+    pub(crate) fn same_aerodynamics(&self, other: &PreparedRotor) -> bool {
+        self.disc == other.disc
+            && match (&self.model, &other.model) {
+                // Field by field with NaN equal to NaN (the unused tip speed of fixed pitch).
+                (PreparedModel::Performance(a), PreparedModel::Performance(b)) => a.same_as(b),
+                (a, b) => a == b,
+            }
+    }
+
+    /// [`performance::PreparedPerformance::speed_driven_x4`] of four speed-driven rotors
+    /// with this rotor's aerodynamics: (thrust, torque, speed) per lane, `None` for other
+    /// models or when a lane needs the scalar path.
+    #[inline]
+    pub(crate) fn speed_driven_x4(
+        &self,
+        rho: f64,
+        speed_rad_s: wide::f64x4,
+        vx: wide::f64x4,
+        vz: wide::f64x4,
+    ) -> Option<(wide::f64x4, wide::f64x4, wide::f64x4)> {
+        match &self.model {
+            PreparedModel::Performance(m) => m.speed_driven_x4(&self.disc, rho, speed_rad_s, vx, vz),
+            _ => None,
+        }
+    }
+
+    /// True for the performance model with fixed pitch (the model of
+    /// [`Self::speed_driven_x4`]).
+    pub(crate) fn is_fixed_pitch_performance(&self) -> bool {
+        matches!(&self.model, PreparedModel::Performance(m) if m.is_fixed_pitch())
+    }
+
     /// The BEMT model, when this rotor uses one (analyses, diagnostics, fits).
     pub fn bemt(&self) -> Option<&bemt::PreparedBemt> {
         match &self.model {

@@ -42,6 +42,7 @@
 //! velocity; there is no H-force or hub moment.
 
 use serde::{Deserialize, Serialize};
+use wide::f64x4;
 
 use super::{inflow, AxialLoads, Disc, Rotor, RotorOperating};
 use crate::loads::ElementFlow;
@@ -232,5 +233,46 @@ impl PreparedPerformance {
             induced_velocity_m_s: vi,
             speed_rad_s: omega,
         }
+    }
+
+    /// Equality of every constant, bit for bit (so NaN, the tip speed of fixed pitch,
+    /// equals NaN).
+    pub(crate) fn same_as(&self, other: &PreparedPerformance) -> bool {
+        let bits = |p: &PreparedPerformance| {
+            [p.k_thrust, p.k_profile, p.czm, p.czm_max, p.kappa, p.tip_speed_m_s, p.czm_per_collective_rad, p.inv_radius]
+                .map(f64::to_bits)
+        };
+        self.pitch == other.pitch && bits(self) == bits(other)
+    }
+
+    pub(crate) fn is_fixed_pitch(&self) -> bool {
+        self.pitch == Pitch::Fixed
+    }
+
+    /// [`Self::evaluate`] of four speed-driven rotors of this fixed-pitch model at one
+    /// density (no thrust demand): (thrust, torque, speed) per lane, or `None` where the
+    /// scalar path must run (variable pitch, or a lane off the inflow hot path). Lane for
+    /// lane the scalar operations in the same order, so the same bits.
+    #[inline]
+    pub(crate) fn speed_driven_x4(
+        &self,
+        disc: &Disc,
+        rho: f64,
+        speed_rad_s: f64x4,
+        vx: f64x4,
+        vz: f64x4,
+    ) -> Option<(f64x4, f64x4, f64x4)> {
+        if self.pitch != Pitch::Fixed {
+            return None;
+        }
+        let sp = f64x4::splat;
+        let vtip = speed_rad_s * sp(disc.radius_m);
+        let thrust = sp(rho * self.k_thrust) * vtip * vtip.abs() * sp(self.czm);
+        let vi = inflow::induced_velocity_for_thrust_x4(thrust, rho, disc.area_m2, vx, vz)?;
+        let profile = sp(rho * self.k_profile) * vtip.abs() * (vtip * vtip + sp(4.65) * vx * vx);
+        let power = profile + thrust * (sp(self.kappa) * vi - vz);
+        let omega = vtip * sp(self.inv_radius);
+        let inv_omega = vtip.simd_ne(f64x4::ZERO).select(sp(disc.radius_m) / vtip, f64x4::ZERO);
+        Some((thrust, power * inv_omega, omega))
     }
 }
