@@ -196,13 +196,13 @@ fn derivative_core<const DIAG: bool>(
     let v_air = rb.velocity_body - r_bn * env.wind_ned;
 
     let mut total = Wrench::ZERO;
-    let frame = Frame { v_air, omega, air };
+    let mut frame = Frame { v_air, omega, flow: ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air } };
     if DIAG {
         for i in 0..ac.elements.len() {
             if matches!(ac.elements[i].model, ElementModel::None) {
                 continue;
             }
-            let w = element_wrench::<DIAG>(ac, i, effectors, effector_rates, &frame, &mut element_states, &mut diag);
+            let w = element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag);
             total += w;
             if let Some(d) = diag.as_deref_mut() {
                 d.elements[i] = w;
@@ -218,7 +218,7 @@ fn derivative_core<const DIAG: bool>(
                         *i,
                         effectors,
                         effector_rates,
-                        &frame,
+                        &mut frame,
                         &mut element_states,
                         &mut diag,
                     )
@@ -234,7 +234,7 @@ fn derivative_core<const DIAG: bool>(
                                 lane.element,
                                 effectors,
                                 effector_rates,
-                                &frame,
+                                &mut frame,
                                 &mut element_states,
                                 &mut diag,
                             );
@@ -278,7 +278,9 @@ struct Frame {
     v_air: DVec3,
     /// Body rates.
     omega: DVec3,
-    air: AirState,
+    /// The flow handed to element models: the air of this evaluation, angular velocity
+    /// zero (models that read it get their own), velocity set per element.
+    flow: ElementFlow,
 }
 
 /// Wrench of element `i` (body axes, about the CG) through the general path.
@@ -288,49 +290,59 @@ fn element_wrench<const DIAG: bool>(
     i: usize,
     effectors: &[f64],
     effector_rates: Option<&[f64]>,
-    frame: &Frame,
+    frame: &mut Frame,
     element_states: &mut Option<(&[f64], &mut [f64])>,
     diag: &mut Option<&mut Diagnostics>,
 ) -> Wrench {
-    let Frame { v_air, omega, air } = *frame;
+    let (v_air, omega) = (frame.v_air, frame.omega);
     let element = &ac.elements[i];
-    let pose = ac.pose(i, effectors);
+    let mut scratch = Pose::BODY;
+    let pose = ac.pose_ref(i, effectors, &mut scratch);
     let r_be = &pose.rotation;
     // Velocity of the element origin relative to the air, body axes.
     let v_body = v_air + omega.cross(pose.position);
+    let flow = &mut frame.flow;
     match &element.model {
         ElementModel::None => Wrench::ZERO,
         ElementModel::Airframe(m) => {
-            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-            general_wrench(&pose, m.loads(&flow), DVec3::ZERO)
+            flow.velocity = to_element(r_be, v_body);
+            general_wrench(pose, m.loads(flow), DVec3::ZERO)
         }
         ElementModel::Wing(wing) => {
-            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-            planar_wrench(&pose, wing.loads(&flow))
+            flow.velocity = to_element(r_be, v_body);
+            planar_wrench(pose, wing.loads(flow))
         }
         ElementModel::ControlSurface { surface, effector, gain } => {
-            let flow = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air };
-            planar_wrench(&pose, surface.loads(&flow, gain * effectors[*effector]))
+            flow.velocity = to_element(r_be, v_body);
+            planar_wrench(pose, surface.loads(flow, gain * effectors[*effector]))
         }
         ElementModel::Rotor(b) => {
-            let flow = match b.rotor.flow_use() {
-                FlowUse::Density => ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air },
-                FlowUse::Velocity => {
-                    ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: DVec3::ZERO, air }
+            let full;
+            let flow: &ElementFlow = match b.rotor.flow_use() {
+                FlowUse::Density => {
+                    flow.velocity = DVec3::ZERO;
+                    flow
                 }
-                FlowUse::Full => ElementFlow {
-                    velocity: to_element(r_be, v_body),
-                    angular_velocity: to_element(r_be, omega),
-                    air,
-                },
+                FlowUse::Velocity => {
+                    flow.velocity = to_element(r_be, v_body);
+                    flow
+                }
+                FlowUse::Full => {
+                    full = ElementFlow {
+                        velocity: to_element(r_be, v_body),
+                        angular_velocity: to_element(r_be, omega),
+                        air: flow.air,
+                    };
+                    &full
+                }
             };
             let op = operating(b, effectors);
             let out = match element_states.as_mut() {
                 Some((xs, dxs)) if !element.states.is_empty() => {
                     let r = element.states.clone();
-                    b.rotor.evaluate_with_states(&flow, &op, Some(&xs[r.clone()]), Some(&mut dxs[r]))
+                    b.rotor.evaluate_with_states(flow, &op, Some(&xs[r.clone()]), Some(&mut dxs[r]))
                 }
-                _ => b.rotor.evaluate(&flow, &op),
+                _ => b.rotor.evaluate(flow, &op),
             };
             // Gyroscopic coupling −ω×h and the reaction to rotor acceleration −ḣ; h lies
             // along the shaft, so one body-axis vector per unit speed serves both.
@@ -344,7 +356,7 @@ fn element_wrench<const DIAG: bool>(
                 let force = r_be.z_axis * out.wrench.force.z;
                 Wrench::new(force, m + (r_be.z_axis * out.wrench.moment.z + pose.position.cross(force)))
             } else {
-                general_wrench(&pose, out.wrench, m)
+                general_wrench(pose, out.wrench, m)
             };
             if DIAG {
                 if let Some(d) = diag.as_deref_mut() {
@@ -360,7 +372,7 @@ fn element_wrench<const DIAG: bool>(
 /// operations in the same order (bit-identical).
 #[inline(always)]
 fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame) -> Wrench {
-    let (kt, kq) = k.model.at_density(frame.air.density);
+    let (kt, kq) = k.model.at_density(frame.flow.air.density);
     let speed = k.speed.map_or(0.0, |i| effectors[i]);
     let w2 = speed * speed.abs();
     let force = k.axis * -(kt * w2);
@@ -389,7 +401,7 @@ fn rotor_group(
         speed[j] = lane.speed.map_or(0.0, |i| effectors[i]);
     }
     let (thrust, torque, omega) =
-        g.rotor.speed_driven_x4(frame.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))?;
+        g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))?;
     let (thrust, torque, omega) = (thrust.to_array(), torque.to_array(), omega.to_array());
     Some(std::array::from_fn(|j| {
         let lane = &g.lanes[j];

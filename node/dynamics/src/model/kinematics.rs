@@ -55,6 +55,19 @@ impl Aircraft {
         }
     }
 
+    /// [`Self::pose`] without copying a static pose: a reference to it, or to `scratch`
+    /// holding the articulated pose.
+    #[inline(always)]
+    pub(crate) fn pose_ref<'a>(&'a self, i: usize, effectors: &[f64], scratch: &'a mut Pose) -> &'a Pose {
+        let e = &self.elements[i];
+        if e.articulated {
+            *scratch = self.articulated_pose(e, effectors);
+            scratch
+        } else {
+            &e.static_pose
+        }
+    }
+
     fn articulated_pose(&self, e: &Element, effectors: &[f64]) -> Pose {
         let parent = match e.parent {
             Some(p) => self.pose(p, effectors),
