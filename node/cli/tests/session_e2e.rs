@@ -1,0 +1,215 @@
+//! End-to-end ESSENCE sessions (issue 5): `vtol run` starts the node and every bridge as
+//! separate processes on a real bus; the checks read the `summary.json` it writes.
+//!
+//! Sessions of this file run one at a time (a mutex): they pin their processes to one core
+//! and a realtime session must not share it with a lockstep one.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vtol-e2e-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+struct Run {
+    ok: bool,
+    stdout: String,
+    stderr: String,
+    summary: Option<Value>,
+    out: PathBuf,
+}
+
+fn wait_bounded(mut child: Child, limit: Duration) -> (bool, String, String) {
+    let deadline = Instant::now() + limit;
+    loop {
+        match child.try_wait() {
+            Ok(Some(_)) => break,
+            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
+            _ => {
+                // vtol run stops its children on SIGTERM-less exit too (Drop), but a hung
+                // launcher must not hang the test: kill it (its children die with the session).
+                let _ = child.kill();
+                break;
+            }
+        }
+    }
+    let out = child.wait_with_output().expect("vtol run output");
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+fn spawn_session(session: &str, name: &str, extra: &[&str]) -> (Child, PathBuf) {
+    let out = out_dir(name);
+    let mut args = vec!["run".to_string(), root().join(session).display().to_string()];
+    args.extend(["--session-name".into(), format!("e2e-{}-{name}", std::process::id())]);
+    args.extend(["--output-dir".into(), out.display().to_string(), "--quiet".into()]);
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let child = Command::new(VTOL)
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vtol run");
+    (child, out)
+}
+
+fn run_session(session: &str, name: &str, extra: &[&str], limit: Duration) -> Run {
+    let (child, out) = spawn_session(session, name, extra);
+    let (ok, stdout, stderr) = wait_bounded(child, limit);
+    let summary = std::fs::read_to_string(out.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
+    Run { ok, stdout, stderr, summary, out }
+}
+
+fn describe(r: &Run) -> String {
+    format!("stdout:\n{}\nstderr:\n{}", r.stdout, r.stderr)
+}
+
+/// Every command of the default session settles in its band within 3 s and stays there.
+fn check_default_tracking(s: &Value, r: &Run) {
+    assert_eq!(s["completed"], true, "{}", describe(r));
+    let tracking = s["tracking"].as_array().expect("tracking");
+    // pitch −5°, roll +10°, yaw rate 15°/s, climb ±1 m/s, and the returns to zero.
+    let commanded = tracking.iter().filter(|t| t["command"].as_f64().unwrap().abs() > 1e-9).count();
+    assert!(commanded >= 5, "{}", serde_json::to_string_pretty(tracking).unwrap());
+    for t in tracking {
+        assert_eq!(t["pass"], true, "command not tracked: {t}\n{}", describe(r));
+        // Steady-state error inside the band (what the issue asks to be reported).
+        assert!(t["steady_state_error"].as_f64().unwrap().abs() <= t["band"].as_f64().unwrap(), "{t}");
+    }
+    assert!(s["png"].as_str().is_some_and(|p| Path::new(p).is_file()), "no PNG");
+}
+
+fn lockstep_twice(transport: &str, base_port: &str) {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let limit = Duration::from_secs(240);
+    let a = run_session("sessions/default.toml", &format!("{transport}-a"), &["--transport", transport, "--base-port", base_port], limit);
+    let sa = a.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&a)));
+    assert!(a.ok, "{}", describe(&a));
+    check_default_tracking(sa, &a);
+    assert_eq!(sa["transport"], transport);
+    assert_eq!(sa["states_received"].as_u64().unwrap(), sa["steps_expected"].as_u64().unwrap() + 1);
+    let b = run_session("sessions/default.toml", &format!("{transport}-b"), &["--transport", transport, "--base-port", base_port], limit);
+    let sb = b.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&b)));
+    assert!(b.ok, "{}", describe(&b));
+    assert_eq!(sa["state_stream_hash"], sb["state_stream_hash"], "the two lockstep runs differ");
+    assert_eq!(sa["last_position_ned"], sb["last_position_ned"]);
+    for r in [&a, &b] {
+        let _ = std::fs::remove_dir_all(&r.out);
+    }
+}
+
+#[test]
+fn default_session_lockstep_over_iceoryx2_tracks_every_command_and_is_bit_identical() {
+    lockstep_twice("iceoryx2", "7600");
+}
+
+#[test]
+fn default_session_lockstep_over_zenoh_tracks_every_command_and_is_bit_identical() {
+    lockstep_twice("zenoh", "7700");
+}
+
+#[test]
+fn default_session_in_realtime_at_1_khz_completes_and_reports_lateness() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let r = run_session("sessions/default.toml", "realtime", &["--pacing", "realtime"], Duration::from_secs(120));
+    let s = r.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&r)));
+    assert!(r.ok, "{}", describe(&r));
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["pacing"], "realtime");
+    // At realtime pacing the factor is 1 up to the stalls the node counts.
+    let rtf = s["realtime_factor"].as_f64().unwrap();
+    assert!(rtf > 0.8 && rtf < 1.05, "real-time factor {rtf}");
+    assert!(s["deadline_misses"].is_u64() && s["lateness_max_s"].is_f64());
+    assert!(r.stdout.contains("deadline misses"), "{}", describe(&r));
+    let _ = std::fs::remove_dir_all(&r.out);
+}
+
+#[test]
+fn rotor_failure_under_trc_stays_within_two_metres() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let r = run_session("sessions/rotor_failure.toml", "failure", &[], Duration::from_secs(240));
+    let s = r.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&r)));
+    assert!(r.ok, "{}", describe(&r));
+    let f = &s["failures"][0];
+    assert_eq!(f["effector"], "lift_3", "{}", describe(&r));
+    assert!((f["at_s"].as_f64().unwrap() - 5.0).abs() < 0.01, "{f}");
+    assert_eq!(f["window_s"], 10.0);
+    let h = f["max_horizontal_m"].as_f64().unwrap();
+    let d = f["max_distance_m"].as_f64().unwrap();
+    assert!(d < 2.0 && h <= d, "{f}");
+    assert!(r.stdout.contains("failure of lift_3"), "{}", describe(&r));
+    let _ = std::fs::remove_dir_all(&r.out);
+}
+
+#[test]
+fn killed_allocation_triggers_the_node_failsafe_and_the_restart_resumes_the_loop() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (child, out) = spawn_session("sessions/default.toml", "kill", &["--duration-s", "120"]);
+    // Kill the allocation once the loop runs: its pid file appears at start, and the node's
+    // first states follow within seconds.
+    let pid_file = out.join("pids/allocation");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !pid_file.is_file() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_secs(4));
+    let pid: i32 = std::fs::read_to_string(&pid_file).expect("allocation pid").trim().parse().unwrap();
+    let killed = Command::new("kill").args(["-9", &pid.to_string()]).status().unwrap();
+    assert!(killed.success());
+    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300));
+    let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
+    assert!(r.ok, "{}", describe(&r));
+    assert_eq!(s["completed"], true, "{}", describe(&r));
+    assert!(r.stdout.contains("allocation") && r.stdout.contains("signal 9"), "{}", describe(&r));
+    let restarts = s["restarts"].as_array().unwrap();
+    assert!(restarts.iter().any(|x| x[0] == "allocation" && x[1].as_u64().unwrap() >= 1), "{restarts:?}");
+    let procs = s["processes"].as_array().unwrap();
+    let node = procs.iter().find(|p| p["name"] == "node").unwrap();
+    assert!(node["states_seen"].as_array().unwrap().iter().any(|x| x == "Failsafe"), "{node}");
+    assert!(!node["failsafes_seen"].as_array().unwrap().is_empty(), "{node}");
+    let alloc = procs.iter().find(|p| p["name"] == "allocation").unwrap();
+    assert!(alloc["epochs"].as_u64().unwrap() >= 2, "{alloc}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
+    let dir = out_dir("malformed");
+    std::fs::create_dir_all(&dir).unwrap();
+    let aircraft = root().join("aircraft/lift_cruise.toml");
+    let good_pilot = dir.join("pilot.toml");
+    std::fs::write(&good_pilot, "units = \"command\"\n").unwrap();
+    let cases = [
+        ("bad_key.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\nbogus = 3\n[pilot]\nscript = \"pilot.toml\"\n"), "bad_key.toml:4:"),
+        ("bad_law.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\n[pilot]\nscript = \"pilot.toml\"\n[fcs.laws]\npitch = \"rchh\"\nroll = \"acah\"\nyaw = \"rchh\"\nvertical = \"vrc\"\n"), "bad_law.toml:7:"),
+        ("bad_pilot.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\n[pilot]\nscript = \"broken_pilot.toml\"\n"), "broken_pilot.toml:2:"),
+    ];
+    std::fs::write(dir.join("broken_pilot.toml"), "units = \"command\"\n[[pitch]]\nkind = \"wobble\"\nat_s = 1.0\n").unwrap();
+    for (file, text, want) in cases {
+        let path = dir.join(file);
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join(format!("out-{file}"));
+        let o = Command::new(VTOL)
+            .args(["run", path.to_str().unwrap(), "--output-dir", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{file} accepted");
+        assert!(err.contains(want), "{file}: {err}");
+        assert!(!out.join("logs").exists(), "{file}: processes were started");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
