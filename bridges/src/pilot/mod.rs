@@ -4,6 +4,10 @@
 
 use serde::Deserialize;
 
+pub mod script;
+
+pub use script::{EventSchedule, PilotScript, PilotValues, ScriptEvent, ScriptUnits};
+
 /// Where the pilot's inputs come from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
