@@ -224,10 +224,8 @@ fn derivative_core<const DIAG: bool>(
                     )
                 }
                 Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
-                Kernel::RotorGroup(g) => match rotor_group(g, effectors, effector_rates, &frame) {
-                    // Lane by lane, in element order: the sums of the general path.
-                    Some(lanes) => lanes.into_iter().for_each(|w| total += w),
-                    None => {
+                Kernel::RotorGroup(g) => {
+                    if !rotor_group(g, effectors, effector_rates, &frame, &mut total) {
                         for lane in &g.lanes {
                             total += element_wrench::<DIAG>(
                                 ac,
@@ -240,7 +238,7 @@ fn derivative_core<const DIAG: bool>(
                             );
                         }
                     }
-                },
+                }
             }
         }
     }
@@ -342,7 +340,7 @@ fn element_wrench<const DIAG: bool>(
                     let r = element.states.clone();
                     b.rotor.evaluate_with_states(flow, &op, Some(&xs[r.clone()]), Some(&mut dxs[r]))
                 }
-                _ => b.rotor.evaluate(flow, &op),
+                _ => b.rotor.evaluate_for::<DIAG>(flow, &op),
             };
             // Gyroscopic coupling −ω×h and the reaction to rotor acceleration −ḣ; h lies
             // along the shaft, so one body-axis vector per unit speed serves both.
@@ -383,16 +381,18 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
     Wrench::new(force, m + (k.axis * (k.spin_sign * (kq * w2)) + k.position.cross(force)))
 }
 
-/// The wrenches of a [`RotorGroupKernel`]'s four rotors (the lanes of
-/// [`crate::rotor::PreparedRotor::speed_driven_x4`]), or `None` when a lane needs the
-/// scalar path. Per lane the operations of [`element_wrench`].
+/// Adds the wrenches of a [`RotorGroupKernel`]'s four rotors to `total`, lane by lane in
+/// element order (the lanes of [`crate::rotor::PreparedRotor::speed_driven_x4`]), and
+/// returns true; false (and nothing added) when a lane needs the scalar path. Per lane the
+/// operations of [`element_wrench`], so the same sums.
 #[inline(always)]
 fn rotor_group(
     g: &RotorGroupKernel,
     effectors: &[f64],
     effector_rates: Option<&[f64]>,
     frame: &Frame,
-) -> Option<[Wrench; 4]> {
+    total: &mut Wrench,
+) -> bool {
     let (mut vx, mut vz, mut speed) = ([0.0; 4], [0.0; 4], [0.0; 4]);
     for (j, lane) in g.lanes.iter().enumerate() {
         let v = to_element(&lane.rotation, frame.v_air + frame.omega.cross(lane.position));
@@ -400,19 +400,22 @@ fn rotor_group(
         vz[j] = v.z;
         speed[j] = lane.speed.map_or(0.0, |i| effectors[i]);
     }
-    let (thrust, torque, omega) =
-        g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))?;
+    let Some((thrust, torque, omega)) =
+        g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))
+    else {
+        return false;
+    };
     let (thrust, torque, omega) = (thrust.to_array(), torque.to_array(), omega.to_array());
-    Some(std::array::from_fn(|j| {
-        let lane = &g.lanes[j];
+    for (j, lane) in g.lanes.iter().enumerate() {
         let axis = lane.rotation.z_axis;
         let force = axis * -thrust[j];
         let mut m = -frame.omega.cross(lane.h_per_speed * omega[j]);
         if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
             m -= lane.h_per_speed * rates[s];
         }
-        Wrench::new(force, m + (axis * (lane.spin_sign * torque[j]) + lane.position.cross(force)))
-    }))
+        *total += Wrench::new(force, m + (axis * (lane.spin_sign * torque[j]) + lane.position.cross(force)));
+    }
+    true
 }
 
 /// An element-axes wrench about the element origin, plus `extra_moment` (body axes), as a

@@ -156,8 +156,10 @@ pub(crate) struct PreparedTable {
 }
 
 impl PreparedTable {
+    /// Loads from the tables; with `INDUCED` = false the induced velocity (a diagnostic:
+    /// thrust and torque come from the tables alone) is left at zero and not solved for.
     #[inline]
-    pub(crate) fn evaluate(
+    pub(crate) fn evaluate_with<const INDUCED: bool>(
         &self,
         disc: &Disc,
         flow: &ElementFlow,
@@ -184,18 +186,17 @@ impl PreparedTable {
         let rho_n2 = rho * n * n;
         let thrust = sgn * ct * rho_n2 * self.d4;
         let power = cp * rho_n2 * n * self.d5;
-        let vx = (flow.velocity.x * flow.velocity.x + flow.velocity.y * flow.velocity.y).sqrt();
+        let induced_velocity_m_s = if INDUCED {
+            let vx = (flow.velocity.x * flow.velocity.x + flow.velocity.y * flow.velocity.y).sqrt();
+            inflow::induced_velocity_for_thrust(thrust, rho, disc.area_m2, vx, flow.velocity.z)
+        } else {
+            0.0
+        };
         AxialLoads {
             thrust_n: thrust,
             torque_nm: power / omega,
             power_w: power,
-            induced_velocity_m_s: inflow::induced_velocity_for_thrust(
-                thrust,
-                rho,
-                disc.area_m2,
-                vx,
-                flow.velocity.z,
-            ),
+            induced_velocity_m_s,
             speed_rad_s: omega,
         }
     }

@@ -273,9 +273,17 @@ impl PreparedRotor {
     /// Loads of the rotor in the flow `flow` (rotor axes) at the operating point `op`.
     #[inline(always)]
     pub fn evaluate(&self, flow: &ElementFlow, op: &RotorOperating) -> RotorOutput {
+        self.evaluate_for::<true>(flow, op)
+    }
+
+    /// [`Self::evaluate`]; with `DIAG` = false outputs only diagnostics read (the induced
+    /// velocity of table rotors) may be left at zero: wrench, thrust, torque and speed are
+    /// the same bits.
+    #[inline(always)]
+    pub(crate) fn evaluate_for<const DIAG: bool>(&self, flow: &ElementFlow, op: &RotorOperating) -> RotorOutput {
         let (a, wrench) = match &self.model {
             PreparedModel::Coefficients(m) => self.axial(m.evaluate(&self.disc, flow, op)),
-            PreparedModel::Table(m) => self.axial(m.evaluate(&self.disc, flow, op)),
+            PreparedModel::Table(m) => self.axial(m.evaluate_with::<DIAG>(&self.disc, flow, op)),
             PreparedModel::Performance(m) => self.axial(m.evaluate(&self.disc, flow, op)),
             PreparedModel::Bemt(m) => m.evaluate(&self.disc, flow, op),
         };
