@@ -216,7 +216,9 @@ fn endpoints(session: &Session, index: usize, count: usize) -> (Vec<String>, Vec
 fn check_files(session: &Session) -> Result<()> {
     let ctx = launch::context(session, "check", &[], &[])?;
     let aircraft = ctx.load_aircraft()?;
-    let _ = &aircraft; // pilot script check: wired once pilot::check_script exists
+    if session.file.pilot.input == vtol_bridges::pilot::PilotSource::Script {
+        vtol_bridges::pilot::script::PilotScript::for_session(&session.file, &aircraft.aircraft)?;
+    }
     Ok(())
 }
 
