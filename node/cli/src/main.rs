@@ -14,7 +14,10 @@ mod linearize;
 mod optimal;
 mod node;
 mod plot;
+mod recorded;
 mod recording;
+mod replay;
+mod resim;
 mod run;
 mod scatter;
 mod schema;
@@ -61,6 +64,10 @@ enum Command {
     Bridge(bridge::Args),
     /// MCAP recordings of sessions: `info FILE` (channels, counts, durations, metadata), `repair FILE` (rewrite a truncated one complete).
     Recording(recording::Args),
+    /// Re-simulate a recording: recorded commands into the engine, state stream compared (bit for bit in lockstep).
+    Resim(resim::Args),
+    /// Republish a recording on the bus: original timing at a speed factor, or as fast as subscribers take it.
+    Replay(replay::Args),
     /// Fit the 13-parameter analytic airfoil to a polar file (parameters, residuals, PNG).
     FitAirfoil(fit_airfoil::Args),
 }
@@ -79,6 +86,8 @@ fn main() -> ExitCode {
         Command::Node(a) => node::run(&a),
         Command::FitAirfoil(a) => fit_airfoil::run(&a),
         Command::Recording(a) => recording::run(&a),
+        Command::Resim(a) => resim::run(&a),
+        Command::Replay(a) => replay::run(&a),
         Command::Run(a) => run::run(&a),
         Command::Bridge(a) => bridge::run(&a),
     };

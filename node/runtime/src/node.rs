@@ -259,29 +259,8 @@ impl Node {
     // ---- messages out -------------------------------------------------------------------
 
     fn fill_state(&mut self) {
-        let e = &self.engine;
-        let o = &e.outputs;
-        let mut m = AircraftState::default();
-        m.position_ned = o.rigid.position_ned.to_array();
-        m.velocity_ned = o.velocity_ned.to_array();
-        m.velocity_body = o.rigid.velocity_body.to_array();
-        let q = o.rigid.attitude;
-        m.quaternion = [q.w, q.x, q.y, q.z];
-        m.euler = o.euler;
-        m.body_rates = o.rigid.rates_body.to_array();
-        // d/dt (R v) = R (v̇ + ω × v).
-        let a_ned = q * (o.accel_body + o.rigid.rates_body.cross(o.rigid.velocity_body));
-        m.acceleration_ned = a_ned.to_array();
-        m.angular_acceleration_body = o.angular_accel_body.to_array();
-        m.specific_force_body = o.diag.specific_force.to_array();
-        m.wind_ned = e.env.wind_ned.to_array();
-        let va = o.diag.airspeed_body;
-        let v = va.length();
-        m.airspeed = v;
-        m.alpha = if v > 0.0 { va.z.atan2(va.x) } else { 0.0 };
-        m.beta = if v > 0.0 { (va.y / v).clamp(-1.0, 1.0).asin() } else { 0.0 };
-        m.altitude = -o.rigid.position_ned.z;
-        self.st.state.stamp(&mut m, e.step, e.time_s());
+        let mut m = state_message(&self.engine);
+        self.st.state.stamp(&mut m, self.engine.step, self.engine.time_s());
         self.last_state = m;
     }
 
@@ -829,6 +808,33 @@ impl Node {
             self.wait_command(until.min(self.next_announce))
         }
     }
+}
+
+/// The `AircraftState` of the engine's current state, unstamped (header left default): what
+/// the node publishes each step, and what `vtol resim` recomputes and compares.
+pub fn state_message(e: &Engine) -> AircraftState {
+    let o = &e.outputs;
+    let mut m = AircraftState::default();
+    m.position_ned = o.rigid.position_ned.to_array();
+    m.velocity_ned = o.velocity_ned.to_array();
+    m.velocity_body = o.rigid.velocity_body.to_array();
+    let q = o.rigid.attitude;
+    m.quaternion = [q.w, q.x, q.y, q.z];
+    m.euler = o.euler;
+    m.body_rates = o.rigid.rates_body.to_array();
+    // d/dt (R v) = R (v̇ + ω × v).
+    let a_ned = q * (o.accel_body + o.rigid.rates_body.cross(o.rigid.velocity_body));
+    m.acceleration_ned = a_ned.to_array();
+    m.angular_acceleration_body = o.angular_accel_body.to_array();
+    m.specific_force_body = o.diag.specific_force.to_array();
+    m.wind_ned = e.env.wind_ned.to_array();
+    let va = o.diag.airspeed_body;
+    let v = va.length();
+    m.airspeed = v;
+    m.alpha = if v > 0.0 { va.z.atan2(va.x) } else { 0.0 };
+    m.beta = if v > 0.0 { (va.y / v).clamp(-1.0, 1.0).asin() } else { 0.0 };
+    m.altitude = -o.rigid.position_ned.z;
+    m
 }
 
 /// The pacer period for a step and a realtime speed factor.
