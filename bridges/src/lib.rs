@@ -22,6 +22,7 @@
 #![allow(clippy::field_reassign_with_default)]
 
 pub mod actuators;
+pub mod closed_loop;
 pub mod allocation;
 pub mod context;
 pub mod fcs;

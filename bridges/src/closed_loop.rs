@@ -1,0 +1,201 @@
+//! A bus-free closed loop for tests and batch runs: the FCS core ([`crate::fcs::Fcs`]), an
+//! allocation, and the engine with its actuators inside (`ActuatorMode::Internal`: the same
+//! first-order models with rate and range limits the actuators bridge runs), integrated by
+//! RK4 at the FCS step. One [`ClosedLoop::advance`] is one lockstep step of a session:
+//! state k → PilotInput k → ControlDemand k → effector commands k → state k+1.
+//!
+//! The allocation is a weighted least-squares pseudo-inverse of the trim effectiveness
+//! matrix E (6 × effectors), Δu = W Eᵀ (E W Eᵀ + λI)⁻¹ Δw with W = diag(range²) (each
+//! effector normalised by its range) and λ a 10⁻⁹ relative Tikhonov term for channels
+//! without authority (Fx in hover), then clamped to the effector ranges. It stands in until
+//! `crate::allocation::Allocator` exists.
+
+use std::path::Path;
+
+use glam::{DQuat, DVec3};
+use nalgebra::{DMatrix, DVector};
+use vtol_dynamics::dynamics::{state_derivative, Environment};
+use vtol_dynamics::integrate::Rk4;
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
+use vtol_dynamics::state::{RigidBody, RIGID_STATES};
+use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
+use vtol_messages::{AircraftState, PilotInput};
+
+use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
+use crate::BridgeError;
+
+/// Minimal weighted pseudo-inverse allocation (see the module doc).
+#[derive(Clone, Debug)]
+pub struct PseudoInverse {
+    pinv: DMatrix<f64>,
+    w0: DVector<f64>,
+    u0: Vec<f64>,
+    limits: Vec<(f64, f64)>,
+    out: Vec<f64>,
+}
+
+impl PseudoInverse {
+    /// From the effectiveness `e` (6 × effectors) and the trim wrench `w0` at `u0`.
+    pub fn new(ac: &Aircraft, e: &DMatrix<f64>, w0: [f64; 6], u0: &[f64]) -> Result<Self, BridgeError> {
+        let w = DMatrix::from_diagonal(&DVector::from_iterator(
+            u0.len(),
+            ac.effectors.iter().map(|f| {
+                let r = f.max - f.min;
+                if r.is_finite() && r > 0.0 {
+                    r * r
+                } else {
+                    1.0
+                }
+            }),
+        ));
+        let ewe = e * &w * e.transpose();
+        let lambda = 1e-9 * ewe.diagonal().max();
+        let reg = ewe + DMatrix::identity(6, 6) * lambda;
+        let inv = reg.try_inverse().ok_or(BridgeError::Design { what: "allocation".into(), why: "singular E W Eᵀ".into() })?;
+        Ok(PseudoInverse {
+            pinv: &w * e.transpose() * inv,
+            w0: DVector::from_row_slice(&w0),
+            u0: u0.to_vec(),
+            limits: ac.effectors.iter().map(|f| (f.min, f.max)).collect(),
+            out: u0.to_vec(),
+        })
+    }
+
+    /// Effector commands for a total wrench demand.
+    pub fn allocate(&mut self, d: &WrenchDemand) -> &[f64] {
+        let w = DVector::from_iterator(6, d.force_body.iter().chain(&d.moment_body).copied());
+        let du = &self.pinv * (w - &self.w0);
+        for (j, o) in self.out.iter_mut().enumerate() {
+            *o = (self.u0[j] + du[j]).clamp(self.limits[j].0, self.limits[j].1);
+        }
+        &self.out
+    }
+}
+
+/// One step of a closed-loop run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time of the state, s.
+    pub t: f64,
+    /// Roll, pitch, yaw, rad.
+    pub euler: [f64; 3],
+    /// Body rates, rad/s.
+    pub rates: [f64; 3],
+    /// NED position, m.
+    pub position_ned: [f64; 3],
+    /// NED velocity, m/s.
+    pub velocity_ned: [f64; 3],
+    /// The FCS's references at this step.
+    pub refs: References,
+    /// The FCS's demand at this step.
+    pub demand: WrenchDemand,
+}
+
+/// FCS + allocation + engine (internal actuators), see the module doc.
+pub struct ClosedLoop {
+    /// The engine's aircraft (internal actuators).
+    pub ac: Aircraft,
+    /// Atmosphere and wind.
+    pub env: Environment,
+    /// The engine's full state.
+    pub x: Vec<f64>,
+    /// The FCS.
+    pub fcs: Fcs,
+    /// The allocation.
+    pub alloc: PseudoInverse,
+    rk4: Rk4,
+    dx: Vec<f64>,
+    /// Steps done.
+    pub step: u64,
+    /// Step, s.
+    pub dt: f64,
+}
+
+impl ClosedLoop {
+    /// Trims the aircraft file `path` in hover at `altitude_m` (as the node does) and builds
+    /// the loop with the FCS `options` at step `dt`.
+    pub fn hover(path: &Path, altitude_m: f64, options: &FcsOptions, dt: f64) -> Result<ClosedLoop, BridgeError> {
+        let loaded = crate::context::load_aircraft(path, &[], ActuatorMode::External)?;
+        let external = loaded.aircraft;
+        let ac = external.with_actuator_mode(ActuatorMode::Internal);
+        let env = Environment::default();
+        let fc = FlightCondition { altitude_m, ..FlightCondition::level(0.0) };
+        let t = trim::trim(&ac, &fc, &env, &TrimOptions::default())
+            .map_err(|e| BridgeError::Design { what: "closed-loop trim".into(), why: e.to_string() })?;
+        // The FCS sees the external-actuator model: rigid body, then element states.
+        let mut x0 = vec![0.0; external.n_states()];
+        x0[..RIGID_STATES].copy_from_slice(&t.state[..RIGID_STATES]);
+        let n_el = external.n_element_states;
+        if n_el > 0 {
+            x0[external.element_state_start()..].copy_from_slice(&t.state[ac.element_state_start()..ac.element_state_start() + n_el]);
+        }
+        let fcs = Fcs::new(&external, &x0, &t.effectors, options, dt)?;
+        let d = fcs.design();
+        let w0 = [d.trim_force.x, d.trim_force.y, d.trim_force.z, d.trim_moment.x, d.trim_moment.y, d.trim_moment.z];
+        let alloc = PseudoInverse::new(&ac, &d.effectiveness, w0, &t.effectors)?;
+        Ok(ClosedLoop { rk4: Rk4::for_aircraft(&ac), dx: vec![0.0; ac.n_states()], x: t.state, ac, env, fcs, alloc, step: 0, dt })
+    }
+
+    /// Adds `dv` (NED, m/s) to the current velocity (a gust-like perturbation).
+    pub fn perturb_velocity(&mut self, dv_ned: [f64; 3]) {
+        let mut rb = RigidBody::read(&self.x);
+        rb.velocity_body += rb.attitude.inverse() * DVec3::from(dv_ned);
+        rb.write(&mut self.x);
+    }
+
+    /// The AircraftState message the node would publish for the current state.
+    pub fn state_message(&mut self) -> AircraftState {
+        let rb = RigidBody::read(&self.x);
+        let mut m = AircraftState::default();
+        m.header.step = self.step;
+        m.header.time = self.step as f64 * self.dt;
+        m.position_ned = rb.position_ned.to_array();
+        m.velocity_body = rb.velocity_body.to_array();
+        m.velocity_ned = rb.velocity_ned().to_array();
+        let q: DQuat = rb.attitude;
+        m.quaternion = [q.w, q.x, q.y, q.z];
+        m.euler = rb.euler();
+        m.body_rates = rb.rates_body.to_array();
+        m.altitude = -rb.position_ned.z;
+        let u: Vec<f64> = self.x[RIGID_STATES..RIGID_STATES + self.ac.n_effectors()].to_vec();
+        state_derivative(&self.ac, &self.x, &u, &self.env, &mut self.dx);
+        m.angular_acceleration_body = [self.dx[10], self.dx[11], self.dx[12]];
+        m
+    }
+
+    /// One step with the pilot's input; returns the sample of the state the FCS saw.
+    pub fn advance(&mut self, pilot: &PilotInput) -> Sample {
+        let s = self.state_message();
+        let demand = self.fcs.step(&s, pilot, self.dt);
+        let u = self.alloc.allocate(&demand).to_vec();
+        self.rk4.step(&self.ac, &mut self.x, &u, &self.env, self.dt);
+        let sample = Sample {
+            t: self.step as f64 * self.dt,
+            euler: s.euler,
+            rates: s.body_rates,
+            position_ned: s.position_ned,
+            velocity_ned: s.velocity_ned,
+            refs: *self.fcs.references(),
+            demand,
+        };
+        self.step += 1;
+        sample
+    }
+
+    /// `steps` steps, the pilot a function of the simulation time.
+    pub fn run(&mut self, steps: u64, mut pilot: impl FnMut(f64) -> PilotInput) -> Vec<Sample> {
+        (0..steps)
+            .map(|_| {
+                let p = pilot(self.step as f64 * self.dt);
+                self.advance(&p)
+            })
+            .collect()
+    }
+}
+
+/// A centred pilot input (throttle 0.5).
+pub fn centred_pilot() -> PilotInput {
+    let mut p = PilotInput::default();
+    p.throttle = 0.5;
+    p
+}

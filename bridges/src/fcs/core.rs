@@ -1,0 +1,441 @@
+//! The pure FCS: state and stick in, total wrench demand out (no bus).
+
+use glam::{DQuat, DVec3};
+use vtol_dynamics::dynamics::Environment;
+use vtol_dynamics::model::Aircraft;
+use vtol_dynamics::state::RigidBody;
+use vtol_messages::{AircraftState, PilotInput, TrimPoint};
+
+use super::design::{AngleLoop, Design, RateLoop, VelocityLoop};
+use super::FcsOptions;
+use crate::laws::{Axis, Law};
+use crate::BridgeError;
+
+/// Stick deflections smaller than this count as centred (ACVH's velocity capture), in
+/// stick units (1 % of full travel).
+pub const DETENT: f64 = 0.01;
+
+/// Smallest cos φ·cos θ the heave tilt compensation divides by (60° of bank).
+const MIN_TILT_COSINE: f64 = 0.5;
+
+/// The demand of one step: the total aero + propulsive wrench, body axes FRD, about the CG.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WrenchDemand {
+    /// Force, N.
+    pub force_body: [f64; 3],
+    /// Moment, N·m.
+    pub moment_body: [f64; 3],
+}
+
+/// The commands of one step (SI), for logs and tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct References {
+    /// Roll, pitch, yaw references, rad (the current angle on an axis that holds none).
+    pub euler: [f64; 3],
+    /// Body-rate references, rad/s.
+    pub rates: [f64; 3],
+    /// Down-position reference, m (VRC).
+    pub z_down: f64,
+    /// Down-velocity reference, m/s.
+    pub w_down: f64,
+    /// Ground-speed references in heading axes (forward, right), m/s (TRC, ACVH hold).
+    pub ground_speed: [f64; 2],
+}
+
+/// Command models (explicit model following): the response each loop is asked to follow,
+/// so that a step of the stick asks for no more than the channel can give. Without them a
+/// 10° roll step or a 15°/s yaw step saturates the moments and the integrators overshoot.
+/// Attitude: second order, natural frequency [`ATTITUDE_MODEL_RAD_S`], critically damped
+/// (5° → within 1° in 1.2 s unsaturated); rates (SAS, ATT, RCHH), climb rate (VRC): first
+/// order [`RATE_MODEL_TAU_S`] (to 2/15 of a step in 1.0 s); ground speed (TRC):
+/// [`VELOCITY_MODEL_TAU_S`]. The model's acceleration is limited to a share of the channel's
+/// authority ([`MODEL_AUTHORITY`]), leaving the rest to the feedback.
+pub const ATTITUDE_MODEL_RAD_S: f64 = 2.5;
+/// First-order rate command models, s.
+pub const RATE_MODEL_TAU_S: f64 = 0.5;
+/// First-order ground-speed command model, s.
+pub const VELOCITY_MODEL_TAU_S: f64 = 1.0;
+/// Share of the channel authority the command models may use (roll, pitch, yaw, heave).
+/// Yaw is authority-limited on the Lift+Cruise in hover (about 0.14 rad/s²): a 15°/s
+/// step within ±2°/s in 3 s needs 13°/s in about 2.5 s, i.e. 0.09 rad/s², so its model may
+/// use 80 %; the others keep half for the feedback.
+pub const MODEL_AUTHORITY: [f64; 4] = [0.5, 0.5, 0.8, 0.5];
+
+/// A second-order (angle) or first-order (rate) command model state.
+#[derive(Clone, Copy, Debug, Default)]
+struct Model {
+    /// Angle (or position), rad or m.
+    x: f64,
+    /// Rate, rad/s or m/s.
+    v: f64,
+    /// Acceleration of the last step, rad/s² or m/s².
+    a: f64,
+}
+
+impl Model {
+    /// Second-order, critically damped towards `target`, acceleration within ±`a_max`
+    /// (semi-implicit Euler at dt).
+    fn angle(&mut self, target: f64, omega: f64, a_max: f64, dt: f64) {
+        self.a = (omega * omega * (target - self.x) - 2.0 * omega * self.v).clamp(-a_max, a_max);
+        self.v += self.a * dt;
+        self.x += self.v * dt;
+    }
+
+    /// First-order rate towards `target`, acceleration within ±`a_max`; x integrates v.
+    fn rate(&mut self, target: f64, tau: f64, a_max: f64, dt: f64) {
+        self.a = ((target - self.v) / tau).clamp(-a_max, a_max);
+        self.v += self.a * dt;
+        self.x += self.v * dt;
+    }
+
+    /// Holds the model at `x` at rest (an axis another law flies: bumpless when it returns).
+    fn sync(&mut self, x: f64) {
+        *self = Model { x, v: 0.0, a: 0.0 };
+    }
+}
+
+/// Loop memory of one horizontal axis's velocity loop (TRC, ACVH).
+#[derive(Clone, Copy, Debug, Default)]
+struct VelocityMemory {
+    /// ∫(v − v_ref) dt, m.
+    z: f64,
+    /// ACVH: the held ground speed (Some while the stick is centred).
+    hold: Option<f64>,
+    /// Ground-speed command model (TRC), m/s in `v`.
+    model: Model,
+}
+
+/// The flight control laws at one trim point (see the module doc of [`crate::fcs`]).
+#[derive(Clone, Debug)]
+pub struct Fcs {
+    design: Design,
+    options: FcsOptions,
+    /// Integrators of the attitude loops (roll, pitch, heading), rad·s; for SAS axes ∫ė, rad.
+    z_att: [f64; 3],
+    /// Lagged angular-acceleration increments (the design's lag states), rad/s².
+    lag_att: [f64; 3],
+    /// Height loop integrator, m·s, and its lagged acceleration, m/s².
+    z_height: f64,
+    lag_height: f64,
+    /// Velocity loops (lateral, forward).
+    vel: [VelocityMemory; 2],
+    /// Command models: roll, pitch, yaw (angle in x, rate in v), vertical (down position,
+    /// down velocity).
+    models: [Model; 4],
+    started: bool,
+    /// Steps in which a control increment hit its limit.
+    pub saturated_steps: u64,
+    last: References,
+}
+
+/// Rotation vector of a unit quaternion, the shortest way round.
+fn log(q: DQuat) -> DVec3 {
+    let q = if q.w < 0.0 { -q } else { q };
+    q.to_scaled_axis()
+}
+
+/// Heading-axes ground speed (forward, right) from the NED velocity and the yaw ψ.
+fn heading_axes(v_ned: DVec3, psi: f64) -> [f64; 2] {
+    let (s, c) = psi.sin_cos();
+    [c * v_ned.x + s * v_ned.y, -s * v_ned.x + c * v_ned.y]
+}
+
+/// Wraps an angle to (−π, π].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI;
+    if r <= -std::f64::consts::PI {
+        r + t
+    } else {
+        r
+    }
+}
+
+/// Conditional integration (anti-windup; Åström & Murray, *Feedback Systems*, 2nd ed.,
+/// §11.3): the integrator stops while the output is at its limit and the error would
+/// push it further.
+fn integrate(z: &mut f64, k_z: f64, error: f64, dt: f64, saturated: bool, raw: f64) {
+    // The output is −k_z·z − …: integrating moves it by −k_z·error·dt.
+    if !(saturated && (-k_z * error).signum() == raw.signum()) {
+        *z += dt * error;
+    }
+}
+
+impl AngleLoop {
+    /// ν and whether it saturated, from [∫e, e, ė] and the lag state, with the rate
+    /// feedforward ë_ref − damping·ė_ref (the command model's acceleration, and what holds
+    /// a commanded rate against the damping).
+    fn control(&self, z: f64, e: f64, de: f64, lag: f64, rate_ref: f64, acc_ref: f64) -> (f64, f64, bool) {
+        let raw = -(self.k[0] * z + self.k[1] * e + self.k[2] * de + self.k[3] * lag) + acc_ref - self.damping * rate_ref;
+        let nu = raw.clamp(-self.nu_max, self.nu_max);
+        (nu, raw, nu != raw)
+    }
+}
+
+impl RateLoop {
+    fn control(&self, z: f64, de: f64, lag: f64, rate_ref: f64, acc_ref: f64) -> (f64, f64, bool) {
+        let raw = -(self.k[0] * z + self.k[1] * de + self.k[2] * lag) + acc_ref - self.damping * rate_ref;
+        let nu = raw.clamp(-self.nu_max, self.nu_max);
+        (nu, raw, nu != raw)
+    }
+}
+
+impl VelocityLoop {
+    fn command(&self, x: [f64; 6]) -> (f64, f64, bool) {
+        let raw = -(0..6).map(|i| self.k[i] * x[i]).sum::<f64>();
+        let c = raw.clamp(-self.tilt_max, self.tilt_max);
+        (c, raw, c != raw)
+    }
+}
+
+impl Fcs {
+    /// The FCS at the trim point `x0` (full state of `ac`: rigid body and, with external
+    /// actuators, the element states) and `u0` (effector values), stepping at `dt`.
+    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], options: &FcsOptions, dt: f64) -> Result<Fcs, BridgeError> {
+        options.laws.check().map_err(|(axis, why)| BridgeError::Design { what: format!("fcs laws ({axis})"), why })?;
+        options.scaling.check().map_err(|(k, why)| BridgeError::Design { what: format!("fcs scaling ({k})"), why })?;
+        let tilt_max = options.scaling.attitude_deg.to_radians();
+        let design = Design::new(ac, x0, u0, &Environment::default(), dt, tilt_max)?;
+        Ok(Fcs {
+            design,
+            options: options.clone(),
+            z_att: [0.0; 3],
+            lag_att: [0.0; 3],
+            z_height: 0.0,
+            lag_height: 0.0,
+            vel: [VelocityMemory::default(); 2],
+            models: [Model::default(); 4],
+            started: false,
+            saturated_steps: 0,
+            last: References::default(),
+        })
+    }
+
+    /// The FCS at the node's `TrimPoint` (element states, if any, at their steady values).
+    pub fn from_trim_point(ac: &Aircraft, tp: &TrimPoint, options: &FcsOptions, dt: f64) -> Result<Fcs, BridgeError> {
+        let n = tp.effector_count as usize;
+        if n != ac.n_effectors() {
+            return Err(BridgeError::Design {
+                what: "fcs trim point".into(),
+                why: format!("{n} effector values, the aircraft has {}", ac.n_effectors()),
+            });
+        }
+        let u0 = tp.effector_value[..n].to_vec();
+        let x0 = trim_state(ac, tp, &u0);
+        Fcs::new(ac, &x0, &u0, options, dt)
+    }
+
+    /// The design (gains, lags, authorities).
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    /// The references of the last step.
+    pub fn references(&self) -> &References {
+        &self.last
+    }
+
+    fn command(&self, axis: Axis, pilot: &PilotInput) -> f64 {
+        let law = self.options.laws.of(axis);
+        let stick = match axis {
+            Axis::Pitch => pilot.pitch,
+            Axis::Roll => pilot.roll,
+            Axis::Yaw => pilot.yaw,
+            Axis::Vertical => pilot.throttle,
+        };
+        let stick = if stick.is_finite() { stick } else if axis == Axis::Vertical { 0.5 } else { 0.0 };
+        self.options.scaling.stick_to_command(axis, law, stick)
+    }
+
+    fn stick_centred(axis: Axis, pilot: &PilotInput) -> bool {
+        let s = match axis {
+            Axis::Pitch => pilot.pitch,
+            Axis::Roll => pilot.roll,
+            _ => 0.0,
+        };
+        s.abs() < DETENT
+    }
+
+    /// One step: the total aero + propulsive wrench demand (trim wrench plus the control
+    /// increment) for the measured `state` and the pilot's `pilot` input, `dt` after the
+    /// previous step.
+    pub fn step(&mut self, state: &AircraftState, pilot: &PilotInput, dt: f64) -> WrenchDemand {
+        let dt = if dt > 0.0 && dt.is_finite() { dt } else { self.design.dt };
+        let q = DQuat::from_xyzw(state.quaternion[1], state.quaternion[2], state.quaternion[3], state.quaternion[0]).normalize();
+        let rb = RigidBody {
+            position_ned: DVec3::from(state.position_ned),
+            velocity_body: DVec3::from(state.velocity_body),
+            attitude: q,
+            rates_body: DVec3::from(state.body_rates),
+        };
+        let [phi, theta, psi] = rb.euler();
+        let omega = rb.rates_body;
+        let v_ned = DVec3::from(state.velocity_ned);
+        if !self.started {
+            self.started = true;
+            self.models = [Model { x: phi, ..Default::default() }, Model { x: theta, ..Default::default() }, Model { x: psi, ..Default::default() }, Model { x: rb.position_ned.z, ..Default::default() }];
+            for (i, m) in self.vel.iter_mut().enumerate() {
+                m.model.v = heading_axes(v_ned, psi)[1 - i];
+            }
+        }
+        let d = &self.design;
+        let e0 = d.euler0;
+        let laws = self.options.laws;
+        let a_max = [
+            MODEL_AUTHORITY[0] * d.attitude[0].nu_max,
+            MODEL_AUTHORITY[1] * d.attitude[1].nu_max,
+            MODEL_AUTHORITY[2] * d.attitude[2].nu_max,
+            MODEL_AUTHORITY[3] * d.height.nu_max,
+        ];
+        let tilt_lim = self.options.scaling.attitude_deg.to_radians();
+
+        // Horizontal axes, i = 0 roll (lateral speed), 1 pitch (forward speed).
+        let speed = heading_axes(v_ned, psi);
+        let mut angle_ref = [phi, theta];
+        let mut euler_rate_ref = [0.0; 3];
+        let mut euler_acc_ref = [0.0; 3];
+        let mut ground_ref = [f64::NAN; 2];
+        for (i, axis) in [Axis::Roll, Axis::Pitch].into_iter().enumerate() {
+            let cmd = self.command(axis, pilot);
+            let vi = 1 - i;
+            let vloop = if i == 0 { &d.lateral } else { &d.forward };
+            let model = &mut self.models[i];
+            let velocity_ref = match laws.of(axis) {
+                Law::Trc => {
+                    let m = &mut self.vel[i].model;
+                    m.rate(cmd, VELOCITY_MODEL_TAU_S, f64::INFINITY, dt);
+                    Some(m.v)
+                }
+                Law::Acvh if Self::stick_centred(axis, pilot) => {
+                    let mem = &mut self.vel[i];
+                    if mem.hold.is_none() {
+                        mem.hold = Some(speed[vi]);
+                        mem.z = 0.0;
+                    }
+                    mem.hold
+                }
+                _ => None,
+            };
+            match (laws.of(axis), velocity_ref) {
+                (_, Some(v_ref)) => {
+                    let ang = if i == 0 { phi } else { theta };
+                    let rate = omega[i];
+                    let e_v = speed[vi] - v_ref;
+                    let mem = &mut self.vel[i];
+                    let x = [mem.z, self.z_att[i], e_v, ang - e0[i], rate, self.lag_att[i]];
+                    let (c, raw, sat) = vloop.command(x);
+                    integrate(&mut mem.z, vloop.k[0], e_v, dt, sat, raw);
+                    angle_ref[i] = e0[i] + c;
+                    model.sync(angle_ref[i]);
+                    ground_ref[vi] = v_ref;
+                }
+                (Law::Acah | Law::Acvh, None) => {
+                    self.vel[i].hold = None;
+                    model.angle(e0[i] + cmd, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
+                    (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
+                }
+                (Law::Att, None) => {
+                    model.rate(cmd, RATE_MODEL_TAU_S, a_max[i], dt);
+                    model.x = model.x.clamp(e0[i] - tilt_lim, e0[i] + tilt_lim);
+                    (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
+                }
+                (_, None) => {
+                    // SAS: the rate model; no attitude held.
+                    model.rate(cmd, RATE_MODEL_TAU_S, a_max[i], dt);
+                    model.x = if i == 0 { phi } else { theta };
+                    (euler_rate_ref[i], euler_acc_ref[i]) = (model.v, model.a);
+                }
+            }
+        }
+        // Yaw: RCHH heading reference integrates the rate model; SAS: rate only.
+        let yaw_cmd = self.command(Axis::Yaw, pilot);
+        let ym = &mut self.models[2];
+        ym.rate(yaw_cmd, RATE_MODEL_TAU_S, a_max[2], dt);
+        if laws.yaw != Law::Rchh {
+            ym.x = psi;
+        }
+        ym.x = wrap(ym.x);
+        let psi_ref = ym.x;
+        (euler_rate_ref[2], euler_acc_ref[2]) = (ym.v, ym.a);
+        // Body-rate references from the Euler-rate references (3-2-1 kinematics, e.g.
+        // Stevens, Lewis & Johnson eq. 1.4-4): p = φ̇ − ψ̇ sθ, q = θ̇ cφ + ψ̇ sφ cθ,
+        // r = −θ̇ sφ + ψ̇ cφ cθ; accelerations by the same map (rate products neglected).
+        let (sf, cf) = phi.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        let to_body = |e: [f64; 3]| DVec3::new(e[0] - e[2] * st, e[1] * cf + e[2] * sf * ct, -e[1] * sf + e[2] * cf * ct);
+        let rate_ref = to_body(euler_rate_ref);
+        let acc_ref = to_body(euler_acc_ref);
+        // Attitude error in body axes: q = q_ref ⊗ Exp(e) (the linear model's e).
+        let q_ref = RigidBody::attitude_from_euler(angle_ref[0], angle_ref[1], psi_ref);
+        let e = log(q_ref.inverse() * q);
+        let de = omega - rate_ref;
+        let laws_att = [laws.roll, laws.pitch, laws.yaw];
+        let mut nu = [0.0; 3];
+        let mut any_sat = false;
+        for i in 0..3 {
+            let rate_only = laws_att[i] == Law::Sas;
+            let (n, raw, sat, err, k_z, alpha) = if rate_only {
+                let l = &d.rate[i];
+                let (n, raw, sat) = l.control(self.z_att[i], de[i], self.lag_att[i], rate_ref[i], acc_ref[i]);
+                (n, raw, sat, de[i], l.k[0], l.alpha)
+            } else {
+                let l = &d.attitude[i];
+                let (n, raw, sat) = l.control(self.z_att[i], e[i], de[i], self.lag_att[i], rate_ref[i], acc_ref[i]);
+                (n, raw, sat, e[i], l.k[0], l.alpha)
+            };
+            integrate(&mut self.z_att[i], k_z, err, dt, sat, raw);
+            self.lag_att[i] += alpha * (n - self.lag_att[i]);
+            nu[i] = n;
+            any_sat |= sat;
+        }
+        // Vertical (VRC): climb-rate command model, height hold on its integrated position.
+        let w_cmd = -self.command(Axis::Vertical, pilot);
+        let vm = &mut self.models[3];
+        vm.rate(w_cmd, RATE_MODEL_TAU_S, a_max[3], dt);
+        let h = &d.height;
+        let e_z = rb.position_ned.z - vm.x;
+        let e_w = v_ned.z - vm.v;
+        let (nu_z, raw_z, sat_z) = h.control(self.z_height, e_z, e_w, self.lag_height, vm.v, vm.a);
+        integrate(&mut self.z_height, h.k[0], e_z, dt, sat_z, raw_z);
+        self.lag_height += h.alpha * (nu_z - self.lag_height);
+        any_sat |= sat_z;
+        if any_sat {
+            self.saturated_steps += 1;
+        }
+
+        // The wrench: trim + I·ν (so that I⁻¹·ΔM = ν exactly: no inertia cross-coupling),
+        // vertical: (trim + m·ν_z) scaled by the tilt (cos φ₀ cos θ₀)/(cos φ cos θ).
+        let moment = d.trim_moment + d.inertia * DVec3::from(nu);
+        let tilt = (e0[0].cos() * e0[1].cos()) / (cf * ct).max(MIN_TILT_COSINE);
+        let mut force = d.trim_force;
+        force.z = (d.trim_force.z + d.mass * nu_z) * tilt;
+        self.last = References {
+            euler: [angle_ref[0], angle_ref[1], psi_ref],
+            rates: rate_ref.to_array(),
+            z_down: vm.x,
+            w_down: vm.v,
+            ground_speed: ground_ref,
+        };
+        WrenchDemand { force_body: force.to_array(), moment_body: moment.to_array() }
+    }
+}
+
+/// The full state of `ac` at a `TrimPoint` (element states at their steady values).
+pub fn trim_state(ac: &Aircraft, tp: &TrimPoint, u0: &[f64]) -> Vec<f64> {
+    let mut x0 = vec![0.0; ac.n_states()];
+    x0[0..3].copy_from_slice(&tp.position_ned);
+    x0[3..6].copy_from_slice(&tp.velocity_body);
+    x0[6..10].copy_from_slice(&tp.quaternion);
+    x0[10..13].copy_from_slice(&tp.body_rates);
+    if ac.actuator_mode == vtol_dynamics::model::ActuatorMode::Internal {
+        let n = ac.n_effectors();
+        x0[13..13 + n].copy_from_slice(u0);
+    }
+    if ac.n_element_states > 0 {
+        let start = ac.element_state_start();
+        let mut out = vec![0.0; ac.n_element_states];
+        vtol_dynamics::dynamics::steady_element_states(ac, &x0, u0, &Environment::default(), &mut out);
+        x0[start..start + ac.n_element_states].copy_from_slice(&out);
+    }
+    x0
+}
