@@ -442,6 +442,11 @@ fn supervise(
         if missing.is_empty() {
             break;
         }
+        if let Some(s) = sup.as_deref() {
+            if let Some(dead) = missing.iter().find(|n| !s.is_running(n)) {
+                bail!("{dead} stopped during start-up and was not restarted (see {}/logs/{dead}.log)", out.display());
+            }
+        }
         if Instant::now() >= deadline {
             bail!(
                 "no Health from {} within {} s of start (see the logs in {}/logs)",
