@@ -10,7 +10,7 @@
 //!   |Δ| ≤ 1e-12·(|reference| + 1), where the shape-aware transforms only drop terms
 //!   multiplied by zero (a few ulps would already be a change in the formulas).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use glam::{DMat3, DVec3};
 use vtol_dynamics::description;
@@ -20,18 +20,20 @@ use vtol_dynamics::model::{ActuatorMode, Aircraft, ElementModel};
 use vtol_dynamics::rotor::RotorOperating;
 use vtol_dynamics::state::{RigidBody, ACTUATORS};
 
-const FILES: [&str; 6] = [
-    "quadrotor.toml",
-    "quad_lift_cruise.toml",
-    "lift_cruise.toml",
-    "tandem_tilt.toml",
-    "fixed_wing.toml",
-    "helicopter.toml",
-];
+/// Every example aircraft file (`aircraft/*.toml`), sorted.
+fn example_files() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../aircraft");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("aircraft directory")
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
 
-fn load(file: &str) -> Aircraft {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../aircraft").join(file);
-    let text = std::fs::read_to_string(&path).expect("aircraft file");
+fn load(path: &Path) -> Aircraft {
+    let text = std::fs::read_to_string(path).expect("aircraft file");
     let loaded = description::parse(&text, &path.display().to_string(), &[]).expect("valid aircraft");
     Aircraft::build(&loaded, ActuatorMode::Internal).expect("builds")
 }
@@ -119,8 +121,11 @@ fn close(a: DVec3, b: DVec3) -> bool {
 
 #[test]
 fn fast_path_matches_diagnostics_and_general_transforms() {
-    for file in FILES {
-        let ac = load(file);
+    let files = example_files();
+    assert!(files.len() >= 6, "{files:?}");
+    for path in &files {
+        let file = path.file_name().and_then(|f| f.to_str()).unwrap_or("?");
+        let ac = load(path);
         let (x, u) = busy_state(&ac);
         let mut fast = vec![0.0; ac.n_states()];
         let mut full = vec![f64::NAN; ac.n_states()];

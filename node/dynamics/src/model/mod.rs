@@ -140,7 +140,9 @@ pub struct Aircraft {
     pub actuator_mode: ActuatorMode,
     /// Total internal states of the element models (sum of [`Element::states`] lengths).
     pub n_element_states: usize,
-    /// The RK4 element loop prepared from `elements` at build time ([`plan`]).
+    /// The RK4 element loop prepared from `elements` at build time ([`plan`]): like
+    /// [`Element::static_pose`], derived data, so an aircraft whose elements are edited
+    /// after [`Aircraft::build`] must be built again.
     pub(crate) kernels: Vec<plan::Kernel>,
 }
 
