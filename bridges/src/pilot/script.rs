@@ -780,6 +780,16 @@ impl EventSchedule {
         self.sent.fill(false);
     }
 
+    /// Marks unsent again every event applying at or after step `from` (a reset restarts
+    /// the session at `from`; earlier events stay done).
+    pub fn rewind_from(&mut self, from: u64) {
+        for (e, sent) in self.events.iter().zip(self.sent.iter_mut()) {
+            if e.step(self.dt_s) >= from {
+                *sent = false;
+            }
+        }
+    }
+
     /// Events not yet published.
     pub fn pending(&self) -> usize {
         self.sent.iter().filter(|s| !**s).count()
