@@ -217,3 +217,236 @@ fn resim_of_a_lockstep_recording_is_bit_identical_and_a_perturbed_aircraft_diver
     let tol = vtol(&["resim", file, "--set", "mass.inertia_kg_m2.izz=0.008", "--tolerance", "1e3"]);
     assert!(tol.status.success(), "{}", text(&tol));
 }
+
+// ---- replay ---------------------------------------------------------------------------
+
+/// Recorded session name of the synthetic recording.
+const SYNTH_SESSION: &str = "synthetic";
+/// States of the synthetic recording (1 kHz for 2 s), Loads every 10th, Health every 100th.
+const SYNTH_STATES: u64 = 2000;
+
+/// What the synthetic recording holds, per topic suffix: the sequence numbers in order.
+fn synth_expected() -> Vec<(&'static str, Vec<u64>)> {
+    vec![
+        ("aircraft/state", (0..SYNTH_STATES).collect()),
+        ("aircraft/loads", (0..SYNTH_STATES / 10).collect()),
+        ("health", (0..SYNTH_STATES / 100).collect()),
+    ]
+}
+
+/// A recording as a realtime 1 kHz session leaves it: AircraftState every 1 ms of log time,
+/// Loads every 10 ms (+0.2 ms), Health every 100 ms (+0.5 ms).
+fn synth_recording(dir: &Path) -> PathBuf {
+    use vtol_bridges::recorder::{RecordingWriter, WriterOptions, SESSION_METADATA};
+    use vtol_messages::{Loads, Message, MessageKind};
+    let path = dir.join("synthetic.mcap");
+    let mut w = RecordingWriter::create(&path, &WriterOptions::default()).unwrap();
+    w.metadata(SESSION_METADATA, [("session_name".to_string(), SYNTH_SESSION.to_string())].into()).unwrap();
+    let root = format!("vtol/{SYNTH_SESSION}");
+    let state_ch = w.add_bus_channel(&format!("{root}/aircraft/state"), MessageKind::AircraftState).unwrap();
+    let loads_ch = w.add_bus_channel(&format!("{root}/aircraft/loads"), MessageKind::Loads).unwrap();
+    let health_ch = w.add_bus_channel(&format!("{root}/health"), MessageKind::Health).unwrap();
+    let session = Session::new(SYNTH_SESSION).unwrap();
+    let mut st = Stamper::new(session.id(), publisher_id("node"), 7, 0x1234);
+    let mut sl = Stamper::new(session.id(), publisher_id("node"), 7, 0x1234);
+    let mut sh = Stamper::new(session.id(), publisher_id("node"), 7, 0);
+    let t0: u64 = 1_700_000_000_000_000_000;
+    for k in 0..SYNTH_STATES {
+        let t = t0 + k * 1_000_000;
+        let mut s = AircraftState::default();
+        s.quaternion = [1.0, 0.0, 0.0, 0.0];
+        s.position_ned = [k as f64 * 1e-3, 0.0, -50.0];
+        st.stamp(&mut s, k, k as f64 * 1e-3);
+        w.write(state_ch, k as u32, t, k * 1_000_000, &s.encode_cdr()).unwrap();
+        if k % 10 == 0 {
+            let mut l = Loads::default();
+            l.total_power = k as f64;
+            sl.stamp(&mut l, k, k as f64 * 1e-3);
+            w.write(loads_ch, (k / 10) as u32, t + 200_000, k * 1_000_000, &l.encode_cdr()).unwrap();
+        }
+        if k % 100 == 0 {
+            let mut h = Health::default();
+            sh.stamp(&mut h, k, k as f64 * 1e-3);
+            w.write(health_ch, (k / 100) as u32, t + 500_000, k * 1_000_000, &h.encode_cdr()).unwrap();
+        }
+    }
+    w.finish().unwrap();
+    path
+}
+
+/// One received message: topic suffix, sequence, arrival time.
+type Arrival = (&'static str, u64, Instant);
+
+/// Subscribes to the synthetic topics under `session` and collects what arrives until
+/// `expected` messages came or `limit` passed; acknowledges on replay/ack every `ack_every`
+/// messages (0: never), sleeping `per_message` after each (a slow consumer).
+struct Consumer {
+    handle: std::thread::JoinHandle<(Vec<Arrival>, u64)>,
+}
+
+impl Consumer {
+    fn start(transport: TransportConfig, session: &str, expected: usize, ack_every: u64, per_message: Duration) -> (Consumer, Arc<AtomicBool>) {
+        let ready = Arc::new(AtomicBool::new(false));
+        let r = ready.clone();
+        let session = Session::new(session).unwrap();
+        let handle = std::thread::spawn(move || {
+            let bus = bus::connect(&transport, &session, "consumer").unwrap();
+            let state = bus.subscriber(&topics::aircraft_state(&session)).unwrap();
+            let loads = bus.subscriber(&topics::loads(&session)).unwrap();
+            let health = bus.subscriber(&topics::health(&session)).unwrap();
+            let ack_topic = vtol_messages::topics::Topic::<SimControl>::custom(&session, "replay/ack").unwrap();
+            let acks = bus.publisher(&ack_topic).unwrap();
+            let mut stamper = Stamper::new(session.id(), publisher_id("consumer"), new_epoch(), 0);
+            r.store(true, Ordering::SeqCst);
+            let mut got: Vec<Arrival> = Vec::with_capacity(expected);
+            let limit = Instant::now() + Duration::from_secs(60);
+            let ack = |n: u64, stamper: &mut Stamper| {
+                let mut a = SimControl::default();
+                a.command = SimCommand::Acknowledge.code();
+                a.step_count = n;
+                stamper.stamp(&mut a, 0, 0.0);
+                acks.publish(&a).unwrap();
+            };
+            let mut last_ack = Instant::now();
+            while got.len() < expected && Instant::now() < limit {
+                let before = got.len();
+                // The state stream is the densest: block on it (arrival time measured there).
+                if let Ok(Some(s)) = state.wait_next(Duration::from_millis(2)) {
+                    got.push(("aircraft/state", s.header.sequence, Instant::now()));
+                }
+                while let Ok(Some(s)) = state.try_next() {
+                    got.push(("aircraft/state", s.header.sequence, Instant::now()));
+                }
+                while let Ok(Some(l)) = loads.try_next() {
+                    got.push(("aircraft/loads", l.header.sequence, Instant::now()));
+                }
+                while let Ok(Some(h)) = health.try_next() {
+                    if h.header.publisher_id == publisher_id("node") {
+                        got.push(("health", h.header.sequence, Instant::now()));
+                    }
+                }
+                if !per_message.is_zero() {
+                    std::thread::sleep(per_message * (got.len() - before) as u32);
+                }
+                let n = got.len() as u64;
+                if ack_every > 0 && (n / ack_every > before as u64 / ack_every || last_ack.elapsed() > Duration::from_millis(5)) {
+                    ack(n, &mut stamper);
+                    last_ack = Instant::now();
+                }
+            }
+            let dropped = state.dropped() + loads.dropped() + health.dropped();
+            (got, dropped)
+        });
+        (Consumer { handle }, ready)
+    }
+}
+
+fn wait_ready(ready: &AtomicBool) {
+    let t = Instant::now();
+    while !ready.load(Ordering::SeqCst) {
+        assert!(t.elapsed() < Duration::from_secs(20), "consumer never subscribed");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Every topic's sequence numbers, in arrival order.
+fn by_topic(got: &[Arrival]) -> Vec<(&'static str, Vec<u64>)> {
+    synth_expected().iter().map(|(t, _)| (*t, got.iter().filter(|g| g.0 == *t).map(|g| g.1).collect())).collect()
+}
+
+fn p99(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * 0.99).round() as usize]
+}
+
+#[test]
+fn replay_at_1x_keeps_counts_order_and_timing() {
+    let dir = temp_dir("replay-1x");
+    let rec = synth_recording(&dir);
+    let session = format!("t-replay-1x-{}", std::process::id());
+    let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
+    let transport = TransportConfig::Iceoryx2(Default::default());
+    let (consumer, ready) = Consumer::start(transport, &session, total, 0, Duration::ZERO);
+    wait_ready(&ready);
+    let out = vtol(&["replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "iceoryx2", "--json"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    let (got, dropped) = consumer.handle.join().unwrap();
+    assert_eq!(report["published"].as_u64(), Some(total as u64));
+    assert_eq!(by_topic(&got), synth_expected(), "every message, in order");
+    assert_eq!(dropped, 0);
+
+    // Timing of the state stream (1 ms apart in the recording): inter-arrival error and
+    // the error against the absolute schedule from the first arrival.
+    let states: Vec<Instant> = got.iter().filter(|g| g.0 == "aircraft/state").map(|g| g.2).collect();
+    let inter: Vec<f64> = states.windows(2).map(|w| ((w[1] - w[0]).as_secs_f64() - 1e-3).abs()).collect();
+    let absolute: Vec<f64> =
+        states.iter().enumerate().map(|(k, t)| ((*t - states[0]).as_secs_f64() - k as f64 * 1e-3).abs()).collect();
+    println!(
+        "replay 1x over iceoryx2, {} states at 1 kHz: inter-message timing error p99 {:.1} us (max {:.1} us), \
+         against the absolute schedule p99 {:.1} us; replay's own lateness p50 {:.1} us, p99 {:.1} us, max {:.1} us",
+        states.len(),
+        p99(inter.clone()) * 1e6,
+        inter.iter().cloned().fold(0.0, f64::max) * 1e6,
+        p99(absolute) * 1e6,
+        report["lateness_p50_s"].as_f64().unwrap() * 1e6,
+        report["lateness_p99_s"].as_f64().unwrap() * 1e6,
+        report["lateness_max_s"].as_f64().unwrap() * 1e6,
+    );
+}
+
+#[test]
+fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
+    let dir = temp_dir("replay-fast");
+    let rec = synth_recording(&dir);
+    let session = format!("t-replay-fast-{}", std::process::id());
+    let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
+    // Consumer: 64-deep queues (the default), acknowledges every 8 messages, 20 us per message.
+    let transport = TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
+        listen: vec!["tcp/127.0.0.1:7951".into()],
+        connect: vec!["tcp/127.0.0.1:7950".into()],
+        config_file: None,
+        queue_depth: 64,
+    });
+    let (consumer, ready) = Consumer::start(transport, &session, total, 8, Duration::from_micros(20));
+    wait_ready(&ready);
+    let t = Instant::now();
+    let out = vtol(&[
+        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "zenoh",
+        "--listen", "tcp/127.0.0.1:7950", "--connect", "tcp/127.0.0.1:7951", "--as-fast-as-possible", "--window", "64", "--json",
+    ]);
+    let wall = t.elapsed();
+    assert!(out.status.success(), "{}", text(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    let (got, dropped) = consumer.handle.join().unwrap();
+    assert_eq!(report["published"].as_u64(), Some(total as u64));
+    assert_eq!(dropped, 0, "no subscriber queue overflowed");
+    assert_eq!(by_topic(&got), synth_expected(), "every message, in order");
+    println!(
+        "replay as fast as possible over zenoh (window 64, consumer 20 us/message): {total} messages, {:.0} messages/s, {} waits for acks, {:.2} s with start-up",
+        report["messages_per_s"].as_f64().unwrap(),
+        report["ack_waits"],
+        wall.as_secs_f64()
+    );
+
+    // Topic filter and seek: only the states from 1 s of log time on.
+    let session = format!("t-replay-seek-{}", std::process::id());
+    let transport = TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
+        listen: vec!["tcp/127.0.0.1:7953".into()],
+        connect: vec!["tcp/127.0.0.1:7952".into()],
+        config_file: None,
+        queue_depth: 64,
+    });
+    let (consumer, ready) = Consumer::start(transport, &session, 1000, 8, Duration::ZERO);
+    wait_ready(&ready);
+    let out = vtol(&[
+        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "zenoh",
+        "--listen", "tcp/127.0.0.1:7952", "--connect", "tcp/127.0.0.1:7953", "--as-fast-as-possible",
+        "--topics", "aircraft/st*", "--seek-s", "1.0", "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let (got, dropped) = consumer.handle.join().unwrap();
+    assert_eq!(dropped, 0);
+    let seqs: Vec<u64> = got.iter().map(|g| { assert_eq!(g.0, "aircraft/state"); g.1 }).collect();
+    assert_eq!(seqs, (1000..SYNTH_STATES).collect::<Vec<_>>());
+}
