@@ -258,9 +258,10 @@ impl std::fmt::Display for RepairReport {
             "recovered {} messages on {} channels, {} metadata records, {} attachments",
             self.messages, self.channels, self.metadata, self.attachments
         )?;
-        match &self.scan.stopped_by {
-            Some(why) => write!(f, "; input truncated or damaged after that ({why})"),
-            None => write!(f, "; input read to its end"),
+        match (&self.scan.stopped_by, self.scan.data_end) {
+            (Some(why), _) => write!(f, "; the input is truncated or damaged after that ({why})"),
+            (None, false) => write!(f, "; the input ends there, without its data-end record (truncated)"),
+            (None, true) => write!(f, "; the input was read to its data-end record"),
         }
     }
 }
