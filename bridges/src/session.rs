@@ -441,6 +441,7 @@ impl Session {
         }
         file.fcs.laws.check().map_err(|(key, why)| err("fcs.laws", key, why))?;
         file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;
+        file.allocation.check().map_err(|(key, why)| err("allocation", key, why))?;
         let s = file.supervision;
         if !positive(s.connect_timeout_s) {
             return Err(err("supervision", "connect_timeout_s", "must be positive".into()));

@@ -44,6 +44,10 @@
 //! the wrench change that causes, B_j·(v_j − v₀_j), is subtracted from the demand, and
 //! their columns leave the solve (no re-linearisation).
 
+// Index loops over the 6 wrench axes and the effector columns read as the matrix algebra
+// they implement.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use vtol_dynamics::description::{EffectorKind, MIXER_MODES};
 use vtol_dynamics::dynamics::{rigid_derivative, Diagnostics, Environment};

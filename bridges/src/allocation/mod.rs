@@ -72,24 +72,40 @@ impl Default for AllocationOptions {
 }
 
 impl AllocationOptions {
-    /// Checks the options against the aircraft (weights name existing effectors, numbers
-    /// finite and in range).
-    pub fn validate(&self, ac: &Aircraft) -> Result<(), BridgeError> {
-        let bad = |why: String| BridgeError::Design { what: "allocation options".into(), why };
+    /// Checks what needs no aircraft (priorities, wait, weights' values); the error names
+    /// the key. The session file calls it at load time.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
         for (name, w) in &self.effector_weight {
-            if ac.effector_index(name).is_none() {
-                return Err(bad(format!("effector_weight: no effector `{name}`")));
-            }
             if !(w.is_finite() && *w > 0.0) {
-                return Err(bad(format!("effector_weight.{name} = {w}: must be finite and > 0")));
+                return Err(("effector_weight", format!("{name} = {w}: must be finite and > 0")));
             }
         }
         if self.axis_priority.iter().any(|p| !(p.is_finite() && *p >= 0.0)) || self.axis_priority.iter().all(|p| *p == 0.0)
         {
-            return Err(bad(format!("axis_priority {:?}: finite, >= 0, not all 0", self.axis_priority)));
+            return Err(("axis_priority", format!("{:?}: finite, >= 0, not all 0", self.axis_priority)));
         }
         if !(self.status_wait_s.is_finite() && (0.0..=60.0).contains(&self.status_wait_s)) {
-            return Err(bad(format!("status_wait_s = {}: 0 to 60 s", self.status_wait_s)));
+            return Err(("status_wait_s", format!("{} must be 0 to 60 s", self.status_wait_s)));
+        }
+        if self.mixer_mode.is_empty() {
+            return Err(("mixer_mode", "must name a mixer mode of the aircraft file".into()));
+        }
+        Ok(())
+    }
+
+    /// [`AllocationOptions::check`] and the checks against the aircraft (weights name
+    /// existing effectors; the mixer mode exists when the method is `mixer`).
+    pub fn validate(&self, ac: &Aircraft) -> Result<(), BridgeError> {
+        let bad = |why: String| BridgeError::Design { what: "allocation options".into(), why };
+        self.check().map_err(|(key, why)| bad(format!("{key}: {why}")))?;
+        for name in self.effector_weight.keys() {
+            if ac.effector_index(name).is_none() {
+                return Err(bad(format!("effector_weight: no effector `{name}`")));
+            }
+        }
+        if self.method == AllocationMethod::Mixer && !ac.description.mixers.contains_key(&self.mixer_mode) {
+            let known: Vec<&str> = ac.description.mixers.keys().map(String::as_str).collect();
+            return Err(bad(format!("mixer_mode `{}` is not in the aircraft file (it has: {})", self.mixer_mode, known.join(", "))));
         }
         Ok(())
     }
@@ -349,3 +365,143 @@ fn finish_tick(
 
 /// Message kinds this bridge reads (for tools).
 pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::ControlDemand, MessageKind::EffectorStatus];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+    use vtol_dynamics::dynamics::Environment;
+    use vtol_dynamics::state::RigidBody;
+    use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
+    use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
+    use vtol_messages::{EffectorHealth, Health};
+
+    fn trim_message(t: &vtol_dynamics::trim::TrimResult) -> TrimPoint {
+        let rb = RigidBody::read(&t.state);
+        let mut m = TrimPoint::default();
+        m.converged = 1;
+        m.position_ned = rb.position_ned.to_array();
+        m.velocity_body = rb.velocity_body.to_array();
+        let q = rb.attitude;
+        m.quaternion = [q.w, q.x, q.y, q.z];
+        m.body_rates = rb.rates_body.to_array();
+        m.effector_count = t.effectors.len() as u32;
+        m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
+        m
+    }
+
+    #[test]
+    fn options_check_names_the_key() {
+        let mut o = AllocationOptions::default();
+        assert!(o.check().is_ok());
+        o.axis_priority = [0.0; 6];
+        assert_eq!(o.check().unwrap_err().0, "axis_priority");
+        o = AllocationOptions::default();
+        o.status_wait_s = f64::NAN;
+        assert_eq!(o.check().unwrap_err().0, "status_wait_s");
+        let parsed: AllocationOptions = toml::from_str("method = \"mixer\"\nmixer_mode = \"hover\"\n").unwrap();
+        assert_eq!(parsed.method, AllocationMethod::Mixer);
+        assert!(toml::from_str::<AllocationOptions>("methd = \"mixer\"").is_err());
+    }
+
+    /// The bus loop over the in-process transport, lockstep: trim point, demands of steps
+    /// 0..3, the wait for the status of step k−1, its timeout, a stale demand.
+    #[test]
+    fn lockstep_loop_waits_for_status_and_allocates() {
+        let aircraft = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
+        let text = format!(
+            "name = \"alloc-loop-test\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
+             [pilot]\nscript = \"unused.toml\"\n[allocation]\nstatus_wait_s = 0.3\n",
+            aircraft.display().to_string()
+        );
+        let session = crate::session::Session::parse(&text, std::path::Path::new("/tmp/alloc-loop-test.toml")).unwrap();
+        let ctx = crate::launch::context(&session, "allocation", &[], &[]).unwrap();
+        let loaded = ctx.load_aircraft().unwrap();
+        let ac = &loaded.aircraft;
+        let t = trim(ac, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
+        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
+        let s = &ctx.session;
+        let hash = loaded.hash;
+        let mut health_in: Input<Health> = Input::new(&bus, &topics::health(s), hash).unwrap();
+        let mut demand_out: Input<EffectorDemand> = Input::new(&bus, &topics::effector_demand(s), hash).unwrap();
+        let mut trim_pub: Output<TrimPoint> = Output::new(&bus, &topics::trim_point(s), hash).unwrap();
+        let mut cd_pub: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash).unwrap();
+        let mut st_pub: Output<EffectorStatus> = Output::new(&bus, &topics::effector_status(s), hash).unwrap();
+
+        let stop = Arc::new(AtomicBool::new(false));
+        let handle = {
+            let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
+            std::thread::spawn(move || run(&ctx, &file, &stop))
+        };
+        let mut c = InputCounters::default();
+        let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
+        // The bridge's first Health: its inputs exist.
+        let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("allocation health");
+        assert_eq!(h.state, ProcessState::Starting.code());
+        trim_pub.publish(&mut trim_message(&t), 0, 0.0).unwrap();
+
+        let mut alloc = allocator_for_trim(ac, &trim_message(&t), &AllocationOptions::default()).unwrap();
+        let w0 = alloc.trim_wrench();
+        let mut demand = |k: u64, dfz: f64| {
+            let mut m = ControlDemand::default();
+            m.force_body = [w0[0], w0[1], w0[2] + dfz];
+            m.moment_body = [w0[3], w0[4], w0[5]];
+            cd_pub.publish(&mut m, k, k as f64 * 1e-3).unwrap();
+        };
+        let mut status = |k: u64, failed: Option<usize>| {
+            let mut m = EffectorStatus::default();
+            m.effector_count = 4;
+            if let Some(j) = failed {
+                m.health[j] = EffectorHealth::Failed.code();
+            }
+            st_pub.publish(&mut m, k, k as f64 * 1e-3).unwrap();
+        };
+        let mut next = |c: &mut InputCounters| demand_out.wait_next_until(until(10.0), c).unwrap().expect("EffectorDemand");
+
+        // Step 0: the trim wrench gives the trim values.
+        demand(0, 0.0);
+        let d0 = next(&mut c);
+        assert_eq!(d0.header.step, 0);
+        for (a, b) in d0.values().iter().zip(&t.effectors) {
+            assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        // Step 1 after the status of step 0 (motor_1 failed): motor_1 at 0, others make up.
+        status(0, Some(0));
+        demand(1, 0.0);
+        let d1 = next(&mut c);
+        assert_eq!(d1.header.step, 1);
+        assert_eq!(d1.values()[0], 0.0);
+        // Step 2 published before the status of step 1: the bridge waits for it (0.3 s
+        // bound), so the allocation of step 2 sees the repaired motor_1.
+        demand(2, -0.5);
+        std::thread::sleep(Duration::from_millis(30));
+        status(1, None);
+        let d2 = next(&mut c);
+        assert_eq!(d2.header.step, 2);
+        let expect = alloc.allocate([w0[0], w0[1], w0[2] - 0.5], [w0[3], w0[4], w0[5]], &[EffectorState::HEALTHY; 4]).to_vec();
+        for (a, b) in d2.values().iter().zip(&expect) {
+            assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        // A stale demand (step 1 again) is skipped; step 3 without a status times out once
+        // and is then allocated with the latest status.
+        demand(1, 0.0);
+        demand(3, 0.0);
+        let d3 = next(&mut c);
+        assert_eq!(d3.header.step, 3);
+        // Step 5 (a jump: resync).
+        status(3, None);
+        demand(5, 0.0);
+        assert_eq!(next(&mut c).header.step, 5);
+
+        stop.store(true, Ordering::Relaxed);
+        let report = handle.join().unwrap().unwrap();
+        eprintln!("{report}");
+        assert_eq!(report.steps, 5);
+        assert_eq!(report.trims, 1);
+        assert_eq!(report.stale, 1);
+        assert_eq!(report.resyncs, 1);
+        assert_eq!(report.status_timeouts, 1);
+        assert_eq!(report.degraded_steps, 1);
+        assert_eq!(report.rejected, 0);
+    }
+}
