@@ -37,6 +37,9 @@ pub struct BridgeArgs {
     /// Pacing instead of the file's: lockstep, realtime or free.
     #[arg(long)]
     pub pacing: Option<String>,
+    /// The recorder's MCAP file instead of the file's `[recording] path`.
+    #[arg(long)]
+    pub recording_path: Option<PathBuf>,
 }
 
 /// Parses a transport name.
@@ -110,6 +113,9 @@ impl BridgeArgs {
         }
         if let Some(p) = &self.pacing {
             session.file.pacing = pacing_name(p).map_err(flag)?;
+        }
+        if let Some(p) = &self.recording_path {
+            session.file.recording.path = Some(p.clone());
         }
         let process = self.process.clone().unwrap_or_else(|| bridge.to_string());
         let ctx = context(&session, &process, &self.listen, &self.connect)?;

@@ -180,7 +180,7 @@ fn node_args(session: &Session, listen: &[String], connect: &[String]) -> Vec<St
     a
 }
 
-fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[String]) -> Vec<String> {
+fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[String], out: &Path) -> Vec<String> {
     let f = &session.file;
     let mut a: Vec<String> = vec![
         "bridge".into(),
@@ -194,6 +194,9 @@ fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[Stri
         "--pacing".into(),
         f.pacing.name().into(),
     ];
+    if name == "recorder" {
+        a.extend(["--recording-path".into(), recording_path(session, out).display().to_string()]);
+    }
     for l in listen {
         a.extend(["--listen".into(), l.clone()]);
     }
@@ -201,6 +204,11 @@ fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[Stri
         a.extend(["--connect".into(), c.clone()]);
     }
     a
+}
+
+/// The session's MCAP file: `[recording] path`, else `<output dir>/<session name>.mcap`.
+fn recording_path(session: &Session, out: &Path) -> PathBuf {
+    session.file.recording.path.clone().unwrap_or_else(|| out.join(format!("{}.mcap", session.file.name)))
 }
 
 /// The zenoh endpoints of process `index` of `count` (the monitor is the last).
@@ -228,7 +236,10 @@ struct Threads {
     handles: Vec<(String, std::thread::JoinHandle<Result<String>>)>,
 }
 
-fn start_threads(session: &Session, names: &[&'static str]) -> Result<Threads> {
+fn start_threads(session: &Session, names: &[&'static str], out: &Path) -> Result<Threads> {
+    let mut session = session.clone();
+    session.file.recording.path = Some(recording_path(&session, out));
+    let session = &session;
     let stop = Arc::new(AtomicBool::new(false));
     let mut handles = Vec::new();
     for &name in names {
@@ -325,7 +336,7 @@ pub fn run(a: &Args) -> Result<()> {
     let mut sup = None;
     let mut threads = None;
     if f.transport.kind == TransportName::InProcess {
-        threads = Some(start_threads(&session, &names)?);
+        threads = Some(start_threads(&session, &names, &out)?);
     } else {
         let specs = names
             .iter()
@@ -336,7 +347,7 @@ pub fn run(a: &Args) -> Result<()> {
                 ProcessSpec {
                     name: name.to_string(),
                     program: exe.clone(),
-                    args: if name == "node" { node_args(&session, &l, &c) } else { bridge_args(&session, name, &l, &c) },
+                    args: if name == "node" { node_args(&session, &l, &c) } else { bridge_args(&session, name, &l, &c, &out) },
                     cpu: opts.cpu.or(core),
                     restart: opts.restart,
                     max_restarts: f.supervision.max_restarts,
