@@ -341,6 +341,17 @@ impl Consumer {
     }
 }
 
+/// A zenoh bus on loopback listening on `listen`, connecting to `connect`, 64-deep queues
+/// (the bus default).
+fn zenoh(listen: u16, connect: u16) -> TransportConfig {
+    TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
+        listen: vec![format!("tcp/127.0.0.1:{listen}")],
+        connect: vec![format!("tcp/127.0.0.1:{connect}")],
+        config_file: None,
+        queue_depth: 64,
+    })
+}
+
 fn wait_ready(ready: &AtomicBool) {
     let t = Instant::now();
     while !ready.load(Ordering::SeqCst) {
@@ -382,6 +393,8 @@ fn replay_at_1x_keeps_counts_order_and_timing() {
     let inter: Vec<f64> = states.windows(2).map(|w| ((w[1] - w[0]).as_secs_f64() - 1e-3).abs()).collect();
     let absolute: Vec<f64> =
         states.iter().enumerate().map(|(k, t)| ((*t - states[0]).as_secs_f64() - k as f64 * 1e-3).abs()).collect();
+    let late: Vec<usize> = inter.iter().enumerate().filter(|(_, e)| **e > 1e-3).map(|(i, _)| i).collect();
+    println!("inter-message errors above 1 ms: {} of {}, at states {:?}", late.len(), inter.len(), &late[..late.len().min(20)]);
     println!(
         "replay 1x over iceoryx2, {} states at 1 kHz: inter-message timing error p99 {:.1} us (max {:.1} us), \
          against the absolute schedule p99 {:.1} us; replay's own lateness p50 {:.1} us, p99 {:.1} us, max {:.1} us",
@@ -402,12 +415,7 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
     let session = format!("t-replay-fast-{}", std::process::id());
     let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
     // Consumer: 64-deep queues (the default), acknowledges every 8 messages, 20 us per message.
-    let transport = TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
-        listen: vec!["tcp/127.0.0.1:7951".into()],
-        connect: vec!["tcp/127.0.0.1:7950".into()],
-        config_file: None,
-        queue_depth: 64,
-    });
+    let transport = zenoh(7951, 7950);
     let (consumer, ready) = Consumer::start(transport, &session, total, 8, Duration::from_micros(20));
     wait_ready(&ready);
     let t = Instant::now();
@@ -431,12 +439,7 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
 
     // Topic filter and seek: only the states from 1 s of log time on.
     let session = format!("t-replay-seek-{}", std::process::id());
-    let transport = TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
-        listen: vec!["tcp/127.0.0.1:7953".into()],
-        connect: vec!["tcp/127.0.0.1:7952".into()],
-        config_file: None,
-        queue_depth: 64,
-    });
+    let transport = zenoh(7953, 7952);
     let (consumer, ready) = Consumer::start(transport, &session, 1000, 8, Duration::ZERO);
     wait_ready(&ready);
     let out = vtol(&[
@@ -449,4 +452,27 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
     assert_eq!(dropped, 0);
     let seqs: Vec<u64> = got.iter().map(|g| { assert_eq!(g.0, "aircraft/state"); g.1 }).collect();
     assert_eq!(seqs, (1000..SYNTH_STATES).collect::<Vec<_>>());
+}
+
+/// The reference recordings of `recordings/` (recordings/README.md says how each is made):
+/// each must re-simulate bit for bit with this build. A change in the physics shows up here
+/// naming the first diverging step and state field; a commit that changes the physics on
+/// purpose regenerates them and says why.
+#[test]
+fn reference_recordings_resimulate_bit_identically() {
+    let dir = repo_root().join("recordings");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "mcap")).collect())
+        .unwrap_or_default();
+    files.sort();
+    if files.is_empty() {
+        println!("no reference recordings in {} yet", dir.display());
+    }
+    for f in files {
+        let out = vtol(&["resim", f.to_str().unwrap()]);
+        let t = text(&out);
+        println!("{t}");
+        assert!(out.status.success(), "{} does not re-simulate bit for bit:\n{t}", f.display());
+        assert!(t.contains("bit-identical: yes"), "{t}");
+    }
 }
