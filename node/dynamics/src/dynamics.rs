@@ -294,7 +294,7 @@ fn element_wrench<const DIAG: bool>(
 ) -> Wrench {
     let (v_air, omega) = (frame.v_air, frame.omega);
     let element = &ac.elements[i];
-    let mut scratch = Pose::BODY;
+    let mut scratch = None;
     let pose = ac.pose_ref(i, effectors, &mut scratch);
     let r_be = &pose.rotation;
     // Velocity of the element origin relative to the air, body axes.

@@ -56,13 +56,12 @@ impl Aircraft {
     }
 
     /// [`Self::pose`] without copying a static pose: a reference to it, or to `scratch`
-    /// holding the articulated pose.
+    /// holding the articulated pose (left `None`, i.e. not written, for a static one).
     #[inline(always)]
-    pub(crate) fn pose_ref<'a>(&'a self, i: usize, effectors: &[f64], scratch: &'a mut Pose) -> &'a Pose {
+    pub(crate) fn pose_ref<'a>(&'a self, i: usize, effectors: &[f64], scratch: &'a mut Option<Pose>) -> &'a Pose {
         let e = &self.elements[i];
         if e.articulated {
-            *scratch = self.articulated_pose(e, effectors);
-            scratch
+            scratch.insert(self.articulated_pose(e, effectors))
         } else {
             &e.static_pose
         }
