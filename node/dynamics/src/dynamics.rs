@@ -14,7 +14,8 @@ use wide::f64x4;
 use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
-use crate::model::plan::{CoefficientRotorKernel, Kernel, RotorGroupKernel};
+use crate::aero::interp::atan2_x4;
+use crate::model::plan::{CoefficientRotorKernel, Kernel, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -224,6 +225,21 @@ fn derivative_core<const DIAG: bool>(
                     )
                 }
                 Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
+                Kernel::PlanarGroup(g) => {
+                    if !planar_group(g, effectors, &frame, &mut total) {
+                        for &i in &g.elements {
+                            total += element_wrench::<DIAG>(
+                                ac,
+                                i,
+                                effectors,
+                                effector_rates,
+                                &mut frame,
+                                &mut element_states,
+                                &mut diag,
+                            );
+                        }
+                    }
+                }
                 Kernel::RotorGroup(g) => {
                     if !rotor_group(g, effectors, effector_rates, &frame, &mut total) {
                         for lane in &g.lanes {
@@ -414,6 +430,74 @@ fn rotor_group(
             m -= lane.h_per_speed * rates[s];
         }
         *total += Wrench::new(force, m + (axis * (lane.spin_sign * torque[j]) + lane.position.cross(force)));
+    }
+    true
+}
+
+/// Adds the wrenches of a [`PlanarGroupKernel`]'s wings and control surfaces to `total`,
+/// lane by lane in element order, and returns true; false (and nothing added) when a lane
+/// needs the scalar path (zero airspeed, a flow angle or speed outside the hot path of
+/// [`crate::aero::interp::atan2`] and `flow_direction`). Per lane the operations of
+/// [`element_wrench`] (local airspeed), the models' `loads` and [`planar_wrench`], in the
+/// same order, so the same sums; only the coefficients (table look-up, fade factor) are
+/// computed lane by lane in scalar code.
+#[inline(always)]
+fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: &mut Wrench) -> bool {
+    let sp = f64x4::splat;
+    let (v, o) = (frame.v_air, frame.omega);
+    let [px, py, pz] = g.position;
+    // v_air + ω × r (glam's cross and add), then the element x and z components (dot).
+    let bx = sp(v.x) + (sp(o.y) * pz - py * sp(o.z));
+    let by = sp(v.y) + (sp(o.z) * px - pz * sp(o.x));
+    let bz = sp(v.z) + (sp(o.x) * py - px * sp(o.y));
+    let u = g.x_axis[0] * bx + g.x_axis[1] * by + g.x_axis[2] * bz;
+    let w = g.z_axis[0] * bx + g.z_axis[1] * by + g.z_axis[2] * bz;
+    // wing.rs / control_surface.rs `loads`.
+    let v2 = u * u + w * w;
+    let q = sp(0.5 * frame.flow.air.density) * v2;
+    if q.simd_eq(f64x4::ZERO).any() {
+        return false;
+    }
+    let Some(alpha) = atan2_x4(w, u) else { return false };
+    // flow_direction's hot path: √v2 a normal number.
+    let r = v2.sqrt();
+    if !(r.simd_ge(sp(f64::MIN_POSITIVE)) & r.simd_lt(sp(f64::INFINITY))).all() {
+        return false;
+    }
+    let inv = sp(1.0) / r;
+    let (s, c) = (w * inv, u * inv);
+    let alpha = alpha.to_array();
+    let (mut cl, mut cd, mut cm) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    for (j, model) in g.models.iter().enumerate() {
+        match model {
+            PlanarModel::Wing(wing) => {
+                let k = wing.polar().coefficients(alpha[j]);
+                (cl[j], cd[j], cm[j]) = (k.cl, k.cd, k.cm);
+            }
+            PlanarModel::Surface { surface, effector, gain } => {
+                let f = surface.attached_flow_factor(alpha[j]);
+                let d = gain * effectors[*effector];
+                (cl[j], cd[j], cm[j]) = (f * surface.dcl_per_rad * d, f * surface.dcd_per_rad * d.abs(), f * surface.dcm_per_rad * d);
+            }
+        }
+    }
+    let (cl, cd, cm) = (f64x4::from(cl), f64x4::from(cd), f64x4::from(cm));
+    // lift_drag_moment
+    let qs = q * g.area;
+    let fx = qs * (cl * s - cd * c);
+    let fz = qs * (-cl * c - cd * s);
+    let my = qs * g.chord * cm;
+    // planar_wrench
+    let force = [g.x_axis[0] * fx + g.z_axis[0] * fz, g.x_axis[1] * fx + g.z_axis[1] * fz, g.x_axis[2] * fx + g.z_axis[2] * fz];
+    let [gx, gy, gz] = force;
+    let zero = f64x4::ZERO;
+    let mx = zero + (g.y_axis[0] * my + (py * gz - gy * pz));
+    let mym = zero + (g.y_axis[1] * my + (pz * gx - gz * px));
+    let mz = zero + (g.y_axis[2] * my + (px * gy - gx * py));
+    let (gx, gy, gz) = (gx.to_array(), gy.to_array(), gz.to_array());
+    let (mx, mym, mz) = (mx.to_array(), mym.to_array(), mz.to_array());
+    for j in 0..g.models.len() {
+        *total += Wrench::new(DVec3::new(gx[j], gy[j], gz[j]), DVec3::new(mx[j], mym[j], mz[j]));
     }
     true
 }

@@ -149,3 +149,40 @@ fn fast_path_matches_diagnostics_and_general_transforms() {
         assert_eq!(loaded, with_model, "{file}");
     }
 }
+
+/// The fast path's SIMD kernels (rotor groups, wing and control-surface groups) choose
+/// per lane between the branches of the scalar code (flow-angle regions, rearward and
+/// vertical flow, zero airspeed, inflow regimes) or fall back to the scalar path: over a
+/// sweep of airspeed directions and magnitudes (every quadrant of α and β, hover, tiny
+/// and large speeds) `state_derivative` still equals `evaluate` bit for bit on every
+/// example aircraft.
+#[test]
+fn fast_path_is_bit_identical_over_flow_directions() {
+    for path in example_files() {
+        let ac = load(&path);
+        let (mut x, u) = busy_state(&ac);
+        let n = ac.n_states();
+        let (mut fast, mut full) = (vec![0.0; n], vec![0.0; n]);
+        let mut diag = Diagnostics::new(&ac);
+        let mut cases = 0;
+        for &speed in &[0.0, 1e-3, 0.7, 6.0, 35.0, 90.0] {
+            for i in 0..12 {
+                for j in -3..=3 {
+                    let (az, el) = (f64::from(i) * std::f64::consts::TAU / 12.0 + 0.1, f64::from(j) * 0.5);
+                    let v = speed * DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+                    x[3..6].copy_from_slice(&v.to_array());
+                    // With wind, and without (zero airspeed at speed 0).
+                    for (rates, e) in [(DVec3::ZERO, Environment::default()), (DVec3::new(0.3, -0.2, 0.25), env())] {
+                        x[10..13].copy_from_slice(&rates.to_array());
+                        state_derivative(&ac, &x, &u, &e, &mut fast);
+                        evaluate(&ac, &x, &u, &e, &mut full, &mut diag);
+                        let same = fast.iter().zip(&full).all(|(a, b)| a.to_bits() == b.to_bits());
+                        assert!(same, "{}: v {v:?}, ω {rates:?}:\n{fast:?}\n{full:?}", path.display());
+                        cases += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 6 * 12 * 7 * 2);
+    }
+}

@@ -6,6 +6,8 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
+use wide::f64x4;
+
 /// Cephes `atan.c` (S. L. Moshier, Cephes Math Library 2.8, 2000; the same constants are in
 /// the `wide` crate's `f64x4::atan`): atan x = x + x³·P(x²)/Q(x²) on 0 ≤ x ≤ 0.66, a degree
 /// 4/5 rational minimax approximation with peak relative error 2.6e-18 (Cephes'
@@ -66,6 +68,35 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     let theta = base + (t * (z * p / q) + t + low);
     let theta = if x < 0.0 { PI - theta } else { theta };
     theta.copysign(y)
+}
+
+/// [`atan2`] on four lanes, lane for lane the same IEEE operations (the region is chosen
+/// per lane by selects, so each lane divides exactly the numerator and denominator of its
+/// scalar branch). `None` when a lane is outside the hot path (not finite, or both zero),
+/// so the caller evaluates the lanes one by one.
+#[inline(always)]
+pub(crate) fn atan2_x4(y: f64x4, x: f64x4) -> Option<f64x4> {
+    let sp = f64x4::splat;
+    let (a, b) = (y.abs(), x.abs());
+    let inf = sp(f64::INFINITY);
+    if !(a.simd_lt(inf) & b.simd_lt(inf) & (a + b).simd_gt(f64x4::ZERO)).all() {
+        return None;
+    }
+    let r1 = a.simd_gt(sp(TAN_3PI_8) * b);
+    let r2 = a.simd_gt(sp(ATAN_SMALL) * b);
+    let num = r1.select(-b, r2.select(a - b, a));
+    let den = r1.select(a, r2.select(a + b, b));
+    let base = r1.select(sp(FRAC_PI_2), r2.select(sp(FRAC_PI_4), f64x4::ZERO));
+    let low = r1.select(sp(MOREBITS), r2.select(sp(0.5 * MOREBITS), f64x4::ZERO));
+    let t = num / den;
+    let z = t * t;
+    let p = (((sp(ATAN_P[0]) * z + sp(ATAN_P[1])) * z + sp(ATAN_P[2])) * z + sp(ATAN_P[3])) * z + sp(ATAN_P[4]);
+    let q = ((((z + sp(ATAN_Q[0])) * z + sp(ATAN_Q[1])) * z + sp(ATAN_Q[2])) * z + sp(ATAN_Q[3])) * z + sp(ATAN_Q[4]);
+    let theta = base + (t * (z * p / q) + t + low);
+    let theta = x.simd_lt(f64x4::ZERO).select(sp(PI) - theta, theta);
+    // copysign(theta, y)
+    let sign = sp(-0.0);
+    Some((theta & !sign) | (y & sign))
 }
 
 /// Bracketing indices and weight of `x` in the increasing abscissae `xs`, clamped at the

@@ -4,7 +4,7 @@ pub mod airfoil;
 pub mod airfoil_fit;
 pub mod airframe;
 pub mod control_surface;
-mod interp;
+pub(crate) mod interp;
 pub mod polar;
 pub mod wing;
 

@@ -7,8 +7,10 @@
 //! evaluation, so the two give bit-identical derivatives (tests/derivative_paths.rs).
 
 use glam::{DMat3, DVec3};
+use wide::f64x4;
 
 use super::{Element, ElementModel};
+use crate::aero::{ControlSurface, PreparedWing};
 use crate::rotor::coefficient::PreparedCoefficients;
 use crate::rotor::PreparedRotor;
 
@@ -22,6 +24,35 @@ pub(crate) enum Kernel {
     /// Four consecutive fixed, speed-driven rotors with one fixed-pitch performance model
     /// (spins may differ), evaluated on four SIMD lanes.
     RotorGroup(Box<RotorGroupKernel>),
+    /// Two to four consecutive wings or control surfaces on fixed mounts, their common
+    /// arithmetic (local airspeed, flow angle, direction, wrench) on four SIMD lanes.
+    PlanarGroup(Box<PlanarGroupKernel>),
+}
+
+/// The model of one lane of a [`PlanarGroupKernel`].
+#[derive(Clone, Debug)]
+pub(crate) enum PlanarModel {
+    Wing(PreparedWing),
+    /// Control surface driven by `gain` × effector `effector`.
+    Surface { surface: ControlSurface, effector: usize, gain: f64 },
+}
+
+/// Up to four fixed wing-like elements, their poses as lanes (unused lanes repeat lane 0
+/// and are never added).
+#[derive(Clone, Debug)]
+pub(crate) struct PlanarGroupKernel {
+    /// Element indices (for the scalar fallback); `models.len()` lanes are used.
+    pub elements: Vec<usize>,
+    pub models: Vec<PlanarModel>,
+    /// Element x, y, z axes in body axes, component by component (lane = element).
+    pub x_axis: [f64x4; 3],
+    pub y_axis: [f64x4; 3],
+    pub z_axis: [f64x4; 3],
+    /// Element origin relative to the CG, body axes.
+    pub position: [f64x4; 3],
+    /// Reference area (m²) and chord (m) of each lane's model.
+    pub area: f64x4,
+    pub chord: f64x4,
 }
 
 /// One rotor of a [`RotorGroupKernel`]: its fixed frame and bindings.
@@ -76,6 +107,11 @@ pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
             i += 4;
             continue;
         }
+        if let Some(group) = planar_group(elements, i) {
+            i += group.elements.len();
+            kernels.push(Kernel::PlanarGroup(Box::new(group)));
+            continue;
+        }
         kernels.push(match &e.model {
             ElementModel::Rotor(b) if fixed_speed_driven(e) => match b.rotor.coefficients() {
                 Some(m) => Kernel::CoefficientRotor(CoefficientRotorKernel {
@@ -123,6 +159,54 @@ fn rotor_group(elements: &[Element], i: usize) -> Option<RotorGroupKernel> {
     Some(RotorGroupKernel { rotor: first.rotor.clone(), lanes: [lane(0)?, lane(1)?, lane(2)?, lane(3)?] })
 }
 
+/// Element `e` as a lane of a [`PlanarGroupKernel`]: a fixed wing or control surface.
+fn planar_model(e: &Element) -> Option<PlanarModel> {
+    if e.articulated || !e.states.is_empty() {
+        return None;
+    }
+    match &e.model {
+        ElementModel::Wing(w) => Some(PlanarModel::Wing(w.clone())),
+        ElementModel::ControlSurface { surface, effector, gain } => {
+            Some(PlanarModel::Surface { surface: surface.clone(), effector: *effector, gain: *gain })
+        }
+        _ => None,
+    }
+}
+
+/// Elements `i..i + n` (2 ≤ n ≤ 4, as many as follow) as a [`PlanarGroupKernel`].
+fn planar_group(elements: &[Element], i: usize) -> Option<PlanarGroupKernel> {
+    let models: Vec<PlanarModel> = elements[i..].iter().take(4).map_while(planar_model).collect();
+    if models.len() < 2 {
+        return None;
+    }
+    let n = models.len();
+    let lane = |j: usize| &elements[i + if j < n { j } else { 0 }].static_pose;
+    let column = |f: &dyn Fn(&super::Pose) -> DVec3| -> [f64x4; 3] {
+        let v: [DVec3; 4] = [f(lane(0)), f(lane(1)), f(lane(2)), f(lane(3))];
+        [
+            f64x4::from([v[0].x, v[1].x, v[2].x, v[3].x]),
+            f64x4::from([v[0].y, v[1].y, v[2].y, v[3].y]),
+            f64x4::from([v[0].z, v[1].z, v[2].z, v[3].z]),
+        ]
+    };
+    let (area, chord): (Vec<f64>, Vec<f64>) = (0..4)
+        .map(|j| match &models[if j < n { j } else { 0 }] {
+            PlanarModel::Wing(w) => (w.area_m2(), w.chord_m()),
+            PlanarModel::Surface { surface, .. } => (surface.reference_area_m2, surface.chord_m),
+        })
+        .unzip();
+    Some(PlanarGroupKernel {
+        elements: (i..i + n).collect(),
+        x_axis: column(&|p| p.rotation.x_axis),
+        y_axis: column(&|p| p.rotation.y_axis),
+        z_axis: column(&|p| p.rotation.z_axis),
+        position: column(&|p| p.position),
+        area: f64x4::from([area[0], area[1], area[2], area[3]]),
+        chord: f64x4::from([chord[0], chord[1], chord[2], chord[3]]),
+        models,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +230,14 @@ mod tests {
         // Four k_T Ω² rotors; twelve identical performance-model lift rotors in 3 groups.
         assert_eq!(count(&kernels("quadrotor")), (4, 0));
         assert_eq!(count(&kernels("lift_cruise")), (0, 3));
+        // Ten consecutive wings and control surfaces: lanes 4 + 4 + 2.
+        let planar: Vec<usize> = kernels("lift_cruise")
+            .iter()
+            .filter_map(|k| match k {
+                Kernel::PlanarGroup(g) => Some(g.elements.len()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(planar, [4, 4, 2]);
     }
 }
