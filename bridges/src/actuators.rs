@@ -198,11 +198,10 @@ impl ActuatorBank {
     /// stay at their value, failed ones lag again from the new value to their failed value.
     pub fn set_values(&mut self, values: &[f64]) -> Result<(), ActuatorError> {
         self.check_len("values", values)?;
-        for i in 0..self.models.len() {
-            let m = &self.models[i];
-            self.x[i] = match self.health[i] {
-                EffectorHealth::Stuck => self.held[i],
-                _ if values[i].is_finite() => values[i].clamp(m.min, m.max),
+        for ((((x, m), h), held), &v) in self.x.iter_mut().zip(&self.models).zip(&self.health).zip(&self.held).zip(values) {
+            *x = match h {
+                EffectorHealth::Stuck => *held,
+                _ if v.is_finite() => v.clamp(m.min, m.max),
                 _ => 0.0f64.clamp(m.min, m.max),
             };
         }
@@ -284,15 +283,14 @@ impl ActuatorBank {
     /// the wrong length is refused.
     pub fn step(&mut self, demand: &[f64], dt: f64) -> Result<&[f64], ActuatorError> {
         self.check_len("demand", demand)?;
-        for i in 0..self.models.len() {
-            let m = &self.models[i];
-            self.x[i] = match self.health[i] {
+        for ((((x, m), h), &held), &d) in self.x.iter_mut().zip(&self.models).zip(&self.health).zip(&self.held).zip(demand) {
+            *x = match h {
                 EffectorHealth::Healthy => {
-                    let u = if demand[i].is_finite() { demand[i].clamp(m.min, m.max) } else { self.x[i] };
-                    m.advance(self.x[i], u, dt)
+                    let u = if d.is_finite() { d.clamp(m.min, m.max) } else { *x };
+                    m.advance(*x, u, dt)
                 }
-                EffectorHealth::Failed => m.advance(self.x[i], self.held[i], dt),
-                EffectorHealth::Stuck => self.held[i],
+                EffectorHealth::Failed => m.advance(*x, held, dt),
+                EffectorHealth::Stuck => held,
             };
         }
         Ok(&self.x)

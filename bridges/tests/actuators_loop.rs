@@ -2,6 +2,9 @@
 //! demands of steps 0..5, a failure applied at its step with its ack, a refused failure, a
 //! clamped demand, a stale demand, a jump forward.
 
+// Bus messages are large fixed-size structs: filling a default one field by field is clearer.
+#![allow(clippy::field_reassign_with_default)]
+
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

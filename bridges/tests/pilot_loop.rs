@@ -2,6 +2,9 @@
 //! every AircraftState k with the script's values at k·dt, a scripted failure published
 //! 200 steps before its step; keyboard input refused under lockstep.
 
+// Bus messages are large fixed-size structs: filling a default one field by field is clearer.
+#![allow(clippy::field_reassign_with_default)]
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

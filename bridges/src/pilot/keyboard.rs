@@ -71,18 +71,12 @@ pub fn key_action(code: KeyCode, modifiers: KeyModifiers) -> Option<KeyAction> {
 }
 
 /// The keyboard pilot's sticks (pure: time is passed in, s).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct KeyboardPilot {
     values: PilotValues,
     /// Last press of pitch, roll, yaw keys, s.
     last_press: [Option<f64>; 3],
     last_advance: Option<f64>,
-}
-
-impl Default for KeyboardPilot {
-    fn default() -> Self {
-        KeyboardPilot { values: PilotValues::default(), last_press: [None; 3], last_advance: None }
-    }
 }
 
 fn stick_index(axis: Axis) -> Option<usize> {
