@@ -15,7 +15,7 @@ use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
 use crate::aero::interp::atan2_x4;
-use crate::model::plan::{CoefficientRotorKernel, Kernel, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
+use crate::model::plan::{CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -225,6 +225,7 @@ fn derivative_core<const DIAG: bool>(
                     )
                 }
                 Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
+                Kernel::FlatPlateGroup(g) => flat_plate_group(g, &frame, &mut total),
                 Kernel::PlanarGroup(g) => {
                     if !planar_group(g, effectors, &frame, &mut total) {
                         for &i in &g.elements {
@@ -444,14 +445,12 @@ fn rotor_group(
 #[inline(always)]
 fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: &mut Wrench) -> bool {
     let sp = f64x4::splat;
-    let (v, o) = (frame.v_air, frame.omega);
-    let [px, py, pz] = g.position;
-    // v_air + ω × r (glam's cross and add), then the element x and z components (dot).
-    let bx = sp(v.x) + (sp(o.y) * pz - py * sp(o.z));
-    let by = sp(v.y) + (sp(o.z) * px - pz * sp(o.x));
-    let bz = sp(v.z) + (sp(o.x) * py - px * sp(o.y));
-    let u = g.x_axis[0] * bx + g.x_axis[1] * by + g.x_axis[2] * bz;
-    let w = g.z_axis[0] * bx + g.z_axis[1] * by + g.z_axis[2] * bz;
+    let p = &g.poses;
+    let [px, py, pz] = p.position;
+    let [bx, by, bz] = lane_velocity(p, frame);
+    // The element x and z components (to_element).
+    let u = p.x_axis[0] * bx + p.x_axis[1] * by + p.x_axis[2] * bz;
+    let w = p.z_axis[0] * bx + p.z_axis[1] * by + p.z_axis[2] * bz;
     // wing.rs / control_surface.rs `loads`.
     let v2 = u * u + w * w;
     let q = sp(0.5 * frame.flow.air.density) * v2;
@@ -488,18 +487,69 @@ fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: 
     let fz = qs * (-cl * c - cd * s);
     let my = qs * g.chord * cm;
     // planar_wrench
-    let force = [g.x_axis[0] * fx + g.z_axis[0] * fz, g.x_axis[1] * fx + g.z_axis[1] * fz, g.x_axis[2] * fx + g.z_axis[2] * fz];
+    let force = [p.x_axis[0] * fx + p.z_axis[0] * fz, p.x_axis[1] * fx + p.z_axis[1] * fz, p.x_axis[2] * fx + p.z_axis[2] * fz];
     let [gx, gy, gz] = force;
     let zero = f64x4::ZERO;
-    let mx = zero + (g.y_axis[0] * my + (py * gz - gy * pz));
-    let mym = zero + (g.y_axis[1] * my + (pz * gx - gz * px));
-    let mz = zero + (g.y_axis[2] * my + (px * gy - gx * py));
-    let (gx, gy, gz) = (gx.to_array(), gy.to_array(), gz.to_array());
-    let (mx, mym, mz) = (mx.to_array(), mym.to_array(), mz.to_array());
-    for j in 0..g.models.len() {
-        *total += Wrench::new(DVec3::new(gx[j], gy[j], gz[j]), DVec3::new(mx[j], mym[j], mz[j]));
-    }
+    let mx = zero + (p.y_axis[0] * my + (py * gz - gy * pz));
+    let mym = zero + (p.y_axis[1] * my + (pz * gx - gz * px));
+    let mz = zero + (p.y_axis[2] * my + (px * gy - gx * py));
+    add_lanes(total, g.models.len(), force, [mx, mym, mz]);
     true
+}
+
+/// v_air + ω × r of each lane's origin, body axes (glam's cross and add, lane by lane).
+#[inline(always)]
+fn lane_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
+    let sp = f64x4::splat;
+    let (v, o) = (frame.v_air, frame.omega);
+    let [px, py, pz] = p.position;
+    [
+        sp(v.x) + (sp(o.y) * pz - py * sp(o.z)),
+        sp(v.y) + (sp(o.z) * px - pz * sp(o.x)),
+        sp(v.z) + (sp(o.x) * py - px * sp(o.y)),
+    ]
+}
+
+/// Adds the wrenches of lanes `0..n` to `total`, in lane (element) order.
+#[inline(always)]
+fn add_lanes(total: &mut Wrench, n: usize, force: [f64x4; 3], moment: [f64x4; 3]) {
+    let [fx, fy, fz] = force.map(f64x4::to_array);
+    let [mx, my, mz] = moment.map(f64x4::to_array);
+    for j in 0..n {
+        *total += Wrench::new(DVec3::new(fx[j], fy[j], fz[j]), DVec3::new(mx[j], my[j], mz[j]));
+    }
+}
+
+/// Adds the wrenches of a [`FlatPlateGroupKernel`]'s elements to `total`, lane by lane in
+/// element order. Per lane the operations of [`element_wrench`] for a flat plate: local
+/// airspeed v = Rᵀ(v_air + ω × r), local force −½ρ|v|·C_D·S·v (`AirframeDrag::loads`),
+/// then [`general_wrench`] with its full 3×3 products (the zero local moment included).
+#[inline(always)]
+fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut Wrench) {
+    let sp = f64x4::splat;
+    let p = &g.poses;
+    let [px, py, pz] = p.position;
+    let [bx, by, bz] = lane_velocity(p, frame);
+    let (a, b, c) = (p.x_axis, p.y_axis, p.z_axis);
+    // to_element: one dot product per element axis.
+    let lx = a[0] * bx + a[1] * by + a[2] * bz;
+    let ly = b[0] * bx + b[1] * by + b[2] * bz;
+    let lz = c[0] * bx + c[1] * by + c[2] * bz;
+    let length = (lx * lx + ly * ly + lz * lz).sqrt();
+    let k = sp(-0.5 * frame.flow.air.density) * length * g.cds;
+    let (lx, ly, lz) = (k * lx, k * ly, k * lz);
+    // R·f (glam's mul_vec3: x axis·f.x + y axis·f.y + z axis·f.z).
+    let force = [a[0] * lx + b[0] * ly + c[0] * lz, a[1] * lx + b[1] * ly + c[1] * lz, a[2] * lx + b[2] * ly + c[2] * lz];
+    let [gx, gy, gz] = force;
+    // R·0 (the zero local moment), then ZERO + (R·0 + r × f).
+    let zero = f64x4::ZERO;
+    let r0 = [a[0] * zero + b[0] * zero + c[0] * zero, a[1] * zero + b[1] * zero + c[1] * zero, a[2] * zero + b[2] * zero + c[2] * zero];
+    let moment = [
+        zero + (r0[0] + (py * gz - gy * pz)),
+        zero + (r0[1] + (pz * gx - gz * px)),
+        zero + (r0[2] + (px * gy - gx * py)),
+    ];
+    add_lanes(total, g.elements.len(), force, moment);
 }
 
 /// An element-axes wrench about the element origin, plus `extra_moment` (body axes), as a

@@ -10,7 +10,7 @@ use glam::{DMat3, DVec3};
 use wide::f64x4;
 
 use super::{Element, ElementModel};
-use crate::aero::{ControlSurface, PreparedWing};
+use crate::aero::{AirframeDrag, ControlSurface, PreparedWing};
 use crate::rotor::coefficient::PreparedCoefficients;
 use crate::rotor::PreparedRotor;
 
@@ -27,6 +27,51 @@ pub(crate) enum Kernel {
     /// Two to four consecutive wings or control surfaces on fixed mounts, their common
     /// arithmetic (local airspeed, flow angle, direction, wrench) on four SIMD lanes.
     PlanarGroup(Box<PlanarGroupKernel>),
+    /// Two to four consecutive flat-plate drag elements on fixed mounts, on four lanes.
+    FlatPlateGroup(Box<FlatPlateGroupKernel>),
+}
+
+/// The fixed poses of up to four elements as SIMD lanes, component by component (unused
+/// lanes repeat lane 0 and are never added).
+#[derive(Clone, Debug)]
+pub(crate) struct LanePoses {
+    /// Element x, y, z axes in body axes (the columns of the rotation).
+    pub x_axis: [f64x4; 3],
+    pub y_axis: [f64x4; 3],
+    pub z_axis: [f64x4; 3],
+    /// Element origin relative to the CG, body axes.
+    pub position: [f64x4; 3],
+}
+
+impl LanePoses {
+    /// Poses of `elements[index[j]]` (lane j; lanes past `index.len()` repeat lane 0).
+    fn new(elements: &[Element], index: &[usize]) -> Self {
+        let pose = |j: usize| &elements[index[if j < index.len() { j } else { 0 }]].static_pose;
+        let column = |f: &dyn Fn(&super::Pose) -> DVec3| -> [f64x4; 3] {
+            let v: [DVec3; 4] = [f(pose(0)), f(pose(1)), f(pose(2)), f(pose(3))];
+            [
+                f64x4::from([v[0].x, v[1].x, v[2].x, v[3].x]),
+                f64x4::from([v[0].y, v[1].y, v[2].y, v[3].y]),
+                f64x4::from([v[0].z, v[1].z, v[2].z, v[3].z]),
+            ]
+        };
+        Self {
+            x_axis: column(&|p| p.rotation.x_axis),
+            y_axis: column(&|p| p.rotation.y_axis),
+            z_axis: column(&|p| p.rotation.z_axis),
+            position: column(&|p| p.position),
+        }
+    }
+}
+
+/// Up to four fixed flat-plate drag elements (`AirframeDrag::FlatPlate`).
+#[derive(Clone, Debug)]
+pub(crate) struct FlatPlateGroupKernel {
+    /// Element indices, one per used lane.
+    pub elements: Vec<usize>,
+    pub poses: LanePoses,
+    /// Drag area C_D·S of each lane (m²).
+    pub cds: f64x4,
 }
 
 /// The model of one lane of a [`PlanarGroupKernel`].
@@ -44,12 +89,7 @@ pub(crate) struct PlanarGroupKernel {
     /// Element indices (for the scalar fallback); `models.len()` lanes are used.
     pub elements: Vec<usize>,
     pub models: Vec<PlanarModel>,
-    /// Element x, y, z axes in body axes, component by component (lane = element).
-    pub x_axis: [f64x4; 3],
-    pub y_axis: [f64x4; 3],
-    pub z_axis: [f64x4; 3],
-    /// Element origin relative to the CG, body axes.
-    pub position: [f64x4; 3],
+    pub poses: LanePoses,
     /// Reference area (m²) and chord (m) of each lane's model.
     pub area: f64x4,
     pub chord: f64x4,
@@ -105,6 +145,11 @@ pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
         if let Some(group) = rotor_group(elements, i) {
             kernels.push(Kernel::RotorGroup(Box::new(group)));
             i += 4;
+            continue;
+        }
+        if let Some(group) = flat_plate_group(elements, i) {
+            i += group.elements.len();
+            kernels.push(Kernel::FlatPlateGroup(Box::new(group)));
             continue;
         }
         if let Some(group) = planar_group(elements, i) {
@@ -180,15 +225,7 @@ fn planar_group(elements: &[Element], i: usize) -> Option<PlanarGroupKernel> {
         return None;
     }
     let n = models.len();
-    let lane = |j: usize| &elements[i + if j < n { j } else { 0 }].static_pose;
-    let column = |f: &dyn Fn(&super::Pose) -> DVec3| -> [f64x4; 3] {
-        let v: [DVec3; 4] = [f(lane(0)), f(lane(1)), f(lane(2)), f(lane(3))];
-        [
-            f64x4::from([v[0].x, v[1].x, v[2].x, v[3].x]),
-            f64x4::from([v[0].y, v[1].y, v[2].y, v[3].y]),
-            f64x4::from([v[0].z, v[1].z, v[2].z, v[3].z]),
-        ]
-    };
+    let index: Vec<usize> = (i..i + n).collect();
     let (area, chord): (Vec<f64>, Vec<f64>) = (0..4)
         .map(|j| match &models[if j < n { j } else { 0 }] {
             PlanarModel::Wing(w) => (w.area_m2(), w.chord_m()),
@@ -196,14 +233,34 @@ fn planar_group(elements: &[Element], i: usize) -> Option<PlanarGroupKernel> {
         })
         .unzip();
     Some(PlanarGroupKernel {
-        elements: (i..i + n).collect(),
-        x_axis: column(&|p| p.rotation.x_axis),
-        y_axis: column(&|p| p.rotation.y_axis),
-        z_axis: column(&|p| p.rotation.z_axis),
-        position: column(&|p| p.position),
+        poses: LanePoses::new(elements, &index),
+        elements: index,
         area: f64x4::from([area[0], area[1], area[2], area[3]]),
         chord: f64x4::from([chord[0], chord[1], chord[2], chord[3]]),
         models,
+    })
+}
+
+/// Drag area of a fixed flat-plate drag element.
+fn flat_plate(e: &Element) -> Option<f64> {
+    match &e.model {
+        ElementModel::Airframe(AirframeDrag::FlatPlate(m)) if !e.articulated && e.states.is_empty() => Some(m.cds_m2),
+        _ => None,
+    }
+}
+
+/// Elements `i..i + n` (2 ≤ n ≤ 4, as many as follow) as a [`FlatPlateGroupKernel`].
+fn flat_plate_group(elements: &[Element], i: usize) -> Option<FlatPlateGroupKernel> {
+    let cds: Vec<f64> = elements[i..].iter().take(4).map_while(flat_plate).collect();
+    if cds.len() < 2 {
+        return None;
+    }
+    let index: Vec<usize> = (i..i + cds.len()).collect();
+    let lane = |j: usize| cds[if j < cds.len() { j } else { 0 }];
+    Some(FlatPlateGroupKernel {
+        poses: LanePoses::new(elements, &index),
+        elements: index,
+        cds: f64x4::from([lane(0), lane(1), lane(2), lane(3)]),
     })
 }
 
