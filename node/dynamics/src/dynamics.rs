@@ -410,28 +410,50 @@ fn rotor_group(
     frame: &Frame,
     total: &mut Wrench,
 ) -> bool {
-    let (mut vx, mut vz, mut speed) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    let p = &g.poses;
+    let [px, py, pz] = p.position;
+    let [bx, by, bz] = lane_velocity(p, frame);
+    // to_element, then the in-plane speed √(v_x² + v_y²) and the axial v_z.
+    let (a, b, c) = (p.x_axis, p.y_axis, p.z_axis);
+    let ex = a[0] * bx + a[1] * by + a[2] * bz;
+    let ey = b[0] * bx + b[1] * by + b[2] * bz;
+    let vz = c[0] * bx + c[1] * by + c[2] * bz;
+    let vx = (ex * ex + ey * ey).sqrt();
+    let (mut speed, mut rate, mut has_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
     for (j, lane) in g.lanes.iter().enumerate() {
-        let v = to_element(&lane.rotation, frame.v_air + frame.omega.cross(lane.position));
-        vx[j] = (v.x * v.x + v.y * v.y).sqrt();
-        vz[j] = v.z;
         speed[j] = lane.speed.map_or(0.0, |i| effectors[i]);
+        if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
+            (rate[j], has_rate[j]) = (rates[s], 1.0);
+        }
     }
-    let Some((thrust, torque, omega)) =
-        g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), f64x4::from(vx), f64x4::from(vz))
+    let Some((thrust, torque, omega)) = g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), vx, vz)
     else {
         return false;
     };
-    let (thrust, torque, omega) = (thrust.to_array(), torque.to_array(), omega.to_array());
-    for (j, lane) in g.lanes.iter().enumerate() {
-        let axis = lane.rotation.z_axis;
-        let force = axis * -thrust[j];
-        let mut m = -frame.omega.cross(lane.h_per_speed * omega[j]);
-        if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
-            m -= lane.h_per_speed * rates[s];
+    // Thrust −T along the shaft (rotor z = c), gyroscopic −ω × (h·Ω), minus h·Ω̇ where the
+    // rate is known, reaction torque s·Q along the shaft, r × F.
+    let t = -thrust;
+    let force = [c[0] * t, c[1] * t, c[2] * t];
+    let [fx, fy, fz] = force;
+    let o = frame.omega;
+    let sp = f64x4::splat;
+    let h = g.h_per_speed;
+    let (hx, hy, hz) = (h[0] * omega, h[1] * omega, h[2] * omega);
+    let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
+    if has_rate.iter().any(|&k| k != 0.0) {
+        let mask = f64x4::from(has_rate).simd_eq(sp(1.0));
+        let rate = f64x4::from(rate);
+        for (mk, hk) in m.iter_mut().zip(h) {
+            *mk = mask.select(*mk - hk * rate, *mk);
         }
-        *total += Wrench::new(force, m + (axis * (lane.spin_sign * torque[j]) + lane.position.cross(force)));
     }
+    let q = g.spin_sign * torque;
+    let moment = [
+        m[0] + (c[0] * q + (py * fz - fy * pz)),
+        m[1] + (c[1] * q + (pz * fx - fz * px)),
+        m[2] + (c[2] * q + (px * fy - fx * py)),
+    ];
+    add_lanes(total, 4, force, moment);
     true
 }
 

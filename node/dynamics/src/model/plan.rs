@@ -6,7 +6,7 @@
 //! (shaft axis, position, angular momentum per unit speed) read once here instead of per
 //! evaluation, so the two give bit-identical derivatives (tests/derivative_paths.rs).
 
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 use wide::f64x4;
 
 use super::{Element, ElementModel};
@@ -100,9 +100,6 @@ pub(crate) struct PlanarGroupKernel {
 pub(crate) struct RotorLane {
     /// Element index (for the scalar fallback).
     pub element: usize,
-    /// Rotor axes to body axes.
-    pub rotation: DMat3,
-    pub position: DVec3,
     /// Angular momentum per unit speed, body axes: shaft axis · (−s·J).
     pub h_per_speed: DVec3,
     pub spin_sign: f64,
@@ -114,6 +111,10 @@ pub(crate) struct RotorLane {
 pub(crate) struct RotorGroupKernel {
     pub rotor: PreparedRotor,
     pub lanes: [RotorLane; 4],
+    /// The lanes' poses, angular momenta per unit speed and spin signs as SIMD lanes.
+    pub poses: LanePoses,
+    pub h_per_speed: [f64x4; 3],
+    pub spin_sign: f64x4,
 }
 
 /// Constants of a fixed k_T Ω² rotor: thrust −T along the shaft axis, torque s·Q along
@@ -194,14 +195,24 @@ fn rotor_group(elements: &[Element], i: usize) -> Option<RotorGroupKernel> {
         let ElementModel::Rotor(b) = &e.model else { return None };
         (fixed_speed_driven(e) && b.rotor.same_aerodynamics(&first.rotor)).then(|| RotorLane {
             element: i + k,
-            rotation: e.static_pose.rotation,
-            position: e.static_pose.position,
             h_per_speed: e.static_pose.rotation.z_axis * b.rotor.angular_momentum(1.0).z,
             spin_sign: b.rotor.spin_sign(),
             speed: b.speed,
         })
     };
-    Some(RotorGroupKernel { rotor: first.rotor.clone(), lanes: [lane(0)?, lane(1)?, lane(2)?, lane(3)?] })
+    let lanes = [lane(0)?, lane(1)?, lane(2)?, lane(3)?];
+    let h = lanes.each_ref().map(|l| l.h_per_speed);
+    Some(RotorGroupKernel {
+        rotor: first.rotor.clone(),
+        poses: LanePoses::new(elements, &[i, i + 1, i + 2, i + 3]),
+        h_per_speed: [
+            f64x4::from([h[0].x, h[1].x, h[2].x, h[3].x]),
+            f64x4::from([h[0].y, h[1].y, h[2].y, h[3].y]),
+            f64x4::from([h[0].z, h[1].z, h[2].z, h[3].z]),
+        ],
+        spin_sign: f64x4::from(lanes.each_ref().map(|l| l.spin_sign)),
+        lanes,
+    })
 }
 
 /// Element `e` as a lane of a [`PlanarGroupKernel`]: a fixed wing or control surface.
