@@ -15,7 +15,7 @@ use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
 use crate::aero::interp::atan2_x4;
-use crate::model::plan::{CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
+use crate::model::plan::{ActuatorLanes, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -87,6 +87,19 @@ fn actuator_rate(e: &Effector, state: f64, command: f64) -> f64 {
     ((target - state) / e.actuator.time_constant_s).clamp(-e.actuator.rate_limit, e.actuator.rate_limit)
 }
 
+/// [`actuator_rate`] of four effectors: `f64::clamp` (x < min → min, then x > max → max)
+/// by selects, lane for lane the same operations.
+#[inline(always)]
+fn actuator_rate_x4(a: &ActuatorLanes, state: &[f64], command: &[f64]) -> [f64; 4] {
+    let clamp = |x: f64x4, min: f64x4, max: f64x4| {
+        let x = x.simd_lt(min).select(min, x);
+        x.simd_gt(max).select(max, x)
+    };
+    let (state, command) = (f64x4::new([state[0], state[1], state[2], state[3]]), f64x4::new([command[0], command[1], command[2], command[3]]));
+    let target = clamp(command, a.min, a.max);
+    clamp((target - state) / a.time_constant, -a.rate_limit, a.rate_limit).to_array()
+}
+
 #[inline(always)]
 fn evaluate_inner<const DIAG: bool>(
     ac: &Aircraft,
@@ -105,8 +118,13 @@ fn evaluate_inner<const DIAG: bool>(
     match ac.actuator_mode {
         ActuatorMode::Internal => {
             let achieved = &x[ACTUATORS..ACTUATORS + n_eff];
-            for (i, e) in ac.effectors.iter().enumerate() {
-                dx_actuators[i] = actuator_rate(e, achieved[i], u[i]);
+            let whole = 4 * ac.actuator_lanes.len();
+            for (k, lanes) in ac.actuator_lanes.iter().enumerate() {
+                let r = 4 * k..4 * k + 4;
+                dx_actuators[r.clone()].copy_from_slice(&actuator_rate_x4(lanes, &achieved[r.clone()], &u[r]));
+            }
+            for i in whole..n_eff {
+                dx_actuators[i] = actuator_rate(&ac.effectors[i], achieved[i], u[i]);
             }
             derivative_core::<DIAG>(ac, x, achieved, Some(&dx_actuators[..n_eff]), env, dx_rigid, elements, diag);
         }

@@ -192,6 +192,7 @@ impl Aircraft {
             inertia,
             inertia_inv: inertia.inverse(),
             cg_datum_m: cg,
+            actuator_lanes: super::plan::actuator_lanes(&effectors),
             effectors,
             rotors,
             actuator_mode,

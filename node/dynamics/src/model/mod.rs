@@ -144,6 +144,9 @@ pub struct Aircraft {
     /// [`Element::static_pose`], derived data, so an aircraft whose elements are edited
     /// after [`Aircraft::build`] must be built again.
     pub(crate) kernels: Vec<plan::Kernel>,
+    /// The effectors' limits and actuator constants four at a time (derived from
+    /// `effectors` at build time, like `kernels`).
+    pub(crate) actuator_lanes: Vec<plan::ActuatorLanes>,
 }
 
 impl Aircraft {

@@ -133,6 +133,32 @@ pub(crate) struct CoefficientRotorKernel {
     pub speed: Option<usize>,
 }
 
+/// Four consecutive effectors' limits and actuator constants as SIMD lanes.
+#[derive(Clone, Debug)]
+pub(crate) struct ActuatorLanes {
+    pub min: f64x4,
+    pub max: f64x4,
+    pub time_constant: f64x4,
+    pub rate_limit: f64x4,
+}
+
+/// [`ActuatorLanes`] of `effectors[4k..4k + 4]` for every whole group of four (the rest run
+/// in scalar code).
+pub(crate) fn actuator_lanes(effectors: &[super::Effector]) -> Vec<ActuatorLanes> {
+    effectors
+        .chunks_exact(4)
+        .map(|e| {
+            let lane = |f: &dyn Fn(&super::Effector) -> f64| f64x4::from([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
+            ActuatorLanes {
+                min: lane(&|e| e.min),
+                max: lane(&|e| e.max),
+                time_constant: lane(&|e| e.actuator.time_constant_s),
+                rate_limit: lane(&|e| e.actuator.rate_limit),
+            }
+        })
+        .collect()
+}
+
 /// The kernels of `elements` (elements without a load model are left out).
 pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
     let mut kernels = Vec::new();
