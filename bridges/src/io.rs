@@ -238,6 +238,23 @@ impl HealthReporter {
         Ok(())
     }
 
+    /// Copies the counters and the age of each input's last message (in `inputs` order,
+    /// as given to [`HealthReporter::new`]), then publishes if the period is due.
+    pub fn tick_inputs(
+        &mut self,
+        counters: &InputCounters,
+        last_at: &[Option<Instant>],
+        step: u64,
+        time_s: f64,
+    ) -> Result<(), BridgeError> {
+        self.update_counters(counters);
+        let now = Instant::now();
+        for (age, at) in self.health.input_age.iter_mut().zip(last_at) {
+            *age = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
+        }
+        self.tick(step, time_s)
+    }
+
     /// Publishes now.
     pub fn publish_now(&mut self, step: u64, time_s: f64) -> Result<(), BridgeError> {
         self.health.step = step;

@@ -49,6 +49,7 @@
 
 use serde::Deserialize;
 
+pub mod bus;
 pub mod core;
 pub mod design;
 pub mod lqr;
@@ -70,13 +71,27 @@ pub struct FcsOptions {
 /// What the fcs bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
 pub struct FcsReport {
-    /// Steps handled.
+    /// Steps handled (demands published).
     pub steps: u64,
+    /// Designs computed (one per trim point).
+    pub designs: u64,
+    /// States of steps already handled (re-announcements after a resync).
+    pub stale: u64,
+    /// Jumps forward to a later step than expected.
+    pub resyncs: u64,
+    /// Lockstep steps handled without the pilot input of the step (silent pilot).
+    pub pilot_timeouts: u64,
+    /// Messages refused, all inputs.
+    pub rejected: u64,
 }
 
 impl std::fmt::Display for FcsReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "fcs: {} steps", self.steps)
+        write!(
+            f,
+            "fcs: {} steps, {} designs, {} stale, {} resyncs, {} pilot timeouts, {} rejected",
+            self.steps, self.designs, self.stale, self.resyncs, self.pilot_timeouts, self.rejected
+        )
     }
 }
 
@@ -86,6 +101,5 @@ pub fn run(
     session: &crate::session::SessionFile,
     stop: &std::sync::atomic::AtomicBool,
 ) -> Result<FcsReport, crate::BridgeError> {
-    let _ = (ctx, session, stop);
-    Err(crate::BridgeError::Design { what: "fcs".into(), why: "not implemented yet".into() })
+    bus::run(ctx, session, stop)
 }
