@@ -4,16 +4,13 @@
 //! RK4 at the FCS step. One [`ClosedLoop::advance`] is one lockstep step of a session:
 //! state k → PilotInput k → ControlDemand k → effector commands k → state k+1.
 //!
-//! The allocation is a weighted least-squares pseudo-inverse of the trim effectiveness
-//! matrix E (6 × effectors), Δu = W Eᵀ (E W Eᵀ + λI)⁻¹ Δw with W = diag(range²) (each
-//! effector normalised by its range) and λ a 10⁻⁹ relative Tikhonov term for channels
-//! without authority (Fx in hover), then clamped to the effector ranges. It stands in until
-//! `crate::allocation::Allocator` exists.
+//! The allocation is the allocation bridge's core, [`crate::allocation::Allocator`]
+//! (weighted pseudo-inverse in Ω² for rotor speeds, saturation redistribution), about the
+//! same trim point, every effector healthy unless a test says otherwise.
 
 use std::path::Path;
 
 use glam::{DQuat, DVec3};
-use nalgebra::{DMatrix, DVector};
 use vtol_dynamics::dynamics::{state_derivative, Environment};
 use vtol_dynamics::integrate::Rk4;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
@@ -21,56 +18,9 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
 use vtol_messages::{AircraftState, PilotInput};
 
+use crate::allocation::{AllocationOptions, Allocator, EffectorState};
 use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
 use crate::BridgeError;
-
-/// Minimal weighted pseudo-inverse allocation (see the module doc).
-#[derive(Clone, Debug)]
-pub struct PseudoInverse {
-    pinv: DMatrix<f64>,
-    w0: DVector<f64>,
-    u0: Vec<f64>,
-    limits: Vec<(f64, f64)>,
-    out: Vec<f64>,
-}
-
-impl PseudoInverse {
-    /// From the effectiveness `e` (6 × effectors) and the trim wrench `w0` at `u0`.
-    pub fn new(ac: &Aircraft, e: &DMatrix<f64>, w0: [f64; 6], u0: &[f64]) -> Result<Self, BridgeError> {
-        let w = DMatrix::from_diagonal(&DVector::from_iterator(
-            u0.len(),
-            ac.effectors.iter().map(|f| {
-                let r = f.max - f.min;
-                if r.is_finite() && r > 0.0 {
-                    r * r
-                } else {
-                    1.0
-                }
-            }),
-        ));
-        let ewe = e * &w * e.transpose();
-        let lambda = 1e-9 * ewe.diagonal().max();
-        let reg = ewe + DMatrix::identity(6, 6) * lambda;
-        let inv = reg.try_inverse().ok_or(BridgeError::Design { what: "allocation".into(), why: "singular E W Eᵀ".into() })?;
-        Ok(PseudoInverse {
-            pinv: &w * e.transpose() * inv,
-            w0: DVector::from_row_slice(&w0),
-            u0: u0.to_vec(),
-            limits: ac.effectors.iter().map(|f| (f.min, f.max)).collect(),
-            out: u0.to_vec(),
-        })
-    }
-
-    /// Effector commands for a total wrench demand.
-    pub fn allocate(&mut self, d: &WrenchDemand) -> &[f64] {
-        let w = DVector::from_iterator(6, d.force_body.iter().chain(&d.moment_body).copied());
-        let du = &self.pinv * (w - &self.w0);
-        for (j, o) in self.out.iter_mut().enumerate() {
-            *o = (self.u0[j] + du[j]).clamp(self.limits[j].0, self.limits[j].1);
-        }
-        &self.out
-    }
-}
 
 /// One step of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,7 +52,9 @@ pub struct ClosedLoop {
     /// The FCS.
     pub fcs: Fcs,
     /// The allocation.
-    pub alloc: PseudoInverse,
+    pub alloc: Allocator,
+    /// Health of each effector as the allocation sees it.
+    pub health: Vec<EffectorState>,
     rk4: Rk4,
     dx: Vec<f64>,
     /// Steps done.
@@ -130,10 +82,9 @@ impl ClosedLoop {
             x0[external.element_state_start()..].copy_from_slice(&t.state[ac.element_state_start()..ac.element_state_start() + n_el]);
         }
         let fcs = Fcs::new(&external, &x0, &t.effectors, options, dt)?;
-        let d = fcs.design();
-        let w0 = [d.trim_force.x, d.trim_force.y, d.trim_force.z, d.trim_moment.x, d.trim_moment.y, d.trim_moment.z];
-        let alloc = PseudoInverse::new(&ac, &d.effectiveness, w0, &t.effectors)?;
-        Ok(ClosedLoop { rk4: Rk4::for_aircraft(&ac), dx: vec![0.0; ac.n_states()], x: t.state, ac, env, fcs, alloc, step: 0, dt })
+        let alloc = Allocator::new(&external, &x0, &t.effectors, &AllocationOptions::default())?;
+        let health = vec![EffectorState::HEALTHY; ac.n_effectors()];
+        Ok(ClosedLoop { rk4: Rk4::for_aircraft(&ac), dx: vec![0.0; ac.n_states()], x: t.state, ac, env, fcs, alloc, health, step: 0, dt })
     }
 
     /// Adds `dv` (NED, m/s) to the current velocity (a gust-like perturbation).
@@ -167,7 +118,7 @@ impl ClosedLoop {
     pub fn advance(&mut self, pilot: &PilotInput) -> Sample {
         let s = self.state_message();
         let demand = self.fcs.step(&s, pilot, self.dt);
-        let u = self.alloc.allocate(&demand).to_vec();
+        let u = self.alloc.allocate(demand.force_body, demand.moment_body, &self.health).to_vec();
         self.rk4.step(&self.ac, &mut self.x, &u, &self.env, self.dt);
         let sample = Sample {
             t: self.step as f64 * self.dt,

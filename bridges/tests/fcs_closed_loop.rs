@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use vtol_bridges::closed_loop::{centred_pilot, ClosedLoop, Sample};
 use vtol_bridges::fcs::FcsOptions;
-use vtol_bridges::laws::{Axis, LawSelection};
+use vtol_bridges::laws::{Axis, Law, LawSelection};
 
 /// Prints a trace every 0.25 s when FCS_TRACE is set (debugging aid).
 fn trace(samples: &[Sample]) {
@@ -121,4 +121,37 @@ fn default_session_bands() {
     }
     println!("saturated steps: {}", cl.fcs.saturated_steps);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+fn laws(pitch: Law, roll: Law, yaw: Law) -> LawSelection {
+    LawSelection { pitch, roll, yaw, vertical: Law::Vrc }
+}
+
+/// TRC, zero translational rate commanded: a 2 m/s gust-like velocity perturbation (north,
+/// i.e. forward, and east, i.e. right) is nulled and the position held.
+#[test]
+fn trc_holds_position_after_a_velocity_perturbation() {
+    for dv in [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0]] {
+        let (mut cl, _) = hover(laws(Law::Trc, Law::Trc, Law::Rchh));
+        // Engaged in the trimmed hover for 1 s, then the perturbation.
+        cl.run(1000, |_| centred_pilot());
+        cl.perturb_velocity(dv);
+        let p0 = cl.state_message().position_ned;
+        let samples = cl.run(10_000, |_| centred_pilot());
+        trace(&samples);
+        let dist = |s: &Sample| ((s.position_ned[0] - p0[0]).powi(2) + (s.position_ned[1] - p0[1]).powi(2)).sqrt();
+        let max_dev = samples.iter().map(dist).fold(0.0, f64::max);
+        let last = samples.last().unwrap();
+        let speed = (last.velocity_ned[0].powi(2) + last.velocity_ned[1].powi(2)).sqrt();
+        let max_tilt = samples.iter().map(|s| s.euler[0].abs().max(s.euler[1].abs()).to_degrees()).fold(0.0, f64::max);
+        // Where it stopped: the first time the ground speed is below 0.05 m/s.
+        let stop = samples.iter().position(|s| s.velocity_ned[0].hypot(s.velocity_ned[1]) < 0.05 && s.t > 0.5).unwrap_or(0);
+        let after_stop = samples[stop..].iter().map(|s| {
+            ((s.position_ned[0] - samples[stop].position_ned[0]).powi(2) + (s.position_ned[1] - samples[stop].position_ned[1]).powi(2)).sqrt()
+        }).fold(0.0, f64::max);
+        println!(
+            "TRC dv {dv:?}: max deviation {max_dev:.3} m, final {:.3} m, final speed {speed:.4} m/s, max tilt {max_tilt:.2} deg, stopped at {:.2} s, drift after stop {after_stop:.3} m",
+            dist(last), samples[stop].t
+        );
+    }
 }

@@ -181,8 +181,8 @@ impl RateLoop {
 }
 
 impl VelocityLoop {
-    fn command(&self, x: [f64; 6]) -> (f64, f64, bool) {
-        let raw = -(0..6).map(|i| self.k[i] * x[i]).sum::<f64>();
+    fn command(&self, x: [f64; 8]) -> (f64, f64, bool) {
+        let raw = -(0..8).map(|i| self.k[i] * x[i]).sum::<f64>();
         let c = raw.clamp(-self.tilt_max, self.tilt_max);
         (c, raw, c != raw)
     }
@@ -322,11 +322,11 @@ impl Fcs {
                     let rate = omega[i];
                     let e_v = speed[vi] - v_ref;
                     let mem = &mut self.vel[i];
-                    let x = [mem.z, self.z_att[i], e_v, ang - e0[i], rate, self.lag_att[i]];
+                    let x = [mem.z, self.z_att[i], e_v, ang - e0[i], rate, self.lag_att[i], model.x - e0[i], model.v];
                     let (c, raw, sat) = vloop.command(x);
                     integrate(&mut mem.z, vloop.k[0], e_v, dt, sat, raw);
-                    angle_ref[i] = e0[i] + c;
-                    model.sync(angle_ref[i]);
+                    model.angle(e0[i] + c, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
+                    (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
                     ground_ref[vi] = v_ref;
                 }
                 (Law::Acah | Law::Acvh, None) => {

@@ -113,13 +113,13 @@ pub struct RateLoop {
     pub rho: f64,
 }
 
-/// A TRC velocity loop around the closed attitude loop: states
-/// [∫e_v, ∫e_θ, e_v, θ − θ₀, q, a] (∫e_θ and a are the attitude loop's), control
-/// Δθ_ref = −k·x.
+/// A TRC velocity loop around the closed attitude loop and its command model: states
+/// [∫e_v, ∫e_θ, e_v, θ − θ₀, q, a, x_m − θ₀, v_m] (∫e_θ and a are the attitude loop's,
+/// x_m, v_m its command model's), control: the model's target c = −k·x (rad from trim).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VelocityLoop {
     /// Gains.
-    pub k: [f64; 6],
+    pub k: [f64; 8],
     /// Largest attitude command, rad.
     pub tilt_max: f64,
     /// Closed-loop spectral radius (velocity and attitude loops together).
@@ -274,10 +274,14 @@ fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeig
     })
 }
 
-/// The velocity loop of one horizontal axis around the closed attitude loop `inner`.
-/// Continuous plant [v, θ, q, a]: v' = X_v v + X_θ θ, q' = M_v v + M_θ θ + M_q q + a,
-/// a' = (ν − a)/τ (ZOH at dt); the attitude loop ν = −k_in·[z_θ, θ − θ_ref, q, a] with
-/// z_θ ← z_θ + dt(θ − θ_ref) is closed, z_v ← z_v + dt·v added; LQR on θ_ref.
+/// The velocity loop of one horizontal axis around the closed attitude loop `inner` and
+/// its command model. Continuous plant [v, θ, q, a]: v' = X_v v + X_θ θ,
+/// q' = M_v v + M_θ θ + M_q q + a, a' = (ν − a)/τ (ZOH at dt). The attitude command model
+/// (state x_m, v_m; input c, the velocity loop's control) is stepped as in
+/// [`super::core`]: a_m = ω²(c − x_m) − 2ω v_m, v_m ← v_m + dt·a_m, x_m ← x_m + dt·v_m
+/// (its acceleration limit is left out: linear design). The attitude loop
+/// ν = −k·[z_θ, θ − x_m, q − v_m, a] + a_m − M_q v_m with z_θ ← z_θ + dt(θ − x_m) is
+/// closed, z_v ← z_v + dt·v added; LQR on c. State X = [z_v, z_θ, v, θ, q, a, x_m, v_m].
 #[allow(clippy::too_many_arguments)]
 fn velocity_loop(
     what: &str,
@@ -285,6 +289,7 @@ fn velocity_loop(
     x_theta: f64,
     m_v: f64,
     inner: &AngleLoop,
+    model_omega: f64,
     tilt_max: f64,
     w: &VelocityWeights,
     dt: f64,
@@ -302,23 +307,56 @@ fn velocity_loop(
     ]);
     let bc = DMatrix::from_row_slice(4, 1, &[0.0, 0.0, 0.0, 1.0 / tau]);
     let (phi, gamma) = zoh(&ac, &bc, dt);
-    // State X = [z_v, z_θ, v, θ, q, a]; ν = −k_in·[z_θ, θ − θ_ref, q, a].
-    let k_in = DMatrix::from_row_slice(1, 6, &[0.0, inner.k[0], 0.0, inner.k[1], inner.k[2], inner.k[3]]);
-    let mut f = DMatrix::zeros(6, 6);
-    f[(0, 0)] = 1.0;
-    f[(0, 2)] = dt;
-    f[(1, 1)] = 1.0;
-    f[(1, 3)] = dt;
-    f.view_mut((2, 2), (4, 4)).copy_from(&phi);
-    let mut g_nu = DMatrix::zeros(6, 1);
-    g_nu.view_mut((2, 0), (4, 1)).copy_from(&gamma);
-    let f_cl = &f - &g_nu * &k_in;
-    // θ_ref enters through z_θ (−dt) and through ν (+k_in,θ·θ_ref).
-    let mut g = &g_nu * inner.k[1];
-    g[(1, 0)] -= dt;
-    let q = bryson(&[w.position, f64::INFINITY, w.velocity, f64::INFINITY, f64::INFINITY, f64::INFINITY]);
+    // Linear forms over [X; c] (9 entries).
+    const NX: usize = 8;
+    let unit = |i: usize| {
+        let mut r = [0.0; NX + 1];
+        r[i] = 1.0;
+        r
+    };
+    let lin = |terms: &[(f64, [f64; NX + 1])]| {
+        let mut r = [0.0; NX + 1];
+        for (c, t) in terms {
+            for i in 0..=NX {
+                r[i] += c * t[i];
+            }
+        }
+        r
+    };
+    let om = model_omega;
+    let mut a_m = [0.0; NX + 1];
+    a_m[6] = -om * om;
+    a_m[7] = -2.0 * om;
+    a_m[8] = om * om;
+    let v_next = lin(&[(1.0, unit(7)), (dt, a_m)]);
+    let x_next = lin(&[(1.0, unit(6)), (dt, v_next)]);
+    let k = inner.k;
+    let nu = lin(&[
+        (-k[0], unit(1)),
+        (-k[1], unit(3)),
+        (k[1], x_next),
+        (-k[2], unit(4)),
+        (k[2], v_next),
+        (-k[3], unit(5)),
+        (1.0, a_m),
+        (-inner.damping, v_next),
+    ]);
+    let mut rows = vec![[0.0; NX + 1]; NX];
+    rows[0] = lin(&[(1.0, unit(0)), (dt, unit(2))]);
+    rows[1] = lin(&[(1.0, unit(1)), (dt, unit(3)), (-dt, x_next)]);
+    for r in 0..4 {
+        let mut terms: Vec<(f64, [f64; NX + 1])> = (0..4).map(|c| (phi[(r, c)], unit(2 + c))).collect();
+        terms.push((gamma[(r, 0)], nu));
+        rows[2 + r] = lin(&terms);
+    }
+    rows[6] = x_next;
+    rows[7] = v_next;
+    let f = DMatrix::from_fn(NX, NX, |i, j| rows[i][j]);
+    let g = DMatrix::from_fn(NX, 1, |i, _| rows[i][NX]);
+    let inf = f64::INFINITY;
+    let q = bryson(&[w.position, inf, w.velocity, inf, inf, inf, inf, inf]);
     let r = bryson(&[tilt_max]);
-    let (k, rho) = dlqr(&f_cl, &g, &q, &r).map_err(|e| design_err(what, e))?;
+    let (k, rho) = dlqr(&f, &g, &q, &r).map_err(|e| design_err(what, e))?;
     Ok(VelocityLoop { k: std::array::from_fn(|i| k[(0, i)]), tilt_max, rho })
 }
 
@@ -382,8 +420,8 @@ impl Design {
             rate_loop("pitch-rate axis", a[(Q, Q)], tau[M], authority[M] / iyy, &RATE_WEIGHTS, dt)?,
             rate_loop("yaw-rate axis", a[(R, R)], tau[N], authority[N] / izz, &RATE_WEIGHTS, dt)?,
         ];
-        let forward = velocity_loop("forward-speed axis", a[(U, U)], a[(U, EY)], a[(Q, U)], &pitch, tilt_max, &VELOCITY_WEIGHTS, dt)?;
-        let lateral = velocity_loop("lateral-speed axis", a[(V, V)], a[(V, EX)], a[(P, V)], &roll, tilt_max, &VELOCITY_WEIGHTS, dt)?;
+        let forward = velocity_loop("forward-speed axis", a[(U, U)], a[(U, EY)], a[(Q, U)], &pitch, super::core::ATTITUDE_MODEL_RAD_S, tilt_max, &VELOCITY_WEIGHTS, dt)?;
+        let lateral = velocity_loop("lateral-speed axis", a[(V, V)], a[(V, EX)], a[(P, V)], &roll, super::core::ATTITUDE_MODEL_RAD_S, tilt_max, &VELOCITY_WEIGHTS, dt)?;
         Ok(Design {
             dt,
             trim_force: diag.total.force,
