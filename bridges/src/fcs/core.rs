@@ -87,11 +87,6 @@ impl Model {
         self.v += self.a * dt;
         self.x += self.v * dt;
     }
-
-    /// Holds the model at `x` at rest (an axis another law flies: bumpless when it returns).
-    fn sync(&mut self, x: f64) {
-        *self = Model { x, v: 0.0, a: 0.0 };
-    }
 }
 
 /// Loop memory of one horizontal axis's velocity loop (TRC, ACVH).

@@ -47,7 +47,13 @@
 //!    discrete lag driven by the (clamped) demand. Anti-windup: ν is clamped to the
 //!    channel's authority and the integrators integrate conditionally.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
 use serde::Deserialize;
+use vtol_messages::{topics, AircraftState, ControlDemand, MessageKind, Pacing, PilotInput, ProcessState, TrimPoint};
+
+use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 
 pub mod bus;
 pub mod core;
@@ -71,35 +77,330 @@ pub struct FcsOptions {
 /// What the fcs bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
 pub struct FcsReport {
-    /// Steps handled (demands published).
+    /// Steps handled (ControlDemand published).
     pub steps: u64,
-    /// Designs computed (one per trim point).
+    /// Designs made (one per distinct TrimPoint: start-up, resets).
     pub designs: u64,
-    /// States of steps already handled (re-announcements after a resync).
+    /// Lockstep steps flown on the previous pilot input because the pilot stayed silent
+    /// more than [`PILOT_WAIT`].
+    pub pilot_timeouts: u64,
+    /// States for a step already handled (skipped).
     pub stale: u64,
     /// Jumps forward to a later step than expected.
     pub resyncs: u64,
-    /// Lockstep steps handled without the pilot input of the step (silent pilot).
-    pub pilot_timeouts: u64,
-    /// Messages refused, all inputs.
+    /// Steps in which a control increment was at its limit.
+    pub saturated_steps: u64,
+    /// Refused input messages.
     pub rejected: u64,
+    /// Longest `Fcs::step`, s.
+    pub step_max_s: f64,
 }
 
 impl std::fmt::Display for FcsReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "fcs: {} steps, {} designs, {} stale, {} resyncs, {} pilot timeouts, {} rejected",
-            self.steps, self.designs, self.stale, self.resyncs, self.pilot_timeouts, self.rejected
+            "fcs: {} steps, {} designs, {} pilot timeouts, {} stale, {} resyncs, {} saturated steps, {} rejected, step max {:.1} us",
+            self.steps,
+            self.designs,
+            self.pilot_timeouts,
+            self.stale,
+            self.resyncs,
+            self.saturated_steps,
+            self.rejected,
+            self.step_max_s * 1e6
         )
     }
 }
 
+/// Lockstep: the longest wall-clock wait for the `PilotInput` of a step before flying it on
+/// the previous input (counted in [`FcsReport::pilot_timeouts`]).
+pub const PILOT_WAIT: Duration = Duration::from_millis(500);
+
+/// The identity of a trim point: a new one (another step, reason or cause) means a new
+/// design.
+fn trim_key(tp: &TrimPoint) -> (u64, u32, u64, u64) {
+    (tp.header.step, tp.reason, tp.source_publisher_id, tp.source_sequence)
+}
+
 /// Runs the fcs bridge of a session until `stop` is set.
+///
+/// Inputs: `AircraftState` (primary), `PilotInput`, `TrimPoint` (a new design on each new
+/// trim point). Lockstep: step k once both state k and pilot k are in (the pilot waited
+/// for at most [`PILOT_WAIT`]); realtime and free: each new state with the latest pilot.
+/// Publishes `ControlDemand` stamped with step k (mode 0: wrench demand).
 pub fn run(
     ctx: &crate::BridgeContext,
     session: &crate::session::SessionFile,
-    stop: &std::sync::atomic::AtomicBool,
+    stop: &AtomicBool,
 ) -> Result<FcsReport, crate::BridgeError> {
-    bus::run(ctx, session, stop)
+    let options = &session.fcs;
+    let loaded = ctx.load_aircraft()?;
+    let ac = &loaded.aircraft;
+    let hash = loaded.hash;
+    let bus = ctx.connect()?;
+    let s = &ctx.session;
+    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(s), hash)?;
+    let mut state_in: Input<AircraftState> = Input::new(&bus, &topics::aircraft_state(s), hash)?;
+    let mut pilot_in: Input<PilotInput> = Input::new(&bus, &topics::pilot_input(s), hash)?;
+    let mut out: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash)?;
+    let mut health = HealthReporter::new(&bus, ctx.pacing, &INPUT_KINDS)?;
+    let lockstep = ctx.pacing == Pacing::Lockstep;
+
+    let mut counters = InputCounters::default();
+    let mut report = FcsReport::default();
+    let mut fcs: Option<Fcs> = None;
+    let mut key: Option<(u64, u32, u64, u64)> = None;
+    let mut pilot: Option<PilotInput> = None;
+    let mut pending: Option<AircraftState> = None;
+    let mut last_step: Option<u64> = None;
+    let mut last_time = 0.0;
+
+    let result = (|| -> Result<(), crate::BridgeError> {
+        while !stop.load(Ordering::Relaxed) {
+            if let Some(tp) = trim_in.latest(&mut counters)? {
+                if key != Some(trim_key(&tp)) {
+                    let had = key.is_some();
+                    fcs = Some(Fcs::from_trim_point(ac, &tp, options, ctx.dt_s)?);
+                    key = Some(trim_key(&tp));
+                    report.designs += 1;
+                    if had {
+                        // A reset: the node restarts from the trim point's step.
+                        last_step = tp.header.step.checked_sub(1);
+                        pending = None;
+                    }
+                    health.set_state(ProcessState::Running);
+                }
+            }
+            if let Some(p) = pilot_in.latest(&mut counters)? {
+                pilot = Some(p);
+            }
+            if pending.is_none() {
+                let next = if lockstep {
+                    state_in.wait_next_until(io::next_deadline(&health), &mut counters)?
+                } else {
+                    match state_in.latest(&mut counters)? {
+                        Some(m) => Some(m),
+                        None => state_in.wait_next_until(io::next_deadline(&health), &mut counters)?,
+                    }
+                };
+                if let Some(m) = next {
+                    match last_step {
+                        Some(l) if m.header.step <= l => report.stale += 1,
+                        Some(l) if m.header.step > l + 1 => {
+                            report.resyncs += 1;
+                            pending = Some(m);
+                        }
+                        _ => pending = Some(m),
+                    }
+                }
+            }
+            let (Some(state), Some(core)) = (pending, fcs.as_mut()) else {
+                finish_tick(&mut health, &counters, [&trim_in.last_at, &state_in.last_at, &pilot_in.last_at], last_step, last_time)?;
+                if fcs.is_none() && !lockstep {
+                    pending = None;
+                }
+                continue;
+            };
+            let k = state.header.step;
+            if lockstep && pilot.is_none_or(|p| p.header.step < k) {
+                // The pilot of step k, waited for at most PILOT_WAIT of wall-clock time.
+                let started = Instant::now();
+                while pilot.is_none_or(|p| p.header.step < k) && !stop.load(Ordering::Relaxed) {
+                    let waited = started.elapsed();
+                    if waited >= PILOT_WAIT {
+                        report.pilot_timeouts += 1;
+                        break;
+                    }
+                    let deadline = io::next_deadline(&health).min(Instant::now() + (PILOT_WAIT - waited));
+                    if let Some(p) = pilot_in.wait_next_until(deadline, &mut counters)? {
+                        pilot = Some(p);
+                    }
+                    health.tick(last_step.unwrap_or(0), last_time)?;
+                }
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+            }
+            pending = None;
+            let stick = pilot.unwrap_or_else(centred);
+            let t0 = Instant::now();
+            let w = core.step(&state, &stick, ctx.dt_s);
+            let elapsed = t0.elapsed().as_secs_f64();
+            let mut msg = ControlDemand::default();
+            msg.mode = 0;
+            msg.force_body = w.force_body;
+            msg.moment_body = w.moment_body;
+            out.publish(&mut msg, k, state.header.time)?;
+            report.steps += 1;
+            report.saturated_steps = core.saturated_steps;
+            report.step_max_s = report.step_max_s.max(elapsed);
+            health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
+            last_step = Some(k);
+            last_time = state.header.time;
+            finish_tick(&mut health, &counters, [&trim_in.last_at, &state_in.last_at, &pilot_in.last_at], last_step, last_time)?;
+        }
+        Ok(())
+    })();
+    report.rejected = counters.rejected_total();
+    health.health.dropped = trim_in.dropped() + state_in.dropped() + pilot_in.dropped();
+    health.update_counters(&counters);
+    health.set_state(if result.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
+    let final_health = health.publish_now(last_step.unwrap_or(0), last_time);
+    result?;
+    final_health?;
+    Ok(report)
+}
+
+/// The centred pilot (throttle at the VRC centre): flown until a pilot input arrives.
+fn centred() -> PilotInput {
+    let mut p = PilotInput::default();
+    p.throttle = 0.5;
+    p
+}
+
+/// Health bookkeeping of one loop iteration.
+fn finish_tick(
+    health: &mut HealthReporter,
+    counters: &InputCounters,
+    last_at: [&Option<Instant>; 3],
+    last_step: Option<u64>,
+    time_s: f64,
+) -> Result<(), crate::BridgeError> {
+    health.update_counters(counters);
+    let now = Instant::now();
+    for (i, at) in last_at.iter().enumerate() {
+        health.health.input_age[i] = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
+    }
+    health.tick(last_step.unwrap_or(0), time_s)
+}
+
+/// Message kinds this bridge reads (in `Health.input_kind` order).
+pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::AircraftState, MessageKind::PilotInput];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+    use vtol_dynamics::dynamics::Environment;
+    use vtol_dynamics::state::RigidBody;
+    use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
+    use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
+    use vtol_messages::Health;
+
+    fn trim_message(t: &vtol_dynamics::trim::TrimResult, step: u64, reason: u32) -> TrimPoint {
+        let rb = RigidBody::read(&t.state);
+        let mut m = TrimPoint::default();
+        m.reason = reason;
+        m.converged = 1;
+        m.position_ned = rb.position_ned.to_array();
+        m.velocity_body = rb.velocity_body.to_array();
+        let q = rb.attitude;
+        m.quaternion = [q.w, q.x, q.y, q.z];
+        m.body_rates = rb.rates_body.to_array();
+        m.effector_count = t.effectors.len() as u32;
+        m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
+        m.header.step = step;
+        m
+    }
+
+    fn state_message(t: &vtol_dynamics::trim::TrimResult) -> AircraftState {
+        let rb = RigidBody::read(&t.state);
+        let mut m = AircraftState::default();
+        m.position_ned = rb.position_ned.to_array();
+        m.velocity_body = rb.velocity_body.to_array();
+        m.velocity_ned = rb.velocity_ned().to_array();
+        let q = rb.attitude;
+        m.quaternion = [q.w, q.x, q.y, q.z];
+        m.euler = rb.euler();
+        m.body_rates = rb.rates_body.to_array();
+        m
+    }
+
+    /// The bus loop over the in-process transport, lockstep: trim point, state and pilot of
+    /// each step → ControlDemand of that step (the trim wrench at the trim state); a silent
+    /// pilot is waited for 0.5 s then the step is flown on its last input; a stale state is
+    /// skipped; a new trim point (a reset) makes a new design and restarts from its step.
+    #[test]
+    fn lockstep_loop_pairs_state_and_pilot_of_each_step() {
+        let aircraft = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
+        let text = format!(
+            "name = \"fcs-loop-test\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
+             [pilot]\nscript = \"unused.toml\"\n",
+            aircraft.display().to_string()
+        );
+        let session = crate::session::Session::parse(&text, std::path::Path::new("/tmp/fcs-loop-test.toml")).unwrap();
+        let ctx = crate::launch::context(&session, "fcs", &[], &[]).unwrap();
+        let loaded = ctx.load_aircraft().unwrap();
+        let ac = &loaded.aircraft;
+        let t = trim(ac, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
+        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
+        let s = &ctx.session;
+        let hash = loaded.hash;
+        let mut health_in: Input<Health> = Input::new(&bus, &topics::health(s), hash).unwrap();
+        let mut demand_in: Input<ControlDemand> = Input::new(&bus, &topics::control_demand(s), hash).unwrap();
+        let mut trim_pub: Output<TrimPoint> = Output::new(&bus, &topics::trim_point(s), hash).unwrap();
+        let mut state_pub: Output<AircraftState> = Output::new(&bus, &topics::aircraft_state(s), hash).unwrap();
+        let mut pilot_pub: Output<PilotInput> = Output::new(&bus, &topics::pilot_input(s), hash).unwrap();
+
+        let stop = Arc::new(AtomicBool::new(false));
+        let handle = {
+            let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
+            std::thread::spawn(move || run(&ctx, &file, &stop))
+        };
+        let mut c = InputCounters::default();
+        let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
+        let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("fcs health");
+        assert_eq!(h.state, ProcessState::Starting.code());
+        let mut tp = trim_message(&t, 0, 0);
+        trim_pub.publish(&mut tp, 0, 0.0).unwrap();
+        let fcs = Fcs::from_trim_point(ac, &tp, &FcsOptions::default(), ctx.dt_s).unwrap();
+        let f0 = fcs.design().trim_force;
+        let mut state = |k: u64| state_pub.publish(&mut state_message(&t), k, k as f64 * ctx.dt_s).unwrap();
+        let mut pilot = |k: u64| pilot_pub.publish(&mut centred(), k, k as f64 * ctx.dt_s).unwrap();
+        let mut next = |c: &mut InputCounters| demand_in.wait_next_until(until(10.0), c).unwrap().expect("ControlDemand");
+        let check = |d: &ControlDemand, k: u64| {
+            assert_eq!(d.header.step, k);
+            assert_eq!(d.mode, 0);
+            // At the trim state with the stick centred: the trim wrench (the first step's
+            // references are the trim itself).
+            assert!((d.force_body[2] - f0.z).abs() < 1e-6 * f0.z.abs(), "{:?} vs {f0:?}", d.force_body);
+        };
+        // Pilot first, then state; then state first, then pilot (lockstep waits for it).
+        for k in 0..3 {
+            if k % 2 == 0 {
+                pilot(k);
+                state(k);
+            } else {
+                state(k);
+                std::thread::sleep(Duration::from_millis(20));
+                pilot(k);
+            }
+            check(&next(&mut c), k);
+        }
+        // A silent pilot: step 3 is flown after 0.5 s on the input of step 2.
+        state(3);
+        check(&next(&mut c), 3);
+        // A stale state (step 2 again) is skipped; step 4 goes on.
+        state(2);
+        pilot(4);
+        state(4);
+        check(&next(&mut c), 4);
+        // A reset to step 10: a new design, the loop restarts there.
+        let mut tp = trim_message(&t, 10, 1);
+        trim_pub.publish(&mut tp, 10, 0.01).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        pilot(10);
+        state(10);
+        check(&next(&mut c), 10);
+
+        stop.store(true, Ordering::Relaxed);
+        let report = handle.join().unwrap().unwrap();
+        eprintln!("{report}");
+        assert_eq!(report.steps, 6);
+        assert_eq!(report.designs, 2);
+        assert_eq!(report.pilot_timeouts, 1);
+        assert_eq!(report.stale, 1);
+        assert_eq!(report.rejected, 0);
+    }
 }
