@@ -229,48 +229,25 @@ fn derivative_core<const DIAG: bool>(
         }
     } else {
         // The same elements in the same order (so the same sums), through the kernels.
+        let mut general = |i: usize, frame: &mut Frame| {
+            element_wrench::<DIAG>(ac, i, effectors, effector_rates, frame, &mut element_states, &mut diag)
+        };
         for kernel in &ac.kernels {
             match kernel {
-                Kernel::General(i) => {
-                    total += element_wrench::<DIAG>(
-                        ac,
-                        *i,
-                        effectors,
-                        effector_rates,
-                        &mut frame,
-                        &mut element_states,
-                        &mut diag,
-                    )
-                }
+                Kernel::General(i) => total += general(*i, &mut frame),
                 Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
                 Kernel::FlatPlateGroup(g) => flat_plate_group(g, &frame, &mut total),
                 Kernel::PlanarGroup(g) => {
                     if !planar_group(g, effectors, &frame, &mut total) {
                         for &i in &g.elements {
-                            total += element_wrench::<DIAG>(
-                                ac,
-                                i,
-                                effectors,
-                                effector_rates,
-                                &mut frame,
-                                &mut element_states,
-                                &mut diag,
-                            );
+                            total += general(i, &mut frame);
                         }
                     }
                 }
                 Kernel::RotorGroup(g) => {
                     if !rotor_group(g, effectors, effector_rates, &frame, &mut total) {
                         for lane in &g.lanes {
-                            total += element_wrench::<DIAG>(
-                                ac,
-                                lane.element,
-                                effectors,
-                                effector_rates,
-                                &mut frame,
-                                &mut element_states,
-                                &mut diag,
-                            );
+                            total += general(lane.element, &mut frame);
                         }
                     }
                 }
@@ -430,12 +407,9 @@ fn rotor_group(
 ) -> bool {
     let p = &g.poses;
     let [px, py, pz] = p.position;
-    let [bx, by, bz] = lane_velocity(p, frame);
-    // to_element, then the in-plane speed √(v_x² + v_y²) and the axial v_z.
-    let (a, b, c) = (p.x_axis, p.y_axis, p.z_axis);
-    let ex = a[0] * bx + a[1] * by + a[2] * bz;
-    let ey = b[0] * bx + b[1] * by + b[2] * bz;
-    let vz = c[0] * bx + c[1] * by + c[2] * bz;
+    let c = p.z_axis;
+    // The in-plane speed √(v_x² + v_y²) and the axial v_z.
+    let [ex, ey, vz] = lane_local_velocity(p, frame);
     let vx = (ex * ex + ey * ey).sqrt();
     let (mut speed, mut rate, mut has_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
     for (j, lane) in g.lanes.iter().enumerate() {
@@ -550,6 +524,13 @@ fn lane_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
     ]
 }
 
+/// [`lane_velocity`] in element axes (to_element: one dot product per element axis).
+#[inline(always)]
+fn lane_local_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
+    let [bx, by, bz] = lane_velocity(p, frame);
+    [p.x_axis, p.y_axis, p.z_axis].map(|a| a[0] * bx + a[1] * by + a[2] * bz)
+}
+
 /// Adds the wrenches of lanes `0..n` to `total`, in lane (element) order.
 #[inline(always)]
 fn add_lanes(total: &mut Wrench, n: usize, force: [f64x4; 3], moment: [f64x4; 3]) {
@@ -569,12 +550,8 @@ fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut Wrench)
     let sp = f64x4::splat;
     let p = &g.poses;
     let [px, py, pz] = p.position;
-    let [bx, by, bz] = lane_velocity(p, frame);
     let (a, b, c) = (p.x_axis, p.y_axis, p.z_axis);
-    // to_element: one dot product per element axis.
-    let lx = a[0] * bx + a[1] * by + a[2] * bz;
-    let ly = b[0] * bx + b[1] * by + b[2] * bz;
-    let lz = c[0] * bx + c[1] * by + c[2] * bz;
+    let [lx, ly, lz] = lane_local_velocity(p, frame);
     let length = (lx * lx + ly * ly + lz * lz).sqrt();
     let k = sp(-0.5 * frame.flow.air.density) * length * g.cds;
     let (lx, ly, lz) = (k * lx, k * ly, k * lz);
