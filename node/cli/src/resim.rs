@@ -32,6 +32,7 @@ use serde::Serialize;
 use vtol_bridges::session::Session;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
+use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
 use vtol_messages::{AircraftState, EffectorCommand, Message, MessageKind, SimCommand, SimControl, TrimPoint};
 use vtol_node::engine::{idle_values, load_aircraft, EffectorHealth, Engine, Initial};
@@ -336,8 +337,40 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
     let Some((&first_step, first)) = states.iter().next() else {
         bail!("{file}: no AircraftState recorded");
     };
+    let mut notes = Vec::new();
+    // Failsafe `trim` uses the trim of the session's initial condition, wherever we start.
+    let trim_effectors = engine.trim_point.effectors.clone();
+    let mut skip_first = false;
     if first_step != 0 {
-        bail!("{file}: the first recorded state is of step {first_step}; resim starts from the trim (step 0): start the recorder before the node");
+        // The recorder joined late: start from the first recorded state, whose rigid-body
+        // values are the node's state vector bit for bit (nothing else is in it when the
+        // aircraft has no element states), with the command of the step before it applied.
+        if engine.ac.n_states() != engine.ac.n_actuator_states() + vtol_dynamics::state::RIGID_STATES {
+            bail!(
+                "{file}: the first recorded state is of step {first_step} and the aircraft has element states (dynamic inflow) that AircraftState does not carry: start the recorder before the node"
+            );
+        }
+        let s = &first[0];
+        let q = s.quaternion;
+        let rigid = RigidBody {
+            position_ned: s.position_ned.into(),
+            velocity_body: s.velocity_body.into(),
+            attitude: glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]),
+            rates_body: s.body_rates.into(),
+        };
+        let n = engine.ac.n_effectors();
+        let before = commands.get(&(first_step - 1)).and_then(|v| v.first()).map(|c| c.value[..n].to_vec());
+        notes.push(format!(
+            "the recording starts at step {first_step} (the recorder joined late): started from that recorded state{}",
+            if before.is_some() { "" } else { " with the trim effectors (no command of the step before)" }
+        ));
+        // Without it, the derived fields of that first state (accelerations) cannot match.
+        skip_first = before.is_none();
+        let effectors = before.unwrap_or_else(|| trim_effectors.clone());
+        engine.reset(&Initial::State { rigid, effectors })?;
+        engine.env.wind_ned = s.wind_ned.into();
+        engine.refresh();
+        engine.step = first_step;
     }
     let node_id = first[0].header.publisher_id;
     let expect = Expect { session_id: first[0].header.session_id, aircraft_hash: first[0].header.aircraft_hash };
@@ -356,7 +389,6 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
         .collect();
     applied.sort_by_key(|a| a.step);
 
-    let mut notes = Vec::new();
     if let Some(v) = rec.session_meta("version") {
         if v != env!("CARGO_PKG_VERSION") {
             notes.push(format!("recorded by version {v}, re-simulated by {}", env!("CARGO_PKG_VERSION")));
@@ -371,8 +403,8 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
         notes.push("the aircraft differs from the recorded one (hash)".into());
     }
     if let Some(t) = &trim {
-        let n = engine.trim_point.effectors.len().min(t.effector_value.len());
-        if engine.trim_point.effectors[..n].iter().zip(&t.effector_value[..n]).any(|(a, b)| a.to_bits() != b.to_bits()) {
+        let n = trim_effectors.len().min(t.effector_value.len());
+        if trim_effectors[..n].iter().zip(&t.effector_value[..n]).any(|(a, b)| a.to_bits() != b.to_bits()) {
             notes.push("the recomputed trim effectors differ from the recorded TrimPoint".into());
         }
     }
@@ -382,13 +414,13 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
     let n_eff = engine.ac.n_effectors();
     let mut cmp = Compare::new(args.tolerance);
     let mut controls_applied = Vec::new();
-    let mut held: Vec<f64> = engine.trim_point.effectors.clone();
+    let mut held: Vec<f64> = engine.achieved().to_vec();
     let (mut applied_n, mut rejected_n, mut failsafe_n) = (0u64, 0u64, 0u64);
     let mut next_control = 0;
     let mut diverged = None;
-    for k in 0..=last_step {
+    for k in first_step..=last_step {
         let recorded = states.get(&k);
-        if let Some(s) = recorded.and_then(|v| v.first()) {
+        if let Some(s) = recorded.and_then(|v| v.first()).filter(|_| !(skip_first && k == first_step)) {
             cmp.compare(k, s, &state_message(&engine));
         }
         let mut reset = false;
@@ -430,7 +462,7 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
                 match f.node.failsafe.as_str() {
                     "hold" => {}
                     "idle" => held = idle_values(&engine.ac),
-                    _ => held.copy_from_slice(&engine.trim_point.effectors),
+                    _ => held.copy_from_slice(&trim_effectors),
                 }
             }
         }
@@ -458,7 +490,7 @@ pub fn resimulate(rec: &Recording, file: &str, args: &Args) -> Result<ResimRepor
         pacing,
         recorded_version: rec.session_meta("version").unwrap_or("?").to_string(),
         dt_s: f.dt_s,
-        steps: engine.step,
+        steps: engine.step - first_step,
         states_compared: cmp.compared,
         commands_applied: applied_n,
         commands_rejected: rejected_n,
