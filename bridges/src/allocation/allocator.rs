@@ -773,12 +773,47 @@ mod tests {
         // departure from Ω² scaling).
         let fz_err = (w[2] - w0[2]).abs() / weight;
         let m_err = (3..6).map(|i| (w[i] - w0[i]).abs()).fold(0.0, f64::max) / weight;
+        eprintln!("lift_3 failed: u = {:?}", u.iter().map(|v| (v * 30.0 / std::f64::consts::PI).round()).collect::<Vec<_>>());
         eprintln!("lift_3 failed: Fz error {:.3} %, moment error {:.3} % of W x 1 m, {} saturated", fz_err * 100.0, m_err * 100.0, info.saturated);
         assert!(fz_err < 0.02 && m_err < 0.02, "{w:?} vs {w0:?}");
         // Stuck: held at its value (here the trim value + 100 rpm), still excluded.
         h[j3] = EffectorState { health: EffectorHealth::Stuck, value: t.effectors[j3] + 10.0 };
         let u = a.allocate(f, m, &h).to_vec();
         assert_eq!(u[j3], t.effectors[j3] + 10.0);
+    }
+
+    #[test]
+    fn unattainable_demand_follows_the_axis_priorities() {
+        let ac = load("lift_cruise.toml");
+        let t = hover(&ac);
+        let mut a = Allocator::new(&ac, &t.state, &t.effectors, &AllocationOptions::default()).unwrap();
+        let w0 = a.trim_wrench();
+        // Roll at 0.8 of its authority with a 10 % Fz change: beyond what the rotors can
+        // give together (the roll alone leaves a 0.22 shortfall).
+        let mut d = w0;
+        d[2] -= 0.1 * a.authority[2];
+        d[3] += 0.8 * a.authority[3];
+        let (f, m) = split(&d);
+        let h = healthy(&ac);
+        let err = |a: &Allocator, i: usize| (a.info().predicted[i] - d[i]).abs() / a.authority[i];
+        // Roll given the lowest priority: Fz, M and N are kept, the roll is what is short.
+        a.set_axis_priority([0.01, 0.01, 1.0, 1e-3, 1.0, 1.0]);
+        let u = a.allocate(f, m, &h).to_vec();
+        within_limits(&ac, &u);
+        let (fz_lo, l_lo) = (err(&a, 2), err(&a, 3));
+        // Fz given the lowest priority instead: now the roll comes first.
+        a.set_axis_priority([0.01, 0.01, 1e-3, 1.0, 1.0, 1.0]);
+        let u = a.allocate(f, m, &h).to_vec();
+        within_limits(&ac, &u);
+        let (fz_hi, l_hi) = (err(&a, 2), err(&a, 3));
+        eprintln!("priorities: roll last -> Fz err {fz_lo:.3}, L err {l_lo:.3}; Fz last -> Fz err {fz_hi:.3}, L err {l_hi:.3}");
+        assert!(a.info().shortfall > 1e-3, "the demand must be unattainable");
+        assert!(fz_lo < fz_hi && l_hi < l_lo, "priorities must move the shortfall");
+        // The first-priority axis is met (to 1 % of its authority) in each case.
+        assert!(fz_lo < 0.01 && l_hi < 0.01);
+        // All zero restores the defaults.
+        a.set_axis_priority([0.0; 6]);
+        assert_eq!(a.priority, DEFAULT_AXIS_PRIORITY);
     }
 
     #[test]

@@ -3,7 +3,24 @@
 //! saturation handling; failed effectors (from `EffectorStatus`) are excluded.
 //!
 //! [`Allocator`] is the pure core (see [`allocator`] for the method and its sources);
-//! [`run`] is the bus loop around it.
+//! [`run`] is the bus loop around it:
+//! * `TrimPoint` (aircraft/trim): the first one builds the allocator (B by central
+//!   differences at the trim, a few ms); a later one (a reset) rebuilds it if the state or
+//!   the effectors changed, and restarts the step count at its step.
+//! * `ControlDemand` (control/demand), the primary input: each new step k is allocated and
+//!   published as `EffectorDemand` stamped k (the demand's simulation time). Steps ≤ the
+//!   last handled are stale (skipped, counted); a later step than expected is taken
+//!   (resync, counted). Lockstep handles every demand in order; realtime and free take the
+//!   newest. `axis_weight` of the demand sets the axis priorities (all 0: the options').
+//! * `EffectorStatus` (effector/status): the latest one says which effectors are failed
+//!   or stuck. In lockstep with the actuators bridge enabled (it publishes the status of
+//!   every step), step k waits for the status of step k−1 (more exactly: of the last step
+//!   this bridge published, k−1 except after a resync or a reset), at most
+//!   `status_wait_s` (0.5 s) of wall-clock time; after a timeout (counted) the latest status is used and the wait
+//!   is suspended until a status arrives again (so a dead actuators bridge costs one wait,
+//!   not one per step).
+//! * `Health` at 10 Hz: Starting until the first trim point, then Running; Stopping at
+//!   the end. `step_duration_max` is the longest `allocate` call.
 
 pub mod allocator;
 
@@ -209,6 +226,8 @@ pub fn run(
     // Waiting for status is suspended after a timeout until a status arrives again.
     let mut expect_status = actuators_publish;
     let mut last_step: Option<u64> = None;
+    // Step of the last EffectorDemand published (the status to wait for).
+    let mut last_published: Option<u64> = None;
     let mut pending: Option<ControlDemand> = None;
     let mut last_time = 0.0;
 
@@ -225,6 +244,7 @@ pub fn run(
                 if trim.is_some() {
                     // A reset: the node restarts from the trim point's step.
                     last_step = tp.header.step.checked_sub(1);
+                    last_published = None;
                     pending = None;
                 }
                 trim = Some(tp);
@@ -269,11 +289,13 @@ pub fn run(
                 continue;
             };
             let k = d.header.step;
-            // Lockstep: the status of step k-1 first (bounded wait).
-            if expect_status && k > 0 && status_step.is_none_or(|s| s + 1 < k) {
+            // Lockstep: first the status that follows our last EffectorDemand (of step k-1,
+            // or of the last step handled before a resync), bounded wait.
+            let behind = |status_step: Option<u64>| last_published.is_some_and(|p| status_step.is_none_or(|s| s < p));
+            if expect_status && behind(status_step) {
                 let started = Instant::now();
                 let mut timed_out = false;
-                while status_step.is_none_or(|s| s + 1 < k) && !stop.load(Ordering::Relaxed) {
+                while behind(status_step) && !stop.load(Ordering::Relaxed) {
                     let waited = started.elapsed();
                     if waited >= status_wait {
                         timed_out = true;
@@ -310,6 +332,7 @@ pub fn run(
             report.fallbacks += u64::from(info.fallback);
             health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
             last_step = Some(k);
+            last_published = Some(k);
             last_time = d.header.time;
             finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &status_in.last_at], last_step, last_time)?;
         }
@@ -482,16 +505,21 @@ mod tests {
         for (a, b) in d2.values().iter().zip(&expect) {
             assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
         }
-        // A stale demand (step 1 again) is skipped; step 3 without a status times out once
-        // and is then allocated with the latest status.
+        // A stale demand (step 1 again) is skipped. Step 4 (a jump: resync) waits for the
+        // status of step 2, the last one this bridge published.
         demand(1, 0.0);
-        demand(3, 0.0);
-        let d3 = next(&mut c);
-        assert_eq!(d3.header.step, 3);
-        // Step 5 (a jump: resync).
-        status(3, None);
+        demand(4, 0.0);
+        std::thread::sleep(Duration::from_millis(30));
+        status(2, Some(1));
+        let d4 = next(&mut c);
+        assert_eq!(d4.header.step, 4);
+        assert_eq!(d4.values()[1], 0.0, "allocated with the status of step 2 (motor_2 failed)");
+        // Step 5 without the status of step 4: the wait times out once (0.3 s), then the
+        // latest status (motor_2 failed) is used.
         demand(5, 0.0);
-        assert_eq!(next(&mut c).header.step, 5);
+        let d5 = next(&mut c);
+        assert_eq!(d5.header.step, 5);
+        assert_eq!(d5.values()[1], 0.0);
 
         stop.store(true, Ordering::Relaxed);
         let report = handle.join().unwrap().unwrap();
@@ -501,7 +529,7 @@ mod tests {
         assert_eq!(report.stale, 1);
         assert_eq!(report.resyncs, 1);
         assert_eq!(report.status_timeouts, 1);
-        assert_eq!(report.degraded_steps, 1);
+        assert_eq!(report.degraded_steps, 3);
         assert_eq!(report.rejected, 0);
     }
 }
