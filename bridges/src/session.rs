@@ -258,6 +258,9 @@ impl Default for Supervision {
     }
 }
 
+/// iceoryx2 receive-queue depth of a recorded session without `[transport] queue_depth`.
+pub const RECORDED_QUEUE_DEPTH: usize = 1024;
+
 /// A whole session file.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -454,6 +457,12 @@ impl Session {
         }
         if file.pilot.input == crate::pilot::PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
+        }
+        if file.recording.enabled && file.transport.kind == TransportName::Iceoryx2 && file.transport.queue_depth.is_none() {
+            // The recorder drains every topic from its own process: at 1 kHz a 64-message
+            // iceoryx2 queue overflows on a loaded machine (BENCHMARKS.md, Recorder), and the
+            // depth is a property of the topic every process shares.
+            file.transport.queue_depth = Some(RECORDED_QUEUE_DEPTH);
         }
         let dir = path.parent().unwrap_or(Path::new("."));
         file.aircraft = resolve(dir, &file.aircraft);

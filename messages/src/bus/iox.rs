@@ -273,11 +273,13 @@ impl<M: Message> IoxSubscriber<M> {
             }
             // Every send is followed by a notification; notifications coalesce, so after a
             // wake-up we loop to receive, and stale wake-ups only cost one more turn.
-            self.listener.timed_wait(|_| {}, deadline - now).map_err(|e| ReceiveError::Iceoryx2 {
-                what: "wait",
-                topic: self.topic.clone(),
-                source: boxed(e),
-            })?;
+            match self.listener.timed_wait(|_| {}, deadline - now) {
+                Ok(_) => {}
+                // A signal (SIGINT/SIGTERM) woke the wait: nothing arrived. The caller sees its
+                // stop flag; it is not a transport failure.
+                Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => return Ok(None),
+                Err(e) => return Err(ReceiveError::Iceoryx2 { what: "wait", topic: self.topic.clone(), source: boxed(e) }),
+            }
         }
     }
 }

@@ -458,6 +458,9 @@ fn supervise(
                 bail!("{dead} stopped during start-up and was not restarted (see {}/logs/{dead}.log)", out.display());
             }
         }
+        if launch::signal_flag()?.load(Ordering::Relaxed) {
+            bail!("stopped by a signal during start-up");
+        }
         if Instant::now() >= deadline {
             bail!(
                 "no Health from {} within {} s of start (see the logs in {}/logs)",
@@ -467,7 +470,7 @@ fn supervise(
             );
         }
     }
-    say(a.quiet, "all processes connected");
+    println!("all processes connected");
     let max_wall = if f.supervision.max_wall_s > 0.0 {
         f.supervision.max_wall_s
     } else if f.pacing == vtol_bridges::session::PacingName::Realtime {
@@ -476,14 +479,21 @@ fn supervise(
         600.0
     };
     let run_deadline = Instant::now() + Duration::from_secs_f64(max_wall);
+    let stop = launch::signal_flag()?;
     let mut next_progress = Instant::now() + Duration::from_secs_f64(f.supervision.progress_s);
     loop {
         mon.poll(Duration::from_millis(20))?;
         if handle_events(&mut sup, events) {
-            // Let the last messages in.
-            let until = Instant::now() + Duration::from_millis(200);
-            while Instant::now() < until {
+            // Let the last messages in: until nothing arrived for 300 ms (at most 5 s).
+            let until = Instant::now() + Duration::from_secs(5);
+            let mut quiet_since = Instant::now();
+            let mut seen = mon.samples.len();
+            while Instant::now() < until && quiet_since.elapsed() < Duration::from_millis(300) {
                 mon.poll(Duration::from_millis(20))?;
+                if mon.samples.len() != seen {
+                    seen = mon.samples.len();
+                    quiet_since = Instant::now();
+                }
             }
             break;
         }
@@ -501,14 +511,26 @@ fn supervise(
                 ),
             );
         }
+        if stop.load(Ordering::Relaxed) {
+            events.push("stopped by a signal".into());
+            println!("vtol run: stopped by a signal; stopping every process");
+            return Ok(false);
+        }
         if Instant::now() >= run_deadline {
             events.push(format!("stopped after the wall-clock limit of {max_wall:.0} s"));
             println!("vtol run: wall-clock limit of {max_wall:.0} s reached; stopping");
             return Ok(false);
         }
     }
+    // The node exits with success only once it has run every step (`--steps`); the
+    // monitor may have missed the very last states of a transport that closes with them.
+    let node_ok = match (sup.as_deref(), threads) {
+        (Some(s), _) => s.succeeded("node"),
+        (None, Some(t)) => t.handles.iter().any(|(n, h)| n == "node" && h.is_finished()),
+        _ => false,
+    };
     let end = (session.steps() as f64) * f.dt_s;
-    Ok(mon.sim_time() >= end - 0.5 * f.dt_s)
+    Ok(node_ok || mon.sim_time() >= end - 0.5 * f.dt_s)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -32,22 +32,39 @@ struct Run {
     out: PathBuf,
 }
 
-fn wait_bounded(mut child: Child, limit: Duration) -> (bool, String, String) {
+/// Waits for `vtol run` at most `limit`; past it, stops it with SIGTERM (it then stops its
+/// processes), and after 8 s more kills it and every process it started (its pid files).
+fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, String, String) {
     let deadline = Instant::now() + limit;
+    let mut terminated_at: Option<Instant> = None;
     loop {
         match child.try_wait() {
             Ok(Some(_)) => break,
             Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
+            Ok(None) if terminated_at.is_none() => {
+                let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+                terminated_at = Some(Instant::now());
+            }
+            Ok(None) if terminated_at.is_some_and(|t| t.elapsed() < Duration::from_secs(8)) => {
+                std::thread::sleep(Duration::from_millis(50))
+            }
             _ => {
-                // vtol run stops its children on SIGTERM-less exit too (Drop), but a hung
-                // launcher must not hang the test: kill it (its children die with the session).
                 let _ = child.kill();
+                for pid in std::fs::read_dir(out.join("pids")).into_iter().flatten().flatten() {
+                    if let Ok(p) = std::fs::read_to_string(pid.path()) {
+                        let _ = Command::new("kill").args(["-KILL", p.trim()]).status();
+                    }
+                }
                 break;
             }
         }
     }
-    let out = child.wait_with_output().expect("vtol run output");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let o = child.wait_with_output().expect("vtol run output");
+    let mut stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    if terminated_at.is_some() {
+        stderr.push_str(&format!("\n(test: vtol run exceeded {limit:?} and was stopped)"));
+    }
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), stderr)
 }
 
 fn spawn_session(session: &str, name: &str, extra: &[&str]) -> (Child, PathBuf) {
@@ -67,7 +84,7 @@ fn spawn_session(session: &str, name: &str, extra: &[&str]) -> (Child, PathBuf) 
 
 fn run_session(session: &str, name: &str, extra: &[&str], limit: Duration) -> Run {
     let (child, out) = spawn_session(session, name, extra);
-    let (ok, stdout, stderr) = wait_bounded(child, limit);
+    let (ok, stdout, stderr) = wait_bounded(child, limit, &out);
     let summary = std::fs::read_to_string(out.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
     Run { ok, stdout, stderr, summary, out }
 }
@@ -168,7 +185,7 @@ fn killed_allocation_triggers_the_node_failsafe_and_the_restart_resumes_the_loop
     let pid: i32 = std::fs::read_to_string(&pid_file).expect("allocation pid").trim().parse().unwrap();
     let killed = Command::new("kill").args(["-9", &pid.to_string()]).status().unwrap();
     assert!(killed.success());
-    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300));
+    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300), &out);
     let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
     assert!(r.ok, "{}", describe(&r));

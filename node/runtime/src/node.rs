@@ -32,6 +32,9 @@ use crate::NodeError;
 /// Period of the TrimPoint re-announcement once a controller is connected, s.
 pub const TRIM_ANNOUNCE_S: f64 = 1.0;
 
+/// How long the node keeps its zenoh session open after its last message.
+pub const ZENOH_LINGER: Duration = Duration::from_millis(750);
+
 /// Longest single wait of the loop.
 pub const MAX_WAIT: Duration = Duration::from_millis(20);
 
@@ -864,6 +867,11 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     });
     // Best effort: the bus may be what failed.
     let _ = node.ports.health.publish(&final_health);
+    if bus.transport() == vtol_messages::TransportKind::Zenoh {
+        // zenoh drops what its transmission queue still holds when the session closes: a
+        // subscriber that lags (on a loaded core) would lose the last states. Linger.
+        std::thread::sleep(ZENOH_LINGER);
+    }
     let reason = result?;
     Ok(Summary {
         transport: bus.transport().to_string(),

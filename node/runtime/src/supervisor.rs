@@ -186,6 +186,15 @@ impl Supervisor {
         self.pid(name).is_some()
     }
 
+    /// True if process `name` has exited on its own with success (exit code 0) and is not
+    /// running again.
+    pub fn succeeded(&self, name: &str) -> bool {
+        self.procs
+            .iter()
+            .find(|p| p.spec.name == name)
+            .is_some_and(|p| p.child.is_none() && p.last_status.is_some_and(|s| s.success()))
+    }
+
     /// Restarts so far of process `name`.
     pub fn restarts(&self, name: &str) -> u32 {
         self.procs.iter().find(|p| p.spec.name == name).map_or(0, |p| p.restarts)
