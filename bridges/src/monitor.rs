@@ -217,8 +217,8 @@ pub struct Monitor {
     epochs: BTreeMap<String, Vec<u64>>,
     /// Every state received, with the commands in force.
     pub samples: Vec<Sample>,
-    last_pilot: Option<PilotInput>,
-    pilot_by_step: BTreeMap<u64, PilotInput>,
+    /// The commands of every pilot input, by step (40 bytes a step).
+    pilot_by_step: BTreeMap<u64, [f64; 4]>,
     effector_names: Vec<String>,
     /// Failures seen in `EffectorStatus`: (effector index, first step it was not healthy).
     pub failures: Vec<(usize, u64)>,
@@ -252,7 +252,6 @@ impl Monitor {
             processes: BTreeMap::new(),
             epochs: BTreeMap::new(),
             samples: Vec::new(),
-            last_pilot: None,
             pilot_by_step: BTreeMap::new(),
             effector_names: aircraft.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
             failures: Vec::new(),
@@ -281,7 +280,8 @@ impl Monitor {
             }
         }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
-            self.pilot_by_step.insert(p.header.step, p);
+            let c = self.command_of(&p);
+            self.pilot_by_step.insert(p.header.step, c);
         }
         let deadline = Instant::now() + wait;
         let mut first = true;
@@ -357,14 +357,9 @@ impl Monitor {
         if self.started.is_none() {
             self.started = Some(Instant::now());
         }
-        // The pilot input of this step (lockstep: it follows the state) or the last one.
-        let pilot = self.pilot_by_step.range(..=s.header.step).next_back().map(|(_, p)| *p);
-        if let Some(p) = pilot {
-            self.last_pilot = Some(p);
-        }
-        let keep_from = s.header.step.saturating_sub(1000);
-        self.pilot_by_step = self.pilot_by_step.split_off(&keep_from);
-        let command = self.last_pilot.map_or([f64::NAN; 4], |p| self.command_of(&p));
+        // The pilot input of this step (lockstep: it follows the state, and
+        // `settle_commands` fixes it up) or the last one.
+        let command = self.pilot_by_step.range(..=s.header.step).next_back().map_or([f64::NAN; 4], |(_, c)| *c);
         self.samples.push(Sample {
             t: s.header.time,
             euler: s.euler,
@@ -379,13 +374,12 @@ impl Monitor {
     /// (lockstep: the pilot answers each state): call before reporting.
     pub fn settle_commands(&mut self) {
         let dt = self.dt_s;
-        let mut fixed = Vec::with_capacity(self.samples.len());
-        for s in &self.samples {
+        for s in &mut self.samples {
             let step = (s.t / dt).round() as u64;
-            let c = self.pilot_by_step.get(&step).map_or(s.command, |p| self.command_of(p));
-            fixed.push(Sample { command: c, ..*s });
+            if let Some((_, c)) = self.pilot_by_step.range(..=step).next_back() {
+                s.command = *c;
+            }
         }
-        self.samples = fixed;
     }
 
     /// Simulation time of the last state, s.

@@ -233,6 +233,8 @@ fn check_files(session: &Session) -> Result<()> {
 /// Processes run as threads (in-process transport).
 struct Threads {
     stop: Arc<AtomicBool>,
+    /// Stop flags of threads started later (set with `stop`).
+    extra_stops: Vec<Arc<AtomicBool>>,
     handles: Vec<(String, std::thread::JoinHandle<Result<String>>)>,
 }
 
@@ -264,7 +266,7 @@ fn start_threads(session: &Session, names: &[&'static str], out: &Path) -> Resul
         })?;
         handles.push((name.to_string(), h));
     }
-    Ok(Threads { stop, handles })
+    Ok(Threads { stop, extra_stops: Vec::new(), handles })
 }
 
 fn parse_node_config(argv: &[String]) -> Result<vtol_node::NodeConfig> {
@@ -301,8 +303,7 @@ pub fn run(a: &Args) -> Result<()> {
     std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
     let names = enabled(&session);
     let count = names.len() + 1;
-    let mut processes: Vec<&str> = names.clone();
-    processes.retain(|n| *n != "recorder");
+    let processes: Vec<&str> = names.clone();
     let exe = std::env::current_exe().context("cannot find the vtol executable")?;
     let core = match f.cpu.placement {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
@@ -335,10 +336,38 @@ pub fn run(a: &Args) -> Result<()> {
     let mut events_log = Vec::new();
     let mut sup = None;
     let mut threads = None;
+    // The recorder starts first and the others once it reports: it records from step 0.
+    let recorder_first = names.contains(&"recorder");
+    let wait_recorder = |mon: &mut Monitor| -> Result<()> {
+        let deadline = Instant::now() + Duration::from_secs_f64(f.supervision.connect_timeout_s);
+        while mon.missing().iter().any(|n| n == "recorder") {
+            if Instant::now() >= deadline {
+                bail!("no Health from the recorder within {} s (see {}/logs/recorder.log)", f.supervision.connect_timeout_s, out.display());
+            }
+            mon.poll(Duration::from_millis(20))?;
+        }
+        Ok(())
+    };
     if f.transport.kind == TransportName::InProcess {
-        threads = Some(start_threads(&session, &names, &out)?);
+        let mut t = if recorder_first { Some(start_threads(&session, &["recorder"], &out)?) } else { None };
+        if let Some(t) = &t {
+            if let Err(e) = wait_recorder(&mut mon) {
+                t.stop.store(true, Ordering::SeqCst);
+                return Err(e);
+            }
+        }
+        let rest: Vec<&'static str> = names.iter().copied().filter(|n| *n != "recorder").collect();
+        let others = start_threads(&session, &rest, &out)?;
+        match t.as_mut() {
+            Some(t) => {
+                t.handles.extend(others.handles);
+                t.extra_stops.push(others.stop);
+            }
+            None => t = Some(others),
+        }
+        threads = t;
     } else {
-        let specs = names
+        let specs: Vec<ProcessSpec> = names
             .iter()
             .enumerate()
             .map(|(i, &name)| {
@@ -355,7 +384,15 @@ pub fn run(a: &Args) -> Result<()> {
                 }
             })
             .collect();
-        sup = Some(Supervisor::start(specs)?);
+        let (first, rest): (Vec<ProcessSpec>, Vec<ProcessSpec>) = specs.into_iter().partition(|p| p.name == "recorder");
+        if first.is_empty() {
+            sup = Some(Supervisor::start(rest)?);
+        } else {
+            let mut s = Supervisor::start(first)?;
+            wait_recorder(&mut mon)?;
+            s.add(rest)?;
+            sup = Some(s);
+        }
     }
     let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &out);
     // Stop everything, whatever happened.
@@ -365,6 +402,9 @@ pub fn run(a: &Args) -> Result<()> {
     }
     if let Some(t) = threads {
         t.stop.store(true, Ordering::SeqCst);
+        for s in &t.extra_stops {
+            s.store(true, Ordering::SeqCst);
+        }
         for (name, h) in t.handles {
             match h.join() {
                 Ok(Ok(report)) => events_log.push(format!("{name}: {report}")),

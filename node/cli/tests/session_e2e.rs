@@ -212,7 +212,7 @@ fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
     let cases = [
         ("bad_key.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\nbogus = 3\n[pilot]\nscript = \"pilot.toml\"\n"), "bad_key.toml:4:"),
         ("bad_law.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\n[pilot]\nscript = \"pilot.toml\"\n[fcs.laws]\npitch = \"rchh\"\nroll = \"acah\"\nyaw = \"rchh\"\nvertical = \"vrc\"\n"), "bad_law.toml:7:"),
-        ("bad_pilot.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\n[pilot]\nscript = \"broken_pilot.toml\"\n"), "broken_pilot.toml:2:"),
+        ("bad_pilot.toml", format!("name = \"m\"\naircraft = {aircraft:?}\nduration_s = 1.0\n[pilot]\nscript = \"broken_pilot.toml\"\n"), "broken_pilot.toml:3:"),
     ];
     std::fs::write(dir.join("broken_pilot.toml"), "units = \"command\"\n[[pitch]]\nkind = \"wobble\"\nat_s = 1.0\n").unwrap();
     for (file, text, want) in cases {

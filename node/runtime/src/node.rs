@@ -162,6 +162,8 @@ struct Node {
     initial: Initial,
     receive_errors: u64,
     consecutive_errors: u64,
+    /// State of the last Health published.
+    last_health_state: Option<ProcessState>,
 }
 
 impl Node {
@@ -255,6 +257,7 @@ impl Node {
             initial,
             receive_errors: 0,
             consecutive_errors: 0,
+            last_health_state: None,
             cfg,
         })
     }
@@ -415,8 +418,12 @@ impl Node {
             let period = if self.gate.accepted == 0 { self.cfg.announce_s } else { TRIM_ANNOUNCE_S };
             self.next_trim_announce = now + Duration::from_secs_f64(period);
         }
-        if now >= self.next_health {
-            let s = self.process_state();
+        let state = self.process_state();
+        // Health at its rate, and at once on a change of state (a failsafe shorter than
+        // the Health period must still be seen).
+        if now >= self.next_health || self.last_health_state != Some(state) {
+            let s = state;
+            self.last_health_state = Some(s);
             self.publish_health(s)?;
             let period = Duration::from_secs_f64(1.0 / self.cfg.health_hz);
             self.next_health = (self.next_health + period).max(now);

@@ -176,6 +176,24 @@ impl Supervisor {
         Ok(s)
     }
 
+    /// Starts more processes (e.g. once a recorder is listening). On an error, every
+    /// process is stopped.
+    pub fn add(&mut self, specs: Vec<ProcessSpec>) -> Result<(), SupervisorError> {
+        for spec in specs {
+            match spawn(&spec) {
+                Ok(child) => {
+                    self.events.push(Event::Started { name: spec.name.clone(), pid: child.id(), restart: 0 });
+                    self.procs.push(Running { spec, child: Some(child), restarts: 0, last_status: None });
+                }
+                Err(e) => {
+                    self.stop_all(Duration::from_secs(2));
+                    return Err(e);
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The pid of a running process.
     pub fn pid(&self, name: &str) -> Option<u32> {
         self.procs.iter().find(|p| p.spec.name == name).and_then(|p| p.child.as_ref().map(|c| c.id()))
