@@ -18,7 +18,11 @@
 //! Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed., eq. 2.28), so in hover the
 //! wrench is linear in Ω²: a stopped rotor (Ω = 0) is predicted exactly (the thrust lost is
 //! −B·Ω₀² = −T₀), where linearising in Ω would predict −(dT/dΩ)·Ω₀ = −2 T₀, twice the loss;
-//! and a rotor stopped at trim (a pusher in hover) keeps a non-zero column.
+//! and a rotor stopped at trim (a pusher in hover) keeps a non-zero column. Where that
+//! scaling fails, a rotor stopped in edgewise flow (the lift rotors in cruise: loads nearly
+//! linear in Ω at small Ω, ∂W/∂Ω² = (∂W/∂Ω)/2Ω unbounded), the effector is allocated in
+//! Ω instead: at build time each rotor-speed effector takes the variable whose linear model
+//! better predicts the engine's wrench for a step of 10 % of its range.
 //!
 //! # Methods
 //! * **Pseudo-inverse** ([`AllocationMethod::PseudoInverse`]): the weighted minimum-norm
@@ -199,6 +203,81 @@ fn wrench(ac: &Aircraft, x: &[f64], u: &[f64], env: &Environment, diag: &mut Dia
     [f.x, f.y, f.z, m.x, m.y, m.z]
 }
 
+/// The engine at one rigid-body state: the finite differences of the effectiveness.
+struct Probe<'a> {
+    ac: &'a Aircraft,
+    x: &'a [f64],
+    env: &'a Environment,
+    diag: Diagnostics,
+}
+
+impl Probe<'_> {
+    fn wrench(&mut self, u: &[f64]) -> [f64; 6] {
+        wrench(self.ac, self.x, u, self.env, &mut self.diag)
+    }
+
+    /// ∂W/∂v of effector j at `u` (v = Ω|Ω| when `squared`): central differences of
+    /// [`FD_STEP`] of v's range, one-sided within [`FD_STEP`] of a limit. `u` is restored.
+    fn column(&mut self, u: &mut [f64], j: usize, squared: bool, umin: f64, umax: f64) -> [f64; 6] {
+        let (v0, vmin, vmax) = (to_v(squared, u[j]), to_v(squared, umin), to_v(squared, umax));
+        let range = vmax - vmin;
+        if range <= 0.0 {
+            return [0.0; 6];
+        }
+        let uj = u[j];
+        let h = FD_STEP * range;
+        // Near a limit, one-sided from v0 rather than reaching to the limit itself: a model
+        // may be discontinuous there (the rotor models' torque jumps at exactly Ω = 0 in
+        // edgewise flow: 18.6 N·m for a Lift+Cruise lift rotor at 55 m/s, against 0.07 N·m
+        // at 0.5 rad/s).
+        let (lo, hi) = if v0 - h < vmin {
+            (v0, (v0 + h).min(vmax))
+        } else if v0 + h > vmax {
+            (v0 - h, v0)
+        } else {
+            (v0 - h, v0 + h)
+        };
+        if hi <= lo {
+            return [0.0; 6];
+        }
+        u[j] = to_u(squared, hi);
+        let w_hi = self.wrench(u);
+        u[j] = to_u(squared, lo);
+        let w_lo = self.wrench(u);
+        u[j] = uj;
+        std::array::from_fn(|i| (w_hi[i] - w_lo[i]) / (hi - lo))
+    }
+
+    /// True when the Ω² model of rotor-speed effector j predicts the wrench of a step of
+    /// 10 % of its speed range (up, or down at the upper limit) at least as well as the Ω
+    /// model. In hover (and for any coefficient model at fixed advance ratio) thrust and
+    /// torque are ∝ Ω² and Ω² wins exactly; a rotor whose loads are nearly linear in Ω
+    /// (∂W/∂Ω² = (∂W/∂Ω)/2Ω unbounded at small Ω) takes Ω. Errors are compared as
+    /// |ΔF|² + |ΔM/l|², l the radius of gyration.
+    fn prefer_squared(&mut self, u: &mut [f64], j: usize, a: &Allocator, l_ref: f64) -> bool {
+        let (u0, umin, umax) = (a.u0[j], a.umin[j], a.umax[j]);
+        let step = 0.1 * (umax - umin);
+        let ut = if u0 + step <= umax { u0 + step } else { u0 - step };
+        if step <= 0.0 || ut < umin {
+            return true;
+        }
+        let b_sq = self.column(u, j, true, umin, umax);
+        let b_lin = self.column(u, j, false, umin, umax);
+        u[j] = ut;
+        let wt = self.wrench(u);
+        u[j] = u0;
+        let err = |b: &[f64; 6], dv: f64| -> f64 {
+            (0..6)
+                .map(|i| {
+                    let e = (a.wrench0[i] + b[i] * dv - wt[i]) / if i < 3 { 1.0 } else { l_ref };
+                    e * e
+                })
+                .sum()
+        };
+        err(&b_sq, to_v(true, ut) - to_v(true, u0)) <= err(&b_lin, ut - u0)
+    }
+}
+
 impl Allocator {
     /// An allocator about the trim point: `x0` the trimmed state (the full state vector of
     /// `vtol_dynamics::state`, or at least its 13 rigid-body entries), `u0` the trimmed
@@ -229,8 +308,7 @@ impl Allocator {
             return Err(design("the aircraft has no effectors"));
         }
         options.validate(ac)?;
-        let x = &x0[..RIGID_STATES];
-        let mut diag = Diagnostics::new(ac);
+        let mut probe = Probe { ac, x: &x0[..RIGID_STATES], env, diag: Diagnostics::new(ac) };
         let mut a = Allocator {
             method: options.method,
             names: ac.effectors.iter().map(|e| e.name.clone()).collect(),
@@ -263,8 +341,19 @@ impl Allocator {
             info: AllocationInfo::default(),
         };
         for j in 0..m {
-            let s = a.squared[j];
             a.u0[j] = u0[j].clamp(a.umin[j], a.umax[j]);
+        }
+        a.wrench0 = probe.wrench(&a.u0);
+        let mut u = a.u0.clone();
+        // Ω² or Ω: Ω² unless the linear-in-Ω model predicts a 10 %-of-range step better.
+        let l_ref = (ac.inertia.x_axis.x + ac.inertia.y_axis.y + ac.inertia.z_axis.z).max(0.0).sqrt() / ac.mass_kg.sqrt();
+        for j in 0..m {
+            if a.squared[j] {
+                a.squared[j] = probe.prefer_squared(&mut u, j, &a, l_ref.max(1e-3));
+            }
+        }
+        for j in 0..m {
+            let s = a.squared[j];
             a.v0[j] = to_v(s, a.u0[j]);
             a.vmin[j] = to_v(s, a.umin[j]);
             a.vmax[j] = to_v(s, a.umax[j]);
@@ -273,27 +362,9 @@ impl Allocator {
             // w_j = weight / range²: W⁻¹ = range² / weight (a fixed effector, range 0, gets
             // W⁻¹ = 0 and never moves).
             a.w_inv[j] = if range > 0.0 { range * range / weight } else { 0.0 };
-        }
-        a.wrench0 = wrench(ac, x, &a.u0, env, &mut diag);
-        let mut u = a.u0.clone();
-        for j in 0..m {
-            let range = a.vmax[j] - a.vmin[j];
-            if range <= 0.0 {
-                continue;
-            }
-            let h = FD_STEP * range;
-            let lo = (a.v0[j] - h).max(a.vmin[j]);
-            let hi = (a.v0[j] + h).min(a.vmax[j]);
-            u[j] = to_u(a.squared[j], hi);
-            let w_hi = wrench(ac, x, &u, env, &mut diag);
-            u[j] = to_u(a.squared[j], lo);
-            let w_lo = wrench(ac, x, &u, env, &mut diag);
-            u[j] = a.u0[j];
-            for i in 0..6 {
-                a.b[j][i] = (w_hi[i] - w_lo[i]) / (hi - lo);
-            }
+            a.b[j] = probe.column(&mut u, j, s, a.umin[j], a.umax[j]);
             // ∂W/∂u = ∂W/∂v · dv/du, dv/du = 2|Ω| for Ω² variables.
-            let dvdu = if a.squared[j] { 2.0 * a.u0[j].abs() } else { 1.0 };
+            let dvdu = if s { 2.0 * a.u0[j].abs() } else { 1.0 };
             for i in 0..6 {
                 a.b_u[j][i] = a.b[j][i] * dvdu;
             }
@@ -686,6 +757,41 @@ mod tests {
     }
 
     #[test]
+    fn small_demand_in_cruise_and_actuator_mode_independence() {
+        let ac = load("lift_cruise.toml");
+        let fc = FlightCondition::level(55.0);
+        let t = trim(&ac, &fc, &Environment::default(), &TrimOptions::default()).expect("cruise trim");
+        let mut a = Allocator::new(&ac, &t.state, &t.effectors, &AllocationOptions::default()).unwrap();
+        // Surfaces, pusher and lift rotors: 1 % of each axis authority on Fx, Fz and M.
+        // (L and N would also drive lift rotors to Ω = 0 exactly, where the rotor model's
+        // torque jumps in edgewise flow; see `column`.)
+        let mut d = a.trim_wrench();
+        for (i, s) in [(0, 0.01), (2, -0.01), (4, -0.01)] {
+            d[i] += s * a.authority[i];
+        }
+        let (f, m) = split(&d);
+        let u = a.allocate(f, m, &healthy(&ac)).to_vec();
+        within_limits(&ac, &u);
+        assert!(a.info().shortfall < 1e-6, "{:?}", a.info());
+        // Against the engine: observed 1.6e-3 of the yaw authority, and it is not the
+        // linearisation: some lift rotors end at their 0 limit, where the rotor model's
+        // torque jumps by ~18.6 N·m each in edgewise flow (≈ −50 N·m for three). Allow 3e-3.
+        let err = error_in_authority(&a, &actual(&ac, &t.state, &u), &d);
+        eprintln!("lift_cruise 55 m/s, 1 % demand: engine error {err:.2e} of the axis authority");
+        assert!(err < 3e-3, "{err}");
+        // The same trim point with the actuators inside the engine (the state then carries
+        // the actuator states, which the allocator ignores): the same B.
+        let internal = ac.with_actuator_mode(ActuatorMode::Internal);
+        let ti = trim(&internal, &fc, &Environment::default(), &TrimOptions::default()).expect("cruise trim");
+        let ai = Allocator::new(&internal, &ti.state, &ti.effectors, &AllocationOptions::default()).unwrap();
+        for (bi, be) in ai.effectiveness().iter().zip(a.effectiveness()) {
+            for k in 0..6 {
+                assert!((bi[k] - be[k]).abs() <= 1e-6 * be[k].abs().max(1e-9 * a.authority[k].max(1.0)), "{bi:?} vs {be:?}");
+            }
+        }
+    }
+
+    #[test]
     fn omega_squared_predicts_a_stopped_rotor_exactly() {
         let ac = load("quadrotor.toml");
         let t = hover(&ac);
@@ -839,6 +945,30 @@ mod tests {
             assert!(info.shortfall < 3e-3, "axis {axis}: {info:?}");
             assert!(err < 3e-3, "axis {axis}: {err}");
         }
+    }
+
+    #[test]
+    fn mixer_excludes_a_failed_motor_but_cannot_redistribute() {
+        let ac = load("lift_cruise.toml");
+        let t = hover(&ac);
+        let j3 = ac.effector_index("lift_3").unwrap();
+        let mut h = healthy(&ac);
+        h[j3] = EffectorState { health: EffectorHealth::Failed, value: 0.0 };
+        let mut shortfall = Vec::new();
+        for method in [AllocationMethod::Mixer, AllocationMethod::PseudoInverse] {
+            let options = AllocationOptions { method, ..Default::default() };
+            let mut a = Allocator::new(&ac, &t.state, &t.effectors, &options).unwrap();
+            let (f, m) = split(&a.trim_wrench());
+            let u = a.allocate(f, m, &h).to_vec();
+            within_limits(&ac, &u);
+            assert_eq!(u[j3], 0.0);
+            assert_eq!(a.info().excluded, 1);
+            eprintln!("{method:?}, lift_3 failed: {:?}", a.info());
+            shortfall.push(a.info().shortfall);
+        }
+        // The mixer's four fixed patterns saturate and are only clamped (observed shortfall
+        // 0.19 of an axis authority); the redistributed pseudo-inverse meets the demand.
+        assert!(shortfall[0] > 0.01 && shortfall[1] < 1e-9, "{shortfall:?}");
     }
 
     #[test]
