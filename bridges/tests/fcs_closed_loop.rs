@@ -52,10 +52,24 @@ fn deg(v: f64) -> f64 {
     v.to_radians()
 }
 
+/// The design at the default session's trim: every channel the hover uses (Fz, L, M, N)
+/// gets the lift motors' 0.2 s lag (the control surfaces have no authority without
+/// airspeed; Fx only the pusher's 0.3 s), every loop is stable in its design model.
 #[test]
-fn print_design() {
+fn design_at_the_hover_trim() {
     let (cl, _) = hover(LawSelection::default());
-    println!("{}", cl.fcs.design());
+    let d = cl.fcs.design();
+    println!("{d}");
+    for ch in [2, 3, 4, 5] {
+        assert_eq!(d.channel_tau_s[ch], 0.2, "channel {ch}");
+        assert!(d.channel_authority[ch] > 0.0);
+    }
+    let rhos = d.attitude.iter().map(|l| l.rho).chain([d.height.rho]).chain(d.rate.iter().map(|l| l.rho)).chain([d.forward.rho, d.lateral.rho]);
+    for rho in rhos {
+        assert!(rho < 1.0, "spectral radius {rho}");
+    }
+    // The trim wrench carries the weight: Fz = −m g within the trim residual.
+    assert!((d.trim_force.z + d.mass * 9.80665).abs() < 1e-3 * d.mass, "{:?}", d.trim_force);
 }
 
 /// The must-show of issue 5 without the bus: ACAH + ACAH + RCHH + VRC, commands 5 s apart;
@@ -128,7 +142,13 @@ fn laws(pitch: Law, roll: Law, yaw: Law) -> LawSelection {
 }
 
 /// TRC, zero translational rate commanded: a 2 m/s gust-like velocity perturbation (north,
-/// i.e. forward, and east, i.e. right) is nulled and the position held.
+/// i.e. forward, and east, i.e. right) is nulled and the position held. From 2 m/s the
+/// stopping distance is at least v²/(2 g tan θ_max) = 0.56 m at the 20° TRC tilt limit,
+/// plus ~0.5 s of attitude response (1 m): holding within 0.5 m of the point of the
+/// perturbation is not physically possible, so the 0.5 m band is checked from where the
+/// aircraft stops (ground speed < 0.05 m/s) to the end of the 10 s, and the excursion from
+/// the perturbation point is bounded (2.5 m) and shrinking at the end (the velocity loop's
+/// integral is the position error, so TRC at zero command flies back).
 #[test]
 fn trc_holds_position_after_a_velocity_perturbation() {
     for dv in [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0]] {
@@ -153,5 +173,79 @@ fn trc_holds_position_after_a_velocity_perturbation() {
             "TRC dv {dv:?}: max deviation {max_dev:.3} m, final {:.3} m, final speed {speed:.4} m/s, max tilt {max_tilt:.2} deg, stopped at {:.2} s, drift after stop {after_stop:.3} m",
             dist(last), samples[stop].t
         );
+        assert!(stop > 0 && samples[stop].t < 1.0 + 3.0, "not stopped within 3 s: {}", samples[stop].t);
+        assert!(after_stop < 0.5, "drift after stopping {after_stop} m");
+        assert!(max_dev < 2.5 && dist(last) < max_dev, "excursion {max_dev} m, final {} m", dist(last));
+        assert!(speed < 0.05, "final ground speed {speed}");
+        assert!(max_tilt < 20.5, "tilt {max_tilt} deg beyond the 20 deg limit");
     }
+}
+
+/// ACVH: attitude command while the stick is out (a push for 2 s: −5°), ground speed held
+/// when it is centred: 3 s after the release the speed is within 0.2 m/s of its value at the
+/// release and stays there to the end (7 s), with the attitude back near the trim.
+#[test]
+fn acvh_holds_the_speed_at_release() {
+    let (mut cl, options) = hover(laws(Law::Acvh, Law::Acvh, Law::Rchh));
+    let push = pilot_for(&options, deg(-5.0), 0.0, 0.0, 0.0);
+    let samples = cl.run(10_000, |t| if (1.0..3.0).contains(&t) { push } else { centred_pilot() });
+    let at = |t: f64| samples.iter().find(|s| s.t >= t - 1e-9).unwrap();
+    let pitch_before = at(2.9).euler[1].to_degrees();
+    let v_release = at(3.0).velocity_ned[0];
+    let mut worst: f64 = 0.0;
+    let mut tilt: f64 = 0.0;
+    for s in samples.iter().filter(|s| s.t >= 6.0) {
+        worst = worst.max((s.velocity_ned[0] - v_release).abs());
+        tilt = tilt.max(s.euler[1].to_degrees().abs());
+    }
+    println!("ACVH: pitch before release {pitch_before:.2} deg, speed at release {v_release:.3} m/s, worst speed change after 3 s {worst:.3} m/s, pitch after {tilt:.2} deg");
+    assert!((pitch_before + 5.0).abs() < 1.0, "attitude command: {pitch_before} deg");
+    assert!(v_release > 1.0, "the push gave speed: {v_release}");
+    assert!(worst < 0.2, "speed not held: {worst} m/s");
+    assert!(tilt < 1.0, "attitude after release {tilt} deg");
+}
+
+/// ATT: the stick commands a roll rate (+10°/s for 1 s); at release the attitude reached is
+/// held: from 2 s after the release to the end it stays within 0.5° of its value then, and
+/// that value is the integrated command (10°) within 1.5°.
+#[test]
+fn att_holds_the_attitude_after_release() {
+    let (mut cl, options) = hover(laws(Law::Acah, Law::Att, Law::Rchh));
+    let rate = pilot_for(&options, 0.0, deg(10.0), 0.0, 0.0);
+    let samples = cl.run(8_000, |t| if (1.0..2.0).contains(&t) { rate } else { centred_pilot() });
+    let held = samples.iter().find(|s| s.t >= 4.0).unwrap().euler[0].to_degrees();
+    let drift = samples.iter().filter(|s| s.t >= 4.0).map(|s| (s.euler[0].to_degrees() - held).abs()).fold(0.0, f64::max);
+    println!("ATT: roll held at {held:.3} deg, drift over 4 s {drift:.4} deg");
+    assert!((held - 10.0).abs() < 1.5, "held roll {held}");
+    assert!(drift < 0.5, "attitude not held: {drift} deg");
+}
+
+/// SAS on pitch and yaw: the commanded body rate is tracked (3°/s pitch for 3 s, 10°/s yaw
+/// for 4 s) from 1.5 s after the command within 0.5°/s (pitch), and from 2.5 s within 1°/s,
+/// half the issue's ±2°/s yaw-rate band (yaw: authority-limited, 0.11 rad/s² for the command
+/// model, and its integrator still removing the rotor-torque disturbance); at release the rate returns to zero
+/// and the attitude is not brought back (no attitude hold): the pitch stays near 9°.
+#[test]
+fn sas_tracks_the_commanded_rate() {
+    let (mut cl, options) = hover(laws(Law::Sas, Law::Acah, Law::Sas));
+    let q_cmd = pilot_for(&options, deg(3.0), 0.0, 0.0, 0.0);
+    let r_cmd = pilot_for(&options, 0.0, 0.0, deg(10.0), 0.0);
+    let samples = cl.run(12_000, |t| {
+        if (1.0..4.0).contains(&t) {
+            q_cmd
+        } else if (6.0..10.0).contains(&t) {
+            r_cmd
+        } else {
+            centred_pilot()
+        }
+    });
+    let q_err = samples.iter().filter(|s| (2.5..4.0).contains(&s.t)).map(|s| (s.rates[1].to_degrees() - 3.0).abs()).fold(0.0, f64::max);
+    let r_err = samples.iter().filter(|s| (8.5..10.0).contains(&s.t)).map(|s| (s.rates[2].to_degrees() - 10.0).abs()).fold(0.0, f64::max);
+    let q_after = samples.iter().filter(|s| (5.5..6.0).contains(&s.t)).map(|s| s.rates[1].to_degrees().abs()).fold(0.0, f64::max);
+    let pitch_after = samples.iter().find(|s| s.t >= 6.0).unwrap().euler[1].to_degrees();
+    println!("SAS: pitch-rate error {q_err:.3} deg/s, yaw-rate error {r_err:.3} deg/s, pitch rate 1.5 s after release {q_after:.3} deg/s, pitch kept {pitch_after:.2} deg");
+    assert!(q_err < 0.5, "pitch rate error {q_err}");
+    assert!(r_err < 1.0, "yaw rate error {r_err}");
+    assert!(q_after < 0.5, "pitch rate after release {q_after}");
+    assert!((pitch_after - 9.0).abs() < 2.0, "pitch after release {pitch_after}: SAS holds no attitude");
 }

@@ -143,7 +143,10 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
             m.force_body = w.force_body;
             m.moment_body = w.moment_body;
             out.publish(&mut m, k, st.header.time)?;
-            health.health.step_duration_max = health.health.step_duration_max.max(t0.elapsed().as_secs_f64());
+            let elapsed = t0.elapsed().as_secs_f64();
+            health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
+            report.step_max_s = report.step_max_s.max(elapsed);
+            report.saturated_steps = f.saturated_steps;
             report.steps += 1;
             last_step = Some(k);
             last_time = st.header.time;

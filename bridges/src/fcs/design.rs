@@ -71,8 +71,12 @@ pub struct VelocityWeights {
     pub velocity: f64,
 }
 
-/// TRC: hold position within 0.5 m, ground speed within 0.2 m/s (the vertical-speed band).
-pub const VELOCITY_WEIGHTS: VelocityWeights = VelocityWeights { position: 0.5, velocity: 0.2 };
+/// TRC: position error 1 m, ground speed 0.5 m/s. The TRC band (0.5 m) with the
+/// vertical-speed band (0.2 m/s) asks, by Bryson's rule, for more than the attitude loop
+/// can follow: a 2 m/s perturbation then commands the full 20° at once, the roll moment
+/// saturates and the lateral loop diverges in the closed-loop test; twice the position
+/// band and 2.5× the speed band keep the tilt under 15° and every loop linear.
+pub const VELOCITY_WEIGHTS: VelocityWeights = VelocityWeights { position: 1.0, velocity: 0.5 };
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 

@@ -72,7 +72,7 @@ pub fn dlqr(
     let s = r + b.transpose() * &x * b;
     let k = s.lu().solve(&(b.transpose() * &x * a)).ok_or("R + BᵀXB is singular")?;
     let rho = spectral_radius(&(a - b * &k));
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(format!("closed loop not stable (spectral radius {rho:.6})"));
     }
     Ok((k, rho))

@@ -35,7 +35,11 @@
 //!    [`design::VELOCITY_WEIGHTS`] 0.5 m), control maxima a fraction of the channel's
 //!    authority (TRC: the attitude limit `scaling.attitude_deg`). A design whose closed loop
 //!    is not stable, or an axis without authority, is refused ([`crate::BridgeError::Design`]).
-//! 5. **Laws** ([`core::Fcs::step`]). References are generated per law: ACAH attitude =
+//! 5. **Laws** ([`core::Fcs::step`]). Each stick command goes through a command model
+//!    (explicit model following: second-order attitude, first-order rates, climb rate and
+//!    ground speed, their accelerations limited to a share of the channel's authority:
+//!    [`core::MODEL_AUTHORITY`]); the loops track the model with its acceleration fed
+//!    forward, so a step never asks for more than the channel gives. References per law: ACAH attitude =
 //!    stick; ATT attitude reference integrates the stick's rate, held at release; SAS rate =
 //!    stick (no attitude feedback); RCHH heading reference integrates the commanded yaw rate;
 //!    VRC down-position reference integrates the commanded climb rate; TRC ground speed in
@@ -46,14 +50,14 @@
 //!    holds a commanded rate against the damping. The lag states are estimated by the exact
 //!    discrete lag driven by the (clamped) demand. Anti-windup: ν is clamped to the
 //!    channel's authority and the integrators integrate conditionally.
-
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+//! 6. **Bus loop** ([`bus::run`]): TrimPoint → design; AircraftState k (primary) and
+//!    PilotInput k → ControlDemand k (lockstep: the pilot of step k, waited for at most
+//!    [`PILOT_WAIT`]; realtime/free: the latest pilot).
+//!
+//! Verified in `bridges/tests/fcs_closed_loop.rs` (FCS → `allocation::Allocator` → engine
+//! with internal actuators, RK4 at 1 ms; [`crate::closed_loop`]).
 
 use serde::Deserialize;
-use vtol_messages::{topics, AircraftState, ControlDemand, MessageKind, Pacing, PilotInput, ProcessState, TrimPoint};
-
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 
 pub mod bus;
 pub mod core;
@@ -113,175 +117,25 @@ impl std::fmt::Display for FcsReport {
     }
 }
 
-/// Lockstep: the longest wall-clock wait for the `PilotInput` of a step before flying it on
-/// the previous input (counted in [`FcsReport::pilot_timeouts`]).
-pub const PILOT_WAIT: Duration = Duration::from_millis(500);
+pub use self::bus::PILOT_WAIT;
 
-/// The identity of a trim point: a new one (another step, reason or cause) means a new
-/// design.
-fn trim_key(tp: &TrimPoint) -> (u64, u32, u64, u64) {
-    (tp.header.step, tp.reason, tp.source_publisher_id, tp.source_sequence)
-}
-
-/// Runs the fcs bridge of a session until `stop` is set.
-///
-/// Inputs: `AircraftState` (primary), `PilotInput`, `TrimPoint` (a new design on each new
-/// trim point). Lockstep: step k once both state k and pilot k are in (the pilot waited
-/// for at most [`PILOT_WAIT`]); realtime and free: each new state with the latest pilot.
-/// Publishes `ControlDemand` stamped with step k (mode 0: wrench demand).
+/// Runs the fcs bridge of a session until `stop` is set ([`bus::run`]).
 pub fn run(
     ctx: &crate::BridgeContext,
     session: &crate::session::SessionFile,
-    stop: &AtomicBool,
+    stop: &std::sync::atomic::AtomicBool,
 ) -> Result<FcsReport, crate::BridgeError> {
-    let options = &session.fcs;
-    let loaded = ctx.load_aircraft()?;
-    let ac = &loaded.aircraft;
-    let hash = loaded.hash;
-    let bus = ctx.connect()?;
-    let s = &ctx.session;
-    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(s), hash)?;
-    let mut state_in: Input<AircraftState> = Input::new(&bus, &topics::aircraft_state(s), hash)?;
-    let mut pilot_in: Input<PilotInput> = Input::new(&bus, &topics::pilot_input(s), hash)?;
-    let mut out: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash)?;
-    let mut health = HealthReporter::new(&bus, ctx.pacing, &INPUT_KINDS)?;
-    let lockstep = ctx.pacing == Pacing::Lockstep;
-
-    let mut counters = InputCounters::default();
-    let mut report = FcsReport::default();
-    let mut fcs: Option<Fcs> = None;
-    let mut key: Option<(u64, u32, u64, u64)> = None;
-    let mut pilot: Option<PilotInput> = None;
-    let mut pending: Option<AircraftState> = None;
-    let mut last_step: Option<u64> = None;
-    let mut last_time = 0.0;
-
-    let result = (|| -> Result<(), crate::BridgeError> {
-        while !stop.load(Ordering::Relaxed) {
-            if let Some(tp) = trim_in.latest(&mut counters)? {
-                if key != Some(trim_key(&tp)) {
-                    let had = key.is_some();
-                    fcs = Some(Fcs::from_trim_point(ac, &tp, options, ctx.dt_s)?);
-                    key = Some(trim_key(&tp));
-                    report.designs += 1;
-                    if had {
-                        // A reset: the node restarts from the trim point's step.
-                        last_step = tp.header.step.checked_sub(1);
-                        pending = None;
-                    }
-                    health.set_state(ProcessState::Running);
-                }
-            }
-            if let Some(p) = pilot_in.latest(&mut counters)? {
-                pilot = Some(p);
-            }
-            if pending.is_none() {
-                let next = if lockstep {
-                    state_in.wait_next_until(io::next_deadline(&health), &mut counters)?
-                } else {
-                    match state_in.latest(&mut counters)? {
-                        Some(m) => Some(m),
-                        None => state_in.wait_next_until(io::next_deadline(&health), &mut counters)?,
-                    }
-                };
-                if let Some(m) = next {
-                    match last_step {
-                        Some(l) if m.header.step <= l => report.stale += 1,
-                        Some(l) if m.header.step > l + 1 => {
-                            report.resyncs += 1;
-                            pending = Some(m);
-                        }
-                        _ => pending = Some(m),
-                    }
-                }
-            }
-            let (Some(state), Some(core)) = (pending, fcs.as_mut()) else {
-                finish_tick(&mut health, &counters, [&trim_in.last_at, &state_in.last_at, &pilot_in.last_at], last_step, last_time)?;
-                if fcs.is_none() && !lockstep {
-                    pending = None;
-                }
-                continue;
-            };
-            let k = state.header.step;
-            if lockstep && pilot.is_none_or(|p| p.header.step < k) {
-                // The pilot of step k, waited for at most PILOT_WAIT of wall-clock time.
-                let started = Instant::now();
-                while pilot.is_none_or(|p| p.header.step < k) && !stop.load(Ordering::Relaxed) {
-                    let waited = started.elapsed();
-                    if waited >= PILOT_WAIT {
-                        report.pilot_timeouts += 1;
-                        break;
-                    }
-                    let deadline = io::next_deadline(&health).min(Instant::now() + (PILOT_WAIT - waited));
-                    if let Some(p) = pilot_in.wait_next_until(deadline, &mut counters)? {
-                        pilot = Some(p);
-                    }
-                    health.tick(last_step.unwrap_or(0), last_time)?;
-                }
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-            }
-            pending = None;
-            let stick = pilot.unwrap_or_else(centred);
-            let t0 = Instant::now();
-            let w = core.step(&state, &stick, ctx.dt_s);
-            let elapsed = t0.elapsed().as_secs_f64();
-            let mut msg = ControlDemand::default();
-            msg.mode = 0;
-            msg.force_body = w.force_body;
-            msg.moment_body = w.moment_body;
-            out.publish(&mut msg, k, state.header.time)?;
-            report.steps += 1;
-            report.saturated_steps = core.saturated_steps;
-            report.step_max_s = report.step_max_s.max(elapsed);
-            health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
-            last_step = Some(k);
-            last_time = state.header.time;
-            finish_tick(&mut health, &counters, [&trim_in.last_at, &state_in.last_at, &pilot_in.last_at], last_step, last_time)?;
-        }
-        Ok(())
-    })();
-    report.rejected = counters.rejected_total();
-    health.health.dropped = trim_in.dropped() + state_in.dropped() + pilot_in.dropped();
-    health.update_counters(&counters);
-    health.set_state(if result.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
-    let final_health = health.publish_now(last_step.unwrap_or(0), last_time);
-    result?;
-    final_health?;
-    Ok(report)
+    bus::run(ctx, session, stop)
 }
-
-/// The centred pilot (throttle at the VRC centre): flown until a pilot input arrives.
-fn centred() -> PilotInput {
-    let mut p = PilotInput::default();
-    p.throttle = 0.5;
-    p
-}
-
-/// Health bookkeeping of one loop iteration.
-fn finish_tick(
-    health: &mut HealthReporter,
-    counters: &InputCounters,
-    last_at: [&Option<Instant>; 3],
-    last_step: Option<u64>,
-    time_s: f64,
-) -> Result<(), crate::BridgeError> {
-    health.update_counters(counters);
-    let now = Instant::now();
-    for (i, at) in last_at.iter().enumerate() {
-        health.health.input_age[i] = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-    }
-    health.tick(last_step.unwrap_or(0), time_s)
-}
-
-/// Message kinds this bridge reads (in `Health.input_kind` order).
-pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::AircraftState, MessageKind::PilotInput];
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::{Input, InputCounters, Output};
+    use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
+    use std::time::{Duration, Instant};
+    use vtol_messages::{topics, AircraftState, ControlDemand, PilotInput, ProcessState, TrimPoint};
     use vtol_dynamics::dynamics::Environment;
     use vtol_dynamics::state::RigidBody;
     use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
@@ -315,6 +169,12 @@ mod tests {
         m.euler = rb.euler();
         m.body_rates = rb.rates_body.to_array();
         m
+    }
+
+    fn centred() -> PilotInput {
+        let mut p = PilotInput::default();
+        p.throttle = 0.5;
+        p
     }
 
     /// The bus loop over the in-process transport, lockstep: trim point, state and pilot of
