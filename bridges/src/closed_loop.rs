@@ -15,8 +15,8 @@ use vtol_dynamics::dynamics::{state_derivative, Environment};
 use vtol_dynamics::integrate::Rk4;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
-use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
-use vtol_messages::{AircraftState, PilotInput};
+use vtol_dynamics::trim::{self, FlightCondition, TrimOptions, TrimResult};
+use vtol_messages::{AircraftState, PilotInput, TrimPoint};
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
 use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
@@ -96,18 +96,9 @@ impl ClosedLoop {
 
     /// The AircraftState message the node would publish for the current state.
     pub fn state_message(&mut self) -> AircraftState {
-        let rb = RigidBody::read(&self.x);
-        let mut m = AircraftState::default();
+        let mut m = aircraft_state(&self.x);
         m.header.step = self.step;
         m.header.time = self.step as f64 * self.dt;
-        m.position_ned = rb.position_ned.to_array();
-        m.velocity_body = rb.velocity_body.to_array();
-        m.velocity_ned = rb.velocity_ned().to_array();
-        let q: DQuat = rb.attitude;
-        m.quaternion = [q.w, q.x, q.y, q.z];
-        m.euler = rb.euler();
-        m.body_rates = rb.rates_body.to_array();
-        m.altitude = -rb.position_ned.z;
         let u: Vec<f64> = self.x[RIGID_STATES..RIGID_STATES + self.ac.n_effectors()].to_vec();
         state_derivative(&self.ac, &self.x, &u, &self.env, &mut self.dx);
         m.angular_acceleration_body = [self.dx[10], self.dx[11], self.dx[12]];
@@ -142,6 +133,39 @@ impl ClosedLoop {
             })
             .collect()
     }
+}
+
+/// The rigid-body fields of an `AircraftState` (position, velocities, attitude, rates,
+/// altitude) for the state vector `x` (header and accelerations left at zero).
+pub fn aircraft_state(x: &[f64]) -> AircraftState {
+    let rb = RigidBody::read(x);
+    let mut m = AircraftState::default();
+    m.position_ned = rb.position_ned.to_array();
+    m.velocity_body = rb.velocity_body.to_array();
+    m.velocity_ned = rb.velocity_ned().to_array();
+    let q: DQuat = rb.attitude;
+    m.quaternion = [q.w, q.x, q.y, q.z];
+    m.euler = rb.euler();
+    m.body_rates = rb.rates_body.to_array();
+    m.altitude = -rb.position_ned.z;
+    m
+}
+
+/// The `TrimPoint` the node would announce for a trim (state and effector values; header
+/// and requested condition left at zero).
+pub fn trim_point(t: &TrimResult) -> TrimPoint {
+    let s = aircraft_state(&t.state);
+    let mut m = TrimPoint::default();
+    m.converged = 1;
+    m.position_ned = s.position_ned;
+    m.velocity_body = s.velocity_body;
+    m.quaternion = s.quaternion;
+    m.body_rates = s.body_rates;
+    m.velocity_ned = s.velocity_ned;
+    m.euler = s.euler;
+    m.effector_count = t.effectors.len() as u32;
+    m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
+    m
 }
 
 /// A centred pilot input (throttle 0.5).

@@ -137,38 +137,19 @@ mod tests {
     use std::time::{Duration, Instant};
     use vtol_messages::{topics, AircraftState, ControlDemand, PilotInput, ProcessState, TrimPoint};
     use vtol_dynamics::dynamics::Environment;
-    use vtol_dynamics::state::RigidBody;
     use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
     use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
     use vtol_messages::Health;
 
     fn trim_message(t: &vtol_dynamics::trim::TrimResult, step: u64, reason: u32) -> TrimPoint {
-        let rb = RigidBody::read(&t.state);
-        let mut m = TrimPoint::default();
+        let mut m = crate::closed_loop::trim_point(t);
         m.reason = reason;
-        m.converged = 1;
-        m.position_ned = rb.position_ned.to_array();
-        m.velocity_body = rb.velocity_body.to_array();
-        let q = rb.attitude;
-        m.quaternion = [q.w, q.x, q.y, q.z];
-        m.body_rates = rb.rates_body.to_array();
-        m.effector_count = t.effectors.len() as u32;
-        m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
         m.header.step = step;
         m
     }
 
     fn state_message(t: &vtol_dynamics::trim::TrimResult) -> AircraftState {
-        let rb = RigidBody::read(&t.state);
-        let mut m = AircraftState::default();
-        m.position_ned = rb.position_ned.to_array();
-        m.velocity_body = rb.velocity_body.to_array();
-        m.velocity_ned = rb.velocity_ned().to_array();
-        let q = rb.attitude;
-        m.quaternion = [q.w, q.x, q.y, q.z];
-        m.euler = rb.euler();
-        m.body_rates = rb.rates_body.to_array();
-        m
+        crate::closed_loop::aircraft_state(&t.state)
     }
 
     fn centred() -> PilotInput {
