@@ -336,36 +336,39 @@ pub fn run(a: &Args) -> Result<()> {
     let mut events_log = Vec::new();
     let mut sup = None;
     let mut threads = None;
-    // The recorder starts first and the others once it reports: it records from step 0.
-    let recorder_first = names.contains(&"recorder");
-    let wait_recorder = |mon: &mut Monitor| -> Result<()> {
+    // Every bridge (and the recorder) starts first; the node once they all report Health,
+    // i.e. once all their subscriptions exist: the bus keeps no history, and a bridge that
+    // subscribed after its upstream's first message would wait forever for it (the node
+    // re-announces its state, but a bridge does not re-send what it already sent).
+    let wait_for = |mon: &mut Monitor, who: &[&str]| -> Result<()> {
         let deadline = Instant::now() + Duration::from_secs_f64(f.supervision.connect_timeout_s);
-        while mon.missing().iter().any(|n| n == "recorder") {
+        loop {
+            let missing: Vec<String> = mon.missing().into_iter().filter(|n| who.contains(&n.as_str())).collect();
+            if missing.is_empty() {
+                return Ok(());
+            }
             if Instant::now() >= deadline {
-                bail!("no Health from the recorder within {} s (see {}/logs/recorder.log)", f.supervision.connect_timeout_s, out.display());
+                bail!(
+                    "no Health from {} within {} s of start (see the logs in {}/logs)",
+                    missing.join(", "),
+                    f.supervision.connect_timeout_s,
+                    out.display()
+                );
             }
             mon.poll(Duration::from_millis(20))?;
         }
-        Ok(())
     };
+    let first: Vec<&'static str> = names.iter().copied().filter(|n| *n != "node").collect();
     if f.transport.kind == TransportName::InProcess {
-        let mut t = if recorder_first { Some(start_threads(&session, &["recorder"], &out)?) } else { None };
-        if let Some(t) = &t {
-            if let Err(e) = wait_recorder(&mut mon) {
-                t.stop.store(true, Ordering::SeqCst);
-                return Err(e);
-            }
+        let mut t = start_threads(&session, &first, &out)?;
+        if let Err(e) = wait_for(&mut mon, &first) {
+            t.stop.store(true, Ordering::SeqCst);
+            return Err(e);
         }
-        let rest: Vec<&'static str> = names.iter().copied().filter(|n| *n != "recorder").collect();
-        let others = start_threads(&session, &rest, &out)?;
-        match t.as_mut() {
-            Some(t) => {
-                t.handles.extend(others.handles);
-                t.extra_stops.push(others.stop);
-            }
-            None => t = Some(others),
-        }
-        threads = t;
+        let node = start_threads(&session, &["node"], &out)?;
+        t.handles.extend(node.handles);
+        t.extra_stops.push(node.stop);
+        threads = Some(t);
     } else {
         let specs: Vec<ProcessSpec> = names
             .iter()
@@ -384,15 +387,18 @@ pub fn run(a: &Args) -> Result<()> {
                 }
             })
             .collect();
-        let (first, rest): (Vec<ProcessSpec>, Vec<ProcessSpec>) = specs.into_iter().partition(|p| p.name == "recorder");
-        if first.is_empty() {
-            sup = Some(Supervisor::start(rest)?);
-        } else {
-            let mut s = Supervisor::start(first)?;
-            wait_recorder(&mut mon)?;
-            s.add(rest)?;
-            sup = Some(s);
+        let (node, bridges): (Vec<ProcessSpec>, Vec<ProcessSpec>) = specs.into_iter().partition(|p| p.name == "node");
+        let mut s = Supervisor::start(bridges)?;
+        let started = wait_for(&mut mon, &first);
+        if let Err(e) = started {
+            for ev in s.poll() {
+                println!("{ev:?}");
+            }
+            s.stop_all(Duration::from_secs(3));
+            return Err(e);
         }
+        s.add(node)?;
+        sup = Some(s);
     }
     let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &out);
     // Stop everything, whatever happened.
