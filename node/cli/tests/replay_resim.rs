@@ -376,10 +376,13 @@ fn replay_at_1x_keeps_counts_order_and_timing() {
     let rec = synth_recording(&dir);
     let session = format!("t-replay-1x-{}", std::process::id());
     let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
-    let transport = TransportConfig::Iceoryx2(Default::default());
+    // 1024-deep queues: a consumer stalled by the VM for tens of ms must not overflow.
+    let transport = TransportConfig::Iceoryx2(vtol_messages::bus::Iceoryx2Config { queue_depth: 1024, ..Default::default() });
     let (consumer, ready) = Consumer::start(transport, &session, total, 0, Duration::ZERO);
     wait_ready(&ready);
-    let out = vtol(&["replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "iceoryx2", "--json"]);
+    let out = vtol(&[
+        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "iceoryx2", "--queue-depth", "1024", "--json",
+    ]);
     assert!(out.status.success(), "{}", text(&out));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     let (got, dropped) = consumer.handle.join().unwrap();
