@@ -521,14 +521,7 @@ pub fn run(
                 }
             }
             if pending.is_none() {
-                let next = if lockstep {
-                    demand_in.wait_next_until(io::next_deadline(&health), &mut counters)?
-                } else {
-                    match demand_in.latest(&mut counters)? {
-                        Some(d) => Some(d),
-                        None => demand_in.wait_next_until(io::next_deadline(&health), &mut counters)?,
-                    }
-                };
+                let next = demand_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
                 if let Some(d) = next {
                     let k = d.header.step;
                     match last_step {
@@ -543,7 +536,7 @@ pub fn run(
             }
             let (Some(d), Some(b)) = (pending, bank.as_mut()) else {
                 // No demand, or no trim point yet (the demand waits for it).
-                finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &control_in.last_at], last_step, last_time)?;
+                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, control_in.last_at], last_step.unwrap_or(0), last_time)?;
                 if pending.is_some() {
                     std::thread::sleep(std::time::Duration::from_millis(1));
                 }
@@ -575,7 +568,7 @@ pub fn run(
                 report.clamped_values += clamped as u64;
                 counters.rejected[RejectReason::OutOfLimits as usize] += 1;
             }
-            let t0 = std::time::Instant::now();
+            let t0 = Instant::now();
             let achieved = b.step(values, dt).map_err(|e| design(e.to_string()))?;
             let mut cmd = EffectorCommand::default();
             cmd.effector_count = n as u32;
@@ -587,7 +580,7 @@ pub fn run(
             report.steps += 1;
             last_step = Some(k);
             last_time = time;
-            finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &control_in.last_at], last_step, last_time)?;
+            health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, control_in.last_at], last_step.unwrap_or(0), last_time)?;
         }
         Ok(())
     })();
@@ -603,22 +596,6 @@ pub fn run(
 
 fn design(why: String) -> BridgeError {
     BridgeError::Design { what: "actuators".into(), why }
-}
-
-/// Health bookkeeping of one loop iteration: counters and input ages.
-fn finish_tick(
-    health: &mut HealthReporter,
-    counters: &InputCounters,
-    last_at: &[&Option<Instant>],
-    last_step: Option<u64>,
-    time_s: f64,
-) -> Result<(), BridgeError> {
-    health.update_counters(counters);
-    let now = Instant::now();
-    for (i, at) in last_at.iter().enumerate() {
-        health.health.input_age[i] = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-    }
-    health.tick(last_step.unwrap_or(0), time_s)
 }
 
 /// Message kinds this bridge reads (Health.input_kind order).

@@ -152,6 +152,23 @@ impl<M: Message> Input<M> {
         Ok(last)
     }
 
+    /// The next primary input of a bridge loop: lockstep takes every message in order
+    /// (waiting until `deadline`); realtime and free take the newest queued one, waiting
+    /// until `deadline` only when none is queued.
+    pub fn next_primary(
+        &mut self,
+        lockstep: bool,
+        deadline: Instant,
+        counters: &mut InputCounters,
+    ) -> Result<Option<M>, BridgeError> {
+        if !lockstep {
+            if let Some(m) = self.latest(counters)? {
+                return Ok(Some(m));
+            }
+        }
+        self.wait_next_until(deadline, counters)
+    }
+
     /// Messages the transport dropped from this input's full queue.
     pub fn dropped(&self) -> u64 {
         self.sub.dropped()

@@ -254,15 +254,7 @@ pub fn run(
 
             // The primary input.
             if pending.is_none() {
-                let next = if lockstep {
-                    demand_in.wait_next_until(io::next_deadline(&health), &mut counters)?
-                } else {
-                    let mut latest = demand_in.latest(&mut counters)?;
-                    if latest.is_none() {
-                        latest = demand_in.wait_next_until(io::next_deadline(&health), &mut counters)?;
-                    }
-                    latest
-                };
+                let next = demand_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
                 if let Some(d) = next {
                     let k = d.header.step;
                     match last_step {
@@ -276,12 +268,12 @@ pub fn run(
                 }
             }
             let Some(d) = pending else {
-                finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &status_in.last_at], last_step, last_time)?;
+                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
                 continue;
             };
             let Some(alloc) = allocator.as_mut() else {
                 // No trim point yet: keep the demand and wait for one.
-                finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &status_in.last_at], last_step, last_time)?;
+                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
                 if !lockstep {
                     pending = None;
                 }
@@ -334,7 +326,7 @@ pub fn run(
             last_step = Some(k);
             last_published = Some(k);
             last_time = d.header.time;
-            finish_tick(&mut health, &counters, &[&trim_in.last_at, &demand_in.last_at, &status_in.last_at], last_step, last_time)?;
+            health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
         }
         Ok(())
     })();
@@ -368,22 +360,6 @@ fn apply_status(s: &EffectorStatus, states: &mut [EffectorState], status_step: &
     EffectorState::fill_from_status(s, states);
     // A restarted actuators bridge may count from a lower step: take its step as it is.
     *status_step = Some(s.header.step);
-}
-
-/// Health bookkeeping of one loop iteration.
-fn finish_tick(
-    health: &mut HealthReporter,
-    counters: &InputCounters,
-    last_at: &[&Option<Instant>],
-    last_step: Option<u64>,
-    time_s: f64,
-) -> Result<(), BridgeError> {
-    health.update_counters(counters);
-    let now = Instant::now();
-    for (i, at) in last_at.iter().enumerate() {
-        health.health.input_age[i] = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-    }
-    health.tick(last_step.unwrap_or(0), time_s)
 }
 
 /// Message kinds this bridge reads (for tools).

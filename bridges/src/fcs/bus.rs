@@ -86,14 +86,7 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
                 wait_for_pilot = lockstep && pilot_expected;
             }
             if pending.is_none() {
-                let next = if lockstep {
-                    state_in.wait_next_until(io::next_deadline(&health), &mut counters)?
-                } else {
-                    match state_in.latest(&mut counters)? {
-                        Some(s) => Some(s),
-                        None => state_in.wait_next_until(io::next_deadline(&health), &mut counters)?,
-                    }
-                };
+                let next = state_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
                 if let Some(st) = next {
                     match last_step {
                         Some(l) if st.header.step <= l => report.stale += 1,

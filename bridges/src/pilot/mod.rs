@@ -169,14 +169,7 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
                 }
                 pilot.advance(now);
             }
-            let next = if lockstep {
-                state_in.wait_next_until(io::next_deadline(&health), &mut counters)?
-            } else {
-                match state_in.latest(&mut counters)? {
-                    Some(m) => Some(m),
-                    None => state_in.wait_next_until(io::next_deadline(&health), &mut counters)?,
-                }
-            };
+            let next = state_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
             if let Some(st) = next {
                 let k = st.header.step;
                 let handle = match last_step {
