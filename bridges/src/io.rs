@@ -8,6 +8,8 @@
 //! restarted publisher is accepted from sequence 0). Every refusal is counted by reason in
 //! the process's `Health.rejected`; nothing is dropped silently.
 
+use std::collections::BTreeMap;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use vtol_messages::bus::{Bus, Publisher, Subscriber};
@@ -175,12 +177,34 @@ impl<M: Message> Input<M> {
     }
 }
 
+/// What this process published, by (topic, process name): every [`Output`] adds its count
+/// when it is dropped (so, at the end of a bridge's run, everything it published). A bridge
+/// process prints it at exit ([`crate::launch::published_line`]) so that the launcher, and a
+/// test, can compare a recording with what was published.
+static PUBLISHED: Mutex<BTreeMap<(String, String), u64>> = Mutex::new(BTreeMap::new());
+
+/// The messages published so far by the finished [`Output`]s of `process` in this process,
+/// by topic.
+pub fn published_by(process: &str) -> BTreeMap<String, u64> {
+    // A poisoned lock still holds valid counts (a panic cannot interrupt an addition).
+    let ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
+    ledger.iter().filter(|((_, p), _)| p == process).map(|((t, _), n)| (t.clone(), *n)).collect()
+}
+
 /// A publisher with its own [`Stamper`] (ids, epoch, sequence).
 pub struct Output<M: Message> {
     publisher: Publisher<M>,
     stamper: Stamper,
+    process: String,
     /// Messages published.
     pub published: u64,
+}
+
+impl<M: Message> Drop for Output<M> {
+    fn drop(&mut self) {
+        let mut ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
+        *ledger.entry((self.publisher.topic().to_string(), self.process.clone())).or_default() += self.published;
+    }
 }
 
 impl<M: Message> Output<M> {
@@ -191,7 +215,7 @@ impl<M: Message> Output<M> {
             why: e.to_string(),
         })?;
         let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
-        Ok(Output { publisher, stamper, published: 0 })
+        Ok(Output { publisher, stamper, process: bus.process().to_string(), published: 0 })
     }
 
     /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.

@@ -143,6 +143,17 @@ pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &A
     })
 }
 
+/// The line a bridge process prints at exit: `published {"<topic>":<count>,...}`, the
+/// messages `process` published per topic (JSON after the first space; `vtol run` reads it
+/// from the log into `summary.json`).
+pub fn published_line(process: &str) -> String {
+    let counts = crate::io::published_by(process);
+    format!("{PUBLISHED_PREFIX}{}", serde_json::to_string(&counts).unwrap_or_default())
+}
+
+/// How [`published_line`] starts.
+pub const PUBLISHED_PREFIX: &str = "published ";
+
 /// The process-wide stop flag set by SIGINT/SIGTERM (installed once).
 pub fn signal_flag() -> Result<std::sync::Arc<AtomicBool>, BridgeError> {
     use std::sync::{Arc, OnceLock};

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use vtol_bridges::launch::{run_bridge, signal_flag, BridgeArgs};
+use vtol_bridges::launch::{published_line, run_bridge, signal_flag, BridgeArgs};
 
 /// Runs one bridge (pilot, fcs, allocation or actuators) of a session.
 #[derive(Parser, Debug)]
@@ -25,6 +25,7 @@ fn main() -> ExitCode {
     match result {
         Ok(report) => {
             println!("{report}");
+            println!("{}", published_line(&cli.bridge));
             ExitCode::SUCCESS
         }
         Err(e) => {

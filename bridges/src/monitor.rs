@@ -157,7 +157,7 @@ pub struct FailureReport {
     pub effector: String,
     /// When it failed, s.
     pub at_s: f64,
-    /// Window, s.
+    /// Window observed, s (shorter than asked when the session ended first).
     pub window_s: f64,
     /// Largest horizontal distance from the position at failure, m.
     pub max_horizontal_m: f64,
@@ -175,7 +175,9 @@ pub fn failure_deviation(samples: &[Sample], effector: &str, at_s: f64, window_s
         h = h.max(dx[0].hypot(dx[1]));
         d = d.max((dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt());
     }
-    Some(FailureReport { effector: effector.into(), at_s, window_s, max_horizontal_m: h, max_distance_m: d })
+    // The window actually observed (a session may end before `window_s` has passed).
+    let seen_s = samples.last().map_or(0.0, |s| (s.t - at_s).min(window_s));
+    Some(FailureReport { effector: effector.into(), at_s, window_s: seen_s, max_horizontal_m: h, max_distance_m: d })
 }
 
 /// What the monitor knows of one process from its Health.

@@ -41,6 +41,7 @@
 
 pub mod bus;
 pub mod cdr;
+pub mod digest;
 pub mod header;
 mod message;
 pub mod schema;
@@ -52,6 +53,7 @@ pub use bus::{
     TransportConfig, TransportKind,
 };
 pub use cdr::DecodeError;
+pub use digest::Digest;
 pub use header::{fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, SEQUENCE_GATE_CAPACITY};
 pub use message::{Message, MessageKind, RejectReason};
 pub use schema::{Field, MsgDefinition};

@@ -3,13 +3,19 @@
 `mcap-ros2-support` (mcap_ros2.decoder.DecoderFactory, which decodes CDR with the
 `ros2msg` schema stored in the file). JSON channels (the Foxglove pose) are parsed with json.
 
-    python3 read_recording.py FILE [--linear]
+    python3 read_recording.py FILE [--linear] [--state-digest=FIELD,FIELD,...] [--compact]
 
 --linear: the non-indexed reader (mcap.reader.NonSeekingReader), which reads the file from
 the start record by record, as a reader must for a file whose recorder was killed; it stops
 at the first damaged record, and the error is reported, not raised.
 Default: make_reader on the seekable file, which uses the summary section (the indexed
 reader) when the file has one.
+--state-digest: also the digest of every AircraftState of each publisher, in file order, as
+vtol_messages::Digest computes it (word-wise FNV-1a 64 over header sequence, step, the bits
+of header time, then the bits of every value of the named fields in order), per channel as
+"state_digest": {publisher id: hex}.
+--compact: bus messages as [publisher id, sequence, log_time] only (every message is still
+decoded whole), and the last one of each channel in full as "last".
 
 Prints one JSON object: {"reader", "has_summary", "error", "channels": {topic: {"schema",
 "encoding", "count", "messages": [...]}}}; each bus message as {"seq", "step", "log_time",
@@ -50,9 +56,38 @@ def bits(v):
     return v
 
 
+FNV_BASIS = 0xCBF29CE484222325
+FNV_PRIME = 0x100000001B3
+MASK = (1 << 64) - 1
+
+
+def fold(h, word):
+    return ((h ^ word) * FNV_PRIME) & MASK
+
+
+def float_bits(v):
+    return struct.unpack("<Q", struct.pack("<d", v))[0]
+
+
+def fold_state(h, m, fields):
+    h = fold(h, m.header.sequence)
+    h = fold(h, m.header.step)
+    h = fold(h, float_bits(m.header.time))
+    for name in fields:
+        v = getattr(m, name)
+        for x in (v if isinstance(v, (list, tuple)) or hasattr(v, "tolist") else [v]):
+            h = fold(h, float_bits(float(x)))
+    return h
+
+
 def main():
     args = sys.argv[1:]
     linear = "--linear" in args
+    compact = "--compact" in args
+    digest_fields = None
+    for a in args:
+        if a.startswith("--state-digest="):
+            digest_fields = a.split("=", 1)[1].split(",")
     path = [a for a in args if not a.startswith("--")][0]
     out = {"reader": "linear" if linear else "indexed", "has_summary": False, "error": None, "channels": {}}
     decoders = {}
@@ -93,9 +128,20 @@ def main():
                     "publish_time": message.publish_time,
                     "f": {k: bits(getattr(m, k)) for k in FIELDS.get(schema.name, [])},
                 }
-                ch["messages"].append(rec)
+                if compact:
+                    ch["messages"].append([rec["publisher"], rec["seq"], rec["log_time"]])
+                    ch["last"] = rec
+                else:
+                    ch["messages"].append(rec)
+                if digest_fields is not None and schema.name == "vtol_msgs/msg/AircraftState":
+                    d = ch.setdefault("state_digest", {})
+                    key = str(m.header.publisher_id)
+                    d[key] = fold_state(d.get(key, FNV_BASIS), m, digest_fields)
         except Exception as e:  # truncated or damaged: keep what was read
             out["error"] = f"{type(e).__name__}: {e}"
+    for ch in out["channels"].values():
+        if "state_digest" in ch:
+            ch["state_digest"] = {k: f"{v:016x}" for k, v in ch["state_digest"].items()}
     json.dump(out, sys.stdout)
 
 

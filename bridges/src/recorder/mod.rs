@@ -428,6 +428,13 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     health.set_state(ProcessState::Stopping);
     update_health(&mut health, &sink, &taps);
     let _ = health.publish_now(sink.last_step, sink.last_time);
+    // This last Health too (its own tap has it at once: local delivery), so the file holds
+    // everything this process published as well.
+    if result.is_ok() {
+        for t in taps.iter_mut() {
+            let _ = t.drain(&mut sink, max);
+        }
+    }
     let counts = sink.counts.clone();
     sink.send(ToWriter::Finish(counts.to_metadata()));
     drop(sink);

@@ -230,12 +230,15 @@ pub fn by_topic(sent: &[Sent]) -> BTreeMap<String, Vec<Sent>> {
 
 /// Runs tests/python/read_recording.py on `file` (`--linear`: the non-indexed reader).
 pub fn python_read(file: &Path, linear: bool) -> Value {
+    python_read_with(file, if linear { &["--linear"] } else { &[] })
+}
+
+/// Runs tests/python/read_recording.py on `file` with the options `args`.
+#[allow(dead_code)] // not every test binary that includes this module uses it
+pub fn python_read_with(file: &Path, args: &[&str]) -> Value {
     let script = repo_root().join("tests/python/read_recording.py");
     let mut cmd = Command::new("python3");
-    cmd.arg(&script).arg(file);
-    if linear {
-        cmd.arg("--linear");
-    }
+    cmd.arg(&script).arg(file).args(args);
     let out = cmd.output().expect("python3 (with mcap and mcap-ros2-support, see .ci/run)");
     assert!(
         out.status.success(),

@@ -2,7 +2,7 @@
 //! process (what `vtol run` starts; the same as the `vtol-bridge` binary).
 
 use anyhow::{anyhow, Result};
-use vtol_bridges::launch::{run_bridge, signal_flag, BridgeArgs};
+use vtol_bridges::launch::{published_line, run_bridge, signal_flag, BridgeArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -17,5 +17,6 @@ pub fn run(a: &Args) -> Result<()> {
     let (session, ctx) = a.args.load(&a.bridge)?;
     let report = run_bridge(&a.bridge, &session, &ctx, &stop).map_err(|e| anyhow!("{} bridge: {e}", a.bridge))?;
     println!("{report}");
+    println!("{}", published_line(&a.bridge));
     Ok(())
 }

@@ -4,6 +4,7 @@
 //! stops every process it started, then prints the summary and writes `summary.json` and a
 //! PNG of commands against responses (the paper's Figure 25) into the output directory.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -45,6 +46,10 @@ pub struct Args {
     /// Where logs, summary.json and the PNG go (default runs/<session name>).
     #[arg(long)]
     pub output_dir: Option<PathBuf>,
+    /// Record the session into this MCAP file (starts the recorder bridge, as
+    /// `[recording] enabled = true` with this `path` would).
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<PathBuf>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -85,6 +90,15 @@ pub struct RunSummary {
     /// equal hashes = bit-identical state streams.
     pub state_stream_hash: String,
     pub states_received: usize,
+    /// What each process published, by topic (distinct sequence numbers, Health included),
+    /// from its exit report; a process that did not report (killed) is missing. A recording
+    /// of the session holds exactly these counts.
+    pub published: BTreeMap<String, BTreeMap<String, u64>>,
+    /// The node's digest of every state it published (`vtol_messages::Digest`, hex), from
+    /// its exit report.
+    pub node_state_digest: Option<String>,
+    /// The MCAP file, when the session was recorded.
+    pub recording: Option<String>,
 }
 
 fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
@@ -114,6 +128,14 @@ fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
             "unpinned" => Placement::Unpinned,
             other => bail!("--cpu: unknown placement `{other}` (one_core or unpinned)"),
         };
+    }
+    if let Some(path) = &a.record {
+        f.recording.enabled = true;
+        f.recording.path = Some(path.clone());
+        if f.transport.kind == TransportName::Iceoryx2 && f.transport.queue_depth.is_none() {
+            // As the session file's `[recording] enabled` does (Session::load).
+            f.transport.queue_depth = Some(vtol_bridges::session::RECORDED_QUEUE_DEPTH);
+        }
     }
     Ok(())
 }
@@ -258,10 +280,11 @@ fn start_threads(session: &Session, names: &[&'static str], out: &Path) -> Resul
         let h = std::thread::Builder::new().name(name.to_string()).spawn(move || -> Result<String> {
             if let Some(cfg) = node_cfg {
                 let summary = vtol_node::run_until(cfg, &stop_flag).map_err(|e| anyhow!("node: {e}"))?;
-                Ok(format!("{summary}"))
+                Ok(format!("{summary}\n{}", summary.to_json()))
             } else {
                 let ctx = launch::context(&s, name, &[], &[])?;
-                Ok(launch::run_bridge(name, &s, &ctx, &stop_flag)?)
+                let report = launch::run_bridge(name, &s, &ctx, &stop_flag)?;
+                Ok(format!("{report}\n{}", launch::published_line(name)))
             }
         })?;
         handles.push((name.to_string(), h));
@@ -336,7 +359,8 @@ pub fn run(a: &Args) -> Result<()> {
     let mut events_log = Vec::new();
     let mut sup = None;
     let mut threads = None;
-    // Every bridge (and the recorder) starts first; the node once they all report Health,
+    // The recorder starts first, the bridges once it reports Health (it then holds every
+    // message they publish, their first Health included), the node once they all report,
     // i.e. once all their subscriptions exist: the bus keeps no history, and a bridge that
     // subscribed after its upstream's first message would wait forever for it (the node
     // re-announces its state, but a bridge does not re-send what it already sent).
@@ -358,17 +382,36 @@ pub fn run(a: &Args) -> Result<()> {
             mon.poll(Duration::from_millis(20))?;
         }
     };
-    let first: Vec<&'static str> = names.iter().copied().filter(|n| *n != "node").collect();
+    let phases: Vec<Vec<&'static str>> = [
+        names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>(),
+        names.iter().copied().filter(|n| *n != "recorder" && *n != "node").collect(),
+        vec!["node"],
+    ]
+    .into_iter()
+    .filter(|p| !p.is_empty())
+    .collect();
     if f.transport.kind == TransportName::InProcess {
-        let mut t = start_threads(&session, &first, &out)?;
-        if let Err(e) = wait_for(&mut mon, &first) {
-            t.stop.store(true, Ordering::SeqCst);
-            return Err(e);
+        let mut all: Option<Threads> = None;
+        for (i, phase) in phases.iter().enumerate() {
+            let t = start_threads(&session, phase, &out)?;
+            match all.as_mut() {
+                None => all = Some(t),
+                Some(a) => {
+                    a.handles.extend(t.handles);
+                    a.extra_stops.push(t.stop);
+                }
+            }
+            let last = i + 1 == phases.len();
+            if !last {
+                if let Err(e) = wait_for(&mut mon, phase) {
+                    let a = all.as_ref().expect("started");
+                    a.stop.store(true, Ordering::SeqCst);
+                    a.extra_stops.iter().for_each(|s| s.store(true, Ordering::SeqCst));
+                    return Err(e);
+                }
+            }
         }
-        let node = start_threads(&session, &["node"], &out)?;
-        t.handles.extend(node.handles);
-        t.extra_stops.push(node.stop);
-        threads = Some(t);
+        threads = all;
     } else {
         let specs: Vec<ProcessSpec> = names
             .iter()
@@ -379,7 +422,13 @@ pub fn run(a: &Args) -> Result<()> {
                 ProcessSpec {
                     name: name.to_string(),
                     program: exe.clone(),
-                    args: if name == "node" { node_args(&session, &l, &c) } else { bridge_args(&session, name, &l, &c, &out) },
+                    args: if name == "node" {
+                        let mut a = node_args(&session, &l, &c);
+                        a.push("--json".into());
+                        a
+                    } else {
+                        bridge_args(&session, name, &l, &c, &out)
+                    },
                     cpu: opts.cpu.or(core),
                     restart: opts.restart,
                     max_restarts: f.supervision.max_restarts,
@@ -387,24 +436,39 @@ pub fn run(a: &Args) -> Result<()> {
                 }
             })
             .collect();
-        let (node, bridges): (Vec<ProcessSpec>, Vec<ProcessSpec>) = specs.into_iter().partition(|p| p.name == "node");
-        let mut s = Supervisor::start(bridges)?;
-        let started = wait_for(&mut mon, &first);
-        if let Err(e) = started {
-            for ev in s.poll() {
-                println!("{ev:?}");
+        let mut specs = specs;
+        let mut s = Supervisor::start(Vec::new())?;
+        for (i, phase) in phases.iter().enumerate() {
+            let (now, later): (Vec<ProcessSpec>, Vec<ProcessSpec>) =
+                specs.into_iter().partition(|p| phase.contains(&p.name.as_str()));
+            specs = later;
+            s.add(now)?;
+            if i + 1 == phases.len() {
+                break;
             }
-            s.stop_all(Duration::from_secs(3));
-            return Err(e);
+            if let Err(e) = wait_for(&mut mon, phase) {
+                for ev in s.poll() {
+                    println!("{ev:?}");
+                }
+                s.stop_all(Duration::from_secs(3));
+                return Err(e);
+            }
         }
-        s.add(node)?;
         sup = Some(s);
     }
     let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &out);
     // Stop everything, whatever happened.
     let mut ended = Vec::new();
+    let mut exit_reports: BTreeMap<String, String> = BTreeMap::new();
     if let Some(s) = sup.as_mut() {
-        ended = s.stop_all(Duration::from_secs(3));
+        // The recorder last, so that it has every message the others published.
+        ended = s.stop_where(|n| n != "recorder", Duration::from_secs(3));
+        ended.extend(s.stop_all(Duration::from_secs(5)));
+        for name in &names {
+            if let Ok(log) = std::fs::read_to_string(out.join("logs").join(format!("{name}.log"))) {
+                exit_reports.insert(name.to_string(), log);
+            }
+        }
     }
     if let Some(t) = threads {
         t.stop.store(true, Ordering::SeqCst);
@@ -413,7 +477,10 @@ pub fn run(a: &Args) -> Result<()> {
         }
         for (name, h) in t.handles {
             match h.join() {
-                Ok(Ok(report)) => events_log.push(format!("{name}: {report}")),
+                Ok(Ok(report)) => {
+                    events_log.push(format!("{name}: {}", report.lines().next().unwrap_or_default()));
+                    exit_reports.insert(name, report);
+                }
                 Ok(Err(e)) => events_log.push(format!("{name} failed: {e:#}")),
                 Err(_) => events_log.push(format!("{name} panicked")),
             }
@@ -427,7 +494,47 @@ pub fn run(a: &Args) -> Result<()> {
     }
     let completed = result?;
     let restarts = names.iter().map(|n| (n.to_string(), sup.as_ref().map_or(0, |s| s.restarts(n)))).collect();
-    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, &out, core)
+    let reports = ExitReports::parse(&exit_reports);
+    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, reports, &out, core)
+}
+
+/// What the processes said at exit: per process, what it published; the node's state digest.
+#[derive(Default)]
+struct ExitReports {
+    published: BTreeMap<String, BTreeMap<String, u64>>,
+    node_state_digest: Option<String>,
+}
+
+impl ExitReports {
+    /// From each process's output (its log, or its thread's report): the last
+    /// `published {..}` line of a bridge, the last JSON summary line of the node. A restarted
+    /// process appends to its log, so the last line is its last run's.
+    fn parse(outputs: &BTreeMap<String, String>) -> Self {
+        let mut r = ExitReports::default();
+        for (name, text) in outputs {
+            if name == "node" {
+                let summary = text
+                    .lines()
+                    .rev()
+                    .filter(|l| l.starts_with('{'))
+                    .find_map(|l| serde_json::from_str::<serde_json::Value>(l).ok());
+                if let Some(v) = summary {
+                    r.node_state_digest = v["state_digest"].as_str().map(str::to_string);
+                    if let Ok(p) = serde_json::from_value(v["published"].clone()) {
+                        r.published.insert(name.clone(), p);
+                    }
+                }
+            } else if let Some(p) = text
+                .lines()
+                .rev()
+                .find_map(|l| l.strip_prefix(launch::PUBLISHED_PREFIX))
+                .and_then(|j| serde_json::from_str(j).ok())
+            {
+                r.published.insert(name.clone(), p);
+            }
+        }
+        r
+    }
 }
 
 /// Waits for every process, then until the node has run every step (or stopped). Returns
@@ -467,8 +574,13 @@ fn supervise(
                             node_done = true;
                         }
                         let log = out.join("logs").join(format!("{name}.log"));
+                        // The human-readable end of the log (not the exit reports for summary.json).
+                        let readable = |l: &&str| !l.starts_with('{') && !l.starts_with(launch::PUBLISHED_PREFIX);
                         let tail = std::fs::read_to_string(&log)
-                            .map(|t| t.lines().rev().take(3).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" | "))
+                            .map(|t| {
+                                let last: Vec<&str> = t.lines().rev().filter(readable).take(3).collect();
+                                last.into_iter().rev().collect::<Vec<_>>().join(" | ")
+                            })
                             .unwrap_or_default();
                         format!(
                             "{name} (pid {pid}) exited: {status}{}{}",
@@ -587,6 +699,7 @@ fn summarize(
     wall: Duration,
     events: Vec<String>,
     restarts: Vec<(String, u32)>,
+    reports: ExitReports,
     out: &Path,
     core: Option<usize>,
 ) -> Result<()> {
@@ -641,6 +754,9 @@ fn summarize(
         last_position_ned: mon.samples.last().map_or([0.0; 3], |s| s.position_ned),
         state_stream_hash: state_hash(&mon.samples),
         states_received: mon.samples.len(),
+        published: reports.published,
+        node_state_digest: reports.node_state_digest,
+        recording: session.process("recorder").filter(|p| p.enabled).map(|_| recording_path(session, out).display().to_string()),
     };
     print_summary(&summary);
     let json = serde_json::to_string_pretty(&summary)?;
@@ -714,6 +830,9 @@ fn print_summary(s: &RunSummary) {
         if *r > 0 {
             println!("  {n} restarted {r} time(s)");
         }
+    }
+    if let Some(r) = &s.recording {
+        println!("recorded into {r} (vtol recording info {r})");
     }
 }
 

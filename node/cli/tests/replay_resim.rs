@@ -468,14 +468,49 @@ fn reference_recordings_resimulate_bit_identically() {
         .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "mcap")).collect())
         .unwrap_or_default();
     files.sort();
-    if files.is_empty() {
-        println!("no reference recordings in {} yet", dir.display());
-    }
+    let names: Vec<String> = files.iter().map(|f| f.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["default.mcap", "rotor_failure.mcap"], "the reference recordings of recordings/README.md");
     for f in files {
         let out = vtol(&["resim", f.to_str().unwrap()]);
         let t = text(&out);
         println!("{t}");
         assert!(out.status.success(), "{} does not re-simulate bit for bit:\n{t}", f.display());
         assert!(t.contains("bit-identical: yes"), "{t}");
+        // Each is a real session: every state of its duration re-simulated.
+        let states: u64 = t.split("bit-identical: yes (").nth(1).and_then(|r| r.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or(0);
+        assert!(states >= 3001, "{}: only {states} states re-simulated", f.display());
     }
+}
+
+/// `recordings/foxglove_layout.json` names only what `recordings/default.mcap` holds: every
+/// message path `"<topic>".<field>...` of its panels is a channel of the file whose message
+/// type has that field, and the 3-D panel's frame channel is there. (Foxglove itself cannot
+/// run here: this checks the layout against the file, not the rendering.)
+#[test]
+fn foxglove_layout_refers_to_channels_and_fields_of_the_default_recording() {
+    let root = repo_root();
+    let layout = std::fs::read_to_string(root.join("recordings/foxglove_layout.json")).unwrap();
+    let _: serde_json::Value = serde_json::from_str(&layout).expect("the layout is JSON");
+    let buf = std::fs::read(root.join("recordings/default.mcap")).unwrap();
+    let summary = recorder::file::summarize(&buf).unwrap();
+    let schema_of = |topic: &str| summary.channels.iter().find(|c| c.topic == topic).map(|c| c.schema.clone());
+    let mut paths = 0;
+    // In the JSON text a path is \"vtol/default/...\".field
+    for piece in layout.split("\\\"vtol/").skip(1) {
+        let (topic, rest) = piece.split_once("\\\"").expect("closing quote of a topic");
+        let topic = format!("vtol/{topic}");
+        let schema = schema_of(&topic).unwrap_or_else(|| panic!("{topic}: not a channel of recordings/default.mcap"));
+        let Some(path) = rest.strip_prefix('.') else { continue }; // a bare topic (3-D panel, raw messages)
+        let field: String = path.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+        let kind = vtol_messages::MessageKind::ALL
+            .into_iter()
+            .find(|k| schema == format!("vtol_msgs/msg/{}", k.ros_name()))
+            .unwrap_or_else(|| panic!("{topic}: schema {schema} is not a bus type"));
+        let declares = kind.msg_text().lines().any(|l| l.split_whitespace().nth(1) == Some(field.as_str()));
+        assert!(declares, "{topic}.{field}: {schema} has no field {field}");
+        paths += 1;
+    }
+    assert!(paths >= 10, "only {paths} message paths found in the layout");
+    assert!(layout.contains("vtol/default/foxglove/transform"), "the 3-D panel's frames");
+    assert!(schema_of("vtol/default/foxglove/transform").is_some_and(|s| s == "foxglove.FrameTransform"));
 }

@@ -230,3 +230,80 @@ fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[path = "../../../bridges/tests/recorder_common/mod.rs"]
+#[allow(dead_code)]
+mod recorder_common;
+
+/// Issue 6, must show: the whole default session recorded (`vtol run --record`, every
+/// process separate, iceoryx2, lockstep) and read back by the stock Python `mcap` reader
+/// with the stock `mcap-ros2-support` decoder. Every channel holds, for every process, exactly
+/// the messages it says it published at exit (sequence 0..n, in order, nothing else), and
+/// the decoded states are bit for bit the ones the node published (its digest of every
+/// value of every state, recomputed in Python from the decoded fields).
+#[test]
+fn recorded_default_session_holds_exactly_what_every_process_published() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let out = out_dir("record");
+    std::fs::create_dir_all(&out).unwrap();
+    let file = out.join("default.mcap");
+    let r = run_session(
+        "sessions/default.toml",
+        "record",
+        &["--record", file.to_str().unwrap()],
+        Duration::from_secs(240),
+    );
+    assert!(r.ok, "{}", describe(&r));
+    let s = r.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&r)));
+    check_default_tracking(s, &r);
+    assert_eq!(s["recording"].as_str(), Some(file.to_str().unwrap()));
+    let published = s["published"].as_object().expect("published counts");
+    for p in ["node", "pilot", "fcs", "allocation", "actuators", "recorder"] {
+        assert!(published.contains_key(p), "{p} did not report what it published\n{}", describe(&r));
+    }
+
+    let fields = vtol_messages::AircraftState::DIGEST_FIELDS.join(",");
+    let digest_arg = format!("--state-digest={fields}");
+    let py = recorder_common::python_read_with(&file, &["--compact", &digest_arg]);
+    assert_eq!(py["has_summary"], true, "the indexed reader uses the summary section");
+    assert!(py["error"].is_null(), "{}", py["error"]);
+    let channels = py["channels"].as_object().unwrap();
+
+    // Per (channel, publisher): the sequence numbers in file order.
+    let mut in_file: std::collections::BTreeMap<(String, u64), Vec<u64>> = Default::default();
+    for (topic, ch) in channels {
+        if ch["encoding"] == "json" {
+            continue; // the Foxglove pose channels, derived by the recorder
+        }
+        let mut last_log = 0;
+        for m in ch["messages"].as_array().unwrap() {
+            let (publisher, seq, log) = (m[0].as_u64().unwrap(), m[1].as_u64().unwrap(), m[2].as_u64().unwrap());
+            assert!(log > last_log, "{topic}: log_time strictly increasing in file order");
+            last_log = log;
+            in_file.entry((topic.clone(), publisher)).or_default().push(seq);
+        }
+    }
+    let mut expected_streams = 0;
+    for (process, topics) in published {
+        let id = vtol_messages::topics::publisher_id(process);
+        for (topic, n) in topics.as_object().unwrap() {
+            let n = n.as_u64().unwrap();
+            let got = in_file.get(&(topic.clone(), id)).cloned().unwrap_or_default();
+            assert_eq!(got.len() as u64, n, "{topic} from {process}: {} in the file, {n} published", got.len());
+            assert!(got.iter().copied().eq(0..n), "{topic} from {process}: not 0..{n} in order");
+            expected_streams += usize::from(n > 0);
+        }
+    }
+    assert_eq!(in_file.len(), expected_streams, "the file holds messages nobody reported publishing");
+    let states = s["steps_expected"].as_u64().unwrap() + 1;
+    assert_eq!(published["node"][&format!("vtol/e2e-{}-record/aircraft/state", std::process::id())], states);
+
+    // Values: every state, bit for bit.
+    let state = &channels[&format!("vtol/e2e-{}-record/aircraft/state", std::process::id())];
+    let node_id = vtol_messages::topics::publisher_id("node").to_string();
+    assert_eq!(state["state_digest"][&node_id].as_str(), s["node_state_digest"].as_str(), "decoded states differ from the published ones");
+    // And the last one equals what the launcher's own subscriber received.
+    let last: Vec<Value> = s["last_position_ned"].as_array().unwrap().iter().map(|v| recorder_common::hx(v.as_f64().unwrap())).collect();
+    assert_eq!(state["last"]["f"]["position_ned"], Value::Array(last));
+    let _ = std::fs::remove_dir_all(&r.out);
+}

@@ -16,7 +16,7 @@ use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
 use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::{
-    new_epoch, topics, topics::publisher_id, AircraftState, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
+    new_epoch, topics, Digest, topics::publisher_id, AircraftState, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
     Message, MessageKind, Pacing as WirePacing, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
     SimControl, Stamper, TrimPoint, TrimReason, MAX_EFFECTORS, MAX_ELEMENTS, MAX_ROTORS,
 };
@@ -158,6 +158,9 @@ struct Node {
     /// Failsafe mode while it applies in lockstep: the loop paces at realtime.
     failsafe_paced: bool,
     states_published: u64,
+    /// Digest of every state published (not the re-announcements): what a recording of
+    /// this run must hold (`Summary::state_digest`).
+    state_digest: Digest,
     acks: u64,
     initial: Initial,
     receive_errors: u64,
@@ -167,6 +170,23 @@ struct Node {
 }
 
 impl Node {
+    /// Messages published per topic (distinct sequence numbers: re-announcements excluded).
+    fn published(&self) -> Vec<(String, u64)> {
+        let p = &self.ports;
+        let st = &self.st;
+        [
+            (p.state.topic(), &st.state),
+            (p.trim.topic(), &st.trim),
+            (p.loads.topic(), &st.loads),
+            (p.health.topic(), &st.health),
+            (p.status.topic(), &st.status),
+            (p.ack.topic(), &st.ack),
+        ]
+        .into_iter()
+        .map(|(t, s)| (t.to_string(), s.next_sequence()))
+        .collect()
+    }
+
     fn now(&self) -> Duration {
         self.clock.elapsed()
     }
@@ -253,6 +273,7 @@ impl Node {
             ready_step: None,
             failsafe_paced: false,
             states_published: 0,
+            state_digest: Digest::default(),
             acks: 0,
             initial,
             receive_errors: 0,
@@ -274,6 +295,7 @@ impl Node {
         self.fill_state();
         self.ports.state.publish(&self.last_state).map_err(|e| NodeError::Transport(e.to_string()))?;
         self.states_published += 1;
+        self.last_state.fold_digest(&mut self.state_digest);
         Ok(())
     }
 
@@ -887,6 +909,8 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
         sim_time_s: node.engine.time_s(),
         wall_s: node.now().as_secs_f64(),
         states_published: node.states_published,
+        published: node.published(),
+        state_digest: node.state_digest.value(),
         commands_received: node.gate.received,
         commands_accepted: node.gate.accepted,
         rejected: RejectReason::ALL

@@ -30,6 +30,10 @@ pub struct Summary {
     pub sim_time_s: f64,
     pub wall_s: f64,
     pub states_published: u64,
+    /// Messages published per topic (distinct sequence numbers), Health included.
+    pub published: Vec<(String, u64)>,
+    /// [`vtol_messages::Digest`] of every state published, in order.
+    pub state_digest: u64,
     pub commands_received: u64,
     pub commands_accepted: u64,
     /// Rejections (commands and controls) by reason name, only the non-zero ones.
@@ -52,10 +56,12 @@ impl Summary {
     /// One JSON object (hand-written: no serde_json dependency for one line).
     pub fn to_json(&self) -> String {
         let rejected: Vec<String> = self.rejected.iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
+        // Topic names are `vtol/<session>/...` with a validated session name: no quotes.
+        let published: Vec<String> = self.published.iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();
         format!(
             concat!(
                 "{{\"transport\":\"{}\",\"stop\":\"{}\",\"steps\":{},\"sim_time_s\":{:?},\"wall_s\":{:?},",
-                "\"states_published\":{},\"commands_received\":{},\"commands_accepted\":{},\"rejected\":{{{}}},",
+                "\"states_published\":{},\"published\":{{{}}},\"state_digest\":\"{:016x}\",\"commands_received\":{},\"commands_accepted\":{},\"rejected\":{{{}}},",
                 "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"acks\":{},\"overruns\":{},",
                 "\"skipped\":{},\"stalls\":{},\"lateness_p50_s\":{:?},\"lateness_p99_s\":{:?},\"lateness_max_s\":{:?},",
                 "\"step_duration_max_s\":{:?},\"final_position_ned\":[{:?},{:?},{:?}]}}"
@@ -66,6 +72,8 @@ impl Summary {
             self.sim_time_s,
             self.wall_s,
             self.states_published,
+            published.join(","),
+            self.state_digest,
             self.commands_received,
             self.commands_accepted,
             rejected.join(","),

@@ -259,7 +259,13 @@ impl Supervisor {
     /// Stops every running process: SIGTERM, then SIGKILL to those still running after
     /// `grace`. Returns (name, how it ended) of every process that was running.
     pub fn stop_all(&mut self, grace: Duration) -> Vec<(String, String)> {
-        for p in &self.procs {
+        self.stop_where(|_| true, grace)
+    }
+
+    /// [`Supervisor::stop_all`] for the processes whose name `which` accepts (the others run
+    /// on: e.g. a recorder stopped after the processes it records).
+    pub fn stop_where(&mut self, which: impl Fn(&str) -> bool, grace: Duration) -> Vec<(String, String)> {
+        for p in self.procs.iter().filter(|p| which(&p.spec.name)) {
             if let Some(c) = &p.child {
                 // Already gone is fine: try_wait below reaps it.
                 let _ = kill(Pid::from_raw(c.id() as i32), Signal::SIGTERM);
@@ -269,7 +275,7 @@ impl Supervisor {
         let mut ended = Vec::new();
         loop {
             let mut left = 0;
-            for p in &mut self.procs {
+            for p in self.procs.iter_mut().filter(|p| which(&p.spec.name)) {
                 let Some(c) = p.child.as_mut() else { continue };
                 match c.try_wait() {
                     Ok(Some(status)) => {
@@ -288,7 +294,7 @@ impl Supervisor {
             }
             std::thread::sleep(Duration::from_millis(10));
         }
-        for p in &mut self.procs {
+        for p in self.procs.iter_mut().filter(|p| which(&p.spec.name)) {
             if let Some(mut c) = p.child.take() {
                 let _ = c.kill();
                 let how = c.wait().map(|s| format!("killed after {grace:?} ({})", describe(&s)));
