@@ -44,15 +44,22 @@
 //! passes. Dynamic inflow (Pitt–Peters, [`super::dynamic_inflow`]): the inflow is a state,
 //! one pass.
 //!
-//! The element loop runs on 4 lanes (`wide::f64x4`), elements padded with zero weight.
+//! The element loop runs on 4 lanes (`wide::f64x4`), elements padded with zero weight and
+//! stored four by four ([`Block`]). Its transcendental functions are those of
+//! [`crate::lanes`] (exp, ln, acos and Prandtl's factor without `wide`'s special-case
+//! handling; each tested against the standard library to 1e−15), the blade pitch goes
+//! through sin/cos of the twist (once) and of the collective and cyclic (once per azimuth),
+//! and the Newton slopes are summed only on the passes whose Newton step reads them. None of
+//! this is an approximation beyond rounding.
 
-use std::f64::consts::{FRAC_2_PI, PI};
+use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 use wide::f64x4;
 
 use super::{dynamic_inflow, inflow, vrs, AxialLoads, Disc, Rotor, RotorOperating};
 use crate::aero::airfoil::{AnalyticAirfoil, PreparedAirfoil};
+use crate::lanes::{exp_x4, ln_x4, prandtl_x4};
 use crate::loads::{ElementFlow, Wrench};
 use crate::problems::Problems;
 
@@ -197,39 +204,40 @@ impl BemtModel {
         let weight = blades / n_a as f64;
         let width = (1.0 - hub) / n_r as f64;
         let mut e = ElementArrays::default();
+        let mut lanes = Vec::with_capacity(padded);
         for i in 0..n_r {
             let x = hub + (i as f64 + 0.5) * width;
             let (c, tw) = interpolate(secs, x);
             for j in 0..n_a {
                 let psi = 2.0 * PI * j as f64 / n_a as f64;
                 e.r.push(x * r_tip);
-                e.chord_dr.push(c * r_tip * width * r_tip * weight);
-                e.twist.push(tw.to_radians());
-                e.cos_psi.push(psi.cos());
-                e.sin_psi.push(psi.sin());
-                e.x.push(x);
-                e.chord.push(c * r_tip);
                 e.annulus.push(4.0 * PI * x * r_tip * width * r_tip / n_a as f64);
+                lanes.push(Lane {
+                    r: x * r_tip,
+                    chord_dr: c * r_tip * width * r_tip * weight,
+                    twist: tw.to_radians(),
+                    psi,
+                    x,
+                    chord: c * r_tip,
+                    azimuth: j,
+                });
             }
         }
         for _ in n..padded {
             e.r.push(0.5 * r_tip);
-            e.chord_dr.push(0.0);
-            e.twist.push(0.0);
-            e.cos_psi.push(1.0);
-            e.sin_psi.push(0.0);
-            e.x.push(0.5);
             e.annulus.push(0.0);
-            e.chord.push(0.0);
+            lanes.push(Lane { r: 0.5 * r_tip, chord_dr: 0.0, twist: 0.0, psi: 0.0, x: 0.5, chord: 0.0, azimuth: 0 });
         }
-        let solidity_area = e.chord_dr.iter().sum::<f64>(); // Σ b c dr = σ π R²
+        let half_blades = 0.5 * blades;
+        let blocks = lanes.chunks_exact(4).map(|l| Block::new(l, half_blades, hub)).collect();
+        let solidity_area = lanes.iter().map(|l| l.chord_dr).sum::<f64>(); // Σ b c dr = σ π R²
         PreparedBemt {
             airfoil: self.airfoil.prepare(),
             lift_slope: self.airfoil.lift_slope_per_rad,
             e,
+            blocks,
+            azimuths: n_a,
             spin: rotor.spin.sign(),
-            half_blades: 0.5 * blades,
-            hub_x: hub,
             tip_loss: self.tip_loss,
             inflow: self.inflow,
             passes: self.inflow_passes,
@@ -252,23 +260,67 @@ fn interpolate(secs: &[BladeSection], x: f64) -> (f64, f64) {
     )
 }
 
+/// Per-element values the scalar code (per-annulus momentum) reads.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct ElementArrays {
     /// m
     r: Vec<f64>,
-    /// c·dr·b/N (m²)
-    chord_dr: Vec<f64>,
-    /// rad
-    twist: Vec<f64>,
-    cos_psi: Vec<f64>,
-    sin_psi: Vec<f64>,
-    /// r/R
-    x: Vec<f64>,
     /// 4π r dr / N (m²): the annulus-sector area factor of the per-element momentum.
     annulus: Vec<f64>,
-    /// m
-    chord: Vec<f64>,
 }
+
+/// One element while preparing.
+struct Lane {
+    r: f64,
+    chord_dr: f64,
+    twist: f64,
+    psi: f64,
+    x: f64,
+    chord: f64,
+    azimuth: usize,
+}
+
+/// Four consecutive elements, as the SIMD loop reads them (one load per quantity).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Block {
+    /// m
+    r: f64x4,
+    /// c·dr·b/N (m²)
+    chord_dr: f64x4,
+    /// cos and sin of the twist (the blade angle at zero collective)
+    cos_twist: f64x4,
+    sin_twist: f64x4,
+    cos_psi: f64x4,
+    sin_psi: f64x4,
+    /// m
+    chord: f64x4,
+    /// Prandtl exponents times |sin φ|: (b/2)(1 − x)/x and (b/2)(x − x_h)/x_h.
+    tip: f64x4,
+    hub: f64x4,
+    /// Azimuth index of each lane (the per-pass cyclic-pitch table).
+    azimuth: [usize; 4],
+}
+
+impl Block {
+    fn new(l: &[Lane], half_blades: f64, hub_x: f64) -> Self {
+        let v = |f: &dyn Fn(&Lane) -> f64| f64x4::from([f(&l[0]), f(&l[1]), f(&l[2]), f(&l[3])]);
+        Self {
+            r: v(&|l| l.r),
+            chord_dr: v(&|l| l.chord_dr),
+            cos_twist: v(&|l| l.twist.cos()),
+            sin_twist: v(&|l| l.twist.sin()),
+            cos_psi: v(&|l| l.psi.cos()),
+            sin_psi: v(&|l| l.psi.sin()),
+            chord: v(&|l| l.chord),
+            tip: v(&|l| half_blades * (1.0 - l.x) / l.x),
+            hub: v(&|l| half_blades * (l.x - hub_x).max(0.0) / hub_x),
+            azimuth: [l[0].azimuth, l[1].azimuth, l[2].azimuth, l[3].azimuth],
+        }
+    }
+}
+
+/// Azimuths up to which the cyclic pitch goes through a per-pass table of sin and cos.
+const CYCLIC_TABLE: usize = 64;
 
 /// Induced velocity field over the disc (m/s, along rotor +z):
 /// v(r, ψ) = v₀ + (r/R)(v_s sin ψ + v_c cos ψ).
@@ -292,7 +344,8 @@ pub struct PassSums {
     /// Hub moments (N·m) about x and y.
     pub mx: f64,
     pub my: f64,
-    /// Approximate ∂T/∂v₀ (N·s/m) from the attached-flow lift slope.
+    /// Approximate ∂T/∂v₀ (N·s/m) from the attached-flow lift slope (0 when the pass was
+    /// not asked for slopes).
     pub dthrust_dv: f64,
     /// Approximate ∂T/∂θ₀ (N/rad).
     pub dthrust_dtheta: f64,
@@ -347,9 +400,10 @@ pub struct PreparedBemt {
     airfoil: PreparedAirfoil,
     lift_slope: f64,
     e: ElementArrays,
+    blocks: Vec<Block>,
+    /// Azimuthal positions.
+    azimuths: usize,
     spin: f64,
-    half_blades: f64,
-    hub_x: f64,
     tip_loss: bool,
     pub(crate) inflow: BemtInflow,
     passes: usize,
@@ -390,16 +444,17 @@ impl PreparedBemt {
         }
     }
 
-    /// One pass over every element with the inflow `field`.
+    /// One pass over every element with the inflow `field`; with `SLOPES` also the
+    /// approximate ∂T/∂v₀ and ∂T/∂θ₀ (zero without: only the Newton steps read them).
     #[inline]
-    fn pass(&self, k: &Kinematics, field: InflowField, radius: f64, diag: Option<&mut Vec<ElementDiagnostic>>) -> PassSums {
-        self.pass_local(k, field, radius, diag, None)
+    fn pass<const SLOPES: bool>(&self, k: &Kinematics, field: InflowField, radius: f64, diag: Option<&mut Vec<ElementDiagnostic>>) -> PassSums {
+        self.pass_local::<SLOPES>(k, field, radius, diag, None)
     }
 
     /// [`Self::pass`] with, optionally, a per-element extra inflow (added to the field) and
-    /// per-element outputs dT and ∂dT/∂v.
+    /// per-element outputs dT and (with `SLOPES`) ∂dT/∂v.
     #[inline]
-    fn pass_local(
+    fn pass_local<const SLOPES: bool>(
         &self,
         k: &Kinematics,
         field: InflowField,
@@ -416,18 +471,26 @@ impl PreparedBemt {
         let (th0, thc, ths) = (sp(k.theta0), sp(k.theta_c), sp(k.theta_s));
         let half_rho = sp(0.5 * k.rho);
         let slope = sp(self.lift_slope);
-        let hb = sp(self.half_blades);
-        let hub = sp(self.hub_x);
         let tiny = sp(1e-9);
         let zero = f64x4::ZERO;
         let one = sp(1.0);
         let mut acc = [zero; 8];
-        let e = &self.e;
-        let n = e.r.len();
-        let mut i = 0;
-        while i < n {
-            let ld = |a: &Vec<f64>| f64x4::from([a[i], a[i + 1], a[i + 2], a[i + 3]]);
-            let (r, cdr, tw, cp, spsi, x) = (ld(&e.r), ld(&e.chord_dr), ld(&e.twist), ld(&e.cos_psi), ld(&e.sin_psi), ld(&e.x));
+        // Blade pitch θ = twist + b(ψ), b = θ₀ + θ_1c cos ψ + θ_1s sin ψ, through
+        // sin θ = sin tw cos b + cos tw sin b (and cos likewise): sin and cos of b once per
+        // azimuth (or once, without cyclic), of the twist once in `prepare`.
+        let cyclic = k.theta_c != 0.0 || k.theta_s != 0.0;
+        let table = (cyclic && self.azimuths <= CYCLIC_TABLE).then(|| {
+            let (mut sin_b, mut cos_b) = ([0.0; CYCLIC_TABLE], [0.0; CYCLIC_TABLE]);
+            for j in 0..self.azimuths {
+                let psi = 2.0 * PI * j as f64 / self.azimuths as f64;
+                (sin_b[j], cos_b[j]) = (k.theta0 + k.theta_c * psi.cos() + k.theta_s * psi.sin()).sin_cos();
+            }
+            (sin_b, cos_b)
+        });
+        let (sin_b0, cos_b0) = k.theta0.sin_cos();
+        for (block, e) in self.blocks.iter().enumerate() {
+            let i = 4 * block;
+            let (r, cdr, cp, spsi) = (e.r, e.chord_dr, e.cos_psi, e.sin_psi);
             let ut = vx * spsi + vy * cp + rot * r;
             let mut up = v0 + r * (vs * spsi + vc * cp) - vz - r * (swx * spsi + wy * cp);
             if let Some((v, _, _)) = local.as_ref() {
@@ -436,26 +499,34 @@ impl PreparedBemt {
             let u2 = ut * ut + up * up;
             let u = u2.sqrt().max(tiny);
             let inv_u = one / u;
-            let theta = tw + th0 + thc * cp + ths * spsi;
-            let (st, ct) = theta.sin_cos();
+            let (sb, cb) = if let Some((sin_b, cos_b)) = &table {
+                let a = e.azimuth;
+                (f64x4::from([sin_b[a[0]], sin_b[a[1]], sin_b[a[2]], sin_b[a[3]]]), f64x4::from([cos_b[a[0]], cos_b[a[1]], cos_b[a[2]], cos_b[a[3]]]))
+            } else if cyclic {
+                (th0 + thc * cp + ths * spsi).sin_cos()
+            } else {
+                (sp(sin_b0), sp(cos_b0))
+            };
+            let st = e.sin_twist * cb + e.cos_twist * sb;
+            let ct = e.cos_twist * cb - e.sin_twist * sb;
             let (cphi, sphi) = (ut * inv_u, up * inv_u);
             let sa = st * cphi - ct * sphi;
             let ca = ct * cphi + st * sphi;
             let (cl, cd) = self.airfoil.lift_drag(sa, ca);
             let f = if self.tip_loss {
-                let asin_phi = sphi.abs().max(tiny);
-                let ft = hb * (one - x) / (x * asin_phi);
-                let fh = hb * (x - hub).max(zero) / (hub * asin_phi);
-                let f2 = sp(FRAC_2_PI * FRAC_2_PI);
-                f2 * (-ft).exp().acos() * (-fh).exp().acos()
+                // f_t = (b/2)(R − r)/(r |sin φ|), f_h = (b/2)(r − r_h)/(r_h |sin φ|).
+                let inv_sin = one / sphi.abs().max(tiny);
+                let ft = e.tip * inv_sin;
+                let fh = e.hub * inv_sin;
+                prandtl_x4(ft) * prandtl_x4(fh)
             } else {
                 one
             };
             let q = half_rho * cdr * u; // ½ρ c dr U: dL = q U CL
             let lift = q * cl * f; // dL / U
             let cd = if self.re_exponent != 0.0 {
-                let re = sp(k.rho_over_mu * self.inv_re_ref) * u * ld(&e.chord);
-                cd * (re.max(tiny).ln() * sp(self.re_exponent)).exp()
+                let re = sp(k.rho_over_mu * self.inv_re_ref) * u * e.chord;
+                cd * exp_x4(ln_x4(re.max(tiny)) * sp(self.re_exponent))
             } else {
                 cd
             };
@@ -464,19 +535,24 @@ impl PreparedBemt {
             let dft = -(lift * up + drag * ut);
             let dq = -(r * dft);
             // Approximate ∂dT/∂U_P and ∂dT/∂θ with the attached slope (CD' ignored).
-            let dt_dup = q * (sphi * (cl * f * ut - cd * up) * inv_u - slope * f * ut * ut * inv_u * inv_u - cd);
-            let dt_dth = q * slope * f * ut;
             acc[0] = acc[0] + dt;
             acc[1] = acc[1] + dq;
             acc[2] = acc[2] + dft * spsi;
             acc[3] = acc[3] + dft * cp;
             acc[4] = acc[4] + r * dt * spsi;
             acc[5] = acc[5] + r * dt * cp;
-            acc[6] = acc[6] + dt_dup;
-            acc[7] = acc[7] + dt_dth;
-            if let Some((_, t_out, s_out)) = local.as_mut() {
+            if SLOPES {
+                // Approximate ∂dT/∂U_P and ∂dT/∂θ with the attached slope (CD' ignored).
+                let dt_dup = q * (sphi * (cl * f * ut - cd * up) * inv_u - slope * f * ut * ut * inv_u * inv_u - cd);
+                let dt_dth = q * slope * f * ut;
+                acc[6] = acc[6] + dt_dup;
+                acc[7] = acc[7] + dt_dth;
+                if let Some((_, _, s_out)) = local.as_mut() {
+                    s_out[i..i + 4].copy_from_slice(&dt_dup.to_array());
+                }
+            }
+            if let Some((_, t_out, _)) = local.as_mut() {
                 t_out[i..i + 4].copy_from_slice(&dt.to_array());
-                s_out[i..i + 4].copy_from_slice(&dt_dup.to_array());
             }
             if let Some(d) = diag.as_deref_mut() {
                 let arr = |v: f64x4| v.to_array();
@@ -497,7 +573,6 @@ impl PreparedBemt {
                     }
                 }
             }
-            i += 4;
         }
         let sum = |v: f64x4| v.reduce_add();
         PassSums {
@@ -598,12 +673,12 @@ impl PreparedBemt {
         let vax = -flow.velocity.z; // along the thrust
         let vxy2 = flow.velocity.x * flow.velocity.x + flow.velocity.y * flow.velocity.y;
         // Start from the uniform momentum inflow.
-        let first = self.pass(&k, InflowField::default(), disc.radius_m, None);
+        let first = self.pass::<false>(&k, InflowField::default(), disc.radius_m, None);
         let v0 = self.momentum_inflow(first.thrust, rho, disc, flow);
         v[..n].iter_mut().for_each(|x| *x = v0);
         let zero = InflowField::default();
         for _ in 0..(2 * self.passes + 4) {
-            self.pass_local(&k, zero, disc.radius_m, None, Some((&v[..n], &mut t[..n], &mut s[..n])));
+            self.pass_local::<true>(&k, zero, disc.radius_m, None, Some((&v[..n], &mut t[..n], &mut s[..n])));
             for i in 0..n {
                 let a = rho * self.e.annulus[i];
                 if a == 0.0 {
@@ -622,10 +697,10 @@ impl PreparedBemt {
                 }
             }
         }
-        let mut sums = self.pass_local(&k, zero, disc.radius_m, None, Some((&v[..n], &mut t[..n], &mut s[..n])));
+        let mut sums = self.pass_local::<false>(&k, zero, disc.radius_m, None, Some((&v[..n], &mut t[..n], &mut s[..n])));
         if let Some(d) = diag {
             d.clear();
-            sums = self.pass_local(&k, zero, disc.radius_m, Some(d), Some((&v[..n], &mut t[..n], &mut s[..n])));
+            sums = self.pass_local::<false>(&k, zero, disc.radius_m, Some(d), Some((&v[..n], &mut t[..n], &mut s[..n])));
         }
         // Report the thrust-weighted mean inflow.
         let tw: f64 = t[..n].iter().sum();
@@ -636,7 +711,7 @@ impl PreparedBemt {
     /// Loads at a given inflow field (Pitt–Peters, or any prescribed inflow).
     pub(crate) fn loads_at(&self, flow: &ElementFlow, op: &RotorOperating, disc: &Disc, field: InflowField) -> (PassSums, f64) {
         let k = self.kinematics(flow, op, op.speed_rad_s, op.collective_rad);
-        (self.pass(&k, field, disc.radius_m, None), op.speed_rad_s)
+        (self.pass::<false>(&k, field, disc.radius_m, None), op.speed_rad_s)
     }
 
     /// Uniform inflow (classical or thrust control): loads, the consistent inflow and the speed.
@@ -658,14 +733,23 @@ impl PreparedBemt {
         let k = self.kinematics(flow, op, omega, op.collective_rad);
         // First guess: the momentum inflow of the thrust at zero inflow, relaxed.
         let mut v = 0.0;
-        let mut sums = self.pass(&k, InflowField::default(), disc.radius_m, None);
-        for _ in 1..self.passes {
+        // Every pass but the last feeds a Newton step: only those need the slopes.
+        let pass = |v: f64, p: usize| {
+            let field = InflowField { v0: v, ..Default::default() };
+            if p + 1 < self.passes {
+                self.pass::<true>(&k, field, disc.radius_m, None)
+            } else {
+                self.pass::<false>(&k, field, disc.radius_m, None)
+            }
+        };
+        let mut sums = pass(v, 0);
+        for p in 1..self.passes {
             v = self.consistent_inflow(sums.thrust, sums.dthrust_dv, v, rho, disc, flow);
-            sums = self.pass(&k, InflowField { v0: v, ..Default::default() }, disc.radius_m, None);
+            sums = pass(v, p);
         }
         if let Some(d) = diag {
             d.clear();
-            sums = self.pass(&k, InflowField { v0: v, ..Default::default() }, disc.radius_m, Some(d));
+            sums = self.pass::<false>(&k, InflowField { v0: v, ..Default::default() }, disc.radius_m, Some(d));
         }
         (sums, v, omega, op.collective_rad)
     }
@@ -698,7 +782,7 @@ impl PreparedBemt {
         let n = self.passes.max(2) + 2;
         for _ in 0..n {
             let k = self.kinematics(flow, op, omega, theta);
-            let sums = self.pass(&k, field, disc.radius_m, None);
+            let sums = self.pass::<true>(&k, field, disc.radius_m, None);
             let err = t - sums.thrust;
             if solve_collective {
                 if sums.dthrust_dtheta.abs() > 0.0 {
@@ -714,9 +798,9 @@ impl PreparedBemt {
         let sums = match diag {
             Some(d) => {
                 d.clear();
-                self.pass(&k, field, disc.radius_m, Some(d))
+                self.pass::<false>(&k, field, disc.radius_m, Some(d))
             }
-            None => self.pass(&k, field, disc.radius_m, None),
+            None => self.pass::<false>(&k, field, disc.radius_m, None),
         };
         (sums, v, omega, theta)
     }
