@@ -1,7 +1,8 @@
 //! Rotor-fidelity benchmarks (issue 3): the cost of one blade-element evaluation (target
 //! ≤ 20 ns), one RK4 step of the 17-effector Lift+Cruise with every lift rotor on BEMT at
-//! 8 radial × 12 azimuthal elements (target ≤ 200 µs), and the ratio BEMT / performance
-//! model (per rotor and per aircraft step).
+//! 8 radial × 12 azimuthal elements (target ≤ 200 µs; with the uniform momentum inflow and
+//! with Pitt–Peters inflow states), and the ratio BEMT / performance model (per rotor and per
+//! aircraft step).
 //! Run: `cargo bench -p vtol-dynamics --bench rotor`; results in BENCHMARKS.md
 //! ("Rotor fidelity").
 
@@ -23,12 +24,14 @@ use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
 const PERFORMANCE_MODEL: &str = r#"model = { type = "performance", chord_m = 0.156, czm = 0.75, czm_max = 1.2, cxp = 0.012, kappa = 1.15, tip_loss = 0.97, pitch = "fixed" }"#;
 const BEMT_MODEL: &str = include_str!("../tests/data/lift_rotor_bemt_model.txt");
 
-fn lift_cruise(bemt: bool) -> Aircraft {
+/// The Lift+Cruise with its lift rotors on the performance model (`None`) or on the BEMT
+/// with the given inflow (`Some("")`: the file's uniform momentum inflow).
+fn lift_cruise(bemt_inflow: Option<&str>) -> Aircraft {
     let path = format!("{}/../../aircraft/lift_cruise.toml", env!("CARGO_MANIFEST_DIR"));
     let mut text = std::fs::read_to_string(&path).expect("aircraft file");
     assert!(text.contains(PERFORMANCE_MODEL), "lift_cruise.toml lift-rotor model changed");
-    if bemt {
-        text = text.replace(PERFORMANCE_MODEL, BEMT_MODEL.trim());
+    if let Some(inflow) = bemt_inflow {
+        text = text.replace(PERFORMANCE_MODEL, &BEMT_MODEL.trim().replace("type = \"bemt\",", &format!("type = \"bemt\",{inflow}")));
     }
     let loaded = parse(&text, &path, &[]).expect("valid aircraft");
     Aircraft::build(&loaded, ActuatorMode::Internal).expect("builds")
@@ -71,7 +74,14 @@ fn blade_element(c: &mut Criterion) {
 fn rk4_lift_cruise(c: &mut Criterion) {
     let env = Environment::default();
     let mut group = c.benchmark_group("rk4_step_lift_cruise");
-    for (name, bemt) in [("performance_lift_rotors", false), ("bemt_8x12_lift_rotors", true)] {
+    // Uniform momentum inflow: 3 passes over the elements per evaluation; Pitt–Peters: the
+    // inflow is 3 states per rotor in x, one pass per evaluation.
+    let variants = [
+        ("performance_lift_rotors", None),
+        ("bemt_8x12_lift_rotors", Some("")),
+        ("bemt_8x12_lift_rotors_pitt_peters", Some(" inflow = \"pitt_peters\",")),
+    ];
+    for (name, bemt) in variants {
         let ac = lift_cruise(bemt);
         // Transition speed: lift rotors, pusher and wing all loaded.
         let t = trim(&ac, &FlightCondition::level(20.0), &env, &TrimOptions::default()).expect("trims");
