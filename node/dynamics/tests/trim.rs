@@ -378,3 +378,46 @@ fn timing_trim() {
         }
     }
 }
+
+/// Vertical climb and descent (γ = ±90°) of every VTOL example, the helicopter included:
+/// sideslip is then solved for (its trim roll for the tail rotor would otherwise tilt the
+/// path), the path is exactly vertical, the accelerations vanish, and the lift+cruise
+/// aircraft flies level (the reference attitude in vertical flight). Momentum theory orders
+/// the powers of the lift+cruise aircraft (performance-model rotors, momentum inflow):
+/// climbing at V_c costs the climb power T·V_c on top of a smaller induced power, so more
+/// than hover; a slow descent (V_c/v_h well inside the normal working state) costs less.
+#[test]
+fn every_vtol_example_trims_in_vertical_climb_and_descent() {
+    let env = Environment::default();
+    for file in ["quadrotor.toml", "quad_lift_cruise.toml", "lift_cruise.toml", "tandem_tilt.toml", "helicopter.toml"] {
+        let ac = load(file).unwrap();
+        let mut power = Vec::new();
+        for rate in [3.0, 0.0, -3.0] {
+            let cond = if rate == 0.0 { FlightCondition::level(0.0) } else { FlightCondition::with_climb_rate(3.0, rate) };
+            let r = trim(&ac, &cond, &env, &TrimOptions::default()).unwrap_or_else(|e| panic!("{file} vertical {rate} m/s: {e}"));
+            assert!(r.residual_norm < 1e-8, "{file} {rate}: residual {:e}", r.residual_norm);
+            let v = RigidBody::read(&r.state).velocity_ned();
+            // Exactly vertical to the trim's accuracy: horizontal speed 1e-9 m/s (the path
+            // equations are zeroed to 1e-10 in units of g, i.e. ~3e-11 m/s at 3 m/s).
+            assert!(v.x.hypot(v.y) < 1e-9, "{file} {rate}: horizontal {} m/s", v.x.hypot(v.y));
+            assert!((-v.z - rate).abs() < 1e-9, "{file} {rate}: climb rate {}", -v.z);
+            check_state(&ac, &r, &env, 1e-8);
+            if file == "lift_cruise.toml" {
+                assert!(r.pitch_rad.abs() < 0.5f64.to_radians(), "{file} {rate}: pitch {} deg", r.pitch_rad.to_degrees());
+            }
+            println!(
+                "{file} vertical {rate:+} m/s: pitch {:.3} roll {:.3} alpha {:.3} sideslip {:.3} deg, power {:.1} kW ({} it)",
+                r.pitch_rad.to_degrees(),
+                r.roll_rad.to_degrees(),
+                r.alpha_rad.to_degrees(),
+                r.condition.sideslip_rad.to_degrees(),
+                r.total_power_w / 1e3,
+                r.iterations
+            );
+            power.push(r.total_power_w);
+        }
+        if file == "lift_cruise.toml" {
+            assert!(power[0] > power[1] && power[1] > power[2], "{file}: climb, hover, descent powers {power:?}");
+        }
+    }
+}

@@ -7,7 +7,12 @@
 //! steady wind, Rᵀ·w. The earth axes are NED, so a climb angle γ requires the vertical
 //! component of the air-relative velocity in earth axes to be −V sin γ: one extra equation,
 //! written `g·(v_down/V + sin γ)` (dimensionless ratio scaled by g so that it weighs like an
-//! acceleration in the line search), with the angle of attack α as its extra unknown. At
+//! acceleration in the line search), with the angle of attack α as its extra unknown. In
+//! vertical flight (γ = ±90°) that equation has a double root and sideslip loses its
+//! meaning: there the path is two equations (no north, no east air-relative velocity) and
+//! sideslip a second extra unknown, reported in the result's condition. When the
+//! path-aligned start fails in climb or descent, [`trim`] starts again from a level attitude
+//! (a VTOL in steep flight trims nearly level, up to 90° of pitch away). At
 //! V < [`HOVER_SPEED_M_S`] there is no air-relative direction: α and that equation are
 //! dropped (a hover, with or without turn rate). A turn rate ψ̇ (about the earth vertical,
 //! positive to the right) gives body rates ω = Rᵀ·(0, 0, ψ̇); the body-axis quantities are
@@ -192,7 +197,16 @@ pub fn trim(
 ) -> Result<TrimResult, TrimError> {
     let mut p = problem::Problem::new(ac, condition, env, options)?;
     let z0 = p.initial_guess(None);
-    solver::solve(&mut p, z0, options)
+    match solver::solve(&mut p, z0, options) {
+        // The path-aligned start (nose along the flight path) suits an airplane; a VTOL in
+        // steep or vertical flight trims nearly level, far from it (90° of pitch away in a
+        // vertical climb). Before giving up, start level; the first error is the one reported.
+        Err(e) if p.has_alpha && options.free_pitch && condition.climb_angle_rad != 0.0 => {
+            let z1 = p.level_guess();
+            solver::solve(&mut p, z1, options).map_err(|_| e)
+        }
+        r => r,
+    }
 }
 
 /// [`trim`] starting from a previous solution (e.g. a neighbouring speed). The reference
@@ -264,5 +278,5 @@ pub fn criterion(ac: &Aircraft, options: &TrimOptions, t: &TrimResult) -> f64 {
     let c = &t.condition;
     let roll_ref = (c.airspeed_m_s * c.turn_rate_rad_s / crate::atmosphere::G0).atan();
     let s = problem::ATTITUDE_SCALE_RAD;
-    effectors + ((t.roll_rad - roll_ref) / s).powi(2) + ((t.pitch_rad - c.climb_angle_rad) / s).powi(2)
+    effectors + ((t.roll_rad - roll_ref) / s).powi(2) + ((t.pitch_rad - problem::pitch_reference(c)) / s).powi(2)
 }

@@ -21,7 +21,7 @@ pub const HOVER_SPEED_M_S: f64 = 1e-6;
 pub const ATTITUDE_SCALE_RAD: f64 = 1.0;
 
 /// Names of the residual components, for error messages.
-const RESIDUAL_NAMES: [&str; 7] = [
+const RESIDUAL_NAMES: [&str; 8] = [
     "u̇ (body x acceleration)",
     "v̇ (body y acceleration)",
     "ẇ (body z acceleration)",
@@ -29,7 +29,24 @@ const RESIDUAL_NAMES: [&str; 7] = [
     "q̇ (pitch acceleration)",
     "ṙ (yaw acceleration)",
     "climb-angle equation",
+    "east velocity (vertical flight)",
 ];
+
+/// The reference pitch of the over-actuated criterion: path-aligned (θ = γ, α = 0), except
+/// in vertical flight, where there is no path direction to align the nose with and a VTOL
+/// flies level: there it is 0. (Known limit: a steep but not vertical path keeps the
+/// path-aligned reference, so an over-actuated VTOL's trim can change branch between
+/// γ = 89.9° and 90°.)
+pub(crate) fn pitch_reference(c: &FlightCondition) -> f64 {
+    if c.climb_angle_rad.cos().abs() < VERTICAL_COS {
+        0.0
+    } else {
+        c.climb_angle_rad
+    }
+}
+
+/// |cos γ| below this is vertical flight (γ = ±90° to about 1e-9 rad).
+const VERTICAL_COS: f64 = 1e-9;
 
 /// Effector values at 1e-9 of their range from a limit count as at that limit.
 const AT_LIMIT: f64 = 1e-9;
@@ -39,9 +56,12 @@ pub(crate) struct Problem<'a> {
     pub env: &'a Environment,
     pub condition: FlightCondition,
     pub has_alpha: bool,
+    /// Vertical flight (γ = ±90°): sideslip is then an unknown, with the equation that the
+    /// path has no east component (see [`Problem::residual`]).
+    pub vertical: bool,
     pub n_controls: usize,
     pub n_unknowns: usize,
-    /// 6, or 7 with the climb-angle equation.
+    /// 6, 7 with the climb-angle equation, 8 in vertical flight (north and east path).
     pub n_eq: usize,
     /// Effector values at zero controls (the reference, or the fixed values), SI.
     pub base: Vec<f64>,
@@ -62,6 +82,7 @@ pub(crate) struct Problem<'a> {
     i_roll: Option<usize>,
     i_pitch: Option<usize>,
     i_alpha: Option<usize>,
+    i_beta: Option<usize>,
     /// Reference roll, pitch, alpha (rad).
     att_ref: [f64; 3],
     x: Vec<f64>,
@@ -108,17 +129,25 @@ impl<'a> Problem<'a> {
         let i_roll = take("roll", options.free_roll);
         let i_pitch = take("pitch", options.free_pitch);
         let i_alpha = take("alpha", has_alpha);
+        // In vertical flight the heading plane holds no velocity, so the given sideslip and
+        // the path direction conflict whenever the trim needs a roll angle (a helicopter's
+        // tail rotor): sideslip is solved for instead, with "no east velocity" as its equation.
+        let vertical = has_alpha && c.climb_angle_rad.cos().abs() < VERTICAL_COS;
+        let i_beta = take("sideslip", vertical);
         let g = env.gravity;
         let roll_ref = if has_alpha && g > 0.0 { (c.airspeed_m_s * c.turn_rate_rad_s / g).atan() } else { 0.0 };
-        let pitch_ref = if has_alpha { c.climb_angle_rad } else { 0.0 };
+        let pitch_ref = if has_alpha { pitch_reference(c) } else { 0.0 };
+        // α_ref keeps the reference on the flight path: θ_ref − α_ref = γ.
+        let alpha_ref = if vertical { pitch_ref - c.climb_angle_rad } else { 0.0 };
         Ok(Self {
             ac,
             env,
             condition: *c,
             has_alpha,
+            vertical,
             n_controls,
             n_unknowns: n,
-            n_eq: if has_alpha { 7 } else { 6 },
+            n_eq: if vertical { 8 } else if has_alpha { 7 } else { 6 },
             base,
             map,
             bounded,
@@ -129,7 +158,8 @@ impl<'a> Problem<'a> {
             i_roll,
             i_pitch,
             i_alpha,
-            att_ref: [roll_ref, pitch_ref, 0.0],
+            i_beta,
+            att_ref: [roll_ref, pitch_ref, alpha_ref],
             x: vec![0.0; RIGID_STATES],
             dx: vec![0.0; RIGID_STATES],
             u: vec![0.0; n_eff],
@@ -175,9 +205,14 @@ impl<'a> Problem<'a> {
         ]
     }
 
-    /// Writes the rigid-body state for attitude `att`; returns the air-relative velocity in
-    /// NED axes.
-    fn fill_state(&self, att: [f64; 3], x: &mut [f64]) -> DVec3 {
+    /// Sideslip (rad) for unknowns z: the condition's, or the solved one in vertical flight.
+    pub fn sideslip(&self, z: &[f64]) -> f64 {
+        self.i_beta.map_or(self.condition.sideslip_rad, |i| ATTITUDE_SCALE_RAD * z[i])
+    }
+
+    /// Writes the rigid-body state for attitude `att` and sideslip `beta`; returns the
+    /// air-relative velocity in NED axes.
+    fn fill_state(&self, att: [f64; 3], beta: f64, x: &mut [f64]) -> DVec3 {
         let c = &self.condition;
         let [roll, pitch, alpha] = att;
         let q = RigidBody::attitude_from_euler(roll, pitch, 0.0);
@@ -185,7 +220,7 @@ impl<'a> Problem<'a> {
         let r_bn = r_nb.transpose();
         let v_air = if self.has_alpha {
             let (sa, ca) = alpha.sin_cos();
-            let (sb, cb) = c.sideslip_rad.sin_cos();
+            let (sb, cb) = beta.sin_cos();
             DVec3::new(ca * cb, sb, sa * cb) * c.airspeed_m_s
         } else {
             DVec3::ZERO
@@ -200,20 +235,30 @@ impl<'a> Problem<'a> {
         r_nb * v_air
     }
 
-    /// F(z): the six accelerations and, in forward flight, the climb-angle equation.
+    /// F(z): the six accelerations and, in forward flight, the climb-angle equation
+    /// g·(v_down/V + sin γ) (the exact flight-path angle asin(−v_down/V), scaled by g so that
+    /// it weighs like an acceleration in the line search). In vertical flight that form has a
+    /// double root (sin γ is extremal at ±90°), where Newton stalls: there the path is
+    /// written as two simple roots instead, g·v_north/V = 0 and g·v_east/V = 0 (heading 0).
     pub fn residual(&mut self, z: &[f64], f: &mut [f64]) -> Result<(), TrimError> {
         let mut x = std::mem::take(&mut self.x);
         let mut dx = std::mem::take(&mut self.dx);
         let mut u = std::mem::take(&mut self.u);
         let att = self.attitude(z);
         self.effectors_into(z, &mut u);
-        let v_air_ned = self.fill_state(att, &mut x);
+        let v_air_ned = self.fill_state(att, self.sideslip(z), &mut x);
         rigid_derivative(self.ac, &x, &u, None, self.env, &mut dx, None);
         f[..3].copy_from_slice(&dx[VEL..VEL + 3]);
         f[3..6].copy_from_slice(&dx[OMEGA..OMEGA + 3]);
         if self.has_alpha {
             let c = &self.condition;
-            f[6] = self.env.gravity * (v_air_ned.z / c.airspeed_m_s + c.climb_angle_rad.sin());
+            let g = self.env.gravity;
+            if self.vertical {
+                f[6] = g * v_air_ned.x / c.airspeed_m_s;
+                f[7] = g * v_air_ned.y / c.airspeed_m_s;
+            } else {
+                f[6] = g * (v_air_ned.z / c.airspeed_m_s + c.climb_angle_rad.sin());
+            }
         }
         self.x = x;
         self.dx = dx;
@@ -248,6 +293,20 @@ impl<'a> Problem<'a> {
     /// Starting unknowns: from a previous trim, or effectors at their reference except rotor
     /// speeds and thrusts below mid-range, which start at mid-range (at zero speed a rotor
     /// has no thrust derivative and Newton could not use it); attitude at the reference.
+    /// [`Problem::initial_guess`] with a level attitude: pitch 0, and the angle of attack
+    /// that keeps the flight path (α = −γ). The hover-like start of a VTOL in steep or
+    /// vertical flight, which trims nearly level, far from the path-aligned start.
+    pub fn level_guess(&self) -> Vec<f64> {
+        let mut z = self.initial_guess(None);
+        if let Some(i) = self.i_pitch {
+            z[i] = -self.att_ref[1] / ATTITUDE_SCALE_RAD;
+        }
+        if let (Some(i), true) = (self.i_alpha, self.i_pitch.is_some()) {
+            z[i] = (-self.condition.climb_angle_rad - self.att_ref[2]) / ATTITUDE_SCALE_RAD;
+        }
+        z
+    }
+
     pub fn initial_guess(&self, start: Option<&TrimResult>) -> Vec<f64> {
         let n_eff = self.base.len();
         let target: Vec<f64> = match start {
@@ -345,7 +404,8 @@ impl<'a> Problem<'a> {
         let u = self.effectors(z);
         let ac = self.ac;
         let mut x = vec![0.0; ac.n_states()];
-        self.fill_state(att, &mut x[..RIGID_STATES]);
+        let beta = self.sideslip(z);
+        self.fill_state(att, beta, &mut x[..RIGID_STATES]);
         if ac.actuator_mode == ActuatorMode::Internal {
             x[ACTUATORS..ACTUATORS + u.len()].copy_from_slice(&u);
         }
@@ -361,7 +421,8 @@ impl<'a> Problem<'a> {
         let residual = [dx[VEL], dx[VEL + 1], dx[VEL + 2], dx[OMEGA], dx[OMEGA + 1], dx[OMEGA + 2]];
         let residual_norm = residual.iter().map(|v| v * v).sum::<f64>().sqrt();
         TrimResult {
-            condition: self.condition,
+            // In vertical flight the sideslip is part of the solution.
+            condition: FlightCondition { sideslip_rad: beta, ..self.condition },
             state: x,
             at_limits: self.at_limits(&u),
             effectors: u,
