@@ -61,6 +61,14 @@ fn check_zonotope(a: &AttainableSet) {
     }
 }
 
+/// Paper section 8, Figures 21-23: no lateral acceleration without cant; with dihedral cant
+/// (negative: the thrusts lean inboard) the lateral and yaw maxima grow monotonically with
+/// |cant|. The file's spins make the canted thrusts' yaw moment add to the reaction torques
+/// for dihedral cant (header of aircraft/quad_lift_cruise.toml). Lateral authority is even in
+/// the cant (mirror image), so it grows on both signs. Yaw authority cannot: the tilt's yaw
+/// moment x·T·sin(cant) is odd in the cant, the reaction torque even, so what adds for one
+/// sign subtracts for the other: with outboard cant the yaw authority first falls, then
+/// grows again beyond +5°; asserted too.
 #[test]
 fn quad_lift_cruise_cant_gives_lateral_and_yaw_authority() {
     let (v, r) = (axis_index("lateral").unwrap(), axis_index("yaw").unwrap());
@@ -73,35 +81,41 @@ fn quad_lift_cruise_cant_gives_lateral_and_yaw_authority() {
     assert!(base.authority[r] > 0.0);
     let norm0 = normalised(&base, &base);
     assert!(norm0[v].is_none() && norm0[r] == Some(1.0));
-    let mut last_v = 0.0;
-    let mut last_r = base.authority[r];
-    // Dihedral (negative, the paper's Figures 21-22): lateral authority grows with |cant|
-    // and the pair is mirror-symmetric with the anhedral one. With this file's spin layout the
-    // lateral thrust components' yaw moment opposes the rotors' reaction torque for dihedral,
-    // so yaw authority first drops (0.66 -> 0.51 rad/s² at -2°) and only exceeds the uncanted
-    // value beyond ~-7° (1.44 rad/s² at -10°); anhedral adds to it (checked below).
-    let mut last = 0.0;
-    for cant in [-2.0, -5.0, -10.0] {
-        let a = set("quad_lift_cruise.toml", Some(cant));
-        assert!(a.authority[v] > last, "cant {cant}: lateral {}", a.authority[v]);
-        last = a.authority[v];
-        if cant == -10.0 {
-            assert!(a.authority[r] > 1.5 * base.authority[r], "cant -10: yaw {}", a.authority[r]);
-        }
-    }
-    for cant in [2.0, 5.0, 10.0] {
-        let a = set("quad_lift_cruise.toml", Some(cant));
+    let cants = [1.0, 2.0, 3.0, 5.0, 7.5, 10.0];
+    let (mut last_v, mut last_r) = (base.authority[v], base.authority[r]);
+    let mut lateral = Vec::new();
+    for c in cants {
+        let a = set("quad_lift_cruise.toml", Some(-c));
         check_zonotope(&a);
         let n = normalised(&a, &base);
-        eprintln!("cant {cant:+}: authority {:?}; normalised {:?}", a.authority, n);
-        // Figure 22: lateral acceleration appears and grows with |cant| (> 0.05 m/s² already).
-        assert!(a.authority[v] > 0.05 && a.authority[v] > last_v, "cant {cant}: lateral {} (previous {last_v})", a.authority[v]);
-        // Figure 21: yaw authority grows with |cant| (anhedral, for this spin layout).
-        assert!(a.authority[r] > last_r * 1.01, "cant {cant}: yaw {} (previous {last_r})", a.authority[r]);
+        eprintln!("cant {:+5.1}: lateral {:.4} m/s², yaw {:.4} rad/s² (x{:.3})", -c, a.authority[v], a.authority[r], n[r].unwrap());
+        // Strict growth, by more than 1 % per step: the smallest step (1° at 1°..3°) adds
+        // ~17 % of lateral and ~10 % of yaw authority; round-off is ~1e-12.
+        assert!(a.authority[v] > last_v * 1.01 && a.authority[v] > 0.05, "dihedral {c}: lateral {} after {last_v}", a.authority[v]);
+        assert!(a.authority[r] > last_r * 1.01, "dihedral {c}: yaw {} after {last_r}", a.authority[r]);
         assert!(n[r].unwrap() > 1.0);
         last_v = a.authority[v];
         last_r = a.authority[r];
+        lateral.push(a.authority[v]);
     }
+    // Figure 21's -10° case: several times the uncanted yaw authority.
+    assert!(last_r > 2.0 * base.authority[r], "dihedral 10: yaw {last_r} vs {}", base.authority[r]);
+    let mut yaw_out = Vec::new();
+    for (k, c) in cants.iter().enumerate() {
+        let a = set("quad_lift_cruise.toml", Some(*c));
+        eprintln!("cant {:+5.1}: lateral {:.4} m/s², yaw {:.4} rad/s²", c, a.authority[v], a.authority[r]);
+        // Mirror image of the dihedral case: the same lateral authority to round-off.
+        assert!((a.authority[v] - lateral[k]).abs() <= 1e-9 * lateral[k], "cant ±{c}: lateral {} vs {}", a.authority[v], lateral[k]);
+        yaw_out.push(a.authority[r]);
+    }
+    // Outboard: the yaw authority falls at once (by > 20 % at +1°) and stays low through +5°:
+    // the differential-thrust yaw moment per unit thrust, kq/kt − x·sin(cant), vanishes at
+    // +3.1° (arm x = 0.62 m, kq/kt = 0.034 m); what is left, ~0.50 rad/s², is the roll
+    // moment's yaw acceleration through Ixz. Beyond, the tilt term
+    // dominates and the authority grows past the uncanted one.
+    let low = 0.8 * base.authority[r];
+    assert!(yaw_out[..4].iter().all(|y| *y < low), "outboard yaw {yaw_out:?} vs uncanted {}", base.authority[r]);
+    assert!(yaw_out[3] < yaw_out[4] && yaw_out[4] < yaw_out[5] && yaw_out[5] > base.authority[r], "outboard yaw {yaw_out:?}");
 }
 
 #[test]

@@ -328,7 +328,12 @@ fn quad_lift_cruise_power_bucket() {
     let Some(ac) = load("quad_lift_cruise.toml") else { return };
     let env = Environment::default();
     let vtop = ac.description.envelope.max_speed();
-    let speeds: Vec<f64> = (0..=(vtop as usize)).map(|v| v as f64).chain([vtop]).collect();
+    let mut speeds: Vec<f64> = (0..=(vtop as usize)).map(|v| v as f64).collect();
+    // The top speed once (30 m/s is on the 1 m/s grid: a second trim there, continued from
+    // the first, differs from it by round-off and made the monotonicity check flaky).
+    if speeds.last() != Some(&vtop) {
+        speeds.push(vtop);
+    }
     let results = trim_sweep(&ac, &speeds, &FlightCondition::level(0.0), &env, &TrimOptions::default());
     let power: Vec<(f64, f64)> = speeds
         .iter()
