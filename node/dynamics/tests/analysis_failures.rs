@@ -1,6 +1,7 @@
 //! Failure cases (paper sections 6 and 10): the quadrotor cannot survive any single
 //! failure (yaw cannot be balanced with 3 rotors at level attitude); the 12-rotor
-//! Lift+Cruise survives every one-engine-inoperative case in hover, with T_max/T₀ > 1.
+//! Lift+Cruise survives every one-engine-inoperative case in hover, with T_max/T₀ > 1, and
+//! mirror-image cases of the mirror-symmetric aircraft give the same ratios.
 
 use std::time::Instant;
 
@@ -52,4 +53,35 @@ fn lift_cruise_survives_every_oei_case() {
         assert!(r.thrust_ratio <= last + 1e-12);
         last = r.thrust_ratio;
     }
+}
+
+/// The Lift+Cruise is mirror-symmetric (rotor 2k the mirror of rotor 2k − 1 in y, with the
+/// opposite spin; CG and inertia in the symmetry plane), so a failure and its mirror image
+/// are the same problem with roll and yaw reversed: the same optimal T_max/T₀, Q_max/Q₀,
+/// P_max/P₀. Tolerance 1e-5 relative: the minimax optimum (kernel search, then the SQP's
+/// exact epigraph form) converges to ~1e-7 here; before that polish the smooth maximum left
+/// mirror cases up to 4e-4 apart, and a free pusher (whose reaction torque has one sign)
+/// up to 1.5 %.
+#[test]
+fn lift_cruise_mirror_failures_agree() {
+    let ac = load("lift_cruise.toml");
+    let a = failures(&ac, &FlightCondition::level(0.0), &Environment::default(), 1, &options()).unwrap();
+    let rest = vec![0.0; ac.effectors.len()];
+    let position = |r: usize| ac.pose(ac.rotors[r], &rest).position;
+    let mut pairs = 0;
+    for c in &a.cases {
+        let p = position(c.failed[0]);
+        let Some(m) = a.cases.iter().find(|m| {
+            let q = position(m.failed[0]);
+            (q.x - p.x).abs() < 1e-9 && (q.y + p.y).abs() < 1e-9 && (q.z - p.z).abs() < 1e-9 && m.failed != c.failed
+        }) else {
+            panic!("{:?} has no mirror rotor", c.failed_names)
+        };
+        let (x, y) = (c.outcome.as_ref().unwrap(), m.outcome.as_ref().unwrap());
+        for (what, u, v) in [("T", x.thrust_ratio, y.thrust_ratio), ("Q", x.torque_ratio, y.torque_ratio), ("P", x.power_ratio, y.power_ratio)] {
+            assert!((u - v).abs() <= 1e-5 * u, "{what}: {:?} {u:.9} vs mirror {:?} {v:.9}", c.failed_names, m.failed_names);
+        }
+        pairs += 1;
+    }
+    assert_eq!(pairs, 12, "every case has its mirror");
 }

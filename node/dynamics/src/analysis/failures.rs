@@ -4,13 +4,20 @@
 //! T_max/T₀, Q_max/Q₀, P_max/P₀ against all engines operative (AEO, optimised the same way).
 //! Cases are sorted by severity, worst first: the untrimmable ones (with the reason and the
 //! effectors at their limits), then by decreasing T_max/T₀.
+//!
+//! The redistribution is among the lifting rotors (the paper's Figure 16: "the 10 operating
+//! propellers"), and the ratios are their maxima. The other rotors (a pusher) keep their
+//! speed of the standard trim at the condition (0 in hover): a rotor's reaction torque has
+//! one sign, so a pusher left free served as a roll effector for one side's failures and not
+//! for the mirror image's, and its torque became Q_max (on the Lift+Cruise, T_max/T₀ 1.354
+//! for rotor 2 out against 1.375 for rotor 1).
 
 use glam::DVec3;
 
 use super::optimal_trim::{optimal_trim, OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 use crate::dynamics::Environment;
 use crate::model::{Aircraft, ElementModel};
-use crate::trim::FlightCondition;
+use crate::trim::{trim, FlightCondition};
 
 /// A rotor counts as lifting when its thrust axis points within this cosine of body up
 /// (45°); the pusher is not a candidate for the failure cases.
@@ -92,8 +99,9 @@ pub fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {
     out
 }
 
-fn case(o: OptimalTrim, nominal: Option<&CaseResult>) -> CaseResult {
-    let r = &o.trim.rotors;
+/// The maxima over the lifting rotors `lifting` (rotor indices).
+fn case(o: OptimalTrim, nominal: Option<&CaseResult>, lifting: &[usize]) -> CaseResult {
+    let r: Vec<_> = lifting.iter().map(|&i| o.trim.rotors[i]).collect();
     let max_thrust_n = r.iter().map(|x| x.thrust_n).fold(f64::NEG_INFINITY, f64::max);
     let max_torque_nm = r.iter().map(|x| x.torque_nm.abs()).fold(f64::NEG_INFINITY, f64::max);
     let max_power_w = r.iter().map(|x| x.power_w).fold(f64::NEG_INFINITY, f64::max);
@@ -103,7 +111,8 @@ fn case(o: OptimalTrim, nominal: Option<&CaseResult>) -> CaseResult {
 
 /// Every combination of exactly `engines_out` failed lifting rotors at `condition`.
 /// `options` sets the criterion (usually [`super::optimal_trim::Criterion::MaxThrust`]) and
-/// search; its fixed effectors are extended by the failed rotors' speeds at 0.
+/// search; its fixed effectors are extended by the other rotors' speeds of the standard trim
+/// (module doc) and by the failed rotors' speeds at 0.
 pub fn failures(
     ac: &Aircraft,
     condition: &FlightCondition,
@@ -118,7 +127,21 @@ pub fn failures(
     if engines_out > lifting.len() {
         return Err(FailureError::TooMany { n: engines_out, available: lifting.len() });
     }
-    let nominal = case(optimal_trim(ac, condition, env, options).map_err(FailureError::Nominal)?, None);
+    let lifting_rotors: Vec<usize> = lifting.iter().map(|l| l.0).collect();
+    let mut options = options.clone();
+    if let Ok(t) = trim(ac, condition, env, &options.trim) {
+        for (r, &e) in ac.rotors.iter().enumerate() {
+            if let ElementModel::Rotor(b) = &ac.elements[e].model {
+                if let Some(s) = b.speed.filter(|_| !lifting_rotors.contains(&r)) {
+                    if !options.trim.fixed_effectors.iter().any(|f| f.0 == s) {
+                        options.trim.fixed_effectors.push((s, t.effectors[s]));
+                    }
+                }
+            }
+        }
+    }
+    let options = &options;
+    let nominal = case(optimal_trim(ac, condition, env, options).map_err(FailureError::Nominal)?, None, &lifting_rotors);
     let names: Vec<String> = ac.rotor_names().map(String::from).collect();
     let mut cases = Vec::new();
     for combo in combinations(lifting.len(), engines_out) {
@@ -127,7 +150,7 @@ pub fn failures(
             o.trim.fixed_effectors.push((lifting[c].1, 0.0));
         }
         let failed: Vec<usize> = combo.iter().map(|&c| lifting[c].0).collect();
-        let outcome = optimal_trim(ac, condition, env, &o).map(|t| case(t, Some(&nominal))).map_err(|e| e.to_string());
+        let outcome = optimal_trim(ac, condition, env, &o).map(|t| case(t, Some(&nominal), &lifting_rotors)).map_err(|e| e.to_string());
         cases.push(FailureCase { failed_names: failed.iter().map(|&r| names[r].clone()).collect(), failed, outcome });
     }
     cases.sort_by(|a, b| match (&a.outcome, &b.outcome) {

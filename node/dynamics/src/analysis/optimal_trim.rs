@@ -29,7 +29,11 @@
 //! [`crate::trim`], the trims of the file's mixer strategies (hover, airplane, both) that
 //! this search space can represent, and trims nearest random references. The best local
 //! optimum wins. Because every start is a trim of the space and the search only accepts
-//! improvements, the result is never worse than any of them.
+//! improvements, the result is never worse than any of them. The starts run best first,
+//! duplicates once (in hover every strategy finds the same trim), and a start that is
+//! more than 10 % above the best optimum so far and closing the gap too slowly to catch up
+//! is abandoned (`PRUNE_*`: on the 17-effector Lift+Cruise the hover-mixer start in
+//! cruise took half of all evaluations to reach a local optimum 50 % above the best).
 //!
 //! # Reference optimiser ([`Method::Sqp`])
 //! A general SQP (see [`super::sqp`]) whose quadratic subproblems are solved by the
@@ -248,7 +252,8 @@ pub(crate) fn null_space(a: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
     let rows = k.max(n);
     let mut padded = DMatrix::zeros(rows, n);
     padded.rows_mut(0, k).copy_from(a);
-    let Some(s) = svd(padded) else { return DMatrix::zeros(n, 0) };
+    // Only V is needed: skipping U saves a third of the decomposition.
+    let Some(s) = SVD::try_new(padded, false, true, 1e-15, 10_000) else { return DMatrix::zeros(n, 0) };
     let eps = 1e-10 * s.singular_values.max().max(f64::MIN_POSITIVE);
     let rank = s.singular_values.iter().filter(|v| **v > eps).count();
     let Some(v_t) = s.v_t.as_ref() else { return DMatrix::zeros(n, 0) };
@@ -288,6 +293,10 @@ impl Rng {
 
 /// Central-difference step, scaled units (as the trim's; see `trim::solver`).
 const FD_STEP: f64 = 1e-6;
+/// Forward-difference step: near the optimum of h·|f''| + ε·|f|/h (ε = 2.2e-16).
+const FD_STEP_FORWARD: f64 = 3e-8;
+/// Starts closer than this in every scaled unknown are one start.
+const DUPLICATE_START: f64 = 1e-9;
 /// A limit is active within this distance (scaled units).
 const ACTIVE_TOL: f64 = 1e-9;
 /// Feasibility slack on the limits (scaled units).
@@ -332,40 +341,53 @@ impl<'s, 'a> Local<'s, 'a> {
         }
     }
 
-    /// J (n_eq × n) and the gradient of the criterion (exponent k), by central differences.
-    pub fn derivatives(&mut self, z: &[f64], k: f64) -> Option<(DMatrix<f64>, Vec<f64>)> {
+    /// J (n_eq × n) and the gradient of the criterion (exponent k) by finite differences:
+    /// central (2n evaluations, error O(h²)), or forward (n evaluations, error O(h·f'')
+    /// ≈ 3e-8 of the curvature: enough for the Newton corrections of [`Self::restore`],
+    /// whose result the tube check verifies; the search's directions stay central: with
+    /// forward ones the flat power landscape led some starts to other local optima).
+    /// One-sided towards the feasible side at a limit. Leaves self.f = F(z).
+    pub fn derivatives(&mut self, z: &[f64], k: f64, central: bool) -> Option<(DMatrix<f64>, Vec<f64>)> {
         let n = z.len();
         let m = self.space.n_eq;
-        let f0 = self.f.clone();
         let v0 = self.eval(z, k)?;
         let f_center = self.f.clone();
         let mut jac = DMatrix::zeros(m, n);
         let mut g = vec![0.0; n];
         let mut zt = z.to_vec();
+        let mut fp = vec![0.0; m];
         for j in 0..n {
-            let (up, down) = self.fd_steps(&mut zt, j);
-            let (fp, vp) = if up > 0.0 {
+            let (mut up, mut down) = self.fd_steps(&mut zt, j);
+            if !central && up > 0.0 {
+                down = 0.0;
+                up = FD_STEP_FORWARD;
+            } else if !central {
+                up = 0.0;
+                down = FD_STEP_FORWARD;
+            }
+            let vp = if up > 0.0 {
                 zt[j] = z[j] + up;
                 let v = self.eval(&zt, k)?;
-                (self.f.clone(), v)
+                fp.copy_from_slice(&self.f);
+                v
             } else {
-                (f_center.clone(), v0)
+                fp.copy_from_slice(&f_center);
+                v0
             };
-            let (fm, vm) = if down > 0.0 {
+            let vm = if down > 0.0 {
                 zt[j] = z[j] - down;
-                let v = self.eval(&zt, k)?;
-                (self.f.clone(), v)
+                self.eval(&zt, k)?
             } else {
-                (f_center.clone(), v0)
+                self.f.copy_from_slice(&f_center);
+                v0
             };
             zt[j] = z[j];
             for i in 0..m {
-                jac[(i, j)] = (fp[i] - fm[i]) / (up + down);
+                jac[(i, j)] = (fp[i] - self.f[i]) / (up + down);
             }
             g[j] = (vp - vm) / (up + down);
         }
-        let _ = f0;
-        self.eval(z, k)?;
+        self.f.copy_from_slice(&f_center);
         Some((jac, g))
     }
 
@@ -392,7 +414,7 @@ impl<'s, 'a> Local<'s, 'a> {
             if r <= p {
                 return Some(r);
             }
-            let (jac, _) = self.derivatives(z, f64::INFINITY)?;
+            let (jac, _) = self.derivatives(z, f64::INFINITY, false)?;
             let active = self.active(z);
             let c = correction(&jac, &self.space.limits, &active, z.len());
             let fv = DVector::from_column_slice(&self.f);
@@ -422,7 +444,7 @@ impl<'s, 'a> Local<'s, 'a> {
 
 /// C = N_A (J N_A)⁺: the minimum-norm correction −C·F that zeroes the linearised residual
 /// without moving the active limits.
-fn correction(jac: &DMatrix<f64>, limits: &[super::space::Limit], active: &[(usize, f64)], n: usize) -> DMatrix<f64> {
+pub(crate) fn correction(jac: &DMatrix<f64>, limits: &[super::space::Limit], active: &[(usize, f64)], n: usize) -> DMatrix<f64> {
     let ga = DMatrix::from_fn(active.len(), n, |r, j| limits[active[r].0].row[j]);
     let na = null_space(&ga, n);
     if na.ncols() == 0 {
@@ -452,7 +474,18 @@ pub(crate) struct LocalResult {
     pub iterations: usize,
 }
 
-fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: usize) -> Option<LocalResult> {
+/// A start is abandoned (multi-start pruning) when, at a check every `PRUNE_EVERY`
+/// iterations, its exact criterion is more than `PRUNE_MARGIN` (relative) above the best
+/// optimum of the earlier starts and the decrease since the last check, kept up, would
+/// need more than `PRUNE_HORIZON` checks to close the gap. Descent slows down near an
+/// optimum, so the linear extrapolation is optimistic: a start is dropped only when it
+/// could not plausibly catch up. The result stays a trim within p (no worse than its start).
+const PRUNE_EVERY: usize = 10;
+const PRUNE_MARGIN: f64 = 0.1;
+const PRUNE_HORIZON: f64 = 10.0;
+
+/// `bound`: the best (exact, normalised) optimum of the earlier starts, for pruning.
+fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: usize, bound: Option<f64>) -> Option<LocalResult> {
     let smooth = local.terms.smooth();
     let stages: Vec<Stage> = if smooth {
         vec![
@@ -468,14 +501,23 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
     };
     let mut z = z0.to_vec();
     let mut iterations = 0;
-    for stage in &stages {
+    let mut last_check = local.eval(z0, f64::INFINITY)?;
+    'search: for stage in &stages {
         let mut h = stage.h0;
         let mut stalls = 0;
         for _ in 0..max_iterations {
             iterations += 1;
+            if let Some(b) = bound.filter(|_| iterations % PRUNE_EVERY == 0) {
+                let v = local.eval(&z, f64::INFINITY)?;
+                let gap = v - b;
+                if gap > PRUNE_MARGIN * b.abs() && (last_check - v) * PRUNE_HORIZON < gap {
+                    break 'search;
+                }
+                last_check = v;
+            }
             local.restore(&mut z, stage.p, 8)?;
             let phi0 = local.eval(&z, stage.k)?;
-            let (jac, g) = local.derivatives(&z, stage.k)?;
+            let (jac, g) = local.derivatives(&z, stage.k, true)?;
             let active = local.active(&z);
             let (dir, basis, active) = descent(&jac, &g, &local.space.limits, active, z.len());
             let corr = correction(&jac, &local.space.limits, &active, z.len());
@@ -773,9 +815,10 @@ pub fn optimal_trim(
     let mut local = Local::new(&mut space, terms);
     let mut buf = Vec::new();
     let minimum_norm_value = local.terms.physical(local.terms.value(&starts[0].rotors, f64::INFINITY, &mut buf));
-    let mut best: Option<(Vec<f64>, f64)> = None;
-    let mut iterations = 0;
-    let mut used = 0;
+    // The starts as points of the space, inside the tube, best first (a good bound early
+    // lets the pruning drop hopeless starts), without duplicates (strategies that reach
+    // the same trim: all of them in hover).
+    let mut prepared: Vec<(Vec<f64>, f64)> = Vec::new();
     for s in &starts {
         let Some(mut z0) = local.space.from_result(s) else { continue };
         if local.space.violation(&z0) > 1e-9 {
@@ -784,18 +827,30 @@ pub fn optimal_trim(
         if local.restore(&mut z0, p, 8).is_none_or(|r| r > p) {
             continue;
         }
+        let Some(v0) = local.eval(&z0, f64::INFINITY) else { continue };
+        if prepared.iter().any(|(z, _)| z.iter().zip(&z0).all(|(a, b)| (a - b).abs() <= DUPLICATE_START)) {
+            continue;
+        }
+        prepared.push((z0, v0));
+    }
+    prepared.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    let mut iterations = 0;
+    let mut used = 0;
+    for (z0, _) in &prepared {
         used += 1;
+        let evaluations_before = local.space.evaluations;
         let r = match opts.method {
-            Method::Kernel => kernel_search(&mut local, &z0, p, opts.max_iterations),
-            Method::Sqp => super::sqp::sqp(&mut local, &z0, p, opts.max_iterations),
+            Method::Kernel => kernel_search(&mut local, z0, p, opts.max_iterations, best.as_ref().map(|b| b.1)),
+            Method::Sqp => super::sqp::sqp(&mut local, z0, p, opts.max_iterations, false),
         };
         let Some(r) = r else { continue };
         iterations += r.iterations;
         let Some(v) = local.eval(&r.z, f64::INFINITY) else { continue };
         if std::env::var_os("VTOL_DEBUG_OPTIMAL").is_some() {
-            let v0 = local.eval(&z0, f64::INFINITY).unwrap_or(f64::NAN);
+            let v0 = local.eval(z0, f64::INFINITY).unwrap_or(f64::NAN);
             let _ = local.eval(&r.z, f64::INFINITY);
-            eprintln!("start {:.9} -> {:.9} (res {:.1e}, viol {:.1e}, {} it)", v0, v, norm(&local.f), local.space.violation(&r.z), r.iterations);
+            eprintln!("start {:.9} -> {:.9} (res {:.1e}, viol {:.1e}, {} it, {} evaluations)", v0, v, norm(&local.f), local.space.violation(&r.z), r.iterations, local.space.evaluations - evaluations_before);
         }
         if norm(&local.f) > p || local.space.violation(&r.z) > 1e-9 {
             continue;
@@ -804,9 +859,23 @@ pub fn optimal_trim(
             best = Some((r.z, v));
         }
     }
-    let Some((z, v)) = best else {
+    let Some((mut z, mut v)) = best else {
         return Err(OptimalTrimError::Lost { speed_m_s: condition.airspeed_m_s, method: opts.method, residual: norm(&local.f), tolerance: p });
     };
+    if opts.method == Method::Kernel && !local.terms.smooth() {
+        // Last funnel stage for the max criteria: the smooth maximum's minimiser is within
+        // ~ln(n)/k of the true minimax one, a fuzz in which mirror-image problems ended on
+        // different points (0.06 % apart). The SQP's exact epigraph form, started at the
+        // kernel optimum, converges onto the minimax point; kept only if better.
+        if let Some(r) = super::sqp::sqp(&mut local, &z, p, opts.max_iterations, true) {
+            iterations += r.iterations;
+            if let Some(vs) = local.eval(&r.z, f64::INFINITY) {
+                if vs < v && norm(&local.f) <= p && local.space.violation(&r.z) <= 1e-9 {
+                    (z, v) = (r.z, vs);
+                }
+            }
+        }
+    }
     local.eval(&z, f64::INFINITY);
     let residual_norm = norm(&local.f);
     let value = local.terms.physical(v);

@@ -18,7 +18,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;
 
-use super::optimal_trim::{components, norm, Local, LocalResult};
+use super::optimal_trim::{components, correction, norm, Local, LocalResult};
 
 /// Components c_{k,i}/s_k of every term and their gradients (FD, the same evaluations as J).
 struct Linearization {
@@ -222,7 +222,10 @@ fn lagrangian_gradient(lin: &Linearization, lambda: &[f64], mu: &[f64], n: usize
     g
 }
 
-pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize) -> Option<LocalResult> {
+/// `second_order`: try a second-order correction of rejected steps (the kernel method's
+/// minimax polish uses it; the reference optimiser [`super::optimal_trim::Method::Sqp`] runs
+/// without, as it always has).
+pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, second_order: bool) -> Option<LocalResult> {
     let n = z0.len();
     let mut z = z0.to_vec();
     let mut h = DMatrix::<f64>::identity(n, n);
@@ -273,7 +276,25 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize) 
             continue;
         };
         let ared = m0 - merit(local, &lin_n, rho);
-        let ratio = ared / pred;
+        let mut ratio = ared / pred;
+        let (mut zn, mut lin_n, mut step) = (zn, lin_n, step);
+        if ratio < 0.1 && second_order {
+            // Second-order correction (Nocedal & Wright §18.3, the Maratos effect): the
+            // step's own residual, removed by a minimum-norm correction with the current
+            // J and active limits, then the same acceptance test.
+            let c = correction(&lin.jac, &local.space.limits, &local.active(&z), n);
+            let dz = &c * nalgebra::DVector::from_column_slice(&lin_n.f);
+            let zs: Vec<f64> = zn.iter().zip(dz.iter()).map(|(a, b)| a - b).collect();
+            if local.space.violation(&zs) <= 1e-9 {
+                if let Some(lin_s) = linearize(local, &zs) {
+                    let r = (m0 - merit(local, &lin_s, rho)) / pred;
+                    if r >= 0.1 {
+                        step = zs.iter().zip(&z).map(|(a, b)| a - b).collect();
+                        (zn, lin_n, ratio) = (zs, lin_s, r);
+                    }
+                }
+            }
+        }
         if ratio >= 0.1 {
             // Damped BFGS on the Lagrangian with this subproblem's multipliers.
             let g_old = lagrangian_gradient(&lin, &qp.lambda_eq, &qp.mu, n);
