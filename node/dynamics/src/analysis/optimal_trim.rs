@@ -24,6 +24,11 @@
 //! gradient stages use the p-norm (Σ cᵢᵏ)^(1/k), which tends to the maximum as k grows
 //! (k = 8, 32, 128, 512 through the funnel; (Σ cᵢᵏ)^(1/k) exceeds max cᵢ by at most
 //! n^(1/k) − 1, 0.5 % for 12 rotors at k = 512). The reported value is the exact maximum.
+//! The funnel's last stage for them is the reference SQP's exact epigraph form, started at
+//! the best kernel optimum (with second-order corrections): the smooth maximum's minimiser
+//! lies within ~ln(n)/k of the minimax one, a fuzz that left mirror-image failure cases of a
+//! symmetric aircraft up to 4e-4 apart; the SQP converges onto the minimax point in 5-15
+//! iterations from there.
 //!
 //! Multi-start (the paper's "optional number of multi-starts"): the minimum-norm trim of
 //! [`crate::trim`], the trims of the file's mixer strategies (hover, airplane, both) that
