@@ -22,13 +22,14 @@
 //!
 //! The max criteria are not differentiable where two rotors share the maximum: the
 //! gradient stages use the p-norm (Σ cᵢᵏ)^(1/k), which tends to the maximum as k grows
-//! (k = 8, 32, 128, 512 through the funnel; (Σ cᵢᵏ)^(1/k) exceeds max cᵢ by at most
-//! n^(1/k) − 1, 0.5 % for 12 rotors at k = 512). The reported value is the exact maximum.
-//! The funnel's last stage for them is the reference SQP's exact epigraph form, started at
-//! the best kernel optimum (with second-order corrections): the smooth maximum's minimiser
-//! lies within ~ln(n)/k of the minimax one, a fuzz that left mirror-image failure cases of a
-//! symmetric aircraft up to 4e-4 apart; the SQP converges onto the minimax point in 5-15
-//! iterations from there.
+//! (k = 8, then 32; (Σ cᵢᵏ)^(1/k) exceeds max cᵢ by at most n^(1/k) − 1, 8 % for 12 rotors
+//! at k = 32). The reported value is the exact maximum. The funnel's last stage for them is
+//! the reference SQP's exact epigraph form, started at the best kernel optimum (with
+//! second-order corrections): the smooth maximum's minimiser lies within ~ln(n)/k of the
+//! minimax one. Sharper smoothing (k = 128, 512, as before) left mirror-image failure cases
+//! of a symmetric aircraft up to 4e-4 apart after 600 iterations; the SQP converges onto the
+//! minimax point in 5-15 iterations, to the same optimum from k = 32 as from k = 512 (the 12
+//! OEI cases of the Lift+Cruise to 7 digits) with a third of the evaluations.
 //!
 //! Multi-start (the paper's "optional number of multi-starts"): the minimum-norm trim of
 //! [`crate::trim`], the trims of the file's mixer strategies (hover, airplane, both) that
@@ -498,10 +499,11 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
             Stage { p: p_final, k: f64::INFINITY, h0: 0.01, h_min: 1e-7 },
         ]
     } else {
-        [8.0, 32.0, 128.0, 512.0]
+        // Two smoothing stages; the exact minimax SQP (in `optimal_trim`) is the last one.
+        [8.0, 32.0]
             .iter()
             .enumerate()
-            .map(|(i, &k)| Stage { p: if i < 3 { (1e2 * p_final).min(1e-4) } else { p_final }, k, h0: 0.05 / (1 << (2 * i)) as f64, h_min: 1e-4 / (1 << (2 * i)) as f64 })
+            .map(|(i, &k)| Stage { p: if i < 1 { (1e2 * p_final).min(1e-4) } else { p_final }, k, h0: 0.05 / (1 << (2 * i)) as f64, h_min: 1e-4 / (1 << (2 * i)) as f64 })
             .collect()
     };
     let mut z = z0.to_vec();
