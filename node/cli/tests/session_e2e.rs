@@ -167,6 +167,9 @@ fn rotor_failure_under_trc_stays_within_two_metres() {
     let d = f["max_distance_m"].as_f64().unwrap();
     assert!(d < 2.0 && h <= d, "{f}");
     assert!(r.stdout.contains("failure of lift_3"), "{}", describe(&r));
+    // The failure is the actuators bridge's to apply: nobody refuses it (the node leaves it
+    // to the bridge instead of counting it invalid).
+    assert_eq!(s["rejected_total"], 0, "{}", describe(&r));
     let _ = std::fs::remove_dir_all(&r.out);
 }
 

@@ -135,6 +135,8 @@ struct Node {
     control_rejected: RejectCounts,
     control_received: u64,
     control_accepted: u64,
+    /// Failure requests left to the external actuators (not accepted, not refused).
+    controls_for_actuators: u64,
     last_control_at: Option<Duration>,
     queue: ControlQueue,
     /// The SimControl messages of the queued requests (for their acknowledgement).
@@ -253,6 +255,7 @@ impl Node {
             control_rejected: RejectCounts::default(),
             control_received: 0,
             control_accepted: 0,
+            controls_for_actuators: 0,
             last_control_at: None,
             queue: ControlQueue::default(),
             pending_sources: Vec::new(),
@@ -557,6 +560,17 @@ impl Node {
 
     fn receive_control(&mut self, c: SimControl) -> Result<(), NodeError> {
         self.control_received += 1;
+        let failure = matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure));
+        if failure
+            && self.engine.ac.actuator_mode == ActuatorMode::External
+            && c.validate().is_ok()
+            && c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash).is_ok()
+        {
+            // DESIGN.md: failures are applied (and acknowledged) by whoever runs the
+            // actuators, here the actuators bridge: not this node's to accept or refuse.
+            self.controls_for_actuators += 1;
+            return Ok(());
+        }
         let verdict = c
             .validate()
             .and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash))
@@ -611,10 +625,6 @@ impl Node {
                 let i = c.effector_index as usize;
                 if i >= n {
                     return Err(RejectReason::CountAboveCapacity);
-                }
-                if self.engine.ac.actuator_mode == ActuatorMode::External {
-                    // DESIGN.md: failures are applied by whoever runs the actuators.
-                    return Err(RejectReason::InvalidValue);
                 }
                 if c.command() == Some(SimCommand::ClearFailure) {
                     Action::Failure(i, EffectorHealth::Healthy, None)
@@ -921,6 +931,7 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
         failsafe_entries: node.gate.failsafe_entries,
         resyncs: node.gate.resyncs,
         controls_accepted: node.control_accepted,
+        controls_for_actuators: node.controls_for_actuators,
         acks: node.acks,
         overruns: node.pacer.counters.overruns,
         skipped: node.pacer.counters.skipped,

@@ -41,6 +41,8 @@ pub struct Summary {
     pub failsafe_entries: u64,
     pub resyncs: u64,
     pub controls_accepted: u64,
+    /// Failure requests left to the external actuators bridge (it applies and acknowledges them).
+    pub controls_for_actuators: u64,
     pub acks: u64,
     pub overruns: u64,
     pub skipped: u64,
@@ -62,7 +64,7 @@ impl Summary {
             concat!(
                 "{{\"transport\":\"{}\",\"stop\":\"{}\",\"steps\":{},\"sim_time_s\":{:?},\"wall_s\":{:?},",
                 "\"states_published\":{},\"published\":{{{}}},\"state_digest\":\"{:016x}\",\"commands_received\":{},\"commands_accepted\":{},\"rejected\":{{{}}},",
-                "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"acks\":{},\"overruns\":{},",
+                "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"controls_for_actuators\":{},\"acks\":{},\"overruns\":{},",
                 "\"skipped\":{},\"stalls\":{},\"lateness_p50_s\":{:?},\"lateness_p99_s\":{:?},\"lateness_max_s\":{:?},",
                 "\"step_duration_max_s\":{:?},\"final_position_ned\":[{:?},{:?},{:?}]}}"
             ),
@@ -80,6 +82,7 @@ impl Summary {
             self.failsafe_entries,
             self.resyncs,
             self.controls_accepted,
+            self.controls_for_actuators,
             self.acks,
             self.overruns,
             self.skipped,
