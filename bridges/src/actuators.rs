@@ -585,12 +585,9 @@ pub fn run(
         Ok(())
     })();
     report.rejected = counters.rejected_total();
-    health.health.dropped = trim_in.dropped() + demand_in.dropped() + control_in.dropped();
-    health.update_counters(&counters);
-    health.set_state(if result.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
-    let final_health = health.publish_now(last_step.unwrap_or(0), last_time);
-    result?;
-    final_health?;
+    let dropped = trim_in.dropped() + demand_in.dropped() + control_in.dropped();
+    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_time);
+    finished?;
     Ok(report)
 }
 

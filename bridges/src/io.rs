@@ -296,6 +296,24 @@ impl HealthReporter {
         self.tick(step, time_s)
     }
 
+    /// The end of a bridge's run: the final counters (`dropped`: lost to full queues over
+    /// all inputs), state Stopping (or Error if the run failed), one last Health at once.
+    /// Returns the run's error first, else the final Health's.
+    pub fn finish(
+        &mut self,
+        run: Result<(), BridgeError>,
+        counters: &InputCounters,
+        dropped: u64,
+        step: u64,
+        time_s: f64,
+    ) -> Result<(), BridgeError> {
+        self.health.dropped = dropped;
+        self.update_counters(counters);
+        self.set_state(if run.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
+        let last = self.publish_now(step, time_s);
+        run.and(last)
+    }
+
     /// Publishes now.
     pub fn publish_now(&mut self, step: u64, time_s: f64) -> Result<(), BridgeError> {
         self.health.step = step;

@@ -33,6 +33,7 @@ pub mod monitor;
 pub mod pilot;
 pub mod recorder;
 pub mod session;
+pub mod testing;
 
 pub use context::{BridgeContext, LoadedAircraft};
 

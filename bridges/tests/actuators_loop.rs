@@ -5,15 +5,12 @@
 // Bus messages are large fixed-size structs: filling a default one field by field is clearer.
 #![allow(clippy::field_reassign_with_default)]
 
-use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::sync::atomic::Ordering;
+use std::time::Duration;
 
 use vtol_bridges::actuators::{run, ActuatorBank};
 use vtol_bridges::io::{Input, InputCounters, Output};
-use vtol_bridges::session::Session;
-use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
+use vtol_bridges::testing::{until, LoopFixture};
 use vtol_messages::{
     topics, EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, Health, ProcessState, RejectReason,
     SimCommand, SimControl, TrimPoint,
@@ -21,35 +18,19 @@ use vtol_messages::{
 
 #[test]
 fn lockstep_loop_steps_the_bank_applies_failures_and_acks() {
-    let aircraft = Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
-    let text = format!(
-        "name = \"actuators-loop-test\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
-         [pilot]\nscript = \"unused.toml\"\n",
-        aircraft.display().to_string()
-    );
-    let session = Session::parse(&text, Path::new("/tmp/actuators-loop-test.toml")).unwrap();
-    let ctx = vtol_bridges::launch::context(&session, "actuators", &[], &[]).unwrap();
-    let loaded = ctx.load_aircraft().unwrap();
-    let ac = &loaded.aircraft;
+    let fx = LoopFixture::new("actuators", "actuators-loop-test", "");
+    let (ac, bus, s, hash) = (&fx.loaded.aircraft, &fx.bus, &fx.ctx.session, fx.hash());
     let n = ac.n_effectors();
-    let hash = loaded.hash;
-    let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
-    let s = &ctx.session;
-    let mut health_in: Input<Health> = Input::new(&bus, &topics::health(s), hash).unwrap();
-    let mut command_in: Input<EffectorCommand> = Input::new(&bus, &topics::effector_command(s), hash).unwrap();
-    let mut status_in: Input<EffectorStatus> = Input::new(&bus, &topics::effector_status(s), hash).unwrap();
-    let mut ack_in: Input<SimControl> = Input::new(&bus, &topics::sim_control_ack(s), hash).unwrap();
-    let mut trim_pub: Output<TrimPoint> = Output::new(&bus, &topics::trim_point(s), hash).unwrap();
-    let mut demand_pub: Output<EffectorDemand> = Output::new(&bus, &topics::effector_demand(s), hash).unwrap();
-    let mut control_pub: Output<SimControl> = Output::new(&bus, &topics::sim_control(s), hash).unwrap();
+    let mut health_in: Input<Health> = Input::new(bus, &topics::health(s), hash).unwrap();
+    let mut command_in: Input<EffectorCommand> = Input::new(bus, &topics::effector_command(s), hash).unwrap();
+    let mut status_in: Input<EffectorStatus> = Input::new(bus, &topics::effector_status(s), hash).unwrap();
+    let mut ack_in: Input<SimControl> = Input::new(bus, &topics::sim_control_ack(s), hash).unwrap();
+    let mut trim_pub: Output<TrimPoint> = Output::new(bus, &topics::trim_point(s), hash).unwrap();
+    let mut demand_pub: Output<EffectorDemand> = Output::new(bus, &topics::effector_demand(s), hash).unwrap();
+    let mut control_pub: Output<SimControl> = Output::new(bus, &topics::sim_control(s), hash).unwrap();
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let handle = {
-        let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
-        std::thread::spawn(move || run(&ctx, &file, &stop))
-    };
+    let (stop, handle) = fx.spawn(run);
     let mut c = InputCounters::default();
-    let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
     let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("actuators health");
     assert_eq!(h.state, ProcessState::Starting.code());
 
@@ -75,7 +56,7 @@ fn lockstep_loop_steps_the_bank_applies_failures_and_acks() {
     control_pub.publish(&mut bad, 0, 0.0).unwrap();
     std::thread::sleep(Duration::from_millis(50));
 
-    let dt = ctx.dt_s;
+    let dt = fx.ctx.dt_s;
     let mut bank = ActuatorBank::new(ac, &trim_values).unwrap();
     let demand_of = |k: u64| -> Vec<f64> {
         ac.effectors.iter().map(|e| if k == 1 { e.max * 1.5 } else { e.min + 0.8 * (e.max - e.min) }).collect()

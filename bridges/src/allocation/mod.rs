@@ -331,12 +331,9 @@ pub fn run(
         Ok(())
     })();
     report.rejected = counters.rejected_total();
-    health.health.dropped = trim_in.dropped() + demand_in.dropped() + status_in.dropped();
-    health.update_counters(&counters);
-    health.set_state(if result.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
-    let final_health = health.publish_now(last_step.unwrap_or(0), last_time);
-    result?;
-    final_health?;
+    let dropped = trim_in.dropped() + demand_in.dropped() + status_in.dropped();
+    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_time);
+    finished?;
     Ok(report)
 }
 
@@ -368,11 +365,8 @@ pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::Arc;
-    use vtol_dynamics::dynamics::Environment;
+    use crate::testing::{until, LoopFixture};
     use vtol_dynamics::state::RigidBody;
-    use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
-    use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
     use vtol_messages::{EffectorHealth, Health};
 
     fn trim_message(t: &vtol_dynamics::trim::TrimResult) -> TrimPoint {
@@ -407,39 +401,22 @@ mod tests {
     /// 0..3, the wait for the status of step k−1, its timeout, a stale demand.
     #[test]
     fn lockstep_loop_waits_for_status_and_allocates() {
-        let aircraft = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
-        let text = format!(
-            "name = \"alloc-loop-test\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
-             [pilot]\nscript = \"unused.toml\"\n[allocation]\nstatus_wait_s = 0.3\n",
-            aircraft.display().to_string()
-        );
-        let session = crate::session::Session::parse(&text, std::path::Path::new("/tmp/alloc-loop-test.toml")).unwrap();
-        let ctx = crate::launch::context(&session, "allocation", &[], &[]).unwrap();
-        let loaded = ctx.load_aircraft().unwrap();
-        let ac = &loaded.aircraft;
-        let t = trim(ac, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
-        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
-        let s = &ctx.session;
-        let hash = loaded.hash;
-        let mut health_in: Input<Health> = Input::new(&bus, &topics::health(s), hash).unwrap();
-        let mut demand_out: Input<EffectorDemand> = Input::new(&bus, &topics::effector_demand(s), hash).unwrap();
-        let mut trim_pub: Output<TrimPoint> = Output::new(&bus, &topics::trim_point(s), hash).unwrap();
-        let mut cd_pub: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash).unwrap();
-        let mut st_pub: Output<EffectorStatus> = Output::new(&bus, &topics::effector_status(s), hash).unwrap();
+        let fx = LoopFixture::new("allocation", "alloc-loop-test", "[allocation]\nstatus_wait_s = 0.3\n");
+        let (ac, t, bus, s, hash) = (&fx.loaded.aircraft, &fx.hover, &fx.bus, &fx.ctx.session, fx.hash());
+        let mut health_in: Input<Health> = Input::new(bus, &topics::health(s), hash).unwrap();
+        let mut demand_out: Input<EffectorDemand> = Input::new(bus, &topics::effector_demand(s), hash).unwrap();
+        let mut trim_pub: Output<TrimPoint> = Output::new(bus, &topics::trim_point(s), hash).unwrap();
+        let mut cd_pub: Output<ControlDemand> = Output::new(bus, &topics::control_demand(s), hash).unwrap();
+        let mut st_pub: Output<EffectorStatus> = Output::new(bus, &topics::effector_status(s), hash).unwrap();
 
-        let stop = Arc::new(AtomicBool::new(false));
-        let handle = {
-            let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
-            std::thread::spawn(move || run(&ctx, &file, &stop))
-        };
+        let (stop, handle) = fx.spawn(run);
         let mut c = InputCounters::default();
-        let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
         // The bridge's first Health: its inputs exist.
         let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("allocation health");
         assert_eq!(h.state, ProcessState::Starting.code());
-        trim_pub.publish(&mut trim_message(&t), 0, 0.0).unwrap();
+        trim_pub.publish(&mut trim_message(t), 0, 0.0).unwrap();
 
-        let mut alloc = allocator_for_trim(ac, &trim_message(&t), &AllocationOptions::default()).unwrap();
+        let mut alloc = allocator_for_trim(ac, &trim_message(t), &AllocationOptions::default()).unwrap();
         let w0 = alloc.trim_wrench();
         let mut demand = |k: u64, dfz: f64| {
             let mut m = ControlDemand::default();

@@ -132,14 +132,10 @@ pub fn run(
 mod tests {
     use super::*;
     use crate::io::{Input, InputCounters, Output};
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::Arc;
-    use std::time::{Duration, Instant};
-    use vtol_messages::{topics, AircraftState, ControlDemand, PilotInput, ProcessState, TrimPoint};
-    use vtol_dynamics::dynamics::Environment;
-    use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions};
-    use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
-    use vtol_messages::Health;
+    use crate::testing::{until, LoopFixture};
+    use std::sync::atomic::Ordering;
+    use std::time::Duration;
+    use vtol_messages::{topics, AircraftState, ControlDemand, Health, PilotInput, ProcessState, TrimPoint};
 
     fn trim_message(t: &vtol_dynamics::trim::TrimResult, step: u64, reason: u32) -> TrimPoint {
         let mut m = crate::closed_loop::trim_point(t);
@@ -164,40 +160,23 @@ mod tests {
     /// skipped; a new trim point (a reset) makes a new design and restarts from its step.
     #[test]
     fn lockstep_loop_pairs_state_and_pilot_of_each_step() {
-        let aircraft = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
-        let text = format!(
-            "name = \"fcs-loop-test\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
-             [pilot]\nscript = \"unused.toml\"\n",
-            aircraft.display().to_string()
-        );
-        let session = crate::session::Session::parse(&text, std::path::Path::new("/tmp/fcs-loop-test.toml")).unwrap();
-        let ctx = crate::launch::context(&session, "fcs", &[], &[]).unwrap();
-        let loaded = ctx.load_aircraft().unwrap();
-        let ac = &loaded.aircraft;
-        let t = trim(ac, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
-        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
-        let s = &ctx.session;
-        let hash = loaded.hash;
-        let mut health_in: Input<Health> = Input::new(&bus, &topics::health(s), hash).unwrap();
-        let mut demand_in: Input<ControlDemand> = Input::new(&bus, &topics::control_demand(s), hash).unwrap();
-        let mut trim_pub: Output<TrimPoint> = Output::new(&bus, &topics::trim_point(s), hash).unwrap();
-        let mut state_pub: Output<AircraftState> = Output::new(&bus, &topics::aircraft_state(s), hash).unwrap();
-        let mut pilot_pub: Output<PilotInput> = Output::new(&bus, &topics::pilot_input(s), hash).unwrap();
+        let fx = LoopFixture::new("fcs", "fcs-loop-test", "");
+        let (ac, t, bus, s, hash, ctx) = (&fx.loaded.aircraft, &fx.hover, &fx.bus, &fx.ctx.session, fx.hash(), &fx.ctx);
+        let mut health_in: Input<Health> = Input::new(bus, &topics::health(s), hash).unwrap();
+        let mut demand_in: Input<ControlDemand> = Input::new(bus, &topics::control_demand(s), hash).unwrap();
+        let mut trim_pub: Output<TrimPoint> = Output::new(bus, &topics::trim_point(s), hash).unwrap();
+        let mut state_pub: Output<AircraftState> = Output::new(bus, &topics::aircraft_state(s), hash).unwrap();
+        let mut pilot_pub: Output<PilotInput> = Output::new(bus, &topics::pilot_input(s), hash).unwrap();
 
-        let stop = Arc::new(AtomicBool::new(false));
-        let handle = {
-            let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
-            std::thread::spawn(move || run(&ctx, &file, &stop))
-        };
+        let (stop, handle) = fx.spawn(run);
         let mut c = InputCounters::default();
-        let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
         let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("fcs health");
         assert_eq!(h.state, ProcessState::Starting.code());
-        let mut tp = trim_message(&t, 0, 0);
+        let mut tp = trim_message(t, 0, 0);
         trim_pub.publish(&mut tp, 0, 0.0).unwrap();
         let fcs = Fcs::from_trim_point(ac, &tp, &FcsOptions::default(), ctx.dt_s).unwrap();
         let f0 = fcs.design().trim_force;
-        let mut state = |k: u64| state_pub.publish(&mut state_message(&t), k, k as f64 * ctx.dt_s).unwrap();
+        let mut state = |k: u64| state_pub.publish(&mut state_message(t), k, k as f64 * ctx.dt_s).unwrap();
         let mut pilot = |k: u64| pilot_pub.publish(&mut centred(), k, k as f64 * ctx.dt_s).unwrap();
         let mut next = |c: &mut InputCounters| demand_in.wait_next_until(until(10.0), c).unwrap().expect("ControlDemand");
         let check = |d: &ControlDemand, k: u64| {
@@ -228,7 +207,7 @@ mod tests {
         state(4);
         check(&next(&mut c), 4);
         // A reset to step 10: a new design, the loop restarts there.
-        let mut tp = trim_message(&t, 10, 1);
+        let mut tp = trim_message(t, 10, 1);
         trim_pub.publish(&mut tp, 10, 0.01).unwrap();
         std::thread::sleep(Duration::from_millis(50));
         pilot(10);

@@ -227,12 +227,9 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
         Ok(())
     })();
     report.rejected = counters.rejected_total();
-    health.health.dropped = state_in.dropped() + trim_in.dropped();
-    health.update_counters(&counters);
-    health.set_state(if result.is_ok() { ProcessState::Stopping } else { ProcessState::Error });
-    let final_health = health.publish_now(last_step.unwrap_or(0), last_step.unwrap_or(0) as f64 * dt);
+    let dropped = state_in.dropped() + trim_in.dropped();
+    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_step.unwrap_or(0) as f64 * dt);
     drop(source);
-    result?;
-    final_health?;
+    finished?;
     Ok(report)
 }
