@@ -66,6 +66,14 @@ pub enum BridgeError {
         /// Why.
         why: String,
     },
+    /// A file could not be written (a recording).
+    #[error("cannot write {path}: {why}")]
+    Write {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
     /// The bus could not be joined or a port created.
     #[error("{process}: transport: {why}")]
     Transport {

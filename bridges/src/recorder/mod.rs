@@ -379,7 +379,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     let writer = std::thread::Builder::new()
         .name("recorder-writer".into())
         .spawn(move || write_loop(w, rx))
-        .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: format!("cannot start the writer thread: {e}") })?;
+        .map_err(|e| BridgeError::Write { path: path.display().to_string(), why: format!("cannot start the writer thread: {e}") })?;
 
     let kinds: Vec<MessageKind> = topics::ALL.iter().map(|&(_, k)| k).collect();
     let mut health = HealthReporter::new(&bus, ctx.pacing, &kinds)?;
@@ -440,7 +440,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     drop(sink);
     let written = writer
         .join()
-        .map_err(|_| BridgeError::Io { path: recording_path(session).display().to_string(), why: "the writer thread panicked".into() })??;
+        .map_err(|_| BridgeError::Write { path: recording_path(session).display().to_string(), why: "the writer thread panicked".into() })??;
     result?;
     let path = recording_path(session);
     let file_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);

@@ -61,7 +61,7 @@ pub struct RecordingWriter {
 }
 
 fn mcap_err(path: &Path, e: impl std::fmt::Display) -> BridgeError {
-    BridgeError::Io { path: path.display().to_string(), why: e.to_string() }
+    BridgeError::Write { path: path.display().to_string(), why: e.to_string() }
 }
 
 impl RecordingWriter {

@@ -364,12 +364,23 @@ pub fn run(a: &Args) -> Result<()> {
     // i.e. once all their subscriptions exist: the bus keeps no history, and a bridge that
     // subscribed after its upstream's first message would wait forever for it (the node
     // re-announces its state, but a bridge does not re-send what it already sent).
-    let wait_for = |mon: &mut Monitor, who: &[&str]| -> Result<()> {
+    // `dead()` names a process of the phase that stopped (so that a bridge failing at start,
+    // e.g. a recorder that cannot create its file, ends the wait at once with its error).
+    let wait_for = |mon: &mut Monitor, who: &[&str], dead: &mut dyn FnMut() -> Option<String>| -> Result<()> {
         let deadline = Instant::now() + Duration::from_secs_f64(f.supervision.connect_timeout_s);
         loop {
             let missing: Vec<String> = mon.missing().into_iter().filter(|n| who.contains(&n.as_str())).collect();
             if missing.is_empty() {
                 return Ok(());
+            }
+            if let Some(name) = dead() {
+                let log = out.join("logs").join(format!("{name}.log"));
+                let last = std::fs::read_to_string(&log).ok().and_then(|t| t.lines().last().map(str::to_string));
+                bail!(
+                    "{name} stopped during start-up: {} (log: {})",
+                    last.unwrap_or_else(|| "no output".into()),
+                    log.display()
+                );
             }
             if Instant::now() >= deadline {
                 bail!(
@@ -403,11 +414,27 @@ pub fn run(a: &Args) -> Result<()> {
             }
             let last = i + 1 == phases.len();
             if !last {
-                if let Err(e) = wait_for(&mut mon, phase) {
+                let waited = {
                     let a = all.as_ref().expect("started");
+                    let mut dead = || {
+                        a.handles.iter().find(|(n, h)| phase.contains(&n.as_str()) && h.is_finished()).map(|(n, _)| n.clone())
+                    };
+                    wait_for(&mut mon, phase, &mut dead)
+                };
+                if let Err(e) = waited {
+                    // Stop every thread; a thread's own error says more than its missing log.
+                    let a = all.take().expect("started");
                     a.stop.store(true, Ordering::SeqCst);
                     a.extra_stops.iter().for_each(|s| s.store(true, Ordering::SeqCst));
-                    return Err(e);
+                    let errors: Vec<String> = a
+                        .handles
+                        .into_iter()
+                        .filter_map(|(n, h)| match h.join() {
+                            Ok(Err(err)) => Some(format!("{n}: {err:#}")),
+                            _ => None,
+                        })
+                        .collect();
+                    return Err(if errors.is_empty() { e } else { anyhow!("{}", errors.join("; ")) });
                 }
             }
         }
@@ -446,7 +473,12 @@ pub fn run(a: &Args) -> Result<()> {
             if i + 1 == phases.len() {
                 break;
             }
-            if let Err(e) = wait_for(&mut mon, phase) {
+            let mut dead = || {
+                // Not `poll`: its events (starts, with the pids) are reported by `supervise`.
+                s.check();
+                phase.iter().find(|n| !s.is_running(n)).map(|n| n.to_string())
+            };
+            if let Err(e) = wait_for(&mut mon, phase, &mut dead) {
                 for ev in s.poll() {
                     println!("{ev:?}");
                 }

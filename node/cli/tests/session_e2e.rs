@@ -310,3 +310,24 @@ fn recorded_default_session_holds_exactly_what_every_process_published() {
     assert_eq!(state["last"]["f"]["position_ned"], Value::Array(last));
     let _ = std::fs::remove_dir_all(&r.out);
 }
+
+/// A recording that cannot be created (under /proc, refused even to root) ends the session
+/// at start-up with the recorder's own error, over a real bus and in-process; before the fix
+/// the launcher waited the whole connect timeout (60 s) for the dead recorder's Health.
+/// Bounded to 40 s: a hang fails the test (the bound is not a timing measurement).
+#[test]
+fn unwritable_recording_fails_at_start_up_with_the_recorders_error() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    for transport in ["iceoryx2", "inprocess"] {
+        let r = run_session(
+            "sessions/default.toml",
+            &format!("unwritable-{transport}"),
+            &["--transport", transport, "--duration-s", "0.5", "--record", "/proc/vtol-test.mcap"],
+            Duration::from_secs(40),
+        );
+        assert!(!r.ok, "{transport}: a session whose recording cannot be written completed\n{}", describe(&r));
+        assert!(r.stderr.contains("cannot write /proc/vtol-test.mcap"), "{transport}:\n{}", describe(&r));
+        assert!(!r.stderr.contains("exceeded"), "{transport}: vtol run hung\n{}", describe(&r));
+        let _ = std::fs::remove_dir_all(&r.out);
+    }
+}

@@ -221,6 +221,13 @@ impl Supervisor {
     /// Checks every process without blocking: records exits and restarts those that may be.
     /// Returns what happened since the last call (including the start events).
     pub fn poll(&mut self) -> Vec<Event> {
+        self.check();
+        std::mem::take(&mut self.events)
+    }
+
+    /// [`Supervisor::poll`] that keeps the events for the next `poll` (so that a caller
+    /// can ask [`Supervisor::is_running`] without taking them from whoever reports them).
+    pub fn check(&mut self) {
         for p in &mut self.procs {
             let Some(child) = p.child.as_mut() else { continue };
             let pid = child.id();
@@ -253,7 +260,6 @@ impl Supervisor {
                 }
             }
         }
-        std::mem::take(&mut self.events)
     }
 
     /// Stops every running process: SIGTERM, then SIGKILL to those still running after
