@@ -382,13 +382,11 @@ pub fn run(a: &Args) -> Result<()> {
                     log.display()
                 );
             }
+            if launch::signal_flag()?.load(Ordering::Relaxed) {
+                bail!("stopped by a signal during start-up");
+            }
             if Instant::now() >= deadline {
-                bail!(
-                    "no Health from {} within {} s of start (see the logs in {}/logs)",
-                    missing.join(", "),
-                    f.supervision.connect_timeout_s,
-                    out.display()
-                );
+                return Err(no_health(&missing, f.supervision.connect_timeout_s, &out));
             }
             mon.poll(Duration::from_millis(20))?;
         }
@@ -569,6 +567,11 @@ impl ExitReports {
     }
 }
 
+/// The start-up timeout: which processes never reported.
+fn no_health(missing: &[String], timeout_s: f64, out: &Path) -> anyhow::Error {
+    anyhow!("no Health from {} within {timeout_s} s of start (see the logs in {}/logs)", missing.join(", "), out.display())
+}
+
 /// Waits for every process, then until the node has run every step (or stopped). Returns
 /// whether the session ran to its end.
 fn supervise(
@@ -652,12 +655,7 @@ fn supervise(
             bail!("stopped by a signal during start-up");
         }
         if Instant::now() >= deadline {
-            bail!(
-                "no Health from {} within {} s of start (see the logs in {}/logs)",
-                missing.join(", "),
-                f.supervision.connect_timeout_s,
-                out.display()
-            );
+            return Err(no_health(&missing, f.supervision.connect_timeout_s, out));
         }
     }
     println!("all processes connected");
