@@ -318,6 +318,20 @@ pub struct SessionFile {
     pub recording: RecordingOptions,
 }
 
+impl SessionFile {
+    /// What recording implies for the rest of the session (called on load, and by whoever
+    /// turns recording on afterwards, e.g. `vtol run --record`): an iceoryx2 session without
+    /// `[transport] queue_depth` gets [`RECORDED_QUEUE_DEPTH`]. The recorder drains every
+    /// topic from its own process: at 1 kHz a 64-message iceoryx2 queue overflows on a loaded
+    /// machine (BENCHMARKS.md, Recorder), and the depth is a property of the topic every
+    /// process shares.
+    pub fn apply_recording_defaults(&mut self) {
+        if self.recording.enabled && self.transport.kind == TransportName::Iceoryx2 && self.transport.queue_depth.is_none() {
+            self.transport.queue_depth = Some(RECORDED_QUEUE_DEPTH);
+        }
+    }
+}
+
 fn default_dt() -> f64 {
     1e-3
 }
@@ -458,12 +472,7 @@ impl Session {
         if file.pilot.input == crate::pilot::PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
-        if file.recording.enabled && file.transport.kind == TransportName::Iceoryx2 && file.transport.queue_depth.is_none() {
-            // The recorder drains every topic from its own process: at 1 kHz a 64-message
-            // iceoryx2 queue overflows on a loaded machine (BENCHMARKS.md, Recorder), and the
-            // depth is a property of the topic every process shares.
-            file.transport.queue_depth = Some(RECORDED_QUEUE_DEPTH);
-        }
+        file.apply_recording_defaults();
         let dir = path.parent().unwrap_or(Path::new("."));
         file.aircraft = resolve(dir, &file.aircraft);
         if let Some(p) = &file.pilot.script {

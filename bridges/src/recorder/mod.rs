@@ -233,13 +233,8 @@ impl<M: Message + 'static> Tap for TypedTap<M> {
     }
 
     fn wait(&mut self, sink: &mut Sink, deadline: Instant) -> Result<usize, BridgeError> {
-        let got = match self.sub.wait_next_until(deadline) {
-            // SIGINT/SIGTERM interrupts iceoryx2's wait: not an error, the loop then sees `stop`.
-            Err(ReceiveError::Iceoryx2 { what: "wait", source, .. }) if source.to_string().contains("Interrupt") => {
-                return Ok(0)
-            }
-            got => got,
-        };
+        // A SIGINT/SIGTERM wake-up is `Ok(None)` (the bus's iceoryx2 subscriber): the loop then sees `stop`.
+        let got = self.sub.wait_next_until(deadline);
         Ok(usize::from(self.handle(got, sink)?.is_some()))
     }
 

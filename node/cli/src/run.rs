@@ -132,10 +132,7 @@ fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
     if let Some(path) = &a.record {
         f.recording.enabled = true;
         f.recording.path = Some(path.clone());
-        if f.transport.kind == TransportName::Iceoryx2 && f.transport.queue_depth.is_none() {
-            // As the session file's `[recording] enabled` does (Session::load).
-            f.transport.queue_depth = Some(vtol_bridges::session::RECORDED_QUEUE_DEPTH);
-        }
+        f.apply_recording_defaults();
     }
     Ok(())
 }
@@ -252,22 +249,28 @@ fn check_files(session: &Session) -> Result<()> {
     Ok(())
 }
 
-/// Processes run as threads (in-process transport).
+/// Processes run as threads (in-process transport), all stopped by one flag.
+#[derive(Default)]
 struct Threads {
     stop: Arc<AtomicBool>,
-    /// Stop flags of threads started later (set with `stop`).
-    extra_stops: Vec<Arc<AtomicBool>>,
     handles: Vec<(String, std::thread::JoinHandle<Result<String>>)>,
 }
 
-fn start_threads(session: &Session, names: &[&'static str], out: &Path) -> Result<Threads> {
+impl Threads {
+    /// Sets the stop flag and joins every thread: (name, its report or error).
+    fn stop_and_join(self) -> Vec<(String, std::thread::Result<Result<String>>)> {
+        self.stop.store(true, Ordering::SeqCst);
+        self.handles.into_iter().map(|(n, h)| (n, h.join())).collect()
+    }
+}
+
+/// Starts `names` as threads of `threads`.
+fn start_threads(threads: &mut Threads, session: &Session, names: &[&'static str], out: &Path) -> Result<()> {
     let mut session = session.clone();
     session.file.recording.path = Some(recording_path(&session, out));
     let session = &session;
-    let stop = Arc::new(AtomicBool::new(false));
-    let mut handles = Vec::new();
     for &name in names {
-        let stop_flag = stop.clone();
+        let stop_flag = threads.stop.clone();
         let s = session.clone();
         let node_cfg = if name == "node" {
             let a = node_args(session, &[], &[]);
@@ -287,9 +290,9 @@ fn start_threads(session: &Session, names: &[&'static str], out: &Path) -> Resul
                 Ok(format!("{report}\n{}", launch::published_line(name)))
             }
         })?;
-        handles.push((name.to_string(), h));
+        threads.handles.push((name.to_string(), h));
     }
-    Ok(Threads { stop, extra_stops: Vec::new(), handles })
+    Ok(())
 }
 
 fn parse_node_config(argv: &[String]) -> Result<vtol_node::NodeConfig> {
@@ -326,7 +329,6 @@ pub fn run(a: &Args) -> Result<()> {
     std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
     let names = enabled(&session);
     let count = names.len() + 1;
-    let processes: Vec<&str> = names.clone();
     let exe = std::env::current_exe().context("cannot find the vtol executable")?;
     let core = match f.cpu.placement {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
@@ -354,7 +356,7 @@ pub fn run(a: &Args) -> Result<()> {
         // The monitor shares the loop's core too: it wakes on every state.
         let _ = supervisor::pin(std::process::id(), c);
     }
-    let mut mon = Monitor::new(&mctx, &f, &processes)?;
+    let mut mon = Monitor::new(&mctx, &f, &names)?;
     let wall0 = Instant::now();
     let mut events_log = Vec::new();
     let mut sup = None;
@@ -400,45 +402,29 @@ pub fn run(a: &Args) -> Result<()> {
     .filter(|p| !p.is_empty())
     .collect();
     if f.transport.kind == TransportName::InProcess {
-        let mut all: Option<Threads> = None;
+        let mut t = Threads::default();
         for (i, phase) in phases.iter().enumerate() {
-            let t = start_threads(&session, phase, &out)?;
-            match all.as_mut() {
-                None => all = Some(t),
-                Some(a) => {
-                    a.handles.extend(t.handles);
-                    a.extra_stops.push(t.stop);
-                }
+            if let Err(e) = start_threads(&mut t, &session, phase, &out) {
+                t.stop_and_join();
+                return Err(e);
             }
-            let last = i + 1 == phases.len();
-            if !last {
-                let waited = {
-                    let a = all.as_ref().expect("started");
-                    let mut dead = || {
-                        a.handles.iter().find(|(n, h)| phase.contains(&n.as_str()) && h.is_finished()).map(|(n, _)| n.clone())
-                    };
-                    wait_for(&mut mon, phase, &mut dead)
-                };
-                if let Err(e) = waited {
-                    // Stop every thread; a thread's own error says more than its missing log.
-                    let a = all.take().expect("started");
-                    a.stop.store(true, Ordering::SeqCst);
-                    a.extra_stops.iter().for_each(|s| s.store(true, Ordering::SeqCst));
-                    let errors: Vec<String> = a
-                        .handles
-                        .into_iter()
-                        .filter_map(|(n, h)| match h.join() {
-                            Ok(Err(err)) => Some(format!("{n}: {err:#}")),
-                            _ => None,
-                        })
-                        .collect();
-                    return Err(if errors.is_empty() { e } else { anyhow!("{}", errors.join("; ")) });
-                }
+            if i + 1 == phases.len() {
+                break;
+            }
+            let mut dead = || t.handles.iter().find(|(n, h)| phase.contains(&n.as_str()) && h.is_finished()).map(|(n, _)| n.clone());
+            if let Err(e) = wait_for(&mut mon, phase, &mut dead) {
+                // A thread's own error says more than its missing log.
+                let errors: Vec<String> = t
+                    .stop_and_join()
+                    .into_iter()
+                    .filter_map(|(n, r)| r.ok().and_then(|r| r.err()).map(|err| format!("{n}: {err:#}")))
+                    .collect();
+                return Err(if errors.is_empty() { e } else { anyhow!("{}", errors.join("; ")) });
             }
         }
-        threads = all;
+        threads = Some(t);
     } else {
-        let specs: Vec<ProcessSpec> = names
+        let mut specs: Vec<ProcessSpec> = names
             .iter()
             .enumerate()
             .map(|(i, &name)| {
@@ -461,7 +447,6 @@ pub fn run(a: &Args) -> Result<()> {
                 }
             })
             .collect();
-        let mut specs = specs;
         let mut s = Supervisor::start(Vec::new())?;
         for (i, phase) in phases.iter().enumerate() {
             let (now, later): (Vec<ProcessSpec>, Vec<ProcessSpec>) =
@@ -501,12 +486,8 @@ pub fn run(a: &Args) -> Result<()> {
         }
     }
     if let Some(t) = threads {
-        t.stop.store(true, Ordering::SeqCst);
-        for s in &t.extra_stops {
-            s.store(true, Ordering::SeqCst);
-        }
-        for (name, h) in t.handles {
-            match h.join() {
+        for (name, joined) in t.stop_and_join() {
+            match joined {
                 Ok(Ok(report)) => {
                     events_log.push(format!("{name}: {}", report.lines().next().unwrap_or_default()));
                     exit_reports.insert(name, report);

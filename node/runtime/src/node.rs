@@ -16,7 +16,7 @@ use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
 use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::{
-    new_epoch, topics, Digest, topics::publisher_id, AircraftState, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
+    new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
     Message, MessageKind, Pacing as WirePacing, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
     SimControl, Stamper, TrimPoint, TrimReason, MAX_EFFECTORS, MAX_ELEMENTS, MAX_ROTORS,
 };
@@ -172,20 +172,21 @@ struct Node {
 }
 
 impl Node {
-    /// Messages published per topic (distinct sequence numbers: re-announcements excluded).
+    /// Messages published per topic (re-announcements excluded): the stamped count, except
+    /// for states, which are stamped every step and published every `state_every`.
     fn published(&self) -> Vec<(String, u64)> {
         let p = &self.ports;
         let st = &self.st;
         [
-            (p.state.topic(), &st.state),
-            (p.trim.topic(), &st.trim),
-            (p.loads.topic(), &st.loads),
-            (p.health.topic(), &st.health),
-            (p.status.topic(), &st.status),
-            (p.ack.topic(), &st.ack),
+            (p.state.topic(), self.states_published),
+            (p.trim.topic(), st.trim.next_sequence()),
+            (p.loads.topic(), st.loads.next_sequence()),
+            (p.health.topic(), st.health.next_sequence()),
+            (p.status.topic(), st.status.next_sequence()),
+            (p.ack.topic(), st.ack.next_sequence()),
         ]
         .into_iter()
-        .map(|(t, s)| (t.to_string(), s.next_sequence()))
+        .map(|(t, n)| (t.to_string(), n))
         .collect()
     }
 
@@ -447,9 +448,8 @@ impl Node {
         // Health at its rate, and at once on a change of state (a failsafe shorter than
         // the Health period must still be seen).
         if now >= self.next_health || self.last_health_state != Some(state) {
-            let s = state;
-            self.last_health_state = Some(s);
-            self.publish_health(s)?;
+            self.last_health_state = Some(state);
+            self.publish_health(state)?;
             let period = Duration::from_secs_f64(1.0 / self.cfg.health_hz);
             self.next_health = (self.next_health + period).max(now);
         }
@@ -560,20 +560,17 @@ impl Node {
 
     fn receive_control(&mut self, c: SimControl) -> Result<(), NodeError> {
         self.control_received += 1;
+        let valid = c
+            .validate()
+            .and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash));
         let failure = matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure));
-        if failure
-            && self.engine.ac.actuator_mode == ActuatorMode::External
-            && c.validate().is_ok()
-            && c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash).is_ok()
-        {
+        if valid.is_ok() && failure && self.engine.ac.actuator_mode == ActuatorMode::External {
             // DESIGN.md: failures are applied (and acknowledged) by whoever runs the
             // actuators, here the actuators bridge: not this node's to accept or refuse.
             self.controls_for_actuators += 1;
             return Ok(());
         }
-        let verdict = c
-            .validate()
-            .and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash))
+        let verdict = valid
             .and_then(|()| match c.command() {
                 Some(SimCommand::Acknowledge) | None => Err(RejectReason::InvalidCode),
                 Some(_) => Ok(()),

@@ -161,18 +161,7 @@ impl Supervisor {
     /// Starts every process in order. On an error, the ones already started are stopped.
     pub fn start(specs: Vec<ProcessSpec>) -> Result<Supervisor, SupervisorError> {
         let mut s = Supervisor { procs: Vec::new(), events: Vec::new() };
-        for spec in specs {
-            match spawn(&spec) {
-                Ok(child) => {
-                    s.events.push(Event::Started { name: spec.name.clone(), pid: child.id(), restart: 0 });
-                    s.procs.push(Running { spec, child: Some(child), restarts: 0, last_status: None });
-                }
-                Err(e) => {
-                    s.stop_all(Duration::from_secs(2));
-                    return Err(e);
-                }
-            }
-        }
+        s.add(specs)?;
         Ok(s)
     }
 
