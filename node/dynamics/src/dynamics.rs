@@ -15,7 +15,8 @@ use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
 use crate::aero::interp::atan2_x4;
-use crate::model::plan::{ActuatorLanes, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel};
+use crate::model::plan::{ActuatorLanes, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel, RotorGroups};
+use crate::wide_n::{Lane, WideN};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
@@ -228,28 +229,35 @@ fn derivative_core<const DIAG: bool>(
             }
         }
     } else {
-        // The same elements in the same order (so the same sums), through the kernels.
-        let mut general = |i: usize, frame: &mut Frame| {
-            element_wrench::<DIAG>(ac, i, effectors, effector_rates, frame, &mut element_states, &mut diag)
-        };
+        // The same elements in the same order (so the same sums), through the kernels; a
+        // group with a lane off its hot path runs its elements through the general path.
         for kernel in &ac.kernels {
-            match kernel {
-                Kernel::General(i) => total += general(*i, &mut frame),
-                Kernel::CoefficientRotor(k) => total += coefficient_rotor(k, effectors, effector_rates, &frame),
-                Kernel::FlatPlateGroup(g) => flat_plate_group(g, &frame, &mut total),
-                Kernel::PlanarGroup(g) => {
-                    if !planar_group(g, effectors, &frame, &mut total) {
-                        for &i in &g.elements {
-                            total += general(i, &mut frame);
-                        }
-                    }
+            let fallback = match kernel {
+                Kernel::General(i) => {
+                    total += element_wrench::<DIAG>(ac, *i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag);
+                    None
                 }
+                Kernel::CoefficientRotor(k) => {
+                    total += coefficient_rotor(k, effectors, effector_rates, &frame);
+                    None
+                }
+                Kernel::FlatPlateGroup(g) => {
+                    flat_plate_group(g, &frame, &mut total);
+                    None
+                }
+                Kernel::PlanarGroup(g) => (!planar_group(g, effectors, &frame, &mut total)).then_some(&g.elements[..]),
                 Kernel::RotorGroup(g) => {
-                    if !rotor_group(g, effectors, effector_rates, &frame, &mut total) {
-                        for lane in &g.lanes {
-                            total += general(lane.element, &mut frame);
-                        }
-                    }
+                    let done = match &**g {
+                        RotorGroups::Four(k) => rotor_group(k, effectors, effector_rates, &frame, &mut total),
+                        RotorGroups::Eight(k) => rotor_group(k, effectors, effector_rates, &frame, &mut total),
+                        RotorGroups::Twelve(k) => rotor_group(k, effectors, effector_rates, &frame, &mut total),
+                    };
+                    (!done).then(|| g.elements())
+                }
+            };
+            if let Some(elements) = fallback {
+                for &i in elements {
+                    total += cold(|| element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag));
                 }
             }
         }
@@ -378,6 +386,14 @@ fn element_wrench<const DIAG: bool>(
     }
 }
 
+/// Runs `f` out of line: the general path of the elements of a group that left its hot
+/// path, so that it is not inlined at every kernel.
+#[cold]
+#[inline(never)]
+fn cold<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
 /// [`element_wrench`] of a fixed k_T Ω² rotor, with its constants from the plan: the same
 /// operations in the same order (bit-identical).
 #[inline(always)]
@@ -393,13 +409,13 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
     Wrench::new(force, m + (k.axis * (k.spin_sign * (kq * w2)) + k.position.cross(force)))
 }
 
-/// Adds the wrenches of a [`RotorGroupKernel`]'s four rotors to `total`, lane by lane in
-/// element order (the lanes of [`crate::rotor::PreparedRotor::speed_driven_x4`]), and
+/// Adds the wrenches of a [`RotorGroupKernel`]'s 4N rotors to `total`, lane by lane in
+/// element order (the lanes of [`crate::rotor::PreparedRotor::speed_driven_lanes`]), and
 /// returns true; false (and nothing added) when a lane needs the scalar path. Per lane the
 /// operations of [`element_wrench`], so the same sums.
-#[inline(always)]
-fn rotor_group(
-    g: &RotorGroupKernel,
+#[inline(never)]
+fn rotor_group<const N: usize>(
+    g: &RotorGroupKernel<N>,
     effectors: &[f64],
     effector_rates: Option<&[f64]>,
     frame: &Frame,
@@ -411,14 +427,16 @@ fn rotor_group(
     // The in-plane speed √(v_x² + v_y²) and the axial v_z.
     let [ex, ey, vz] = lane_local_velocity(p, frame);
     let vx = (ex * ex + ey * ey).sqrt();
-    let (mut speed, mut rate, mut has_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-    for (j, lane) in g.lanes.iter().enumerate() {
-        speed[j] = lane.speed.map_or(0.0, |i| effectors[i]);
-        if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
-            (rate[j], has_rate[j]) = (rates[s], 1.0);
+    let (mut speed, mut rate, mut has_rate) = ([[0.0; 4]; N], [[0.0; 4]; N], [[0.0; 4]; N]);
+    for (k, four) in g.lanes.iter().enumerate() {
+        for (j, lane) in four.iter().enumerate() {
+            speed[k][j] = lane.speed.map_or(0.0, |i| effectors[i]);
+            if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
+                (rate[k][j], has_rate[k][j]) = (rates[s], 1.0);
+            }
         }
     }
-    let Some((thrust, torque, omega)) = g.rotor.speed_driven_x4(frame.flow.air.density, f64x4::from(speed), vx, vz)
+    let Some((thrust, torque, omega)) = g.rotor.speed_driven_lanes(frame.flow.air.density, WideN::from(speed), vx, vz)
     else {
         return false;
     };
@@ -428,13 +446,13 @@ fn rotor_group(
     let force = [c[0] * t, c[1] * t, c[2] * t];
     let [fx, fy, fz] = force;
     let o = frame.omega;
-    let sp = f64x4::splat;
+    let sp = WideN::<N>::splat;
     let h = g.h_per_speed;
     let (hx, hy, hz) = (h[0] * omega, h[1] * omega, h[2] * omega);
     let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
-    if has_rate.iter().any(|&k| k != 0.0) {
-        let mask = f64x4::from(has_rate).simd_eq(sp(1.0));
-        let rate = f64x4::from(rate);
+    if has_rate.iter().flatten().any(|&k| k != 0.0) {
+        let mask = WideN::from(has_rate).simd_eq(sp(1.0));
+        let rate = WideN::from(rate);
         for (mk, hk) in m.iter_mut().zip(h) {
             *mk = mask.select(*mk - hk * rate, *mk);
         }
@@ -445,7 +463,9 @@ fn rotor_group(
         m[1] + (c[1] * q + (pz * fx - fz * px)),
         m[2] + (c[2] * q + (px * fy - fx * py)),
     ];
-    add_lanes(total, 4, force, moment);
+    for k in 0..N {
+        add_lanes(total, 4, force.map(|f| f.0[k]), moment.map(|m| m.0[k]));
+    }
     true
 }
 
@@ -456,7 +476,7 @@ fn rotor_group(
 /// [`element_wrench`] (local airspeed), the models' `loads` and [`planar_wrench`], in the
 /// same order, so the same sums; only the coefficients (table look-up, fade factor) are
 /// computed lane by lane in scalar code.
-#[inline(always)]
+#[inline(never)]
 fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: &mut Wrench) -> bool {
     let sp = f64x4::splat;
     let p = &g.poses;
@@ -513,8 +533,8 @@ fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: 
 
 /// v_air + ω × r of each lane's origin, body axes (glam's cross and add, lane by lane).
 #[inline(always)]
-fn lane_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
-    let sp = f64x4::splat;
+fn lane_velocity<T: Lane>(p: &LanePoses<T>, frame: &Frame) -> [T; 3] {
+    let sp = T::splat;
     let (v, o) = (frame.v_air, frame.omega);
     let [px, py, pz] = p.position;
     [
@@ -526,7 +546,7 @@ fn lane_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
 
 /// [`lane_velocity`] in element axes (to_element: one dot product per element axis).
 #[inline(always)]
-fn lane_local_velocity(p: &LanePoses, frame: &Frame) -> [f64x4; 3] {
+fn lane_local_velocity<T: Lane>(p: &LanePoses<T>, frame: &Frame) -> [T; 3] {
     let [bx, by, bz] = lane_velocity(p, frame);
     [p.x_axis, p.y_axis, p.z_axis].map(|a| a[0] * bx + a[1] * by + a[2] * bz)
 }
@@ -545,7 +565,7 @@ fn add_lanes(total: &mut Wrench, n: usize, force: [f64x4; 3], moment: [f64x4; 3]
 /// element order. Per lane the operations of [`element_wrench`] for a flat plate: local
 /// airspeed v = Rᵀ(v_air + ω × r), local force −½ρ|v|·C_D·S·v (`AirframeDrag::loads`),
 /// then [`general_wrench`] with its full 3×3 products (the zero local moment included).
-#[inline(always)]
+#[inline(never)]
 fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut Wrench) {
     let sp = f64x4::splat;
     let p = &g.poses;

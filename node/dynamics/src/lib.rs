@@ -26,3 +26,4 @@ pub mod simulate;
 pub mod state;
 pub mod trim;
 pub mod analysis;
+mod wide_n;

@@ -13,6 +13,7 @@ use super::{Element, ElementModel};
 use crate::aero::{AirframeDrag, ControlSurface, PreparedWing};
 use crate::rotor::coefficient::PreparedCoefficients;
 use crate::rotor::PreparedRotor;
+use crate::wide_n::WideN;
 
 /// One element of the RK4 element loop.
 #[derive(Clone, Debug)]
@@ -21,9 +22,9 @@ pub(crate) enum Kernel {
     General(usize),
     /// A k_T Ω² rotor on a fixed mount, speed-driven (no thrust demand, no states).
     CoefficientRotor(CoefficientRotorKernel),
-    /// Four consecutive fixed, speed-driven rotors with one fixed-pitch performance model
-    /// (spins may differ), evaluated on four SIMD lanes.
-    RotorGroup(Box<RotorGroupKernel>),
+    /// Four, eight or twelve consecutive fixed, speed-driven rotors with one fixed-pitch
+    /// performance model (spins may differ), evaluated on 4N SIMD lanes.
+    RotorGroup(Box<RotorGroups>),
     /// Two to four consecutive wings or control surfaces on fixed mounts, their common
     /// arithmetic (local airspeed, flow angle, direction, wrench) on four SIMD lanes.
     PlanarGroup(Box<PlanarGroupKernel>),
@@ -31,16 +32,16 @@ pub(crate) enum Kernel {
     FlatPlateGroup(Box<FlatPlateGroupKernel>),
 }
 
-/// The fixed poses of up to four elements as SIMD lanes, component by component (unused
-/// lanes repeat lane 0 and are never added).
+/// The fixed poses of up to four elements (`T` = `f64x4`; 4N with [`WideN`]) as SIMD lanes,
+/// component by component (unused lanes repeat lane 0 and are never added).
 #[derive(Clone, Debug)]
-pub(crate) struct LanePoses {
+pub(crate) struct LanePoses<T = f64x4> {
     /// Element x, y, z axes in body axes (the columns of the rotation).
-    pub x_axis: [f64x4; 3],
-    pub y_axis: [f64x4; 3],
-    pub z_axis: [f64x4; 3],
+    pub x_axis: [T; 3],
+    pub y_axis: [T; 3],
+    pub z_axis: [T; 3],
     /// Element origin relative to the CG, body axes.
-    pub position: [f64x4; 3],
+    pub position: [T; 3],
 }
 
 impl LanePoses {
@@ -62,6 +63,11 @@ impl LanePoses {
             position: column(&|p| p.position),
         }
     }
+}
+
+/// The components of N four-lane values as [`WideN`] (part k from `parts[k]`).
+fn stack<const N: usize>(parts: [[f64x4; 3]; N]) -> [WideN<N>; 3] {
+    std::array::from_fn(|c| WideN(parts.map(|p| p[c])))
 }
 
 /// Up to four fixed flat-plate drag elements (`AirframeDrag::FlatPlate`).
@@ -98,7 +104,6 @@ pub(crate) struct PlanarGroupKernel {
 /// One rotor of a [`RotorGroupKernel`]: its fixed frame and bindings.
 #[derive(Clone, Debug)]
 pub(crate) struct RotorLane {
-    /// Element index (for the scalar fallback).
     pub element: usize,
     /// Angular momentum per unit speed, body axes: shaft axis · (−s·J).
     pub h_per_speed: DVec3,
@@ -106,15 +111,67 @@ pub(crate) struct RotorLane {
     pub speed: Option<usize>,
 }
 
-/// Four rotors sharing one aerodynamic model.
+/// 4N rotors sharing one aerodynamic model (lane 4k + j: rotor j of the k-th four).
 #[derive(Clone, Debug)]
-pub(crate) struct RotorGroupKernel {
+pub(crate) struct RotorGroupKernel<const N: usize> {
+    /// Element indices of the lanes, in element order (for the scalar fallback).
+    pub elements: Vec<usize>,
     pub rotor: PreparedRotor,
-    pub lanes: [RotorLane; 4],
+    pub lanes: [[RotorLane; 4]; N],
     /// The lanes' poses, angular momenta per unit speed and spin signs as SIMD lanes.
-    pub poses: LanePoses,
-    pub h_per_speed: [f64x4; 3],
-    pub spin_sign: f64x4,
+    pub poses: LanePoses<WideN<N>>,
+    pub h_per_speed: [WideN<N>; 3],
+    pub spin_sign: WideN<N>,
+}
+
+/// One to three consecutive fours of rotors with one model, as one kernel: the three
+/// inflow solves of the Lift+Cruise's twelve lift rotors then share one loop.
+#[derive(Clone, Debug)]
+pub(crate) enum RotorGroups {
+    Four(RotorGroupKernel<1>),
+    Eight(RotorGroupKernel<2>),
+    Twelve(RotorGroupKernel<3>),
+}
+
+impl RotorGroups {
+    /// Element indices of every lane, in element order.
+    pub fn elements(&self) -> &[usize] {
+        match self {
+            Self::Four(g) => &g.elements,
+            Self::Eight(g) => &g.elements,
+            Self::Twelve(g) => &g.elements,
+        }
+    }
+}
+
+/// One four of a [`RotorGroupKernel`] as planned.
+struct RotorFour {
+    rotor: PreparedRotor,
+    lanes: [RotorLane; 4],
+    poses: LanePoses,
+}
+
+impl<const N: usize> RotorGroupKernel<N> {
+    fn new(fours: [RotorFour; N]) -> Self {
+        let part = |f: &dyn Fn(&RotorFour) -> [f64x4; 3]| stack(std::array::from_fn(|k| f(&fours[k])));
+        let h_per_speed = |g: &RotorFour| {
+            let h = g.lanes.each_ref().map(|l| l.h_per_speed);
+            [f64x4::from(h.map(|v| v.x)), f64x4::from(h.map(|v| v.y)), f64x4::from(h.map(|v| v.z))]
+        };
+        Self {
+            poses: LanePoses {
+                x_axis: part(&|g| g.poses.x_axis),
+                y_axis: part(&|g| g.poses.y_axis),
+                z_axis: part(&|g| g.poses.z_axis),
+                position: part(&|g| g.poses.position),
+            },
+            h_per_speed: part(&h_per_speed),
+            spin_sign: WideN(std::array::from_fn(|k| f64x4::from(fours[k].lanes.each_ref().map(|l| l.spin_sign)))),
+            rotor: fours[0].rotor.clone(),
+            elements: fours.iter().flat_map(|g| g.lanes.each_ref().map(|l| l.element)).collect(),
+            lanes: fours.map(|g| g.lanes),
+        }
+    }
 }
 
 /// Constants of a fixed k_T Ω² rotor: thrust −T along the shaft axis, torque s·Q along
@@ -169,9 +226,9 @@ pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
             i += 1;
             continue;
         }
-        if let Some(group) = rotor_group(elements, i) {
-            kernels.push(Kernel::RotorGroup(Box::new(group)));
-            i += 4;
+        if let Some(groups) = rotor_groups(elements, i) {
+            i += groups.elements().len();
+            kernels.push(Kernel::RotorGroup(Box::new(groups)));
             continue;
         }
         if let Some(group) = flat_plate_group(elements, i) {
@@ -208,9 +265,9 @@ fn fixed_speed_driven(e: &Element) -> bool {
     matches!(&e.model, ElementModel::Rotor(b) if !e.articulated && e.states.is_empty() && b.thrust.is_none())
 }
 
-/// Elements `i..i + 4` as a [`RotorGroupKernel`], when they are four fixed speed-driven
-/// rotors with one fixed-pitch performance model.
-fn rotor_group(elements: &[Element], i: usize) -> Option<RotorGroupKernel> {
+/// Elements `i..i + 4` as a [`RotorFour`], when they are four fixed speed-driven rotors
+/// with one fixed-pitch performance model.
+fn rotor_four(elements: &[Element], i: usize) -> Option<RotorFour> {
     let four = elements.get(i..i + 4)?;
     let ElementModel::Rotor(first) = &four[0].model else { return None };
     if !first.rotor.is_fixed_pitch_performance() {
@@ -226,18 +283,29 @@ fn rotor_group(elements: &[Element], i: usize) -> Option<RotorGroupKernel> {
             speed: b.speed,
         })
     };
-    let lanes = [lane(0)?, lane(1)?, lane(2)?, lane(3)?];
-    let h = lanes.each_ref().map(|l| l.h_per_speed);
-    Some(RotorGroupKernel {
+    Some(RotorFour {
         rotor: first.rotor.clone(),
+        lanes: [lane(0)?, lane(1)?, lane(2)?, lane(3)?],
         poses: LanePoses::new(elements, &[i, i + 1, i + 2, i + 3]),
-        h_per_speed: [
-            f64x4::from([h[0].x, h[1].x, h[2].x, h[3].x]),
-            f64x4::from([h[0].y, h[1].y, h[2].y, h[3].y]),
-            f64x4::from([h[0].z, h[1].z, h[2].z, h[3].z]),
-        ],
-        spin_sign: f64x4::from(lanes.each_ref().map(|l| l.spin_sign)),
-        lanes,
+    })
+}
+
+/// Up to three consecutive [`RotorFour`]s from element `i` with one aerodynamic model.
+fn rotor_groups(elements: &[Element], i: usize) -> Option<RotorGroups> {
+    let mut fours = vec![rotor_four(elements, i)?];
+    while fours.len() < 3 {
+        match rotor_four(elements, i + 4 * fours.len()) {
+            Some(f) if f.rotor.same_aerodynamics(&fours[0].rotor) => fours.push(f),
+            _ => break,
+        }
+    }
+    let n = fours.len();
+    let mut f = fours.into_iter();
+    let mut next = || f.next().expect("counted");
+    Some(match n {
+        1 => RotorGroups::Four(RotorGroupKernel::new([next()])),
+        2 => RotorGroups::Eight(RotorGroupKernel::new([next(), next()])),
+        _ => RotorGroups::Twelve(RotorGroupKernel::new([next(), next(), next()])),
     })
 }
 
@@ -318,12 +386,27 @@ mod tests {
     fn example_aircraft_get_their_kernels() {
         let count = |k: &[Kernel]| {
             let c = k.iter().filter(|k| matches!(k, Kernel::CoefficientRotor(_))).count();
-            let g = k.iter().filter(|k| matches!(k, Kernel::RotorGroup(_))).count();
+            let g: Vec<usize> = k
+                .iter()
+                .filter_map(|k| match k {
+                    Kernel::RotorGroup(g) => Some(g.elements().len()),
+                    _ => None,
+                })
+                .collect();
             (c, g)
         };
-        // Four k_T Ω² rotors; twelve identical performance-model lift rotors in 3 groups.
-        assert_eq!(count(&kernels("quadrotor")), (4, 0));
-        assert_eq!(count(&kernels("lift_cruise")), (0, 3));
+        // Four k_T Ω² rotors; twelve identical performance-model lift rotors in one kernel
+        // (three fours), in element order.
+        assert_eq!(count(&kernels("quadrotor")), (4, vec![]));
+        assert_eq!(count(&kernels("lift_cruise")), (0, vec![12]));
+        let lift = kernels("lift_cruise")
+            .iter()
+            .find_map(|k| match k {
+                Kernel::RotorGroup(g) => Some(g.elements().to_vec()),
+                _ => None,
+            })
+            .expect("rotor kernel");
+        assert!(lift.windows(2).all(|w| w[1] == w[0] + 1));
         // Ten consecutive wings and control surfaces: lanes 4 + 4 + 2.
         let planar: Vec<usize> = kernels("lift_cruise")
             .iter()

@@ -52,7 +52,7 @@
 //! both branches lie strictly inside (z_B, z_A) for every x < x_C, so each chosen branch is
 //! smooth where it is used.
 
-use wide::f64x4;
+use crate::wide_n::WideN;
 
 /// Johnson's baseline: z_A at x = 0 (climb-positive, normalised).
 pub const VZ_A0: f64 = -1.5;
@@ -165,48 +165,49 @@ pub fn induced_velocity_for_thrust(
     }
 }
 
-/// [`induced_velocity_for_thrust`] of four rotors of one disc area at one density, when
+/// [`induced_velocity_for_thrust`] of 4N rotors of one disc area at one density, when
 /// every lane takes its hot path (finite non-zero thrust, the region of [`fast_root`] and
 /// its convergence); `None` otherwise, and the caller evaluates the lanes one by one.
 /// Lane for lane the same IEEE operations in the same order as the scalar path (no fused
 /// operations), so the same bits: the engine's groups of identical rotors use it.
 #[inline]
-pub(crate) fn induced_velocity_for_thrust_x4(
-    thrust_n: f64x4,
+pub(crate) fn induced_velocity_for_thrust_lanes<const N: usize>(
+    thrust_n: WideN<N>,
     density_kg_m3: f64,
     disc_area_m2: f64,
-    vx: f64x4,
-    vz: f64x4,
-) -> Option<f64x4> {
-    let sp = f64x4::splat;
+    vx: WideN<N>,
+    vz: WideN<N>,
+) -> Option<WideN<N>> {
+    let sp = WideN::<N>::splat;
+    let zero = WideN::<N>::ZERO;
     let t = thrust_n.abs();
     let two_rho_a = sp(2.0 * density_kg_m3 * disc_area_m2);
     let inv_vh = (two_rho_a / t).sqrt();
     let v_h = t * inv_vh / two_rho_a;
-    let hot = t.simd_lt(sp(f64::INFINITY)) & v_h.simd_gt(f64x4::ZERO) & inv_vh.simd_lt(sp(f64::INFINITY));
+    let hot = t.simd_lt(sp(f64::INFINITY)) & v_h.simd_gt(zero) & inv_vh.simd_lt(sp(f64::INFINITY));
     if !hot.all() {
         return None;
     }
     // 1.copysign(T) for finite non-zero T.
-    let sign = thrust_n.simd_lt(f64x4::ZERO).select(sp(-1.0), sp(1.0));
+    let sign = thrust_n.simd_lt(zero).select(sp(-1.0), sp(1.0));
     let x = vx * inv_vh;
     let d = sign * vz * inv_vh;
     // normalized_induced_velocity's hot branch: |x| ≥ x_C or z = −d ≥ 0, then fast_root.
     let xa = x.abs();
     let z = d ^ sp(-0.0);
-    if !(xa.simd_ge(sp(VX_C)) | z.simd_ge(f64x4::ZERO)).all() {
+    if !(xa.simd_ge(sp(VX_C)) | z.simd_ge(zero)).all() {
         return None;
     }
-    let l = fast_root_x4(xa, z)?;
+    let l = fast_root_lanes(xa, z)?;
     Some(sign * (v_h * l))
 }
 
-/// [`fast_root`] on four lanes (see [`induced_velocity_for_thrust_x4`]): each lane stops at
-/// its own convergence with the scalar stop rule; `None` if any lane would decline.
+/// [`fast_root`] on 4N lanes (see [`induced_velocity_for_thrust_lanes`]): each lane stops
+/// at its own convergence with the scalar stop rule; `None` if any lane would decline.
 #[inline(always)]
-fn fast_root_x4(x: f64x4, z: f64x4) -> Option<f64x4> {
-    let sp = f64x4::splat;
-    let zero = f64x4::ZERO;
+fn fast_root_lanes<const N: usize>(x: WideN<N>, z: WideN<N>) -> Option<WideN<N>> {
+    let sp = WideN::<N>::splat;
+    let zero = WideN::<N>::ZERO;
     let one = sp(1.0);
     let x2 = x * x;
     let z2 = z * z;

@@ -44,6 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::loads::{ElementFlow, Wrench};
 use crate::problems::Problems;
+use crate::wide_n::WideN;
 
 pub use coefficient::{
     parse_uiuc_static, parse_uiuc_table, CoefficientModel, CoefficientTable, UiucColumns,
@@ -389,25 +390,25 @@ impl PreparedRotor {
             }
     }
 
-    /// [`performance::PreparedPerformance::speed_driven_x4`] of four speed-driven rotors
+    /// [`performance::PreparedPerformance::speed_driven_lanes`] of 4N speed-driven rotors
     /// with this rotor's aerodynamics: (thrust, torque, speed) per lane, `None` for other
     /// models or when a lane needs the scalar path.
     #[inline]
-    pub(crate) fn speed_driven_x4(
+    pub(crate) fn speed_driven_lanes<const N: usize>(
         &self,
         rho: f64,
-        speed_rad_s: wide::f64x4,
-        vx: wide::f64x4,
-        vz: wide::f64x4,
-    ) -> Option<(wide::f64x4, wide::f64x4, wide::f64x4)> {
+        speed_rad_s: WideN<N>,
+        vx: WideN<N>,
+        vz: WideN<N>,
+    ) -> Option<(WideN<N>, WideN<N>, WideN<N>)> {
         match &self.model {
-            PreparedModel::Performance(m) => m.speed_driven_x4(&self.disc, rho, speed_rad_s, vx, vz),
+            PreparedModel::Performance(m) => m.speed_driven_lanes(&self.disc, rho, speed_rad_s, vx, vz),
             _ => None,
         }
     }
 
     /// True for the performance model with fixed pitch (the model of
-    /// [`Self::speed_driven_x4`]).
+    /// [`Self::speed_driven_lanes`]).
     pub(crate) fn is_fixed_pitch_performance(&self) -> bool {
         matches!(&self.model, PreparedModel::Performance(m) if m.is_fixed_pitch())
     }

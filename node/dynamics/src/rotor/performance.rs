@@ -42,11 +42,11 @@
 //! velocity; there is no H-force or hub moment.
 
 use serde::{Deserialize, Serialize};
-use wide::f64x4;
 
 use super::{inflow, AxialLoads, Disc, Rotor, RotorOperating};
 use crate::loads::ElementFlow;
 use crate::problems::Problems;
+use crate::wide_n::WideN;
 
 /// Blade pitch mechanism.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -249,30 +249,30 @@ impl PreparedPerformance {
         self.pitch == Pitch::Fixed
     }
 
-    /// [`Self::evaluate`] of four speed-driven rotors of this fixed-pitch model at one
+    /// [`Self::evaluate`] of 4N speed-driven rotors of this fixed-pitch model at one
     /// density (no thrust demand): (thrust, torque, speed) per lane, or `None` where the
     /// scalar path must run (variable pitch, or a lane off the inflow hot path). Lane for
     /// lane the scalar operations in the same order, so the same bits.
     #[inline]
-    pub(crate) fn speed_driven_x4(
+    pub(crate) fn speed_driven_lanes<const N: usize>(
         &self,
         disc: &Disc,
         rho: f64,
-        speed_rad_s: f64x4,
-        vx: f64x4,
-        vz: f64x4,
-    ) -> Option<(f64x4, f64x4, f64x4)> {
+        speed_rad_s: WideN<N>,
+        vx: WideN<N>,
+        vz: WideN<N>,
+    ) -> Option<(WideN<N>, WideN<N>, WideN<N>)> {
         if self.pitch != Pitch::Fixed {
             return None;
         }
-        let sp = f64x4::splat;
+        let sp = WideN::<N>::splat;
         let vtip = speed_rad_s * sp(disc.radius_m);
         let thrust = sp(rho * self.k_thrust) * vtip * vtip.abs() * sp(self.czm);
-        let vi = inflow::induced_velocity_for_thrust_x4(thrust, rho, disc.area_m2, vx, vz)?;
+        let vi = inflow::induced_velocity_for_thrust_lanes(thrust, rho, disc.area_m2, vx, vz)?;
         let profile = sp(rho * self.k_profile) * vtip.abs() * (vtip * vtip + sp(4.65) * vx * vx);
         let power = profile + thrust * (sp(self.kappa) * vi - vz);
         let omega = vtip * sp(self.inv_radius);
-        let inv_omega = vtip.simd_ne(f64x4::ZERO).select(sp(disc.radius_m) / vtip, f64x4::ZERO);
+        let inv_omega = vtip.simd_ne(WideN::ZERO).select(sp(disc.radius_m) / vtip, WideN::ZERO);
         Some((thrust, power * inv_omega, omega))
     }
 }
