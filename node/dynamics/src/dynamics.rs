@@ -427,17 +427,8 @@ fn rotor_group<const N: usize>(
     // The in-plane speed √(v_x² + v_y²) and the axial v_z.
     let [ex, ey, vz] = lane_local_velocity(p, frame);
     let vx = (ex * ex + ey * ey).sqrt();
-    let (mut speed, mut rate, mut has_rate) = ([[0.0; 4]; N], [[0.0; 4]; N], [[0.0; 4]; N]);
-    for (k, four) in g.lanes.iter().enumerate() {
-        for (j, lane) in four.iter().enumerate() {
-            speed[k][j] = lane.speed.map_or(0.0, |i| effectors[i]);
-            if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
-                (rate[k][j], has_rate[k][j]) = (rates[s], 1.0);
-            }
-        }
-    }
-    let Some((thrust, torque, omega)) = g.rotor.speed_driven_lanes(frame.flow.air.density, WideN::from(speed), vx, vz)
-    else {
+    let (speed, rates) = lane_speeds(g, effectors, effector_rates);
+    let Some((thrust, torque, omega)) = g.rotor.speed_driven_lanes(frame.flow.air.density, speed, vx, vz) else {
         return false;
     };
     // Thrust −T along the shaft (rotor z = c), gyroscopic −ω × (h·Ω), minus h·Ω̇ where the
@@ -450,9 +441,7 @@ fn rotor_group<const N: usize>(
     let h = g.h_per_speed;
     let (hx, hy, hz) = (h[0] * omega, h[1] * omega, h[2] * omega);
     let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
-    if has_rate.iter().flatten().any(|&k| k != 0.0) {
-        let mask = WideN::from(has_rate).simd_eq(sp(1.0));
-        let rate = WideN::from(rate);
+    if let Some((rate, mask)) = rates {
         for (mk, hk) in m.iter_mut().zip(h) {
             *mk = mask.select(*mk - hk * rate, *mk);
         }
@@ -467,6 +456,34 @@ fn rotor_group<const N: usize>(
         add_lanes(total, 4, force.map(|f| f.0[k]), moment.map(|m| m.0[k]));
     }
     true
+}
+
+/// The lanes' rotor speeds (0 without a speed effector) and, when some lane has a known
+/// speed rate, the rates with the mask of the lanes that have one. One slice read when the
+/// speed effectors are consecutive (the plan's `speeds_from`), else lane by lane.
+#[inline(always)]
+fn lane_speeds<const N: usize>(
+    g: &RotorGroupKernel<N>,
+    effectors: &[f64],
+    effector_rates: Option<&[f64]>,
+) -> (WideN<N>, Option<(WideN<N>, WideN<N>)>) {
+    let lanes = |v: &[f64]| WideN(std::array::from_fn(|k| f64x4::from([v[4 * k], v[4 * k + 1], v[4 * k + 2], v[4 * k + 3]])));
+    if let Some(s0) = g.speeds_from {
+        let speed = lanes(&effectors[s0..s0 + 4 * N]);
+        let rates = effector_rates.map(|r| (lanes(&r[s0..s0 + 4 * N]), WideN::ZERO.simd_eq(WideN::ZERO)));
+        return (speed, rates);
+    }
+    let (mut speed, mut rate, mut has_rate) = ([[0.0; 4]; N], [[0.0; 4]; N], [[0.0; 4]; N]);
+    for (k, four) in g.lanes.iter().enumerate() {
+        for (j, lane) in four.iter().enumerate() {
+            speed[k][j] = lane.speed.map_or(0.0, |i| effectors[i]);
+            if let (Some(rates), Some(s)) = (effector_rates, lane.speed) {
+                (rate[k][j], has_rate[k][j]) = (rates[s], 1.0);
+            }
+        }
+    }
+    let rates = has_rate.iter().flatten().any(|&k| k != 0.0).then(|| (WideN::from(rate), WideN::from(has_rate).simd_eq(WideN::splat(1.0))));
+    (WideN::from(speed), rates)
 }
 
 /// Adds the wrenches of a [`PlanarGroupKernel`]'s wings and control surfaces to `total`,

@@ -122,6 +122,8 @@ pub(crate) struct RotorGroupKernel<const N: usize> {
     pub poses: LanePoses<WideN<N>>,
     pub h_per_speed: [WideN<N>; 3],
     pub spin_sign: WideN<N>,
+    /// s₀ when lane l is driven by speed effector s₀ + l (every lane), else `None`.
+    pub speeds_from: Option<usize>,
 }
 
 /// One to three consecutive fours of rotors with one model, as one kernel: the three
@@ -169,6 +171,10 @@ impl<const N: usize> RotorGroupKernel<N> {
             spin_sign: WideN(std::array::from_fn(|k| f64x4::from(fours[k].lanes.each_ref().map(|l| l.spin_sign)))),
             rotor: fours[0].rotor.clone(),
             elements: fours.iter().flat_map(|g| g.lanes.each_ref().map(|l| l.element)).collect(),
+            speeds_from: {
+                let speeds: Vec<Option<usize>> = fours.iter().flat_map(|g| g.lanes.each_ref().map(|l| l.speed)).collect();
+                speeds[0].filter(|&s0| speeds.iter().enumerate().all(|(l, &s)| s == Some(s0 + l)))
+            },
             lanes: fours.map(|g| g.lanes),
         }
     }

@@ -136,9 +136,11 @@ impl CoefficientTable {
 
     pub(crate) fn prepare(&self, disc: Disc) -> PreparedTable {
         let d = 2.0 * disc.radius_m;
+        let (ct, cp) = (Pchip::new(&self.j, &self.ct), Pchip::new(&self.j, &self.cp));
         PreparedTable {
-            ct: Pchip::new(&self.j, &self.ct),
-            cp: Pchip::new(&self.j, &self.cp),
+            same_knots: ct.x == cp.x,
+            ct,
+            cp,
             diameter_m: d,
             d4: d.powi(4),
             d5: d.powi(5),
@@ -150,6 +152,8 @@ impl CoefficientTable {
 pub(crate) struct PreparedTable {
     ct: Pchip,
     cp: Pchip,
+    /// CT and CP on the same J knots (one interval search for both).
+    same_knots: bool,
     diameter_m: f64,
     d4: f64,
     d5: f64,
@@ -181,8 +185,7 @@ impl PreparedTable {
         // Axial speed into the propeller; mirrored for reversed rotation.
         let v_in = -flow.velocity.z * sgn;
         let j = v_in / (n * self.diameter_m);
-        let ct = self.ct.eval(j);
-        let cp = self.cp.eval(j);
+        let [ct, cp] = if self.same_knots { Pchip::eval_all([&self.ct, &self.cp], j) } else { [self.ct.eval(j), self.cp.eval(j)] };
         let rho_n2 = rho * n * n;
         let thrust = sgn * ct * rho_n2 * self.d4;
         let power = cp * rho_n2 * n * self.d5;
@@ -243,31 +246,39 @@ impl Pchip {
     /// Value at `t`: constant below the first knot, linear (end slope) beyond the last.
     #[inline]
     pub(crate) fn eval(&self, t: f64) -> f64 {
-        let n = self.x.len();
+        let [v] = Self::eval_all([self], t);
+        v
+    }
+
+    /// [`Self::eval`] of K interpolants on the knots of the first (the CT and CP of one
+    /// table): one interval search and one set of Hermite basis values, then per
+    /// interpolant the same operations as alone.
+    #[inline]
+    fn eval_all<const K: usize>(p: [&Pchip; K], t: f64) -> [f64; K] {
+        let x = &p[0].x;
+        let n = x.len();
         if n == 0 {
-            return 0.0;
+            return [0.0; K];
         }
         if t.is_nan() {
-            return f64::NAN;
+            return [f64::NAN; K];
         }
-        if t <= self.x[0] || n == 1 {
-            return self.y[0];
+        if t <= x[0] || n == 1 {
+            return p.map(|p| p.y[0]);
         }
         let last = n - 1;
-        if t >= self.x[last] {
-            let dt = t - self.x[last];
-            return if dt.is_finite() { self.y[last] + self.m[last] * dt } else { self.y[last] };
+        if t >= x[last] {
+            let dt = t - x[last];
+            return p.map(|p| if dt.is_finite() { p.y[last] + p.m[last] * dt } else { p.y[last] });
         }
         // Interval i with x[i] ≤ t < x[i+1].
-        let i = self.x[1..last].partition_point(|&k| k <= t);
-        let h = self.x[i + 1] - self.x[i];
-        let s = (t - self.x[i]) / h;
+        let i = x[1..last].partition_point(|&k| k <= t);
+        let h = x[i + 1] - x[i];
+        let s = (t - x[i]) / h;
         let s2 = s * s;
         let s3 = s2 * s;
-        (2.0 * s3 - 3.0 * s2 + 1.0) * self.y[i]
-            + (s3 - 2.0 * s2 + s) * h * self.m[i]
-            + (3.0 * s2 - 2.0 * s3) * self.y[i + 1]
-            + (s3 - s2) * h * self.m[i + 1]
+        let (b0, b1, b2, b3) = (2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * h, 3.0 * s2 - 2.0 * s3, (s3 - s2) * h);
+        p.map(|p| b0 * p.y[i] + b1 * p.m[i] + b2 * p.y[i + 1] + b3 * p.m[i + 1])
     }
 }
 
