@@ -44,8 +44,9 @@
 //! passes. Dynamic inflow (Pitt–Peters, [`super::dynamic_inflow`]): the inflow is a state,
 //! one pass.
 //!
-//! The element loop runs on 4 lanes (`wide::f64x4`), elements padded with zero weight and
-//! stored four by four ([`Block`]). Its transcendental functions are those of
+//! The element loop runs on 8 lanes (`wide::f64x8`: two AVX registers whose independent
+//! halves interleave, hiding the latency of the loop's long dependency chains), elements
+//! padded with zero weight and stored eight by eight ([`Block`]). Its transcendental functions are those of
 //! [`crate::lanes`] (exp, ln, acos and Prandtl's factor without `wide`'s special-case
 //! handling; each tested against the standard library to 1e−15), the blade pitch goes
 //! through sin/cos of the twist (once) and of the collective and cyclic (once per azimuth),
@@ -55,11 +56,11 @@
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
-use wide::f64x4;
+use wide::f64x8;
 
 use super::{dynamic_inflow, inflow, vrs, AxialLoads, Disc, Rotor, RotorOperating};
 use crate::aero::airfoil::{AnalyticAirfoil, PreparedAirfoil};
-use crate::lanes::{exp_x4, ln_x4, prandtl_x4};
+use crate::lanes::x8;
 use crate::loads::{ElementFlow, Wrench};
 use crate::problems::Problems;
 
@@ -199,7 +200,7 @@ impl BemtModel {
         let n_r = self.radial_elements;
         let n_a = self.azimuthal_elements;
         let n = n_r * n_a;
-        let padded = n.div_ceil(4) * 4;
+        let padded = n.div_ceil(LANES) * LANES;
         let blades = f64::from(rotor.blades);
         let weight = blades / n_a as f64;
         let width = (1.0 - hub) / n_r as f64;
@@ -229,7 +230,7 @@ impl BemtModel {
             lanes.push(Lane { r: 0.5 * r_tip, chord_dr: 0.0, twist: 0.0, psi: 0.0, x: 0.5, chord: 0.0, azimuth: 0 });
         }
         let half_blades = 0.5 * blades;
-        let blocks = lanes.chunks_exact(4).map(|l| Block::new(l, half_blades, hub)).collect();
+        let blocks = lanes.chunks_exact(LANES).map(|l| Block::new(l, half_blades, hub)).collect();
         let solidity_area = lanes.iter().map(|l| l.chord_dr).sum::<f64>(); // Σ b c dr = σ π R²
         PreparedBemt {
             airfoil: self.airfoil.prepare(),
@@ -280,30 +281,33 @@ struct Lane {
     azimuth: usize,
 }
 
-/// Four consecutive elements, as the SIMD loop reads them (one load per quantity).
+/// Elements per SIMD block of the element loop.
+const LANES: usize = 8;
+
+/// Eight consecutive elements, as the SIMD loop reads them (one load per quantity).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Block {
     /// m
-    r: f64x4,
+    r: f64x8,
     /// c·dr·b/N (m²)
-    chord_dr: f64x4,
+    chord_dr: f64x8,
     /// cos and sin of the twist (the blade angle at zero collective)
-    cos_twist: f64x4,
-    sin_twist: f64x4,
-    cos_psi: f64x4,
-    sin_psi: f64x4,
+    cos_twist: f64x8,
+    sin_twist: f64x8,
+    cos_psi: f64x8,
+    sin_psi: f64x8,
     /// m
-    chord: f64x4,
+    chord: f64x8,
     /// Prandtl exponents times |sin φ|: (b/2)(1 − x)/x and (b/2)(x − x_h)/x_h.
-    tip: f64x4,
-    hub: f64x4,
+    tip: f64x8,
+    hub: f64x8,
     /// Azimuth index of each lane (the per-pass cyclic-pitch table).
-    azimuth: [usize; 4],
+    azimuth: [usize; LANES],
 }
 
 impl Block {
     fn new(l: &[Lane], half_blades: f64, hub_x: f64) -> Self {
-        let v = |f: &dyn Fn(&Lane) -> f64| f64x4::from([f(&l[0]), f(&l[1]), f(&l[2]), f(&l[3])]);
+        let v = |f: &dyn Fn(&Lane) -> f64| f64x8::from(std::array::from_fn::<f64, LANES, _>(|k| f(&l[k])));
         Self {
             r: v(&|l| l.r),
             chord_dr: v(&|l| l.chord_dr),
@@ -314,7 +318,7 @@ impl Block {
             chord: v(&|l| l.chord),
             tip: v(&|l| half_blades * (1.0 - l.x) / l.x),
             hub: v(&|l| half_blades * (l.x - hub_x).max(0.0) / hub_x),
-            azimuth: [l[0].azimuth, l[1].azimuth, l[2].azimuth, l[3].azimuth],
+            azimuth: std::array::from_fn(|k| l[k].azimuth),
         }
     }
 }
@@ -463,7 +467,7 @@ impl PreparedBemt {
         mut local: Option<(&[f64], &mut [f64], &mut [f64])>,
     ) -> PassSums {
         let s = self.spin;
-        let sp = f64x4::splat;
+        let sp = f64x8::splat;
         let (vx, vy, vz) = (sp(k.vx), sp(k.vy * s), sp(k.vz));
         let (swx, wy) = (sp(s * k.wx), sp(k.wy));
         let rot = sp(k.omega - s * k.wz);
@@ -472,7 +476,7 @@ impl PreparedBemt {
         let half_rho = sp(0.5 * k.rho);
         let slope = sp(self.lift_slope);
         let tiny = sp(1e-9);
-        let zero = f64x4::ZERO;
+        let zero = f64x8::ZERO;
         let one = sp(1.0);
         let mut acc = [zero; 8];
         // Blade pitch θ = twist + b(ψ), b = θ₀ + θ_1c cos ψ + θ_1s sin ψ, through
@@ -489,19 +493,22 @@ impl PreparedBemt {
         });
         let (sin_b0, cos_b0) = k.theta0.sin_cos();
         for (block, e) in self.blocks.iter().enumerate() {
-            let i = 4 * block;
+            let i = LANES * block;
             let (r, cdr, cp, spsi) = (e.r, e.chord_dr, e.cos_psi, e.sin_psi);
             let ut = vx * spsi + vy * cp + rot * r;
             let mut up = v0 + r * (vs * spsi + vc * cp) - vz - r * (swx * spsi + wy * cp);
             if let Some((v, _, _)) = local.as_ref() {
-                up = up + f64x4::from([v[i], v[i + 1], v[i + 2], v[i + 3]]);
+                up = up + f64x8::from(std::array::from_fn::<f64, LANES, _>(|k| v[i + k]));
             }
             let u2 = ut * ut + up * up;
             let u = u2.sqrt().max(tiny);
-            let inv_u = one / u;
+            // 1/U and, for Prandtl, 1/|sin φ| = U/|U_P| (clamped at 1e−9) from one division.
+            let abs_up = up.abs().max(tiny * u);
+            let inv_u_up = one / (u * abs_up);
+            let inv_u = abs_up * inv_u_up;
             let (sb, cb) = if let Some((sin_b, cos_b)) = &table {
                 let a = e.azimuth;
-                (f64x4::from([sin_b[a[0]], sin_b[a[1]], sin_b[a[2]], sin_b[a[3]]]), f64x4::from([cos_b[a[0]], cos_b[a[1]], cos_b[a[2]], cos_b[a[3]]]))
+                (f64x8::from(a.map(|a| sin_b[a])), f64x8::from(a.map(|a| cos_b[a])))
             } else if cyclic {
                 (th0 + thc * cp + ths * spsi).sin_cos()
             } else {
@@ -515,10 +522,10 @@ impl PreparedBemt {
             let (cl, cd) = self.airfoil.lift_drag(sa, ca);
             let f = if self.tip_loss {
                 // f_t = (b/2)(R − r)/(r |sin φ|), f_h = (b/2)(r − r_h)/(r_h |sin φ|).
-                let inv_sin = one / sphi.abs().max(tiny);
+                let inv_sin = u * u * inv_u_up;
                 let ft = e.tip * inv_sin;
                 let fh = e.hub * inv_sin;
-                prandtl_x4(ft) * prandtl_x4(fh)
+                x8::prandtl(ft) * x8::prandtl(fh)
             } else {
                 one
             };
@@ -526,7 +533,7 @@ impl PreparedBemt {
             let lift = q * cl * f; // dL / U
             let cd = if self.re_exponent != 0.0 {
                 let re = sp(k.rho_over_mu * self.inv_re_ref) * u * e.chord;
-                cd * exp_x4(ln_x4(re.max(tiny)) * sp(self.re_exponent))
+                cd * x8::exp(x8::ln(re.max(tiny)) * sp(self.re_exponent))
             } else {
                 cd
             };
@@ -548,17 +555,17 @@ impl PreparedBemt {
                 acc[6] = acc[6] + dt_dup;
                 acc[7] = acc[7] + dt_dth;
                 if let Some((_, _, s_out)) = local.as_mut() {
-                    s_out[i..i + 4].copy_from_slice(&dt_dup.to_array());
+                    s_out[i..i + LANES].copy_from_slice(&dt_dup.to_array());
                 }
             }
             if let Some((_, t_out, _)) = local.as_mut() {
-                t_out[i..i + 4].copy_from_slice(&dt.to_array());
+                t_out[i..i + LANES].copy_from_slice(&dt.to_array());
             }
             if let Some(d) = diag.as_deref_mut() {
-                let arr = |v: f64x4| v.to_array();
+                let arr = |v: f64x8| v.to_array();
                 let (ra, sa_, ca_, cla, cda, dta, dqa, fa) = (arr(r), arr(sa), arr(ca), arr(cl), arr(cd), arr(dt), arr(dq), arr(f));
                 let (cpa, spa, cdra) = (arr(cp), arr(spsi), arr(cdr));
-                for l in 0..4 {
+                for l in 0..LANES {
                     if cdra[l] != 0.0 {
                         d.push(ElementDiagnostic {
                             r_m: ra[l],
@@ -574,7 +581,7 @@ impl PreparedBemt {
                 }
             }
         }
-        let sum = |v: f64x4| v.reduce_add();
+        let sum = |v: f64x8| v.reduce_add();
         PassSums {
             thrust: sum(acc[0]),
             torque: sum(acc[1]),
@@ -1004,9 +1011,9 @@ mod tests {
 
     /// Tolerance 1e−12 of the sum of |dT| (resp. |dQ|/r): the loop's functions are within
     /// 1e−15 of the standard library's and each element's value goes through a few tens of
-    /// roundings; the passes are summed in a different order (4 lanes).
+    /// roundings; the passes are summed in a different order (8 lanes).
     #[test]
-    fn four_lane_pass_equals_the_plain_scalar_pass() {
+    fn simd_pass_equals_the_plain_scalar_pass() {
         let cases: [(usize, usize, &str, DVec3, DVec3, [f64; 3], f64, f64); 6] = [
             // hover, no cyclic
             (8, 12, "", DVec3::ZERO, DVec3::ZERO, [0.0; 3], 0.05, 0.0),
