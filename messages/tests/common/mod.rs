@@ -34,12 +34,17 @@ pub fn same(a: &EffectorCommand, b: &EffectorCommand) -> bool {
 }
 
 /// Publisher on one bus in a thread, subscriber on another bus here: all N arrive, in order,
-/// bit-exact.
+/// bit-exact. Flow control by acknowledgement, not by sleeping: the publisher sends a batch
+/// well below the queue depth and waits until the subscriber has taken all of it, so a
+/// subscriber descheduled on a loaded machine cannot make the queue overflow (iceoryx2 then
+/// drops the oldest samples, which is its documented behaviour, not what this test checks).
 pub fn pub_sub_between_threads(pub_cfg: TransportConfig, sub_cfg: TransportConfig, s: &Session) {
+    const BATCH: usize = 16;
     let sub_bus = connect(&sub_cfg, s, "sub").unwrap();
     let topic = vtol_messages::topics::effector_command(s);
     let sub = sub_bus.subscriber(&topic).unwrap();
     let (s2, t2) = (s.clone(), topic.clone());
+    let (ack, acked) = std::sync::mpsc::channel::<usize>();
     let publisher = std::thread::spawn(move || {
         let bus = connect(&pub_cfg, &s2, "pub").unwrap();
         let p = bus.publisher(&t2).unwrap();
@@ -49,17 +54,20 @@ pub fn pub_sub_between_threads(pub_cfg: TransportConfig, sub_cfg: TransportConfi
         let mut st = Stamper::new(s2.id(), 1, 1, 42);
         for i in 0..N {
             p.publish(&command(i, &mut st)).unwrap();
-            if i % 16 == 15 {
-                std::thread::sleep(Duration::from_millis(1)); // stay below the queue depth
+            if i % BATCH == BATCH - 1 || i == N - 1 {
+                let got = acked.recv_timeout(Duration::from_secs(20));
+                assert_eq!(got, Ok(i), "subscriber did not acknowledge message {i}");
             }
         }
-        std::thread::sleep(Duration::from_millis(300)); // keep the publisher up until received
     });
     let mut expect = Stamper::new(s.id(), 1, 1, 42);
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + Duration::from_secs(30);
     for i in 0..N {
         let m = sub.wait_next_until(deadline).unwrap().unwrap_or_else(|| panic!("message {i} not received"));
-        assert!(same(&m, &command(i, &mut expect)), "message {i} differs");
+        assert!(same(&m, &command(i, &mut expect)), "message {i} differs (received step {})", m.header.step);
+        if i % BATCH == BATCH - 1 || i == N - 1 {
+            ack.send(i).unwrap();
+        }
     }
     publisher.join().unwrap();
     assert!(sub.try_next().unwrap().is_none());
