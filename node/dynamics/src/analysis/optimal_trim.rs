@@ -8,7 +8,9 @@
 //! the unknowns inside the kernel of the trim Jacobian J = ∂F/∂z (the control matrix B
 //! extended by the attitude columns) keeps the accelerations zero to first order: the
 //! search runs in that kernel, inside a "tube" |F| ≤ p. Each iteration:
-//! 1. J and the criterion gradient g by central differences (one-sided at a limit);
+//! 1. J and the criterion gradient g by central differences (one-sided at a limit); a
+//!    column that moves only a few elements (a rotor speed, a control surface) recomputes
+//!    only their wrenches, exactly as a whole evaluation would (`space.rs`, `partial`);
 //! 2. the active limits join J as equality rows, and a limit whose multiplier has the
 //!    wrong sign is released; the steepest descent direction is −P·g, P the projector on
 //!    the kernel of [J; active limits];
@@ -19,6 +21,13 @@
 //!    basis vector at the current step size, the best one followed by a line search;
 //! 5. when neither improves, the step size shrinks; at its floor the next "funnel" stage
 //!    starts with a smaller p (and, for the max criteria, a sharper smooth maximum).
+//!
+//! After the multi-start, the power search restarts from the best optimum with its step
+//! sizes reset while that gains (a search that stalled in the flat landscape descends
+//! again), and the reference SQP, started there, polishes it for every criterion: power
+//! trims on the 17-effector Lift+Cruise reach optima 0.1–0.2 % lower at 30–38 m/s and
+//! 0.7 % at 68 m/s, and no longer end above the SQP's own optimum (they did by 1.7e-4 at
+//! 60 m/s once the local differences changed the round-off: the search is sensitive to it).
 //!
 //! The max criteria are not differentiable where two rotors share the maximum: the
 //! gradient stages use the p-norm (Σ cᵢᵏ)^(1/k), which tends to the maximum as k grows
@@ -138,7 +147,10 @@ pub struct OptimalTrim {
     /// Norm of the whole trim residual at the optimum (with the climb-angle equation).
     pub residual_norm: f64,
     pub starts: usize,
+    /// Whole evaluations of f.
     pub evaluations: usize,
+    /// Partial evaluations (a few elements' wrenches: the effector-local differences).
+    pub partial_evaluations: usize,
     pub iterations: usize,
     pub method: Method,
 }
@@ -314,13 +326,15 @@ pub(crate) struct Local<'s, 'a> {
     pub f: Vec<f64>,
     pub rotors: Vec<RotorOutput>,
     pub buf: Vec<f64>,
+    /// Scratch rotor outputs of the partial evaluations.
+    patched: Vec<RotorOutput>,
 }
 
 impl<'s, 'a> Local<'s, 'a> {
     pub fn new(space: &'s mut TrimSpace<'a>, terms: Terms) -> Self {
         let m = space.n_eq;
         let nr = space.ac.rotors.len();
-        Self { space, terms, f: vec![0.0; m], rotors: vec![RotorOutput::ZERO; nr], buf: Vec::new() }
+        Self { space, terms, f: vec![0.0; m], rotors: vec![RotorOutput::ZERO; nr], buf: Vec::new(), patched: Vec::new() }
     }
 
     /// F at z into self.f, criterion (exponent k) returned; None if non-finite.
@@ -333,18 +347,24 @@ impl<'s, 'a> Local<'s, 'a> {
     }
 
     /// Steps (up, down) for a central difference of unknown j that stays within limits.
-    pub fn fd_steps(&self, z: &mut [f64], j: usize) -> (f64, f64) {
-        let zj = z[j];
-        z[j] = zj + FD_STEP;
-        let up_ok = self.space.violation(z) <= FEAS_TOL;
-        z[j] = zj - FD_STEP;
-        let down_ok = self.space.violation(z) <= FEAS_TOL;
-        z[j] = zj;
-        match (up_ok, down_ok) {
+    /// `values`: every limit row times z (moving z[j] moves row·z by row[j]·step).
+    pub fn fd_steps(&self, values: &[f64], j: usize) -> (f64, f64) {
+        let ok = |step: f64| {
+            self.space.limits.iter().zip(values).all(|(l, v)| {
+                let v = v + l.row[j] * step;
+                l.lo - v <= FEAS_TOL && v - l.hi <= FEAS_TOL
+            })
+        };
+        match (ok(FD_STEP), ok(-FD_STEP)) {
             (true, true) | (false, false) => (FD_STEP, FD_STEP),
             (true, false) => (FD_STEP, 0.0),
             (false, true) => (0.0, FD_STEP),
         }
+    }
+
+    /// Every limit row times z (for [`Self::fd_steps`]).
+    pub fn limit_values(&self, z: &[f64]) -> Vec<f64> {
+        self.space.limits.iter().map(|l| l.row.iter().zip(z).map(|(a, b)| a * b).sum()).collect()
     }
 
     /// J (n_eq × n) and the gradient of the criterion (exponent k) by finite differences:
@@ -358,18 +378,31 @@ impl<'s, 'a> Local<'s, 'a> {
         let m = self.space.n_eq;
         let v0 = self.eval(z, k)?;
         let f_center = self.f.clone();
+        let rotors_center = self.rotors.clone();
         let mut jac = DMatrix::zeros(m, n);
         let mut g = vec![0.0; n];
         let mut zt = z.to_vec();
         let mut fp = vec![0.0; m];
+        let values = self.limit_values(z);
         for j in 0..n {
-            let (mut up, mut down) = self.fd_steps(&mut zt, j);
+            let (mut up, mut down) = self.fd_steps(&values, j);
             if !central && up > 0.0 {
                 down = 0.0;
                 up = FD_STEP_FORWARD;
             } else if !central {
                 up = 0.0;
                 down = FD_STEP_FORWARD;
+            }
+            if self.space.is_local(j) {
+                // Effector-local column: only its elements' wrenches change (space.rs).
+                let (vp, wp) = self.partial_value(&mut zt, z, j, up, k)?;
+                let (vm, wm) = self.partial_value(&mut zt, z, j, -down, k)?;
+                let df = self.space.wrench_to_f(wp.force - wm.force, wp.moment - wm.moment);
+                for i in 0..m {
+                    jac[(i, j)] = if i < 6 { df[i] / (up + down) } else { 0.0 };
+                }
+                g[j] = (vp - vm) / (up + down);
+                continue;
             }
             let vp = if up > 0.0 {
                 zt[j] = z[j] + up;
@@ -392,9 +425,40 @@ impl<'s, 'a> Local<'s, 'a> {
                 jac[(i, j)] = (fp[i] - self.f[i]) / (up + down);
             }
             g[j] = (vp - vm) / (up + down);
+            self.rotors.copy_from_slice(&rotors_center);
         }
         self.f.copy_from_slice(&f_center);
         Some((jac, g))
+    }
+
+    /// Criterion and partial wrench ([`TrimSpace::partial`]) at z with z[j] moved by `step`,
+    /// the other rotors as at the centre (`self.rotors`, left unchanged).
+    fn partial_value(&mut self, zt: &mut [f64], z: &[f64], j: usize, step: f64, k: f64) -> Option<(f64, crate::loads::Wrench)> {
+        zt[j] = z[j] + step;
+        let mut rotors = std::mem::take(&mut self.patched);
+        rotors.clone_from(&self.rotors);
+        let w = self.space.partial(zt, j, &mut rotors);
+        zt[j] = z[j];
+        let v = self.terms.value(&rotors, k, &mut self.buf);
+        self.patched = rotors;
+        (v.is_finite() && w.is_some_and(|w| w.force.is_finite() && w.moment.is_finite())).then_some((v, w?))
+    }
+
+    /// [`Self::partial_value`] with every term's components (c/s) instead of the criterion.
+    pub fn partial_components(&mut self, zt: &mut [f64], z: &[f64], j: usize, step: f64) -> Option<(crate::loads::Wrench, Vec<Vec<f64>>)> {
+        zt[j] = z[j] + step;
+        let mut rotors = std::mem::take(&mut self.patched);
+        rotors.clone_from(&self.rotors);
+        let w = self.space.partial(zt, j, &mut rotors);
+        zt[j] = z[j];
+        let mut cs = Vec::with_capacity(self.terms.list.len());
+        for &(q, _, s) in &self.terms.list {
+            components(q, &rotors, &mut self.buf);
+            cs.push(self.buf.iter().map(|v| v / s).collect::<Vec<f64>>());
+        }
+        self.patched = rotors;
+        let w = w.filter(|w| w.force.is_finite() && w.moment.is_finite())?;
+        cs.iter().flatten().all(|v| v.is_finite()).then_some((w, cs))
     }
 
     /// Active limits at z: (limit index, +1 lower / −1 upper).
@@ -489,6 +553,11 @@ pub(crate) struct LocalResult {
 const PRUNE_EVERY: usize = 10;
 const PRUNE_MARGIN: f64 = 0.1;
 const PRUNE_HORIZON: f64 = 10.0;
+
+/// Restarts of the kernel search from the best optimum, while each gains more than
+/// `RESTART_GAIN` (relative).
+const RESTARTS: usize = 3;
+const RESTART_GAIN: f64 = 1e-7;
 
 /// `bound`: the best (exact, normalised) optimum of the earlier starts, for pruning.
 fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: usize, bound: Option<f64>) -> Option<LocalResult> {
@@ -869,11 +938,29 @@ pub fn optimal_trim(
     let Some((mut z, mut v)) = best else {
         return Err(OptimalTrimError::Lost { speed_m_s: condition.airspeed_m_s, method: opts.method, residual: norm(&local.f), tolerance: p });
     };
-    if opts.method == Method::Kernel && !local.terms.smooth() {
-        // Last funnel stage for the max criteria: the smooth maximum's minimiser is within
+    if opts.method == Method::Kernel && local.terms.smooth() {
+        // Restarts from the best optimum with the step sizes reset: a search that stalled
+        // (its step size shrunk to the floor in the flat power landscape) often descends
+        // again; one at a true local optimum stops within a few iterations. Not for the max
+        // criteria: their exact SQP stage below converges onto the minimax point anyway, and
+        // restarting the smoothed stages made the 66 TEI cases 35 % slower.
+        for _ in 0..RESTARTS {
+            let Some(r) = kernel_search(&mut local, &z, p, opts.max_iterations, None) else { break };
+            iterations += r.iterations;
+            let Some(vr) = local.eval(&r.z, f64::INFINITY) else { break };
+            if !(vr < v - RESTART_GAIN * v.abs()) || norm(&local.f) > p || local.space.violation(&r.z) > 1e-9 {
+                break;
+            }
+            (z, v) = (r.z, vr);
+        }
+    }
+    if opts.method == Method::Kernel {
+        // Last funnel stage. Max criteria: the smooth maximum's minimiser is within
         // ~ln(n)/k of the true minimax one, a fuzz in which mirror-image problems ended on
-        // different points (0.06 % apart). The SQP's exact epigraph form, started at the
-        // kernel optimum, converges onto the minimax point; kept only if better.
+        // different points (0.06 % apart); the SQP's exact epigraph form, started at the
+        // kernel optimum, converges onto the minimax point. Power: the steepest descent
+        // stops where its steps no longer resolve the flat landscape; the SQP's
+        // quasi-Newton steps finish the descent. Kept only if better.
         if let Some(r) = super::sqp::sqp(&mut local, &z, p, opts.max_iterations, true) {
             iterations += r.iterations;
             if let Some(vs) = local.eval(&r.z, f64::INFINITY) {
@@ -897,7 +984,54 @@ pub fn optimal_trim(
         residual_norm,
         starts: used,
         evaluations,
+        partial_evaluations: local.space.partial_evaluations,
         iterations,
         method: opts.method,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lift_cruise() -> Aircraft {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../aircraft/lift_cruise.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let loaded = crate::description::parse(&text, path, &[]).unwrap();
+        Aircraft::build(&loaded, crate::model::ActuatorMode::External).unwrap()
+    }
+
+    /// The effector-local finite differences (only the moved elements' wrenches recomputed)
+    /// agree with whole evaluations of f. Tolerance: the whole difference carries the
+    /// round-off of f itself, ε·|f|/h ≈ 2e-16·10/2e-6 ≈ 1e-9 absolute in J (scaled units),
+    /// the local one the round-off of the moved elements only; 1e-7 relative to max |J|
+    /// leaves a margin of 100 and still catches any missing element (an effector's whole
+    /// contribution).
+    #[test]
+    fn local_derivatives_equal_whole_evaluations() {
+        let ac = lift_cruise();
+        let env = Environment::default();
+        for speed in [0.0, 30.0] {
+            let c = FlightCondition::level(speed);
+            let opts = TrimOptions::default();
+            let start = trim(&ac, &c, &env, &opts).unwrap();
+            let mut space = TrimSpace::new(&ac, &c, &env, &opts, 0.5).unwrap();
+            let local_columns = (0..space.n).filter(|&k| space.is_local(k)).count();
+            assert!(local_columns >= 17, "{speed} m/s: only {local_columns} local columns");
+            let z = space.from_result(&start).unwrap();
+            let terms = Terms::new(Criterion::Power, &start.rotors);
+            let mut local = Local::new(&mut space, terms.clone());
+            let (jl, gl) = local.derivatives(&z, f64::INFINITY, true).unwrap();
+            let partial = local.space.partial_evaluations;
+            local.space.local = None;
+            let (jw, gw) = local.derivatives(&z, f64::INFINITY, true).unwrap();
+            assert!(partial >= 2 * 17, "{speed} m/s: {partial} partial evaluations");
+            let scale = jw.amax();
+            let gscale = gw.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            assert!((&jl - &jw).amax() <= 1e-7 * scale, "{speed} m/s: J differs by {:e} of {scale:e}", (&jl - &jw).amax());
+            for (a, b) in gl.iter().zip(&gw) {
+                assert!((a - b).abs() <= 1e-7 * gscale, "{speed} m/s: gradient {a} vs {b}");
+            }
+        }
+    }
 }

@@ -10,7 +10,8 @@ use glam::{DMat3, DVec3};
 use nalgebra::DMatrix;
 
 use crate::dynamics::{rigid_derivative, Diagnostics, Environment};
-use crate::model::{ActuatorMode, Aircraft};
+use crate::loads::Wrench;
+use crate::model::{ActuatorMode, Aircraft, ElementModel, Link};
 use crate::rotor::RotorOutput;
 use crate::state::{RigidBody, ACTUATORS, OMEGA, RIGID_STATES, VEL};
 use crate::trim::{control_map, validate_condition, ControlMap, FlightCondition, TrimError, TrimOptions, TrimResult, ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
@@ -51,6 +52,82 @@ pub(crate) struct TrimSpace<'a> {
     diag: Diagnostics,
     /// Evaluations of f so far.
     pub evaluations: usize,
+    /// Partial evaluations so far ([`Self::partial`]: a few elements' wrenches).
+    pub partial_evaluations: usize,
+    pub(crate) local: Option<LocalColumns>,
+}
+
+/// What the effector-local finite differences need: per control column, the elements whose
+/// wrench that column moves (`None`: it moves too many, or it is an attitude); and a copy
+/// of the aircraft with every element model taken out (into `models`), in which a column's
+/// elements are put back for its partial evaluation. Every element wrench is a function of
+/// that element's pose, flow and effectors only (the element loop of `dynamics`), so a
+/// control change moves f by exactly the change of those elements' wrenches through the
+/// rigid-body equations: F/m and I⁻¹M, linear in the total.
+pub(crate) struct LocalColumns {
+    affected: Vec<Option<Vec<usize>>>,
+    sub: Aircraft,
+    models: Vec<ElementModel>,
+    diag: Diagnostics,
+}
+
+/// A column that moves more than this fraction of the elements is evaluated whole.
+const LOCAL_FRACTION: f64 = 0.25;
+
+impl LocalColumns {
+    fn new(ac: &Aircraft, map: &DMatrix<f64>, n: usize) -> Option<Self> {
+        let ne = ac.elements.len();
+        let n_eff = ac.effectors.len();
+        // depends[i][e]: element i's wrench reads effector e (its model, or a moving link
+        // of it or of an ancestor, which moves its pose).
+        let mut depends = vec![vec![false; n_eff]; ne];
+        for (i, el) in ac.elements.iter().enumerate() {
+            if let Some(p) = el.parent {
+                depends[i] = depends[p].clone();
+            }
+            if let Link::Rotation { effector, .. } | Link::Translation { effector, .. } = el.link {
+                depends[i][effector] = true;
+            }
+        }
+        for (i, el) in ac.elements.iter().enumerate() {
+            let own: Vec<usize> = match &el.model {
+                ElementModel::ControlSurface { effector, .. } => vec![*effector],
+                ElementModel::Rotor(b) => [b.speed, b.pitch, b.thrust, b.cyclic_cos, b.cyclic_sin].into_iter().flatten().collect(),
+                _ => Vec::new(),
+            };
+            for e in own {
+                depends[i][e] = true;
+            }
+            if matches!(el.model, ElementModel::None) {
+                depends[i].iter_mut().for_each(|d| *d = false);
+            }
+        }
+        let limit = (LOCAL_FRACTION * ne as f64).max(1.0) as usize;
+        let affected: Vec<Option<Vec<usize>>> = (0..n)
+            .map(|k| {
+                if k >= map.ncols() {
+                    return None;
+                }
+                let effectors: Vec<usize> = (0..n_eff).filter(|&e| map[(e, k)] != 0.0).collect();
+                let elements: Vec<usize> = (0..ne).filter(|&i| effectors.iter().any(|&e| depends[i][e])).collect();
+                (elements.len() <= limit).then_some(elements)
+            })
+            .collect();
+        if affected.iter().all(Option::is_none) {
+            return None;
+        }
+        let mut sub = ac.clone();
+        let models = sub.elements.iter_mut().map(|e| std::mem::replace(&mut e.model, ElementModel::None)).collect();
+        Some(Self { affected, diag: Diagnostics::new(&sub), sub, models })
+    }
+
+    fn swap(&mut self, k: usize) {
+        if let Some(list) = &self.affected[k] {
+            for &i in list {
+                std::mem::swap(&mut self.sub.elements[i].model, &mut self.models[i]);
+            }
+        }
+    }
 }
 
 impl<'a> TrimSpace<'a> {
@@ -108,6 +185,7 @@ impl<'a> TrimSpace<'a> {
                 });
             }
         }
+        let local = LocalColumns::new(ac, &map, n);
         Ok(Self {
             ac,
             env,
@@ -129,11 +207,20 @@ impl<'a> TrimSpace<'a> {
             u: vec![0.0; n_eff],
             diag: Diagnostics::new(ac),
             evaluations: 0,
+            partial_evaluations: 0,
+            local,
         })
     }
 
     pub fn effectors(&self, z: &[f64]) -> Vec<f64> {
         let mut u = self.base.clone();
+        self.effectors_into(z, &mut u);
+        u
+    }
+
+    /// The effector values (SI) at z into `u`.
+    fn effectors_into(&self, z: &[f64], u: &mut [f64]) {
+        u.copy_from_slice(&self.base);
         for k in 0..self.n_controls {
             if z[k] != 0.0 {
                 for i in 0..u.len() {
@@ -141,7 +228,6 @@ impl<'a> TrimSpace<'a> {
                 }
             }
         }
-        u
     }
 
     pub fn attitude(&self, z: &[f64]) -> [f64; 3] {
@@ -187,23 +273,22 @@ impl<'a> TrimSpace<'a> {
         r_nb * v_air
     }
 
+    /// The scratch buffers (effectors, state, derivative) taken and filled for z, and the
+    /// air velocity in NED axes; the caller puts them back.
+    fn take_inputs(&mut self, z: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>, DVec3) {
+        let att = self.attitude(z);
+        let mut u = std::mem::take(&mut self.u);
+        self.effectors_into(z, &mut u);
+        let mut x = std::mem::take(&mut self.x);
+        let v_air_ned = self.fill_state(att, &mut x);
+        (u, x, std::mem::take(&mut self.dx), v_air_ned)
+    }
+
     /// F(z) into `f` (length `n_eq`) and the rotor outputs into `rotors`; false when any
     /// value is not finite.
     pub fn eval(&mut self, z: &[f64], f: &mut [f64], rotors: &mut [RotorOutput]) -> bool {
         self.evaluations += 1;
-        let att = self.attitude(z);
-        let mut u = std::mem::take(&mut self.u);
-        u.copy_from_slice(&self.base);
-        for k in 0..self.n_controls {
-            if z[k] != 0.0 {
-                for i in 0..u.len() {
-                    u[i] += self.map[(i, k)] * z[k];
-                }
-            }
-        }
-        let mut x = std::mem::take(&mut self.x);
-        let mut dx = std::mem::take(&mut self.dx);
-        let v_air_ned = self.fill_state(att, &mut x);
+        let (u, x, mut dx, v_air_ned) = self.take_inputs(z);
         rigid_derivative(self.ac, &x, &u, None, self.env, &mut dx, Some(&mut self.diag));
         f[..3].copy_from_slice(&dx[VEL..VEL + 3]);
         f[3..6].copy_from_slice(&dx[OMEGA..OMEGA + 3]);
@@ -216,6 +301,46 @@ impl<'a> TrimSpace<'a> {
         self.dx = dx;
         self.u = u;
         f[..self.n_eq].iter().all(|v| v.is_finite()) && rotors.iter().all(|r| r.thrust_n.is_finite() && r.power_w.is_finite())
+    }
+
+    /// True when column k of z moves only a few elements' wrenches ([`Self::partial`]).
+    pub fn is_local(&self, k: usize) -> bool {
+        self.local.as_ref().is_some_and(|l| l.affected[k].is_some())
+    }
+
+    /// For a local column k: the summed wrench at z of the elements column k moves, and
+    /// their rotors' outputs written into `rotors` (the other entries untouched). Between
+    /// two points that differ in z[k] only, F changes by [`Self::wrench_to_f`] of the
+    /// change of this wrench (each element wrench bit for bit that of a whole evaluation).
+    pub fn partial(&mut self, z: &[f64], k: usize, rotors: &mut [RotorOutput]) -> Option<Wrench> {
+        let mut local = self.local.take()?;
+        if local.affected[k].is_none() {
+            self.local = Some(local);
+            return None;
+        }
+        self.partial_evaluations += 1;
+        let (u, x, mut dx, _) = self.take_inputs(z);
+        local.swap(k);
+        rigid_derivative(&local.sub, &x, &u, None, self.env, &mut dx, Some(&mut local.diag));
+        local.swap(k);
+        let ac = self.ac;
+        for &i in local.affected[k].iter().flatten() {
+            if let ElementModel::Rotor(b) = &ac.elements[i].model {
+                rotors[b.rotor_index] = local.diag.rotors[b.rotor_index];
+            }
+        }
+        let w = local.diag.total;
+        (self.x, self.dx, self.u, self.local) = (x, dx, u, Some(local));
+        Some(w)
+    }
+
+    /// The change of F (first six entries; the climb-angle equation reads no effector) for
+    /// a change `force`, `moment` of the total wrench at a fixed state: the rigid-body
+    /// equations v̇ = F/m + …, ω̇ = I⁻¹(M − ω×Iω) are linear in it.
+    pub fn wrench_to_f(&self, force: DVec3, moment: DVec3) -> [f64; 6] {
+        let a = force / self.ac.mass_kg;
+        let b = self.ac.inertia_inv * moment;
+        [a.x, a.y, a.z, b.x, b.y, b.z]
     }
 
     /// Coordinates of a trim result in this space (least squares on the controls); `None`

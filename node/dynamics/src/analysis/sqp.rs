@@ -43,11 +43,30 @@ fn linearize(local: &mut Local, z: &[f64]) -> Option<Linearization> {
         Some((local.f.clone(), cs))
     };
     let (f0, c0) = read(local, z)?;
+    let rotors_center = local.rotors.clone();
     let mut jac = DMatrix::zeros(m, n);
     let mut grads: Vec<Vec<Vec<f64>>> = c0.iter().map(|c| vec![vec![0.0; n]; c.len()]).collect();
     let mut zt = z.to_vec();
+    let values = local.limit_values(z);
     for j in 0..n {
-        let (up, down) = local.fd_steps(&mut zt, j);
+        let (up, down) = local.fd_steps(&values, j);
+        local.rotors.copy_from_slice(&rotors_center);
+        if local.space.is_local(j) {
+            // Effector-local column (space.rs): F moves by its elements' wrench change.
+            let (wp, cp) = local.partial_components(&mut zt, z, j, up)?;
+            let (wm, cm) = local.partial_components(&mut zt, z, j, -down)?;
+            let df = local.space.wrench_to_f(wp.force - wm.force, wp.moment - wm.moment);
+            for i in 0..m {
+                jac[(i, j)] = if i < 6 { df[i] / (up + down) } else { 0.0 };
+            }
+            for k in 0..nt {
+                for i in 0..c0[k].len() {
+                    grads[k][i][j] = (cp[k][i] - cm[k][i]) / (up + down);
+                }
+            }
+            continue;
+        }
+        local.rotors.copy_from_slice(&rotors_center);
         let (fp, cp) = if up > 0.0 {
             zt[j] = z[j] + up;
             read(local, &zt)?
