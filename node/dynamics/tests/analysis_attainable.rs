@@ -1,7 +1,5 @@
 //! Attainable control set (paper section 8, Figures 21-23) of the lift rotors in hover.
 
-use std::time::Instant;
-
 use vtol_dynamics::analysis::attainable::{attainable, axis_index, default_effectors, normalised, polygon_contains, AttainableSet};
 use vtol_dynamics::description::{self, Override};
 use vtol_dynamics::dynamics::Environment;
@@ -118,16 +116,14 @@ fn quad_lift_cruise_cant_gives_lateral_and_yaw_authority() {
     assert!(yaw_out[3] < yaw_out[4] && yaw_out[4] < yaw_out[5] && yaw_out[5] > base.authority[r], "outboard yaw {yaw_out:?}");
 }
 
+/// All 2^12 vertices of the 12-rotor aircraft and its zonotope. How long it takes is measured
+/// by `benches/analysis.rs` (BENCHMARKS.md), not asserted here.
 #[test]
-fn twelve_rotor_vertex_set_is_quick() {
-    let t0 = Instant::now();
+fn twelve_rotor_vertex_set_is_complete() {
     let a = set("lift_cruise.toml", None);
-    let all = t0.elapsed().as_secs_f64();
     assert_eq!(a.effectors.len(), 12);
     assert_eq!(a.vertices.len(), 4096);
     check_zonotope(&a);
-    eprintln!("lift_cruise: trim + 4096 vertices in {all:.3} s; authority {:?}", a.authority);
-    assert!(all < 2.0, "{all} s");
 }
 
 #[test]
