@@ -75,6 +75,8 @@ pub fn pub_sub_between_threads(pub_cfg: TransportConfig, sub_cfg: TransportConfi
 }
 
 /// `wait_next` with nothing published returns `None` after the timeout, not much later.
+/// "Much later" is 2 s: a wait that ignored its timeout (the bug this catches) blocks for ever,
+/// while a loaded 2-core VM can deschedule the waiter for hundreds of milliseconds.
 pub fn wait_timeout_in_bounds(bus: &Bus) {
     let topic: Topic<EffectorCommand> = Topic::custom(bus.session(), "silent").unwrap();
     let sub = bus.subscriber(&topic).unwrap();
@@ -83,7 +85,7 @@ pub fn wait_timeout_in_bounds(bus: &Bus) {
         assert!(sub.wait_next(Duration::from_millis(timeout_ms)).unwrap().is_none());
         let dt = t0.elapsed();
         assert!(dt >= Duration::from_millis(timeout_ms), "returned early: {dt:?}");
-        assert!(dt < Duration::from_millis(timeout_ms + 100), "returned late: {dt:?}");
+        assert!(dt < Duration::from_millis(timeout_ms + 2000), "returned late: {dt:?}");
     }
     assert!(sub.try_next().unwrap().is_none());
 }
