@@ -31,7 +31,7 @@ const PROPS: [(&str, f64, [&str; 7]); 4] = [
     ("11x7", 11.0, ["kt0535_3003", "kt0536_3998", "kt0537_3995", "kt0538_4997", "kt0539_4997", "kt0540_5988", "kt0541_6003"]),
 ];
 
-fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil) -> Rotor {
+fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil, reynolds_lift_exponent: f64) -> Rotor {
     let sections: Vec<BladeSection> = read(&format!("apce_{name}_geom.txt"))
         .lines()
         .skip(1)
@@ -56,6 +56,7 @@ fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil) -> Rotor {
             inflow_passes: 3,
             vrs: Default::default(),
             reynolds_drag_exponent: -0.5,
+            reynolds_lift_exponent,
             reynolds_reference: 1.0e5,
         }),
     }
@@ -83,7 +84,7 @@ fn uiuc_ct_cp_plots() {
         relative_thickness: 0.10,
         ..AnalyticAirfoil::symmetric(0.10)
     };
-    let fitted = fit_propeller_airfoil(&rotor("10x7", 10.0, start), &sweeps("10x7", &PROPS[2].2), &PROPELLER_PARAMS, 0.02).unwrap();
+    let fitted = fit_propeller_airfoil(&rotor("10x7", 10.0, start, 0.0), &sweeps("10x7", &PROPS[2].2), &PROPELLER_PARAMS, 0.02).unwrap();
     let RotorModel::Bemt(m) = &fitted.model else { unreachable!() };
     let airfoil = m.airfoil.clone();
     let out = if std::env::var_os("VTOL_WRITE_DOCS").is_some() {
@@ -93,18 +94,24 @@ fn uiuc_ct_cp_plots() {
     };
     std::fs::create_dir_all(&out).unwrap();
     for (name, d, files) in PROPS {
-        let r = rotor(name, d, airfoil.clone());
+        let r = rotor(name, d, airfoil.clone(), m.reynolds_lift_exponent);
         let mut pts = sweeps(name, &files);
         pts.sort_by(|a, b| a.j.total_cmp(&b.j));
         let (et, ep, n) = mean_relative_errors(&r, &pts, 0.02);
-        // Model curves at ~5000 rpm (the middle of the measured sweeps).
+        // Model curves at the lowest and highest sweep rpm (the Reynolds scaling of lift
+        // makes the coefficients depend on rpm at a fixed J).
         let jmax = pts.iter().map(|p| p.j).fold(0.0, f64::max);
-        let curve: Vec<(f64, (f64, f64))> = (0..=40).map(|k| jmax * k as f64 / 40.0).map(|j| (j, coefficients(&r, 5000.0, j))).collect();
+        let curve = |rpm: f64| -> Vec<(f64, (f64, f64))> { (0..=40).map(|k| jmax * k as f64 / 40.0).map(|j| (j, coefficients(&r, rpm, j))).collect() };
+        let (lo, hi) = (pts.iter().map(|p| p.rpm).fold(f64::INFINITY, f64::min), pts.iter().map(|p| p.rpm).fold(0.0, f64::max));
+        let (c_lo, c_hi) = (curve(lo), curve(hi));
+        let model = |c: &[(f64, (f64, f64))], ct: bool| -> Vec<(f64, f64)> { c.iter().map(|(j, v)| (*j, if ct { v.0 } else { v.1 })).collect() };
         let series = [
             Series { name: "CT measured".into(), points: pts.iter().map(|p| (p.j, p.ct)).collect() },
-            Series { name: "CT BEMT (5000 rpm)".into(), points: curve.iter().map(|(j, c)| (*j, c.0)).collect() },
+            Series { name: format!("CT BEMT ({lo:.0} rpm)"), points: model(&c_lo, true) },
+            Series { name: format!("CT BEMT ({hi:.0} rpm)"), points: model(&c_hi, true) },
             Series { name: "CP measured".into(), points: pts.iter().map(|p| (p.j, p.cp)).collect() },
-            Series { name: "CP BEMT (5000 rpm)".into(), points: curve.iter().map(|(j, c)| (*j, c.1)).collect() },
+            Series { name: format!("CP BEMT ({lo:.0} rpm)"), points: model(&c_lo, false) },
+            Series { name: format!("CP BEMT ({hi:.0} rpm)"), points: model(&c_hi, false) },
         ];
         let png = out.join(format!("uiuc_apc_{}_ct_cp.png", name));
         let title = format!("APC {name}E: mean |error| CT {:.1} %, CP {:.1} % ({n} points, CT > 0.02)", 100.0 * et, 100.0 * ep);

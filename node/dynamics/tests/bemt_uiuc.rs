@@ -4,21 +4,19 @@
 //! four propellers predicted. Error metric: mean |model − measured|/measured over the points
 //! with measured CT > 0.02; static (J = 0) thrust: mean relative error over the static file.
 //!
-//! **Status against the thresholds (8% CT, 12% CP, 10% static): not yet met for
-//! every propeller.** Measured (this model, 16 radial elements; after the fix of the
-//! element Jacobian ∂dT/∂U_P, which had a spurious factor U and slowed the per-annulus
-//! Newton): 10x7 (training) 4.0% / 4.6% / 3.5%; 9x6 9.3% / 8.3% / 10.1%; 10x5 6.8% / 6.3% /
-//! 9.8%; 11x7 8.0% / 8.6% / 2.7% (CT / CP / static). CP is within 12% everywhere; CT misses
-//! 8% on the 9x6 by 1.3 points (11x7 at 8.0%), 9x6 static thrust misses 10% by 0.1 point.
-//! The residual is systematic per propeller (9x6 high at every J), i.e. model form (no
-//! Reynolds dependence of lift, no rotational augmentation), not fit noise. This test
-//! therefore asserts what the model achieves today, with a small margin, so that
-//! regressions fail: training ≤ 5% (CT, CP,
-//! static); predictions ≤ 9.5% CT, ≤ 9% CP, ≤ 12% static.
+//! Thresholds (the issue's): 8% CT, 12% CP, 10% static for every propeller. **Met**
+//! (measured 2026-12-20, this model: 16 radial elements, Reynolds scaling of drag and lift):
+//! 10x7 (training) 3.2% / 3.5% / 4.9%; 9x6 7.1% / 7.3% / 6.0%; 10x5 5.2% / 4.6% / 4.3%;
+//! 11x7 6.5% / 7.3% / 5.0% (CT / CP / static). Asserted: the thresholds for all four, and
+//! CT, CP ≤ 5% on the training propeller. Before the Reynolds scaling of lift the same test
+//! gave 9x6 9.3% / 8.3% / 10.1% (not met): the error grew as rpm fell at a fixed J (9x6
+//! at 4003 rpm up to +23% in CT at J 0.4–0.55, at 6701 rpm within ±9%), as on every
+//! propeller, the 10x7 included, which a Reynolds-independent lift cannot follow.
 //!
 //! Model: 2 blades, hub at the first section (r/R = 0.15), 16 radial elements, 1 azimuth
 //! (axial flow is axisymmetric), Prandtl tip/hub loss, per-annulus momentum (classical
-//! propeller BEMT), QPROP-style drag Reynolds scaling (Re/1e5)^−0.5.
+//! propeller BEMT), QPROP-style drag Reynolds scaling (Re/1e5)^−0.5 and a lift scaling
+//! (Re/1e5)^m with m fitted with the airfoil on the 10x7 sweeps (`PROPELLER_PARAMS`).
 
 use vtol_dynamics::aero::AnalyticAirfoil;
 use vtol_dynamics::rotor::bemt_fit::{coefficients, fit_propeller_airfoil, mean_relative_errors, PropellerPoint, PROPELLER_PARAMS};
@@ -38,7 +36,7 @@ const PROPS: [(&str, f64, &str, [&str; 7]); 4] = [
     ("11x7", 11.0, "apce_11x7_static_kt0534.txt", ["kt0535_3003", "kt0536_3998", "kt0537_3995", "kt0538_4997", "kt0539_4997", "kt0540_5988", "kt0541_6003"]),
 ];
 
-pub fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil) -> Rotor {
+pub fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil, reynolds_lift_exponent: f64) -> Rotor {
     let geom = read(&format!("apce_{name}_geom.txt"));
     let sections: Vec<BladeSection> = geom
         .lines()
@@ -65,6 +63,7 @@ pub fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil) -> Rotor {
             inflow_passes: 3,
             vrs: Default::default(),
             reynolds_drag_exponent: -0.5,
+            reynolds_lift_exponent,
             reynolds_reference: 1.0e5,
         }),
     }
@@ -101,14 +100,16 @@ fn start_airfoil() -> AnalyticAirfoil {
 fn uiuc_propellers_fit_on_10x7_and_predict_all_four() {
     let (_, _, _, files) = PROPS[2];
     let train = sweeps("10x7", &files);
-    let fitted = fit_propeller_airfoil(&rotor("10x7", 10.0, start_airfoil()), &train, &PROPELLER_PARAMS, 0.02).unwrap();
+    let fitted = fit_propeller_airfoil(&rotor("10x7", 10.0, start_airfoil(), 0.0), &train, &PROPELLER_PARAMS, 0.02).unwrap();
     let RotorModel::Bemt(m) = &fitted.model else { unreachable!() };
     let airfoil = m.airfoil.clone();
-    eprintln!("fitted airfoil: {airfoil:?}");
+    eprintln!("fitted airfoil: {airfoil:?}, Reynolds lift exponent {:.3}", m.reynolds_lift_exponent);
+    // Lift must rise with Re (the 10x7 gains CT with rpm at a fixed J): a physical sign.
+    assert!(m.reynolds_lift_exponent > 0.05, "{}", m.reynolds_lift_exponent);
     let mut failures = Vec::new();
     eprintln!("| propeller | points | CT mean err | CP mean err | static T mean err | static max |");
     for (name, d, stat, files) in PROPS {
-        let r = rotor(name, d, airfoil.clone());
+        let r = rotor(name, d, airfoil.clone(), m.reynolds_lift_exponent);
         let pts = sweeps(name, &files);
         let (et, ep, n) = mean_relative_errors(&r, &pts, 0.02);
         let (rpm, ct, _) = parse_uiuc_static(&read(stat)).unwrap();
@@ -121,7 +122,8 @@ fn uiuc_propellers_fit_on_10x7_and_predict_all_four() {
         let emax = errs.iter().cloned().fold(0.0, f64::max);
         eprintln!("| APC {name} | {n} | {:.1}% | {:.1}% | {:.1}% | {:.1}% |", 100.0 * et, 100.0 * ep, 100.0 * es, 100.0 * emax);
         assert!(n >= 20, "{name}: only {n} points with CT > 0.02");
-        let (lim_t, lim_p, lim_s) = if name == "10x7" { (0.05, 0.05, 0.05) } else { (0.095, 0.09, 0.12) };
+        // The thresholds; the training propeller also within 5% in CT and CP.
+        let (lim_t, lim_p, lim_s) = if name == "10x7" { (0.05, 0.05, 0.10) } else { (0.08, 0.12, 0.10) };
         if !(et <= lim_t && ep <= lim_p && es <= lim_s) {
             failures.push(format!("{name}: CT {et:.3} CP {ep:.3} static {es:.3}"));
         }

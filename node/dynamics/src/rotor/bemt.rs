@@ -32,6 +32,18 @@
 //! F = (2/π)² acos(e^{−f_t}) acos(e^{−f_h}), f_t = (b/2)(R − r)/(r |sin φ|),
 //! f_h = (b/2)(r − r_h)/(r_h |sin φ|).
 //!
+//! Reynolds number (optional, per element, Re = ρUc/μ): CD·(Re/Re_ref)^n, the low-Reynolds
+//! drag scaling of Drela's QPROP (*QPROP Formulation*, MIT, 2006; n = −0.5 there), and
+//! CL·(Re/Re_ref)^m with m ≥ 0. Below Re ≈ 1e5 the attached boundary layer of a thin
+//! section stays laminar long enough to thicken and separate, so lift at a given angle falls
+//! as Re falls (Lissaman, "Low-Reynolds-number airfoils", Annu. Rev. Fluid Mech. 15, 1983;
+//! Mueller & DeLaurier, "Aerodynamics of small vehicles", Annu. Rev. Fluid Mech. 35, 2003);
+//! the UIUC propellers show it as CT rising with rpm at a fixed advance ratio (Brandt &
+//! Selig, AIAA 2011-1255). The power law for lift is our empirical form (the same form as
+//! the drag law, one exponent, no published constant): m is fitted to measurements
+//! (`bemt_fit`), 0 turns it off. It scales the whole CL, post-stall included, and the
+//! Newton slopes with it.
+//!
 //! # Inflow (paper 5.4)
 //! Uniform: v from the rotor's thrust through a momentum law (Glauert with the engine's
 //! vortex-ring bridge, or Johnson's VRS model, [`super::vrs`]); the blade-element thrust and
@@ -130,7 +142,11 @@ pub struct BemtModel {
     /// default) turns it off.
     #[serde(default)]
     pub reynolds_drag_exponent: f64,
-    /// Re_ref of the drag scaling.
+    /// Reynolds scaling of the section lift, CL·(Re/Re_ref)^m (m ≥ 0: lift falls at low
+    /// Reynolds numbers); 0 (the default) turns it off. See the module doc, "Loads".
+    #[serde(default)]
+    pub reynolds_lift_exponent: f64,
+    /// Re_ref of the drag and lift scalings.
     #[serde(default = "default_re_ref")]
     pub reynolds_reference: f64,
 }
@@ -189,6 +205,9 @@ impl BemtModel {
         if p.finite(&format!("{key}.reynolds_drag_exponent"), self.reynolds_drag_exponent) && !(-1.0..=0.0).contains(&self.reynolds_drag_exponent) {
             p.push(format!("{key}.reynolds_drag_exponent"), format!("must be within [-1, 0], got {}", self.reynolds_drag_exponent));
         }
+        if p.finite(&format!("{key}.reynolds_lift_exponent"), self.reynolds_lift_exponent) && !(0.0..=1.0).contains(&self.reynolds_lift_exponent) {
+            p.push(format!("{key}.reynolds_lift_exponent"), format!("must be within [0, 1], got {}", self.reynolds_lift_exponent));
+        }
         p.positive(&format!("{key}.reynolds_reference"), self.reynolds_reference);
         let _ = rotor;
     }
@@ -244,6 +263,7 @@ impl BemtModel {
             passes: self.inflow_passes,
             vrs: self.vrs.clone(),
             re_exponent: self.reynolds_drag_exponent,
+            re_lift_exponent: self.reynolds_lift_exponent,
             inv_re_ref: 1.0 / self.reynolds_reference,
             blade_area: solidity_area,
         }
@@ -413,6 +433,7 @@ pub struct PreparedBemt {
     passes: usize,
     vrs: vrs::JohnsonVrs,
     re_exponent: f64,
+    re_lift_exponent: f64,
     inv_re_ref: f64,
     /// Σ b c dr (m²): blade area.
     blade_area: f64,
@@ -529,14 +550,21 @@ impl PreparedBemt {
             } else {
                 one
             };
+            // Reynolds scalings (Re = ρUc/μ): CD·(Re/Re_ref)^n, CL·(Re/Re_ref)^m.
+            let (cl, cd, slope) = if self.re_exponent != 0.0 || self.re_lift_exponent != 0.0 {
+                let ln_re = x8::ln((sp(k.rho_over_mu * self.inv_re_ref) * u * e.chord).max(tiny));
+                let cd = if self.re_exponent != 0.0 { cd * x8::exp(ln_re * sp(self.re_exponent)) } else { cd };
+                if self.re_lift_exponent != 0.0 {
+                    let g = x8::exp(ln_re * sp(self.re_lift_exponent));
+                    (cl * g, cd, slope * g)
+                } else {
+                    (cl, cd, slope)
+                }
+            } else {
+                (cl, cd, slope)
+            };
             let q = half_rho * cdr * u; // ½ρ c dr U: dL = q U CL
             let lift = q * cl * f; // dL / U
-            let cd = if self.re_exponent != 0.0 {
-                let re = sp(k.rho_over_mu * self.inv_re_ref) * u * e.chord;
-                cd * x8::exp(x8::ln(re.max(tiny)) * sp(self.re_exponent))
-            } else {
-                cd
-            };
             let drag = q * cd; // dD / U
             let dt = lift * ut - drag * up;
             let dft = -(lift * up + drag * ut);
@@ -981,7 +1009,7 @@ mod tests {
                 let speed = tangential.hypot(perpendicular).max(1e-9);
                 let phi = perpendicular.atan2(tangential);
                 let pitch = tw.to_radians() + k.theta0 + k.theta_c * cp + k.theta_s * sp;
-                let aero = b.airfoil.coefficients(pitch - phi);
+                let mut aero = b.airfoil.coefficients(pitch - phi);
                 let sin_phi = (perpendicular / speed).abs().max(1e-9);
                 let tip = if m.tip_loss {
                     let g = |e: f64| (2.0 / PI) * (-e / sin_phi).exp().acos();
@@ -991,6 +1019,8 @@ mod tests {
                 };
                 let reynolds = k.rho_over_mu * speed * chord / m.reynolds_reference;
                 let cd = aero.cd * reynolds.max(1e-9).powf(m.reynolds_drag_exponent);
+                let lift_factor = reynolds.max(1e-9).powf(m.reynolds_lift_exponent);
+                aero.cl *= lift_factor;
                 let half_rho_s = 0.5 * k.rho * area * speed;
                 let (lift, drag) = (half_rho_s * aero.cl * tip, half_rho_s * cd);
                 let d_thrust = lift * tangential - drag * perpendicular;
@@ -1002,8 +1032,9 @@ mod tests {
                 out[3] += s * d_inplane * cp;
                 out[4] += -s * r * d_thrust * sp;
                 out[5] += -r * d_thrust * cp;
-                out[6] += half_rho_s * (up_u * (aero.cl * tip * tangential - cd * perpendicular) / speed - m.airfoil.lift_slope_per_rad * tip * ut_u * ut_u - cd);
-                out[7] += half_rho_s * m.airfoil.lift_slope_per_rad * tip * tangential;
+                let slope = m.airfoil.lift_slope_per_rad * lift_factor;
+                out[6] += half_rho_s * (up_u * (aero.cl * tip * tangential - cd * perpendicular) / speed - slope * tip * ut_u * ut_u - cd);
+                out[7] += half_rho_s * slope * tip * tangential;
             }
         }
         out
@@ -1014,13 +1045,17 @@ mod tests {
     /// roundings; the passes are summed in a different order (8 lanes).
     #[test]
     fn simd_pass_equals_the_plain_scalar_pass() {
-        let cases: [(usize, usize, &str, DVec3, DVec3, [f64; 3], f64, f64); 6] = [
+        let cases: [(usize, usize, &str, DVec3, DVec3, [f64; 3], f64, f64); 8] = [
             // hover, no cyclic
             (8, 12, "", DVec3::ZERO, DVec3::ZERO, [0.0; 3], 0.05, 0.0),
             // edgewise with cyclic (the per-azimuth table), rates, Pitt–Peters harmonics
             (8, 12, "", DVec3::new(25.0, 4.0, -2.0), DVec3::new(0.3, -0.2, 0.1), [7.0, 0.5, -1.2], 0.1, 0.04),
             // cyclic with more azimuths than the table (per-lane sin_cos), Reynolds scaling
             (5, 70, "reynolds_drag_exponent = -0.5", DVec3::new(-15.0, 0.0, 3.0), DVec3::ZERO, [4.0, 0.0, 0.0], 0.2, -0.05),
+            // Reynolds scaling of lift and drag (hover, cyclic through the table)
+            (8, 12, "reynolds_drag_exponent = -0.5\nreynolds_lift_exponent = 0.25", DVec3::new(3.0, 0.0, -1.0), DVec3::ZERO, [6.0, 0.0, 0.0], 0.1, 0.03),
+            // lift scaling alone
+            (6, 1, "reynolds_lift_exponent = 0.3", DVec3::new(0.0, 0.0, -8.0), DVec3::ZERO, [2.0, 0.0, 0.0], 0.15, 0.0),
             // windmill / descent, stalled and reversed elements, no tip loss
             (7, 9, "tip_loss = false", DVec3::new(5.0, 0.0, 30.0), DVec3::ZERO, [-3.0, 0.0, 0.0], 0.3, 0.0),
             // high advance ratio: reversed flow on the retreating side

@@ -1,7 +1,8 @@
 //! Fitting a BEMT rotor to measured propeller coefficients (paper 5.3, "grey model"):
 //! the airfoil parameters that matter for a propeller below stall (lift slope, zero-lift
-//! angle, linear range and its flatness, friction drag, drag bucket) are adjusted by least
-//! squares so that CT(J) and CP(J) match, in the UIUC convention (n in rev/s, D = 2R):
+//! angle, linear range and its flatness, friction drag, drag bucket), and the rotor's
+//! Reynolds exponent of lift, are adjusted by least squares so that CT(J) and CP(J) match
+//! (at every rpm measured), in the UIUC convention (n in rev/s, D = 2R):
 //! CT = T/(ρn²D⁴), CP = P/(ρn³D⁵), J = V/(nD).
 //!
 //! Residuals are relative, (model − measured)/measured, on the points with measured
@@ -30,14 +31,14 @@ pub enum BemtFitError {
     NotBemt,
     #[error("no points with measured CT > {0}")]
     NoPoints(f64),
-    #[error("parameter index {0} is not one of the 13 airfoil parameters")]
+    #[error("parameter index {0} is neither one of the 13 airfoil parameters nor REYNOLDS_LIFT_EXPONENT (13)")]
     BadParameter(usize),
     #[error("least squares: {0}")]
     Lsq(#[from] LsqError),
 }
 
-/// (CT, CP) of `rotor` at `rpm` and advance ratio `j` (sea-level density; the coefficients
-/// do not depend on it except through Reynolds effects, which the model has not).
+/// (CT, CP) of `rotor` at `rpm` and advance ratio `j` (sea-level air; the coefficients
+/// depend on it only through the model's Reynolds scalings).
 pub fn coefficients(rotor: &Rotor, rpm: f64, j: f64) -> (f64, f64) {
     coefficients_prepared(&rotor.prepare(), rotor.radius_m, rpm, j)
 }
@@ -68,27 +69,38 @@ pub fn mean_relative_errors(rotor: &Rotor, points: &[PropellerPoint], min_ct: f6
     (et / k, ep / k, n)
 }
 
-/// The airfoil parameters (indices into [`AnalyticAirfoil::to_vector`]) a propeller fit
-/// adjusts by default: the six low-angle ones and the friction drag.
-pub const PROPELLER_PARAMS: [usize; 7] = [6, 7, 8, 9, 10, 11, 12];
+/// Index, in a fit's parameter list, of the rotor's `reynolds_lift_exponent` (after the
+/// 13 airfoil parameters of [`AnalyticAirfoil::to_vector`]).
+pub const REYNOLDS_LIFT_EXPONENT: usize = N_PARAMS;
 
-/// Fits the airfoil parameters `which` of a BEMT `rotor` to `points`; returns the rotor
-/// with the fitted airfoil.
+/// Bounds of the Reynolds lift exponent in a fit (lift does not grow as Re falls).
+const REYNOLDS_LIFT_BOUNDS: (f64, f64) = (0.0, 1.0);
+
+/// The parameters a propeller fit adjusts by default: the six low-angle airfoil ones, the
+/// friction drag (indices into [`AnalyticAirfoil::to_vector`]) and the Reynolds exponent of
+/// lift (its rpm dependence at a fixed advance ratio).
+pub const PROPELLER_PARAMS: [usize; 8] = [6, 7, 8, 9, 10, 11, 12, REYNOLDS_LIFT_EXPONENT];
+
+/// Fits the parameters `which` (airfoil indices, or [`REYNOLDS_LIFT_EXPONENT`]) of a BEMT
+/// `rotor` to `points`; returns the rotor with the fitted airfoil (and exponent).
 pub fn fit_propeller_airfoil(rotor: &Rotor, points: &[PropellerPoint], which: &[usize], min_ct: f64) -> Result<Rotor, BemtFitError> {
     let RotorModel::Bemt(model) = &rotor.model else {
         return Err(BemtFitError::NotBemt);
     };
-    if let Some(&bad) = which.iter().find(|&&i| i >= N_PARAMS) {
+    if let Some(&bad) = which.iter().find(|&&i| i > REYNOLDS_LIFT_EXPONENT) {
         return Err(BemtFitError::BadParameter(bad));
     }
     let pts: Vec<PropellerPoint> = points.iter().copied().filter(|p| p.ct > min_ct).collect();
     if pts.is_empty() {
         return Err(BemtFitError::NoPoints(min_ct));
     }
-    let base = model.airfoil.to_vector();
-    let (lo_all, hi_all) = AnalyticAirfoil::bounds();
-    let lo: Vec<f64> = which.iter().map(|&i| lo_all[i]).collect();
-    let hi: Vec<f64> = which.iter().map(|&i| hi_all[i]).collect();
+    let mut base = [0.0; N_PARAMS + 1];
+    base[..N_PARAMS].copy_from_slice(&model.airfoil.to_vector());
+    base[N_PARAMS] = model.reynolds_lift_exponent;
+    let (lo_air, hi_air) = AnalyticAirfoil::bounds();
+    let bound = |i: usize, b: &[f64; N_PARAMS], x: f64| if i < N_PARAMS { b[i] } else { x };
+    let lo: Vec<f64> = which.iter().map(|&i| bound(i, &lo_air, REYNOLDS_LIFT_BOUNDS.0)).collect();
+    let hi: Vec<f64> = which.iter().map(|&i| bound(i, &hi_air, REYNOLDS_LIFT_BOUNDS.1)).collect();
     let start: Vec<f64> = which.iter().map(|&i| base[i]).collect();
     let scale: Vec<f64> = which.iter().map(|&i| base[i].abs().max(0.01)).collect();
     let with = |p: &[f64]| -> Rotor {
@@ -98,7 +110,10 @@ pub fn fit_propeller_airfoil(rotor: &Rotor, points: &[PropellerPoint], which: &[
         }
         let mut r = rotor.clone();
         if let RotorModel::Bemt(m) = &mut r.model {
-            m.airfoil = AnalyticAirfoil::from_vector(&v);
+            let mut air = [0.0; N_PARAMS];
+            air.copy_from_slice(&v[..N_PARAMS]);
+            m.airfoil = AnalyticAirfoil::from_vector(&air);
+            m.reynolds_lift_exponent = v[N_PARAMS];
         }
         r
     };
