@@ -65,7 +65,7 @@ impl Atmosphere {
     /// dp/dh = −p·g/(R·T) from hydrostatics) rather than `powf`: f(x, u) calls this every
     /// evaluation, and the table agrees with the closed form to about 1e-11 relative
     /// (interpolation error ≈ (Δh/H)⁴/384 with scale height H ≥ 6.3 km; tested to 1e-10).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, altitude_m: f64) -> AirState {
         let h = altitude_m.clamp(H_MIN, H_MAX);
         let pressure = pressure_table().interpolate(h);
@@ -78,6 +78,7 @@ impl Atmosphere {
         self.air(standard_temperature(h), standard_pressure(h))
     }
 
+    #[inline(always)]
     fn air(&self, t_std: f64, pressure: f64) -> AirState {
         let temperature = t_std + self.temperature_offset_k;
         AirState {
@@ -129,7 +130,7 @@ impl PressureTable {
         Self { p, dp }
     }
 
-    #[inline]
+    #[inline(always)]
     fn interpolate(&self, h: f64) -> f64 {
         let s = (h - H_MIN) / H_STEP;
         let i = (s as usize).min(self.p.len() - 2);

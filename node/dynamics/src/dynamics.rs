@@ -15,7 +15,7 @@ use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
 use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
 use crate::aero::interp::atan2_x4;
-use crate::model::plan::{ActuatorLanes, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel, RotorGroups};
+use crate::model::plan::{ActuatorLanes, CoefficientGroupKernel, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel, RotorGroups};
 use crate::wide_n::{Lane, WideN};
 use crate::model::Pose;
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
@@ -241,6 +241,10 @@ fn derivative_core<const DIAG: bool>(
                     total += coefficient_rotor(k, effectors, effector_rates, &frame);
                     None
                 }
+                Kernel::CoefficientGroup(g) => {
+                    coefficient_group(g, effectors, effector_rates, &frame, &mut total);
+                    None
+                }
                 Kernel::FlatPlateGroup(g) => {
                     flat_plate_group(g, &frame, &mut total);
                     None
@@ -407,6 +411,49 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
         m -= k.h_per_speed * rates[s];
     }
     Wrench::new(force, m + (k.axis * (k.spin_sign * (kq * w2)) + k.position.cross(force)))
+}
+
+/// Adds the wrenches of a [`CoefficientGroupKernel`]'s rotors to `total`, lane by lane in
+/// rotor order: per lane the operations of [`coefficient_rotor`] (glam's cross products
+/// written out), so the same sums.
+#[inline(always)]
+fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame, total: &mut Wrench) {
+    let sp = f64x4::splat;
+    let one = sp(1.0);
+    let scale = g.scaled.simd_eq(one).select(sp(frame.flow.air.density) * g.inv_rho_ref, one);
+    let (kt, kq) = (g.kt * scale, g.kq * scale);
+    let (mut speed, mut rate, mut has_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    for (j, r) in g.rotors.iter().enumerate() {
+        speed[j] = r.speed.map_or(0.0, |i| effectors[i]);
+        if let (Some(rates), Some(s)) = (effector_rates, r.speed) {
+            (rate[j], has_rate[j]) = (rates[s], 1.0);
+        }
+    }
+    let speed = f64x4::from(speed);
+    let w2 = speed * speed.abs();
+    let t = -(kt * w2);
+    let c = g.axis;
+    let force = [c[0] * t, c[1] * t, c[2] * t];
+    let o = frame.omega;
+    let h = g.h_per_speed;
+    let (hx, hy, hz) = (h[0] * speed, h[1] * speed, h[2] * speed);
+    let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
+    let has_rate = f64x4::from(has_rate).simd_eq(one);
+    if has_rate.any() {
+        let rate = f64x4::from(rate);
+        for (mk, hk) in m.iter_mut().zip(h) {
+            *mk = has_rate.select(*mk - hk * rate, *mk);
+        }
+    }
+    let q = g.spin_sign * (kq * w2);
+    let [px, py, pz] = g.position;
+    let [fx, fy, fz] = force;
+    let moment = [
+        m[0] + (c[0] * q + (py * fz - fy * pz)),
+        m[1] + (c[1] * q + (pz * fx - fz * px)),
+        m[2] + (c[2] * q + (px * fy - fx * py)),
+    ];
+    add_lanes(total, g.rotors.len(), force, moment);
 }
 
 /// Adds the wrenches of a [`RotorGroupKernel`]'s 4N rotors to `total`, lane by lane in

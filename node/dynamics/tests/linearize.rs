@@ -176,30 +176,3 @@ fn turn_attitude_kinematics_block() {
     let ms = modes(&lin);
     assert!(!ms.is_empty());
 }
-
-/// Timing (release): `cargo test --release -p vtol-dynamics --test linearize -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn timing_linearize() {
-    let env = Environment::default();
-    for file in ["quadrotor.toml", "quad_lift_cruise.toml", "lift_cruise.toml", "tandem_tilt.toml", "fixed_wing.toml"] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft").join(file);
-        let Ok(text) = std::fs::read_to_string(&path) else { continue };
-        let loaded = description::parse(&text, file, &[]).unwrap();
-        let ac = Aircraft::build(&loaded, ActuatorMode::Internal).unwrap();
-        let e = &ac.description.envelope;
-        let Ok(r) = trim(&ac, &FlightCondition::level(e.cruise_speed_m_s), &env, &TrimOptions::default()) else { continue };
-        let n = 200;
-        let t0 = std::time::Instant::now();
-        for _ in 0..n {
-            std::hint::black_box(linearize(&ac, &r.state, &r.effectors, &env));
-        }
-        let tl = t0.elapsed() / n;
-        let lin = linearize(&ac, &r.state, &r.effectors, &env);
-        let t0 = std::time::Instant::now();
-        for _ in 0..20 {
-            std::hint::black_box(modes(&lin));
-        }
-        println!("{file}: linearize {tl:?} ({} states), modes {:?}", lin.a.nrows(), t0.elapsed() / 20);
-    }
-}

@@ -361,28 +361,6 @@ fn quad_lift_cruise_power_bucket() {
     }
 }
 
-/// Timing (release build): `cargo test --release -p vtol-dynamics --test trim -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn timing_trim() {
-    let env = Environment::default();
-    for file in ["quadrotor.toml", "quad_lift_cruise.toml", "lift_cruise.toml", "tandem_tilt.toml", "fixed_wing.toml"] {
-        let Some(ac) = load(file) else { continue };
-        let e = &ac.description.envelope;
-        for v in [e.min_speed_m_s, 0.5 * (e.min_speed_m_s + e.cruise_speed_m_s), e.cruise_speed_m_s] {
-            let cond = FlightCondition::level(v);
-            let n = 50;
-            let t0 = std::time::Instant::now();
-            let mut it = 0;
-            for _ in 0..n {
-                if let Ok(r) = trim(&ac, &cond, &env, &TrimOptions::default()) {
-                    it = r.iterations;
-                }
-            }
-            println!("{file} ({} effectors) V={v}: {:?} per trim ({it} iterations)", ac.n_effectors(), t0.elapsed() / n);
-        }
-    }
-}
 
 /// Vertical climb and descent (γ = ±90°) of every VTOL example, the helicopter included:
 /// sideslip is then solved for (its trim roll for the tail rotor would otherwise tilt the

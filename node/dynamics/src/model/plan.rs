@@ -22,13 +22,15 @@ pub(crate) enum Kernel {
     General(usize),
     /// A k_T Ω² rotor on a fixed mount, speed-driven (no thrust demand, no states).
     CoefficientRotor(CoefficientRotorKernel),
+    /// Two to four consecutive [`Kernel::CoefficientRotor`]s on four SIMD lanes.
+    CoefficientGroup(Box<CoefficientGroupKernel>),
     /// Four, eight or twelve consecutive fixed, speed-driven rotors with one fixed-pitch
     /// performance model (spins may differ), evaluated on 4N SIMD lanes.
     RotorGroup(Box<RotorGroups>),
     /// Two to four consecutive wings or control surfaces on fixed mounts, their common
     /// arithmetic (local airspeed, flow angle, direction, wrench) on four SIMD lanes.
     PlanarGroup(Box<PlanarGroupKernel>),
-    /// Two to four consecutive flat-plate drag elements on fixed mounts, on four lanes.
+    /// One to four consecutive flat-plate drag elements on fixed mounts, on four lanes.
     FlatPlateGroup(Box<FlatPlateGroupKernel>),
 }
 
@@ -196,6 +198,72 @@ pub(crate) struct CoefficientRotorKernel {
     pub speed: Option<usize>,
 }
 
+/// Up to four [`CoefficientRotorKernel`]s as SIMD lanes (unused lanes repeat lane 0 and
+/// are never added).
+#[derive(Clone, Debug)]
+pub(crate) struct CoefficientGroupKernel {
+    /// The rotors, one per used lane (speed effectors read from here).
+    pub rotors: Vec<CoefficientRotorKernel>,
+    pub kt: f64x4,
+    pub kq: f64x4,
+    /// 1/ρ_ref where the file gives ρ_ref (lanes of `scaled`), else unused.
+    pub inv_rho_ref: f64x4,
+    /// Lanes whose k_T, k_Q scale with ρ/ρ_ref (all ones) or not (zero).
+    pub scaled: f64x4,
+    pub axis: [f64x4; 3],
+    pub position: [f64x4; 3],
+    pub h_per_speed: [f64x4; 3],
+    pub spin_sign: f64x4,
+}
+
+impl CoefficientGroupKernel {
+    fn new(rotors: Vec<CoefficientRotorKernel>) -> Self {
+        let lane = |f: &dyn Fn(&CoefficientRotorKernel) -> f64| {
+            f64x4::from(std::array::from_fn::<f64, 4, _>(|j| f(&rotors[if j < rotors.len() { j } else { 0 }])))
+        };
+        let column = |f: &dyn Fn(&CoefficientRotorKernel) -> DVec3| [lane(&|r| f(r).x), lane(&|r| f(r).y), lane(&|r| f(r).z)];
+        Self {
+            kt: lane(&|r| r.model.kt()),
+            kq: lane(&|r| r.model.kq()),
+            inv_rho_ref: lane(&|r| r.model.inv_rho_ref().unwrap_or(0.0)),
+            scaled: lane(&|r| if r.model.inv_rho_ref().is_some() { 1.0 } else { 0.0 }),
+            axis: column(&|r| r.axis),
+            position: column(&|r| r.position),
+            h_per_speed: column(&|r| r.h_per_speed),
+            spin_sign: lane(&|r| r.spin_sign),
+            rotors,
+        }
+    }
+}
+
+/// Runs of two to four consecutive [`Kernel::CoefficientRotor`]s merged into
+/// [`Kernel::CoefficientGroup`]s (the same rotors in the same order).
+fn group_coefficient_rotors(kernels: Vec<Kernel>) -> Vec<Kernel> {
+    let mut out = Vec::with_capacity(kernels.len());
+    let mut run: Vec<CoefficientRotorKernel> = Vec::new();
+    let flush = |run: &mut Vec<CoefficientRotorKernel>, out: &mut Vec<Kernel>| match run.len() {
+        0 => {}
+        1 => out.push(Kernel::CoefficientRotor(run.pop().expect("one"))),
+        _ => out.push(Kernel::CoefficientGroup(Box::new(CoefficientGroupKernel::new(std::mem::take(run))))),
+    };
+    for k in kernels {
+        match k {
+            Kernel::CoefficientRotor(r) => {
+                run.push(r);
+                if run.len() == 4 {
+                    flush(&mut run, &mut out);
+                }
+            }
+            other => {
+                flush(&mut run, &mut out);
+                out.push(other);
+            }
+        }
+    }
+    flush(&mut run, &mut out);
+    out
+}
+
 /// Four consecutive effectors' limits and actuator constants as SIMD lanes.
 #[derive(Clone, Debug)]
 pub(crate) struct ActuatorLanes {
@@ -263,7 +331,7 @@ pub(crate) fn plan(elements: &[Element]) -> Vec<Kernel> {
         });
         i += 1;
     }
-    kernels
+    group_coefficient_rotors(kernels)
 }
 
 /// A rotor on a fixed mount, without states, driven by speed (no thrust demand).
@@ -360,10 +428,11 @@ fn flat_plate(e: &Element) -> Option<f64> {
     }
 }
 
-/// Elements `i..i + n` (2 ≤ n ≤ 4, as many as follow) as a [`FlatPlateGroupKernel`].
+/// Elements `i..i + n` (1 ≤ n ≤ 4, as many as follow) as a [`FlatPlateGroupKernel`]: even
+/// one plate is cheaper on lanes than through the general path (no pose look-up, no call).
 fn flat_plate_group(elements: &[Element], i: usize) -> Option<FlatPlateGroupKernel> {
     let cds: Vec<f64> = elements[i..].iter().take(4).map_while(flat_plate).collect();
-    if cds.len() < 2 {
+    if cds.is_empty() {
         return None;
     }
     let index: Vec<usize> = (i..i + cds.len()).collect();
@@ -391,7 +460,14 @@ mod tests {
     #[test]
     fn example_aircraft_get_their_kernels() {
         let count = |k: &[Kernel]| {
-            let c = k.iter().filter(|k| matches!(k, Kernel::CoefficientRotor(_))).count();
+            let c: usize = k
+                .iter()
+                .map(|k| match k {
+                    Kernel::CoefficientRotor(_) => 1,
+                    Kernel::CoefficientGroup(g) => g.rotors.len(),
+                    _ => 0,
+                })
+                .sum();
             let g: Vec<usize> = k
                 .iter()
                 .filter_map(|k| match k {

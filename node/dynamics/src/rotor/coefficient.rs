@@ -86,6 +86,18 @@ pub(crate) struct PreparedCoefficients {
 }
 
 impl PreparedCoefficients {
+    pub(crate) fn kt(&self) -> f64 {
+        self.kt
+    }
+
+    pub(crate) fn kq(&self) -> f64 {
+        self.kq
+    }
+
+    pub(crate) fn inv_rho_ref(&self) -> Option<f64> {
+        self.inv_rho_ref
+    }
+
     /// (k_T, k_Q) at density `rho`: scaled by ρ/ρ_ref when the file gives ρ_ref.
     #[inline(always)]
     pub(crate) fn at_density(&self, rho: f64) -> (f64, f64) {

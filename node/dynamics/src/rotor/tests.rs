@@ -496,36 +496,3 @@ fn validation_names_the_keys() {
     apc_rotor(Spin::Cw).validate("r", &mut ok);
     assert!(ok.is_empty(), "{:?}", ok.list);
 }
-
-/// `cargo test -p vtol-dynamics --release rotor::tests::timing -- --ignored --nocapture`
-#[test]
-#[ignore = "timing, run in release"]
-fn timing() {
-    use std::hint::black_box;
-    let rotors = [
-        ("performance", performance_rotor(Pitch::Fixed, Spin::Ccw).prepare(), 90.0),
-        ("coefficients", coefficient_rotor(Spin::Ccw).prepare(), 700.0),
-        ("table", apc_rotor(Spin::Ccw).prepare(), 520.0),
-    ];
-    let n = 2_000_000;
-    let air = AirState::sea_level();
-    for (name, p, omega) in &rotors {
-        for (regime, base) in [
-            ("hover/climb", DVec3::new(0.0, 0.0, -1.0)),
-            ("forward", DVec3::new(25.0, 0.0, 1.0)),
-            ("vrs", DVec3::new(1.0, 0.0, 12.0)),
-        ] {
-            let start = std::time::Instant::now();
-            let mut acc = 0.0;
-            for i in 0..n {
-                let v = base + DVec3::splat((i % 97) as f64 * 1e-3);
-                let f = ElementFlow { velocity: black_box(v), angular_velocity: DVec3::ZERO, air };
-                let out = black_box(p).evaluate(&f, &RotorOperating::at_speed(*omega));
-                acc += out.power_w;
-            }
-            let ns = start.elapsed().as_nanos() as f64 / n as f64;
-            black_box(acc);
-            eprintln!("{name:>12} {regime:>12}: {ns:.1} ns/evaluate");
-        }
-    }
-}
