@@ -564,21 +564,28 @@ fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: 
     let inv = sp(1.0) / r;
     let (s, c) = (w * inv, u * inv);
     let alpha = alpha.to_array();
-    let (mut cl, mut cd, mut cm) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-    for (j, model) in g.models.iter().enumerate() {
-        match model {
-            PlanarModel::Wing(wing) => {
+    // Lane by lane with constant lane numbers, so that the coefficients stay in registers
+    // (a loop over a lane array stores scalars that the vector load then waits for).
+    let lane = |j: usize| -> (f64, f64, f64) {
+        match g.models.get(j) {
+            None => (0.0, 0.0, 0.0),
+            Some(PlanarModel::Wing(wing)) => {
                 let k = wing.polar().coefficients(alpha[j]);
-                (cl[j], cd[j], cm[j]) = (k.cl, k.cd, k.cm);
+                (k.cl, k.cd, k.cm)
             }
-            PlanarModel::Surface { surface, effector, gain } => {
+            Some(PlanarModel::Surface { surface, effector, gain }) => {
                 let f = surface.attached_flow_factor(alpha[j]);
                 let d = gain * effectors[*effector];
-                (cl[j], cd[j], cm[j]) = (f * surface.dcl_per_rad * d, f * surface.dcd_per_rad * d.abs(), f * surface.dcm_per_rad * d);
+                (f * surface.dcl_per_rad * d, f * surface.dcd_per_rad * d.abs(), f * surface.dcm_per_rad * d)
             }
         }
-    }
-    let (cl, cd, cm) = (f64x4::from(cl), f64x4::from(cd), f64x4::from(cm));
+    };
+    let (l0, l1, l2, l3) = (lane(0), lane(1), lane(2), lane(3));
+    let (cl, cd, cm) = (
+        f64x4::new([l0.0, l1.0, l2.0, l3.0]),
+        f64x4::new([l0.1, l1.1, l2.1, l3.1]),
+        f64x4::new([l0.2, l1.2, l2.2, l3.2]),
+    );
     // lift_drag_moment
     let qs = q * g.area;
     let fx = qs * (cl * s - cd * c);
