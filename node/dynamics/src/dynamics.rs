@@ -215,7 +215,7 @@ fn derivative_core<const DIAG: bool>(
     let air = env.atmosphere.at(-rb.position_ned.z);
     let v_air = rb.velocity_body - r_bn * env.wind_ned;
 
-    let mut total = Wrench::ZERO;
+    let mut total = WrenchSum::ZERO;
     let mut frame = Frame { v_air, omega, flow: ElementFlow { velocity: DVec3::ZERO, angular_velocity: DVec3::ZERO, air } };
     if DIAG {
         for i in 0..ac.elements.len() {
@@ -223,7 +223,7 @@ fn derivative_core<const DIAG: bool>(
                 continue;
             }
             let w = element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag);
-            total += w;
+            total.add(w);
             if let Some(d) = diag.as_deref_mut() {
                 d.elements[i] = w;
             }
@@ -234,11 +234,11 @@ fn derivative_core<const DIAG: bool>(
         for kernel in &ac.kernels {
             let fallback = match kernel {
                 Kernel::General(i) => {
-                    total += element_wrench::<DIAG>(ac, *i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag);
+                    total.add(element_wrench::<DIAG>(ac, *i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag));
                     None
                 }
                 Kernel::CoefficientRotor(k) => {
-                    total += coefficient_rotor(k, effectors, effector_rates, &frame);
+                    total.add(coefficient_rotor(k, effectors, effector_rates, &frame));
                     None
                 }
                 Kernel::CoefficientGroup(g) => {
@@ -261,12 +261,13 @@ fn derivative_core<const DIAG: bool>(
             };
             if let Some(elements) = fallback {
                 for &i in elements {
-                    total += cold(|| element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag));
+                    total.add(cold(|| element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag)));
                 }
             }
         }
     }
 
+    let total = total.wrench();
     let m = ac.mass_kg;
     let gravity_body = r_bn * DVec3::new(0.0, 0.0, env.gravity);
     let p_dot = r_nb * rb.velocity_body;
@@ -417,7 +418,7 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
 /// rotor order: per lane the operations of [`coefficient_rotor`] (glam's cross products
 /// written out), so the same sums.
 #[inline(always)]
-fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame, total: &mut Wrench) {
+fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame, total: &mut WrenchSum) {
     let sp = f64x4::splat;
     let one = sp(1.0);
     let scale = g.scaled.simd_eq(one).select(sp(frame.flow.air.density) * g.inv_rho_ref, one);
@@ -466,7 +467,7 @@ fn rotor_group<const N: usize>(
     effectors: &[f64],
     effector_rates: Option<&[f64]>,
     frame: &Frame,
-    total: &mut Wrench,
+    total: &mut WrenchSum,
 ) -> bool {
     let p = &g.poses;
     let [px, py, pz] = p.position;
@@ -541,7 +542,7 @@ fn lane_speeds<const N: usize>(
 /// same order, so the same sums; only the coefficients (table look-up, fade factor) are
 /// computed lane by lane in scalar code.
 #[inline(never)]
-fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: &mut Wrench) -> bool {
+fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: &mut WrenchSum) -> bool {
     let sp = f64x4::splat;
     let p = &g.poses;
     let [px, py, pz] = p.position;
@@ -563,29 +564,7 @@ fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: 
     }
     let inv = sp(1.0) / r;
     let (s, c) = (w * inv, u * inv);
-    let alpha = alpha.to_array();
-    // Lane by lane with constant lane numbers, so that the coefficients stay in registers
-    // (a loop over a lane array stores scalars that the vector load then waits for).
-    let lane = |j: usize| -> (f64, f64, f64) {
-        match g.models.get(j) {
-            None => (0.0, 0.0, 0.0),
-            Some(PlanarModel::Wing(wing)) => {
-                let k = wing.polar().coefficients(alpha[j]);
-                (k.cl, k.cd, k.cm)
-            }
-            Some(PlanarModel::Surface { surface, effector, gain }) => {
-                let f = surface.attached_flow_factor(alpha[j]);
-                let d = gain * effectors[*effector];
-                (f * surface.dcl_per_rad * d, f * surface.dcd_per_rad * d.abs(), f * surface.dcm_per_rad * d)
-            }
-        }
-    };
-    let (l0, l1, l2, l3) = (lane(0), lane(1), lane(2), lane(3));
-    let (cl, cd, cm) = (
-        f64x4::new([l0.0, l1.0, l2.0, l3.0]),
-        f64x4::new([l0.1, l1.1, l2.1, l3.1]),
-        f64x4::new([l0.2, l1.2, l2.2, l3.2]),
-    );
+    let (cl, cd, cm) = planar_coefficients(g, effectors, alpha.to_array());
     // lift_drag_moment
     let qs = q * g.area;
     let fx = qs * (cl * s - cd * c);
@@ -600,6 +579,31 @@ fn planar_group(g: &PlanarGroupKernel, effectors: &[f64], frame: &Frame, total: 
     let mz = zero + (p.y_axis[2] * my + (px * gy - gx * py));
     add_lanes(total, g.models.len(), force, [mx, mym, mz]);
     true
+}
+
+/// The lanes' (cl, cd, cm), lane by lane in scalar code (the models' own functions, with
+/// constant lane numbers so that the values stay in registers: a loop over a lane array
+/// stores scalars that the vector load then waits for); lanes past the models are zero.
+#[inline(always)]
+fn planar_coefficients(g: &PlanarGroupKernel, effectors: &[f64], alpha: [f64; 4]) -> (f64x4, f64x4, f64x4) {
+    #[inline(always)]
+    fn lane(g: &PlanarGroupKernel, effectors: &[f64], alpha: &[f64; 4], j: usize) -> (f64, f64, f64) {
+        match g.models.get(j) {
+            None => (0.0, 0.0, 0.0),
+            Some(PlanarModel::Wing(wing)) => {
+                let k = wing.polar().coefficients(alpha[j]);
+                (k.cl, k.cd, k.cm)
+            }
+            Some(PlanarModel::Surface { surface, effector, gain }) => {
+                let f = surface.attached_flow_factor(alpha[j]);
+                let d = gain * effectors[*effector];
+                (f * surface.dcl_per_rad * d, f * surface.dcd_per_rad * d.abs(), f * surface.dcm_per_rad * d)
+            }
+        }
+    }
+    let lane = |j| lane(g, effectors, &alpha, j);
+    let (l0, l1, l2, l3) = (lane(0), lane(1), lane(2), lane(3));
+    (f64x4::new([l0.0, l1.0, l2.0, l3.0]), f64x4::new([l0.1, l1.1, l2.1, l3.1]), f64x4::new([l0.2, l1.2, l2.2, l3.2]))
 }
 
 /// v_air + ω × r of each lane's origin, body axes (glam's cross and add, lane by lane).
@@ -622,13 +626,39 @@ fn lane_local_velocity<T: Lane>(p: &LanePoses<T>, frame: &Frame) -> [T; 3] {
     [p.x_axis, p.y_axis, p.z_axis].map(|a| a[0] * bx + a[1] * by + a[2] * bz)
 }
 
-/// Adds the wrenches of lanes `0..n` to `total`, in lane (element) order.
+/// Running sum of element wrenches as (F_x, F_y, F_z, M_x) and (M_y, M_z, 0, 0): each
+/// component gets the same additions in the same order as `Wrench +=` (so the same bits),
+/// two vector additions per wrench instead of six scalar ones.
+#[derive(Clone, Copy)]
+struct WrenchSum {
+    a: f64x4,
+    b: f64x4,
+}
+
+impl WrenchSum {
+    const ZERO: WrenchSum = WrenchSum { a: f64x4::ZERO, b: f64x4::ZERO };
+
+    #[inline(always)]
+    fn add(&mut self, w: Wrench) {
+        self.a += f64x4::new([w.force.x, w.force.y, w.force.z, w.moment.x]);
+        self.b += f64x4::new([w.moment.y, w.moment.z, 0.0, 0.0]);
+    }
+
+    fn wrench(self) -> Wrench {
+        let ([fx, fy, fz, mx], [my, mz, _, _]) = (self.a.to_array(), self.b.to_array());
+        Wrench::new(DVec3::new(fx, fy, fz), DVec3::new(mx, my, mz))
+    }
+}
+
+/// Adds the wrenches of lanes `0..n` to `total`, in lane (element) order: the lane
+/// components transposed into one (F, M_x) and one (M_y, M_z) vector per lane.
 #[inline(always)]
-fn add_lanes(total: &mut Wrench, n: usize, force: [f64x4; 3], moment: [f64x4; 3]) {
-    let [fx, fy, fz] = force.map(f64x4::to_array);
-    let [mx, my, mz] = moment.map(f64x4::to_array);
-    for j in 0..n {
-        *total += Wrench::new(DVec3::new(fx[j], fy[j], fz[j]), DVec3::new(mx[j], my[j], mz[j]));
+fn add_lanes(total: &mut WrenchSum, n: usize, force: [f64x4; 3], moment: [f64x4; 3]) {
+    let a = f64x4::transpose([force[0], force[1], force[2], moment[0]]);
+    let b = f64x4::transpose([moment[1], moment[2], f64x4::ZERO, f64x4::ZERO]);
+    for j in 0..n.min(4) {
+        total.a += a[j];
+        total.b += b[j];
     }
 }
 
@@ -637,7 +667,7 @@ fn add_lanes(total: &mut Wrench, n: usize, force: [f64x4; 3], moment: [f64x4; 3]
 /// airspeed v = Rᵀ(v_air + ω × r), local force −½ρ|v|·C_D·S·v (`AirframeDrag::loads`),
 /// then [`general_wrench`] with its full 3×3 products (the zero local moment included).
 #[inline(never)]
-fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut Wrench) {
+fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut WrenchSum) {
     let sp = f64x4::splat;
     let p = &g.poses;
     let [px, py, pz] = p.position;
