@@ -120,9 +120,9 @@ fn evaluate_inner<const DIAG: bool>(
         ActuatorMode::Internal => {
             let achieved = &x[ACTUATORS..ACTUATORS + n_eff];
             let whole = 4 * ac.actuator_lanes.len();
-            for (k, lanes) in ac.actuator_lanes.iter().enumerate() {
-                let r = 4 * k..4 * k + 4;
-                dx_actuators[r.clone()].copy_from_slice(&actuator_rate_x4(lanes, &achieved[r.clone()], &u[r]));
+            let fours = achieved.chunks_exact(4).zip(u[..n_eff].chunks_exact(4)).zip(dx_actuators.chunks_exact_mut(4));
+            for (lanes, ((state, command), rate)) in ac.actuator_lanes.iter().zip(fours) {
+                rate.copy_from_slice(&actuator_rate_x4(lanes, state, command));
             }
             for i in whole..n_eff {
                 dx_actuators[i] = actuator_rate(&ac.effectors[i], achieved[i], u[i]);

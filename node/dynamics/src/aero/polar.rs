@@ -163,8 +163,9 @@ pub fn lift_slope_3d(a0: f64, aspect_ratio: f64, span_efficiency: f64) -> f64 {
 /// A polar of the finite wing over the full circle, sampled on a uniform grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreparedPolar {
-    /// (cl, cd, cm) at α = −π + i·2π/GRID_INTERVALS, i = 0..=GRID_INTERVALS.
-    grid: Vec<[f64; 3]>,
+    /// (cl, cd, cm) at α = −π + i·2π/GRID_INTERVALS, i = 0..=GRID_INTERVALS (a fixed size,
+    /// so the look-up needs no length and no bounds checks).
+    grid: Box<[[f64; 3]; GRID_INTERVALS + 1]>,
     lift_slope: f64,
     section_lift_slope: f64,
     cd_max: f64,
@@ -176,14 +177,14 @@ impl PreparedPolar {
     /// NaN or infinite input gives NaN coefficients.
     #[inline]
     pub fn coefficients(&self, alpha_rad: f64) -> Coefficients {
-        if !alpha_rad.is_finite() || self.grid.len() < 2 {
+        if !alpha_rad.is_finite() {
             return Coefficients {
                 cl: f64::NAN,
                 cd: f64::NAN,
                 cm: f64::NAN,
             };
         }
-        let n = self.grid.len() - 1;
+        const N: usize = GRID_INTERVALS;
         // Inside (−π, π) (every atan2 result but ±π) the wrap is the identity: skip its
         // `round`, a libm call on baseline x86-64.
         let wrapped = if alpha_rad.abs() < PI {
@@ -191,9 +192,10 @@ impl PreparedPolar {
         } else {
             alpha_rad - TAU * (alpha_rad / TAU).round()
         };
-        let u = ((wrapped + PI) * (n as f64 / TAU)).clamp(0.0, n as f64);
-        let i = (u as usize).min(n - 1);
-        let t = u - i as f64;
+        let u = ((wrapped + PI) * (N as f64 / TAU)).clamp(0.0, N as f64);
+        // ⌊u⌋ for 0 ≤ u ≤ N by a 32-bit conversion (one instruction; u64 takes several).
+        let i = (u as i32 as usize).min(N - 1);
+        let t = u - i as u32 as f64;
         let (a, b) = (self.grid[i], self.grid[i + 1]);
         Coefficients {
             cl: a[0] + t * (b[0] - a[0]),
@@ -586,16 +588,11 @@ impl AirfoilPolar {
     pub fn prepare(&self, aspect_ratio: f64, span_efficiency: f64) -> PreparedPolar {
         let (circle, (lift_slope, section_lift_slope, cd_max, stall_rad)) =
             self.full_circle(aspect_ratio, span_efficiency);
-        let grid = (0..=GRID_INTERVALS)
-            .map(|i| {
-                let alpha = if i == GRID_INTERVALS {
-                    PI
-                } else {
-                    -PI + TAU * i as f64 / GRID_INTERVALS as f64
-                };
-                circle.eval(alpha)
-            })
-            .collect();
+        let mut grid = Box::new([[0.0; 3]; GRID_INTERVALS + 1]);
+        for (i, point) in grid.iter_mut().enumerate() {
+            let alpha = if i == GRID_INTERVALS { PI } else { -PI + TAU * i as f64 / GRID_INTERVALS as f64 };
+            *point = circle.eval(alpha);
+        }
         PreparedPolar {
             grid,
             lift_slope,
