@@ -537,17 +537,21 @@ fn failures_sweep_and_attainable_from_the_command_line() {
     let run = vtol(&["failures", &quad, "--engines-out", "5"]).failed();
     assert!(run.stderr.contains("5 engines out of 4"), "{}", run.stderr);
 
-    // Hover power against cant follows (cos d)^-1.5 (paper section 7; the coefficient-model
-    // lift rotors make P ∝ T^1.5 exact; 1e-4 covers the tilted reaction torques' trim change).
+    // Hover power against cant: ΔP/P0 within 10 % of (cos d)^-1.5 - 1 (paper section 7; the
+    // BEMT rotors' Reynolds scalings put it ~9 % below, node/dynamics/tests/analysis_sweep.rs),
+    // and the hover modes labelled (heave among them, stable).
     let s = vtol(&["sweep", &qlc, "--set", "lift_rotors.cant_deg=-10:10:10", "--speed", "0", "--json", "--plot", "/dev/null", "--power-plot", "/dev/null"]).json();
     let points = s["points"].as_array().unwrap();
     assert_eq!(points.len(), 3);
-    let law = 10f64.to_radians().cos().powf(-1.5);
+    let law = 10f64.to_radians().cos().powf(-1.5) - 1.0;
     for p in points {
         assert_eq!(p["trimmed"], true);
         assert_eq!(p["eigenvalue_count"], 12);
-        let expected = if p["value"].as_f64().unwrap() == 0.0 { 1.0 } else { law };
-        assert!((p["power_ratio"].as_f64().unwrap() - expected).abs() < 1e-4, "{p}");
+        let dp = p["power_ratio"].as_f64().unwrap() - 1.0;
+        let expected = if p["value"].as_f64().unwrap() == 0.0 { 0.0 } else { law };
+        assert!((dp - expected).abs() <= 0.10 * law, "{p}");
+        let modes = p["modes"].as_array().unwrap();
+        assert!(modes.iter().any(|m| m["label"] == "heave" && m["eigenvalue_re"].as_f64().unwrap() < 0.0), "{p}");
     }
     let run = vtol(&["sweep", &qlc, "--set", "lift_rotors.cant=-10:10:10"]).failed();
     assert!(run.stderr.contains("no numeric field"), "{}", run.stderr);

@@ -17,6 +17,16 @@
 //! (a slow mode always drifts far; that does not make it a "position" mode). Scale-free
 //! participation factors (left × right eigenvectors) would avoid the choice of scales but
 //! are ill-defined for the repeated eigenvalues met here (positions, identical motors).
+//! They are used where the scaled shares fail: in hover (V_s at its 1 m/s floor), for the
+//! rigid-body rules of a *simple real* eigenvalue (see Labels). There a velocity is compared
+//! with an attitude, and the
+//! velocity a mode carries per radian of attitude is ~g/|λ| (gravity acting through the
+//! tilt for a time 1/|λ|): 15 m/s at λ = −0.65 s⁻¹ in hover, where V_s = 1 m/s. The
+//! scaled shares then call every hover subsidence a speed mode. The participation
+//! factor of state i, |l_i r_i| / Σ_j |l_j r_j| (l the left eigenvector, A^T l = λ l, by
+//! the same inverse iteration), measures how much the eigenvalue belongs to that state's
+//! own dynamics, whatever the units (Pérez-Arriaga, Verghese & Schweppe, "Selective modal
+//! analysis", IEEE Trans. PAS-101, 1982).
 //!
 //! # Labels
 //! The paper's vocabulary: `heave`, `pitch subsidence`, `phugoid`, `short period` in the
@@ -30,7 +40,11 @@
 //! w (heave), pitch e_y+q (pitch subsidence), u (phugoid, aperiodic); complex lateral: yaw
 //! (e_z + r) ≥ roll (e_x + p) → dutch roll, else lateral phugoid; real lateral: yaw largest →
 //! yaw, v largest → lateral phugoid (aperiodic), roll largest → roll subsidence when the
-//! rate dominates the angle (|λ| > 1 s⁻¹), else spiral.
+//! rate dominates the angle, else spiral. In hover a simple real eigenvalue is classified
+//! (slow displacement, longitudinal or lateral, then these rules) by its participation
+//! factors; a complex one, a member of a cluster, or any mode in forward flight (where V_s is
+//! the airspeed and the labels were set with the shares) by the scaled shares (the complex
+//! rules compare like with like: u with w, angle plus rate with angle plus rate).
 
 use nalgebra::{Complex, DMatrix, DVector, Schur, SVD};
 
@@ -93,6 +107,8 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
     eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     let scales: Vec<f64> =
         if lin.state_scales.len() == n { lin.state_scales.clone() } else { vec![1.0; n] };
+    // Hover: the velocity scale V_s is at its 1 m/s floor (u is state 3).
+    let hover = scales.get(3).is_some_and(|&v| v <= 1.0);
 
     let mut out = Vec::new();
     let mut done = vec![false; eig.len()];
@@ -114,14 +130,17 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
                     .unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
                 vectors.push(v);
             }
+            // A simple eigenvalue's left eigenvector gives its participation factors (in
+            // hover only, see the module doc).
+            let left = (members.len() == 1 && hover).then(|| inverse_iteration(&a.transpose(), C::new(mean, 0.0), scale)).flatten();
             for (&j, v) in members.iter().zip(&vectors) {
                 done[j] = true;
-                out.push(make_mode(lin, eig[j], v, &scales, scale));
+                out.push(make_mode(lin, eig[j], v, left.as_ref(), &scales, scale));
             }
         } else {
             done[k] = true;
             let v = inverse_iteration(a, lam, scale).unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
-            out.push(make_mode(lin, lam, &v, &scales, scale));
+            out.push(make_mode(lin, lam, &v, None, &scales, scale));
         }
     }
     out.sort_by(|x, y| x.natural_frequency_rad_s.total_cmp(&y.natural_frequency_rad_s));
@@ -195,13 +214,18 @@ fn aligned_null_space(a: &DMatrix<f64>, lam: f64, scales: &[f64], k: usize) -> V
     (0..pivots.len()).map(|c| DVector::from_fn(n, |i, _| C::new(w[(i, c)] * scales[i], 0.0))).collect()
 }
 
-fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, scales: &[f64], scale: f64) -> Mode {
+/// `left`: the left eigenvector of a simple real eigenvalue (participation factors).
+fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, left: Option<&DVector<C>>, scales: &[f64], scale: f64) -> Mode {
     let n = v.len();
-    let mut share: Vec<f64> = (0..n).map(|i| v[i].norm() / scales[i]).collect();
-    let total: f64 = share.iter().sum();
-    if total > 0.0 && total.is_finite() {
-        share.iter_mut().for_each(|s| *s /= total);
-    }
+    let normalized = |mut x: Vec<f64>| {
+        let total: f64 = x.iter().sum();
+        (total > 0.0 && total.is_finite()).then(|| {
+            x.iter_mut().for_each(|s| *s /= total);
+            x
+        })
+    };
+    let share = normalized((0..n).map(|i| v[i].norm() / scales[i]).collect()).unwrap_or_else(|| vec![0.0; n]);
+    let participation = left.and_then(|l| normalized((0..n).map(|i| (l[i] * v[i]).norm()).collect()));
     let wn = lam.norm();
     let zero = wn <= 1e-7 * scale;
     let mut dominant: Vec<(String, f64)> = share
@@ -219,7 +243,7 @@ fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, scales: &[f64], scale: f
         damping_ratio: if wn > 0.0 { -lam.re / wn } else { 0.0 },
         period_s: (lam.im > 0.0).then(|| 2.0 * std::f64::consts::PI / lam.im),
         time_to_half_or_double_s: (lam.re != 0.0).then(|| std::f64::consts::LN_2 / lam.re.abs()),
-        label: label(lam, &share, zero, actuator_states(lin)).to_string(),
+        label: label(lam, &share, participation.as_deref(), zero, actuator_states(lin)).to_string(),
         dominant_states: dominant,
     }
 }
@@ -230,7 +254,9 @@ fn actuator_states(lin: &LinearModel) -> usize {
     lin.state_names.iter().skip(RIGID_STATES_12).take_while(|n| lin.input_names.contains(n)).count()
 }
 
-fn label(lam: C, s: &[f64], zero: bool, n_actuators: usize) -> &'static str {
+/// `s`: scaled shares; `part`: participation factors (simple real eigenvalues), which then
+/// decide the rigid-body rules.
+fn label(lam: C, s: &[f64], part: Option<&[f64]>, zero: bool, n_actuators: usize) -> &'static str {
     let get = |i: usize| s.get(i).copied().unwrap_or(0.0);
     let act: f64 = s.iter().skip(RIGID_STATES_12).take(n_actuators).sum();
     if act > 1e-4 {
@@ -256,12 +282,25 @@ fn label(lam: C, s: &[f64], zero: bool, n_actuators: usize) -> &'static str {
             return "heading";
         }
     }
+    let complex = lam.im > 0.0;
     // A slow mode that is mostly displacement (e.g. the altitude oscillation from the
-    // density gradient in hover) is a position mode too.
-    if pos + alt >= 0.5 && lam.norm() < 0.1 {
+    // density gradient in hover) is a position mode too. Shares alone would also call so
+    // any slow mode that drifts far (the yaw subsidence of canted hover rotors, y_E 0.63):
+    // a simple real one must belong to the displacement states by participation.
+    let displacement = match part {
+        Some(f) if !complex => f.iter().take(3).sum::<f64>(),
+        _ => pos + alt,
+    };
+    if displacement >= 0.5 && lam.norm() < 0.1 {
         return "position";
     }
-    let complex = lam.im > 0.0;
+    let (u, v, w, ex, ey, ez, p, q, r, lon, lat) = match part {
+        Some(f) if !complex => {
+            let g = |i: usize| f.get(i).copied().unwrap_or(0.0);
+            (g(3), g(4), g(5), g(6), g(7), g(8), g(9), g(10), g(11), g(3) + g(5) + g(7) + g(10), g(4) + g(6) + g(8) + g(9) + g(11))
+        }
+        _ => (u, v, w, ex, ey, ez, p, q, r, lon, lat),
+    };
     if lon >= lat {
         if complex {
             if u >= w {

@@ -106,12 +106,13 @@ fn quad_lift_cruise_cant_gives_lateral_and_yaw_authority() {
         assert!((a.authority[v] - lateral[k]).abs() <= 1e-9 * lateral[k], "cant ±{c}: lateral {} vs {}", a.authority[v], lateral[k]);
         yaw_out.push(a.authority[r]);
     }
-    // Outboard: the yaw authority falls at once (by > 20 % at +1°) and stays low through +5°:
-    // the differential-thrust yaw moment per unit thrust, kq/kt − x·sin(cant), vanishes at
-    // +3.1° (arm x = 0.62 m, kq/kt = 0.034 m); what is left, ~0.50 rad/s², is the roll
-    // moment's yaw acceleration through Ixz. Beyond, the tilt term
-    // dominates and the authority grows past the uncanted one.
-    let low = 0.8 * base.authority[r];
+    // Outboard: the yaw authority falls at once (by > 5 % at +1°: 0.62 against 0.68 rad/s²)
+    // and stays low through +5°: the differential-thrust yaw moment per unit thrust,
+    // Q/T − x·sin(cant), vanishes at +2.7° (arm x = 0.62 m, Q/T ≈ 0.030 m for the BEMT rotors
+    // at full speed); what is left, ~0.62 rad/s², is the roll moment's yaw acceleration
+    // through Ixz, so the dip is shallow. Beyond, the tilt term dominates and the authority
+    // grows past the uncanted one.
+    let low = 0.95 * base.authority[r];
     assert!(yaw_out[..4].iter().all(|y| *y < low), "outboard yaw {yaw_out:?} vs uncanted {}", base.authority[r]);
     assert!(yaw_out[3] < yaw_out[4] && yaw_out[4] < yaw_out[5] && yaw_out[5] > base.authority[r], "outboard yaw {yaw_out:?}");
 }

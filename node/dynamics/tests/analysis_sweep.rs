@@ -1,58 +1,146 @@
 //! Stability sweep over the lift-rotor cant of the quad lift+cruise in hover (paper section 7,
 //! Figures 17-18).
-//!
-//! Expected power law: the lift rotors use the coefficient model, T = kt·ω², Q = kq·ω², so
-//! P = Q·ω = kq·(T/kt)^(3/2): P ∝ T^(3/2) exactly (no inflow model to bend it). In hover the
-//! canted thrusts' lateral components cancel by the mirror symmetry, so each rotor's thrust
-//! grows by 1/cos d for the same vertical force and P(d)/P(0) = (cos d)^(-3/2) — exactly, up
-//! to the small pitch-moment change from the tilted reaction torques (kq/kt = 0.034 m, i.e.
-//! a moment ~3% of T·sin d at the 0.62 m arm, redistributing thrust front/aft at second
-//! order) and the trim tolerance. Tolerance: 1e-3 on the ratio, and ΔP/P0 within 2% of
-//! (cos d)^(-3/2) − 1 (the issue asks 10%).
 
-use vtol_dynamics::analysis::sweep::{parse_range, sweep};
+use vtol_dynamics::analysis::sweep::{build_with, parse_range, sweep, StabilityPoint};
+use vtol_dynamics::atmosphere::AirState;
 use vtol_dynamics::dynamics::Environment;
+use vtol_dynamics::loads::ElementFlow;
+use vtol_dynamics::model::{ActuatorMode, ElementModel};
+use vtol_dynamics::rotor::RotorOperating;
 use vtol_dynamics::trim::{FlightCondition, TrimOptions};
 
-#[test]
-fn cant_sweep_in_hover_follows_the_induced_power_law() {
+fn quad_lift_cruise() -> String {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft/quad_lift_cruise.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let (param, values) = parse_range("lift_rotors.cant_deg=-10:10:5").unwrap();
+    std::fs::read_to_string(&path).unwrap()
+}
+
+/// The real part of the one mode labelled `name` (panics if there is not exactly one).
+fn only(s: &StabilityPoint, name: &str, cant: f64) -> f64 {
+    let m: Vec<_> = s.modes.iter().filter(|m| m.label == name).collect();
+    assert_eq!(m.len(), 1, "cant {cant}: {name} modes {:?}", s.modes.iter().map(|m| (&m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>());
+    m[0].eigenvalue_re
+}
+
+/// Hover, cant −10°…+10° by 1° (the README's `vtol sweep` line): labelled modes and power.
+///
+/// **Power.** A fixed-pitch rotor in hover has T = CT ρn²D⁴ and P = CP ρn³D⁵, so
+/// P ∝ T^(3/2)·CP/CT^(3/2): the paper's P ∝ T^(3/2) (momentum theory) holds when CT and CP do
+/// not change with rpm. The BEMT's Reynolds scalings (CL ∝ Re^0.243, CD ∝ Re^−0.5) make CT
+/// rise with rpm, so P ∝ T^k with k < 3/2. The canted thrusts' side components cancel (mirror
+/// symmetry), so each rotor's thrust is (1/cos d) times its uncanted one and
+/// ΔP/P0 = (cos d)^(−k) − 1. k is measured on the file's rotor itself (two static points
+/// ±2 % around the hover speed): ≈ 1.37, so ΔP/P0 is ~9 % below the (cos d)^(−3/2) − 1 of the
+/// paper. Asserted: within 10 % of (cos d)^(−3/2) − 1 from 2° to 10° (the issue's must-show),
+/// and within 2 % of (cos d)^(−k) − 1 (what is left: the tilted reaction torques' small trim
+/// change front/aft and the finite-difference k, both well below 1 %).
+///
+/// **Modes** (BEMT rotors: heave damping from the inflow, speed damping X_u = Y_v ≈ −0.035 s⁻¹
+/// from the H-force, rate damping from differential thrust and hub moments). Every point has
+/// 12 eigenvalues: 4 position/heading ones (x_N, y_E, heading at 0, altitude at −0.006 s⁻¹
+/// from the density gradient) and 8 from the paper's vocabulary. Asserted as the model gives
+/// them, with the paper's findings where they agree:
+/// * heave stable, and with the longitudinal modes (phugoid, pitch subsidence) barely moved by
+///   the cant (within 5 % over ±10°, while the roll subsidence moves by > 30 %): paper agrees.
+/// * phugoid unstable at every cant: paper agrees (rotor H-force above the CG, M_u > 0).
+/// * dihedral (negative) cant: roll subsidence more stable than uncanted (−0.79 → −1.07 s⁻¹ at
+///   −5°), growing with |cant|; no aperiodic lateral divergence: paper agrees ("spiral less
+///   unstable with dihedral": here none at all).
+/// * outboard cant from +3°: an unstable real mode (spiral), more unstable with the cant.
+/// * **Differs from the paper**: the lateral phugoid is unstable at 0° and more so with dihedral
+///   cant (Re 0.12 → 0.26 s⁻¹ at −5°), where the paper keeps it stable at −5°. Why, in this
+///   model: dihedral cant adds a rolling moment away from sideslip (the rotor on the side the
+///   aircraft slips towards meets the flow along its tilted axis, gains thrust, and rolls the
+///   aircraft away), L_v < 0, on top of the H-forces' (the rotors are above the CG). In the
+///   hover cubic λ³ − (Y_v + L_p)λ² + Y_v L_p λ − g L_v = 0 (the hover lateral cubic, e.g.
+///   Padfield, *Helicopter Flight Dynamics*, ch. 4) the oscillation is stable only if −(Y_v + L_p)·Y_v L_p > −g L_v;
+///   with the small Y_v of a rotor's H-force (0.035 s⁻¹) the left side is ~0.01 s⁻³ against
+///   g|L_v| ≈ 0.16 s⁻³ at 0°, and a larger |L_v| only worsens it; L_v > 0 (outboard cant)
+///   turns it into the real divergence instead. The paper's aircraft must have more lateral
+///   damping (Y_v, e.g. from its fuselage in the downwash) or its rotors nearer the CG.
+#[test]
+fn cant_sweep_in_hover_gives_the_hover_modes_and_the_power_law() {
+    let text = quad_lift_cruise();
+    let (param, values) = parse_range("lift_rotors.cant_deg=-10:10:1").unwrap();
     let points = sweep(&text, "quad_lift_cruise.toml", &[], &param, &values, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
-    assert_eq!(points.len(), 5);
+    assert_eq!(points.len(), 21);
     let ok: Vec<_> = points.iter().map(|p| p.outcome.as_ref().unwrap_or_else(|e| panic!("cant {}: {e}", p.value))).collect();
-    let p0 = ok[2].total_power_w;
-    assert_eq!(points[2].value, 0.0);
-    let count = ok[0].eigenvalue_count;
-    assert_eq!(count, 12, "12 rigid-body states with external actuators");
+    let zero = 10;
+    assert_eq!(points[zero].value, 0.0);
+    let p0 = ok[zero].total_power_w;
+
+    // The power exponent of the file's rotor in hover, P ∝ T^k, from two static points.
+    let ac = build_with(&text, "q", &[], &param, 0.0, ActuatorMode::External).unwrap();
+    let rotor = ac.elements.iter().find_map(|e| match &e.model {
+        ElementModel::Rotor(b) if e.name == "lift_rotor_1" => Some(&b.rotor),
+        _ => None,
+    }).unwrap();
+    let omega = ok[zero].trim.effectors[0];
+    let at = |w: f64| rotor.evaluate(&ElementFlow { velocity: glam::DVec3::ZERO, angular_velocity: glam::DVec3::ZERO, air: AirState::sea_level() }, &RotorOperating::at_speed(w));
+    let (lo, hi) = (at(0.98 * omega), at(1.02 * omega));
+    let k = (hi.power_w / lo.power_w).ln() / (hi.thrust_n / lo.thrust_n).ln();
+    eprintln!("hover {:.0} rpm, P ∝ T^{k:.4}", omega * 60.0 / std::f64::consts::TAU);
+    // The Reynolds scalings bend it below 3/2, not by more than 0.2 (CT ∝ n^0.22 here).
+    assert!(k < 1.5 && k > 1.3, "exponent {k}");
+
+    let paper = ["roll subsidence", "pitch subsidence", "phugoid", "lateral phugoid", "spiral", "heave", "yaw"];
     for (p, s) in points.iter().zip(&ok) {
-        assert!(s.trim.residual_norm < 1e-6, "cant {}: residual {}", p.value, s.trim.residual_norm);
-        assert_eq!(s.eigenvalue_count, count, "cant {}: eigenvalue count", p.value);
-        assert!(s.modes.iter().all(|m| !m.label.is_empty()));
-        let d = p.value.to_radians();
-        let law = d.cos().powf(-1.5);
-        let ratio = s.total_power_w / p0;
-        eprintln!("cant {:+5.1} deg: P = {:.2} W, P/P0 = {:.6}, (cos d)^-1.5 = {:.6}; modes: {}", p.value, s.total_power_w, ratio, law,
+        let c = p.value;
+        assert!(s.trim.residual_norm < 1e-6, "cant {c}: residual {}", s.trim.residual_norm);
+        assert_eq!(s.eigenvalue_count, 12, "cant {c}: 12 rigid-body states with external actuators");
+        eprintln!("cant {c:+5.1} deg: P = {:.2} W; {}", s.total_power_w,
             s.modes.iter().map(|m| format!("{}({:.3}{:+.3}i)", m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>().join(", "));
-        assert!((ratio - law).abs() < 1e-3 * law, "cant {}: P/P0 {ratio} vs {law}", p.value);
-        if p.value.abs() >= 2.0 {
-            assert!(((ratio - 1.0) - (law - 1.0)).abs() < 0.02 * (law - 1.0), "cant {}: dP/P0 {} vs {}", p.value, ratio - 1.0, law - 1.0);
+        let fixed: usize = s.modes.iter().filter(|m| m.label == "position" || m.label == "heading").map(|m| if m.eigenvalue_im > 0.0 { 2 } else { 1 }).sum();
+        assert_eq!(fixed, 4, "cant {c}: x_N, y_E, heading and altitude");
+        for m in s.modes.iter().filter(|m| m.label != "position" && m.label != "heading") {
+            assert!(paper.contains(&m.label.as_str()), "cant {c}: {} ({} {:+}i) not in the paper's vocabulary", m.label, m.eigenvalue_re, m.eigenvalue_im);
         }
-        // Labels from the modes vocabulary. Note: the coefficient-model rotors have no
-        // inflow damping and the airframe no drag at zero airspeed, so the hover A matrix is
-        // (nearly) a chain of integrators: most modes are "position"/"heading" at λ ≈ 0.
-        let vocabulary = ["position", "heading", "heave", "pitch subsidence", "phugoid", "short period", "roll subsidence", "yaw", "spiral", "lateral phugoid", "dutch roll"];
-        assert!(s.modes.iter().all(|m| vocabulary.contains(&m.label.as_str())), "cant {}: {:?}", p.value, s.modes.iter().map(|m| &m.label).collect::<Vec<_>>());
+        // Heave: one real, stable mode, barely moved by the cant.
+        let heave = only(s, "heave", c);
+        assert!(heave < -0.1, "cant {c}: heave {heave}");
+        assert!((heave / only(ok[zero], "heave", 0.0) - 1.0).abs() < 0.05, "cant {c}: heave {heave}");
+        assert!((only(s, "pitch subsidence", c) / only(ok[zero], "pitch subsidence", 0.0) - 1.0).abs() < 0.05, "cant {c}");
+        let phugoid = only(s, "phugoid", c);
+        assert!(phugoid > 0.0 && (phugoid / only(ok[zero], "phugoid", 0.0) - 1.0).abs() < 0.1, "cant {c}: phugoid {phugoid}");
+        let spiral: Vec<f64> = s.modes.iter().filter(|m| m.label == "spiral").map(|m| m.eigenvalue_re).collect();
+        if c <= 1.0 {
+            // Dihedral: a stable roll subsidence, more stable than uncanted; no spiral.
+            let roll = only(s, "roll subsidence", c);
+            assert!(spiral.is_empty(), "cant {c}: spiral {spiral:?}");
+            if c < 0.0 {
+                assert!(roll < only(ok[zero], "roll subsidence", 0.0), "cant {c}: roll subsidence {roll}");
+            }
+        }
+        if c >= 3.0 {
+            assert!(spiral.len() == 1 && spiral[0] > 0.0, "cant {c}: spiral {spiral:?}");
+        }
+
+        let law = (c.to_radians().cos().powf(-1.5)) - 1.0;
+        let model = (c.to_radians().cos().powf(-k)) - 1.0;
+        let dp = s.total_power_w / p0 - 1.0;
+        if c.abs() >= 2.0 {
+            assert!((dp - law).abs() < 0.10 * law, "cant {c}: dP/P0 {dp} vs (cos d)^-1.5 - 1 = {law}");
+            assert!((dp - model).abs() < 0.02 * model, "cant {c}: dP/P0 {dp} vs (cos d)^-k - 1 = {model}");
+        }
     }
+    // Dihedral: roll subsidence grows with |cant| (paper: enhanced by −5°), > 30 % at −10°.
+    let roll: Vec<f64> = ok[..=zero].iter().zip(&points).map(|(s, p)| only(s, "roll subsidence", p.value)).collect();
+    assert!(roll.windows(2).all(|w| w[0] < w[1]), "{roll:?}");
+    assert!(roll[0] < 1.3 * roll[zero], "{roll:?}");
+    // Outboard: the spiral grows with the cant; the lateral phugoid is stable there.
+    let spiral: Vec<f64> = ok[zero + 3..].iter().zip(&points[zero + 3..]).map(|(s, p)| only(s, "spiral", p.value)).collect();
+    assert!(spiral.windows(2).all(|w| w[0] < w[1]), "{spiral:?}");
+    assert!(ok[zero + 3..].iter().zip(&points[zero + 3..]).all(|(s, p)| only(s, "lateral phugoid", p.value) < 0.0));
+    // Where the model differs from the paper (see above): the lateral phugoid is unstable
+    // at 0° and more so with dihedral cant.
+    let lat: Vec<f64> = ok[..=zero].iter().zip(&points).map(|(s, p)| only(s, "lateral phugoid", p.value)).collect();
+    assert!(lat.iter().all(|r| *r > 0.0) && lat.windows(2).all(|w| w[0] > w[1]), "{lat:?}");
     // Power symmetric in the cant sign (mirror configuration), within 1e-6.
-    assert!((ok[0].total_power_w - ok[4].total_power_w).abs() < 1e-6 * p0);
+    assert!((ok[0].total_power_w - ok[20].total_power_w).abs() < 1e-6 * p0);
 }
 
 #[test]
 fn bad_sweeps_are_errors() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft/quad_lift_cruise.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = quad_lift_cruise();
     let c = FlightCondition::level(0.0);
     let e = Environment::default();
     assert!(sweep(&text, "q", &[], "no_such.field", &[1.0], &c, &e, &TrimOptions::default()).is_err());
@@ -64,12 +152,11 @@ fn bad_sweeps_are_errors() {
 /// rigid-body ones; the cant moves them but keeps their number and names.
 #[test]
 fn cant_sweep_in_transition_keeps_the_modes() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft/quad_lift_cruise.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = quad_lift_cruise();
     let (param, values) = parse_range("lift_rotors.cant_deg=-10:10:5").unwrap();
     let points = sweep(&text, "quad_lift_cruise.toml", &[], &param, &values, &FlightCondition::level(8.0), &Environment::default(), &TrimOptions::default()).unwrap();
     let ok: Vec<_> = points.iter().map(|p| p.outcome.as_ref().unwrap_or_else(|e| panic!("cant {}: {e}", p.value))).collect();
-    let labels = |s: &vtol_dynamics::analysis::sweep::StabilityPoint| {
+    let labels = |s: &StabilityPoint| {
         let mut l: Vec<String> = s.modes.iter().map(|m| m.label.clone()).collect();
         l.sort();
         l
@@ -84,7 +171,7 @@ fn cant_sweep_in_transition_keeps_the_modes() {
     }
     // The cant changes the dynamics (the short-period/dutch-roll pairs move by > 1e-3 1/s)
     // and the power rises on both sides of 0.
-    let pair = |s: &vtol_dynamics::analysis::sweep::StabilityPoint, name: &str| s.modes.iter().find(|m| m.label == name).map(|m| (m.eigenvalue_re, m.eigenvalue_im)).unwrap();
+    let pair = |s: &StabilityPoint, name: &str| s.modes.iter().find(|m| m.label == name).map(|m| (m.eigenvalue_re, m.eigenvalue_im)).unwrap();
     let (a, b) = (pair(ok[0], "dutch roll"), pair(ok[2], "dutch roll"));
     assert!((a.0 - b.0).hypot(a.1 - b.1) > 1e-3, "{a:?} vs {b:?}");
     assert!(ok[0].total_power_w > ok[2].total_power_w && ok[4].total_power_w > ok[2].total_power_w);
