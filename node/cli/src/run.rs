@@ -393,14 +393,15 @@ pub fn run(a: &Args) -> Result<()> {
             mon.poll(Duration::from_millis(20))?;
         }
     };
-    let phases: Vec<Vec<&'static str>> = [
-        names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>(),
-        names.iter().copied().filter(|n| *n != "recorder" && *n != "node").collect(),
-        vec!["node"],
-    ]
-    .into_iter()
-    .filter(|p| !p.is_empty())
-    .collect();
+    // The bridges one at a time, each once the one before it reported: processes that set up
+    // their iceoryx2 nodes and services all at once (and clean up dead nodes meanwhile) were
+    // seen to hang one of them before its first Health (a CI run; iceoryx2 issues #1578,
+    // #1584 describe such races). Each start costs well under a second.
+    let phases: Vec<Vec<&'static str>> = std::iter::once(names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>())
+        .chain(names.iter().copied().filter(|n| *n != "recorder" && *n != "node").map(|n| vec![n]))
+        .chain(std::iter::once(vec!["node"]))
+        .filter(|p| !p.is_empty())
+        .collect();
     if f.transport.kind == TransportName::InProcess {
         let mut t = Threads::default();
         for (i, phase) in phases.iter().enumerate() {
