@@ -13,10 +13,14 @@
 //!    only their wrenches, exactly as a whole evaluation would (`space.rs`, `partial`);
 //! 2. the active limits join J as equality rows, and a limit whose multiplier has the
 //!    wrong sign is released; the steepest descent direction is −P·g, P the projector on
-//!    the kernel of [J; active limits];
+//!    the kernel of [J; active limits]. When every active limit bounds one unknown (the
+//!    all-effectors space), that kernel is the kernel of J restricted to the free unknowns,
+//!    and one thin SVD of that 7 × |free| block gives P, the multipliers and the
+//!    corrections below (`Split`); other spaces (mixers) take the general SVDs;
 //! 3. a line search along it (expansion by doubling, dichotomy by thirds, then one
-//!    quadratic interpolation), each trial point brought back into the tube by chord
-//!    Newton corrections with the iteration's J;
+//!    quadratic interpolation), first trial at twice the previous iteration's accepted
+//!    step (at most h), each trial point brought back into the tube by chord Newton
+//!    corrections with the iteration's J;
 //! 4. when the gradient step gives nothing, the exploratory directions: ± every kernel
 //!    basis vector at the current step size, the best one followed by a line search;
 //! 5. when neither improves, the step size shrinks; at its floor the next "funnel" stage
@@ -45,7 +49,8 @@
 //! this search space can represent, and trims nearest random references. The best local
 //! optimum wins. Because every start is a trim of the space and the search only accepts
 //! improvements, the result is never worse than any of them. The starts run best first,
-//! duplicates once (in hover every strategy finds the same trim), and a start that is
+//! duplicates once (within 1e-6 in every scaled unknown, the trims' own convergence: in
+//! hover every strategy finds the same trim), and a start that is
 //! more than 10 % above the best optimum so far and closing the gap too slowly to catch up
 //! is abandoned (`PRUNE_*`: on the 17-effector Lift+Cruise the hover-mixer start in
 //! cruise took half of all evaluations to reach a local optimum 50 % above the best).
@@ -313,8 +318,9 @@ impl Rng {
 const FD_STEP: f64 = 1e-6;
 /// Forward-difference step: near the optimum of h·|f''| + ε·|f|/h (ε = 2.2e-16).
 const FD_STEP_FORWARD: f64 = 3e-8;
-/// Starts closer than this in every scaled unknown are one start.
-const DUPLICATE_START: f64 = 1e-9;
+/// Starts closer than this in every scaled unknown are one start (the standard trims
+/// converge to about 1e-7 here: the hover strategies' trims differ by 1e-7 to 3e-7).
+const DUPLICATE_START: f64 = 1e-6;
 /// A limit is active within this distance (scaled units).
 const ACTIVE_TOL: f64 = 1e-9;
 /// Feasibility slack on the limits (scaled units).
@@ -515,6 +521,9 @@ impl<'s, 'a> Local<'s, 'a> {
 /// C = N_A (J N_A)⁺: the minimum-norm correction −C·F that zeroes the linearised residual
 /// without moving the active limits.
 pub(crate) fn correction(jac: &DMatrix<f64>, limits: &[super::space::Limit], active: &[(usize, f64)], n: usize) -> DMatrix<f64> {
+    if let Some(f) = Split::new(jac, limits, active, n) {
+        return f.correction();
+    }
     let ga = DMatrix::from_fn(active.len(), n, |r, j| limits[active[r].0].row[j]);
     let na = null_space(&ga, n);
     if na.ncols() == 0 {
@@ -526,6 +535,86 @@ pub(crate) fn correction(jac: &DMatrix<f64>, limits: &[super::space::Limit], act
     match s.pseudo_inverse(tol) {
         Ok(pinv) => na * pinv,
         Err(_) => DMatrix::zeros(n, jac.nrows()),
+    }
+}
+
+/// [J; active limits] factorised once, when every active limit bounds a single unknown
+/// (the effector limits of the all-effectors space, the attitude limits): the kernel of the
+/// active rows is then the free unknowns F themselves (N_A a selection, exactly
+/// orthonormal), and one thin SVD J_F = U Σ Vᵀ (m × |F|, m = 6 or 7) gives the projection
+/// on the kernel of J_F, J_F's pseudo-inverse (the correction C) and the active limits'
+/// multipliers. It replaces three SVDs of n × n matrices per iteration (the padded null
+/// spaces of [J; active] and of the active rows, and the multipliers' least squares), a
+/// quarter of all the time before; the same quantities to round-off.
+struct Split {
+    n: usize,
+    m: usize,
+    free: Vec<usize>,
+    /// (column, coefficient·sign) of each active row.
+    fixed: Vec<(usize, f64)>,
+    /// Rows of Vᵀ for the nonzero singular values (r × |F|).
+    vr: DMatrix<f64>,
+    /// Σ⁻¹Uᵀ for the same (r × m).
+    su: DMatrix<f64>,
+}
+
+impl Split {
+    fn new(jac: &DMatrix<f64>, limits: &[super::space::Limit], active: &[(usize, f64)], n: usize) -> Option<Self> {
+        let mut is_fixed = vec![false; n];
+        let mut fixed = Vec::with_capacity(active.len());
+        for &(c, sign) in active {
+            let mut nz = limits[c].row.iter().enumerate().filter(|(_, v)| **v != 0.0);
+            let (j, &a) = nz.next()?;
+            if nz.next().is_some() || is_fixed[j] {
+                return None;
+            }
+            is_fixed[j] = true;
+            fixed.push((j, sign * a));
+        }
+        let free: Vec<usize> = (0..n).filter(|&j| !is_fixed[j]).collect();
+        let m = jac.nrows();
+        let (vr, su) = if free.is_empty() || m == 0 {
+            (DMatrix::zeros(0, free.len()), DMatrix::zeros(0, m))
+        } else {
+            let jf = DMatrix::from_fn(m, free.len(), |i, k| jac[(i, free[k])]);
+            let s = SVD::try_new(jf, true, true, 1e-15, 10_000)?;
+            let (u, v_t) = (s.u.as_ref()?, s.v_t.as_ref()?);
+            let tol = 1e-10 * s.singular_values.max().max(f64::MIN_POSITIVE);
+            let keep: Vec<usize> = (0..s.singular_values.len()).filter(|&i| s.singular_values[i] > tol).collect();
+            let vr = DMatrix::from_fn(keep.len(), free.len(), |r, k| v_t[(keep[r], k)]);
+            let su = DMatrix::from_fn(keep.len(), m, |r, i| u[(i, keep[r])] / s.singular_values[keep[r]]);
+            (vr, su)
+        };
+        Some(Self { n, m, free, fixed, vr, su })
+    }
+
+    /// P·g: g's component in the kernel of [J; active limits].
+    fn project(&self, g: &[f64]) -> Vec<f64> {
+        let gf = DVector::from_iterator(self.free.len(), self.free.iter().map(|&j| g[j]));
+        let pf = &gf - self.vr.transpose() * (&self.vr * &gf);
+        let mut out = vec![0.0; self.n];
+        for (k, &j) in self.free.iter().enumerate() {
+            out[j] = pf[k];
+        }
+        out
+    }
+
+    /// The active limits' multipliers w in g = Jᵀλ + Σ w_r·(sign·row_r) + P·g, λ the
+    /// minimum-norm least-squares one of the free unknowns.
+    fn multipliers(&self, jac: &DMatrix<f64>, g: &[f64]) -> Vec<f64> {
+        let gf = DVector::from_iterator(self.free.len(), self.free.iter().map(|&j| g[j]));
+        let lambda = self.su.transpose() * (&self.vr * gf);
+        self.fixed.iter().map(|&(j, a)| (g[j] - (0..self.m).map(|i| jac[(i, j)] * lambda[i]).sum::<f64>()) / a).collect()
+    }
+
+    /// C = N_A (J N_A)⁺ (n × m).
+    fn correction(&self) -> DMatrix<f64> {
+        let cf = self.vr.transpose() * &self.su;
+        let mut c = DMatrix::zeros(self.n, self.m);
+        for (k, &j) in self.free.iter().enumerate() {
+            c.row_mut(j).copy_from(&cf.row(k));
+        }
+        c
     }
 }
 
@@ -557,6 +646,10 @@ const PRUNE_HORIZON: f64 = 10.0;
 /// Restarts of the kernel search from the best optimum, while each gains more than
 /// `RESTART_GAIN` (relative).
 const RESTARTS: usize = 3;
+
+/// The gradient line search's first trial is this many times the previous accepted step
+/// (at most the stage's step size h).
+const LS_GROWTH: f64 = 2.0;
 const RESTART_GAIN: f64 = 1e-7;
 
 /// `bound`: the best (exact, normalised) optimum of the earlier starts, for pruning.
@@ -581,6 +674,7 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
     'search: for stage in &stages {
         let mut h = stage.h0;
         let mut stalls = 0;
+        let mut t_prev: Option<f64> = None;
         for _ in 0..max_iterations {
             iterations += 1;
             if let Some(b) = bound.filter(|_| iterations % PRUNE_EVERY == 0) {
@@ -595,16 +689,23 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
             let phi0 = local.eval(&z, stage.k)?;
             let (jac, g) = local.derivatives(&z, stage.k, true)?;
             let active = local.active(&z);
-            let (dir, basis, active) = descent(&jac, &g, &local.space.limits, active, z.len());
-            let corr = correction(&jac, &local.space.limits, &active, z.len());
+            let (dir, active, corr) = descent(&jac, &g, &local.space.limits, active, z.len());
             let mut best: Option<(Vec<f64>, f64)> = None;
             let dmax = dir.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if dmax > 1e-12 {
                 let d: Vec<f64> = dir.iter().map(|v| v / dmax).collect();
-                best = line_search(local, &corr, &z, phi0, &d, h, stage);
+                // First trial a few times the last accepted step (Nocedal & Wright §3.5's
+                // initial step): in the narrow valleys the accepted steps stay well below h,
+                // and starting at h cost a dozen divisions by three per iteration.
+                let t0 = t_prev.map_or(h, |t| h.min(LS_GROWTH * t));
+                best = line_search(local, &corr, &z, phi0, &d, t0, stage).map(|(zs, v, t)| {
+                    t_prev = Some(t);
+                    (zs, v)
+                });
             }
             if best.is_none() {
                 // Exploratory directions: ± each kernel basis vector.
+                let basis = null_space(&stacked(&jac, &local.space.limits, &active, z.len()), z.len());
                 let mut cand: Option<(Vec<f64>, f64, Vec<f64>)> = None;
                 for c in 0..basis.ncols() {
                     for sign in [1.0, -1.0] {
@@ -624,7 +725,7 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
                     }
                 }
                 if let Some((zs, v, d)) = cand {
-                    best = line_search(local, &corr, &z, phi0, &d, h, stage).filter(|b| b.1 < v).or(Some((zs, v)));
+                    best = line_search(local, &corr, &z, phi0, &d, h, stage).map(|(zs, v, _)| (zs, v)).filter(|b| b.1 < v).or(Some((zs, v)));
                 }
             }
             match best {
@@ -661,40 +762,57 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
     Some(LocalResult { z, iterations })
 }
 
+/// [J; active limits] as one matrix, the active rows signed.
+fn stacked(jac: &DMatrix<f64>, limits: &[super::space::Limit], active: &[(usize, f64)], n: usize) -> DMatrix<f64> {
+    let m = jac.nrows();
+    let mut mm = DMatrix::zeros(m + active.len(), n);
+    mm.rows_mut(0, m).copy_from(jac);
+    for (r, &(c, s)) in active.iter().enumerate() {
+        for j in 0..n {
+            mm[(m + r, j)] = s * limits[c].row[j];
+        }
+    }
+    mm
+}
+
 /// Steepest descent −P·g in the kernel of [J; active limits], releasing active limits
-/// with a negative multiplier; also returns the kernel basis and the final active set.
+/// with a negative multiplier; also returns the final active set and the correction
+/// C = N_A (J N_A)⁺ for it ([`correction`]). The kernel basis (for the exploratory
+/// directions) is left to [`null_space`] of [`stacked`]: most iterations do not need it.
 fn descent(
     jac: &DMatrix<f64>,
     g: &[f64],
     limits: &[super::space::Limit],
     mut active: Vec<(usize, f64)>,
     n: usize,
-) -> (Vec<f64>, DMatrix<f64>, Vec<(usize, f64)>) {
+) -> (Vec<f64>, Vec<(usize, f64)>, DMatrix<f64>) {
     let m = jac.nrows();
     let gv = DVector::from_column_slice(g);
+    let gn = gv.norm().max(1e-300);
     loop {
-        let k = m + active.len();
-        let mut mm = DMatrix::zeros(k, n);
-        mm.rows_mut(0, m).copy_from(jac);
-        for (r, &(c, s)) in active.iter().enumerate() {
-            for j in 0..n {
-                mm[(m + r, j)] = s * limits[c].row[j];
-            }
+        // The multipliers of the active limits decide which one to release.
+        let (d, w, c) = if let Some(f) = Split::new(jac, limits, &active, n) {
+            let d: Vec<f64> = f.project(g).iter().map(|v| -v).collect();
+            (d, f.multipliers(jac, g), Some(f))
+        } else {
+            let mm = stacked(jac, limits, &active, n);
+            let basis = null_space(&mm, n);
+            let d = -(&basis * (basis.transpose() * &gv));
+            // g = Mᵀ w + P g: multipliers of the active limits are w[m..].
+            let w = if active.is_empty() { None } else { lstsq(&mm.transpose(), &gv) };
+            (d.as_slice().to_vec(), w.map_or_else(Vec::new, |w| w.iter().skip(m).copied().collect()), None)
+        };
+        let corr_for = |active: &[(usize, f64)]| c.as_ref().map_or_else(|| correction(jac, limits, active, n), Split::correction);
+        if w.len() < active.len() {
+            return (d, active.clone(), corr_for(&active));
         }
-        let basis = null_space(&mm, n);
-        let d = -(&basis * (basis.transpose() * &gv));
-        if active.is_empty() {
-            return (d.as_slice().to_vec(), basis, active);
-        }
-        // g = Mᵀ w + P g: multipliers of the active limits are w[m..].
-        let Some(w) = lstsq(&mm.transpose(), &gv) else { return (d.as_slice().to_vec(), basis, active) };
-        let gn = gv.norm().max(1e-300);
-        let (worst, value) = (0..active.len()).fold((0, 0.0f64), |acc, r| if w[m + r] < acc.1 { (r, w[m + r]) } else { acc });
+        let (worst, value) = (0..active.len()).fold((0, 0.0f64), |acc, r| if w[r] < acc.1 { (r, w[r]) } else { acc });
         if value < -1e-9 * gn {
             active.remove(worst);
             continue;
         }
-        return (d.as_slice().to_vec(), basis, active);
+        let c = corr_for(&active);
+        return (d, active, c);
     }
 }
 
@@ -735,7 +853,7 @@ fn settle(local: &mut Local, corr: &DMatrix<f64>, mut z: Vec<f64>, stage: &Stage
 /// Line search along the unit (max-norm) direction d from z: doubling while it improves,
 /// thirds while it does not, then one quadratic interpolation through the best point and
 /// its neighbours.
-fn line_search(local: &mut Local, corr: &DMatrix<f64>, z: &[f64], phi0: f64, d: &[f64], h: f64, stage: &Stage) -> Option<(Vec<f64>, f64)> {
+fn line_search(local: &mut Local, corr: &DMatrix<f64>, z: &[f64], phi0: f64, d: &[f64], h: f64, stage: &Stage) -> Option<(Vec<f64>, f64, f64)> {
     let t_max = ratio_test(&local.space.limits, z, d);
     if t_max <= 1e-14 {
         return None;
@@ -802,7 +920,7 @@ fn line_search(local: &mut Local, corr: &DMatrix<f64>, z: &[f64], phi0: f64, d: 
             }
         }
     }
-    best.map(|(_, zs, v)| (zs, v))
+    best.map(|(t, zs, v)| (zs, v, t))
 }
 
 // ---------------------------------------------------------------------------------------

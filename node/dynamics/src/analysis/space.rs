@@ -41,6 +41,8 @@ pub(crate) struct TrimSpace<'a> {
     /// SI effector change per unit control (n_effectors × n_controls).
     pub map: DMatrix<f64>,
     pub range: Vec<f64>,
+    /// The nonzero entries (effector, SI per unit) of each control column of `map`.
+    columns: Vec<Vec<(usize, f64)>>,
     pub limits: Vec<Limit>,
     i_roll: Option<usize>,
     i_pitch: Option<usize>,
@@ -50,6 +52,10 @@ pub(crate) struct TrimSpace<'a> {
     dx: Vec<f64>,
     u: Vec<f64>,
     diag: Diagnostics,
+    /// The attitude and air velocity (NED) that `x` was last filled for: the difference
+    /// columns of the controls leave the attitude bit for bit unchanged, so their state
+    /// (a quaternion and rotations) is reused.
+    filled: Option<([f64; 3], DVec3)>,
     /// Evaluations of f so far.
     pub evaluations: usize,
     /// Partial evaluations so far ([`Self::partial`]: a few elements' wrenches).
@@ -186,6 +192,7 @@ impl<'a> TrimSpace<'a> {
             }
         }
         let local = LocalColumns::new(ac, &map, n);
+        let columns = (0..n_controls).map(|k| (0..n_eff).filter(|&i| map[(i, k)] != 0.0).map(|i| (i, map[(i, k)])).collect()).collect();
         Ok(Self {
             ac,
             env,
@@ -197,6 +204,7 @@ impl<'a> TrimSpace<'a> {
             base,
             map,
             range,
+            columns,
             limits,
             i_roll,
             i_pitch,
@@ -206,6 +214,7 @@ impl<'a> TrimSpace<'a> {
             dx: vec![0.0; RIGID_STATES],
             u: vec![0.0; n_eff],
             diag: Diagnostics::new(ac),
+            filled: None,
             evaluations: 0,
             partial_evaluations: 0,
             local,
@@ -221,10 +230,10 @@ impl<'a> TrimSpace<'a> {
     /// The effector values (SI) at z into `u`.
     fn effectors_into(&self, z: &[f64], u: &mut [f64]) {
         u.copy_from_slice(&self.base);
-        for k in 0..self.n_controls {
+        for (k, column) in self.columns.iter().enumerate() {
             if z[k] != 0.0 {
-                for i in 0..u.len() {
-                    u[i] += self.map[(i, k)] * z[k];
+                for &(i, a) in column {
+                    u[i] += a * z[k];
                 }
             }
         }
@@ -280,7 +289,14 @@ impl<'a> TrimSpace<'a> {
         let mut u = std::mem::take(&mut self.u);
         self.effectors_into(z, &mut u);
         let mut x = std::mem::take(&mut self.x);
-        let v_air_ned = self.fill_state(att, &mut x);
+        let v_air_ned = match self.filled {
+            Some((a, v)) if a == att => v,
+            _ => {
+                let v = self.fill_state(att, &mut x);
+                self.filled = Some((att, v));
+                v
+            }
+        };
         (u, x, std::mem::take(&mut self.dx), v_air_ned)
     }
 
