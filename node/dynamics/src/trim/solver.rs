@@ -280,10 +280,18 @@ fn qp_step(
     let mut normals: Vec<DVector<f64>> = Vec::with_capacity(2 * nb);
     let mut rhs: Vec<f64> = Vec::with_capacity(2 * nb);
     let mut which: Vec<(usize, Side)> = Vec::with_capacity(2 * nb);
+    // Effectors that the controls move alike (lift rotors on the same mixers, with equal
+    // ranges and limits) give the same constraint: one copy of each, since copies in the
+    // working set make it rank-deficient and split the multipliers between them.
+    let mut seen: Vec<(DVector<f64>, f64, f64)> = Vec::with_capacity(nb);
     for &i in &p.bounded {
         p.scaled_row(i, row);
         let r = DVector::from_column_slice(row);
         let (lo, hi) = step_bounds(p, i, z, row);
+        if seen.iter().any(|(sr, sl, sh)| *sl == lo && *sh == hi && *sr == r) {
+            continue;
+        }
+        seen.push((r.clone(), lo, hi));
         let shift = r.dot(&av);
         normals.push(r.clone());
         rhs.push(lo - shift);
@@ -308,6 +316,14 @@ fn qp_step(
         }
     }
     let max_iter = 4 * (n + normals.len()) + 10;
+    // Anti-cycling (a false drop): at a degenerate optimum a multiplier of the order of the
+    // ε² curvature is below the round-off of the gradient, so its sign is noise. Dropping a
+    // constraint whose multiplier is truly negative gives a step that moves into its feasible
+    // side (N&W theorem 16.5); a step that would cross it instead shows the drop was false.
+    // The constraint then goes back and is kept at this point (`kept`, cleared on a move),
+    // instead of being re-added by a zero-length step and dropped again until max_iter.
+    let mut dropped: Option<(usize, usize)> = None;
+    let mut kept: Vec<usize> = Vec::new();
     for _ in 0..max_iter {
         let k = working.len();
         let mut aw = DMatrix::zeros(k, n);
@@ -326,7 +342,15 @@ fn qp_step(
             &null * y
         };
         let scale = t.norm().max(1.0);
-        if step.amax() <= 1e-14 * scale {
+        let still = step.amax() <= 1e-14 * scale;
+        if let Some((pos, c)) = dropped.take() {
+            if !still && normals[c].dot(&step) < 0.0 {
+                working.insert(pos, c);
+                kept.push(c);
+                continue;
+            }
+        }
+        if still {
             if k == 0 {
                 break;
             }
@@ -335,9 +359,13 @@ fn qp_step(
             let Some(sw) = svd(aw.transpose()) else { break };
             let tol = 1e-12 * sw.singular_values.max().max(f64::MIN_POSITIVE);
             let Ok(lambda) = sw.solve(&grad, tol) else { break };
-            let (worst, value) = lambda.iter().enumerate().fold((0, 0.0f64), |acc, (r, &l)| if l < acc.1 { (r, l) } else { acc });
+            let (worst, value) = lambda
+                .iter()
+                .enumerate()
+                .filter(|(r, _)| !kept.contains(&working[*r]))
+                .fold((0, 0.0f64), |acc, (r, &l)| if l < acc.1 { (r, l) } else { acc });
             if value < -1e-12 * grad.norm().max(eps * eps) {
-                working.remove(worst);
+                dropped = Some((worst, working.remove(worst)));
                 continue;
             }
             break;
@@ -360,6 +388,9 @@ fn qp_step(
             }
         }
         t += &step * alpha;
+        if alpha > 0.0 {
+            kept.clear();
+        }
         if let Some(c) = blocking {
             working.push(c);
         }
