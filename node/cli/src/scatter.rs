@@ -28,6 +28,8 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
     let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    // An empty band on the right for the legend, so that it hides no point.
+    let x1 = if text && !series.is_empty() { x1 + 0.3 * (x1 - x0) } else { x1 };
     let mut builder = ChartBuilder::on(&root);
     builder.margin(20);
     if text {
