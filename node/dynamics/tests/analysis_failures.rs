@@ -29,8 +29,41 @@ fn quadrotor_survives_no_single_failure() {
     let a = failures(&ac, &FlightCondition::level(0.0), &Environment::default(), 1, &options()).unwrap();
     assert_eq!(a.cases.len(), 4);
     for c in &a.cases {
-        assert!(c.outcome.is_err(), "{:?} trimmed", c.failed_names);
+        // Three rotors can hold weight, roll and pitch, but not yaw: their reaction torques
+        // no longer cancel.
+        let e = c.outcome.as_ref().err().unwrap_or_else(|| panic!("{:?} trimmed", c.failed_names));
+        assert!(e.to_string().contains("largest in yaw"), "{:?}: {e}", c.failed_names);
     }
+}
+
+/// Two engines out: all 66 pairs of the twelve lift rotors are listed, each either trimmed
+/// (the remaining rotors' largest thrust not below the all-engines one, residual ≤ 1e-6)
+/// or untrimmable with the effectors at their limits named; trimmed cases sorted worst
+/// first; the failed pair carries no thrust.
+#[test]
+fn lift_cruise_lists_every_tei_case() {
+    let ac = load("lift_cruise.toml");
+    let a = failures(&ac, &FlightCondition::level(0.0), &Environment::default(), 2, &options()).unwrap();
+    assert_eq!(a.cases.len(), 66);
+    let mut pairs: Vec<Vec<usize>> = a.cases.iter().map(|c| c.failed.clone()).collect();
+    pairs.sort();
+    pairs.dedup();
+    assert_eq!(pairs.len(), 66, "each pair once");
+    let mut last = f64::INFINITY;
+    let mut trimmed = 0;
+    for c in &a.cases {
+        match &c.outcome {
+            Ok(r) => {
+                assert!(r.thrust_ratio >= 1.0 - 1e-6 && r.optimum.residual_norm <= 1e-6, "{:?}", c.failed_names);
+                assert!(c.failed.iter().all(|&i| r.optimum.trim.rotors[i].thrust_n.abs() < 1e-9));
+                assert!(r.thrust_ratio <= last + 1e-12, "sorted worst first");
+                last = r.thrust_ratio;
+                trimmed += 1;
+            }
+            Err(e) => assert!(e.to_string().contains("effectors at limits"), "{:?}: {e}", c.failed_names),
+        }
+    }
+    assert!(trimmed > 0 && trimmed < 66, "{trimmed} of 66 trimmed");
 }
 
 /// Every OEI case trims; losing a rotor can only raise the largest thrust of the others

@@ -168,8 +168,15 @@ pub struct TrimResult {
 /// Why a trim failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TrimError {
-    #[error("trim did not converge: residual {residual_norm:.3e} after {iterations} iterations{}", limits_text(.at_limits))]
-    NotConverged { residual_norm: f64, iterations: usize, at_limits: Vec<String> },
+    #[error("trim did not converge: residual {residual_norm:.3e} after {iterations} iterations, largest in {unbalanced}{}", limits_text(.at_limits))]
+    NotConverged {
+        residual_norm: f64,
+        iterations: usize,
+        /// The equation left with the largest residual and its value, e.g. "yaw (ṙ = 6.7 rad/s²)":
+        /// what the effectors cannot balance.
+        unbalanced: String,
+        at_limits: Vec<String>,
+    },
     #[error("no controls to trim with (every effector fixed or no mixer control)")]
     NoControls,
     #[error("non-finite {what}")]

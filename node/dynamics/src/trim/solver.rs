@@ -153,8 +153,29 @@ pub(crate) fn solve(p: &mut Problem, mut z: Vec<f64>, opt: &TrimOptions) -> Resu
     Err(TrimError::NotConverged {
         residual_norm: norm(&w.f),
         iterations,
+        unbalanced: unbalanced(&w.f),
         at_limits: p.at_limits(&u).into_iter().map(|i| p.ac.effectors[i].name.clone()).collect(),
     })
+}
+
+/// The trim equation with the largest residual, named (the residual is F = (u̇, v̇, ẇ, ṗ, q̇,
+/// ṙ) in body axes, then the flight-path equations), with its value.
+fn unbalanced(f: &[f64]) -> String {
+    const NAMES: [(&str, &str, &str); 6] = [
+        ("surge", "u̇", "m/s²"),
+        ("sway", "v̇", "m/s²"),
+        ("heave", "ẇ", "m/s²"),
+        ("roll", "ṗ", "rad/s²"),
+        ("pitch", "q̇", "rad/s²"),
+        ("yaw", "ṙ", "rad/s²"),
+    ];
+    let Some((k, v)) = f.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())) else {
+        return "no equation".into();
+    };
+    match NAMES.get(k) {
+        Some((axis, symbol, unit)) => format!("{axis} ({symbol} = {v:.3e} {unit})"),
+        None => format!("the flight path (equation {}: {v:.3e} m/s²)", k + 1),
+    }
 }
 
 /// A rotor whose speed reaches 0 has no thrust derivative, so Newton could never bring it
