@@ -415,8 +415,8 @@ fn coefficient_rotor(k: &CoefficientRotorKernel, effectors: &[f64], effector_rat
 }
 
 /// Adds the wrenches of a [`CoefficientGroupKernel`]'s rotors to `total`, lane by lane in
-/// rotor order: per lane the operations of [`coefficient_rotor`] (glam's cross products
-/// written out), so the same sums.
+/// rotor order: T = k_T Ω|Ω|, Q = k_Q Ω|Ω| on lanes, then the shared [`add_axial_lanes`];
+/// per lane the operations of [`coefficient_rotor`], so the same sums.
 #[inline(always)]
 fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rates: Option<&[f64]>, frame: &Frame, total: &mut WrenchSum) {
     let sp = f64x4::splat;
@@ -432,29 +432,11 @@ fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rat
     }
     let speed = f64x4::from(speed);
     let w2 = speed * speed.abs();
-    let t = -(kt * w2);
-    let c = g.axis;
-    let force = [c[0] * t, c[1] * t, c[2] * t];
-    let o = frame.omega;
-    let h = g.h_per_speed;
-    let (hx, hy, hz) = (h[0] * speed, h[1] * speed, h[2] * speed);
-    let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
     let has_rate = f64x4::from(has_rate).simd_eq(one);
-    if has_rate.any() {
-        let rate = f64x4::from(rate);
-        for (mk, hk) in m.iter_mut().zip(h) {
-            *mk = has_rate.select(*mk - hk * rate, *mk);
-        }
-    }
-    let q = g.spin_sign * (kq * w2);
-    let [px, py, pz] = g.position;
-    let [fx, fy, fz] = force;
-    let moment = [
-        m[0] + (c[0] * q + (py * fz - fy * pz)),
-        m[1] + (c[1] * q + (pz * fx - fz * px)),
-        m[2] + (c[2] * q + (px * fy - fx * py)),
-    ];
-    add_lanes(total, g.rotors.len(), force, moment);
+    let rates = has_rate.any().then(|| (WideN([f64x4::from(rate)]), WideN([has_rate])));
+    let one_four = |v: [f64x4; 3]| v.map(|c| WideN([c]));
+    let loads = [WideN([kt * w2]), WideN([kq * w2]), WideN([speed])];
+    add_axial_lanes(&one_four(g.axis), &one_four(g.position), one_four(g.h_per_speed), WideN([g.spin_sign]), loads, rates, frame, g.rotors.len(), total);
 }
 
 /// Adds the wrenches of a [`RotorGroupKernel`]'s 4N rotors to `total`, lane by lane in
@@ -470,7 +452,6 @@ fn rotor_group<const N: usize>(
     total: &mut WrenchSum,
 ) -> bool {
     let p = &g.poses;
-    let [px, py, pz] = p.position;
     let c = p.z_axis;
     // The in-plane speed √(v_x² + v_y²) and the axial v_z.
     let [ex, ey, vz] = lane_local_velocity(p, frame);
@@ -479,14 +460,34 @@ fn rotor_group<const N: usize>(
     let Some((thrust, torque, omega)) = g.rotor.speed_driven_lanes(frame.flow.air.density, speed, vx, vz) else {
         return false;
     };
-    // Thrust −T along the shaft (rotor z = c), gyroscopic −ω × (h·Ω), minus h·Ω̇ where the
-    // rate is known, reaction torque s·Q along the shaft, r × F.
+    add_axial_lanes(&c, &p.position, g.h_per_speed, g.spin_sign, [thrust, torque, omega], rates, frame, 4 * N, total);
+    true
+}
+
+/// Adds the wrenches of `lanes` axial rotors (the first lanes of N fours) to `total` in lane
+/// order: thrust −T along the shaft `c`, gyroscopic −ω × (h·Ω), minus h·Ω̇ where the rate is
+/// known (`rates`: the rates and the mask of the lanes that have one), reaction torque s·Q
+/// along the shaft, r × F: per lane the operations of [`element_wrench`] (glam's cross
+/// products written out), so the same sums.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn add_axial_lanes<const N: usize>(
+    c: &[WideN<N>; 3],
+    position: &[WideN<N>; 3],
+    h: [WideN<N>; 3],
+    spin_sign: WideN<N>,
+    [thrust, torque, omega]: [WideN<N>; 3],
+    rates: Option<(WideN<N>, WideN<N>)>,
+    frame: &Frame,
+    lanes: usize,
+    total: &mut WrenchSum,
+) {
+    let [px, py, pz] = *position;
     let t = -thrust;
     let force = [c[0] * t, c[1] * t, c[2] * t];
     let [fx, fy, fz] = force;
     let o = frame.omega;
     let sp = WideN::<N>::splat;
-    let h = g.h_per_speed;
     let (hx, hy, hz) = (h[0] * omega, h[1] * omega, h[2] * omega);
     let mut m = [-(sp(o.y) * hz - hy * sp(o.z)), -(sp(o.z) * hx - hz * sp(o.x)), -(sp(o.x) * hy - hx * sp(o.y))];
     if let Some((rate, mask)) = rates {
@@ -494,16 +495,15 @@ fn rotor_group<const N: usize>(
             *mk = mask.select(*mk - hk * rate, *mk);
         }
     }
-    let q = g.spin_sign * torque;
+    let q = spin_sign * torque;
     let moment = [
         m[0] + (c[0] * q + (py * fz - fy * pz)),
         m[1] + (c[1] * q + (pz * fx - fz * px)),
         m[2] + (c[2] * q + (px * fy - fx * py)),
     ];
     for k in 0..N {
-        add_lanes(total, 4, force.map(|f| f.0[k]), moment.map(|m| m.0[k]));
+        add_lanes(total, lanes.saturating_sub(4 * k).min(4), force.map(|f| f.0[k]), moment.map(|m| m.0[k]));
     }
-    true
 }
 
 /// The lanes' rotor speeds (0 without a speed effector) and, when some lane has a known
