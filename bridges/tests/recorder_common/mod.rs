@@ -7,12 +7,14 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::{json, Value};
 use vtol_bridges::io::Output;
 use vtol_messages::bus::Bus;
 use vtol_messages::{topics, AircraftState, EffectorCommand, EffectorStatus, Loads, Message, PilotInput};
+
+#[path = "../../../tests/support/python.rs"]
+mod python;
 
 /// A fresh directory under the system temp dir.
 pub fn temp_dir(tag: &str) -> PathBuf {
@@ -237,12 +239,12 @@ pub fn python_read(file: &Path, linear: bool) -> Value {
 #[allow(dead_code)] // not every test binary that includes this module uses it
 pub fn python_read_with(file: &Path, args: &[&str]) -> Value {
     let script = repo_root().join("tests/python/read_recording.py");
-    let mut cmd = Command::new("python3");
+    let mut cmd = python::python_with(&["mcap", "mcap_ros2"]);
     cmd.arg(&script).arg(file).args(args);
-    let out = cmd.output().expect("python3 (with mcap and mcap-ros2-support, see .ci/run)");
+    let out = cmd.output().expect("the Python reader starts");
     assert!(
         out.status.success(),
-        "read_recording.py failed (pip install mcap mcap-ros2-support: .ci/run does):\n{}",
+        "read_recording.py failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("JSON from read_recording.py")

@@ -1,11 +1,12 @@
 //! A client no one here wrote: the Python `eclipse-zenoh` script in tests/python/ subscribes
 //! to the node's state, decodes it with rosbags' stock CDR codec from the published
-//! `.msg` schema text, and sends one SimControl (installed by .ci/run).
+//! `.msg` schema text, and sends one SimControl (installed by tests/run).
 #![allow(clippy::field_reassign_with_default)]
 
 mod common;
+#[path = "../../../tests/support/python.rs"]
+mod python;
 
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -13,6 +14,7 @@ use vtol_messages::{MessageKind, FORMAT_VERSION};
 
 #[test]
 fn python_eclipse_zenoh_client_decodes_state_and_sends_simcontrol() {
+    let mut python = python::python_with(&["zenoh", "rosbags"]);
     let session = session_name("python-client");
     let node = NodeHandle::start("zenoh", &session, &node_args("realtime", "internal"));
     let dir = std::env::temp_dir().join(&session);
@@ -21,7 +23,7 @@ fn python_eclipse_zenoh_client_decodes_state_and_sends_simcontrol() {
         std::fs::write(dir.join(format!("{}.msg", kind.ros_name())), kind.mcap_schema_text()).unwrap();
     }
     let script = repo_root().join("tests/python/node_client.py");
-    let mut child = Command::new("python3")
+    let mut child = python
         .arg(&script)
         .args(["--endpoint", node.endpoint.as_deref().unwrap(), "--session", &session])
         .arg("--schemas")
@@ -30,7 +32,7 @@ fn python_eclipse_zenoh_client_decodes_state_and_sends_simcontrol() {
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
-        .expect("python3 (with eclipse-zenoh and rosbags, see .ci/run)");
+        .expect("the Python client starts");
     let deadline = Instant::now() + Duration::from_secs(60);
     while child.try_wait().unwrap().is_none() {
         if Instant::now() > deadline {
