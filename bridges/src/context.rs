@@ -59,7 +59,7 @@ impl BridgeContext {
 pub fn load_aircraft(path: &Path, set: &[String], mode: ActuatorMode) -> Result<LoadedAircraft, BridgeError> {
     let name = path.display().to_string();
     let aircraft_err = |why: String| BridgeError::Aircraft { path: name.clone(), why };
-    let text = std::fs::read_to_string(path).map_err(|e| aircraft_err(e.to_string()))?;
+    let text = vtol_messages::files::read_text(path).map_err(|e| aircraft_err(e.to_string()))?;
     let overrides =
         set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
     let loaded = description::parse(&text, &name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;

@@ -37,6 +37,15 @@ pub mod testing;
 
 pub use context::{BridgeContext, LoadedAircraft};
 
+/// `:line`, or nothing for a problem not tied to a line (never "line 0").
+fn at_line(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
+}
+
 /// Why a bridge could not start or had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum BridgeError {
@@ -49,7 +58,7 @@ pub enum BridgeError {
         why: String,
     },
     /// A session or pilot file is malformed: file, line and reason.
-    #[error("{path}:{line}: {why}")]
+    #[error("{path}{}: {why}", at_line(*line))]
     File {
         /// File.
         path: String,

@@ -30,6 +30,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use vtol_dynamics::limits;
 use vtol_messages::Pacing;
 
 use crate::actuators::ActuatorOptions;
@@ -381,6 +382,22 @@ pub fn line_of_key(text: &str, table: &str, key: &str) -> usize {
     0
 }
 
+/// Most ports of a zenoh session's mesh: its six processes and the monitor.
+pub const MESH_PORTS: u16 = 7;
+
+/// A zenoh `base_port` whose mesh (`base_port` to `base_port + MESH_PORTS - 1`) lies within
+/// the unprivileged ports; else why not. Also for a `--base-port` flag.
+pub fn check_base_port(port: u16) -> Result<(), String> {
+    let last = u32::from(port) + u32::from(MESH_PORTS) - 1;
+    if port < 1024 {
+        Err(format!("{port} is a privileged port; use 1024 or above"))
+    } else if last > u32::from(u16::MAX) {
+        Err(format!("{port}: the session's {MESH_PORTS} processes listen on {port} to {last}, beyond port 65535; use at most {}", u16::MAX - MESH_PORTS + 1))
+    } else {
+        Ok(())
+    }
+}
+
 /// Resolves `p` against `dir` unless it is absolute.
 pub fn resolve(dir: &Path, p: &Path) -> PathBuf {
     if p.is_absolute() {
@@ -395,7 +412,7 @@ impl Session {
     /// problem), then values (positive durations, a valid name, laws allowed on their axes).
     /// Does not read the files it names: [`Session::check_files`] does.
     pub fn load(path: &Path) -> Result<Session, BridgeError> {
-        let text = std::fs::read_to_string(path)
+        let text = vtol_messages::files::read_text(path)
             .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
         Session::parse(&text, path)
     }
@@ -410,45 +427,41 @@ impl Session {
             why: if table.is_empty() { format!("{key}: {why}") } else { format!("{table}.{key}: {why}") },
         };
         if vtol_messages::Session::new(&file.name).is_err() {
-            return Err(err("", "name", format!("{:?} must be 1 to 64 characters of [A-Za-z0-9_-]", file.name)));
+            return Err(err("", "name", format!("\"{}\" must be 1 to 64 characters of [A-Za-z0-9_-]", limits::truncate_quoted(&file.name, limits::MAX_QUOTED_CHARS))));
         }
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !positive(file.duration_s) {
-            return Err(err("", "duration_s", format!("{} must be a positive number of seconds", file.duration_s)));
-        }
-        if !positive(file.dt_s) || file.dt_s > 0.1 {
-            return Err(err("", "dt_s", format!("{} must be in (0, 0.1] s", file.dt_s)));
-        }
-        if !positive(file.realtime_factor) {
-            return Err(err("", "realtime_factor", format!("{} must be positive", file.realtime_factor)));
-        }
+        // The key is named again by `err`, with the line: the range error says the value.
+        let range = |table: &str, key: &str, r: &limits::Range, v: f64| {
+            r.check("", v).map(drop).map_err(|e| err(table, key, format!("{} is outside [{}, {}]{}", limits::show(v), limits::show(e.min), limits::show(e.max), e.unit)))
+        };
+        range("", "duration_s", &limits::TIMEOUT_S, file.duration_s)?;
+        range("", "dt_s", &limits::DT_S, file.dt_s)?;
+        limits::step_count("", file.duration_s, file.dt_s)
+            .map_err(|e| err("", "duration_s", format!("{} s at dt_s = {} s is {} steps, more than {}", limits::show(file.duration_s), limits::show(file.dt_s), limits::show(e.value), limits::MAX_STEPS)))?;
+        range("", "realtime_factor", &limits::REALTIME_FACTOR, file.realtime_factor)?;
         let i = file.initial;
-        for (k, v) in [("airspeed_m_s", i.airspeed_m_s), ("climb_rate_m_s", i.climb_rate_m_s), ("altitude_m", i.altitude_m)] {
-            if !v.is_finite() {
-                return Err(err("initial", k, format!("{v} must be finite")));
+        range("initial", "airspeed_m_s", &limits::AIRSPEED_M_S, i.airspeed_m_s)?;
+        range("initial", "climb_rate_m_s", &limits::CLIMB_RATE_M_S, i.climb_rate_m_s)?;
+        range("initial", "altitude_m", &limits::ALTITUDE_M, i.altitude_m)?;
+        let depth = |table: &str, d: usize| {
+            if (1..=limits::MAX_QUEUE_DEPTH).contains(&d) {
+                Ok(())
+            } else {
+                Err(err(table, "queue_depth", format!("{d} is outside [1, {}]", limits::MAX_QUEUE_DEPTH)))
             }
+        };
+        if let Some(d) = file.transport.queue_depth {
+            depth("transport", d)?;
         }
-        if i.airspeed_m_s < 0.0 {
-            return Err(err("initial", "airspeed_m_s", "must not be negative".into()));
+        if file.transport.kind == TransportName::Zenoh {
+            let port = file.transport.base_port;
+            check_base_port(port).map_err(|why| err("transport", "base_port", why))?;
         }
-        if file.transport.queue_depth == Some(0) {
-            return Err(err("transport", "queue_depth", "must be at least 1".into()));
-        }
-        if file.transport.kind == TransportName::Zenoh && file.transport.base_port < 1024 {
-            return Err(err("transport", "base_port", format!("{} is a privileged port; use 1024 or above", file.transport.base_port)));
-        }
-        if !positive(file.recording.flush_s) {
-            return Err(err("recording", "flush_s", format!("{} must be a positive number of seconds", file.recording.flush_s)));
-        }
-        if file.recording.queue_depth == 0 {
-            return Err(err("recording", "queue_depth", "must be at least 1".into()));
-        }
+        range("recording", "flush_s", &limits::TIMEOUT_S, file.recording.flush_s)?;
+        depth("recording", file.recording.queue_depth)?;
         if !["hold", "idle", "trim"].contains(&file.node.failsafe.as_str()) {
             return Err(err("node", "failsafe", format!("unknown failsafe `{}` (hold, idle or trim)", file.node.failsafe)));
         }
-        if !positive(file.node.command_timeout_s) {
-            return Err(err("node", "command_timeout_s", "must be positive".into()));
-        }
+        range("node", "command_timeout_s", &limits::TIMEOUT_S, file.node.command_timeout_s)?;
         if file.node.state_every == 0 {
             return Err(err("node", "state_every", "must be at least 1".into()));
         }
@@ -456,14 +469,11 @@ impl Session {
         file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;
         file.allocation.check().map_err(|(key, why)| err("allocation", key, why))?;
         let s = file.supervision;
-        if !positive(s.connect_timeout_s) {
-            return Err(err("supervision", "connect_timeout_s", "must be positive".into()));
-        }
-        if !positive(s.progress_s) {
-            return Err(err("supervision", "progress_s", "must be positive".into()));
-        }
-        if !(s.max_wall_s.is_finite() && s.max_wall_s >= 0.0) {
-            return Err(err("supervision", "max_wall_s", "must be 0 or positive".into()));
+        range("supervision", "connect_timeout_s", &limits::TIMEOUT_S, s.connect_timeout_s)?;
+        range("supervision", "progress_s", &limits::TIMEOUT_S, s.progress_s)?;
+        if s.max_wall_s != 0.0 {
+            // 0: no limit.
+            range("supervision", "max_wall_s", &limits::TIMEOUT_S, s.max_wall_s)?;
         }
         if file.pilot.input == crate::pilot::PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
@@ -480,9 +490,9 @@ impl Session {
         Ok(Session { path: path.to_path_buf(), text: text.to_string(), file })
     }
 
-    /// The number of steps of the session.
+    /// The number of steps of the session (at most [`limits::MAX_STEPS`]: checked on load).
     pub fn steps(&self) -> u64 {
-        (self.file.duration_s / self.file.dt_s).round() as u64
+        limits::step_count("duration_s", self.file.duration_s, self.file.dt_s).unwrap_or(limits::MAX_STEPS)
     }
 
     /// The options of process `name` ("node", "pilot", "fcs", "allocation", "actuators",
@@ -520,6 +530,15 @@ mod tests {
         assert!(!s.process("recorder").unwrap().enabled);
     }
 
+    /// Each text is refused at its line with a message containing the needle.
+    fn assert_errors(cases: &[(String, usize, &str)]) {
+        for (text, line, needle) in cases {
+            let e = Session::parse(text, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("s.toml:{line}:")), "{e}");
+            assert!(e.contains(needle), "{e}");
+        }
+    }
+
     #[test]
     fn errors_name_file_line_and_key() {
         let cases = [
@@ -534,10 +553,35 @@ mod tests {
             (format!("{MINIMAL}[transport]\nkind = 3\n"), 7, "transport.kind: expected a string naming one of the choices, got 3"),
             (format!("{MINIMAL}[processes.fcs]\nrestart = 1\n"), 7, "processes.fcs.restart: invalid type: integer `1`"),
         ];
-        for (text, line, needle) in cases {
-            let e = Session::parse(&text, Path::new("s.toml")).unwrap_err().to_string();
-            assert!(e.starts_with(&format!("s.toml:{line}:")), "{e}");
-            assert!(e.contains(needle), "{e}");
-        }
+        assert_errors(&cases);
+    }
+
+    #[test]
+    fn values_that_reach_a_duration_or_a_loop_bound_are_range_checked() {
+        let cases = [
+            (format!("{MINIMAL}[supervision]\nconnect_timeout_s = 1e300\n"), 7, "supervision.connect_timeout_s: 1e300 is outside [1e-6, 86400] s"),
+            (format!("{MINIMAL}[supervision]\nprogress_s = 1e300\n"), 7, "supervision.progress_s: 1e300 is outside"),
+            (format!("{MINIMAL}[supervision]\nmax_wall_s = 1e300\n"), 7, "supervision.max_wall_s: 1e300 is outside"),
+            (format!("{MINIMAL}[node]\ncommand_timeout_s = 1e300\n"), 7, "node.command_timeout_s: 1e300 is outside"),
+            (format!("{MINIMAL}[recording]\nflush_s = 1e300\n"), 7, "recording.flush_s: 1e300 is outside"),
+            (format!("{MINIMAL}realtime_factor = 1e-300\n"), 6, "realtime_factor: 1e-300 is outside [0.001, 1000]"),
+            (format!("{MINIMAL}dt_s = 1e-12\n"), 6, "dt_s: 1e-12 is outside [1e-6, 0.1] s"),
+            (MINIMAL.replace("duration_s = 2.0", "duration_s = 80000.0\ndt_s = 0.000001"), 3, "duration_s: 80000 s at dt_s = 1e-6 s is 8e10 steps, more than 86400000"),
+            (format!("{MINIMAL}[initial]\naltitude_m = 1e300\n"), 7, "initial.altitude_m: 1e300 is outside [-1000, 20000] m"),
+            (format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"), 8, "transport.base_port: 65533: the session's 7 processes listen on 65533 to 65539, beyond port 65535; use at most 65529"),
+            (format!("{MINIMAL}[transport]\nqueue_depth = 100000000\n"), 7, "transport.queue_depth: 100000000 is outside [1, 65536]"),
+        ];
+        assert_errors(&cases);
+        assert!(check_base_port(65529).is_ok());
+    }
+
+    #[test]
+    fn a_problem_not_on_a_line_names_no_line_and_a_long_value_is_cut() {
+        let text = MINIMAL.replace("[pilot]\nscript = \"p.toml\"\n", "");
+        let e = Session::parse(&text, Path::new("s.toml")).unwrap_err().to_string();
+        assert!(e.starts_with("s.toml: pilot.script: a pilot script is required"), "{e}");
+        let text = MINIMAL.replace("name = \"t\"", &format!("name = \"{}\"", "n".repeat(10_000_000)));
+        let e = Session::parse(&text, Path::new("s.toml")).unwrap_err().to_string();
+        assert!(e.len() < 300 && e.contains("(10000000 characters)"), "{e}");
     }
 }

@@ -42,6 +42,7 @@
 pub mod bus;
 pub mod cdr;
 pub mod digest;
+pub mod files;
 pub mod header;
 pub mod launcher;
 mod message;

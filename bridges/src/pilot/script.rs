@@ -446,7 +446,7 @@ impl PilotScript {
         scaling: &CommandScaling,
         aircraft: &Aircraft,
     ) -> Result<PilotScript, BridgeError> {
-        let text = std::fs::read_to_string(path)
+        let text = vtol_messages::files::read_text(path)
             .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
         PilotScript::parse(&text, path, laws, scaling, aircraft)
     }

@@ -321,7 +321,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
 
     let aircraft_name = ctx.aircraft_path.display().to_string();
     let aircraft_err = |why: String| BridgeError::Aircraft { path: aircraft_name.clone(), why };
-    let aircraft_text = std::fs::read_to_string(&ctx.aircraft_path).map_err(|e| aircraft_err(e.to_string()))?;
+    let aircraft_text = vtol_messages::files::read_text(&ctx.aircraft_path).map_err(|e| aircraft_err(e.to_string()))?;
     let overrides = ctx
         .aircraft_set
         .iter()

@@ -25,7 +25,7 @@ pub fn overrides(set: &[String]) -> Result<Vec<Override>> {
 
 /// Reads, parses and validates a file (errors name file:line: key).
 pub fn load_description(path: &Path, overrides: &[Override]) -> Result<LoadedDescription> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = vtol_messages::files::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
     Ok(description::parse(&text, &path.display().to_string(), overrides)?)
 }
 

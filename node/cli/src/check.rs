@@ -7,6 +7,8 @@ use serde_json::{json, Value};
 use vtol_dynamics::description::DescriptionError;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
+use vtol_node::engine::check_capacity;
+
 use crate::aircraft::{load_description, overrides, short_hash};
 
 #[derive(clap::Args, Debug)]
@@ -28,12 +30,19 @@ pub fn run(args: &Args) -> Result<()> {
     let mut reports = Vec::new();
     for file in &args.files {
         let name = file.display().to_string();
+        // The limits of the node too: a file `check` accepts, a session runs.
         let outcome = load_description(file, &o).and_then(|loaded| {
-            Aircraft::build(&loaded, ActuatorMode::External).map_err(|e| anyhow::anyhow!("{name}: {e}"))
+            let ac = Aircraft::build(&loaded, ActuatorMode::External).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+            check_capacity(&ac).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+            Ok((ac, loaded.warnings))
         });
         match outcome {
-            Ok(ac) => {
+            Ok((ac, warnings)) => {
+                let warnings: Vec<String> = warnings.iter().map(|w| format!("warning: {}", w.describe(&name))).collect();
                 if !args.json {
+                    for w in &warnings {
+                        println!("{w}");
+                    }
                     println!(
                         "{name}: ok ({}, {} elements, {} effectors, {:.3} kg, hash {})",
                         ac.name,
@@ -46,7 +55,7 @@ pub fn run(args: &Args) -> Result<()> {
                 reports.push(json!({
                     "file": name, "ok": true, "name": ac.name, "elements": ac.elements.len(),
                     "effectors": ac.effectors.len(), "rotors": ac.rotors.len(), "mass_kg": ac.mass_kg,
-                    "hash": ac.hash.hex(),
+                    "hash": ac.hash.hex(), "warnings": warnings,
                 }));
             }
             Err(e) => {

@@ -166,7 +166,7 @@ pub fn run(args: &Args) -> Result<()> {
         spec.steps = n;
     }
     if let Some(path) = &args.table {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = vtol_messages::files::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
         let table = parse_effector_table(&text, &ac.effectors).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         spec.profiles.push(table.to_profile(&u0));
     }

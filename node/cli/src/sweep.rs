@@ -45,7 +45,7 @@ pub fn run(args: &Args) -> Result<()> {
     let (param, values) = parse_range(spec)?;
     let base = overrides(&fixed)?;
     let path = &args.aircraft.aircraft;
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = vtol_messages::files::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut first = fixed.clone();
     first.push(format!("{param}={}", values[0]));
     let ac = load(&AircraftArgs { aircraft: path.clone(), set: first }, ActuatorMode::External)?;

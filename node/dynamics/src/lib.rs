@@ -11,7 +11,9 @@
 pub mod aero;
 pub mod atmosphere;
 pub mod lanes;
+pub mod limits;
 pub mod lsq;
+pub mod mutate;
 pub mod loads;
 pub mod problems;
 pub mod toml_located;

@@ -15,9 +15,24 @@ pub struct Problem {
 #[derive(Clone, Debug, Default)]
 pub struct Problems {
     pub list: Vec<Problem>,
+    /// Legal but suspicious values (a rotor larger than any ever built, an effector that
+    /// drives nothing): reported, never refused.
+    pub warnings: Vec<Problem>,
 }
 
 impl Problems {
+    pub fn warn(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.warnings.push(Problem { key: key.into(), message: message.into() });
+    }
+
+    /// `value` must be finite, > 0 and at most `max` (a physical bound, named in `why`).
+    pub fn positive_at_most(&mut self, key: &str, value: f64, max: f64, why: &str) {
+        self.positive(key, value);
+        if value.is_finite() && value > max {
+            self.push(key, format!("must be at most {max} ({why}), got {value}"));
+        }
+    }
+
     pub fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
         self.list.push(Problem { key: key.into(), message: message.into() });
     }

@@ -9,6 +9,8 @@
 
 use serde::de::DeserializeOwned;
 
+use crate::limits::shorten_quoted_values;
+
 /// Why a TOML text or value could not be deserialized.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TomlProblem {
@@ -37,13 +39,13 @@ impl TomlProblem {
 
 /// Deserializes a TOML document.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, TomlProblem> {
-    let de = toml::Deserializer::parse(text).map_err(|e| TomlProblem { offset: e.span().map(|s| s.start), key: String::new(), message: e.message().trim().to_string() })?;
+    let de = toml::Deserializer::parse(text).map_err(|e| TomlProblem { offset: e.span().map(|s| s.start), key: String::new(), message: shorten_quoted_values(e.message().trim()) })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let tracked = e.path().to_string();
         let inner = e.into_inner();
         let root = toml::from_str::<toml::Table>(text).ok().map(toml::Value::Table);
         let (key, message) = refine(root.as_ref(), tracked, inner.message().trim());
-        TomlProblem { offset: inner.span().map(|s| s.start), key, message }
+        TomlProblem { offset: inner.span().map(|s| s.start), key, message: shorten_quoted_values(&message) }
     })
 }
 
@@ -53,7 +55,7 @@ pub fn from_value<T: DeserializeOwned>(value: toml::Value) -> Result<T, TomlProb
         let tracked = e.path().to_string();
         let inner = e.into_inner();
         let (key, message) = refine(Some(&value), tracked, inner.message().trim());
-        TomlProblem { offset: None, key, message }
+        TomlProblem { offset: None, key, message: shorten_quoted_values(&message) }
     })
 }
 
@@ -65,7 +67,11 @@ fn refine(root: Option<&toml::Value>, tracked: String, message: &str) -> (String
         path = join(&path, &found);
     }
     if let Some(f) = message.strip_prefix("unknown field `").and_then(|rest| rest.split('`').next()) {
-        path = join(&path, f);
+        // Tracking already ends at the unknown key, except below a tagged enum.
+        let last = path.rsplit('.').next().unwrap_or_default();
+        if last != f {
+            path = join(&path, f);
+        }
     }
     // toml's words for a non-string where the name of a choice belongs.
     let message = match (message, root.and_then(|r| sub_value(r, &path))) {
@@ -206,6 +212,11 @@ mod tests {
         assert_eq!(key, "model.type", "{msg}");
         let (key, _, _) = problem("gain = 2.0", "gain = 2.0, extra = 1");
         assert_eq!(key, "model.extra");
+        // An unknown key of a plain table is named once (was `parts[0].extra.extra`).
+        let (key, msg, _) = problem("mass_kg = 1.0\n", "mass_kg = 1.0\nextra = 1\n");
+        assert_eq!(key, "parts[0].extra", "{msg}");
+        let (key, _, _) = problem("name = \"a\"\n", "name = \"a\"\nextra = 1\n");
+        assert_eq!(key, "extra");
         // A value the message does not quote stays at the enum.
         let (key, _, _) = problem("gain = 2.0", "gain = [2.0]");
         assert_eq!(key, "model");
@@ -217,6 +228,16 @@ mod tests {
         // Syntax errors have a line and no key.
         let p = from_str::<File>("name = \n").unwrap_err();
         assert_eq!((p.key.as_str(), p.line("name = \n")), ("", Some(1)));
+    }
+
+    #[test]
+    fn a_huge_value_is_not_echoed_whole() {
+        let text = GOOD.replace("side = \"left\"", &format!("side = \"{}\"", "x".repeat(10_000_000)));
+        let p = from_str::<File>(&text).unwrap_err();
+        assert!(p.message.len() < 200 && p.message.contains("expected `left` or `right`"), "{}", p.message);
+        let text = GOOD.replace("mass_kg = 1.0", &format!("mass_kg = \"{}\"", "x".repeat(10_000_000)));
+        let p = from_str::<File>(&text).unwrap_err();
+        assert!(p.message.len() < 200 && p.message.contains("(10000000 characters)"), "{}", p.message);
     }
 
     #[test]

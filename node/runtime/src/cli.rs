@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use vtol_dynamics::limits;
+
 use crate::config::NodeConfig;
 use crate::NodeError;
 
@@ -139,20 +141,21 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
             Err(e) => return Err(NodeError::Config(format!("--failsafe: {e}"))),
         };
     }
+    let flag = |r: &limits::Range, name: &str, v: f64| r.check(name, v).map_err(|e| NodeError::Config(e.to_string()));
     if let Some(v) = a.dt {
-        c.dt_s = v;
+        c.dt_s = flag(&limits::DT_S, "--dt", v)?;
     }
     if let Some(v) = a.realtime_factor {
-        c.realtime_factor = v;
+        c.realtime_factor = flag(&limits::REALTIME_FACTOR, "--realtime-factor", v)?;
     }
     if let Some(v) = a.airspeed {
-        c.initial.airspeed_m_s = v;
+        c.initial.airspeed_m_s = flag(&limits::AIRSPEED_M_S, "--airspeed", v)?;
     }
     if let Some(v) = a.climb_rate {
-        c.initial.climb_rate_m_s = v;
+        c.initial.climb_rate_m_s = flag(&limits::CLIMB_RATE_M_S, "--climb-rate", v)?;
     }
     if let Some(v) = a.altitude {
-        c.initial.altitude_m = v;
+        c.initial.altitude_m = flag(&limits::ALTITUDE_M, "--altitude", v)?;
     }
     if let Some(v) = a.state_every {
         c.state_every = v;
@@ -161,7 +164,7 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
         c.loads_every = v;
     }
     if let Some(v) = a.timeout {
-        c.command_timeout_s = v;
+        c.command_timeout_s = flag(&limits::TIMEOUT_S, "--timeout", v)?;
     }
     if let Some(v) = a.max_catch_up {
         c.max_catch_up = v;
@@ -170,7 +173,7 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
         c.steps = v;
     }
     if let Some(v) = a.max_wall {
-        c.max_wall_s = v;
+        c.max_wall_s = limits::TIMEOUT_S.check_or_zero("--max-wall", v).map_err(|e| NodeError::Config(e.to_string()))?;
     }
     if a.no_physics {
         c.physics = false;

@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+use vtol_dynamics::limits::{self, OutOfRange};
+
 use crate::gate::Failsafe;
 use crate::pacing::Pacing;
 use crate::NodeError;
@@ -163,7 +165,7 @@ impl Default for NodeConfig {
 impl NodeConfig {
     /// Reads a TOML configuration file; relative aircraft paths are taken relative to it.
     pub fn from_file(path: &std::path::Path) -> Result<Self, NodeError> {
-        let text = std::fs::read_to_string(path)
+        let text = vtol_messages::files::read_text(path)
             .map_err(|source| NodeError::Io { path: path.display().to_string(), source })?;
         let mut c: NodeConfig = vtol_dynamics::toml_located::from_str(&text).map_err(|e| {
             let at = e.line(&text).map(|l| format!(":{l}")).unwrap_or_default();
@@ -183,29 +185,40 @@ impl NodeConfig {
         if self.aircraft.as_os_str().is_empty() {
             return bad("no aircraft file given".into());
         }
-        if !(self.dt_s.is_finite() && self.dt_s > 0.0) {
-            return bad(format!("dt_s {} must be positive", self.dt_s));
-        }
+        let range = |r: Result<f64, OutOfRange>| r.map(drop).map_err(|e| NodeError::Config(e.to_string()));
+        range(limits::DT_S.check("dt_s", self.dt_s))?;
         if self.state_every == 0 {
             return bad("state_every must be at least 1".into());
         }
-        if !(self.health_hz.is_finite() && self.health_hz > 0.0) {
-            return bad(format!("health_hz {} must be positive", self.health_hz));
+        range(limits::HEALTH_HZ.check("health_hz", self.health_hz))?;
+        range(limits::TIMEOUT_S.check("command_timeout_s", self.command_timeout_s))?;
+        range(limits::REALTIME_FACTOR.check("realtime_factor", self.realtime_factor))?;
+        range(limits::TIMEOUT_S.check("announce_s", self.announce_s))?;
+        range(limits::TIMEOUT_S.check_or_zero("max_wall_s", self.max_wall_s))?;
+        let i = &self.initial;
+        range(limits::AIRSPEED_M_S.check("initial.airspeed_m_s", i.airspeed_m_s))?;
+        range(limits::CLIMB_RATE_M_S.check("initial.climb_rate_m_s", i.climb_rate_m_s))?;
+        range(limits::ALTITUDE_M.check("initial.altitude_m", i.altitude_m))?;
+        range(limits::TURN_RATE_DEG_S.check("initial.turn_rate_deg_s", i.turn_rate_deg_s))?;
+        range(limits::ANGLE_DEG.check("initial.sideslip_deg", i.sideslip_deg))?;
+        if let Some(g) = &self.initial_state {
+            let fields = [("position_ned_m", &g.position_ned_m), ("velocity_body_m_s", &g.velocity_body_m_s), ("euler_deg", &g.euler_deg), ("rates_body_rad_s", &g.rates_body_rad_s)];
+            for (key, v) in fields {
+                if v.iter().any(|x| !x.is_finite()) {
+                    return bad(format!("initial_state.{key} {v:?} must be finite"));
+                }
+            }
+            if g.effectors_si.iter().any(|x| !x.is_finite()) {
+                return bad("initial_state.effectors_si must be finite".into());
+            }
         }
-        if !(self.command_timeout_s.is_finite() && self.command_timeout_s > 0.0) {
-            return bad(format!("command_timeout_s {} must be positive", self.command_timeout_s));
-        }
-        if !(self.realtime_factor.is_finite() && self.realtime_factor > 0.0) {
-            return bad(format!("realtime_factor {} must be positive", self.realtime_factor));
-        }
-        if !(self.announce_s.is_finite() && self.announce_s > 0.0) {
-            return bad(format!("announce_s {} must be positive", self.announce_s));
-        }
-        if self.bus.queue_depth == Some(0) {
-            return bad("bus.queue_depth must be at least 1".into());
+        if let Some(d) = self.bus.queue_depth {
+            if !(1..=limits::MAX_QUEUE_DEPTH).contains(&d) {
+                return bad(format!("bus.queue_depth = {d} is outside [1, {}]", limits::MAX_QUEUE_DEPTH));
+            }
         }
         if self.session.is_empty() || self.session.contains('/') {
-            return bad(format!("session name `{}` must be non-empty and without `/`", self.session));
+            return bad(format!("session name `{}` must be non-empty and without `/`", limits::truncate_quoted(&self.session, limits::MAX_QUOTED_CHARS)));
         }
         Ok(())
     }
@@ -238,5 +251,26 @@ mod tests {
         c.validate().unwrap();
         assert!(toml::from_str::<NodeConfig>("bogus = 1").is_err());
         assert!(NodeConfig { state_every: 0, ..c.clone() }.validate().is_err());
+    }
+
+    #[test]
+    fn values_that_reach_a_duration_are_range_checked_by_key() {
+        let c = NodeConfig { aircraft: "a.toml".into(), ..Default::default() };
+        c.validate().unwrap();
+        let cases = [
+            (NodeConfig { command_timeout_s: 1e300, ..c.clone() }, "command_timeout_s = 1e300 is outside [1e-6, 86400] s"),
+            (NodeConfig { realtime_factor: 1e-300, ..c.clone() }, "realtime_factor = 1e-300 is outside [0.001, 1000]"),
+            (NodeConfig { max_wall_s: 1e300, ..c.clone() }, "max_wall_s = 1e300 is outside"),
+            (NodeConfig { health_hz: 1e-300, ..c.clone() }, "health_hz = 1e-300 is outside"),
+            (NodeConfig { announce_s: f64::NAN, ..c.clone() }, "announce_s = NaN is outside"),
+            (NodeConfig { dt_s: 1e-12, ..c.clone() }, "dt_s = 1e-12 is outside [1e-6, 0.1] s"),
+            (NodeConfig { initial: InitialCondition { altitude_m: -1e9, ..Default::default() }, ..c.clone() }, "initial.altitude_m = -1e9 is outside"),
+            (NodeConfig { bus: BusConfig { queue_depth: Some(usize::MAX), ..Default::default() }, ..c.clone() }, "bus.queue_depth = 18446744073709551615 is outside [1, 65536]"),
+        ];
+        for (bad, want) in cases {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        assert!(NodeConfig { max_wall_s: 0.0, ..c.clone() }.validate().is_ok());
     }
 }

@@ -4,8 +4,35 @@
 //! step already passed takes effect at the next boundary; either way the node acknowledges
 //! it with the step at which it took effect.
 
+use vtol_dynamics::limits::{self, OutOfRange};
+use vtol_messages::{Pacing as WirePacing, SimCommand, SimControl};
+
 use crate::engine::EffectorHealth;
 use crate::pacing::Pacing;
+
+/// The physical and practical limits of a `SimControl`'s values, the same as those of the
+/// files and flags that set them at start-up ([`vtol_dynamics::limits`]): a request the node
+/// would refuse in its configuration is refused on the bus, before it is queued.
+pub fn check_limits(c: &SimControl) -> Result<(), OutOfRange> {
+    match c.command() {
+        Some(SimCommand::Reset) => {
+            limits::AIRSPEED_M_S.check("airspeed", c.airspeed)?;
+            limits::FLIGHT_PATH_ANGLE_RAD.check("flight_path_angle", c.flight_path_angle)?;
+            limits::CLIMB_RATE_M_S.check("airspeed·sin(flight_path_angle)", c.airspeed * c.flight_path_angle.sin())?;
+            limits::ALTITUDE_M.check("altitude", c.altitude)?;
+            limits::HEADING_RAD.check("heading", c.heading)?;
+        }
+        Some(SimCommand::SetPacing) if c.pacing == WirePacing::Realtime as u32 => {
+            limits::REALTIME_FACTOR.check("realtime_factor", c.realtime_factor)?;
+        }
+        Some(SimCommand::SetWind) => {
+            let speed = c.wind_ned.iter().map(|w| w * w).sum::<f64>().sqrt();
+            limits::WIND_M_S.check("|wind_ned|", speed)?;
+        }
+        _ => {}
+    }
+    Ok(())
+}
 
 /// One control action, in the node's terms.
 #[derive(Clone, Debug, PartialEq)]
@@ -162,6 +189,46 @@ mod tests {
             assert!(q.push(req(i, 1000, Action::Resume)));
         }
         assert!(!q.push(req(999, 1000, Action::Resume)));
+    }
+
+    #[test]
+    fn out_of_range_values_are_refused_with_their_key() {
+        let mut c = SimControl::default();
+        c.command = SimCommand::SetPacing.code();
+        c.pacing = WirePacing::Realtime as u32;
+        c.realtime_factor = 1e-300;
+        assert!(check_limits(&c).unwrap_err().to_string().starts_with("realtime_factor = 1e-300 is outside [0.001, 1000]"));
+        c.realtime_factor = 2.0;
+        check_limits(&c).unwrap();
+        c.pacing = WirePacing::Lockstep as u32;
+        c.realtime_factor = 1e-300; // not used by lockstep
+        check_limits(&c).unwrap();
+
+        let mut c = SimControl::default();
+        c.command = SimCommand::SetWind.code();
+        c.wind_ned = [1e300, 0.0, 0.0];
+        assert!(check_limits(&c).unwrap_err().to_string().contains("|wind_ned| = 1e300"));
+        c.wind_ned = [10.0, -5.0, 1.0];
+        check_limits(&c).unwrap();
+
+        let mut c = SimControl::default();
+        c.command = SimCommand::Reset.code();
+        check_limits(&c).unwrap();
+        for (field, v) in [("airspeed", -1.0), ("airspeed", 1e6), ("altitude", 1e9), ("heading", 1e20), ("flight_path_angle", 3.0)] {
+            let mut d = c;
+            match field {
+                "airspeed" => d.airspeed = v,
+                "altitude" => d.altitude = v,
+                "heading" => d.heading = v,
+                _ => d.flight_path_angle = v,
+            }
+            assert!(check_limits(&d).unwrap_err().to_string().starts_with(field), "{field} {v}");
+        }
+        // A steep climb at speed is a climb rate no trim reaches.
+        let mut d = c;
+        d.airspeed = 250.0;
+        d.flight_path_angle = 1.0;
+        assert!(check_limits(&d).unwrap_err().to_string().contains("sin(flight_path_angle)"));
     }
 
     #[test]

@@ -281,6 +281,21 @@ impl Engine {
     }
 }
 
+/// Whether the aircraft fits the fixed-size messages (effectors, rotors, elements); else
+/// why not. The node refuses such a file, so `vtol check` does too.
+pub fn check_capacity(ac: &Aircraft) -> Result<(), String> {
+    use vtol_messages::{MAX_EFFECTORS, MAX_ELEMENTS, MAX_ROTORS};
+    if ac.n_effectors() > MAX_EFFECTORS || ac.rotors.len() > MAX_ROTORS || ac.elements.len() > MAX_ELEMENTS {
+        return Err(format!(
+            "the aircraft has {} effectors, {} rotors, {} elements; the messages carry at most {MAX_EFFECTORS}, {MAX_ROTORS}, {MAX_ELEMENTS}",
+            ac.n_effectors(),
+            ac.rotors.len(),
+            ac.elements.len()
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use vtol_dynamics::dynamics::Environment;
+use vtol_dynamics::limits::{self, OutOfRange};
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
@@ -18,11 +19,11 @@ use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::{
     new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
     Message, MessageKind, Pacing as WirePacing, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
-    SimControl, Stamper, TrimPoint, TrimReason, MAX_EFFECTORS, MAX_ELEMENTS, MAX_ROTORS,
+    SimControl, Stamper, TrimPoint, TrimReason,
 };
 
 use crate::config::{Actuators, NodeConfig};
-use crate::control::{Action, ControlQueue, Request, RunState};
+use crate::control::{check_limits, Action, ControlQueue, Request, RunState};
 use crate::engine::{idle_values, load_aircraft, EffectorHealth, Engine, Initial};
 use crate::gate::{CommandGate, Expect, Failsafe, Offer, RejectCounts};
 use crate::pacing::{LatenessHistogram, Pacing, RealtimePacer, Tick};
@@ -196,20 +197,13 @@ impl Node {
 
     fn build(cfg: NodeConfig, bus: &Bus, session: &Session) -> Result<Node, NodeError> {
         let path = cfg.aircraft.display().to_string();
-        let text = std::fs::read_to_string(&cfg.aircraft).map_err(|source| NodeError::Io { path: path.clone(), source })?;
+        let text = vtol_messages::files::read_text(&cfg.aircraft).map_err(|source| NodeError::Io { path: path.clone(), source })?;
         let mode = match cfg.actuators {
             Actuators::Internal => ActuatorMode::Internal,
             Actuators::External => ActuatorMode::External,
         };
         let (loaded, ac) = load_aircraft(&text, &path, &cfg.set, mode)?;
-        if ac.n_effectors() > MAX_EFFECTORS || ac.rotors.len() > MAX_ROTORS || ac.elements.len() > MAX_ELEMENTS {
-            return Err(NodeError::Config(format!(
-                "the aircraft has {} effectors, {} rotors, {} elements; the messages carry at most {MAX_EFFECTORS}, {MAX_ROTORS}, {MAX_ELEMENTS}",
-                ac.n_effectors(),
-                ac.rotors.len(),
-                ac.elements.len()
-            )));
-        }
+        crate::engine::check_capacity(&ac).map_err(NodeError::Config)?;
         let hash = loaded.hash.short();
         let initial = initial_of(&cfg);
         let engine = Engine::new(ac, Environment::default(), cfg.dt_s, &initial)?;
@@ -222,7 +216,7 @@ impl Node {
             engine.trim_point.effectors.clone(),
             idle_values(&engine.ac),
             cfg.failsafe,
-            Duration::from_secs_f64(cfg.command_timeout_s),
+            period(cfg.command_timeout_s),
         );
         let t = |e| NodeError::Transport(format!("{e}"));
         let ports = Ports {
@@ -247,7 +241,7 @@ impl Node {
             ack: stamper(0),
         };
         let pacing = cfg.pacing;
-        let dt = pacer_period(cfg.dt_s, cfg.realtime_factor);
+        let dt = pacer_period(cfg.dt_s, cfg.realtime_factor).map_err(|e| NodeError::Config(e.to_string()))?;
         let max_catch_up = cfg.max_catch_up;
         Ok(Node {
             engine,
@@ -442,7 +436,7 @@ impl Node {
             // No history on the bus: late joiners need the TrimPoint (same bytes again).
             self.ports.trim.publish(&self.last_trim).map_err(|e| NodeError::Transport(e.to_string()))?;
             let period = if self.gate.accepted == 0 { self.cfg.announce_s } else { TRIM_ANNOUNCE_S };
-            self.next_trim_announce = now + Duration::from_secs_f64(period);
+            self.next_trim_announce = now + self::period(period);
         }
         let state = self.process_state();
         // Health at its rate, and at once on a change of state (a failsafe shorter than
@@ -450,7 +444,7 @@ impl Node {
         if now >= self.next_health || self.last_health_state != Some(state) {
             self.last_health_state = Some(state);
             self.publish_health(state)?;
-            let period = Duration::from_secs_f64(1.0 / self.cfg.health_hz);
+            let period = self::period(1.0 / self.cfg.health_hz);
             self.next_health = (self.next_health + period).max(now);
         }
         Ok(())
@@ -463,7 +457,7 @@ impl Node {
         if now >= self.next_announce {
             let t = |e: vtol_messages::bus::PublishError| NodeError::Transport(e.to_string());
             self.ports.state.publish(&self.last_state).map_err(t)?;
-            self.next_announce = now + Duration::from_secs_f64(self.cfg.announce_s);
+            self.next_announce = now + period(self.cfg.announce_s);
         }
         Ok(())
     }
@@ -604,6 +598,7 @@ impl Node {
     }
 
     fn control_action(&self, c: &SimControl) -> Result<Action, RejectReason> {
+        check_limits(c).map_err(|_| RejectReason::OutOfLimits)?;
         let n = self.engine.ac.n_effectors();
         Ok(match c.command().ok_or(RejectReason::InvalidCode)? {
             SimCommand::Reset => {
@@ -677,8 +672,9 @@ impl Node {
             }
             if let Action::SetPacing(_) = a {
                 if let Some(s) = src {
-                    if s.pacing == WirePacing::Realtime as u32 && s.realtime_factor > 0.0 {
-                        self.pacer.set_period(pacer_period(self.engine.dt, s.realtime_factor), now);
+                    if s.pacing == WirePacing::Realtime as u32 {
+                        let p = pacer_period(self.engine.dt, s.realtime_factor).map_err(|_| RejectReason::OutOfLimits)?;
+                        self.pacer.set_period(p, now);
                     }
                 }
             }
@@ -876,9 +872,18 @@ pub fn state_message(e: &Engine) -> AircraftState {
     m
 }
 
-/// The pacer period for a step and a realtime speed factor.
-fn pacer_period(dt_s: f64, factor: f64) -> Duration {
-    Duration::from_secs_f64(dt_s / factor).max(Duration::from_nanos(1))
+/// The pacer period for a step and a realtime speed factor, both range-checked first (their
+/// ratio then lies within [1 ns, 100 s]).
+fn pacer_period(dt_s: f64, factor: f64) -> Result<Duration, OutOfRange> {
+    let dt = limits::DT_S.check("dt_s", dt_s)?;
+    let factor = limits::REALTIME_FACTOR.check("realtime_factor", factor)?;
+    Ok(Duration::from_secs_f64(dt / factor).max(Duration::from_nanos(1)))
+}
+
+/// A period of the configuration, validated when it was read ([`NodeConfig::validate`]):
+/// saturates at a day rather than panicking if a caller skipped the validation.
+fn period(s: f64) -> Duration {
+    limits::TIMEOUT_S.seconds("", s).unwrap_or(Duration::from_secs_f64(limits::DAY_S))
 }
 
 /// Runs a node until `stop` is set, its step or wall-time limit, or an error. For embedding
@@ -895,7 +900,7 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     if node.engine.ac.actuator_mode == ActuatorMode::Internal {
         node.publish_status()?;
     }
-    node.next_announce = node.now() + Duration::from_secs_f64(node.cfg.announce_s);
+    node.next_announce = node.now() + period(node.cfg.announce_s);
     let result = node.run(stop);
     let final_health = node.health_message(match &result {
         Ok(_) => ProcessState::Stopping,

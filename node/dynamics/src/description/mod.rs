@@ -41,14 +41,21 @@ pub enum DescriptionError {
 fn format_problems(source_name: &str, problems: &[LocatedProblem]) -> String {
     let mut out = format!("{source_name}: {} problem(s) in the aircraft description", problems.len());
     for p in problems {
-        let place = match p.line {
+        out.push_str(&format!("\n  {}", p.describe(source_name)));
+    }
+    out
+}
+
+impl LocatedProblem {
+    /// `file:line: key: message`.
+    pub fn describe(&self, source_name: &str) -> String {
+        let place = match self.line {
             Some(l) => format!("{source_name}:{l}"),
             None => source_name.to_string(),
         };
-        let key = if p.key.is_empty() { String::new() } else { format!("{}: ", p.key) };
-        out.push_str(&format!("\n  {place}: {key}{}", p.message));
+        let key = if self.key.is_empty() { String::new() } else { format!("{}: ", self.key) };
+        format!("{place}: {key}{}", self.message)
     }
-    out
 }
 
 impl DescriptionError {
@@ -69,4 +76,6 @@ pub struct LoadedDescription {
     pub hash: AircraftHash,
     /// The file text after overrides (what was actually parsed).
     pub text: String,
+    /// Legal but suspicious values, located like problems (`vtol check` prints them).
+    pub warnings: Vec<LocatedProblem>,
 }

@@ -94,8 +94,11 @@ pub fn parse(
         envelope: raw.envelope,
     };
     validate::validate(&description, &unreadable, &mut problems);
+    fold_group_problems(&mut problems.list);
+    fold_group_problems(&mut problems.warnings);
     if problems.is_empty() {
-        Ok(LoadedDescription { description, hash, text })
+        let warnings = locate_list(&text, problems.warnings);
+        Ok(LoadedDescription { description, hash, text, warnings })
     } else {
         Err(invalid(problems))
     }
@@ -187,6 +190,26 @@ fn read_element(name: &str, mut table: toml::Table, out: &mut Vec<NamedElement>,
     }
 }
 
+/// The keys of a rotor_group instance besides `name` and the mount's.
+const INSTANCE_KEYS: [&str; 6] = ["spin", "speed_effector", "pitch_effector", "thrust_effector", "cyclic_cos_effector", "cyclic_sin_effector"];
+
+/// A problem of a group's shared `rotor` table is found once per instance (each instance
+/// decodes and validates its own copy): report it once, at the shared table's key. The
+/// instance's own `spin` is its own.
+fn fold_group_problems(list: &mut Vec<crate::problems::Problem>) {
+    let mut seen = std::collections::HashSet::new();
+    list.retain_mut(|pr| {
+        if let Some((group, rest)) = pr.key.split_once(".instances[") {
+            if let Some((_, below)) = rest.split_once("].rotor.") {
+                if below != "spin" && !below.starts_with("spin.") {
+                    pr.key = format!("{group}.rotor.{below}");
+                }
+            }
+        }
+        seen.insert((pr.key.clone(), pr.message.clone()))
+    });
+}
+
 /// A set of identical rotors: `rotor` is the shared definition, `instances` give each one's
 /// name, position, spin and effectors, `cant_deg` tilts every thrust vector about the body
 /// x axis, positive outboard (anhedral) and mirrored by side (paper section 7, Figure 18).
@@ -239,6 +262,12 @@ fn read_rotor_group(
                 continue;
             }
         };
+        if let Some(k) = inst.keys().find(|k| !INSTANCE_KEYS.contains(&k.as_str()) && !MOUNT_KEYS.contains(&k.as_str())) {
+            let mut expected: Vec<&str> = INSTANCE_KEYS.iter().chain(MOUNT_KEYS.iter()).copied().collect();
+            expected.sort_unstable();
+            p.push(format!("{ikey}.{k}"), format!("unknown field `{k}` for a rotor_group instance, expected one of name, {}", expected.join(", ")));
+            continue;
+        }
         let mut mount_table = group_mount.clone();
         mount_table.extend(split_mount(&mut inst));
         let mut rotor = rotor.clone();
@@ -274,9 +303,12 @@ fn line_of_key(text: &str, key: &str) -> Option<usize> {
 
 /// Maps each problem's key path to the line of the deepest key found in the text.
 fn locate(text: &str, problems: Problems) -> Vec<LocatedProblem> {
+    locate_list(text, problems.list)
+}
+
+fn locate_list(text: &str, list: Vec<crate::problems::Problem>) -> Vec<LocatedProblem> {
     let doc = toml_edit::Document::parse(text.to_string()).ok();
-    problems
-        .list
+    list
         .into_iter()
         .map(|pr| {
             let line = doc

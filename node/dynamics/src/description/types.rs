@@ -82,6 +82,20 @@ pub enum EffectorKind {
     Deflection,
 }
 
+impl EffectorKind {
+    /// The kind as the file spells it (`kind = "rotor_speed"`).
+    pub fn file_name(self) -> &'static str {
+        match self {
+            EffectorKind::RotorSpeed => "rotor_speed",
+            EffectorKind::CollectivePitch => "collective_pitch",
+            EffectorKind::Thrust => "thrust",
+            EffectorKind::Tilt => "tilt",
+            EffectorKind::Translation => "translation",
+            EffectorKind::Deflection => "deflection",
+        }
+    }
+}
+
 /// One effector, in the defined order of `[[effectors]]` (that order is the order of every
 /// effector array in the engine, the messages and the recordings).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

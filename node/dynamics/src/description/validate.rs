@@ -29,16 +29,21 @@ fn allowed_units(kind: EffectorKind) -> &'static str {
     }
 }
 
+/// Heaviest mass accepted, kg: the heaviest aircraft ever flown (An-225) took off at 640 t.
+pub const MAX_MASS_KG: f64 = 1.0e6;
+const MAX_MASS_WHY: &str = "above any aircraft ever flown";
+
 /// `unreadable`: names of element tables that could not be read (already reported), so
 /// that links to them are not also called links to nothing.
 pub fn validate(d: &AircraftDescription, unreadable: &[String], p: &mut Problems) {
     if d.aircraft.name.trim().is_empty() {
         p.push("aircraft.name", "must not be empty");
     }
-    p.positive("mass.mass_kg", d.mass.mass_kg);
+    p.positive_at_most("mass.mass_kg", d.mass.mass_kg, MAX_MASS_KG, MAX_MASS_WHY);
     inertia("mass.inertia_kg_m2", &d.mass.inertia_kg_m2, p);
     let effectors = effectors(d, p);
     elements(d, &effectors, unreadable, p);
+    unused_effectors(d, p);
     mixers(d, &effectors, p);
     envelope(&d.envelope, p);
 }
@@ -86,7 +91,7 @@ fn effectors(d: &AircraftDescription, p: &mut Problems) -> HashMap<String, Effec
         if unit_scale(e.kind, &e.unit).is_none() {
             p.push(
                 format!("{key}.unit"),
-                format!("unknown unit `{}` for a {:?} effector (expected one of {})", e.unit, e.kind, allowed_units(e.kind)),
+                format!("unknown unit `{}` for a {} effector (expected one of {})", e.unit, e.kind.file_name(), allowed_units(e.kind)),
             );
         }
         if e.min.is_finite() && e.max.is_finite() && e.min >= e.max {
@@ -126,7 +131,7 @@ fn effector_ref(
     match effectors.get(name) {
         None => p.push(key, format!("refers to effector `{name}`, which is not defined in [[effectors]]")),
         Some(k) if *k != want => {
-            p.push(key, format!("effector `{name}` is a {k:?} effector, but a {want:?} one is needed here"))
+            p.push(key, format!("effector `{name}` is a {} effector, but a {} one is needed here", k.file_name(), want.file_name()))
         }
         _ => {}
     }
@@ -158,6 +163,9 @@ fn elements(d: &AircraftDescription, effectors: &HashMap<String, EffectorKind>, 
             p.push(format!("{key}.parent"), format!("links to `{}`, which is not an element (nor `body`)", m.parent));
         }
         p.non_negative(&format!("{key}.mass_kg"), m.mass_kg);
+        if m.mass_kg > MAX_MASS_KG {
+            p.push(format!("{key}.mass_kg"), format!("must be at most {MAX_MASS_KG} ({MAX_MASS_WHY}), got {}", m.mass_kg));
+        }
         if let Some(i) = &m.inertia_kg_m2 {
             inertia(&format!("{key}.inertia_kg_m2"), i, p);
         }
@@ -252,6 +260,36 @@ fn envelope(e: &Envelope, p: &mut Problems) {
     if let Some(max) = e.max_speed_m_s {
         if max < e.cruise_speed_m_s {
             p.push("envelope.max_speed_m_s", format!("is below cruise_speed_m_s ({})", e.cruise_speed_m_s));
+        }
+    }
+}
+
+/// An effector no element, link or rotor refers to moves nothing: a misspelt reference
+/// elsewhere, or a leftover. Legal (mixers may still name it), so a warning.
+fn unused_effectors(d: &AircraftDescription, p: &mut Problems) {
+    let mut used: HashSet<&str> = HashSet::new();
+    for e in &d.elements {
+        match &e.mount.link {
+            LinkDesc::Fixed => {}
+            LinkDesc::Rotation { effector, .. } | LinkDesc::Translation { effector, .. } => {
+                used.insert(effector);
+            }
+        }
+        match &e.kind {
+            ElementKind::ControlSurface(c) => {
+                used.insert(&c.effector);
+            }
+            ElementKind::Rotor(r) => {
+                for name in [&r.speed_effector, &r.pitch_effector, &r.thrust_effector, &r.cyclic_cos_effector, &r.cyclic_sin_effector].into_iter().flatten() {
+                    used.insert(name);
+                }
+            }
+            _ => {}
+        }
+    }
+    for (i, e) in d.effectors.iter().enumerate() {
+        if !e.name.trim().is_empty() && !used.contains(e.name.as_str()) {
+            p.warn(format!("effectors[{i}]"), format!("effector `{}` drives nothing: no element, link or rotor names it", e.name));
         }
     }
 }

@@ -206,10 +206,20 @@ enum PreparedModel {
     Bemt(bemt::PreparedBemt),
 }
 
+/// Largest rotor radius ever flown, m (Mi-12, 35 m diameter).
+pub const LARGEST_BUILT_RADIUS_M: f64 = 17.5;
+/// Largest radius accepted, m: past it the models' assumptions (rigid blades, uniform
+/// inflow over the disc) mean nothing.
+pub const MAX_RADIUS_M: f64 = 100.0;
+
 impl Rotor {
     /// Collects every problem of this description under `key` (e.g. `elements.rotor_1`).
     pub fn validate(&self, key: &str, p: &mut Problems) {
-        p.positive(&format!("{key}.radius_m"), self.radius_m);
+        let rkey = format!("{key}.radius_m");
+        p.positive_at_most(&rkey, self.radius_m, MAX_RADIUS_M, "far beyond any rotor built");
+        if self.radius_m.is_finite() && self.radius_m > LARGEST_BUILT_RADIUS_M && self.radius_m <= MAX_RADIUS_M {
+            p.warn(&rkey, format!("{} m is larger than any rotor built (Mi-12: 17.5 m); a diameter given as the radius?", self.radius_m));
+        }
         if self.blades == 0 {
             p.push(format!("{key}.blades"), "must be at least 1");
         }
