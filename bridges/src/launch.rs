@@ -2,7 +2,7 @@
 //! `vtol-bridge` binary). The launcher (`vtol run`) passes the session name, the transport
 //! endpoints and the pacing it decided; the bridge reads everything else from the file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use vtol_messages::bus::{self, TransportConfig};
@@ -73,12 +73,29 @@ pub fn transport_config(session: &Session, listen: &[String], connect: &[String]
         TransportName::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
             listen: listen.to_vec(),
             connect: connect.to_vec(),
-            config_file: None,
+            config_file: t.zenoh_config.clone(),
             queue_depth: t.queue_depth.unwrap_or(1024),
         }),
         TransportName::InProcess => {
             TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) })
         }
+    }
+}
+
+/// The program and arguments that start process `name` of `session`: `program args`, run
+/// through its `[processes.NAME] wrap` command when it has one (another namespace, another
+/// machine). The wrapper must run the command in place (exec, as `ip netns exec` and `ssh`
+/// do), so that the process id the launcher stops is the process's.
+pub fn command_line(session: &Session, name: &str, program: &Path, args: Vec<String>) -> (PathBuf, Vec<String>) {
+    let wrap = session.process(name).map(|p| p.wrap).unwrap_or_default();
+    match wrap.split_first() {
+        Some((first, rest)) => {
+            let mut a = rest.to_vec();
+            a.push(program.display().to_string());
+            a.extend(args);
+            (PathBuf::from(first), a)
+        }
+        None => (program.to_path_buf(), args),
     }
 }
 

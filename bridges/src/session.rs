@@ -124,11 +124,18 @@ pub struct SessionTransport {
     pub base_port: u16,
     /// Receive-queue depth of every subscriber (iceoryx2: every process must agree).
     pub queue_depth: Option<usize>,
+    /// zenoh: the IP address the launcher's monitor and every process without its own
+    /// `[processes.NAME] host` listen on (default 127.0.0.1). A session across machines
+    /// gives each process the address of its machine ([`Session::listen_host`]).
+    pub host: Option<String>,
+    /// zenoh: a JSON5 configuration file every process loads (e.g. TLS); required once an
+    /// address is not loopback, so that leaving the machine is always written down.
+    pub zenoh_config: Option<PathBuf>,
 }
 
 impl Default for SessionTransport {
     fn default() -> Self {
-        SessionTransport { kind: TransportName::Iceoryx2, base_port: 7600, queue_depth: None }
+        SessionTransport { kind: TransportName::Iceoryx2, base_port: 7600, queue_depth: None, host: None, zenoh_config: None }
     }
 }
 
@@ -202,7 +209,7 @@ impl Default for RecordingOptions {
 }
 
 /// `[processes.NAME]`: how the launcher runs one process.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProcessOptions {
     /// Run it (a disabled bridge's topic must then come from elsewhere).
@@ -211,11 +218,18 @@ pub struct ProcessOptions {
     pub restart: bool,
     /// Pin it to this core instead of the `[cpu]` placement.
     pub cpu: Option<usize>,
+    /// zenoh: the IP address it listens on and the others connect to, instead of
+    /// `[transport] host` (its machine's address in a session across machines).
+    pub host: Option<String>,
+    /// A command the launcher runs it through, its own command line appended: e.g.
+    /// `["ip", "netns", "exec", "sim"]` (another network namespace) or
+    /// `["ssh", "-tt", "rig2", "--"]` (another machine with the same paths).
+    pub wrap: Vec<String>,
 }
 
 impl Default for ProcessOptions {
     fn default() -> Self {
-        ProcessOptions { enabled: true, restart: false, cpu: None }
+        ProcessOptions { enabled: true, restart: false, cpu: None, host: None, wrap: Vec::new() }
     }
 }
 
@@ -437,6 +451,7 @@ impl Session {
         if file.transport.kind == TransportName::Zenoh && file.transport.base_port < 1024 {
             return Err(err("transport", "base_port", format!("{} is a privileged port; use 1024 or above", file.transport.base_port)));
         }
+        check_hosts(&file).map_err(|(table, key, why)| err(&table, key, why))?;
         if !positive(file.recording.flush_s) {
             return Err(err("recording", "flush_s", format!("{} must be a positive number of seconds", file.recording.flush_s)));
         }
@@ -477,6 +492,9 @@ impl Session {
         if let Some(p) = &file.recording.path {
             file.recording.path = Some(resolve(dir, p));
         }
+        if let Some(p) = &file.transport.zenoh_config {
+            file.transport.zenoh_config = Some(resolve(dir, p));
+        }
         Ok(Session { path: path.to_path_buf(), text: text.to_string(), file })
     }
 
@@ -490,15 +508,55 @@ impl Session {
     pub fn process(&self, name: &str) -> Option<ProcessOptions> {
         let p = &self.file.processes;
         Some(match name {
-            "node" => p.node,
-            "pilot" => p.pilot,
-            "fcs" => p.fcs,
-            "allocation" => p.allocation,
-            "actuators" => p.actuators,
-            "recorder" => ProcessOptions { enabled: p.recorder.enabled && self.file.recording.enabled, ..p.recorder },
+            "node" => p.node.clone(),
+            "pilot" => p.pilot.clone(),
+            "fcs" => p.fcs.clone(),
+            "allocation" => p.allocation.clone(),
+            "actuators" => p.actuators.clone(),
+            "recorder" => ProcessOptions { enabled: p.recorder.enabled && self.file.recording.enabled, ..p.recorder.clone() },
             _ => return None,
         })
     }
+
+    /// The address process `name` listens on over zenoh: its `[processes.NAME] host`, else
+    /// `[transport] host`, else loopback. `"monitor"` is the launcher's own monitor.
+    pub fn listen_host(&self, name: &str) -> String {
+        self.process(name)
+            .and_then(|p| p.host)
+            .or_else(|| self.file.transport.host.clone())
+            .unwrap_or_else(|| "127.0.0.1".to_string())
+    }
+}
+
+/// Every host is an IP address, and one that is not loopback needs a zenoh configuration
+/// file: (table, key, why) of the first that is not so.
+fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)> {
+    let p = &file.processes;
+    let named = [("node", &p.node), ("pilot", &p.pilot), ("fcs", &p.fcs), ("allocation", &p.allocation), ("actuators", &p.actuators), ("recorder", &p.recorder)];
+    let hosts = std::iter::once(("transport".to_string(), &file.transport.host))
+        .chain(named.iter().map(|(n, o)| (format!("processes.{n}"), &o.host)));
+    for (table, host) in hosts {
+        let Some(host) = host else { continue };
+        let ip: std::net::IpAddr = host
+            .parse()
+            .map_err(|_| (table.clone(), "host", format!("{host:?} is not an IP address (e.g. \"10.0.0.2\")")))?;
+        if file.transport.kind != TransportName::Zenoh {
+            return Err((table, "host", format!("only a zenoh session has hosts (transport.kind is {})", file.transport.kind.name())));
+        }
+        if !ip.is_loopback() && file.transport.zenoh_config.is_none() {
+            return Err((
+                table,
+                "host",
+                format!("{host} is not loopback: a session that leaves the machine names a zenoh configuration file in transport.zenoh_config (e.g. sessions/zenoh_across_hosts.json5)"),
+            ));
+        }
+    }
+    for (n, o) in named {
+        if o.wrap.first().is_some_and(|c| c.is_empty()) {
+            return Err((format!("processes.{n}"), "wrap", "the command must not be empty".into()));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -518,6 +576,29 @@ mod tests {
         assert_eq!(s.file.pilot.script.as_deref(), Some(Path::new("/x/sessions/p.toml")));
         assert!(s.process("node").unwrap().enabled);
         assert!(!s.process("recorder").unwrap().enabled);
+    }
+
+    #[test]
+    fn hosts_place_processes_and_leaving_loopback_needs_a_zenoh_config() {
+        let zenoh = format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nhost = \"10.0.0.2\"\nzenoh_config = \"z.json5\"\n");
+        let split = format!("{zenoh}[processes.node]\nhost = \"10.0.0.1\"\nwrap = [\"ip\", \"netns\", \"exec\", \"a\"]\n");
+        let s = Session::parse(&split, Path::new("/x/s.toml")).unwrap();
+        assert_eq!(s.listen_host("node"), "10.0.0.1");
+        assert_eq!(s.listen_host("fcs"), "10.0.0.2");
+        assert_eq!(s.listen_host("monitor"), "10.0.0.2");
+        assert_eq!(s.file.transport.zenoh_config.as_deref(), Some(Path::new("/x/z.json5")));
+        assert_eq!(s.process("node").unwrap().wrap, ["ip", "netns", "exec", "a"]);
+        assert_eq!(Session::parse(MINIMAL, Path::new("s.toml")).unwrap().listen_host("node"), "127.0.0.1");
+        let cases = [
+            (zenoh.replace("zenoh_config = \"z.json5\"\n", ""), 8, "transport.host: 10.0.0.2 is not loopback"),
+            (split.replace("\"10.0.0.1\"", "\"rig1\""), 11, "processes.node.host: \"rig1\" is not an IP address"),
+            (split.replace("\"ip\", \"netns\", \"exec\", \"a\"", "\"\""), 12, "processes.node.wrap: the command must not be empty"),
+            (format!("{MINIMAL}[processes.fcs]\nhost = \"127.0.0.1\"\n"), 7, "processes.fcs.host: only a zenoh session has hosts"),
+        ];
+        for (text, line, needle) in cases {
+            let e = Session::parse(&text, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("s.toml:{line}:")) && e.contains(needle), "{e}");
+        }
     }
 
     #[test]

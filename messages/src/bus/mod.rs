@@ -35,7 +35,7 @@ use crate::topics::{NameError, Session, Topic};
 use crate::{DecodeError, Message};
 
 pub use iox::{cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix};
-pub use zenoh_bus::{mesh_endpoints, ZENOH_DEFAULT_BASE_PORT};
+pub use zenoh_bus::{mesh_endpoints, mesh_endpoints_on, ZENOH_DEFAULT_BASE_PORT};
 
 /// Default depth of every subscriber's receive queue.
 pub const DEFAULT_QUEUE_DEPTH: usize = 64;

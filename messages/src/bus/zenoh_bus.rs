@@ -27,9 +27,19 @@ pub const ZENOH_DEFAULT_BASE_PORT: u16 = 7450;
 /// The full-mesh endpoints of process `index` among `count` processes listening on
 /// consecutive loopback ports from `base_port`: (listen, connect-to-all-others).
 pub fn mesh_endpoints(base_port: u16, index: usize, count: usize) -> (Vec<String>, Vec<String>) {
-    let ep = |i: usize| format!("tcp/127.0.0.1:{}", base_port as usize + i);
+    mesh_endpoints_on(&vec!["127.0.0.1"; count], base_port, index)
+}
+
+/// [`mesh_endpoints`] of processes on several machines: process `i` listens on
+/// `hosts[i]` (an IP address; IPv6 is bracketed), port `base_port + i`.
+pub fn mesh_endpoints_on<S: AsRef<str>>(hosts: &[S], base_port: u16, index: usize) -> (Vec<String>, Vec<String>) {
+    let ep = |i: usize| {
+        let h = hosts[i].as_ref();
+        let h = if h.contains(':') && !h.starts_with('[') { format!("[{h}]") } else { h.to_string() };
+        format!("tcp/{h}:{}", base_port as usize + i)
+    };
     let listen = vec![ep(index)];
-    let connect = (0..count).filter(|&i| i != index).map(ep).collect();
+    let connect = (0..hosts.len()).filter(|&i| i != index).map(ep).collect();
     (listen, connect)
 }
 
@@ -190,5 +200,18 @@ impl<M: Message> ZenohSubscriber<M> {
 
     pub(crate) fn dropped(&self) -> u64 {
         self.dropped.load(Ordering::Relaxed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mesh_on_several_hosts_uses_each_process_address_and_brackets_ipv6() {
+        let (listen, connect) = mesh_endpoints_on(&["10.0.0.1", "10.0.0.2", "::1"], 7600, 1);
+        assert_eq!(listen, ["tcp/10.0.0.2:7601"]);
+        assert_eq!(connect, ["tcp/10.0.0.1:7600", "tcp/[::1]:7602"]);
+        assert_eq!(mesh_endpoints(7600, 0, 2), (vec!["tcp/127.0.0.1:7600".to_string()], vec!["tcp/127.0.0.1:7601".to_string()]));
     }
 }

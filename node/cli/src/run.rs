@@ -16,7 +16,7 @@ use vtol_bridges::launch::{self, BRIDGES};
 use vtol_bridges::laws::{Axis, CommandScaling};
 use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
 use vtol_bridges::session::{Placement, Session, TransportName};
-use vtol_messages::bus::mesh_endpoints;
+use vtol_messages::bus::mesh_endpoints_on;
 use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
 
 use crate::plot::{panel_plot, Panel, Series};
@@ -196,6 +196,9 @@ fn node_args(session: &Session, listen: &[String], connect: &[String]) -> Vec<St
     for c in connect {
         a.extend(["--connect".into(), c.clone()]);
     }
+    if let Some(z) = &f.transport.zenoh_config {
+        a.extend(["--zenoh-config".into(), z.display().to_string()]);
+    }
     a
 }
 
@@ -233,7 +236,11 @@ fn recording_path(session: &Session, out: &Path) -> PathBuf {
 /// The zenoh endpoints of process `index` of `count` (the monitor is the last).
 fn endpoints(session: &Session, index: usize, count: usize) -> (Vec<String>, Vec<String>) {
     if session.file.transport.kind == TransportName::Zenoh {
-        mesh_endpoints(session.file.transport.base_port, index, count)
+        // Each process on its own host's address (`[processes.NAME] host`), the monitor last.
+        let mut hosts: Vec<String> = enabled(session).iter().map(|n| session.listen_host(n)).collect();
+        hosts.push(session.listen_host("monitor"));
+        debug_assert_eq!(hosts.len(), count);
+        mesh_endpoints_on(&hosts, session.file.transport.base_port, index)
     } else {
         (Vec::new(), Vec::new())
     }
@@ -431,16 +438,18 @@ pub fn run(a: &Args) -> Result<()> {
             .map(|(i, &name)| {
                 let (l, c) = endpoints(&session, i, count);
                 let opts = session.process(name).unwrap_or_default();
+                let args = if name == "node" {
+                    let mut a = node_args(&session, &l, &c);
+                    a.push("--json".into());
+                    a
+                } else {
+                    bridge_args(&session, name, &l, &c, &out)
+                };
+                let (program, args) = launch::command_line(&session, name, &exe, args);
                 ProcessSpec {
                     name: name.to_string(),
-                    program: exe.clone(),
-                    args: if name == "node" {
-                        let mut a = node_args(&session, &l, &c);
-                        a.push("--json".into());
-                        a
-                    } else {
-                        bridge_args(&session, name, &l, &c, &out)
-                    },
+                    program,
+                    args,
                     cpu: opts.cpu.or(core),
                     restart: opts.restart,
                     max_restarts: f.supervision.max_restarts,

@@ -148,6 +148,9 @@ struct Node {
     clock: Instant,
     pacer: RealtimePacer,
     hist: LatenessHistogram,
+    /// Age of the held command at each step: how stale the loop's answer is (realtime
+    /// over a slow or lossy link, docs/sessions.md "Across machines").
+    command_age: LatenessHistogram,
     lateness_last: Duration,
     step_duration_max: Duration,
     next_health: Duration,
@@ -267,6 +270,7 @@ impl Node {
             clock: Instant::now(),
             pacer: RealtimePacer::new(dt, Duration::ZERO, max_catch_up),
             hist: LatenessHistogram::default(),
+            command_age: LatenessHistogram::default(),
             lateness_last: Duration::ZERO,
             step_duration_max: Duration::ZERO,
             next_health: Duration::ZERO,
@@ -715,6 +719,9 @@ impl Node {
 
     fn do_step(&mut self, lateness: Duration) -> Result<(), NodeError> {
         let t0 = Instant::now();
+        if let Some(age) = self.gate.age(self.now()) {
+            self.command_age.record(age);
+        }
         if self.cfg.physics {
             self.engine.step(self.gate.command())?;
         } else {
@@ -937,6 +944,9 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
         lateness_p99_s: node.hist.quantile(0.99).as_secs_f64(),
         lateness_max_s: node.hist.max().as_secs_f64(),
         step_duration_max_s: node.step_duration_max.as_secs_f64(),
+        command_age_p50_s: node.command_age.quantile(0.5).as_secs_f64(),
+        command_age_p99_s: node.command_age.quantile(0.99).as_secs_f64(),
+        command_age_max_s: node.command_age.max().as_secs_f64(),
         final_position_ned: node.engine.outputs.rigid.position_ned.to_array(),
     })
 }

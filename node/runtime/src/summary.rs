@@ -51,6 +51,10 @@ pub struct Summary {
     pub lateness_p99_s: f64,
     pub lateness_max_s: f64,
     pub step_duration_max_s: f64,
+    /// Age of the held command at each step (since it arrived), s.
+    pub command_age_p50_s: f64,
+    pub command_age_p99_s: f64,
+    pub command_age_max_s: f64,
     pub final_position_ned: [f64; 3],
 }
 
@@ -66,7 +70,8 @@ impl Summary {
                 "\"states_published\":{},\"published\":{{{}}},\"state_digest\":\"{:016x}\",\"commands_received\":{},\"commands_accepted\":{},\"rejected\":{{{}}},",
                 "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"controls_for_actuators\":{},\"acks\":{},\"overruns\":{},",
                 "\"skipped\":{},\"stalls\":{},\"lateness_p50_s\":{:?},\"lateness_p99_s\":{:?},\"lateness_max_s\":{:?},",
-                "\"step_duration_max_s\":{:?},\"final_position_ned\":[{:?},{:?},{:?}]}}"
+                "\"step_duration_max_s\":{:?},\"command_age_p50_s\":{:?},\"command_age_p99_s\":{:?},\"command_age_max_s\":{:?},",
+                "\"final_position_ned\":[{:?},{:?},{:?}]}}"
             ),
             self.transport,
             self.stop.name(),
@@ -91,6 +96,9 @@ impl Summary {
             self.lateness_p99_s,
             self.lateness_max_s,
             self.step_duration_max_s,
+            self.command_age_p50_s,
+            self.command_age_p99_s,
+            self.command_age_max_s,
             self.final_position_ned[0],
             self.final_position_ned[1],
             self.final_position_ned[2],
