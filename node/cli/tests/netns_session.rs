@@ -21,8 +21,8 @@ const NODE_ADDR: &str = "10.77.0.1";
 const BRIDGES_ADDR: &str = "10.77.0.2";
 /// Ports of this test (22000-22999), one range per run.
 const PORTS: [u16; 4] = [22100, 22200, 22300, 22400];
-const LOCKSTEP_S: f64 = 4.0;
-const REALTIME_S: f64 = 3.0;
+const LOCKSTEP_S: f64 = 2.0;
+const REALTIME_S: f64 = 2.0;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("repository root")
@@ -223,8 +223,8 @@ fn run(file: &Path, out: &Path, inside: Option<&str>, extra: &[&str], limit: Dur
 fn figures(label: &str, r: &Run) -> String {
     let (s, n) = (&r.summary, &r.node);
     format!(
-        "{label}: {:.0} steps/s, deadline misses {}, skipped {}, lateness p50/p99/max {:.3}/{:.3}/{:.3} ms, command age p50/p99/max {:.3}/{:.3}/{:.3} ms, failsafe entries {}, commands accepted {} of {} steps",
-        s["steps_per_s"].as_f64().unwrap_or(f64::NAN),
+        "{label}: {:.0} steps/s (the node's loop), deadline misses {}, skipped {}, lateness p50/p99/max {:.3}/{:.3}/{:.3} ms, command age p50/p99/max {:.3}/{:.3}/{:.3} ms, failsafe entries {}, commands accepted {} of {} steps",
+        n["steps"].as_f64().unwrap_or(f64::NAN) / n["wall_s"].as_f64().unwrap_or(f64::NAN),
         s["deadline_misses"],
         s["skipped_steps"],
         n["lateness_p50_s"].as_f64().unwrap_or(f64::NAN) * 1e3,
