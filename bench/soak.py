@@ -188,7 +188,7 @@ def main():
     summary = {"command": " ".join(cmd), "csv": str(csv_path), "launcher_exit": launcher.returncode,
                "duration_s": a.duration_s, "every_s": a.every_s, "processes": {}}
     print(f"\nsoak: {len(set(t for t, *_ in rows))} samples every {a.every_s} s into {csv_path}")
-    print(f"{'process':<11} {'pid(s)':<14} {'RSS start MB':>12} {'RSS end MB':>11} {'max MB':>8} "
+    print(f"{'process':<11} {'pid(s)':<14} {'RSS @warm-up':>12} {'RSS end MB':>11} {'max MB':>8} "
           f"{'growth MB/h':>12} {'fds start':>9} {'fds end':>8} {'fds max':>8}")
     for name in dict.fromkeys(n for _, n, *_ in rows):
         mine = [r for r in rows if r[1] == name]
@@ -196,7 +196,9 @@ def main():
         after = [(t, rss / 1024) for t, _, _, rss, _ in mine if t >= a.warmup_s]
         growth = slope_per_hour(after)
         fds = [r[4] for r in mine if r[4] is not None]
-        p = {"pids": pids, "rss_start_mb": mine[0][3] / 1024, "rss_end_mb": mine[-1][3] / 1024,
+        # "Start" is the end of the warm-up: a process sampled right after its fork has not
+        # loaded its program yet.
+        p = {"pids": pids, "rss_start_mb": (after[0][1] if after else mine[0][3] / 1024), "rss_end_mb": mine[-1][3] / 1024,
              "rss_max_mb": max(r[3] for r in mine) / 1024, "growth_mb_per_h": growth,
              "fds_start": fds[0] if fds else None, "fds_end": fds[-1] if fds else None,
              "fds_max": max(fds) if fds else None, "samples": len(mine)}
