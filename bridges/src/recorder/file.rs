@@ -9,7 +9,8 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use mcap::read::{ChunkReader, LinearReader, Options};
+use mcap::read::{LinearReader, Options};
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader as SansIoReader, LinearReaderOptions};
 use mcap::records::{self, Record};
 use serde::Serialize;
 
@@ -76,28 +77,19 @@ pub fn scan(buf: &[u8], visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeErro
             Record::Chunk { header, data } => {
                 // Decode the whole chunk before handing any of it out: a chunk is written
                 // out whole, so a damaged one is dropped whole.
-                let mut inner = Vec::new();
-                let chunk = match ChunkReader::new(header, &data) {
-                    Ok(c) => c,
+                // Every record inside is bounded by the chunk's declared size (chunk_records),
+                // so that size must be plausible: a damaged one could claim petabytes.
+                if let Some(why) = implausible_chunk(&header, data.len()) {
+                    end.stopped_by = Some(format!("chunk: {why}"));
+                    break;
+                }
+                let inner = match chunk_records(&header, &data) {
+                    Ok(records) => records,
                     Err(e) => {
                         end.stopped_by = Some(format!("chunk: {e}"));
                         break;
                     }
                 };
-                let mut bad = None;
-                for r in chunk {
-                    match r {
-                        Ok(r) => inner.push(r),
-                        Err(e) => {
-                            bad = Some(format!("chunk: {e}"));
-                            break;
-                        }
-                    }
-                }
-                if bad.is_some() {
-                    end.stopped_by = bad;
-                    break;
-                }
                 for r in inner {
                     visit_record(r, visit)?;
                 }
@@ -110,6 +102,67 @@ pub fn scan(buf: &[u8], visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeErro
         }
     }
     Ok(end)
+}
+
+/// Largest uncompressed chunk [`scan`] decodes, bytes: far above what any writer makes (the
+/// recorder closes chunks at 4 MiB), far below what a reader could not allocate.
+pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
+/// Why a chunk's header cannot be right, if it cannot: an uncompressed size above
+/// [`MAX_CHUNK_BYTES`], or unequal to the data's size when the chunk is not compressed.
+fn implausible_chunk(header: &records::ChunkHeader, data_len: usize) -> Option<String> {
+    let size = header.uncompressed_size;
+    if size > MAX_CHUNK_BYTES {
+        return Some(format!("declares {size} bytes uncompressed, above the {MAX_CHUNK_BYTES} a recording holds"));
+    }
+    if header.compression.is_empty() && size != data_len as u64 {
+        return Some(format!("uncompressed, but declares {size} bytes for {data_len} bytes of data"));
+    }
+    None
+}
+
+/// The records of one chunk, decompressed, every one or none. Not with `mcap::read::
+/// ChunkReader`: it reserves what a record inside the chunk declares, unbounded, so one
+/// damaged length (found by the robustness campaign) aborted the process on allocation.
+/// mcap's sans-io reader bounds every record by a limit, here the chunk's declared size; it
+/// reads a stream, so the chunk is given as one: its record, then a DataEnd record.
+fn chunk_records(header: &records::ChunkHeader, data: &[u8]) -> Result<Vec<Record<'static>>, mcap::McapError> {
+    let mut body = Vec::with_capacity(data.len() + 48 + header.compression.len());
+    for v in [header.message_start_time, header.message_end_time, header.uncompressed_size] {
+        body.extend_from_slice(&v.to_le_bytes());
+    }
+    body.extend_from_slice(&header.uncompressed_crc.to_le_bytes());
+    body.extend_from_slice(&(header.compression.len() as u32).to_le_bytes());
+    body.extend_from_slice(header.compression.as_bytes());
+    body.extend_from_slice(&(data.len() as u64).to_le_bytes());
+    body.extend_from_slice(data);
+    let mut stream = vec![records::op::CHUNK];
+    stream.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    stream.extend_from_slice(&body);
+    stream.push(records::op::DATA_END);
+    stream.extend_from_slice(&4u64.to_le_bytes());
+    stream.extend_from_slice(&0u32.to_le_bytes());
+    let mut reader = SansIoReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_validate_chunk_crcs(true)
+            .with_record_length_limit(header.uncompressed_size as usize),
+    );
+    let (mut rest, mut out) = (&stream[..], Vec::new());
+    while let Some(event) = reader.next_event() {
+        match event? {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { opcode: records::op::DATA_END, .. } => return Ok(out),
+            LinearReadEvent::Record { opcode, data } => out.push(mcap::parse_record(opcode, data)?.into_owned()),
+        }
+    }
+    Err(mcap::McapError::UnexpectedEof)
 }
 
 fn visit_record(r: Record<'_>, visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeError>) -> Result<(), BridgeError> {
