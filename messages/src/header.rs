@@ -124,13 +124,30 @@ impl Stamper {
 /// Per-publisher sequence check for one topic: accepts strictly increasing sequence numbers
 /// within an epoch (gaps allowed, counted), a newer epoch from sequence 0 (a restarted
 /// publisher), and rejects duplicates, older sequences and older epochs.
+///
+/// Forged headers must not lock a legitimate publisher out (docs/security.md), so the gate
+/// records only values the publisher could really have sent: a sequence number further
+/// ahead than [`MAX_SEQUENCE_RATE_HZ`] times the wall time since the publisher's last
+/// accepted message (plus [`SEQUENCE_JUMP_SLACK`]), or an epoch (its start time, ns since the
+/// Unix epoch) more than [`MAX_EPOCH_AHEAD_NS`] ahead of this receiver's clock, is refused
+/// as `OutOfLimits` and not recorded; the publisher's next real message is accepted.
 #[derive(Debug, Clone, Default)]
 pub struct SequenceGate {
-    /// publisher id → (epoch, last sequence, tick of the last acceptance).
-    last: HashMap<u64, (u64, u64, u64)>,
+    /// publisher id → (epoch, last sequence, tick of the last acceptance, when).
+    last: HashMap<u64, (u64, u64, u64, std::time::Instant)>,
     gaps: u64,
     tick: u64,
 }
+
+/// Most messages per second one publisher can send on one topic: far above any loop here
+/// (crossbeam threads reach ~89,000 steps/s, DESIGN.md), far below what a forged sequence
+/// jump of 2^63 would need (~290,000 years).
+pub const MAX_SEQUENCE_RATE_HZ: f64 = 1.0e6;
+/// A sequence jump always allowed (a burst of drops between two messages close in time).
+pub const SEQUENCE_JUMP_SLACK: u64 = 4096;
+/// How far ahead of the receiver's clock a publisher's epoch (its start time) may be: the
+/// clock offset tolerated between two machines of a session (5 min).
+pub const MAX_EPOCH_AHEAD_NS: u64 = 300_000_000_000;
 
 /// Publishers a gate remembers. A flood of forged publisher ids must not grow memory
 /// without bound: past this many, the publisher heard from least recently is forgotten
@@ -145,17 +162,31 @@ impl SequenceGate {
 
     /// Checks `header` and, if accepted, records it as the publisher's latest.
     pub fn accept(&mut self, header: &MessageHeader) -> Result<(), RejectReason> {
+        self.accept_at(header, std::time::Instant::now(), new_epoch())
+    }
+
+    /// [`SequenceGate::accept`] at wall time `now`, with the receiver's clock at `now_ns`
+    /// (ns since the Unix epoch), for tests that control time.
+    pub fn accept_at(&mut self, header: &MessageHeader, now: std::time::Instant, now_ns: u64) -> Result<(), RejectReason> {
+        if header.publisher_epoch > now_ns.saturating_add(MAX_EPOCH_AHEAD_NS) {
+            return Err(RejectReason::OutOfLimits);
+        }
         match self.last.get(&header.publisher_id) {
-            Some(&(epoch, seq, _)) if header.publisher_epoch == epoch => {
+            Some(&(epoch, seq, _, when)) if header.publisher_epoch == epoch => {
                 if header.sequence == seq {
                     return Err(RejectReason::DuplicateSequence);
                 }
                 if header.sequence < seq {
                     return Err(RejectReason::OldSequence);
                 }
+                let elapsed = now.saturating_duration_since(when).as_secs_f64();
+                let possible = SEQUENCE_JUMP_SLACK as f64 + MAX_SEQUENCE_RATE_HZ * elapsed;
+                if (header.sequence - seq) as f64 > possible {
+                    return Err(RejectReason::OutOfLimits);
+                }
                 self.gaps += header.sequence - seq - 1;
             }
-            Some(&(epoch, _, _)) if header.publisher_epoch < epoch => {
+            Some(&(epoch, ..)) if header.publisher_epoch < epoch => {
                 return Err(RejectReason::StaleEpoch);
             }
             Some(_) => {}
@@ -168,7 +199,7 @@ impl SequenceGate {
             None => {}
         }
         self.tick += 1;
-        self.last.insert(header.publisher_id, (header.publisher_epoch, header.sequence, self.tick));
+        self.last.insert(header.publisher_id, (header.publisher_epoch, header.sequence, self.tick, now));
         Ok(())
     }
 

@@ -39,6 +39,7 @@
 
 #![warn(missing_docs)]
 
+pub mod auth;
 pub mod bus;
 pub mod cdr;
 pub mod digest;
@@ -55,7 +56,10 @@ pub use bus::{
 };
 pub use cdr::DecodeError;
 pub use digest::Digest;
-pub use header::{fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, SEQUENCE_GATE_CAPACITY};
+pub use header::{
+    fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, MAX_EPOCH_AHEAD_NS, MAX_SEQUENCE_RATE_HZ, SEQUENCE_GATE_CAPACITY,
+    SEQUENCE_JUMP_SLACK,
+};
 pub use message::{Message, MessageKind, RejectReason};
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};

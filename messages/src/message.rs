@@ -53,11 +53,17 @@ pub enum RejectReason {
     /// A message for a step the receiver does not expect (lockstep).
     #[error("unexpected step")]
     UnexpectedStep = 13,
+    /// No tag, or a tag that does not verify under the publisher's key (docs/security.md).
+    #[error("unauthenticated (missing or wrong tag)")]
+    Unauthenticated = 14,
+    /// A publisher the session does not allow on this topic (docs/security.md).
+    #[error("unauthorized publisher for this topic")]
+    Unauthorized = 15,
 }
 
 impl RejectReason {
     /// Number of reasons (≤ [`MAX_REJECT_REASONS`]).
-    pub const COUNT: usize = 14;
+    pub const COUNT: usize = 16;
     /// Every reason, in code order.
     pub const ALL: [RejectReason; Self::COUNT] = [
         RejectReason::Malformed,
@@ -74,6 +80,8 @@ impl RejectReason {
         RejectReason::OutOfLimits,
         RejectReason::InvalidValue,
         RejectReason::UnexpectedStep,
+        RejectReason::Unauthenticated,
+        RejectReason::Unauthorized,
     ];
     /// The reason with this code.
     pub fn from_code(code: u32) -> Option<Self> {
@@ -96,6 +104,8 @@ impl RejectReason {
             RejectReason::OutOfLimits => "out_of_limits",
             RejectReason::InvalidValue => "invalid_value",
             RejectReason::UnexpectedStep => "unexpected_step",
+            RejectReason::Unauthenticated => "unauthenticated",
+            RejectReason::Unauthorized => "unauthorized",
         }
     }
 }

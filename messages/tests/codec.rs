@@ -328,3 +328,39 @@ fn sequence_gate_memory_is_bounded_under_a_flood_of_publisher_ids() {
     // still rejected.
     assert_eq!(gate.accept(&h(1, 5)), Err(RejectReason::OldSequence));
 }
+
+#[test]
+fn a_forged_sequence_of_2_pow_64_minus_1_does_not_lock_the_publisher_out() {
+    let mut gate = SequenceGate::new();
+    let h = |seq| MessageHeader { publisher_id: 7, publisher_epoch: 10, sequence: seq, ..MessageHeader::default() };
+    let t0 = std::time::Instant::now();
+    let now_ns = 1_000_000_000_000_000_000;
+    assert_eq!(gate.accept_at(&h(0), t0, now_ns), Ok(()));
+    // The forgery arrives 1 ms after the real message: refused, not recorded.
+    let t1 = t0 + std::time::Duration::from_millis(1);
+    assert_eq!(gate.accept_at(&h(u64::MAX), t1, now_ns), Err(RejectReason::OutOfLimits));
+    for seq in 1..100 {
+        assert_eq!(gate.accept_at(&h(seq), t1, now_ns), Ok(()), "the real publisher's sequence {seq}");
+    }
+    // A real gap that fits the time elapsed (10 s of lost messages at 1 kHz) is accepted.
+    assert_eq!(gate.accept_at(&h(10_099), t1 + std::time::Duration::from_secs(10), now_ns), Ok(()));
+    assert_eq!(gate.gaps(), 10_000 - 1);
+}
+
+#[test]
+fn a_forged_epoch_of_2_pow_64_minus_1_does_not_lock_the_publisher_out() {
+    let mut gate = SequenceGate::new();
+    let now_ns = 1_000_000_000_000_000_000;
+    let h = |epoch, seq| MessageHeader { publisher_id: 7, publisher_epoch: epoch, sequence: seq, ..MessageHeader::default() };
+    let t = std::time::Instant::now();
+    assert_eq!(gate.accept_at(&h(now_ns - 5, 0), t, now_ns), Ok(()));
+    assert_eq!(gate.accept_at(&h(u64::MAX, 0), t, now_ns), Err(RejectReason::OutOfLimits));
+    assert_eq!(gate.accept_at(&h(now_ns - 5, 1), t, now_ns), Ok(()), "the same epoch goes on");
+    // A restart of the real publisher (a newer epoch, within the clock offset tolerated).
+    assert_eq!(gate.accept_at(&h(now_ns + 1_000, 0), t, now_ns), Ok(()));
+    assert_eq!(gate.accept_at(&h(now_ns - 5, 2), t, now_ns), Err(RejectReason::StaleEpoch));
+    // Also refused as a first message: a forgery before the publisher is heard locks out nothing.
+    let mut fresh = SequenceGate::new();
+    assert_eq!(fresh.accept_at(&h(now_ns + MAX_EPOCH_AHEAD_NS + 1, 0), t, now_ns), Err(RejectReason::OutOfLimits));
+    assert_eq!(fresh.accept_at(&h(now_ns, 0), t, now_ns), Ok(()));
+}

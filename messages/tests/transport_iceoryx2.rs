@@ -88,3 +88,9 @@ fn type_mismatch_on_one_topic_is_an_error() {
     }
     assert_clean(&s);
 }
+
+#[test]
+fn iceoryx2_bus_refuses_an_intruder() {
+    let c = TransportConfig::Iceoryx2(Default::default());
+    refuses_the_intruder_and_hears_the_actuators([c.clone(), c.clone(), c], &session("auth-iceoryx2"));
+}

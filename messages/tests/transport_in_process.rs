@@ -54,3 +54,9 @@ fn type_mismatch_on_one_topic_is_an_error() {
         vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
     assert!(matches!(bus.publisher(&wrong), Err(vtol_messages::PortError::TypeMismatch { .. })));
 }
+
+#[test]
+fn in_process_bus_refuses_an_intruder() {
+    let c = TransportConfig::InProcess(Default::default());
+    refuses_the_intruder_and_hears_the_actuators([c.clone(), c.clone(), c], &session("auth-in_process"));
+}

@@ -2,6 +2,9 @@
 mod common;
 use common::*;
 use vtol_messages::bus::{mesh_endpoints, ZenohConfig};
+use std::time::{Duration, Instant};
+
+use vtol_messages::bus::connect_with_credentials;
 use vtol_messages::{connect, ConnectError, TransportConfig};
 
 fn mesh(base: u16, index: usize, count: usize) -> TransportConfig {
@@ -67,4 +70,41 @@ fn non_loopback_endpoints_need_a_config_file() {
         ..ZenohConfig::default()
     });
     assert!(matches!(connect(&c, &s, "x").unwrap_err(), ConnectError::ZenohConfigFile { .. }));
+}
+
+#[test]
+fn zenoh_bus_refuses_an_intruder() {
+    let base = free_base(3);
+    refuses_the_intruder_and_hears_the_actuators([mesh(base, 0, 3), mesh(base, 1, 3), mesh(base, 2, 3)], &session("auth-zenoh"));
+}
+
+/// A raw zenoh peer (zenoh's defaults: gossip on, auto-connect to the peers it learns of)
+/// that connects to one process of a three-process mesh stays linked to that one only: the
+/// mesh does not gossip its other endpoints.
+#[test]
+fn a_peer_connecting_to_one_process_is_not_gossiped_into_the_mesh() {
+    use zenoh::Wait;
+    let base = free_base(3);
+    let s = session("auth-gossip");
+    let buses: Vec<_> = (0..3).map(|i| connect_with_credentials(&mesh(base, i, 3), &s, &format!("p{i}"), None).unwrap()).collect();
+    let mut config = zenoh::Config::default();
+    config.insert_json5("mode", "\"peer\"").unwrap();
+    config.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    config.insert_json5("listen/endpoints", "[]").unwrap();
+    config.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{base}\"]")).unwrap();
+    let outsider = zenoh::open(config).wait().unwrap();
+    let peers = || outsider.info().peers_zid().wait().count();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while peers() == 0 {
+        assert!(Instant::now() < deadline, "the outsider never reached the process it connected to");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Gossip and auto-connect take well under a second on loopback; watch for 3 s.
+    let watch = Instant::now() + Duration::from_secs(3);
+    while Instant::now() < watch {
+        assert_eq!(peers(), 1, "the outsider was told of the other processes and linked to them");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    outsider.close().wait().unwrap();
+    drop(buses);
 }

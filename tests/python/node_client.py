@@ -7,11 +7,17 @@ It subscribes to the node's AircraftState, decodes a few states, sends one SimCo
 (SetWind, applied at the next step) and waits for its acknowledgement and for the wind to
 show in the state. Prints one JSON line and exits 0 on success.
 
+With `--credentials FILE` (the operator credentials file of a session, docs/security.md) it
+publishes as that file's process and signs every message: HMAC-SHA256 under the file's key
+over the CDR bytes, truncated to 16 bytes, sent as the zenoh attachment.
+
     python3 tests/python/node_client.py --endpoint tcp/127.0.0.1:7447 --session demo \
         --schemas DIR   # DIR/<Type>.msg: MCAP ros2msg schema text (with dependencies)
 """
 
 import argparse
+import hashlib
+import hmac
 import json
 import math
 import queue
@@ -33,6 +39,29 @@ def fnv1a64(text: str) -> int:
     for b in text.encode():
         h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
     return h
+
+
+def tag(key: bytes, payload: bytes) -> bytes:
+    """The bus tag of a message: HMAC-SHA256 over its CDR bytes, first 16 bytes."""
+    return hmac.new(key, payload, hashlib.sha256).digest()[:16]
+
+
+def load_credentials(path):
+    """(process name, key) of a credentials file, or ("python", None) without one."""
+    if path is None:
+        return "python", None
+    creds = json.load(open(path))
+    return creds["process"], bytes.fromhex(creds["key"])
+
+
+def zenoh_session(endpoint):
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("scouting/gossip/enabled", "false")
+    conf.insert_json5("listen/endpoints", "[]")
+    conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    return zenoh.open(conf)
 
 
 def load_types(store, schema_dir, name):
@@ -61,7 +90,9 @@ def main():
     ap.add_argument("--schemas", required=True)
     ap.add_argument("--format-version", type=int, required=True)
     ap.add_argument("--timeout", type=float, default=30.0)
+    ap.add_argument("--credentials", default=None)
     args = ap.parse_args()
+    process, key = load_credentials(args.credentials)
     deadline = time.monotonic() + args.timeout
 
     store = get_typestore(Stores.EMPTY)
@@ -72,12 +103,7 @@ def main():
     Header = store.types["vtol_msgs/msg/MessageHeader"]
     SimControl = store.types[Control]
 
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("connect/endpoints", json.dumps([args.endpoint]))
-    session = zenoh.open(conf)
+    session = zenoh_session(args.endpoint)
     prefix = f"vtol/{args.session}"
     states = queue.Queue()
     acks = queue.Queue()
@@ -104,7 +130,7 @@ def main():
     session_id = fnv1a64(args.session)
     assert decoded[0].header.session_id == session_id
 
-    me = fnv1a64("python")
+    me = fnv1a64(process)
     epoch = time.time_ns()
     wind = [1.5, -0.5, 0.0]
     sequence = 0
@@ -120,7 +146,8 @@ def main():
             effector_index=0, failure=0, failure_value=0.0, wind_ned=np.array(wind, dtype=np.float64),
             ack_publisher_id=0, ack_sequence=0, effective_step=0, ack_result=0, reserved=0,
         )
-        pub.put(bytes(store.serialize_cdr(msg, Control)))
+        payload = bytes(store.serialize_cdr(msg, Control))
+        pub.put(payload, attachment=None if key is None else tag(key, payload))
         sequence += 1
         t_end = time.monotonic() + 0.5
         while time.monotonic() < min(t_end, deadline):

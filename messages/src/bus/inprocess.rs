@@ -10,7 +10,8 @@ use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 
-use super::{ConnectError, InProcessConfig, PortError, TransportKind};
+use super::{ConnectError, InProcessConfig, PortError, Received, TransportKind};
+use crate::auth::Tag;
 use crate::topics::{Session, Topic};
 use crate::Message;
 
@@ -26,11 +27,14 @@ struct Hub {
     topics: Mutex<HashMap<String, Arc<dyn Any + Send + Sync>>>,
 }
 
+/// A message and its tag, if its publisher signs.
+type Item<M> = (M, Option<Tag>);
+
 struct Slot<M> {
     id: u64,
-    tx: Sender<M>,
+    tx: Sender<Item<M>>,
     /// A clone of the subscriber's receiver, to drop the oldest message when full.
-    rx: Receiver<M>,
+    rx: Receiver<Item<M>>,
     dropped: Arc<AtomicU64>,
 }
 
@@ -104,10 +108,10 @@ pub(crate) struct InProcessPublisher<M> {
 }
 
 impl<M: Message> InProcessPublisher<M> {
-    pub(crate) fn publish(&self, msg: &M) {
+    pub(crate) fn publish(&self, msg: &M, tag: Option<Tag>) {
         let slots = self.channels.slots.read().unwrap_or_else(|e| e.into_inner());
         for slot in slots.iter() {
-            let mut value = *msg;
+            let mut value = (*msg, tag);
             loop {
                 match slot.tx.try_send(value) {
                     Ok(()) => break,
@@ -132,17 +136,17 @@ impl<M: Message> InProcessPublisher<M> {
 pub(crate) struct InProcessSubscriber<M> {
     channels: Arc<Channels<M>>,
     id: u64,
-    rx: Receiver<M>,
+    rx: Receiver<Item<M>>,
     dropped: Arc<AtomicU64>,
 }
 
 impl<M: Message> InProcessSubscriber<M> {
-    pub(crate) fn try_next(&self) -> Option<M> {
-        self.rx.try_recv().ok()
+    pub(crate) fn try_next(&self) -> Option<Received<M>> {
+        self.rx.try_recv().ok().map(|(msg, tag)| Received { msg, tag, cdr: None })
     }
 
-    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Option<M> {
-        self.rx.recv_deadline(deadline).ok()
+    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Option<Received<M>> {
+        self.rx.recv_deadline(deadline).ok().map(|(msg, tag)| Received { msg, tag, cdr: None })
     }
 
     pub(crate) fn dropped(&self) -> u64 {

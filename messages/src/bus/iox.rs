@@ -14,7 +14,8 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 
-use super::{ConnectError, Iceoryx2Config, PortError, PublishError, ReceiveError, TransportKind};
+use super::{ConnectError, Iceoryx2Config, PortError, PublishError, ReceiveError, Received, TransportKind};
+use crate::auth::Tag;
 use crate::topics::{Session, Topic};
 use crate::Message;
 
@@ -137,12 +138,14 @@ impl IoxBus {
         Ok(IoxBus { node, config: config.clone() })
     }
 
-    fn pubsub<M: Message>(&self, topic: &str) -> Result<PubSubFactory<Svc, M, ()>, PortError> {
+    fn pubsub<M: Message>(&self, topic: &str) -> Result<PubSubFactory<Svc, M, Tag>, PortError> {
         let err = |what, e| PortError::Iceoryx2 { what, topic: topic.to_string(), source: e };
         let name = service_name(topic).map_err(|e| err("service", e))?;
         self.node
             .service_builder(&name)
             .publish_subscribe::<M>()
+            // The message's tag (crate::auth) travels in the user header; zeros = unsigned.
+            .user_header::<Tag>()
             .max_publishers(self.config.max_publishers)
             .max_subscribers(self.config.max_subscribers)
             .max_nodes(self.config.max_publishers + self.config.max_subscribers)
@@ -214,19 +217,20 @@ impl IoxBus {
 }
 
 pub(crate) struct IoxPublisher<M: Message> {
-    port: IoxPort<Svc, M, ()>,
+    port: IoxPort<Svc, M, Tag>,
     notifier: Notifier<Svc>,
-    service: PubSubFactory<Svc, M, ()>,
+    service: PubSubFactory<Svc, M, Tag>,
     topic: String,
 }
 
 impl<M: Message> IoxPublisher<M> {
-    pub(crate) fn publish(&self, msg: &M) -> Result<(), PublishError> {
-        let sample = self.port.loan_uninit().map_err(|e| PublishError::Iceoryx2 {
+    pub(crate) fn publish(&self, msg: &M, tag: Option<Tag>) -> Result<(), PublishError> {
+        let mut sample = self.port.loan_uninit().map_err(|e| PublishError::Iceoryx2 {
             what: "loan",
             topic: self.topic.clone(),
             source: boxed(e),
         })?;
+        *sample.user_header_mut() = tag.unwrap_or_default();
         sample.write_payload(*msg).send().map_err(|e| PublishError::Iceoryx2 {
             what: "send",
             topic: self.topic.clone(),
@@ -247,22 +251,22 @@ impl<M: Message> IoxPublisher<M> {
 }
 
 pub(crate) struct IoxSubscriber<M: Message> {
-    port: IoxSubPort<Svc, M, ()>,
+    port: IoxSubPort<Svc, M, Tag>,
     listener: Listener<Svc>,
     topic: String,
     _m: PhantomData<M>,
 }
 
 impl<M: Message> IoxSubscriber<M> {
-    pub(crate) fn try_next(&self) -> Result<Option<M>, ReceiveError> {
+    pub(crate) fn try_next(&self) -> Result<Option<Received<M>>, ReceiveError> {
         match self.port.receive() {
-            Ok(Some(sample)) => Ok(Some(*sample.payload())),
+            Ok(Some(sample)) => Ok(Some(Received { msg: *sample.payload(), tag: Some(*sample.user_header()), cdr: None })),
             Ok(None) => Ok(None),
             Err(e) => Err(ReceiveError::Iceoryx2 { what: "receive", topic: self.topic.clone(), source: boxed(e) }),
         }
     }
 
-    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<M>, ReceiveError> {
+    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<Received<M>>, ReceiveError> {
         loop {
             if let Some(m) = self.try_next()? {
                 return Ok(Some(m));

@@ -31,8 +31,9 @@ use std::time::{Duration, Instant};
 
 use serde::Deserialize;
 
+use crate::auth::{Credentials, CredentialsError, Signer, Verifier};
 use crate::topics::{NameError, Session, Topic};
-use crate::{DecodeError, Message};
+use crate::{DecodeError, Message, RejectReason};
 
 pub use iox::{cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix};
 pub use zenoh_bus::{mesh_endpoints, ZENOH_DEFAULT_BASE_PORT};
@@ -231,6 +232,9 @@ pub enum ConnectError {
         /// Endpoint.
         endpoint: String,
     },
+    /// The credentials file could not be read or is not this process's.
+    #[error(transparent)]
+    Credentials(#[from] CredentialsError),
     /// The zenoh session could not be opened (e.g. the listen port is taken).
     #[error("zenoh: cannot open session (listen {listen:?}): {source}")]
     ZenohOpen {
@@ -321,6 +325,15 @@ pub enum ReceiveError {
         /// iceoryx2 error.
         source: TransportSource,
     },
+    /// A message arrived that the subscriber's credentials refuse (unauthenticated or
+    /// unauthorized publisher): never delivered, to be counted.
+    #[error("{topic}: message refused: {reason}")]
+    Refused {
+        /// Topic.
+        topic: String,
+        /// [`RejectReason::Unauthenticated`] or [`RejectReason::Unauthorized`].
+        reason: RejectReason,
+    },
     /// The transport is gone (zenoh session closed).
     #[error("{transport}: {topic} disconnected")]
     Disconnected {
@@ -336,6 +349,7 @@ impl ReceiveError {
     pub fn reject_reason(&self) -> Option<crate::RejectReason> {
         match self {
             ReceiveError::Decode { source, .. } => Some(source.reject_reason()),
+            ReceiveError::Refused { reason, .. } => Some(*reason),
             _ => None,
         }
     }
@@ -353,6 +367,7 @@ pub struct Bus {
     inner: BusImpl,
     session: Session,
     process: String,
+    credentials: Option<Credentials>,
 }
 
 impl std::fmt::Debug for Bus {
@@ -368,7 +383,22 @@ impl std::fmt::Debug for Bus {
 /// Connects process `process` (e.g. "node", "fcs"; 1 to 64 characters of `[A-Za-z0-9_-]`,
 /// unique per session for iceoryx2) to `session` over the configured transport.
 /// iceoryx2: also removes the shared-memory resources of dead processes (crash cleanup).
+/// Credentials come from the environment ([`Credentials::from_env`]); without them the bus
+/// is open: nothing is signed and everything is delivered.
 pub fn connect(config: &TransportConfig, session: &Session, process: &str) -> Result<Bus, ConnectError> {
+    let credentials = Credentials::from_env(session, process)?;
+    connect_with_credentials(config, session, process, credentials)
+}
+
+/// [`connect`] with the given credentials (`None`: an open bus), whatever the environment.
+/// With credentials, every message published is signed, and a subscriber delivers only the
+/// messages of the publishers they allow on its topic, with a valid tag (crate::auth).
+pub fn connect_with_credentials(
+    config: &TransportConfig,
+    session: &Session,
+    process: &str,
+    credentials: Option<Credentials>,
+) -> Result<Bus, ConnectError> {
     crate::topics::Session::new(process).map_err(|e| match e {
         NameError::Invalid { name, .. } => NameError::Invalid { what: "process", name },
     })?;
@@ -377,7 +407,7 @@ pub fn connect(config: &TransportConfig, session: &Session, process: &str) -> Re
         TransportConfig::Iceoryx2(c) => BusImpl::Iceoryx2(iox::IoxBus::connect(c, session, process)?),
         TransportConfig::Zenoh(c) => BusImpl::Zenoh(zenoh_bus::ZenohBus::connect(c)?),
     };
-    Ok(Bus { inner, session: session.clone(), process: process.to_string() })
+    Ok(Bus { inner, session: session.clone(), process: process.to_string(), credentials })
 }
 
 impl Bus {
@@ -400,6 +430,11 @@ impl Bus {
         }
     }
 
+    /// True when this bus signs and verifies (it has credentials).
+    pub fn is_authenticated(&self) -> bool {
+        self.credentials.is_some()
+    }
+
     /// A publisher on `topic`.
     pub fn publisher<M: Message>(&self, topic: &Topic<M>) -> Result<Publisher<M>, PortError> {
         let inner = match &self.inner {
@@ -407,7 +442,8 @@ impl Bus {
             BusImpl::Iceoryx2(b) => PubImpl::Iceoryx2(b.publisher(topic)?),
             BusImpl::Zenoh(b) => PubImpl::Zenoh(b.publisher(topic)?),
         };
-        Ok(Publisher { inner, topic: topic.name().to_string() })
+        let signer = self.credentials.as_ref().map(Credentials::signer);
+        Ok(Publisher { inner, topic: topic.name().to_string(), signer })
     }
 
     /// A subscriber on `topic`: receives what is published from now on.
@@ -417,7 +453,9 @@ impl Bus {
             BusImpl::Iceoryx2(b) => SubImpl::Iceoryx2(b.subscriber(topic)?),
             BusImpl::Zenoh(b) => SubImpl::Zenoh(b.subscriber(topic)?),
         };
-        Ok(Subscriber { inner, topic: topic.name().to_string() })
+        let suffix = crate::auth::topic_suffix(&self.session, topic.name());
+        let verifier = self.credentials.as_ref().map(|c| c.verifier(suffix));
+        Ok(Subscriber { inner, topic: topic.name().to_string(), verifier })
     }
 }
 
@@ -432,6 +470,7 @@ enum PubImpl<M: Message> {
 pub struct Publisher<M: Message> {
     inner: PubImpl<M>,
     topic: String,
+    signer: Option<Signer>,
 }
 
 impl<M: Message> std::fmt::Debug for Publisher<M> {
@@ -453,11 +492,11 @@ impl<M: Message> Publisher<M> {
     pub fn publish(&self, msg: &M) -> Result<(), PublishError> {
         match &self.inner {
             PubImpl::InProcess(p) => {
-                p.publish(msg);
+                p.publish(msg, self.signer.as_ref().map(|s| s.tag(&msg.encode_cdr())));
                 Ok(())
             }
-            PubImpl::Iceoryx2(p) => p.publish(msg),
-            PubImpl::Zenoh(p) => p.publish(msg),
+            PubImpl::Iceoryx2(p) => p.publish(msg, self.signer.as_ref().map(|s| s.tag(&msg.encode_cdr()))),
+            PubImpl::Zenoh(p) => p.publish(msg, self.signer.as_ref()),
         }
     }
 
@@ -486,6 +525,14 @@ impl<M: Message> Publisher<M> {
     }
 }
 
+/// What a transport received: the message, its tag if one came with it, and its CDR
+/// encoding when the transport had it (zenoh), so that it is not encoded again to verify.
+pub(crate) struct Received<M> {
+    pub(crate) msg: M,
+    pub(crate) tag: Option<crate::auth::Tag>,
+    pub(crate) cdr: Option<Vec<u8>>,
+}
+
 #[allow(clippy::large_enum_variant)]
 enum SubImpl<M: Message> {
     InProcess(inprocess::InProcessSubscriber<M>),
@@ -497,6 +544,7 @@ enum SubImpl<M: Message> {
 pub struct Subscriber<M: Message> {
     inner: SubImpl<M>,
     topic: String,
+    verifier: Option<Verifier>,
 }
 
 impl<M: Message> std::fmt::Debug for Subscriber<M> {
@@ -513,11 +561,12 @@ impl<M: Message> Subscriber<M> {
 
     /// The next queued message, without waiting.
     pub fn try_next(&self) -> Result<Option<M>, ReceiveError> {
-        match &self.inner {
-            SubImpl::InProcess(s) => Ok(s.try_next()),
-            SubImpl::Iceoryx2(s) => s.try_next(),
-            SubImpl::Zenoh(s) => s.try_next(),
-        }
+        let got = match &self.inner {
+            SubImpl::InProcess(s) => s.try_next(),
+            SubImpl::Iceoryx2(s) => s.try_next()?,
+            SubImpl::Zenoh(s) => s.try_next()?,
+        };
+        self.verified(got)
     }
 
     /// The next message, waiting (blocked, not spinning) at most `timeout`; `Ok(None)` when
@@ -528,11 +577,27 @@ impl<M: Message> Subscriber<M> {
 
     /// The next message, waiting at most until `deadline`; `Ok(None)` when nothing arrived.
     pub fn wait_next_until(&self, deadline: Instant) -> Result<Option<M>, ReceiveError> {
-        match &self.inner {
-            SubImpl::InProcess(s) => Ok(s.wait_next_until(deadline)),
-            SubImpl::Iceoryx2(s) => s.wait_next_until(deadline),
-            SubImpl::Zenoh(s) => s.wait_next_until(deadline),
+        let got = match &self.inner {
+            SubImpl::InProcess(s) => s.wait_next_until(deadline),
+            SubImpl::Iceoryx2(s) => s.wait_next_until(deadline)?,
+            SubImpl::Zenoh(s) => s.wait_next_until(deadline)?,
+        };
+        self.verified(got)
+    }
+
+    /// Delivers `got` only if the credentials (if any) accept it.
+    fn verified(&self, got: Option<Received<M>>) -> Result<Option<M>, ReceiveError> {
+        let Some(r) = got else { return Ok(None) };
+        if let Some(v) = &self.verifier {
+            let bytes = match r.cdr {
+                Some(b) => b,
+                None => r.msg.encode_cdr(),
+            };
+            let tag = r.tag.as_ref().filter(|t| t.iter().any(|&b| b != 0)).map(|t| t.as_slice());
+            v.check(r.msg.header().publisher_id, &bytes, tag)
+                .map_err(|reason| ReceiveError::Refused { topic: self.topic.clone(), reason })?;
         }
+        Ok(Some(r.msg))
     }
 
     /// The most recent queued message, discarding older ones (without waiting).

@@ -17,7 +17,8 @@ use std::time::Instant;
 use crossbeam_channel::{Receiver, TrySendError};
 use zenoh::Wait;
 
-use super::{ConnectError, PortError, PublishError, ReceiveError, TransportKind, ZenohConfig};
+use super::{ConnectError, PortError, PublishError, ReceiveError, Received, TransportKind, ZenohConfig};
+use crate::auth::{Signer, Tag};
 use crate::topics::Topic;
 use crate::Message;
 
@@ -75,6 +76,10 @@ impl ZenohBus {
         if c.config_file.is_none() {
             settings.push(("mode", "\"peer\"".into()));
             settings.push(("scouting/multicast/enabled", "false".into()));
+            // No gossip either: a peer that connects to one process is not told the others'
+            // endpoints (it would otherwise link to the whole mesh). The launcher gives every
+            // process all the endpoints it needs (docs/security.md).
+            settings.push(("scouting/gossip/enabled", "false".into()));
         }
         if !listen.is_empty() {
             settings.push(("listen/endpoints", json_list(&listen)));
@@ -112,7 +117,7 @@ impl ZenohBus {
     }
 
     pub(crate) fn subscriber<M: Message>(&self, topic: &Topic<M>) -> Result<ZenohSubscriber<M>, PortError> {
-        let (tx, rx) = crossbeam_channel::bounded::<Vec<u8>>(self.queue_depth);
+        let (tx, rx) = crossbeam_channel::bounded::<(Vec<u8>, Option<Tag>)>(self.queue_depth);
         let dropped = Arc::new(AtomicU64::new(0));
         let (rx_cb, dropped_cb) = (rx.clone(), dropped.clone());
         let subscriber = self
@@ -120,7 +125,8 @@ impl ZenohBus {
             .declare_subscriber(topic.name().to_string())
             .callback(move |sample: zenoh::sample::Sample| {
                 // Runs on a zenoh thread: copy the bytes out, never block (drop the oldest).
-                let mut bytes = sample.payload().to_bytes().into_owned();
+                let tag = sample.attachment().and_then(|a| <Tag>::try_from(a.to_bytes().as_ref()).ok());
+                let mut bytes = (sample.payload().to_bytes().into_owned(), tag);
                 loop {
                     match tx.try_send(bytes) {
                         Ok(()) => break,
@@ -147,9 +153,12 @@ pub(crate) struct ZenohPublisher<M> {
 }
 
 impl<M: Message> ZenohPublisher<M> {
-    pub(crate) fn publish(&self, msg: &M) -> Result<(), PublishError> {
+    pub(crate) fn publish(&self, msg: &M, signer: Option<&Signer>) -> Result<(), PublishError> {
+        let bytes = msg.encode_cdr();
+        let tag = signer.map(|s| s.tag(&bytes).to_vec());
         self.publisher
-            .put(msg.encode_cdr())
+            .put(bytes)
+            .attachment(tag)
             .wait()
             .map_err(|e| PublishError::Zenoh { topic: self.topic.clone(), source: e })
     }
@@ -161,29 +170,28 @@ impl<M: Message> ZenohPublisher<M> {
 
 pub(crate) struct ZenohSubscriber<M> {
     _subscriber: zenoh::pubsub::Subscriber<()>,
-    rx: Receiver<Vec<u8>>,
+    rx: Receiver<(Vec<u8>, Option<Tag>)>,
     dropped: Arc<AtomicU64>,
     topic: String,
     _m: PhantomData<fn() -> M>,
 }
 
 impl<M: Message> ZenohSubscriber<M> {
-    fn decode(&self, bytes: &[u8]) -> Result<Option<M>, ReceiveError> {
-        M::decode_cdr(bytes)
-            .map(Some)
-            .map_err(|source| ReceiveError::Decode { topic: self.topic.clone(), source })
+    fn decode(&self, (bytes, tag): (Vec<u8>, Option<Tag>)) -> Result<Option<Received<M>>, ReceiveError> {
+        let msg = M::decode_cdr(&bytes).map_err(|source| ReceiveError::Decode { topic: self.topic.clone(), source })?;
+        Ok(Some(Received { msg, tag, cdr: Some(bytes) }))
     }
 
-    pub(crate) fn try_next(&self) -> Result<Option<M>, ReceiveError> {
+    pub(crate) fn try_next(&self) -> Result<Option<Received<M>>, ReceiveError> {
         match self.rx.try_recv() {
-            Ok(bytes) => self.decode(&bytes),
+            Ok(item) => self.decode(item),
             Err(_) => Ok(None),
         }
     }
 
-    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<M>, ReceiveError> {
+    pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<Received<M>>, ReceiveError> {
         match self.rx.recv_deadline(deadline) {
-            Ok(bytes) => self.decode(&bytes),
+            Ok(item) => self.decode(item),
             Err(_) => Ok(None),
         }
     }

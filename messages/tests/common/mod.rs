@@ -4,7 +4,9 @@
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use vtol_messages::{connect, Bus, EffectorCommand, Session, Stamper, Topic, TransportConfig};
+use vtol_messages::auth::{Credentials, SessionKeys};
+use vtol_messages::bus::connect_with_credentials;
+use vtol_messages::{connect, topics, Bus, EffectorCommand, ReceiveError, RejectReason, Session, Stamper, Topic, TransportConfig};
 
 pub const N: usize = 200;
 
@@ -162,4 +164,52 @@ pub fn ping_child(bus: &Bus, count: usize) {
 pub fn kill(mut child: Child) {
     let _ = child.kill();
     let _ = child.wait();
+}
+
+/// A node with credentials hears a signed actuators bridge, and refuses an intruder without
+/// credentials that stamps the actuators' publisher id (unauthenticated) or its own
+/// (unauthorized). `configs`: node, actuators, intruder.
+pub fn refuses_the_intruder_and_hears_the_actuators(configs: [TransportConfig; 3], s: &Session) {
+    let dir = std::env::temp_dir().join(format!("{}-credentials", s.name()));
+    SessionKeys::generate(s).unwrap().write_files(&dir, &["node", "actuators"]).unwrap();
+    let creds = |p: &str| Some(Credentials::load(&dir.join(format!("{p}.json"))).unwrap());
+    let [n, a, i] = configs;
+    let node = connect_with_credentials(&n, s, "node", creds("node")).unwrap();
+    let actuators = connect_with_credentials(&a, s, "actuators", creds("actuators")).unwrap();
+    let intruder = connect_with_credentials(&i, s, "intruder", None).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(node.is_authenticated() && !intruder.is_authenticated());
+    let topic = topics::effector_command(s);
+    let sub = node.subscriber(&topic).unwrap();
+    let real = actuators.publisher(&topic).unwrap();
+    let fake = intruder.publisher(&topic).unwrap();
+    assert!(real.wait_for_subscribers(Duration::from_secs(10)) && fake.wait_for_subscribers(Duration::from_secs(10)));
+    let next = || {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            assert!(Instant::now() < deadline, "nothing arrived in 10 s");
+            match sub.wait_next(Duration::from_millis(100)) {
+                Ok(None) => continue,
+                other => return other,
+            }
+        }
+    };
+    let refused = |r: Result<Option<EffectorCommand>, ReceiveError>| match r {
+        Err(e) => e.reject_reason(),
+        Ok(m) => panic!("delivered: {m:?}"),
+    };
+    let mut as_actuators = Stamper::new(s.id(), topics::publisher_id("actuators"), 1, 0);
+    let mut as_intruder = Stamper::new(s.id(), topics::publisher_id("intruder"), 1, 0);
+    // zenoh links come up in the background: the first real message may be lost until then.
+    for round in 0..3 {
+        fake.publish(&command(round, &mut as_actuators)).unwrap();
+        assert_eq!(refused(next()), Some(RejectReason::Unauthenticated), "forged actuators id, round {round}");
+        fake.publish(&command(round, &mut as_intruder)).unwrap();
+        assert_eq!(refused(next()), Some(RejectReason::Unauthorized), "intruder's own id, round {round}");
+        let m = command(round, &mut as_actuators);
+        real.publish(&m).unwrap();
+        let got = next().expect("the real actuators are heard").expect("a message");
+        assert_eq!(got.value, m.value);
+        assert_eq!(got.header, m.header);
+    }
 }

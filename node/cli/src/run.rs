@@ -329,6 +329,11 @@ pub fn run(a: &Args) -> Result<()> {
     std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
     let names = enabled(&session);
     let count = names.len() + 1;
+    // Every process signs what it publishes and hears only whom the session allows
+    // (docs/security.md); the monitor is this process.
+    let members: Vec<&str> = names.iter().copied().chain(["monitor"]).collect();
+    let wire_session = vtol_messages::Session::new(&f.name).map_err(|e| anyhow!("session name: {e}"))?;
+    let operator = vtol_messages::auth::issue_session_credentials(&wire_session, &out, &members)?;
     let exe = std::env::current_exe().context("cannot find the vtol executable")?;
     let core = match f.cpu.placement {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
@@ -349,6 +354,7 @@ pub fn run(a: &Args) -> Result<()> {
             None => "unpinned".into(),
         }
     );
+    println!("vtol run: operator credentials (SimControl from other tools): {}", operator.display());
     // The monitor joins first so that it hears every process's first Health.
     let (ml, mc) = endpoints(&session, count - 1, count);
     let mctx = launch::context(&session, "monitor", &ml, &mc)?;

@@ -65,6 +65,11 @@ pub fn node_args(pacing: &str, actuators: &str) -> Vec<String> {
 impl NodeHandle {
     /// Starts a node on `transport` for `session` with extra flags (vtol-node syntax).
     pub fn start(transport: &str, session: &str, extra: &[String]) -> NodeHandle {
+        Self::start_with_env(transport, session, extra, &[])
+    }
+
+    /// [`NodeHandle::start`] with environment variables for the node process.
+    pub fn start_with_env(transport: &str, session: &str, extra: &[String], env: &[(&str, &std::path::Path)]) -> NodeHandle {
         let mut endpoint = None;
         if transport == "inprocess" {
             let mut c = NodeConfig { aircraft: quadrotor(), session: session.into(), ..Default::default() };
@@ -89,6 +94,7 @@ impl NodeHandle {
             cmd.args(["--listen", &e]);
             endpoint = Some(e);
         }
+        cmd.envs(env.iter().copied());
         cmd.args(extra).arg("--json").stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
         let child = cmd.spawn().expect("start vtol-node");
         NodeHandle {
