@@ -61,7 +61,7 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
     );
     // An observer on an open bus: it hears everything (nothing is encrypted) but is obeyed
     // by no one.
-    let mut client = Client::connect(&node, "auth-observer");
+    let client = Client::connect(&node, "auth-observer");
     let trim = client.trim_effectors();
     let endpoint = node.endpoint.clone().unwrap();
     let common = |extra: &[&str]| -> Vec<String> {
@@ -92,7 +92,8 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
     // Still at trim: 0.8 of the hover rotor speed for the ~0.5 s of the attack would have
     // left the quadrotor sinking at over 1 m/s.
     client.drain_states();
-    let s = client.state_of(h.step + 10);
+    let s = client.state.wait_next(WAIT).unwrap().expect("a state after the attack");
+    assert!(s.header.step > h.step);
     assert!(s.velocity_ned[2].abs() < 0.05, "vertical speed {} m/s: a forged command was applied", s.velocity_ned[2]);
 
     let out = python("node_client.py", &common(&["--timeout", "40", "--credentials", &operator.to_string_lossy()]));
