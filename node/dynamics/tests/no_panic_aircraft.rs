@@ -28,9 +28,11 @@ fn aircraft_files_with_mutated_values_build_or_are_refused_clearly() {
         for case in 0..CASES_PER_FILE {
             let count = 1 + rng.below(3);
             let mutated = mutate(&text, count, &mut || rng.next_u64());
+            // Description errors name the file; build errors (mass properties of the whole)
+            // are prefixed with it by the callers, as `vtol check` does.
             let outcome = description::parse(&mutated, file, &[])
                 .map_err(|e| e.to_string())
-                .and_then(|d| Aircraft::build(&d, ActuatorMode::External).map_err(|e| e.to_string()));
+                .and_then(|d| Aircraft::build(&d, ActuatorMode::External).map_err(|e| format!("{file}: {e}")));
             match outcome {
                 Err(e) => {
                     refused += 1;
