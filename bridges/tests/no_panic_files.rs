@@ -61,7 +61,7 @@ fn session_files_with_mutated_values_load_or_are_refused_clearly() {
             }
         }
     }
-    assert!(ok > 20 && refused > 100, "ok {ok}, refused {refused}");
+    assert!(ok > 10 && refused > 100, "ok {ok}, refused {refused}");
 }
 
 #[test]

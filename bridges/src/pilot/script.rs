@@ -406,7 +406,9 @@ struct Where<'a> {
 
 impl Where<'_> {
     fn at(&self, span: Range<usize>, why: impl Into<String>) -> BridgeError {
-        BridgeError::File { path: self.path.to_string(), line: line_of_offset(self.text, span.start), why: why.into() }
+        // Messages quote the file's values: a 10 MB string must not come back whole.
+        let why = vtol_dynamics::limits::shorten_quoted_values(&why.into());
+        BridgeError::File { path: self.path.to_string(), line: line_of_offset(self.text, span.start), why }
     }
 
     /// A required field: its value, or an error at `owner`'s line.

@@ -179,14 +179,17 @@ fn simcontrol_values_never_crash_or_diverge_the_node() {
     let mut c = Client::connect(&node, "fcs");
     let refused = |r: RejectReason| r as u32 + 1;
     // The reported crash and divergence: refused, counted, the node runs on.
-    let a = c.ack_of(&c.send_control(SimCommand::SetPacing, APPLY_NEXT_STEP, |m| {
+    let sent = c.send_control(SimCommand::SetPacing, APPLY_NEXT_STEP, |m| {
         m.pacing = WirePacing::Realtime as u32;
         m.realtime_factor = 1e-300;
-    }));
+    });
+    let a = c.ack_of(&sent);
     assert_eq!(a.ack_result, refused(RejectReason::OutOfLimits));
-    let a = c.ack_of(&c.send_control(SimCommand::SetWind, APPLY_NEXT_STEP, |m| m.wind_ned = [1e300, 0.0, 0.0]));
+    let sent = c.send_control(SimCommand::SetWind, APPLY_NEXT_STEP, |m| m.wind_ned = [1e300, 0.0, 0.0]);
+    let a = c.ack_of(&sent);
     assert_eq!(a.ack_result, refused(RejectReason::OutOfLimits));
-    let a = c.ack_of(&c.send_control(SimCommand::Reset, APPLY_NEXT_STEP, |m| m.altitude = 1e9));
+    let sent = c.send_control(SimCommand::Reset, APPLY_NEXT_STEP, |m| m.altitude = 1e9);
+    let a = c.ack_of(&sent);
     assert_eq!(a.ack_result, refused(RejectReason::OutOfLimits));
     let h = c.health_after(0, "node");
     assert!(h.rejected[RejectReason::OutOfLimits as usize] >= 3, "{:?}", h.rejected);
@@ -206,8 +209,10 @@ fn simcontrol_values_never_crash_or_diverge_the_node() {
         }
         // Keep the node stepping at full speed for the next request.
         if a.ack_result == 0 && matches!(cmd, SimCommand::Pause | SimCommand::SingleStep | SimCommand::SetPacing) {
-            c.ack_of(&c.send_control(SimCommand::Resume, APPLY_NEXT_STEP, |_| {}));
-            c.ack_of(&c.send_control(SimCommand::SetPacing, APPLY_NEXT_STEP, |m| m.pacing = WirePacing::Free as u32));
+            let resume = c.send_control(SimCommand::Resume, APPLY_NEXT_STEP, |_| {});
+            c.ack_of(&resume);
+            let free = c.send_control(SimCommand::SetPacing, APPLY_NEXT_STEP, |m| m.pacing = WirePacing::Free as u32);
+            c.ack_of(&free);
         }
     }
     assert!(done > 10 && refusals > 10, "done {done}, refused {refusals}");
