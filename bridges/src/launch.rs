@@ -84,8 +84,8 @@ pub fn transport_config(session: &Session, listen: &[String], connect: &[String]
 
 /// The program and arguments that start process `name` of `session`: `program args`, run
 /// through its `[processes.NAME] wrap` command when it has one (another namespace, another
-/// machine). The wrapper must run the command in place (exec, as `ip netns exec` and `ssh`
-/// do), so that the process id the launcher stops is the process's.
+/// machine). The launcher stops the wrapper's process: the wrapper must exec the command
+/// (`ip netns exec`) or end it when stopped (`ssh -tt` hangs up the remote process).
 pub fn command_line(session: &Session, name: &str, program: &Path, args: Vec<String>) -> (PathBuf, Vec<String>) {
     let wrap = session.process(name).map(|p| p.wrap).unwrap_or_default();
     match wrap.split_first() {
