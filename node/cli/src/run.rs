@@ -306,20 +306,6 @@ fn parse_node_config(argv: &[String]) -> Result<vtol_node::NodeConfig> {
     cli.node.to_config().map_err(|e| anyhow!("{e}"))
 }
 
-fn state_hash(samples: &[monitor::Sample]) -> String {
-    // FNV-1a 64 over the bit patterns: cheap, stable, enough to compare two runs.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for s in samples {
-        for v in s.euler.iter().chain(&s.rates).chain(&s.velocity_ned).chain(&s.position_ned).chain([&s.t]) {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0100_0000_01b3);
-            }
-        }
-    }
-    format!("{h:016x}")
-}
-
 pub fn run(a: &Args) -> Result<()> {
     let mut session = Session::load(&a.session)?;
     apply_overrides(&mut session, a)?;
@@ -746,12 +732,7 @@ fn summarize(
     mon.settle_commands();
     let f = &session.file;
     let tracking = mon.tracking();
-    let failures: Vec<FailureReport> = mon
-        .failures
-        .clone()
-        .iter()
-        .filter_map(|&(i, step)| monitor::failure_deviation(&mon.samples, &mon.effector_name(i), step as f64 * f.dt_s, 10.0))
-        .collect();
+    let failures: Vec<FailureReport> = mon.samples.failure_reports();
     let procs: Vec<ProcessHealth> = mon.processes().values().cloned().collect();
     let node = mon.processes().get("node");
     let sim = mon.sim_time();
@@ -792,8 +773,8 @@ fn summarize(
         png: png_ok,
         first_position_ned: mon.samples.first().map_or([0.0; 3], |s| s.position_ned),
         last_position_ned: mon.samples.last().map_or([0.0; 3], |s| s.position_ned),
-        state_stream_hash: state_hash(&mon.samples),
-        states_received: mon.samples.len(),
+        state_stream_hash: mon.samples.state_hash(),
+        states_received: mon.samples.len() as usize,
         published: reports.published,
         node_state_digest: reports.node_state_digest,
         recording: session.process("recorder").filter(|p| p.enabled).map(|_| recording_path(session, out).display().to_string()),
@@ -879,13 +860,12 @@ fn print_summary(s: &RunSummary) {
 /// Commands against responses, one panel per axis (the paper's Figure 25).
 fn plot_session(path: &Path, session: &Session, mon: &Monitor) -> Result<()> {
     let laws = mon.laws();
-    let every = (mon.samples.len() / 3000).max(1);
     let mut panels = Vec::new();
     for (ai, axis) in Axis::ALL.iter().enumerate() {
         let law = laws.of(*axis);
         let edge = |v: f64| CommandScaling::si_to_edge(law, v);
         let pts = |g: &dyn Fn(&monitor::Sample) -> f64| -> Vec<(f64, f64)> {
-            mon.samples.iter().step_by(every).map(|s| (s.t, edge(g(s)))).filter(|p| p.1.is_finite()).collect()
+            mon.samples.plot_samples().iter().map(|s| (s.t, edge(g(s)))).filter(|p| p.1.is_finite()).collect()
         };
         panels.push(Panel {
             title: format!("{} ({})", axis.name(), law.name()),
