@@ -41,6 +41,7 @@
 
 pub mod bus;
 pub mod cdr;
+pub mod claim;
 pub mod digest;
 pub mod header;
 pub mod launcher;

@@ -70,6 +70,21 @@ use crate::{BridgeContext, BridgeError};
 /// often, and a stop request is noticed within it.
 pub const WAIT: Duration = Duration::from_millis(5);
 
+/// How long the recorder, asked to stop, goes on draining after the last message while it
+/// has not seen the node's end (its last Health): a launcher that dies stops every process
+/// at once, and the node's last states come after the recorder's stop.
+pub const QUIET: Duration = Duration::from_millis(500);
+
+/// Longest drain after a stop request.
+pub const LINGER: Duration = Duration::from_secs(3);
+
+/// The metadata record that says whether the file holds the whole session: `complete`
+/// (`true`/`false`) and, when not, `reasons` (one per line).
+pub const COMPLETENESS_METADATA: &str = "completeness";
+
+/// How the recorder's report starts a line saying that its file is incomplete.
+pub const INCOMPLETE_PREFIX: &str = "recorder: the recording is incomplete: ";
+
 /// Suffix of the FrameTransform channel.
 pub const TRANSFORM_SUFFIX: &str = "foxglove/transform";
 /// Suffix of the PoseInFrame channel.
@@ -92,6 +107,8 @@ pub struct RecorderReport {
     pub flushes: u64,
     /// Wall-clock time recording, s.
     pub wall_s: f64,
+    /// Why the file does not hold the whole session (empty: it does).
+    pub incomplete: Vec<String>,
 }
 
 impl std::fmt::Display for RecorderReport {
@@ -106,6 +123,9 @@ impl std::fmt::Display for RecorderReport {
             self.path.display(),
             self.flushes
         )?;
+        if !self.incomplete.is_empty() {
+            writeln!(f, "{INCOMPLETE_PREFIX}{}", self.incomplete.join("; "))?;
+        }
         write!(f, "{}", self.counts)
     }
 }
@@ -135,7 +155,8 @@ impl Clock {
 /// A message on its way to the writer thread.
 enum ToWriter {
     Message { channel: u16, sequence: u32, log_time: u64, publish_time: u64, data: Vec<u8> },
-    Finish(BTreeMap<String, String>),
+    /// The counts and completeness records, then the end of the file.
+    Finish(BTreeMap<String, String>, BTreeMap<String, String>),
 }
 
 /// Everything a tap needs to account for and forward a message.
@@ -149,6 +170,10 @@ struct Sink {
     last_step: u64,
     last_time: f64,
     writer_gone: bool,
+    /// Who publishes the states (the node), and the last Health of every publisher:
+    /// (state code, step).
+    state_publisher: Option<u64>,
+    last_health: BTreeMap<u64, (u32, u64)>,
 }
 
 impl Sink {
@@ -156,6 +181,34 @@ impl Sink {
         if self.tx.send(m).is_err() {
             self.writer_gone = true;
         }
+    }
+
+    /// The node's last Health, when it says the node has ended (Stopping or Error).
+    fn node_end(&self) -> Option<u64> {
+        let (state, step) = *self.last_health.get(&self.state_publisher?)?;
+        let ended = [ProcessState::Stopping.code(), ProcessState::Error.code()].contains(&state);
+        ended.then_some(step)
+    }
+
+    /// Why the file does not hold the whole session, as far as the recorder can tell.
+    fn incomplete(&self, state_every: u64) -> Vec<String> {
+        let mut why = Vec::new();
+        match (self.state_publisher, self.node_end()) {
+            (Some(_), None) => why.push(format!("the node's end was not recorded (last state recorded: step {})", self.last_step)),
+            (Some(_), Some(end)) if end >= self.last_step + state_every.max(1) => {
+                why.push(format!("the node ran to step {end}, the last state recorded is step {}", self.last_step))
+            }
+            _ => {}
+        }
+        let gaps = self.counts.gaps();
+        if gaps > 0 {
+            why.push(format!("{gaps} message(s) never received (sequence gaps)"));
+        }
+        let dropped: u64 = self.counts.transport_dropped.values().sum();
+        if dropped > 0 {
+            why.push(format!("{dropped} message(s) dropped from full receive queues"));
+        }
+        why
     }
 
     fn take<M: Message + 'static>(&mut self, topic: &str, channel: u16, msg: &M) {
@@ -167,7 +220,11 @@ impl Sink {
         let publish_time = header.step.saturating_mul(self.dt_ns);
         let data = msg.encode_cdr();
         self.send(ToWriter::Message { channel, sequence: header.sequence as u32, log_time, publish_time, data });
+        if let Some(h) = (msg as &dyn Any).downcast_ref::<Health>() {
+            self.last_health.insert(header.publisher_id, (h.state, h.step));
+        }
         if let Some(state) = (msg as &dyn Any).downcast_ref::<AircraftState>() {
+            self.state_publisher = Some(header.publisher_id);
             self.last_step = header.step;
             self.last_time = header.time;
             if let Some((tf, pose)) = self.pose_channels {
@@ -388,6 +445,8 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         last_step: 0,
         last_time: 0.0,
         writer_gone: false,
+        state_publisher: None,
+        last_health: BTreeMap::new(),
     };
     health.set_state(ProcessState::Running);
     health.publish_now(0, 0.0)?;
@@ -402,15 +461,25 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
             update_health(&mut health, &sink, &taps);
             health.tick(sink.last_step, sink.last_time)?;
         }
-        // Whatever is still queued (bounded: publishers may still be running).
-        for _ in 0..100 {
+        // Whatever is still queued, and what publishers still running send: until the
+        // node's end is in and nothing more comes, or nothing has come for `QUIET`, at most
+        // `LINGER`.
+        let until = Instant::now() + LINGER;
+        let mut last_message = Instant::now();
+        while Instant::now() < until {
             let mut n = 0;
             for t in taps.iter_mut() {
                 n += t.drain(&mut sink, max)?;
             }
-            if n == 0 {
+            if n > 0 {
+                last_message = Instant::now();
+                continue;
+            }
+            let quiet = if sink.node_end().is_some() { Duration::from_millis(20) } else { QUIET };
+            if last_message.elapsed() >= quiet {
                 break;
             }
+            std::thread::sleep(Duration::from_millis(2));
         }
         Ok(())
     })();
@@ -431,7 +500,12 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         }
     }
     let counts = sink.counts.clone();
-    sink.send(ToWriter::Finish(counts.to_metadata()));
+    let incomplete = sink.incomplete(session.file.node.state_every);
+    let completeness = BTreeMap::from([
+        ("complete".to_string(), incomplete.is_empty().to_string()),
+        ("reasons".to_string(), incomplete.join("\n")),
+    ]);
+    sink.send(ToWriter::Finish(counts.to_metadata(), completeness));
     drop(sink);
     let written = writer
         .join()
@@ -447,6 +521,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         file_bytes,
         flushes: written.2,
         wall_s: started.elapsed().as_secs_f64(),
+        incomplete,
     })
 }
 
@@ -467,8 +542,9 @@ fn write_loop(mut w: RecordingWriter, rx: mpsc::Receiver<ToWriter>) -> Result<(u
             Ok(ToWriter::Message { channel, sequence, log_time, publish_time, data }) => {
                 w.write(channel, sequence, log_time, publish_time, &data)?;
             }
-            Ok(ToWriter::Finish(counts)) => {
+            Ok(ToWriter::Finish(counts, completeness)) => {
                 w.metadata(COUNTS_METADATA, counts)?;
+                w.metadata(COMPLETENESS_METADATA, completeness)?;
                 let stats = (w.messages, w.payload_bytes, w.flushes);
                 w.finish()?;
                 return Ok(stats);

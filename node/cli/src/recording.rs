@@ -101,6 +101,17 @@ fn format_summary(path: &Path, s: &RecordingSummary) -> String {
             let _ = writeln!(o, "recorder counts: none (the recorder did not stop cleanly)");
         }
     }
+    if let Some(m) = s.metadata.get(vtol_bridges::recorder::COMPLETENESS_METADATA) {
+        match m.get("complete").map(String::as_str) {
+            Some("true") => {
+                let _ = writeln!(o, "whole session recorded: yes");
+            }
+            _ => {
+                let reasons = m.get("reasons").map_or(String::new(), |r| r.replace('\n', "; "));
+                let _ = writeln!(o, "whole session recorded: NO ({reasons})");
+            }
+        }
+    }
     if let Some(m) = s.metadata.get("repair") {
         let _ = writeln!(o, "repaired: {}", m.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "));
     }

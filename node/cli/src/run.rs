@@ -68,6 +68,11 @@ pub struct RunSummary {
     pub duration_s: f64,
     pub steps_expected: u64,
     pub completed: bool,
+    /// Completed, every tracking row passed, the recorder ran to the end: `vtol run`
+    /// exits with success only then.
+    pub ok: bool,
+    /// Why not `ok`, one line each.
+    pub reasons: Vec<String>,
     pub sim_time_s: f64,
     pub wall_s: f64,
     pub realtime_factor: f64,
@@ -99,6 +104,14 @@ pub struct RunSummary {
     pub node_state_digest: Option<String>,
     /// The MCAP file, when the session was recorded.
     pub recording: Option<String>,
+    /// The launcher's peak resident memory (`VmHWM`), kB: flat in the session's length.
+    pub launcher_peak_rss_kb: Option<u64>,
+}
+
+/// This process's peak resident set, kB (Linux `/proc/self/status`).
+fn peak_rss_kb() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status.lines().find_map(|l| l.strip_prefix("VmHWM:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
 }
 
 fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
@@ -147,55 +160,39 @@ fn enabled(session: &Session) -> Vec<&'static str> {
     names
 }
 
+/// `--name=value`, one argument: a value that starts with `-` (a descent, `-1`) is not
+/// taken for a flag.
+fn flag(name: &str, value: impl std::fmt::Display) -> String {
+    format!("--{name}={value}")
+}
+
 fn node_args(session: &Session, listen: &[String], connect: &[String]) -> Vec<String> {
     let f = &session.file;
     let mut a: Vec<String> = vec![
         "node".into(),
-        "--aircraft".into(),
-        f.aircraft.display().to_string(),
-        "--session".into(),
-        f.name.clone(),
-        "--name".into(),
-        "node".into(),
-        "--transport".into(),
-        f.transport.kind.name().into(),
-        "--pacing".into(),
-        f.pacing.name().into(),
-        "--dt".into(),
-        f.dt_s.to_string(),
-        "--realtime-factor".into(),
-        f.realtime_factor.to_string(),
-        "--actuators".into(),
-        "external".into(),
-        "--airspeed".into(),
-        f.initial.airspeed_m_s.to_string(),
-        "--climb-rate".into(),
-        f.initial.climb_rate_m_s.to_string(),
-        "--altitude".into(),
-        f.initial.altitude_m.to_string(),
-        "--steps".into(),
-        session.steps().to_string(),
-        "--failsafe".into(),
-        f.node.failsafe.clone(),
-        "--timeout".into(),
-        f.node.command_timeout_s.to_string(),
-        "--state-every".into(),
-        f.node.state_every.to_string(),
-        "--loads-every".into(),
-        f.node.loads_every.to_string(),
+        flag("aircraft", f.aircraft.display()),
+        flag("session", &f.name),
+        flag("name", "node"),
+        flag("transport", f.transport.kind.name()),
+        flag("pacing", f.pacing.name()),
+        flag("dt", f.dt_s),
+        flag("realtime-factor", f.realtime_factor),
+        flag("actuators", "external"),
+        flag("airspeed", f.initial.airspeed_m_s),
+        flag("climb-rate", f.initial.climb_rate_m_s),
+        flag("altitude", f.initial.altitude_m),
+        flag("steps", session.steps()),
+        flag("failsafe", &f.node.failsafe),
+        flag("timeout", f.node.command_timeout_s),
+        flag("state-every", f.node.state_every),
+        flag("loads-every", f.node.loads_every),
     ];
     if let Some(q) = f.transport.queue_depth {
-        a.extend(["--queue-depth".into(), q.to_string()]);
+        a.push(flag("queue-depth", q));
     }
-    for s in &f.set {
-        a.extend(["--set".into(), s.clone()]);
-    }
-    for l in listen {
-        a.extend(["--listen".into(), l.clone()]);
-    }
-    for c in connect {
-        a.extend(["--connect".into(), c.clone()]);
-    }
+    a.extend(f.set.iter().map(|s| flag("set", s)));
+    a.extend(listen.iter().map(|l| flag("listen", l)));
+    a.extend(connect.iter().map(|c| flag("connect", c)));
     a
 }
 
@@ -312,6 +309,10 @@ pub fn run(a: &Args) -> Result<()> {
     check_files(&session)?;
     let f = session.file.clone();
     let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&f.name));
+    // The name is this session's until every process it starts has stopped: a second
+    // session under it would take this one's messages for its own.
+    let shown = std::path::absolute(&out).unwrap_or_else(|_| out.clone());
+    let _claim = vtol_messages::claim::claim(&f.name, "vtol run", &shown)?;
     std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
     let names = enabled(&session);
     let count = names.len() + 1;
@@ -428,7 +429,8 @@ pub fn run(a: &Args) -> Result<()> {
                         bridge_args(&session, name, &l, &c, &out)
                     },
                     cpu: opts.cpu.or(core),
-                    restart: opts.restart,
+                    // A restarted recorder would start its file anew: its death stops the session.
+                    restart: opts.restart && name != "recorder",
                     max_restarts: f.supervision.max_restarts,
                     log: Some(out.join("logs").join(format!("{name}.log"))),
                 }
@@ -458,7 +460,8 @@ pub fn run(a: &Args) -> Result<()> {
         }
         sup = Some(s);
     }
-    let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &out);
+    let mut reasons = Vec::new();
+    let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &mut reasons, &out);
     // Stop everything, whatever happened.
     let mut ended = Vec::new();
     let mut exit_reports: BTreeMap<String, String> = BTreeMap::new();
@@ -490,10 +493,28 @@ pub fn run(a: &Args) -> Result<()> {
     if f.transport.kind == TransportName::Iceoryx2 {
         vtol_messages::bus::cleanup_dead_iceoryx2_nodes();
     }
-    let completed = result?;
+    let ran = result?;
+    if let Some(why) = exit_reports.get("recorder").and_then(|t| t.lines().rev().find_map(|l| l.strip_prefix(vtol_bridges::recorder::INCOMPLETE_PREFIX))) {
+        reasons.push(format!("the recording is incomplete: {why}"));
+    }
     let restarts = names.iter().map(|n| (n.to_string(), sup.as_ref().map_or(0, |s| s.restarts(n)))).collect();
     let reports = ExitReports::parse(&exit_reports);
-    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, reports, &out, core)
+    // The node says whether it ran every step (`--steps`); without its report (killed), the
+    // states the monitor received do.
+    let end = session.steps() as f64 * f.dt_s;
+    let completed = ran
+        && match &reports.node_stop {
+            Some((stop, steps)) => stop == "steps" && *steps >= session.steps(),
+            None => mon.sim_time() >= end - 0.5 * f.dt_s,
+        };
+    if !completed {
+        let why = match &reports.node_stop {
+            Some((stop, steps)) => format!("the node stopped ({stop}) after {steps} of {} steps", session.steps()),
+            None => "the node did not report its end".into(),
+        };
+        reasons.insert(0, format!("the session did not run to its end (simulated {:.3} s of {} s; {why})", mon.sim_time(), f.duration_s));
+    }
+    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, reports, reasons, &out, core)
 }
 
 /// What the processes said at exit: per process, what it published; the node's state digest.
@@ -501,6 +522,8 @@ pub fn run(a: &Args) -> Result<()> {
 struct ExitReports {
     published: BTreeMap<String, BTreeMap<String, u64>>,
     node_state_digest: Option<String>,
+    /// Why the node stopped (`steps`, `signal`, `wall_time`) and after how many steps.
+    node_stop: Option<(String, u64)>,
 }
 
 impl ExitReports {
@@ -518,6 +541,7 @@ impl ExitReports {
                     .find_map(|l| serde_json::from_str::<serde_json::Value>(l).ok());
                 if let Some(v) = summary {
                     r.node_state_digest = v["state_digest"].as_str().map(str::to_string);
+                    r.node_stop = v["stop"].as_str().zip(v["steps"].as_u64()).map(|(s, n)| (s.to_string(), n));
                     if let Ok(p) = serde_json::from_value(v["published"].clone()) {
                         r.published.insert(name.clone(), p);
                     }
@@ -546,6 +570,7 @@ const STALL_WITH_A_DEAD_PROCESS: Duration = Duration::from_secs(5);
 
 /// Waits for every process, then until the node has run every step (or stopped). Returns
 /// whether the session ran to its end.
+#[allow(clippy::too_many_arguments)]
 fn supervise(
     session: &Session,
     a: &Args,
@@ -553,6 +578,7 @@ fn supervise(
     mut sup: Option<&mut Supervisor>,
     threads: Option<&Threads>,
     events: &mut Vec<String>,
+    reasons: &mut Vec<String>,
     out: &Path,
 ) -> Result<bool> {
     let f = &session.file;
@@ -609,12 +635,25 @@ fn supervise(
     };
     // Start-up: every process reports Health.
     let deadline = Instant::now() + Duration::from_secs_f64(f.supervision.connect_timeout_s);
+    let mut ended_early = false;
     loop {
         mon.poll(Duration::from_millis(20))?;
-        if handle_events(&mut sup, events) {
-            bail!("the node stopped during start-up (see {}/logs/node.log)", out.display());
-        }
         let missing = mon.missing();
+        if handle_events(&mut sup, events) {
+            // A node that ran every step before every process was heard from (a very high
+            // real-time factor, a short session) did not fail: its run is judged as any other.
+            let failed = sup.as_deref().is_some_and(|s| !s.succeeded("node"));
+            if failed {
+                let how = events.iter().rev().find(|e| e.starts_with("node (pid")).cloned().unwrap_or_else(|| "node exited".into());
+                bail!("the node stopped during start-up: {how} (see {}/logs/node.log)", out.display());
+            }
+            let unheard = if missing.is_empty() { "none".to_string() } else { missing.join(", ") };
+            let line = format!("the node ended its run during start-up (not heard from yet: {unheard})");
+            println!("{line}");
+            events.push(line);
+            ended_early = true;
+            break;
+        }
         if missing.is_empty() {
             break;
         }
@@ -630,7 +669,9 @@ fn supervise(
             return Err(no_health(&missing, f.supervision.connect_timeout_s, out));
         }
     }
-    println!("all processes connected");
+    if !ended_early {
+        println!("all processes connected");
+    }
     let max_wall = if f.supervision.max_wall_s > 0.0 {
         f.supervision.max_wall_s
     } else if f.pacing == vtol_bridges::session::PacingName::Realtime {
@@ -667,7 +708,14 @@ fn supervise(
                 }
             }
         }
-        if handle_events(&mut sup, events) {
+        if let Some(why) = recorder_gone(sup.as_deref(), threads, mon.sim_time()) {
+            // The recording is a result of the session: one that ends early is not hidden
+            // behind a completed run (docs/sessions.md).
+            println!("vtol run: {why}; stopping the session");
+            reasons.push(why);
+            return Ok(false);
+        }
+        if ended_early || handle_events(&mut sup, events) {
             // Let the last messages in: until nothing arrived for 300 ms (at most 5 s).
             let until = Instant::now() + Duration::from_secs(5);
             let mut quiet_since = Instant::now();
@@ -706,15 +754,20 @@ fn supervise(
             return Ok(false);
         }
     }
-    // The node exits with success only once it has run every step (`--steps`); the
+    // Whether the node ran every step is its exit report's to say (`ExitReports`); the
     // monitor may have missed the very last states of a transport that closes with them.
-    let node_ok = match (sup.as_deref(), threads) {
-        (Some(s), _) => s.succeeded("node"),
-        (None, Some(t)) => t.handles.iter().any(|(n, h)| n == "node" && h.is_finished()),
-        _ => false,
+    Ok(true)
+}
+
+/// Why the session's recorder is gone for good, if it is (it is never restarted: a new
+/// one would start a new file).
+fn recorder_gone(sup: Option<&Supervisor>, threads: Option<&Threads>, sim_s: f64) -> Option<String> {
+    let how = match (sup, threads) {
+        (Some(s), _) if s.has("recorder") && !s.is_running("recorder") => s.last_status("recorder").unwrap_or_else(|| "exited".into()),
+        (None, Some(t)) if t.handles.iter().any(|(n, h)| n == "recorder" && h.is_finished()) => "its thread ended".into(),
+        _ => return None,
     };
-    let end = (session.steps() as f64) * f.dt_s;
-    Ok(node_ok || mon.sim_time() >= end - 0.5 * f.dt_s)
+    Some(format!("the recorder stopped during the session ({how}) at {sim_s:.3} s simulated: the recording ends there"))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -726,6 +779,7 @@ fn summarize(
     events: Vec<String>,
     restarts: Vec<(String, u32)>,
     reports: ExitReports,
+    mut reasons: Vec<String>,
     out: &Path,
     core: Option<usize>,
 ) -> Result<()> {
@@ -733,6 +787,21 @@ fn summarize(
     let f = &session.file;
     let tracking = mon.tracking();
     let failures: Vec<FailureReport> = mon.samples.failure_reports();
+    for t in tracking.iter().filter(|t| !t.pass) {
+        reasons.push(format!(
+            "{} ({}) command {:.3} {} from {:.2} s to {:.2} s: {} (limit {} s, band ±{:.3} {})",
+            t.axis,
+            t.law,
+            t.command,
+            t.unit,
+            t.from_s,
+            t.to_s,
+            t.settled_after_s.map_or("never settled".into(), |v| format!("settled after {v:.3} s")),
+            monitor::SETTLE_LIMIT_S,
+            t.band,
+            t.unit
+        ));
+    }
     let procs: Vec<ProcessHealth> = mon.processes().values().cloned().collect();
     let node = mon.processes().get("node");
     let sim = mon.sim_time();
@@ -756,6 +825,8 @@ fn summarize(
         duration_s: f.duration_s,
         steps_expected: session.steps(),
         completed,
+        ok: reasons.is_empty(),
+        reasons: reasons.clone(),
         sim_time_s: sim,
         wall_s,
         realtime_factor: sim / wall_s.max(1e-9),
@@ -777,14 +848,15 @@ fn summarize(
         states_received: mon.samples.len() as usize,
         published: reports.published,
         node_state_digest: reports.node_state_digest,
+        launcher_peak_rss_kb: peak_rss_kb(),
         recording: session.process("recorder").filter(|p| p.enabled).map(|_| recording_path(session, out).display().to_string()),
     };
     print_summary(&summary);
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(out.join("summary.json"), json).with_context(|| format!("cannot write {}/summary.json", out.display()))?;
     println!("wrote {}/summary.json", out.display());
-    if !completed {
-        bail!("the session did not run to its end (simulated {sim:.3} s of {:.3} s)", f.duration_s);
+    if !reasons.is_empty() {
+        bail!("session {} failed: {}", f.name, reasons.join("; "));
     }
     Ok(())
 }
@@ -854,6 +926,12 @@ fn print_summary(s: &RunSummary) {
     }
     if let Some(r) = &s.recording {
         println!("recorded into {r} (vtol recording info {r})");
+    }
+    if let Some(kb) = s.launcher_peak_rss_kb {
+        println!("launcher peak memory {:.1} MB", kb as f64 / 1024.0);
+    }
+    for r in &s.reasons {
+        println!("NOT OK: {r}");
     }
 }
 

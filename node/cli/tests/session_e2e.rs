@@ -420,3 +420,214 @@ fn a_killed_launcher_leaves_no_process_behind() {
     eprintln!("all stopped {:?} after the launcher was killed", killed_at.elapsed());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A copy of a stock session file that runs from `dir`: its relative paths made absolute,
+/// then `edit` applied to its text.
+fn session_copy(dir: &Path, stock: &str, file: &str, edit: &dyn Fn(String) -> String) -> PathBuf {
+    let sessions = root().join("sessions");
+    let text = std::fs::read_to_string(sessions.join(stock)).unwrap();
+    let text = text
+        .replace("\"../aircraft/", &format!("\"{}/aircraft/", root().display()))
+        .replace("\"default_pilot.toml\"", &format!("\"{}\"", sessions.join("default_pilot.toml").display()));
+    let path = dir.join(file);
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+/// `vtol run` with an explicit session name (this file's others prefix theirs with `e2e-`).
+fn spawn_named(session: &Path, name: &str, out: &Path, extra: &[&str]) -> Child {
+    Command::new(VTOL)
+        .arg("run")
+        .arg(session)
+        .args(["--session-name", name, "--output-dir", out.to_str().unwrap(), "--quiet"])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vtol run")
+}
+
+/// The pids of processes `names` of the session writing into `out`, once it has started
+/// them all (at most 60 s).
+fn started_pids(out: &Path, names: &[&str]) -> Vec<String> {
+    let pid = |n: &str| -> Option<String> { std::fs::read_to_string(out.join("pids").join(n)).ok().map(|p| p.trim().to_string()) };
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while names.iter().any(|n| pid(n).is_none()) && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    names.iter().map(|n| pid(n).unwrap_or_else(|| panic!("{n} did not start"))).collect()
+}
+
+/// A recorded default session of 120 s under the name `launch-<pid>-<tag>`: (its directory,
+/// recording, name, output directory, launcher), once its node and recorder run.
+fn recorded_session(tag: &str) -> (PathBuf, PathBuf, String, PathBuf, Child, Vec<String>) {
+    let dir = out_dir(&format!("launch-{tag}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{tag}.mcap"));
+    let name = format!("launch-{}-{tag}", std::process::id());
+    let out = dir.join("out");
+    let child = spawn_named(&root().join("sessions/default.toml"), &name, &out, &["--duration-s", "120", "--record", file.to_str().unwrap()]);
+    let pids = started_pids(&out, &["node", "recorder"]);
+    // The loop runs within a few seconds of the start.
+    std::thread::sleep(Duration::from_secs(3));
+    (dir, file, name, out, child, pids)
+}
+
+/// A descent (climb rate −1 m/s) starts and runs: the launcher passes `--climb-rate=-1`,
+/// which the node's parser cannot take for a flag. While it runs, a second `vtol run` under
+/// its name is refused at once, naming the first (pid, output directory) and saying how to
+/// run both; so is a node started by hand; the first completes undisturbed.
+#[test]
+fn a_descent_runs_and_a_second_session_under_its_name_is_refused_at_once() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = out_dir("launch-same-name");
+    std::fs::create_dir_all(&dir).unwrap();
+    let session = session_copy(&dir, "default.toml", "descent.toml", &|t| {
+        t.replace("climb_rate_m_s = 0.0", "climb_rate_m_s = -1.0")
+    });
+    assert!(std::fs::read_to_string(&session).unwrap().contains("climb_rate_m_s = -1.0"), "the default session's [initial] changed");
+    let name = format!("launch-{}-same", std::process::id());
+    let (out_a, out_b) = (dir.join("a"), dir.join("b"));
+    let first = spawn_named(&session, &name, &out_a, &["--duration-s", "8"]);
+    let first_pid = first.id();
+    // The claim precedes every process: once the node's pid file is there, it is held.
+    started_pids(&out_a, &["node"]);
+    let second = spawn_named(&session, &name, &out_b, &["--duration-s", "8"]);
+    let (ok_b, _stdout_b, stderr_b) = wait_bounded(second, Duration::from_secs(30), &out_b);
+    assert!(!ok_b, "the second session under one name ran");
+    assert!(!stderr_b.contains("exceeded"), "the second session was not refused at once:\n{stderr_b}");
+    assert!(stderr_b.contains(&format!("session `{name}` is already running")), "{stderr_b}");
+    assert!(stderr_b.contains(&format!("pid {first_pid}")) && stderr_b.contains(out_a.to_str().unwrap()), "names the other: {stderr_b}");
+    assert!(stderr_b.contains("--session-name"), "says how to run both: {stderr_b}");
+    assert!(!out_b.join("logs").exists(), "the refused session started processes");
+    // A node started by hand under the name is refused as well.
+    let node = Command::new(VTOL)
+        .args(["node", "--aircraft", root().join("aircraft/lift_cruise.toml").to_str().unwrap(), "--session", &name])
+        .args(["--transport", "iceoryx2", "--steps", "10"])
+        .output()
+        .unwrap();
+    let node_err = String::from_utf8_lossy(&node.stderr);
+    assert!(!node.status.success() && node_err.contains("is already running"), "{node_err}");
+    let (ok, stdout, stderr) = wait_bounded(first, Duration::from_secs(240), &out_a);
+    let r = Run { ok, stdout, stderr, summary: None, out: out_a.clone() };
+    assert!(r.ok, "{}", describe(&r));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out_a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], true, "{}", describe(&r));
+    assert_eq!(s["ok"], true, "{}", describe(&r));
+    assert_eq!(s["rejected_total"], 0, "{}", describe(&r));
+    assert_eq!(s["states_received"].as_u64().unwrap(), s["steps_expected"].as_u64().unwrap() + 1);
+    let procs = s["processes"].as_array().unwrap();
+    assert!(procs.iter().all(|p| p["epochs"] == 1), "no process restarted: {procs:?}");
+    // Released with the launcher: the name is free again.
+    assert!(vtol_messages::claim::holder(&name).is_none());
+    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The recorder is never restarted (a new one would start its file anew): killed
+/// mid-session, it stops the session, which exits non-zero, not completed, with the reason
+/// in summary.json.
+#[test]
+fn a_killed_recorder_stops_the_session_and_says_so() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (dir, _file, name, out, child, pids) = recorded_session("recorder");
+    assert!(Command::new("kill").args(["-KILL", &pids[1]]).status().unwrap().success());
+    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(120), &out);
+    let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
+    assert!(!r.ok, "a session whose recorder died exited 0\n{}", describe(&r));
+    assert!(!r.stderr.contains("exceeded"), "{}", describe(&r));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
+    assert_eq!(s["completed"], false);
+    assert_eq!(s["ok"], false);
+    let reasons = s["reasons"].as_array().unwrap();
+    assert!(reasons.iter().any(|x| x.as_str().unwrap().contains("the recorder stopped during the session (signal 9)")), "{reasons:?}");
+    assert!(r.stderr.contains("the recorder stopped"), "{}", describe(&r));
+    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A band that fails (a climb of 40 m/s asked of a hovering aircraft) makes the session
+/// fail with that row named, though it ran to its end; a run that ends before the launcher
+/// has heard from every process (10 free steps) is judged by what it did, not reported as a
+/// node that stopped during start-up.
+#[test]
+fn a_failing_band_fails_the_session_and_a_very_short_run_is_reported_as_it_ran() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = out_dir("launch-band");
+    std::fs::create_dir_all(&dir).unwrap();
+    let pilot = dir.join("climb.toml");
+    std::fs::write(&pilot, "units = \"command\"\n[[vertical]]\nkind = \"step\"\nat_s = 0.5\nvalue = 40.0\n").unwrap();
+    let session = session_copy(&dir, "default.toml", "climb.toml.session", &|t| {
+        t.replace(&format!("\"{}\"", root().join("sessions/default_pilot.toml").display()), &format!("{:?}", pilot.display().to_string()))
+            .replace("vertical_speed_m_s = 3.0", "vertical_speed_m_s = 50.0")
+    });
+    let name = format!("launch-{}-band", std::process::id());
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = wait_bounded(spawn_named(&session, &name, &out, &["--duration-s", "5"]), Duration::from_secs(180), &out);
+    let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
+    assert_eq!(s["completed"], true, "{}", describe(&r));
+    let failing: Vec<&Value> = s["tracking"].as_array().unwrap().iter().filter(|t| t["pass"] == false).collect();
+    assert!(failing.iter().any(|t| t["axis"] == "vertical"), "{}", describe(&r));
+    assert!(!r.ok, "a session with a FAIL row exited 0\n{}", describe(&r));
+    assert_eq!(s["ok"], false);
+    assert!(s["reasons"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().starts_with("vertical (vrc) command 40.000 m/s")), "{}", s["reasons"]);
+
+    let out = dir.join("short");
+    let short = spawn_named(&root().join("sessions/default.toml"), &format!("{name}-short"), &out, &["--pacing", "free", "--duration-s", "0.01"]);
+    let (ok, stdout, stderr) = wait_bounded(short, Duration::from_secs(120), &out);
+    let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
+    assert!(!r.stderr.contains("stopped during start-up"), "{}", describe(&r));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
+    assert_eq!(s["completed"], true, "{}", describe(&r));
+    assert_eq!(s["steps_expected"], 10);
+    for n in [name.clone(), format!("{name}-short")] {
+        let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&n));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A launcher killed with SIGKILL: its processes stop by themselves at once, and the
+/// recorder, asked to stop with them, drains until it has the node's end, so the file holds
+/// every state the node published (before, it lacked the last few hundred and said nothing)
+/// and says it is whole; had it missed any, its `completeness` record would say so.
+#[test]
+fn a_recording_whose_launcher_was_killed_holds_every_state_or_says_it_does_not() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (dir, file, name, out, mut child, pids) = recorded_session("orphan");
+    let (node, recorder) = (pids[0].clone(), pids[1].clone());
+    child.kill().expect("SIGKILL the launcher");
+    let _ = child.wait();
+    let killed_at = Instant::now();
+    while (runs(&node) || runs(&recorder)) && killed_at.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    for p in [&node, &recorder] {
+        if runs(p) {
+            let _ = Command::new("kill").args(["-KILL", p]).status();
+        }
+    }
+    let node_log = std::fs::read_to_string(out.join("logs/node.log")).unwrap_or_default();
+    let summary: Value = node_log
+        .lines()
+        .rev()
+        .find_map(|l| l.starts_with('{').then(|| serde_json::from_str(l).ok()).flatten())
+        .unwrap_or_else(|| panic!("no exit report in the node's log:\n{node_log}"));
+    let state_topic = format!("vtol/{name}/aircraft/state");
+    let published = summary["published"][&state_topic].as_u64().expect("states published");
+    let info = Command::new(VTOL).args(["recording", "info", "--json", file.to_str().unwrap()]).output().unwrap();
+    assert!(info.status.success(), "{}", String::from_utf8_lossy(&info.stderr));
+    let info: Value = serde_json::from_slice(&info.stdout).unwrap();
+    let recorded = info["channels"].as_array().unwrap().iter().find(|c| c["topic"] == state_topic.as_str()).map_or(0, |c| c["messages"].as_u64().unwrap());
+    let whole = &info["metadata"]["completeness"];
+    assert!(whole.is_object(), "no completeness record: {}", info["metadata"]);
+    if recorded == published {
+        assert_eq!(whole["complete"], "true", "{whole}");
+    } else {
+        assert_eq!(whole["complete"], "false", "{recorded} of {published} states recorded, and the file says it is whole: {whole}");
+    }
+    // On this machine the drain has them all.
+    assert_eq!(recorded, published, "{whole}\n{}", std::fs::read_to_string(out.join("logs/recorder.log")).unwrap_or_default());
+    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    let _ = std::fs::remove_dir_all(&dir);
+}

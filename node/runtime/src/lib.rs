@@ -74,6 +74,8 @@ pub enum NodeError {
     Transport(String),
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(String),
+    #[error("{0}")]
+    Claim(#[from] vtol_messages::claim::ClaimError),
 }
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death
@@ -88,6 +90,18 @@ fn signal_flag() -> Result<Arc<AtomicBool>, NodeError> {
 /// [`run_until`] with its own flag instead.
 pub fn run(config: NodeConfig) -> Result<Summary, NodeError> {
     let flag = signal_flag()?;
+    let _claim = claim_session(&config.session)?;
     run_until(config, &flag)
+}
+
+/// Claims the session name on this machine ([`vtol_messages::claim`]), unless this node's
+/// own launcher holds it (`vtol run` claims the name for all the processes it starts).
+fn claim_session(name: &str) -> Result<Option<vtol_messages::claim::Claim>, NodeError> {
+    let launcher = std::env::var(vtol_messages::launcher::LAUNCHER_PID_ENV).ok().and_then(|v| v.trim().parse::<u32>().ok());
+    if launcher.is_some() && vtol_messages::claim::holder(name).and_then(|h| h.pid) == launcher {
+        return Ok(None);
+    }
+    let here = std::env::current_dir().unwrap_or_default();
+    Ok(Some(vtol_messages::claim::claim(name, "vtol node", &here)?))
 }
 

@@ -203,6 +203,16 @@ impl Supervisor {
             .is_some_and(|p| p.child.is_none() && p.last_status.is_some_and(|s| s.success()))
     }
 
+    /// Whether process `name` is one of this supervisor's.
+    pub fn has(&self, name: &str) -> bool {
+        self.procs.iter().any(|p| p.spec.name == name)
+    }
+
+    /// How process `name` last ended ("exit code 1", "signal 9"), if it has.
+    pub fn last_status(&self, name: &str) -> Option<String> {
+        self.procs.iter().find(|p| p.spec.name == name).and_then(|p| p.last_status.as_ref()).map(describe)
+    }
+
     /// Restarts so far of process `name`.
     pub fn restarts(&self, name: &str) -> u32 {
         self.procs.iter().find(|p| p.spec.name == name).map_or(0, |p| p.restarts)
