@@ -42,6 +42,7 @@
 pub mod auth;
 pub mod bus;
 pub mod cdr;
+pub mod claim;
 pub mod digest;
 pub mod files;
 pub mod header;
