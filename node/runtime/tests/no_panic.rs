@@ -151,7 +151,7 @@ fn huge_flag_values_are_refused_with_a_message_not_a_panic() {
 
 /// A random SimControl: any command, fields from the extreme values or spread over decades.
 fn random_control(rng: &mut SplitMix64, m: &mut vtol_messages::SimControl) {
-    let mut f = |rng: &mut SplitMix64| {
+    let f = |rng: &mut SplitMix64| {
         if rng.below(2) == 0 {
             EXTREME_FLOATS[rng.below(EXTREME_FLOATS.len())]
         } else {
