@@ -209,7 +209,8 @@ pub fn refuses_the_intruder_and_hears_the_actuators(configs: [TransportConfig; 3
         let m = command(round, &mut as_actuators);
         real.publish(&m).unwrap();
         let got = next().expect("the real actuators are heard").expect("a message");
-        assert_eq!(got.value, m.value);
+        // Bits: the test's values include a NaN, which is not equal to itself.
+        assert_eq!(got.value.map(f64::to_bits), m.value.map(f64::to_bits));
         assert_eq!(got.header, m.header);
     }
 }

@@ -33,8 +33,11 @@ impl Problems {
         }
     }
 
+    /// Records a problem. A message that quotes a huge value from the file (a 100 kB unit
+    /// name) is cut: the reader needs the key and the start of the value, not all of it.
     pub fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
-        self.list.push(Problem { key: key.into(), message: message.into() });
+        let message = crate::limits::shorten_quoted_values(&message.into());
+        self.list.push(Problem { key: key.into(), message });
     }
 
     pub fn is_empty(&self) -> bool {

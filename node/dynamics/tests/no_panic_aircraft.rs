@@ -38,7 +38,7 @@ fn aircraft_files_with_mutated_values_build_or_are_refused_clearly() {
                     refused += 1;
                     assert!(e.contains(file), "case {case} of {file}: the error does not name the file: {e}");
                     // A 100 kB string value is not echoed back whole.
-                    assert!(e.len() < 20_000, "case {case} of {file}: a {} byte message", e.len());
+                    assert!(e.len() < 20_000, "case {case} of {file}: a {} byte message: {}", e.len(), &e[..e.len().min(600)]);
                 }
                 Ok(ac) => {
                     built += 1;

@@ -26,7 +26,8 @@ pub fn check_limits(c: &SimControl) -> Result<(), OutOfRange> {
             limits::REALTIME_FACTOR.check("realtime_factor", c.realtime_factor)?;
         }
         Some(SimCommand::SetWind) => {
-            let speed = c.wind_ned.iter().map(|w| w * w).sum::<f64>().sqrt();
+            // hypot: a component of 1e300 gives 1e300 in the message, not the inf of its square.
+            let speed = c.wind_ned[0].hypot(c.wind_ned[1]).hypot(c.wind_ned[2]);
             limits::WIND_M_S.check("|wind_ned|", speed)?;
         }
         _ => {}

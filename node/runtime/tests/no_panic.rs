@@ -191,7 +191,8 @@ fn simcontrol_values_never_crash_or_diverge_the_node() {
     let sent = c.send_control(SimCommand::Reset, APPLY_NEXT_STEP, |m| m.altitude = 1e9);
     let a = c.ack_of(&sent);
     assert_eq!(a.ack_result, refused(RejectReason::OutOfLimits));
-    let h = c.health_after(0, "node");
+    // A Health of a later step than the last refusal's acknowledgement counts all three.
+    let h = c.health_after(a.header.step, "node");
     assert!(h.rejected[RejectReason::OutOfLimits as usize] >= 3, "{:?}", h.rejected);
 
     let codes = [SimCommand::Reset, SimCommand::Pause, SimCommand::Resume, SimCommand::SingleStep, SimCommand::SetPacing, SimCommand::InjectFailure, SimCommand::ClearFailure, SimCommand::SetWind];
