@@ -22,7 +22,7 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from node_client import fnv1a64, load_types, zenoh_session  # noqa: E402
+from node_client import add_session_args, fnv1a64, load_types, zenoh_session  # noqa: E402
 
 PAUSE = 2
 MAX = 2**64 - 1
@@ -30,10 +30,7 @@ MAX = 2**64 - 1
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--endpoint", required=True)
-    ap.add_argument("--session", required=True)
-    ap.add_argument("--schemas", required=True)
-    ap.add_argument("--format-version", type=int, required=True)
+    add_session_args(ap)
     ap.add_argument("--effectors", type=int, required=True)
     ap.add_argument("--speed", type=float, required=True, help="trim rotor speed, rad/s")
     ap.add_argument("--scale", type=float, default=0.8)

@@ -83,12 +83,17 @@ def load_types(store, schema_dir, name):
     store.register(types)
 
 
-def main():
-    ap = argparse.ArgumentParser()
+def add_session_args(ap):
+    """The options every client of a running node takes: where it is and how to decode."""
     ap.add_argument("--endpoint", required=True)
     ap.add_argument("--session", required=True)
     ap.add_argument("--schemas", required=True)
     ap.add_argument("--format-version", type=int, required=True)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    add_session_args(ap)
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--credentials", default=None)
     args = ap.parse_args()
