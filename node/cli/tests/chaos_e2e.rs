@@ -13,6 +13,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+#[path = "../../../tests/support/python.rs"]
+mod python;
 #[path = "robustness/rng.rs"]
 mod rng;
 use rng::Rng;
@@ -171,12 +173,12 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
     assert!(our_count > 20_000, "only {our_count} messages recorded");
     // ... and by the stock Python reader, indexed and linear, with the same count.
     for linear in [false, true] {
-        let mut cmd = Command::new("python3");
+        let mut cmd = python::python_with(&["mcap", "mcap_ros2"]);
         cmd.arg(root().join("tests/python/read_recording.py")).arg(&mcap).arg("--compact");
         if linear {
             cmd.arg("--linear");
         }
-        let py = cmd.output().expect("python3 (with mcap and mcap-ros2-support, see .ci/run)");
+        let py = cmd.output().expect("the Python reader starts");
         assert!(py.status.success(), "read_recording.py: {}", String::from_utf8_lossy(&py.stderr));
         let py: Value = serde_json::from_slice(&py.stdout).unwrap();
         assert!(py["error"].is_null(), "the stock reader stopped: {}", py["error"]);

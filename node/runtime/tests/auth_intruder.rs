@@ -6,9 +6,11 @@
 #![allow(clippy::field_reassign_with_default)]
 
 mod common;
+#[path = "../../../tests/support/python.rs"]
+mod python;
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -16,13 +18,13 @@ use vtol_messages::auth::{SessionKeys, CREDENTIALS_ENV};
 use vtol_messages::{MessageKind, ProcessState, RejectReason, Session, FORMAT_VERSION};
 
 fn python(script: &str, args: &[String]) -> Output {
-    let mut child = Command::new("python3")
+    let mut child = python::python_with(&["zenoh", "rosbags"])
         .arg(repo_root().join("tests/python").join(script))
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("python3 (with eclipse-zenoh and rosbags, see .ci/run)");
+        .expect("the Python client starts");
     let deadline = Instant::now() + Duration::from_secs(60);
     while child.try_wait().unwrap().is_none() {
         if Instant::now() > deadline {
