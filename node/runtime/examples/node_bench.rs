@@ -145,7 +145,8 @@ fn start_node(kind: &str, session: &Session, args: &[&str]) -> Peer {
     }
     let endpoint = (kind == "zenoh").then(|| format!("tcp/127.0.0.1:{}", free_port()));
     let mut cmd = Command::new(node_exe());
-    cmd.arg("--aircraft").arg(aircraft).args(["--session", session.name(), "--transport", kind]);
+    // The benchmark's clients hold no credentials: an open bus (docs/security.md).
+    cmd.arg("--aircraft").arg(aircraft).args(["--session", session.name(), "--transport", kind, "--open-bus"]);
     if let Some(e) = &endpoint {
         cmd.args(["--listen", e]);
     }

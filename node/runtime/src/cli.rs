@@ -87,6 +87,10 @@ pub struct NodeArgs {
     /// No physics: echo commands as states (I/O benchmark).
     #[arg(long)]
     pub no_physics: bool,
+    /// Without credentials in the environment, run an open bus (anyone who reaches it is
+    /// obeyed) instead of drawing the session's credentials (docs/security.md).
+    #[arg(long)]
+    pub open_bus: bool,
 }
 
 impl NodeArgs {
@@ -177,6 +181,9 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     }
     if a.no_physics {
         c.physics = false;
+    }
+    if a.open_bus {
+        c.bus.open = true;
     }
     if let Some(v) = a.queue_depth {
         c.bus.queue_depth = Some(v);

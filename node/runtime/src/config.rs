@@ -84,11 +84,22 @@ pub struct BusConfig {
     /// burst of bad input between two drains cannot push a valid command out); the bus
     /// default on iceoryx2, where every process of a service must agree on it.
     pub queue_depth: Option<usize>,
+    /// Run without authentication when no credentials are given (docs/security.md): anyone
+    /// who reaches the bus is obeyed. Off by default: a node started by hand then draws the
+    /// session's credentials itself ([`crate::run`]).
+    pub open: bool,
 }
 
 impl Default for BusConfig {
     fn default() -> Self {
-        Self { transport: "iceoryx2".into(), listen: Vec::new(), connect: Vec::new(), zenoh_config: None, queue_depth: None }
+        Self {
+            transport: "iceoryx2".into(),
+            listen: Vec::new(),
+            connect: Vec::new(),
+            zenoh_config: None,
+            queue_depth: None,
+            open: false,
+        }
     }
 }
 
@@ -176,15 +187,25 @@ impl NodeConfig {
                 c.aircraft = dir.join(&c.aircraft);
             }
         }
+        // A bad value is reported with the file it came from.
+        c.validate_values().map_err(|e| match e {
+            NodeError::Config(what) => NodeError::Config(format!("{}: {what}", path.display())),
+            other => other,
+        })?;
         Ok(c)
     }
 
     /// Checks values that serde cannot.
     pub fn validate(&self) -> Result<(), NodeError> {
-        let bad = |s: String| Err(NodeError::Config(s));
         if self.aircraft.as_os_str().is_empty() {
-            return bad("no aircraft file given".into());
+            return Err(NodeError::Config("no aircraft file given".into()));
         }
+        self.validate_values()
+    }
+
+    /// [`NodeConfig::validate`] but for the aircraft file, which flags may still give.
+    fn validate_values(&self) -> Result<(), NodeError> {
+        let bad = |s: String| Err(NodeError::Config(s));
         let range = |r: Result<f64, OutOfRange>| r.map(drop).map_err(|e| NodeError::Config(e.to_string()));
         range(limits::DT_S.check("dt_s", self.dt_s))?;
         if self.state_every == 0 {
@@ -272,5 +293,19 @@ mod tests {
             assert!(e.contains(want), "{e}");
         }
         assert!(NodeConfig { max_wall_s: 0.0, ..c.clone() }.validate().is_ok());
+    }
+
+    #[test]
+    fn a_bad_value_in_a_config_file_is_reported_with_the_file() {
+        let dir = std::env::temp_dir().join(format!("vtol-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("node.toml");
+        // No aircraft in the file: flags may give it, so that is not an error of the file.
+        std::fs::write(&path, "dt_s = 1.0\n").unwrap();
+        let e = NodeConfig::from_file(&path).unwrap_err().to_string();
+        assert!(e.contains(&format!("{}: dt_s = 1 is outside", path.display())), "{e}");
+        std::fs::write(&path, "dt_s = 0.002\n").unwrap();
+        assert_eq!(NodeConfig::from_file(&path).unwrap().dt_s, 0.002);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -90,8 +90,69 @@ fn signal_flag() -> Result<Arc<AtomicBool>, NodeError> {
 /// [`run_until`] with its own flag instead.
 pub fn run(config: NodeConfig) -> Result<Summary, NodeError> {
     let flag = signal_flag()?;
-    let _claim = claim_session(&config.session)?;
+    let claim = claim_session(&config.session)?;
+    let _credentials = match &claim {
+        Some(claim) => secure_standalone(&config, claim)?,
+        None => None,
+    };
     run_until(config, &flag)
+}
+
+/// The processes a hand-started node draws credentials for: those of a session
+/// (DESIGN.md, Data flow), so that bridges started by hand beside it can join.
+const STANDALONE_PROCESSES: [&str; 7] = ["node", "pilot", "fcs", "allocation", "actuators", "recorder", "monitor"];
+
+/// The credentials a hand-started node drew; removed when it stops.
+struct IssuedCredentials(std::path::PathBuf);
+
+impl Drop for IssuedCredentials {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A node started by hand (it holds the session's claim itself) with no credentials in its
+/// environment does not run an open bus over iceoryx2 or zenoh: it draws the session's
+/// credentials (docs/security.md) into `<claim dir>/<session>.credentials/`, next to its
+/// claim, and tells where; `--open-bus` (`[bus] open = true`) opts out. In-process buses
+/// are reachable from this process only and stay open.
+fn secure_standalone(config: &NodeConfig, claim: &vtol_messages::claim::Claim) -> Result<Option<IssuedCredentials>, NodeError> {
+    use vtol_messages::auth;
+    let in_env = std::env::var_os(auth::CREDENTIALS_ENV).is_some() || std::env::var_os(auth::CREDENTIALS_DIR_ENV).is_some();
+    if in_env || config.bus.transport == "inprocess" {
+        return Ok(None);
+    }
+    if config.bus.open {
+        eprintln!("vtol-node: open bus (--open-bus): anyone who reaches session {} is obeyed", config.session);
+        return Ok(None);
+    }
+    let session = vtol_messages::Session::new(&config.session).map_err(|e| NodeError::Config(e.to_string()))?;
+    let out = claim.path().with_extension("credentials");
+    // The claim is exclusive: a directory left there is a dead node's of this session.
+    let _ = std::fs::remove_dir_all(&out);
+    let issued = IssuedCredentials(out.clone());
+    let credentials = |e: auth::CredentialsError| NodeError::Config(format!("credentials: {e}"));
+    let operator = auth::issue_session_credentials(&session, &out, &STANDALONE_PROCESSES).map_err(credentials)?;
+    let dir = out.join("credentials");
+    restrict_to_owner(&out).and_then(|()| restrict_to_owner(&dir)).map_err(|source| NodeError::Io { path: dir.display().to_string(), source })?;
+    eprintln!(
+        "vtol-node: bus authenticated (docs/security.md); the session's credentials are in {}: start its bridges with \
+         VTOL_CREDENTIALS_DIR={} and give tools VTOL_CREDENTIALS={}, or restart with --open-bus",
+        dir.display(),
+        dir.display(),
+        operator.display()
+    );
+    Ok(Some(issued))
+}
+
+/// Mode 0700, and refuses a directory someone else owns (planted before this node created it).
+fn restrict_to_owner(dir: &std::path::Path) -> std::io::Result<()> {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let ours = std::fs::metadata("/proc/self")?.uid();
+    if std::fs::metadata(dir)?.uid() != ours {
+        return Err(std::io::Error::new(std::io::ErrorKind::PermissionDenied, "owned by another user"));
+    }
+    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700))
 }
 
 /// Claims the session name on this machine ([`vtol_messages::claim`]), unless this node's

@@ -107,3 +107,44 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
     assert!(json_u64(&summary, "controls_accepted") >= 1, "the operator's SetWind: {summary}");
     println!("intruder sent {sent}; node summary {summary}");
 }
+
+/// A node started by hand with no credentials does not run an open bus: it draws the
+/// session's credentials next to its claim (mode 0700 directory, 0600 files), refuses an
+/// unsigned command, obeys the holder of the actuators' credentials, and removes them when
+/// it stops.
+#[test]
+fn a_node_started_by_hand_draws_credentials_and_obeys_only_their_holders() {
+    use std::os::unix::fs::PermissionsExt;
+    let session = session_name("auth-by-hand");
+    let claims = std::env::temp_dir().join(format!("{session}-claims"));
+    let _ = std::fs::remove_dir_all(&claims);
+    let node = NodeHandle::start_by_hand("iceoryx2", &session, &node_args("lockstep", "external"), &[("VTOL_SESSION_DIR", &claims)]);
+    let dir = claims.join(format!("{session}.credentials/credentials"));
+    let deadline = Instant::now() + WAIT;
+    while !dir.join("operator.json").exists() {
+        assert!(Instant::now() < deadline, "no credentials in {} within {WAIT:?}", dir.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&dir), 0o700, "{}", dir.display());
+    assert_eq!(mode(&dir.join("actuators.json")), 0o600);
+
+    // Unsigned, under the actuators' name: heard (nothing is encrypted), never obeyed.
+    let mut intruder = Client::connect(&node, "actuators");
+    let trim = intruder.trim_effectors();
+    for _ in 0..20 {
+        intruder.send_command(0, &trim);
+    }
+    let h = intruder.health_until("the unsigned commands counted", |h| h.rejections(RejectReason::Unauthenticated) >= 20);
+    assert_eq!(h.step, 0, "the node stepped on an unsigned command: {h:?}");
+    drop(intruder);
+
+    let creds = vtol_messages::auth::Credentials::load(&dir.join("actuators.json")).unwrap();
+    let mut actuators = Client::connect_with_credentials(&node, "actuators", Some(creds));
+    let states = actuators.lockstep(0, 10, |_, _| trim.clone());
+    assert_eq!(states.last().unwrap().header.step, 10);
+    let summary = node.stop();
+    assert_eq!(json_u64(&summary, "commands_accepted"), 10, "{summary}");
+    assert!(!dir.exists(), "the node left its credentials behind in {}", dir.display());
+    let _ = std::fs::remove_dir_all(&claims);
+}

@@ -68,8 +68,20 @@ impl NodeHandle {
         Self::start_with_env(transport, session, extra, &[])
     }
 
-    /// [`NodeHandle::start`] with environment variables for the node process.
+    /// [`NodeHandle::start`] with environment variables for the node process. Without
+    /// credentials in `env` the node runs an open bus (`--open-bus`), as the tests' clients
+    /// have none.
     pub fn start_with_env(transport: &str, session: &str, extra: &[String], env: &[(&str, &std::path::Path)]) -> NodeHandle {
+        let credentials = env.iter().any(|(k, _)| k.starts_with("VTOL_CREDENTIALS"));
+        Self::spawn(transport, session, extra, env, !credentials)
+    }
+
+    /// A node process as a user starts it by hand: no `--open-bus` added.
+    pub fn start_by_hand(transport: &str, session: &str, extra: &[String], env: &[(&str, &std::path::Path)]) -> NodeHandle {
+        Self::spawn(transport, session, extra, env, false)
+    }
+
+    fn spawn(transport: &str, session: &str, extra: &[String], env: &[(&str, &std::path::Path)], open_bus: bool) -> NodeHandle {
         let mut endpoint = None;
         if transport == "inprocess" {
             let mut c = NodeConfig { aircraft: quadrotor(), session: session.into(), ..Default::default() };
@@ -95,6 +107,9 @@ impl NodeHandle {
             endpoint = Some(e);
         }
         cmd.envs(env.iter().copied());
+        if open_bus {
+            cmd.arg("--open-bus");
+        }
         cmd.args(extra).arg("--json").stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
         let child = cmd.spawn().expect("start vtol-node");
         NodeHandle {
@@ -239,8 +254,13 @@ pub const WAIT: Duration = Duration::from_secs(30);
 impl Client {
     /// Connects as process `name` and waits for the node's TrimPoint.
     pub fn connect(node: &NodeHandle, name: &str) -> Client {
+        Self::connect_with_credentials(node, name, None)
+    }
+
+    /// [`Client::connect`] signing with `credentials` (`None`: an open bus).
+    pub fn connect_with_credentials(node: &NodeHandle, name: &str, credentials: Option<vtol_messages::auth::Credentials>) -> Client {
         let session = Session::new(&node.session).unwrap();
-        let bus = bus::connect(&client_transport(node), &session, name).expect("client bus");
+        let bus = bus::connect_with_credentials(&client_transport(node), &session, name, credentials).expect("client bus");
         let state = bus.subscriber(&topics::aircraft_state(&session)).unwrap();
         let trim_sub = bus.subscriber(&topics::trim_point(&session)).unwrap();
         let health = bus.subscriber(&topics::health(&session)).unwrap();
