@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use vtol_dynamics::description::{self, LoadedDescription, Override};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_messages::bus::{self, Bus, TransportConfig};
+use vtol_bus::{self as bus, Bus, TransportConfig};
 use vtol_messages::{Pacing, Session};
 
 use crate::BridgeError;

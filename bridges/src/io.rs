@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use vtol_messages::bus::{Bus, Publisher, Subscriber};
+use vtol_bus::{Bus, Publisher, Subscriber};
 use vtol_messages::topics::{self, publisher_id, Topic};
 use vtol_messages::{
     new_epoch, Health, Message, Pacing, ProcessState, RejectReason, SequenceGate, Session, Stamper, MAX_INPUTS,
@@ -85,7 +85,7 @@ impl<M: Message> Input<M> {
 
     fn take(
         &mut self,
-        got: Result<Option<M>, vtol_messages::ReceiveError>,
+        got: Result<Option<M>, vtol_bus::ReceiveError>,
         counters: &mut InputCounters,
     ) -> Result<Option<Result<M, RejectReason>>, BridgeError> {
         match got {

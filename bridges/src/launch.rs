@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use vtol_messages::bus::{self, TransportConfig};
+use vtol_bus::{self as bus, TransportConfig};
 
 use crate::session::{PacingName, Session, TransportName};
 use crate::{BridgeContext, BridgeError};
@@ -172,7 +172,7 @@ pub fn published_line(process: &str) -> String {
 pub const PUBLISHED_PREFIX: &str = "published ";
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death
-/// ([`vtol_messages::launcher::stop_flag`]).
+/// ([`vtol_bus::launcher::stop_flag`]).
 pub fn signal_flag() -> Result<std::sync::Arc<AtomicBool>, BridgeError> {
-    vtol_messages::launcher::stop_flag("bridge").map_err(BridgeError::Signal)
+    vtol_bus::launcher::stop_flag("bridge").map_err(BridgeError::Signal)
 }

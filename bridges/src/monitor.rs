@@ -508,7 +508,7 @@ pub struct Monitor {
     started: Option<Instant>,
     dt_s: f64,
     /// Declared last: the ports above are dropped before the connection.
-    _bus: vtol_messages::Bus,
+    _bus: vtol_bus::Bus,
 }
 
 impl Monitor {

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
-use vtol_messages::bus::{self, Bus, InProcessConfig, TransportConfig};
+use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
 
 use crate::context::{BridgeContext, LoadedAircraft};
 use crate::session::{Session, SessionFile};

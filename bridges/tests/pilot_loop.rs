@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use vtol_bridges::io::{Input, InputCounters, Output};
 use vtol_bridges::pilot::{run, PilotScript};
 use vtol_bridges::session::Session;
-use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
+use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
 use vtol_messages::{topics, AircraftState, PilotInput, SimCommand, SimControl};
 
 fn session_in(dir: &Path, name: &str, extra: &str) -> Session {

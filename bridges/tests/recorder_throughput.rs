@@ -24,7 +24,7 @@ use vtol_bridges::io::Output;
 use vtol_bridges::recorder::{self, file};
 use vtol_bridges::session::Session;
 use vtol_bridges::launch;
-use vtol_messages::bus::Bus;
+use vtol_bus::Bus;
 use vtol_messages::*;
 
 const EFFECTORS: usize = 17;

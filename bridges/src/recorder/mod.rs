@@ -55,7 +55,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use vtol_dynamics::description::{self, Override};
-use vtol_messages::bus::{Bus, Subscriber, TransportConfig};
+use vtol_bus::{Bus, ReceiveError, Subscriber, TransportConfig};
 use vtol_messages::topics::Topic;
 use vtol_messages::*;
 
@@ -404,7 +404,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         }
     }
 
-    let bus = bus::connect(&with_queue_depth(&ctx.transport, opts.queue_depth), &ctx.session, &ctx.process)
+    let bus = vtol_bus::connect(&with_queue_depth(&ctx.transport, opts.queue_depth), &ctx.session, &ctx.process)
         .map_err(|e| BridgeError::Transport { process: ctx.process.clone(), why: e.to_string() })?;
     let mut taps: Vec<Box<dyn Tap>> = Vec::new();
     let mut primary = 0;

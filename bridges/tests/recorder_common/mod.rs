@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 use vtol_bridges::io::Output;
-use vtol_messages::bus::Bus;
+use vtol_bus::Bus;
 use vtol_messages::{topics, AircraftState, EffectorCommand, EffectorStatus, Loads, Message, PilotInput};
 
 #[path = "../../../tests/support/python.rs"]

@@ -37,7 +37,7 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::launch::signal_flag;
-use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
+use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::topics::Topic;
 use vtol_messages::*;
 

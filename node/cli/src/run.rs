@@ -16,7 +16,7 @@ use vtol_bridges::launch::{self, BRIDGES};
 use vtol_bridges::laws::{Axis, CommandScaling};
 use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
 use vtol_bridges::session::{Placement, Session, TransportName};
-use vtol_messages::bus::mesh_endpoints_on;
+use vtol_bus::mesh_endpoints_on;
 use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
 
 use crate::plot::{panel_plot, Panel, Series};
@@ -319,7 +319,7 @@ pub fn run(a: &Args) -> Result<()> {
     // The name is this session's until every process it starts has stopped: a second
     // session under it would take this one's messages for its own.
     let shown = std::path::absolute(&out).unwrap_or_else(|_| out.clone());
-    let _claim = vtol_messages::claim::claim(&f.name, "vtol run", &shown)?;
+    let _claim = vtol_bus::claim::claim(&f.name, "vtol run", &shown)?;
     std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
     let names = enabled(&session);
     let count = names.len() + 1;
@@ -327,7 +327,7 @@ pub fn run(a: &Args) -> Result<()> {
     // (docs/security.md); the monitor is this process.
     let members: Vec<&str> = names.iter().copied().chain(["monitor"]).collect();
     let wire_session = vtol_messages::Session::new(&f.name).map_err(|e| anyhow!("session name: {e}"))?;
-    let operator = vtol_messages::auth::issue_session_credentials(&wire_session, &out, &members)?;
+    let operator = vtol_bus::auth::issue_session_credentials(&wire_session, &out, &members)?;
     let exe = std::env::current_exe().context("cannot find the vtol executable")?;
     let core = match f.cpu.placement {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
@@ -506,7 +506,7 @@ pub fn run(a: &Args) -> Result<()> {
         events_log.push(format!("{name} stopped ({how})"));
     }
     if f.transport.kind == TransportName::Iceoryx2 {
-        vtol_messages::bus::cleanup_dead_iceoryx2_nodes();
+        vtol_bus::cleanup_dead_iceoryx2_nodes();
     }
     let ran = result?;
     if let Some(why) = exit_reports.get("recorder").and_then(|t| t.lines().rev().find_map(|l| l.strip_prefix(vtol_bridges::recorder::INCOMPLETE_PREFIX))) {

@@ -197,11 +197,11 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
     }
     assert!(left.is_empty(), "processes left behind: {left:?}\n{say}");
     assert!(seen.len() >= 6 + kills.len() - 1, "pids seen {seen:?}, kills {kills:?}");
-    vtol_messages::bus::cleanup_dead_iceoryx2_nodes();
+    vtol_bus::cleanup_dead_iceoryx2_nodes();
     let prefix = format!("vtol/{session}/");
-    let nodes = vtol_messages::bus::iceoryx2_nodes_with_prefix(&prefix);
+    let nodes = vtol_bus::iceoryx2_nodes_with_prefix(&prefix);
     assert!(nodes.is_empty(), "iceoryx2 nodes left: {nodes:?}");
-    let services = vtol_messages::bus::iceoryx2_services_with_prefix(&prefix);
+    let services = vtol_bus::iceoryx2_services_with_prefix(&prefix);
     assert!(services.is_empty(), "iceoryx2 services left: {services:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }

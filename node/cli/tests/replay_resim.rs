@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use vtol_bridges::launch;
 use vtol_bridges::recorder;
 use vtol_bridges::session::Session as SessionFile;
-use vtol_messages::bus::{self, InProcessConfig, TransportConfig};
+use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{new_epoch, AircraftState, EffectorCommand, Health, Session, SimCommand, SimControl, Stamper, TrimPoint};
 
@@ -344,7 +344,7 @@ impl Consumer {
 /// A zenoh bus on loopback listening on `listen`, connecting to `connect`, 64-deep queues
 /// (the bus default).
 fn zenoh(listen: u16, connect: u16) -> TransportConfig {
-    TransportConfig::Zenoh(vtol_messages::bus::ZenohConfig {
+    TransportConfig::Zenoh(vtol_bus::ZenohConfig {
         listen: vec![format!("tcp/127.0.0.1:{listen}")],
         connect: vec![format!("tcp/127.0.0.1:{connect}")],
         config_file: None,
@@ -377,7 +377,7 @@ fn replay_at_1x_keeps_counts_order_and_timing() {
     let session = format!("t-replay-1x-{}", std::process::id());
     let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
     // 1024-deep queues: a consumer stalled by the VM for tens of ms must not overflow.
-    let transport = TransportConfig::Iceoryx2(vtol_messages::bus::Iceoryx2Config { queue_depth: 1024, ..Default::default() });
+    let transport = TransportConfig::Iceoryx2(vtol_bus::Iceoryx2Config { queue_depth: 1024, ..Default::default() });
     let (consumer, ready) = Consumer::start(transport, &session, total, 0, Duration::ZERO);
     wait_ready(&ready);
     let out = vtol(&[

@@ -384,7 +384,7 @@ fn runs(pid: &str) -> bool {
 }
 
 /// A launcher killed with SIGKILL cannot stop its processes: each notices that its parent
-/// is gone (`vtol_messages::launcher`) and stops by itself, through its SIGTERM path. Before,
+/// is gone (`vtol_bus::launcher`) and stops by itself, through its SIGTERM path. Before,
 /// the bridges of a lockstep session waited for ever for a node that had stopped.
 #[test]
 fn a_killed_launcher_leaves_no_process_behind() {
@@ -519,8 +519,8 @@ fn a_descent_runs_and_a_second_session_under_its_name_is_refused_at_once() {
     let procs = s["processes"].as_array().unwrap();
     assert!(procs.iter().all(|p| p["epochs"] == 1), "no process restarted: {procs:?}");
     // Released with the launcher: the name is free again.
-    assert!(vtol_messages::claim::holder(&name).is_none());
-    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    assert!(vtol_bus::claim::holder(&name).is_none());
+    let _ = std::fs::remove_file(vtol_bus::claim::claim_path(&name));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -542,7 +542,7 @@ fn a_killed_recorder_stops_the_session_and_says_so() {
     let reasons = s["reasons"].as_array().unwrap();
     assert!(reasons.iter().any(|x| x.as_str().unwrap().contains("the recorder stopped during the session (signal 9)")), "{reasons:?}");
     assert!(r.stderr.contains("the recorder stopped"), "{}", describe(&r));
-    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    let _ = std::fs::remove_file(vtol_bus::claim::claim_path(&name));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -582,7 +582,7 @@ fn a_failing_band_fails_the_session_and_a_very_short_run_is_reported_as_it_ran()
     assert_eq!(s["completed"], true, "{}", describe(&r));
     assert_eq!(s["steps_expected"], 10);
     for n in [name.clone(), format!("{name}-short")] {
-        let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&n));
+        let _ = std::fs::remove_file(vtol_bus::claim::claim_path(&n));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -628,6 +628,6 @@ fn a_recording_whose_launcher_was_killed_holds_every_state_or_says_it_does_not()
     }
     // On this machine the drain has them all.
     assert_eq!(recorded, published, "{whole}\n{}", std::fs::read_to_string(out.join("logs/recorder.log")).unwrap_or_default());
-    let _ = std::fs::remove_file(vtol_messages::claim::claim_path(&name));
+    let _ = std::fs::remove_file(vtol_bus::claim::claim_path(&name));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use vtol_messages::bus::{self, Bus, TransportConfig, ZenohConfig};
+use vtol_bus::{self as bus, Bus, TransportConfig, ZenohConfig};
 use vtol_messages::{new_epoch, topics, topics::publisher_id, AircraftState, EffectorCommand, Session, Stamper};
 use vtol_node::pacing::LatenessHistogram;
 
@@ -157,8 +157,8 @@ fn start_node(kind: &str, session: &Session, args: &[&str]) -> Peer {
 /// Client side of a ping-pong with one peer, resumable so that two peers can be measured
 /// in alternating batches.
 struct Pinger {
-    publ: vtol_messages::bus::Publisher<EffectorCommand>,
-    sub: vtol_messages::bus::Subscriber<AircraftState>,
+    publ: vtol_bus::Publisher<EffectorCommand>,
+    sub: vtol_bus::Subscriber<AircraftState>,
     st: Stamper,
     c: EffectorCommand,
     step: u64,
@@ -356,7 +356,7 @@ fn main() {
     match args.first().map(String::as_str) {
         Some("echo") => {
             let session = Session::new(&args[2]).unwrap();
-            let stop = vtol_messages::launcher::stop_flag("echo").unwrap();
+            let stop = vtol_bus::launcher::stop_flag("echo").unwrap();
             let bus = bus::connect(&transport(&args[1], args.get(3).cloned(), None), &session, "echo").unwrap();
             raw_echo(&bus, &session, &stop);
         }

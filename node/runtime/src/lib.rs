@@ -75,13 +75,13 @@ pub enum NodeError {
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(String),
     #[error("{0}")]
-    Claim(#[from] vtol_messages::claim::ClaimError),
+    Claim(#[from] vtol_bus::claim::ClaimError),
 }
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death
-/// ([`vtol_messages::launcher::stop_flag`]).
+/// ([`vtol_bus::launcher::stop_flag`]).
 fn signal_flag() -> Result<Arc<AtomicBool>, NodeError> {
-    vtol_messages::launcher::stop_flag("node").map_err(NodeError::Signal)
+    vtol_bus::launcher::stop_flag("node").map_err(NodeError::Signal)
 }
 
 /// Runs a node until SIGINT/SIGTERM, its step or wall-time limit, or an error; the bus
@@ -116,8 +116,8 @@ impl Drop for IssuedCredentials {
 /// credentials (docs/security.md) into `<claim dir>/<session>.credentials/`, next to its
 /// claim, and tells where; `--open-bus` (`[bus] open = true`) opts out. In-process buses
 /// are reachable from this process only and stay open.
-fn secure_standalone(config: &NodeConfig, claim: &vtol_messages::claim::Claim) -> Result<Option<IssuedCredentials>, NodeError> {
-    use vtol_messages::auth;
+fn secure_standalone(config: &NodeConfig, claim: &vtol_bus::claim::Claim) -> Result<Option<IssuedCredentials>, NodeError> {
+    use vtol_bus::auth;
     let in_env = std::env::var_os(auth::CREDENTIALS_ENV).is_some() || std::env::var_os(auth::CREDENTIALS_DIR_ENV).is_some();
     if in_env || config.bus.transport == "inprocess" {
         return Ok(None);
@@ -155,14 +155,14 @@ fn restrict_to_owner(dir: &std::path::Path) -> std::io::Result<()> {
     std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700))
 }
 
-/// Claims the session name on this machine ([`vtol_messages::claim`]), unless this node's
+/// Claims the session name on this machine ([`vtol_bus::claim`]), unless this node's
 /// own launcher holds it (`vtol run` claims the name for all the processes it starts).
-fn claim_session(name: &str) -> Result<Option<vtol_messages::claim::Claim>, NodeError> {
-    let launcher = std::env::var(vtol_messages::launcher::LAUNCHER_PID_ENV).ok().and_then(|v| v.trim().parse::<u32>().ok());
-    if launcher.is_some() && vtol_messages::claim::holder(name).and_then(|h| h.pid) == launcher {
+fn claim_session(name: &str) -> Result<Option<vtol_bus::claim::Claim>, NodeError> {
+    let launcher = std::env::var(vtol_bus::launcher::LAUNCHER_PID_ENV).ok().and_then(|v| v.trim().parse::<u32>().ok());
+    if launcher.is_some() && vtol_bus::claim::holder(name).and_then(|h| h.pid) == launcher {
         return Ok(None);
     }
     let here = std::env::current_dir().unwrap_or_default();
-    Ok(Some(vtol_messages::claim::claim(name, "vtol node", &here)?))
+    Ok(Some(vtol_bus::claim::claim(name, "vtol node", &here)?))
 }
 

@@ -15,7 +15,7 @@ use vtol_dynamics::limits::{self, OutOfRange};
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
-use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
+use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::{
     new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
     Message, MessageKind, Pacing as WirePacing, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
@@ -459,7 +459,7 @@ impl Node {
     fn announce(&mut self) -> Result<(), NodeError> {
         let now = self.now();
         if now >= self.next_announce {
-            let t = |e: vtol_messages::bus::PublishError| NodeError::Transport(e.to_string());
+            let t = |e: vtol_bus::PublishError| NodeError::Transport(e.to_string());
             self.ports.state.publish(&self.last_state).map_err(t)?;
             self.next_announce = now + period(self.cfg.announce_s);
         }
@@ -915,7 +915,7 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     });
     // Best effort: the bus may be what failed.
     let _ = node.ports.health.publish(&final_health);
-    if bus.transport() == vtol_messages::TransportKind::Zenoh {
+    if bus.transport() == vtol_bus::TransportKind::Zenoh {
         // zenoh drops what its transmission queue still holds when the session closes: a
         // subscriber that lags (on a loaded core) would lose the last states. Linger.
         std::thread::sleep(ZENOH_LINGER);

@@ -119,7 +119,7 @@ pub fn describe(status: &ExitStatus) -> String {
 fn spawn(spec: &ProcessSpec) -> Result<Child, SupervisorError> {
     let mut cmd = Command::new(&spec.program);
     // The child stops by itself if this process dies without stopping it (`launcher`).
-    cmd.args(&spec.args).stdin(Stdio::null()).env(vtol_messages::launcher::LAUNCHER_PID_ENV, std::process::id().to_string());
+    cmd.args(&spec.args).stdin(Stdio::null()).env(vtol_bus::launcher::LAUNCHER_PID_ENV, std::process::id().to_string());
     if let Some(path) = &spec.log {
         let open = || {
             File::options().create(true).append(true).open(path).map_err(|source| SupervisorError::Log {

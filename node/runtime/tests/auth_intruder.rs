@@ -14,7 +14,7 @@ use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 use common::*;
-use vtol_messages::auth::{SessionKeys, CREDENTIALS_ENV};
+use vtol_bus::auth::{SessionKeys, CREDENTIALS_ENV};
 use vtol_messages::{MessageKind, ProcessState, RejectReason, Session, FORMAT_VERSION};
 
 fn python(script: &str, args: &[String]) -> Output {
@@ -139,7 +139,7 @@ fn a_node_started_by_hand_draws_credentials_and_obeys_only_their_holders() {
     assert_eq!(h.step, 0, "the node stepped on an unsigned command: {h:?}");
     drop(intruder);
 
-    let creds = vtol_messages::auth::Credentials::load(&dir.join("actuators.json")).unwrap();
+    let creds = vtol_bus::auth::Credentials::load(&dir.join("actuators.json")).unwrap();
     let mut actuators = Client::connect_with_credentials(&node, "actuators", Some(creds));
     let states = actuators.lockstep(0, 10, |_, _| trim.clone());
     assert_eq!(states.last().unwrap().header.step, 10);

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig, ZenohConfig};
+use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig, ZenohConfig};
 use vtol_messages::{
     new_epoch, topics, topics::publisher_id, AircraftState, EffectorCommand, Health, Loads, Session, SimCommand,
     SimControl, Stamper, TrimPoint,
@@ -258,7 +258,7 @@ impl Client {
     }
 
     /// [`Client::connect`] signing with `credentials` (`None`: an open bus).
-    pub fn connect_with_credentials(node: &NodeHandle, name: &str, credentials: Option<vtol_messages::auth::Credentials>) -> Client {
+    pub fn connect_with_credentials(node: &NodeHandle, name: &str, credentials: Option<vtol_bus::auth::Credentials>) -> Client {
         let session = Session::new(&node.session).unwrap();
         let bus = bus::connect_with_credentials(&client_transport(node), &session, name, credentials).expect("client bus");
         let state = bus.subscriber(&topics::aircraft_state(&session)).unwrap();

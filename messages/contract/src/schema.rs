@@ -124,7 +124,7 @@ pub trait MsgDefinition: Field {
     }
 }
 
-/// Declares a bus struct: the `#[repr(C)]` type (deriving iceoryx2's `ZeroCopySend`), its
+/// Declares a bus struct: the `#[repr(C)]` type (deriving iceoryx2's `ZeroCopySend` with the `zero-copy` feature), its
 /// [`Field`] impl (CDR codec, finiteness, bitwise equality) and its [`MsgDefinition`]
 /// (`.msg` text with the doc comments of the fields as comments). Only `///` doc attributes
 /// are accepted on fields, so that they can be copied into the `.msg` text.
@@ -138,7 +138,8 @@ macro_rules! bus_struct {
         }
     ) => {
         $(#[doc = $doc])*
-        #[derive(Debug, Clone, Copy, PartialEq, $crate::__private::ZeroCopySend)]
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        #[cfg_attr(feature = "zero-copy", derive($crate::__private::ZeroCopySend))]
         #[repr(C)]
         pub struct $name {
             $( $(#[doc = $fdoc])* pub $field: $ty, )*

@@ -12,8 +12,8 @@ use crossbeam_channel::{Receiver, Sender, TrySendError};
 
 use super::{ConnectError, InProcessConfig, PortError, Received, TransportKind};
 use crate::auth::Tag;
-use crate::topics::{Session, Topic};
-use crate::Message;
+use vtol_messages::topics::{Session, Topic};
+use vtol_messages::Message;
 
 type Registry = Mutex<HashMap<String, Weak<Hub>>>;
 

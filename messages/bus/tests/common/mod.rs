@@ -4,9 +4,10 @@
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use vtol_messages::auth::{Credentials, SessionKeys};
-use vtol_messages::bus::connect_with_credentials;
-use vtol_messages::{connect, topics, Bus, EffectorCommand, ReceiveError, RejectReason, Session, Stamper, Topic, TransportConfig};
+use vtol_bus::auth::{Credentials, SessionKeys};
+use vtol_bus::connect_with_credentials;
+use vtol_messages::{topics, EffectorCommand, RejectReason, Session, Stamper, Topic};
+use vtol_bus::{connect, Bus, ReceiveError, TransportConfig};
 
 pub const N: usize = 200;
 

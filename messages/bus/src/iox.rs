@@ -16,8 +16,8 @@ use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFac
 
 use super::{ConnectError, Iceoryx2Config, PortError, PublishError, ReceiveError, Received, TransportKind};
 use crate::auth::Tag;
-use crate::topics::{Session, Topic};
-use crate::Message;
+use vtol_messages::topics::{Session, Topic};
+use vtol_messages::Message;
 
 /// Thread-safe flavour, so that ports are `Send` (a mutex per call, uncontended: ~20 ns).
 type Svc = ipc_threadsafe::Service;

@@ -174,11 +174,22 @@ kinds! {
     SimControl = 10, aircraft: false;
 }
 
+/// What a message type must be to travel in shared memory: iceoryx2's `ZeroCopySend` with
+/// the `zero-copy` feature, nothing without (the contract alone needs no transport).
+#[cfg(feature = "zero-copy")]
+pub trait ZeroCopy: iceoryx2::prelude::ZeroCopySend {}
+#[cfg(feature = "zero-copy")]
+impl<T: iceoryx2::prelude::ZeroCopySend> ZeroCopy for T {}
+/// What a message type must be to travel in shared memory: iceoryx2's `ZeroCopySend` with
+/// the `zero-copy` feature, nothing without (the contract alone needs no transport).
+#[cfg(not(feature = "zero-copy"))]
+pub trait ZeroCopy {}
+#[cfg(not(feature = "zero-copy"))]
+impl<T> ZeroCopy for T {}
+
 /// A bus message: a fixed-size `#[repr(C)]` value with a [`MessageHeader`] first, usable
-/// zero-copy over iceoryx2 and encodable as ROS 2 CDR.
-pub trait Message:
-    MsgDefinition + iceoryx2::prelude::ZeroCopySend + std::fmt::Debug + Default + Send + Sync
-{
+/// zero-copy over iceoryx2 (feature `zero-copy`) and encodable as ROS 2 CDR.
+pub trait Message: MsgDefinition + ZeroCopy + std::fmt::Debug + Default + Send + Sync {
     /// The kind (header `type_id`).
     const KIND: MessageKind;
     /// The header.

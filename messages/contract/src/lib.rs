@@ -1,15 +1,17 @@
 //! # vtol-messages: the contract of the VTOL co-simulation bus
 //!
-//! Message types, topic names, schemas and encodings, and the bus (iceoryx2, zenoh,
-//! in-process) behind one small API ([`bus`]). Depends on no physics crate (DESIGN.md).
+//! Message types, topic names, schemas and encodings, validation. Depends on no physics
+//! crate and on no transport (DESIGN.md, Layout): the transports are `vtol-bus`'s; with the
+//! `zero-copy` feature (which `vtol-bus` turns on) every type derives iceoryx2's
+//! `ZeroCopySend`.
 //!
 //! ## Messages
 //! Ten fixed-size `#[repr(C)]` types ([`EffectorCommand`], [`EffectorStatus`],
 //! [`PilotInput`], [`ControlDemand`], [`EffectorDemand`], [`AircraftState`], [`TrimPoint`],
 //! [`Loads`], [`Health`], [`SimControl`]), each starting with a [`MessageHeader`] (format
 //! version, type id, session id, publisher id and epoch, sequence, simulation step and time,
-//! aircraft hash). They derive iceoryx2's `ZeroCopySend` and travel as they are in shared
-//! memory. Values are `f64` SI (unit in the field name otherwise), NED/FRD axes, quaternion
+//! aircraft hash). With `zero-copy` they derive iceoryx2's `ZeroCopySend` and travel as they
+//! are in shared memory. Values are `f64` SI (unit in the field name otherwise), NED/FRD axes, quaternion
 //! body→NED scalar first, effector arrays in the aircraft file's `[[effectors]]` order with a
 //! count. Fixed capacities: **64 effectors, 32 rotors, 64 elements, 16 health inputs** (see
 //! [`types`]); a count above capacity is rejected by [`Message::validate`].
@@ -31,38 +33,28 @@
 //! field docs as comments) and its CDR codec: there is no per-field duplication to drift.
 //!
 //! ## Transports
-//! [`bus::connect`] with a [`TransportConfig`] returns a [`Bus`]; code that publishes and
-//! subscribes never names a transport. zenoh topology: peer mode, multicast scouting off,
-//! every process listens on its own loopback endpoint and connects to all the others' (a
-//! full mesh given by the launcher, [`bus::mesh_endpoints`]), so bridge-to-bridge messages
-//! never depend on the node relaying them; a zenoh JSON5 file lifts the loopback restriction.
+//! `vtol-bus` carries these types over iceoryx2, zenoh or in-process channels behind one
+//! small API; code that only reads, writes or checks messages (a recording reader, a
+//! plug-in) needs none of it.
 
 #![warn(missing_docs)]
 
-pub mod auth;
-pub mod bus;
 pub mod cdr;
-pub mod claim;
 pub mod digest;
 pub mod files;
 pub mod header;
-pub mod launcher;
 mod message;
 pub mod schema;
 pub mod topics;
 pub mod types;
 
-pub use bus::{
-    connect, Bus, ConnectError, PortError, PublishError, Publisher, ReceiveError, Subscriber,
-    TransportConfig, TransportKind,
-};
 pub use cdr::DecodeError;
 pub use digest::Digest;
 pub use header::{
     fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, MAX_EPOCH_AHEAD_NS, MAX_SEQUENCE_RATE_HZ, SEQUENCE_GATE_CAPACITY,
     SEQUENCE_JUMP_SLACK,
 };
-pub use message::{Message, MessageKind, RejectReason};
+pub use message::{Message, MessageKind, RejectReason, ZeroCopy};
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
@@ -72,6 +64,7 @@ pub const FORMAT_VERSION: u32 = 1;
 
 #[doc(hidden)]
 pub mod __private {
+    #[cfg(feature = "zero-copy")]
     pub use iceoryx2::prelude::ZeroCopySend;
 }
 

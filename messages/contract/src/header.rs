@@ -2,6 +2,7 @@
 
 use std::collections::HashMap;
 
+#[cfg(feature = "zero-copy")]
 use crate::__private::ZeroCopySend;
 use crate::{bus_struct, Message, MessageKind, RejectReason, FORMAT_VERSION};
 

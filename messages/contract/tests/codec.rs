@@ -291,17 +291,6 @@ fn origin_and_sequence_checks() {
 }
 
 #[test]
-fn transport_config_deserializes() {
-    let c: TransportConfig = serde_json::from_str(r#"{"kind":"zenoh","listen":["tcp/127.0.0.1:7501"],"connect":["tcp/127.0.0.1:7500"]}"#).unwrap();
-    assert_eq!(c.kind(), TransportKind::Zenoh);
-    let c: TransportConfig = serde_json::from_str(r#"{"kind":"iceoryx2"}"#).unwrap();
-    assert_eq!(c, TransportConfig::Iceoryx2(bus::Iceoryx2Config::default()));
-    let c: TransportConfig = serde_json::from_str(r#"{"kind":"in_process","queue_depth":8}"#).unwrap();
-    assert_eq!(c, TransportConfig::InProcess(bus::InProcessConfig { queue_depth: 8 }));
-    assert!(serde_json::from_str::<TransportConfig>(r#"{"kind":"zenoh","lisen":[]}"#).is_err());
-}
-
-#[test]
 fn topic_names() {
     let s = Session::new("s-1").unwrap();
     assert_eq!(topics::aircraft_state(&s).name(), "vtol/s-1/aircraft/state");

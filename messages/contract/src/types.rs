@@ -9,6 +9,7 @@
 //! [`MAX_ROTORS`] = 32, [`MAX_ELEMENTS`] = 64, [`MAX_INPUTS`] = 16.
 
 use crate::header::MessageHeader;
+#[cfg(feature = "zero-copy")]
 use crate::__private::ZeroCopySend;
 use crate::{bus_struct, RejectReason};
 

@@ -1,11 +1,11 @@
 //! zenoh transport: peers on loopback, threads and a child process; loopback enforcement.
 mod common;
 use common::*;
-use vtol_messages::bus::{mesh_endpoints, ZenohConfig};
+use vtol_bus::{mesh_endpoints, ZenohConfig};
 use std::time::{Duration, Instant};
 
-use vtol_messages::bus::connect_with_credentials;
-use vtol_messages::{connect, ConnectError, TransportConfig};
+use vtol_bus::connect_with_credentials;
+use vtol_bus::{connect, ConnectError, TransportConfig};
 
 fn mesh(base: u16, index: usize, count: usize) -> TransportConfig {
     let (listen, connect) = mesh_endpoints(base, index, count);

@@ -1,5 +1,5 @@
 //! zenoh transport: peer mode, multicast scouting off, explicit TCP endpoints, loopback only
-//! unless a configuration file is given. Payloads are ROS 2 CDR ([`crate::cdr`]) with the
+//! unless a configuration file is given. Payloads are ROS 2 CDR ([`vtol_messages::cdr`]) with the
 //! zenoh encoding `application/cdr;vtol_msgs/msg/<Type>`, so any zenoh client with a stock
 //! CDR decoder and the `.msg` text reads them.
 //!
@@ -19,8 +19,8 @@ use zenoh::Wait;
 
 use super::{ConnectError, PortError, PublishError, ReceiveError, Received, TransportKind, ZenohConfig};
 use crate::auth::{Signer, Tag};
-use crate::topics::Topic;
-use crate::Message;
+use vtol_messages::topics::Topic;
+use vtol_messages::Message;
 
 /// First port of [`mesh_endpoints`] when a launcher has no better idea.
 pub const ZENOH_DEFAULT_BASE_PORT: u16 = 7450;
@@ -111,7 +111,7 @@ impl ZenohBus {
     }
 
     fn encoding<M: Message>() -> zenoh::bytes::Encoding {
-        zenoh::bytes::Encoding::APPLICATION_CDR.with_schema(<M as crate::MsgDefinition>::ros_full_name())
+        zenoh::bytes::Encoding::APPLICATION_CDR.with_schema(<M as vtol_messages::MsgDefinition>::ros_full_name())
     }
 
     pub(crate) fn publisher<M: Message>(&self, topic: &Topic<M>) -> Result<ZenohPublisher<M>, PortError> {

@@ -1,8 +1,9 @@
 //! In-process transport: threads of one process.
 mod common;
 use common::*;
-use vtol_messages::bus::InProcessConfig;
-use vtol_messages::{connect, topics, Stamper, TransportConfig};
+use vtol_bus::InProcessConfig;
+use vtol_messages::{topics, Stamper};
+use vtol_bus::{connect, TransportConfig};
 
 fn cfg() -> TransportConfig {
     TransportConfig::InProcess(InProcessConfig::default())
@@ -52,7 +53,7 @@ fn type_mismatch_on_one_topic_is_an_error() {
     let _a = bus.subscriber(&topics::aircraft_state(&s)).unwrap();
     let wrong: vtol_messages::Topic<vtol_messages::Loads> =
         vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
-    assert!(matches!(bus.publisher(&wrong), Err(vtol_messages::PortError::TypeMismatch { .. })));
+    assert!(matches!(bus.publisher(&wrong), Err(vtol_bus::PortError::TypeMismatch { .. })));
 }
 
 #[test]

@@ -1,11 +1,16 @@
-//! The bus: publish, subscribe, wait for the next message with a timeout, typed by message,
-//! over one of three transports chosen by configuration only ([`TransportConfig`]).
+//! # vtol-bus: the bus of the VTOL co-simulation
+//!
+//! Publish, subscribe, wait for the next message with a timeout, typed by the message
+//! contract (`vtol-messages`), over one of three transports chosen by configuration only
+//! ([`TransportConfig`]); who the bus obeys ([`auth`]); a session name claimed on a machine
+//! ([`claim`]); a process stopping with its launcher ([`launcher`]).
 //!
 //! ```no_run
 //! use std::time::Duration;
-//! use vtol_messages::{bus, topics, AircraftState, Session, TransportConfig};
+//! use vtol_messages::{topics, AircraftState, Session};
+//! use vtol_bus::TransportConfig;
 //! let session = Session::new("demo").unwrap();
-//! let bus = bus::connect(&TransportConfig::default(), &session, "fcs").unwrap();
+//! let bus = vtol_bus::connect(&TransportConfig::default(), &session, "fcs").unwrap();
 //! let state = bus.subscriber(&topics::aircraft_state(&session)).unwrap();
 //! if let Some(s) = state.wait_next(Duration::from_millis(100)).unwrap() {
 //!     println!("{:?}", s.position_ned);
@@ -22,8 +27,13 @@
 //!   on this 2-vCPU machine a spinning waiter starves the process it waits for.
 //! - `Bus`, `Publisher` and `Subscriber` are `Send`; move them into the thread that uses them.
 
+#![warn(missing_docs)]
+
+pub mod auth;
+pub mod claim;
 mod inprocess;
 mod iox;
+pub mod launcher;
 mod zenoh_bus;
 
 use std::path::PathBuf;
@@ -32,8 +42,8 @@ use std::time::{Duration, Instant};
 use serde::Deserialize;
 
 use crate::auth::{Credentials, CredentialsError, Signer, Verifier};
-use crate::topics::{NameError, Session, Topic};
-use crate::{DecodeError, Message, RejectReason};
+use vtol_messages::topics::{NameError, Session, Topic};
+use vtol_messages::{DecodeError, Message, RejectReason};
 
 pub use iox::{cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix};
 pub use zenoh_bus::{mesh_endpoints, mesh_endpoints_on, ZENOH_DEFAULT_BASE_PORT};
@@ -346,7 +356,7 @@ pub enum ReceiveError {
 
 impl ReceiveError {
     /// For a message that arrived but is unusable, the reason to count it under.
-    pub fn reject_reason(&self) -> Option<crate::RejectReason> {
+    pub fn reject_reason(&self) -> Option<vtol_messages::RejectReason> {
         match self {
             ReceiveError::Decode { source, .. } => Some(source.reject_reason()),
             ReceiveError::Refused { reason, .. } => Some(*reason),
@@ -399,7 +409,7 @@ pub fn connect_with_credentials(
     process: &str,
     credentials: Option<Credentials>,
 ) -> Result<Bus, ConnectError> {
-    crate::topics::Session::new(process).map_err(|e| match e {
+    vtol_messages::topics::Session::new(process).map_err(|e| match e {
         NameError::Invalid { name, .. } => NameError::Invalid { what: "process", name },
     })?;
     let inner = match config {
@@ -485,7 +495,7 @@ impl<M: Message> Publisher<M> {
         &self.topic
     }
 
-    /// Publishes `msg` as is (the caller stamps the header, see [`crate::Stamper`]).
+    /// Publishes `msg` as is (the caller stamps the header, see [`vtol_messages::Stamper`]).
     /// Does not wait for slow subscribers: their oldest queued messages are dropped instead
     /// (zenoh: blocks only while the TCP link's own queue is full, congestion control
     /// `Block`, so nothing is lost on the wire).
@@ -624,6 +634,6 @@ impl<M: Message> Subscriber<M> {
 fn _assert_send() {
     fn is_send<T: Send>() {}
     is_send::<Bus>();
-    is_send::<Publisher<crate::AircraftState>>();
-    is_send::<Subscriber<crate::AircraftState>>();
+    is_send::<Publisher<vtol_messages::AircraftState>>();
+    is_send::<Subscriber<vtol_messages::AircraftState>>();
 }

@@ -3,9 +3,9 @@
 //! (or thread, in-process) sends it back on `.../bench/pong`, blocking waits on both sides.
 //!
 //! ```text
-//! cargo run --release -p vtol-messages --example bus_ping -- --transport iceoryx2
-//! cargo run --release -p vtol-messages --example bus_ping -- --transport zenoh --base-port 7460
-//! cargo run --release -p vtol-messages --example bus_ping -- --transport in_process
+//! cargo run --release -p vtol-bus --example bus_ping -- --transport iceoryx2
+//! cargo run --release -p vtol-bus --example bus_ping -- --transport zenoh --base-port 7460
+//! cargo run --release -p vtol-bus --example bus_ping -- --transport in_process
 //! taskset -c 0 cargo run ...            # both processes on one core (the child inherits it)
 //! ```
 //! `--role echo` runs only the echo side (the ping side spawns it by default for the
@@ -17,8 +17,9 @@
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use vtol_messages::bus::{mesh_endpoints, InProcessConfig, Iceoryx2Config, ZenohConfig};
-use vtol_messages::{connect, EffectorCommand, Session, Stamper, Topic, TransportConfig};
+use vtol_bus::{mesh_endpoints, InProcessConfig, Iceoryx2Config, ZenohConfig};
+use vtol_messages::{EffectorCommand, Session, Stamper, Topic};
+use vtol_bus::{connect, TransportConfig};
 
 const STOP_STEP: u64 = u64::MAX;
 

@@ -22,8 +22,8 @@ use hmac::{Hmac, Mac};
 use serde::{Deserialize, Serialize};
 use sha2::Sha256;
 
-use crate::topics::{publisher_id, Session};
-use crate::RejectReason;
+use vtol_messages::topics::{publisher_id, Session};
+use vtol_messages::RejectReason;
 
 /// Bytes of a tag (HMAC-SHA256 truncated).
 pub const TAG_LEN: usize = 16;
@@ -258,7 +258,7 @@ impl Verifier {
 /// `processes` are the session's processes; `pilot` and `monitor` (the launcher) and the
 /// [`OPERATOR`] may send `SimControl`; every process its own `Health`.
 pub fn session_plan(processes: &[&str]) -> BTreeMap<String, Vec<String>> {
-    use crate::topics as t;
+    use vtol_messages::topics as t;
     let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let mut plan = BTreeMap::new();
     plan.insert(t::PILOT_INPUT.into(), names(&["pilot"]));
@@ -360,7 +360,7 @@ pub fn issue_session_credentials(session: &Session, out: &Path, processes: &[&st
 /// The suffix of `topic` within `session` (`vtol/<session>/<suffix>`).
 pub fn topic_suffix<'a>(session: &Session, topic: &'a str) -> &'a str {
     topic
-        .strip_prefix(crate::topics::ROOT)
+        .strip_prefix(vtol_messages::topics::ROOT)
         .and_then(|t| t.strip_prefix('/'))
         .and_then(|t| t.strip_prefix(session.name()))
         .and_then(|t| t.strip_prefix('/'))
@@ -390,7 +390,7 @@ mod tests {
         let actuators = Credentials::load(&dir.join("actuators.json")).unwrap();
         let fcs = Credentials::load(&dir.join("fcs.json")).unwrap();
         let operator = Credentials::load(&op).unwrap();
-        let commands = node.verifier(crate::topics::EFFECTOR_COMMAND);
+        let commands = node.verifier(vtol_messages::topics::EFFECTOR_COMMAND);
         let bytes = b"some cdr";
         let id = publisher_id;
         assert_eq!(commands.check(id("actuators"), bytes, Some(&actuators.signer().tag(bytes))), Ok(()));
@@ -399,7 +399,7 @@ mod tests {
         assert_eq!(commands.check(id("fcs"), bytes, Some(&fcs.signer().tag(bytes))), Err(RejectReason::Unauthorized));
         assert_eq!(commands.check(id("actuators"), bytes, None), Err(RejectReason::Unauthenticated));
         assert_eq!(commands.check(id("actuators"), b"other", Some(&actuators.signer().tag(bytes))), Err(RejectReason::Unauthenticated));
-        let sim = node.verifier(crate::topics::SIM_CONTROL);
+        let sim = node.verifier(vtol_messages::topics::SIM_CONTROL);
         assert_eq!(sim.check(id(OPERATOR), bytes, Some(&operator.signer().tag(bytes))), Ok(()));
         assert_eq!(operator.keys.len(), 0, "the operator's file holds no other key");
         // Another session's keys do not verify.

@@ -3,10 +3,11 @@ mod common;
 use std::time::Duration;
 
 use common::*;
-use vtol_messages::bus::{
+use vtol_bus::{
     cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix, Iceoryx2Config,
 };
-use vtol_messages::{connect, topics, TransportConfig};
+use vtol_messages::topics;
+use vtol_bus::{connect, TransportConfig};
 
 fn cfg() -> TransportConfig {
     TransportConfig::Iceoryx2(Iceoryx2Config::default())
@@ -84,7 +85,7 @@ fn type_mismatch_on_one_topic_is_an_error() {
         let wrong: vtol_messages::Topic<vtol_messages::Loads> =
             vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
         let e = bus.publisher(&wrong).unwrap_err();
-        assert!(matches!(e, vtol_messages::PortError::TypeMismatch { .. }), "{e}");
+        assert!(matches!(e, vtol_bus::PortError::TypeMismatch { .. }), "{e}");
     }
     assert_clean(&s);
 }
