@@ -86,11 +86,11 @@ fn extreme(next: &mut dyn FnMut() -> u64) -> Value {
             let strings = [String::new(), "x".into(), "a/b".into(), "é".repeat(3), "y".repeat(100_000)];
             Value::from(strings[pick(strings.len(), next)].clone())
         }
-        6 => Value::from(next() % 2 == 0),
+        6 => Value::from(next().is_multiple_of(2)),
         _ => {
             // A float spread over every decade, either sign.
             let e = pick(640, next) as i32 - 320;
-            let sign = if next() % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if next().is_multiple_of(2) { 1.0 } else { -1.0 };
             Value::from(sign * 10f64.powi(e))
         }
     }

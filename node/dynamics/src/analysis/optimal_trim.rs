@@ -1014,7 +1014,7 @@ pub fn optimal_trim(
     // the same trim: all of them in hover).
     let mut prepared: Vec<(Vec<f64>, f64)> = Vec::new();
     for s in &starts {
-        let Some(mut z0) = local.space.from_result(s) else { continue };
+        let Some(mut z0) = local.space.coordinates_of(s) else { continue };
         if local.space.violation(&z0) > 1e-9 {
             continue;
         }
@@ -1136,7 +1136,7 @@ mod tests {
             let mut space = TrimSpace::new(&ac, &c, &env, &opts, 0.5).unwrap();
             let local_columns = (0..space.n).filter(|&k| space.is_local(k)).count();
             assert!(local_columns >= 17, "{speed} m/s: only {local_columns} local columns");
-            let z = space.from_result(&start).unwrap();
+            let z = space.coordinates_of(&start).unwrap();
             let terms = Terms::new(Criterion::Power, &start.rotors);
             let mut local = Local::new(&mut space, terms.clone());
             let (jl, gl) = local.derivatives(&z, f64::INFINITY, true).unwrap();

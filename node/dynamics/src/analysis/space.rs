@@ -362,7 +362,7 @@ impl<'a> TrimSpace<'a> {
     /// Coordinates of a trim result in this space (least squares on the controls); `None`
     /// when the result's effectors are not reachable by these controls (a trim of another
     /// strategy that this one cannot represent).
-    pub fn from_result(&self, r: &TrimResult) -> Option<Vec<f64>> {
+    pub fn coordinates_of(&self, r: &TrimResult) -> Option<Vec<f64>> {
         let n_eff = self.base.len();
         if r.effectors.len() != n_eff {
             return None;

@@ -275,7 +275,7 @@ impl BemtModel {
         let coarse_blocks = if n_a > 4 && n_a.is_multiple_of(4) {
             let step = n_a / 4;
             let mut coarse: Vec<Lane> = lanes[..n].iter().filter(|l| l.azimuth.is_multiple_of(step)).map(|l| Lane { chord_dr: l.chord_dr * step as f64, ..*l }).collect();
-            while coarse.len() % LANES != 0 {
+            while !coarse.len().is_multiple_of(LANES) {
                 coarse.push(Lane::padding(r_tip));
             }
             coarse.chunks_exact(LANES).map(|l| Block::new(l, half_blades, hub)).collect()
@@ -627,7 +627,7 @@ impl PreparedBemt {
             let ut = vx * spsi + vy * cp + rot * r;
             let mut up = v0 + r * (vs * spsi + vc * cp) - vz - r * (swx * spsi + wy * cp);
             if let Some((v, _, _)) = local.as_ref() {
-                up = up + f64x8::from(std::array::from_fn::<f64, LANES, _>(|k| v[i + k]));
+                up += f64x8::from(std::array::from_fn::<f64, LANES, _>(|k| v[i + k]));
             }
             let u2 = ut * ut + up * up;
             let u = u2.sqrt().max(tiny);
@@ -688,12 +688,12 @@ impl PreparedBemt {
             let dt = lift * ut - drag * up;
             let dft = -(lift * up + drag * ut);
             let dq = -(r * dft);
-            acc[0] = acc[0] + dt;
-            acc[1] = acc[1] + dq;
-            acc[2] = acc[2] + dft * spsi;
-            acc[3] = acc[3] + dft * cp;
-            acc[4] = acc[4] + r * dt * spsi;
-            acc[5] = acc[5] + r * dt * cp;
+            acc[0] += dt;
+            acc[1] += dq;
+            acc[2] += dft * spsi;
+            acc[3] += dft * cp;
+            acc[4] += r * dt * spsi;
+            acc[5] += r * dt * cp;
             if SLOPES {
                 // dT = ½ρ w U (F CL U_T − CD U_P) with α = θ − atan2(U_P, U_T):
                 // ∂α/∂U_P = −U_T/U², ∂U/∂U_P = U_P/U, ∂α/∂θ = 1 (Prandtl's F and the
@@ -701,15 +701,15 @@ impl PreparedBemt {
                 let inv_u2 = inv_u * inv_u;
                 let dt_dup = q * (sphi * (cl * f * ut - cd * up) * inv_u - (f * dcl * ut - dcd * up) * ut * inv_u2 - cd);
                 let dt_dth = q * (f * dcl * ut - dcd * up);
-                acc[6] = acc[6] + dt_dup;
-                acc[7] = acc[7] + dt_dth;
+                acc[6] += dt_dup;
+                acc[7] += dt_dth;
                 // dF_T = −½ρ w U (F CL U_P + CD U_T), differentiated the same way.
                 let dft_dup = -(q * (sphi * (cl * f * up + cd * ut) * inv_u + cl * f - (f * dcl * up + dcd * ut) * ut * inv_u2));
-                dacc[0] = dacc[0] - r * dft_dup;
-                dacc[1] = dacc[1] + dft_dup * spsi;
-                dacc[2] = dacc[2] + dft_dup * cp;
-                dacc[3] = dacc[3] + r * dt_dup * spsi;
-                dacc[4] = dacc[4] + r * dt_dup * cp;
+                dacc[0] -= r * dft_dup;
+                dacc[1] += dft_dup * spsi;
+                dacc[2] += dft_dup * cp;
+                dacc[3] += r * dt_dup * spsi;
+                dacc[4] += r * dt_dup * cp;
                 if let Some((_, _, s_out)) = local.as_mut() {
                     s_out[i..i + LANES].copy_from_slice(&dt_dup.to_array());
                 }
@@ -1306,7 +1306,9 @@ mod tests {
     /// roundings; the passes are summed in a different order (8 lanes).
     #[test]
     fn simd_pass_equals_the_plain_scalar_pass() {
-        let cases: [(usize, usize, &str, DVec3, DVec3, [f64; 3], f64, f64); 8] = [
+        // (elements, azimuths, group overrides, velocity, rates, inflow harmonics, collective, cyclic)
+        type Case = (usize, usize, &'static str, DVec3, DVec3, [f64; 3], f64, f64);
+        let cases: [Case; 8] = [
             // hover, no cyclic
             (8, 12, "", DVec3::ZERO, DVec3::ZERO, [0.0; 3], 0.05, 0.0),
             // edgewise with cyclic (the per-azimuth table), rates, Pitt–Peters harmonics
