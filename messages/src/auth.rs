@@ -13,6 +13,13 @@
 //! the keys of the publishers it may hear and, per topic, who may publish there. A process
 //! finds its file through [`CREDENTIALS_DIR_ENV`] (`<dir>/<process>.json`) or
 //! [`CREDENTIALS_ENV`] (the file itself); without either, the bus is open (tests, benchmarks).
+//!
+//! Replay ([`REPLAY`]) republishes recorded messages with their recorded headers, so their
+//! `publisher_id` names the recorded publisher, whose key the replay must not hold. Instead
+//! the session's consumers accept, on the topics of [`replayed_topics`], a message of an
+//! allowed publisher signed either with that publisher's key or with the session's replay
+//! key; never on the node's inputs (`effector/command`, `control/sim`), so that a replay
+//! cannot fly the aircraft of a live session.
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Read, Write};
@@ -41,6 +48,9 @@ pub const CREDENTIALS_FORMAT: u32 = 1;
 /// Name of the credential for tools outside the session (scripts, a Python client): it may
 /// send `SimControl` and nothing else.
 pub const OPERATOR: &str = "operator";
+/// Name of the credential of a replay process (`vtol replay`): its key stands in for the
+/// recorded publishers' on the [`replayed_topics`].
+pub const REPLAY: &str = "replay";
 
 type HmacSha256 = Hmac<Sha256>;
 
@@ -111,6 +121,10 @@ struct CredentialsFile {
     /// Who may publish on a topic not listed in `topics` (tests' and benchmarks' own topics).
     #[serde(default)]
     other_topics: Vec<String>,
+    /// Topic suffixes on which the key of [`REPLAY`] (in `keys`) stands in for the allowed
+    /// publishers' keys.
+    #[serde(default)]
+    replayed: Vec<String>,
 }
 
 /// One process's credentials: its signing key and what it accepts from whom.
@@ -122,6 +136,7 @@ pub struct Credentials {
     keys: HashMap<String, [u8; KEY_LEN]>,
     topics: BTreeMap<String, Vec<String>>,
     other_topics: Vec<String>,
+    replayed: Vec<String>,
 }
 
 impl std::fmt::Debug for Credentials {
@@ -159,6 +174,7 @@ impl Credentials {
             keys,
             topics: file.topics,
             other_topics: file.other_topics,
+            replayed: file.replayed,
         })
     }
 
@@ -200,14 +216,15 @@ impl Credentials {
     }
 
     /// The verifier of topic `suffix` (the part after `vtol/<session>/`): the allowed
-    /// publishers whose keys this process holds.
+    /// publishers whose keys this process holds, and the replay's key where it stands in.
     pub fn verifier(&self, suffix: &str) -> Verifier {
         let allowed = self.topics.get(suffix).unwrap_or(&self.other_topics);
         let keys = allowed
             .iter()
             .filter_map(|name| self.keys.get(name).map(|k| (publisher_id(name), keyed(k))))
             .collect();
-        Verifier { keys }
+        let replay = self.replayed.iter().any(|t| t == suffix).then(|| self.keys.get(REPLAY).map(keyed)).flatten();
+        Verifier { keys, replay }
     }
 }
 
@@ -236,6 +253,8 @@ impl Signer {
 #[derive(Clone)]
 pub struct Verifier {
     keys: HashMap<u64, HmacSha256>,
+    /// The replay's key, where it stands in for the publishers' ([`replayed_topics`]).
+    replay: Option<HmacSha256>,
 }
 
 impl Verifier {
@@ -247,10 +266,17 @@ impl Verifier {
         let Some(tag) = tag.filter(|t| t.len() == TAG_LEN) else {
             return Err(RejectReason::Unauthenticated);
         };
-        let mut mac = mac.clone();
-        mac.update(bytes);
         // Constant-time comparison (the `hmac` crate's `verify_truncated_left`).
-        mac.verify_truncated_left(tag).map_err(|_| RejectReason::Unauthenticated)
+        let verifies = |mac: &HmacSha256| {
+            let mut mac = mac.clone();
+            mac.update(bytes);
+            mac.verify_truncated_left(tag).is_ok()
+        };
+        if verifies(mac) || self.replay.as_ref().is_some_and(verifies) {
+            Ok(())
+        } else {
+            Err(RejectReason::Unauthenticated)
+        }
     }
 }
 
@@ -273,6 +299,14 @@ pub fn session_plan(processes: &[&str]) -> BTreeMap<String, Vec<String>> {
     plan.insert(t::SIM_CONTROL.into(), names(&["pilot", "monitor", OPERATOR]));
     plan.insert(t::SIM_CONTROL_ACK.into(), names(&["node", "actuators"]));
     plan
+}
+
+/// The topics a replay republishes for a session's consumers with its own key
+/// ([`REPLAY`]): every standard topic but the node's inputs, the effector commands and the
+/// SimControl requests, whose replay into a live session would drive its aircraft.
+pub fn replayed_topics() -> Vec<String> {
+    use crate::topics as t;
+    t::ALL.iter().map(|(suffix, _)| *suffix).filter(|s| ![t::EFFECTOR_COMMAND, t::SIM_CONTROL].contains(s)).map(String::from).collect()
 }
 
 /// A session's credentials as the launcher draws them: a random secret and one key per
@@ -301,12 +335,13 @@ impl SessionKeys {
     }
 
     /// Writes `<dir>/<name>.json` (mode 0600) for every process of `processes` (the
-    /// publishers of [`session_plan`] and the subscribers), and the [`OPERATOR`]'s, whose
-    /// file holds only its own key. Returns the operator's file.
+    /// publishers of [`session_plan`] and the subscribers), and the [`OPERATOR`]'s and the
+    /// [`REPLAY`]'s, whose files hold only their own key. Returns the operator's file.
     pub fn write_files(&self, dir: &Path, processes: &[&str]) -> Result<PathBuf, CredentialsError> {
         let plan = session_plan(processes);
         let mut publishers: Vec<&str> = processes.to_vec();
         publishers.extend(plan.values().flatten().map(String::as_str));
+        publishers.push(REPLAY);
         publishers.sort_unstable();
         publishers.dedup();
         let keys: BTreeMap<String, String> = publishers.iter().map(|p| (p.to_string(), hex(&self.key(p)))).collect();
@@ -326,7 +361,7 @@ impl SessionKeys {
             f.write_all(text.as_bytes()).map_err(io(&path))?;
             Ok(path)
         };
-        let file = |process: &str, keys: BTreeMap<String, String>, topics, other_topics| CredentialsFile {
+        let file = |process: &str, keys: BTreeMap<String, String>, topics, other_topics, replayed| CredentialsFile {
             format: CREDENTIALS_FORMAT,
             session: self.session.clone(),
             process: process.to_string(),
@@ -334,12 +369,14 @@ impl SessionKeys {
             keys,
             topics,
             other_topics,
+            replayed,
         };
         let members: Vec<String> = processes.iter().map(|s| s.to_string()).collect();
         for p in processes {
-            write(p, file(p, keys.clone(), plan.clone(), members.clone()))?;
+            write(p, file(p, keys.clone(), plan.clone(), members.clone(), replayed_topics()))?;
         }
-        write(OPERATOR, file(OPERATOR, BTreeMap::new(), BTreeMap::new(), Vec::new()))
+        write(REPLAY, file(REPLAY, BTreeMap::new(), BTreeMap::new(), Vec::new(), Vec::new()))?;
+        write(OPERATOR, file(OPERATOR, BTreeMap::new(), BTreeMap::new(), Vec::new(), Vec::new()))
     }
 }
 
@@ -402,6 +439,16 @@ mod tests {
         let sim = node.verifier(crate::topics::SIM_CONTROL);
         assert_eq!(sim.check(id(OPERATOR), bytes, Some(&operator.signer().tag(bytes))), Ok(()));
         assert_eq!(operator.keys.len(), 0, "the operator's file holds no other key");
+        // The replay's key stands in for the recorded publisher on a replayed topic, not on
+        // the node's inputs, and not for a publisher the topic does not allow.
+        let replay = Credentials::load(&dir.join("replay.json")).unwrap();
+        assert_eq!(replay.keys.len(), 0, "the replay's file holds no other key");
+        let states = fcs.verifier(crate::topics::AIRCRAFT_STATE);
+        assert_eq!(states.check(id("node"), bytes, Some(&replay.signer().tag(bytes))), Ok(()));
+        assert_eq!(states.check(id("fcs"), bytes, Some(&replay.signer().tag(bytes))), Err(RejectReason::Unauthorized));
+        assert_eq!(states.check(id("node"), bytes, Some(&operator.signer().tag(bytes))), Err(RejectReason::Unauthenticated));
+        assert_eq!(commands.check(id("actuators"), bytes, Some(&replay.signer().tag(bytes))), Err(RejectReason::Unauthenticated));
+        assert_eq!(sim.check(id(OPERATOR), bytes, Some(&replay.signer().tag(bytes))), Err(RejectReason::Unauthenticated));
         // Another session's keys do not verify.
         let other = SessionKeys::generate(&session).unwrap();
         assert_ne!(other.key("node"), keys.key("node"));

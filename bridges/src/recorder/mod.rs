@@ -45,6 +45,8 @@
 pub mod counts;
 pub mod file;
 pub mod foxglove;
+pub mod reader;
+pub mod replay;
 pub mod writer;
 
 use std::any::Any;

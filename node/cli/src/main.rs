@@ -14,7 +14,6 @@ mod linearize;
 mod optimal;
 mod node;
 mod plot;
-mod recorded;
 mod recording;
 mod replay;
 mod resim;
@@ -64,9 +63,9 @@ enum Command {
     Bridge(bridge::Args),
     /// MCAP recordings of sessions: `info FILE` (channels, counts, durations, metadata), `repair FILE` (rewrite a truncated one complete).
     Recording(recording::Args),
-    /// Re-simulate a recording: recorded commands into the engine, state stream compared (bit for bit in lockstep).
+    /// Re-simulate a recording: bit-for-bit verification (exit 1 on divergence), or a what-if with --set.
     Resim(resim::Args),
-    /// Republish a recording on the bus: original timing at a speed factor, or as fast as subscribers take it.
+    /// Republish a recording on the bus: paced by wall-clock or simulated time, or as fast as subscribers take it.
     Replay(replay::Args),
     /// Fit the 13-parameter analytic airfoil to a polar file (parameters, residuals, PNG).
     FitAirfoil(fit_airfoil::Args),

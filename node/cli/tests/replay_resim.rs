@@ -188,34 +188,71 @@ fn resim_of_a_lockstep_recording_is_bit_identical_and_a_perturbed_aircraft_diver
     assert_eq!(v["fields"].as_array().unwrap().len(), 14);
     assert!(v["fields"].as_array().unwrap().iter().all(|f| f["max_abs"] == 0.0));
 
-    // 1 % heavier: diverges; named step and field; non-zero exit.
-    let bad = vtol(&["resim", file, "--set", "mass.mass_kg=1.1716"]);
+    // Verification with a perturbed aircraft file (no --set): it does not reproduce, names
+    // the step and field, and exits non-zero.
+    let heavier = dir.join("heavier.toml");
+    let text_ac = std::fs::read_to_string(repo_root().join("aircraft/quadrotor.toml")).unwrap();
+    assert!(text_ac.contains("mass_kg = 1.16\n"));
+    std::fs::write(&heavier, text_ac.replacen("mass_kg = 1.16\n", "mass_kg = 1.1716\n", 1)).unwrap();
+    let bad = vtol(&["resim", file, "--aircraft", heavier.to_str().unwrap()]);
     let out = text(&bad);
     println!("{out}");
-    assert!(!bad.status.success(), "a perturbed aircraft must not reproduce: {out}");
+    assert_eq!(bad.status.code(), Some(1), "a perturbed aircraft must not reproduce: {out}");
     assert!(out.contains("does not reproduce: first divergence at step "), "{out}");
     assert!(out.contains("the aircraft differs from the recorded one"), "{out}");
-    // The heavier aircraft is trimmed again, but flown with the recorded (lighter) commands:
-    // it sinks from the first step.
+    assert!(out.contains("verdict: DOES NOT REPRODUCE"), "{out}");
+
+    // A tolerance accepts a deviation below it.
+    let tol = vtol(&["resim", file, "--aircraft", heavier.to_str().unwrap(), "--tolerance", "1e3"]);
+    assert!(tol.status.success(), "{}", text(&tol));
+}
+
+#[test]
+fn resim_what_if_reports_how_the_runs_differ_and_exits_0() {
+    let dir = temp_dir("whatif");
+    let rec = record(&dir, "rs-resim-whatif");
+    let file = rec.to_str().unwrap();
+
+    // 1 % heavier: trimmed again, but flown with the recorded (lighter) commands, it sinks
+    // from the first step. A what-if: exit 0, the divergence reported.
+    let w = vtol(&["resim", file, "--set", "mass.mass_kg=1.1716"]);
+    let out = text(&w);
+    println!("{out}");
+    assert!(w.status.success(), "a what-if exits 0: {out}");
+    assert!(out.contains("what-if: --set mass.mass_kg=1.1716 against the baseline re-simulation, which reproduces the recording bit for bit"), "{out}");
+    assert!(out.contains("first divergence: step "), "{out}");
+    assert!(out.contains("verdict: what-if reported"), "{out}");
     let j = vtol(&["resim", file, "--set", "mass.mass_kg=1.1716", "--json"]);
+    assert!(j.status.success());
     let v: serde_json::Value = serde_json::from_slice(&j.stdout).expect("json");
+    assert_eq!(v["mode"], "what-if");
+    assert_eq!(v["baseline_reproduces"], true);
+    assert_eq!(v["bit_identical"], false);
     let first = v["first_difference"]["step"].as_u64().expect("a first difference");
     assert!(first <= 1, "the first step already differs: {first}");
-    assert!(v["fields"].as_array().unwrap().iter().any(|f| f["field"] == "position_ned" && f["max_abs"].as_f64().unwrap() > 0.0));
+    assert_eq!(v["final_step"].as_u64(), Some(STEPS), "compared to the end");
+    let field = |name: &str| v["fields"].as_array().unwrap().iter().find(|f| f["field"] == name).cloned().unwrap();
+    let pos = field("position_ned");
+    assert!(pos["max_abs"].as_f64().unwrap() > 0.0 && pos["final_abs"].as_f64().unwrap() > 0.0, "{pos}");
+    assert_eq!(field("wind_ned")["max_abs"], 0.0, "the wind is the recorded one in both runs");
 
     // A perturbed yaw inertia: the rotor step's yaw moment accelerates it differently.
     let j = vtol(&["resim", file, "--set", "mass.inertia_kg_m2.izz=0.008", "--json"]);
-    assert!(!j.status.success());
+    assert!(j.status.success());
     let v: serde_json::Value = serde_json::from_slice(&j.stdout).expect("json");
-    assert_eq!(v["pass"], false);
     let first = v["first_difference"]["step"].as_u64().expect("a first difference");
     println!("inertia perturbation: first difference at step {first} in {}", v["first_difference"]["field"]);
-    let yaw = v["fields"].as_array().unwrap().iter().find(|f| f["field"] == "angular_acceleration_body").unwrap();
-    assert!(yaw["max_abs"].as_f64().unwrap() > 0.0);
+    assert!(field_max(&v, "angular_acceleration_body") > 0.0);
 
-    // A tolerance accepts a deviation below it.
-    let tol = vtol(&["resim", file, "--set", "mass.inertia_kg_m2.izz=0.008", "--tolerance", "1e3"]);
-    assert!(tol.status.success(), "{}", text(&tol));
+    // Setting the recorded value is no change: the runs are bit-identical.
+    let same = vtol(&["resim", file, "--set", "mass.mass_kg=1.16"]);
+    let out = text(&same);
+    assert!(same.status.success(), "{out}");
+    assert!(out.contains("first divergence: none, the runs are bit-identical"), "{out}");
+}
+
+fn field_max(v: &serde_json::Value, name: &str) -> f64 {
+    v["fields"].as_array().unwrap().iter().find(|f| f["field"] == name).and_then(|f| f["max_abs"].as_f64()).unwrap()
 }
 
 // ---- replay ---------------------------------------------------------------------------
@@ -237,9 +274,15 @@ fn synth_expected() -> Vec<(&'static str, Vec<u64>)> {
 /// A recording as a realtime 1 kHz session leaves it: AircraftState every 1 ms of log time,
 /// Loads every 10 ms (+0.2 ms), Health every 100 ms (+0.5 ms).
 fn synth_recording(dir: &Path) -> PathBuf {
+    synth_recording_at(dir, 1)
+}
+
+/// The same, with the log times `compress` times closer than the simulated times (a lockstep
+/// session whose loop ran `compress` times faster than real time).
+fn synth_recording_at(dir: &Path, compress: u64) -> PathBuf {
     use vtol_bridges::recorder::{RecordingWriter, WriterOptions, SESSION_METADATA};
     use vtol_messages::{Loads, Message, MessageKind};
-    let path = dir.join("synthetic.mcap");
+    let path = dir.join(format!("synthetic-{compress}.mcap"));
     let mut w = RecordingWriter::create(&path, &WriterOptions::default()).unwrap();
     w.metadata(SESSION_METADATA, [("session_name".to_string(), SYNTH_SESSION.to_string())].into()).unwrap();
     let root = format!("vtol/{SYNTH_SESSION}");
@@ -252,7 +295,7 @@ fn synth_recording(dir: &Path) -> PathBuf {
     let mut sh = Stamper::new(session.id(), publisher_id("node"), 7, 0);
     let t0: u64 = 1_700_000_000_000_000_000;
     for k in 0..SYNTH_STATES {
-        let t = t0 + k * 1_000_000;
+        let t = t0 + k * 1_000_000 / compress;
         let mut s = AircraftState::default();
         s.quaternion = [1.0, 0.0, 0.0, 0.0];
         s.position_ned = [k as f64 * 1e-3, 0.0, -50.0];
@@ -262,12 +305,12 @@ fn synth_recording(dir: &Path) -> PathBuf {
             let mut l = Loads::default();
             l.total_power = k as f64;
             sl.stamp(&mut l, k, k as f64 * 1e-3);
-            w.write(loads_ch, (k / 10) as u32, t + 200_000, k * 1_000_000, &l.encode_cdr()).unwrap();
+            w.write(loads_ch, (k / 10) as u32, t + 200_000 / compress, k * 1_000_000, &l.encode_cdr()).unwrap();
         }
         if k % 100 == 0 {
             let mut h = Health::default();
             sh.stamp(&mut h, k, k as f64 * 1e-3);
-            w.write(health_ch, (k / 100) as u32, t + 500_000, k * 1_000_000, &h.encode_cdr()).unwrap();
+            w.write(health_ch, (k / 100) as u32, t + 500_000 / compress, k * 1_000_000, &h.encode_cdr()).unwrap();
         }
     }
     w.finish().unwrap();
@@ -455,6 +498,40 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
     assert_eq!(dropped, 0);
     let seqs: Vec<u64> = got.iter().map(|g| { assert_eq!(g.0, "aircraft/state"); g.1 }).collect();
     assert_eq!(seqs, (1000..SYNTH_STATES).collect::<Vec<_>>());
+}
+
+/// A lockstep recording whose loop ran 5x faster than real time: paced by wall-clock time it
+/// replays in a fifth of its simulated span, paced by simulated time in its simulated span.
+/// The spans are the replay's schedule (computed from the file, not measured). The replay
+/// runs on the in-process bus, where no other process can subscribe: it says that it waits
+/// for subscribers, then that there are none, and replays anyway.
+#[test]
+fn replay_paced_by_simulated_time_and_telling_the_wait_for_subscribers() {
+    let dir = temp_dir("replay-pace");
+    let rec = synth_recording_at(&dir, 5);
+    let replay = |pace: &str| {
+        let out = vtol(&[
+            "replay", rec.to_str().unwrap(), "--session-name", "rs-replay-pace", "--transport", "inprocess",
+            "--pace", pace, "--speed", "4", "--wait-subscribers-s", "1.5", "--json",
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        (report, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (sim, stderr) = replay("sim");
+    println!("{stderr}");
+    assert!(stderr.contains("vtol replay: waiting for subscribers on "), "{stderr}");
+    assert!(stderr.contains("aircraft/state"), "{stderr}");
+    assert!(stderr.contains("; replaying anyway"), "{stderr}");
+    assert_eq!(sim["pace"], "sim");
+    let total: usize = synth_expected().iter().map(|(_, s)| s.len()).sum();
+    assert_eq!(sim["published"].as_u64(), Some(total as u64));
+    // The last state is of step 1999: 1.999 s simulated, at 4x.
+    let span = |r: &serde_json::Value| r["scheduled_s"].as_f64().unwrap();
+    assert!((span(&sim) - 1.999 / 4.0).abs() < 1e-9, "{}", span(&sim));
+    let (wall, _) = replay("wall");
+    assert_eq!(wall["pace"], "wall");
+    assert!((span(&wall) - 1.999 / 5.0 / 4.0).abs() < 1e-6, "{}", span(&wall));
 }
 
 /// The reference recordings of `recordings/` (recordings/README.md says how each is made):

@@ -5,9 +5,11 @@
 //! it with the step at which it took effect.
 
 use vtol_dynamics::limits::{self, OutOfRange};
-use vtol_messages::{Pacing as WirePacing, SimCommand, SimControl};
+use vtol_dynamics::model::Effector;
+use vtol_dynamics::trim::FlightCondition;
+use vtol_messages::{Pacing as WirePacing, RejectReason, SimCommand, SimControl};
 
-use crate::engine::EffectorHealth;
+use crate::engine::{EffectorHealth, Engine, Initial};
 use crate::pacing::Pacing;
 
 /// The physical and practical limits of a `SimControl`'s values, the same as those of the
@@ -49,6 +51,100 @@ pub enum Action {
     Failure(usize, EffectorHealth, Option<f64>),
     /// Steady wind, NED, m/s.
     Wind([f64; 3]),
+}
+
+/// The action a valid `SimControl` asks for, or why the node refuses it: its limits
+/// ([`check_limits`]), its codes, and a failure's effector index and value against the
+/// aircraft's `effectors`. The node and the re-simulation ([`crate::resim`]) both read
+/// requests through it, so they cannot disagree on what a request means.
+pub fn action_of(c: &SimControl, effectors: &[Effector]) -> Result<Action, RejectReason> {
+    check_limits(c).map_err(|_| RejectReason::OutOfLimits)?;
+    Ok(match c.command().ok_or(RejectReason::InvalidCode)? {
+        SimCommand::Reset => {
+            let mut fc = FlightCondition::level(c.airspeed);
+            fc.climb_angle_rad = c.flight_path_angle;
+            fc.altitude_m = c.altitude;
+            Action::Reset { condition: fc, heading_rad: c.heading }
+        }
+        SimCommand::Pause => Action::Pause,
+        SimCommand::Resume => Action::Resume,
+        SimCommand::SingleStep => Action::SingleStep(c.step_count.min(u32::MAX as u64) as u32),
+        SimCommand::SetPacing => Action::SetPacing(from_wire(WirePacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?)),
+        SimCommand::InjectFailure | SimCommand::ClearFailure => {
+            let i = c.effector_index as usize;
+            let Some(e) = effectors.get(i) else {
+                return Err(RejectReason::CountAboveCapacity);
+            };
+            if c.command() == Some(SimCommand::ClearFailure) {
+                Action::Failure(i, EffectorHealth::Healthy, None)
+            } else {
+                let h = match u8::try_from(c.failure).ok().and_then(vtol_messages::EffectorHealth::from_code) {
+                    Some(vtol_messages::EffectorHealth::Failed) => EffectorHealth::Failed,
+                    Some(vtol_messages::EffectorHealth::Stuck) => EffectorHealth::Stuck,
+                    _ => return Err(RejectReason::InvalidCode),
+                };
+                if c.failure_value < e.min || c.failure_value > e.max {
+                    return Err(RejectReason::OutOfLimits);
+                }
+                Action::Failure(i, h, Some(c.failure_value))
+            }
+        }
+        SimCommand::SetWind => Action::Wind(c.wind_ned),
+        SimCommand::Acknowledge => return Err(RejectReason::InvalidCode),
+    })
+}
+
+fn from_wire(p: WirePacing) -> Pacing {
+    match p {
+        WirePacing::Realtime => Pacing::Realtime,
+        WirePacing::Lockstep => Pacing::Lockstep,
+        WirePacing::Free => Pacing::Free,
+    }
+}
+
+/// What an action did to the physics ([`apply_to_engine`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Applied {
+    /// Nothing: the action only changes the run state (pause, pacing).
+    RunState,
+    /// The wind changed.
+    Wind,
+    /// An effector's health changed (the node then publishes `EffectorStatus`).
+    Failure,
+    /// The engine was re-trimmed and restarted (the node then re-trims its command gate and
+    /// re-publishes the `TrimPoint` and the state of this step).
+    Reset {
+        /// The condition trimmed at.
+        condition: FlightCondition,
+        /// Heading turned to after the trim, rad.
+        heading_rad: f64,
+    },
+}
+
+/// Applies the physical part of an action to the engine, as the node does at a step
+/// boundary; the node adds its I/O after it, the re-simulation nothing.
+pub fn apply_to_engine(engine: &mut Engine, a: &Action) -> Result<Applied, RejectReason> {
+    Ok(match a {
+        Action::Wind(w) => {
+            engine.env.wind_ned = (*w).into();
+            engine.refresh();
+            Applied::Wind
+        }
+        Action::Failure(i, h, v) => {
+            engine.set_health(*i, *h, *v).map_err(|_| RejectReason::CountAboveCapacity)?;
+            Applied::Failure
+        }
+        Action::Reset { condition, heading_rad } => {
+            if engine.reset(&Initial::Trim(*condition)).is_err() {
+                return Err(RejectReason::InvalidValue);
+            }
+            if *heading_rad != 0.0 {
+                engine.rotate_heading(*heading_rad);
+            }
+            Applied::Reset { condition: *condition, heading_rad: *heading_rad }
+        }
+        Action::Pause | Action::Resume | Action::SingleStep(_) | Action::SetPacing(_) => Applied::RunState,
+    })
 }
 
 /// A queued request.

@@ -71,6 +71,18 @@ pub enum Failsafe {
     Trim,
 }
 
+impl Failsafe {
+    /// The command this failsafe applies, given the last valid command (`held`), the idle
+    /// values and the trim point's: the gate's choice, and the re-simulation's.
+    pub fn values<'a>(self, held: &'a [f64], idle: &'a [f64], trim: &'a [f64]) -> &'a [f64] {
+        match self {
+            Failsafe::Hold => held,
+            Failsafe::Idle => idle,
+            Failsafe::Trim => trim,
+        }
+    }
+}
+
 impl std::str::FromStr for Failsafe {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -229,11 +241,7 @@ impl CommandGate {
             if !self.in_failsafe && now.saturating_sub(t) > self.timeout {
                 self.in_failsafe = true;
                 self.failsafe_entries += 1;
-                self.failsafe_values = match self.failsafe {
-                    Failsafe::Hold => self.held.clone(),
-                    Failsafe::Idle => self.idle.clone(),
-                    Failsafe::Trim => self.trim.clone(),
-                };
+                self.failsafe_values = self.failsafe.values(&self.held, &self.idle, &self.trim).to_vec();
             }
         }
         self.in_failsafe

@@ -5,8 +5,9 @@
 //! `lockstep` or `free` pacing, applying the effector commands it receives and publishing
 //! `AircraftState`, `Loads` and `Health`. The decisions are pure and unit-tested apart from
 //! the I/O: [`pacing`] (deadlines, catch-up and skips), [`gate`] (validation, command
-//! holding, failsafe), [`control`] (SimControl scheduling), [`engine`] (physics); [`node`]
-//! is the loop around them and the only module that touches the bus.
+//! holding, failsafe), [`control`] (SimControl scheduling and actions), [`engine`]
+//! (physics); [`node`] is the loop around them and the only module that touches the bus;
+//! [`resim`] runs the same parts over a recorded session instead of the bus.
 //!
 //! # The protocol, as a client sees it
 //! - At start the node publishes `TrimPoint` (step 0) and the `AircraftState` of step 0,
@@ -47,6 +48,7 @@ pub mod engine;
 pub mod gate;
 pub mod node;
 pub mod pacing;
+pub mod resim;
 pub mod summary;
 pub mod supervisor;
 

@@ -23,7 +23,7 @@ use vtol_messages::{
 };
 
 use crate::config::{Actuators, NodeConfig};
-use crate::control::{check_limits, Action, ControlQueue, Request, RunState};
+use crate::control::{action_of, apply_to_engine, Action, Applied, ControlQueue, Request, RunState};
 use crate::engine::{idle_values, load_aircraft, EffectorHealth, Engine, Initial};
 use crate::gate::{CommandGate, Expect, Failsafe, Offer, RejectCounts};
 use crate::pacing::{LatenessHistogram, Pacing, RealtimePacer, Tick};
@@ -45,14 +45,6 @@ pub fn wire_pacing(p: Pacing) -> WirePacing {
         Pacing::Realtime => WirePacing::Realtime,
         Pacing::Lockstep => WirePacing::Lockstep,
         Pacing::Free => WirePacing::Free,
-    }
-}
-
-fn from_wire_pacing(p: WirePacing) -> Pacing {
-    match p {
-        WirePacing::Realtime => Pacing::Realtime,
-        WirePacing::Lockstep => Pacing::Lockstep,
-        WirePacing::Free => Pacing::Free,
     }
 }
 
@@ -602,44 +594,7 @@ impl Node {
     }
 
     fn control_action(&self, c: &SimControl) -> Result<Action, RejectReason> {
-        check_limits(c).map_err(|_| RejectReason::OutOfLimits)?;
-        let n = self.engine.ac.n_effectors();
-        Ok(match c.command().ok_or(RejectReason::InvalidCode)? {
-            SimCommand::Reset => {
-                let mut fc = FlightCondition::level(c.airspeed);
-                fc.climb_angle_rad = c.flight_path_angle;
-                fc.altitude_m = c.altitude;
-                Action::Reset { condition: fc, heading_rad: c.heading }
-            }
-            SimCommand::Pause => Action::Pause,
-            SimCommand::Resume => Action::Resume,
-            SimCommand::SingleStep => Action::SingleStep(c.step_count.min(u32::MAX as u64) as u32),
-            SimCommand::SetPacing => {
-                Action::SetPacing(from_wire_pacing(WirePacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?))
-            }
-            SimCommand::InjectFailure | SimCommand::ClearFailure => {
-                let i = c.effector_index as usize;
-                if i >= n {
-                    return Err(RejectReason::CountAboveCapacity);
-                }
-                if c.command() == Some(SimCommand::ClearFailure) {
-                    Action::Failure(i, EffectorHealth::Healthy, None)
-                } else {
-                    let h = match u8::try_from(c.failure).ok().and_then(vtol_messages::EffectorHealth::from_code) {
-                        Some(vtol_messages::EffectorHealth::Failed) => EffectorHealth::Failed,
-                        Some(vtol_messages::EffectorHealth::Stuck) => EffectorHealth::Stuck,
-                        _ => return Err(RejectReason::InvalidCode),
-                    };
-                    let e = &self.engine.ac.effectors[i];
-                    if c.failure_value < e.min || c.failure_value > e.max {
-                        return Err(RejectReason::OutOfLimits);
-                    }
-                    Action::Failure(i, h, Some(c.failure_value))
-                }
-            }
-            SimCommand::SetWind => Action::Wind(c.wind_ned),
-            SimCommand::Acknowledge => return Err(RejectReason::InvalidCode),
-        })
+        action_of(c, &self.engine.ac.effectors)
     }
 
     /// Applies the requests due at the current step boundary.
@@ -684,29 +639,15 @@ impl Node {
             }
             return Ok(());
         }
-        match a {
-            Action::Wind(w) => {
-                self.engine.env.wind_ned = (*w).into();
-                self.engine.refresh();
-            }
-            Action::Failure(i, h, v) => {
-                self.engine.set_health(*i, *h, *v).map_err(|_| RejectReason::CountAboveCapacity)?;
-                self.publish_status().map_err(|_| RejectReason::InvalidValue)?;
-            }
-            Action::Reset { condition, heading_rad } => {
-                let initial = Initial::Trim(*condition);
-                if self.engine.reset(&initial).is_err() {
-                    return Err(RejectReason::InvalidValue);
-                }
-                if *heading_rad != 0.0 {
-                    self.engine.rotate_heading(*heading_rad);
-                }
+        match apply_to_engine(&mut self.engine, a)? {
+            Applied::Failure => self.publish_status().map_err(|_| RejectReason::InvalidValue)?,
+            Applied::Reset { condition, heading_rad } => {
                 self.gate.retrim(self.engine.trim_point.effectors.clone(), now);
-                self.initial = initial;
-                self.publish_trim(TrimReason::Reset, src, *heading_rad).map_err(|_| RejectReason::InvalidValue)?;
+                self.initial = Initial::Trim(condition);
+                self.publish_trim(TrimReason::Reset, src, heading_rad).map_err(|_| RejectReason::InvalidValue)?;
                 self.publish_state().map_err(|_| RejectReason::InvalidValue)?;
             }
-            _ => {}
+            Applied::Wind | Applied::RunState => {}
         }
         Ok(())
     }

@@ -1,16 +1,24 @@
-//! A recording loaded for `vtol replay` and `vtol resim`: the bus channels (topic, message
-//! kind from the channel metadata `vtol.kind`), every message of them in file order (= log
-//! time order: the recorder makes log times strictly increasing), and the metadata records.
-//! Read with the recorder's linear scan (`vtol_bridges::recorder::file::scan`), so a
-//! truncated file (a killed recorder) is usable up to its last complete chunk.
+//! A recording loaded for replay ([`super::replay`]) and re-simulation (`vtol_node::resim`,
+//! through the `vtol` command): the bus channels (topic, message kind from the channel
+//! metadata `vtol.kind`), every message of them in file order (= log time order: the
+//! recorder makes log times strictly increasing), and the metadata records. Read with the
+//! recorder's linear scan ([`super::file::scan`]), so a truncated file (a killed recorder)
+//! is usable up to its last complete chunk.
+//!
+//! It lives beside the writer because it reads what the writer writes (channel metadata,
+//! metadata names), and here, in `vtol-bridges`, because both of its callers can reach it:
+//! the replay (a bus tool, in this crate) and the `vtol` command, which hands the decoded
+//! messages to `vtol-node`'s re-simulation (DESIGN.md's dependency rule: the runtime does
+//! not depend on the bridges, so it takes decoded messages, not files).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, Result};
-use vtol_bridges::recorder::file::{self, Item};
-use vtol_bridges::recorder::writer::KIND_KEY;
 use vtol_messages::{topics, MessageKind};
+
+use super::file::{self, Item};
+use super::writer::KIND_KEY;
+use crate::BridgeError;
 
 /// One bus channel of the file.
 #[derive(Clone, Debug)]
@@ -30,6 +38,8 @@ pub struct Recorded {
     pub channel: u16,
     /// MCAP log time (receive wall-clock time, ns since the Unix epoch).
     pub log_time: u64,
+    /// MCAP publish time (simulation time of the message's step, ns).
+    pub publish_time: u64,
     /// CDR payload.
     pub data: Vec<u8>,
 }
@@ -63,7 +73,7 @@ fn suffix_of(topic: &str) -> String {
 
 impl Recording {
     /// Reads `path`.
-    pub fn load(path: &Path) -> Result<Recording> {
+    pub fn load(path: &Path) -> Result<Recording, BridgeError> {
         let buf = file::read_file(path)?;
         let mut r = Recording::default();
         let end = file::scan(&buf, &mut |item| {
@@ -76,7 +86,12 @@ impl Recording {
                 }
                 Item::Message { header, data } => {
                     if r.channels.contains_key(&header.channel_id) {
-                        r.messages.push(Recorded { channel: header.channel_id, log_time: header.log_time, data: data.to_vec() });
+                        r.messages.push(Recorded {
+                            channel: header.channel_id,
+                            log_time: header.log_time,
+                            publish_time: header.publish_time,
+                            data: data.to_vec(),
+                        });
                     }
                 }
                 Item::Metadata(m) => {
@@ -86,7 +101,7 @@ impl Recording {
             }
             Ok(())
         })
-        .with_context(|| format!("reading {}", path.display()))?;
+        .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
         r.truncated = end.stopped_by;
         Ok(r)
     }
@@ -99,7 +114,7 @@ impl Recording {
 
     /// A value of the `session` metadata record.
     pub fn session_meta(&self, key: &str) -> Option<&str> {
-        self.metadata.get(vtol_bridges::recorder::SESSION_METADATA).and_then(|m| m.get(key)).map(String::as_str)
+        self.metadata.get(super::SESSION_METADATA).and_then(|m| m.get(key)).map(String::as_str)
     }
 }
 
