@@ -179,7 +179,7 @@ impl<M: Message> Input<M> {
 
 /// What this process published, by (topic, process name): every [`Output`] adds its count
 /// when it is dropped (so, at the end of a bridge's run, everything it published). A bridge
-/// process prints it at exit ([`crate::launch::published_line`]) so that the launcher, and a
+/// reports it in its result ([`crate::launch::run_bridge`]) so that the launcher, and a
 /// test, can compare a recording with what was published.
 static PUBLISHED: Mutex<BTreeMap<(String, String), u64>> = Mutex::new(BTreeMap::new());
 

@@ -1,13 +1,18 @@
-//! How a bridge process is started: `vtol bridge NAME --session-file FILE ...` (or the
-//! `vtol-bridge` binary). The launcher (`vtol run`) passes the session name, the transport
-//! endpoints and the pacing it decided; the bridge reads everything else from the file.
+//! How a bridge process is started: `vtol bridge NAME --plan FILE` (or the `vtol-bridge`
+//! binary). The launcher (`vtol run`) writes the plan ([`ProcessPlan`]: the session file, and
+//! the session name, transport endpoints and pacing it decided); the bridge reads everything
+//! else from the session file, and writes its [`ProcessResult`] where the plan says. By hand,
+//! `--session-file FILE` and the flags below do the same without a plan.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use vtol_messages::bus::{self, TransportConfig};
 
-use crate::session::{PacingName, Session, TransportName};
+use vtol_messages::launcher::{ProcessPlan, ProcessResult};
+use vtol_messages::{Pacing, TransportKind};
+
+use crate::session::Session;
 use crate::{BridgeContext, BridgeError};
 
 /// The bridges, in the order the launcher gives them zenoh ports (after the node).
@@ -16,67 +21,55 @@ pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
 /// Flags of a bridge process.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BridgeArgs {
+    /// The plan the launcher wrote for this process (instead of the flags below).
+    #[arg(long, conflicts_with_all = ["session_file", "session_name", "transport", "listen", "connect", "pacing", "recording_path"])]
+    pub plan: Option<PathBuf>,
     /// The session file.
-    #[arg(long)]
-    pub session_file: PathBuf,
+    #[arg(long, required_unless_present = "plan")]
+    pub session_file: Option<PathBuf>,
     /// This process's name (default: the bridge's name).
     #[arg(long)]
     pub process: Option<String>,
     /// Session name instead of the file's (sessions side by side never cross-talk).
     #[arg(long)]
     pub session_name: Option<String>,
-    /// Transport instead of the file's: iceoryx2, zenoh or inprocess.
-    #[arg(long)]
-    pub transport: Option<String>,
+    /// Transport instead of the file's.
+    #[arg(long, value_enum)]
+    pub transport: Option<TransportKind>,
     /// zenoh: endpoint to listen on (repeatable).
     #[arg(long)]
     pub listen: Vec<String>,
     /// zenoh: endpoint to connect to (repeatable).
     #[arg(long)]
     pub connect: Vec<String>,
-    /// Pacing instead of the file's: lockstep, realtime or free.
-    #[arg(long)]
-    pub pacing: Option<String>,
+    /// Pacing instead of the file's.
+    #[arg(long, value_enum)]
+    pub pacing: Option<Pacing>,
     /// The recorder's MCAP file instead of the file's `[recording] path`.
     #[arg(long)]
     pub recording_path: Option<PathBuf>,
 }
 
-/// Parses a transport name.
-pub fn transport_name(s: &str) -> Result<TransportName, String> {
-    match s {
-        "iceoryx2" => Ok(TransportName::Iceoryx2),
-        "zenoh" => Ok(TransportName::Zenoh),
-        "inprocess" | "in_process" | "in-process" => Ok(TransportName::InProcess),
-        other => Err(format!("unknown transport `{other}` (iceoryx2, zenoh or inprocess)")),
-    }
-}
-
-/// Parses a pacing name.
-pub fn pacing_name(s: &str) -> Result<PacingName, String> {
-    match s {
-        "lockstep" => Ok(PacingName::Lockstep),
-        "realtime" => Ok(PacingName::Realtime),
-        "free" => Ok(PacingName::Free),
-        other => Err(format!("unknown pacing `{other}` (lockstep, realtime or free)")),
-    }
+/// Parses a transport name (`replay`'s `--transport`).
+pub fn transport_name(s: &str) -> Result<TransportKind, String> {
+    s.parse()
 }
 
 /// The bus configuration of one process of `session`.
 pub fn transport_config(session: &Session, listen: &[String], connect: &[String]) -> TransportConfig {
     let t = &session.file.transport;
     match t.kind {
-        TransportName::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
+        TransportKind::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
             queue_depth: t.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH),
             ..Default::default()
         }),
-        TransportName::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
+        TransportKind::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
             listen: listen.to_vec(),
             connect: connect.to_vec(),
             config_file: t.zenoh_config.clone(),
             queue_depth: t.queue_depth.unwrap_or(1024),
         }),
-        TransportName::InProcess => {
+        TransportKind::InProcess => {
             TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) })
         }
     }
@@ -112,44 +105,88 @@ pub fn context(session: &Session, process: &str, listen: &[String], connect: &[S
         process: process.to_string(),
         aircraft_path: session.file.aircraft.clone(),
         aircraft_set: session.file.set.clone(),
-        pacing: session.file.pacing.wire(),
+        pacing: session.file.pacing,
         dt_s: session.file.dt_s,
     })
 }
 
 impl BridgeArgs {
-    /// The session file with this process's overrides applied, and the bridge's context.
-    pub fn load(&self, bridge: &str) -> Result<(Session, BridgeContext), BridgeError> {
-        let mut session = Session::load(&self.session_file)?;
-        let flag = |why: String| BridgeError::File { path: "command line".into(), line: 0, why };
-        if let Some(n) = &self.session_name {
-            session.file.name = n.clone();
-        }
-        if let Some(t) = &self.transport {
-            session.file.transport.kind = transport_name(t).map_err(flag)?;
-        }
-        if let Some(p) = &self.pacing {
-            session.file.pacing = pacing_name(p).map_err(flag)?;
-        }
-        if let Some(p) = &self.recording_path {
-            session.file.recording.path = Some(p.clone());
-        }
+    /// These flags, or the plan they name.
+    pub fn plan(&self, bridge: &str) -> Result<ProcessPlan, BridgeError> {
         let process = self.process.clone().unwrap_or_else(|| bridge.to_string());
-        let ctx = context(&session, &process, &self.listen, &self.connect)?;
-        Ok((session, ctx))
+        if let Some(path) = &self.plan {
+            let plan = ProcessPlan::read(path).map_err(|e| BridgeError::File { path: path.display().to_string(), line: 0, why: e.to_string() })?;
+            return Ok(ProcessPlan { process, ..plan });
+        }
+        let path = self.session_file.clone().unwrap_or_default();
+        let session = Session::load(&path)?;
+        Ok(ProcessPlan {
+            process,
+            session_file: path,
+            session: self.session_name.clone().unwrap_or(session.file.name),
+            transport: self.transport.unwrap_or(session.file.transport.kind),
+            pacing: self.pacing.unwrap_or(session.file.pacing),
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+            recording_path: self.recording_path.clone(),
+            result: None,
+        })
     }
 }
 
-/// Runs bridge `bridge` ("pilot", "fcs", "allocation" or "actuators") until `stop` is set;
-/// returns its one-paragraph report.
-pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &AtomicBool) -> Result<String, BridgeError> {
+/// The session file with the plan's decisions applied, and the bridge's context.
+pub fn load(plan: &ProcessPlan) -> Result<(Session, BridgeContext), BridgeError> {
+    let mut session = Session::load(&plan.session_file)?;
+    session.file.name.clone_from(&plan.session);
+    session.file.transport.kind = plan.transport;
+    session.file.pacing = plan.pacing;
+    if let Some(p) = &plan.recording_path {
+        session.file.recording.path = Some(p.clone());
+    }
+    let ctx = context(&session, &plan.process, &plan.listen, &plan.connect)?;
+    Ok((session, ctx))
+}
+
+/// Runs bridge `bridge` as a process: its plan (or flags), its run until a signal, its
+/// result written where the plan says (its error too). Returns its report.
+pub fn run_process(bridge: &str, args: &BridgeArgs) -> Result<String, BridgeError> {
+    let plan = args.plan(bridge)?;
+    let outcome = signal_flag().and_then(|stop| {
+        let (session, ctx) = load(&plan)?;
+        run_bridge(bridge, &session, &ctx, &stop)
+    });
+    if let Some(path) = &plan.result {
+        let r = match &outcome {
+            Ok(r) => r.clone(),
+            Err(e) => ProcessResult {
+                process: plan.process.clone(),
+                report: e.to_string(),
+                published: crate::io::published_by(&plan.process),
+                ..Default::default()
+            },
+        };
+        if let Err(e) = r.write(path) {
+            eprintln!("{bridge}: cannot write its result: {e}");
+        }
+    }
+    outcome.map(|r| r.report)
+}
+
+/// Runs bridge `bridge` ("pilot", "fcs", "allocation", "actuators" or "recorder") until
+/// `stop` is set; returns its result (its report, what it published).
+pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &AtomicBool) -> Result<ProcessResult, BridgeError> {
     let file = &session.file;
-    Ok(match bridge {
+    let mut incomplete = Vec::new();
+    let report = match bridge {
         "pilot" => crate::pilot::run(ctx, file, stop)?.to_string(),
         "fcs" => crate::fcs::run(ctx, file, stop)?.to_string(),
         "allocation" => crate::allocation::run(ctx, file, stop)?.to_string(),
         "actuators" => crate::actuators::run(ctx, file, stop)?.to_string(),
-        "recorder" => crate::recorder::run(ctx, session, stop)?.to_string(),
+        "recorder" => {
+            let r = crate::recorder::run(ctx, session, stop)?;
+            incomplete.clone_from(&r.incomplete);
+            r.to_string()
+        }
         other => {
             return Err(BridgeError::File {
                 path: "command line".into(),
@@ -157,19 +194,9 @@ pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &A
                 why: format!("unknown bridge `{other}` ({})", BRIDGES.join(", ")),
             })
         }
-    })
+    };
+    Ok(ProcessResult { process: ctx.process.clone(), ok: true, report, published: crate::io::published_by(&ctx.process), node: None, incomplete })
 }
-
-/// The line a bridge process prints at exit: `published {"<topic>":<count>,...}`, the
-/// messages `process` published per topic (JSON after the first space; `vtol run` reads it
-/// from the log into `summary.json`).
-pub fn published_line(process: &str) -> String {
-    let counts = crate::io::published_by(process);
-    format!("{PUBLISHED_PREFIX}{}", serde_json::to_string(&counts).unwrap_or_default())
-}
-
-/// How [`published_line`] starts.
-pub const PUBLISHED_PREFIX: &str = "published ";
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death
 /// ([`vtol_messages::launcher::stop_flag`]).

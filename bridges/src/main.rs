@@ -1,10 +1,10 @@
-//! `vtol-bridge NAME --session-file FILE`: one bridge of an ESSENCE session as a process
+//! `vtol-bridge NAME --plan FILE` (or `--session-file FILE`): one bridge of an ESSENCE session as a process
 //! (the same as `vtol bridge NAME`).
 
 use std::process::ExitCode;
 
 use clap::Parser;
-use vtol_bridges::launch::{published_line, run_bridge, signal_flag, BridgeArgs};
+use vtol_bridges::launch::{run_process, BridgeArgs};
 
 /// Runs one bridge (pilot, fcs, allocation or actuators) of a session.
 #[derive(Parser, Debug)]
@@ -18,14 +18,9 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = signal_flag().and_then(|stop| {
-        let (session, ctx) = cli.args.load(&cli.bridge)?;
-        run_bridge(&cli.bridge, &session, &ctx, &stop)
-    });
-    match result {
+    match run_process(&cli.bridge, &cli.args) {
         Ok(report) => {
             println!("{report}");
-            println!("{}", published_line(&cli.bridge));
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -31,46 +31,13 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use vtol_dynamics::limits;
-use vtol_messages::Pacing;
+use vtol_messages::{Failsafe, Pacing, TransportKind};
 
 use crate::actuators::ActuatorOptions;
 use crate::allocation::AllocationOptions;
 use crate::fcs::FcsOptions;
 use crate::pilot::PilotOptions;
 use crate::BridgeError;
-
-/// Pacing as written in a session file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PacingName {
-    /// Step k+1 only once every input of step k arrived: deterministic.
-    #[default]
-    Lockstep,
-    /// Absolute wall-clock deadlines.
-    Realtime,
-    /// As fast as possible with the latest inputs.
-    Free,
-}
-
-impl PacingName {
-    /// The wire pacing.
-    pub fn wire(self) -> Pacing {
-        match self {
-            PacingName::Lockstep => Pacing::Lockstep,
-            PacingName::Realtime => Pacing::Realtime,
-            PacingName::Free => Pacing::Free,
-        }
-    }
-
-    /// The name (`vtol node --pacing`).
-    pub fn name(self) -> &'static str {
-        match self {
-            PacingName::Lockstep => "lockstep",
-            PacingName::Realtime => "realtime",
-            PacingName::Free => "free",
-        }
-    }
-}
 
 /// The flight condition the node trims at and the session starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -90,36 +57,15 @@ impl Default for InitialFlight {
     }
 }
 
-/// Transport kind as written in a session file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TransportName {
-    /// Shared memory.
-    #[default]
-    Iceoryx2,
-    /// zenoh over loopback TCP.
-    Zenoh,
-    /// Every process a thread of one process.
-    InProcess,
-}
-
-impl TransportName {
-    /// The name (`vtol node --transport`).
-    pub fn name(self) -> &'static str {
-        match self {
-            TransportName::Iceoryx2 => "iceoryx2",
-            TransportName::Zenoh => "zenoh",
-            TransportName::InProcess => "inprocess",
-        }
-    }
-}
+/// The transport, as `replay` and `resim` name it.
+pub use vtol_messages::TransportKind as TransportName;
 
 /// `[transport]`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SessionTransport {
     /// Which transport.
-    pub kind: TransportName,
+    pub kind: TransportKind,
     /// zenoh: process i of the session listens on `tcp/127.0.0.1:(base_port + i)` and
     /// connects to all the others (a full mesh).
     pub base_port: u16,
@@ -136,13 +82,14 @@ pub struct SessionTransport {
 
 impl Default for SessionTransport {
     fn default() -> Self {
-        SessionTransport { kind: TransportName::Iceoryx2, base_port: 7600, queue_depth: None, host: None, zenoh_config: None }
+        SessionTransport { kind: TransportKind::Iceoryx2, base_port: 7600, queue_depth: None, host: None, zenoh_config: None }
     }
 }
 
 /// Where the processes run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
+#[value(rename_all = "snake_case")]
 pub enum Placement {
     /// Every loop process pinned to `core`: a lockstep ring is about four times faster
     /// with every hop on one core here (DESIGN.md "Transports": a wake-up across cores
@@ -167,8 +114,8 @@ pub struct CpuPlacement {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeOptions {
-    /// Failsafe when commands stop: hold, idle or trim.
-    pub failsafe: String,
+    /// Failsafe when commands stop.
+    pub failsafe: Failsafe,
     /// Valid commands older than this start the failsafe, s.
     pub command_timeout_s: f64,
     /// Publish AircraftState every n-th step.
@@ -179,7 +126,7 @@ pub struct NodeOptions {
 
 impl Default for NodeOptions {
     fn default() -> Self {
-        NodeOptions { failsafe: "trim".into(), command_timeout_s: 0.5, state_every: 1, loads_every: 10 }
+        NodeOptions { failsafe: Failsafe::Trim, command_timeout_s: 0.5, state_every: 1, loads_every: 10 }
     }
 }
 
@@ -293,8 +240,8 @@ pub struct SessionFile {
     #[serde(default = "default_dt")]
     pub dt_s: f64,
     /// Pacing.
-    #[serde(default)]
-    pub pacing: PacingName,
+    #[serde(default = "lockstep")]
+    pub pacing: Pacing,
     /// Realtime pacing: wall-clock speed factor (2 = twice as fast as real time).
     #[serde(default = "one")]
     pub realtime_factor: f64,
@@ -341,7 +288,7 @@ impl SessionFile {
     /// machine (BENCHMARKS.md, Recorder), and the depth is a property of the topic every
     /// process shares.
     pub fn apply_recording_defaults(&mut self) {
-        if self.recording.enabled && self.transport.kind == TransportName::Iceoryx2 && self.transport.queue_depth.is_none() {
+        if self.recording.enabled && self.transport.kind == TransportKind::Iceoryx2 && self.transport.queue_depth.is_none() {
             self.transport.queue_depth = Some(RECORDED_QUEUE_DEPTH);
         }
     }
@@ -349,6 +296,10 @@ impl SessionFile {
 
 fn default_dt() -> f64 {
     1e-3
+}
+
+fn lockstep() -> Pacing {
+    Pacing::Lockstep
 }
 
 fn one() -> f64 {
@@ -466,16 +417,13 @@ impl Session {
         if let Some(d) = file.transport.queue_depth {
             depth("transport", d)?;
         }
-        if file.transport.kind == TransportName::Zenoh {
+        if file.transport.kind == TransportKind::Zenoh {
             let port = file.transport.base_port;
             check_base_port(port).map_err(|why| err("transport", "base_port", why))?;
         }
         check_hosts(&file).map_err(|(table, key, why)| err(&table, key, why))?;
         range("recording", "flush_s", &limits::TIMEOUT_S, file.recording.flush_s)?;
         depth("recording", file.recording.queue_depth)?;
-        if !["hold", "idle", "trim"].contains(&file.node.failsafe.as_str()) {
-            return Err(err("node", "failsafe", format!("unknown failsafe `{}` (hold, idle or trim)", file.node.failsafe)));
-        }
         range("node", "command_timeout_s", &limits::TIMEOUT_S, file.node.command_timeout_s)?;
         if file.node.state_every == 0 {
             return Err(err("node", "state_every", "must be at least 1".into()));
@@ -550,7 +498,7 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
         let ip: std::net::IpAddr = host
             .parse()
             .map_err(|_| (table.clone(), "host", format!("{host:?} is not an IP address (e.g. \"10.0.0.2\")")))?;
-        if file.transport.kind != TransportName::Zenoh {
+        if file.transport.kind != TransportKind::Zenoh {
             return Err((table, "host", format!("only a zenoh session has hosts (transport.kind is {})", file.transport.kind.name())));
         }
         if !ip.is_loopback() && file.transport.zenoh_config.is_none() {
@@ -580,7 +528,7 @@ mod tests {
         let s = Session::parse(MINIMAL, Path::new("/x/sessions/s.toml")).unwrap();
         assert_eq!(s.file.dt_s, 1e-3);
         assert_eq!(s.steps(), 2000);
-        assert_eq!(s.file.pacing, PacingName::Lockstep);
+        assert_eq!(s.file.pacing, Pacing::Lockstep);
         assert_eq!(s.file.cpu.placement, Placement::OneCore);
         assert_eq!(s.file.aircraft, Path::new("/x/sessions/a.toml"));
         assert_eq!(s.file.pilot.script.as_deref(), Some(Path::new("/x/sessions/p.toml")));

@@ -47,6 +47,7 @@ pub mod digest;
 pub mod files;
 pub mod header;
 pub mod launcher;
+pub mod modes;
 mod message;
 pub mod schema;
 pub mod topics;
@@ -66,6 +67,7 @@ pub use message::{Message, MessageKind, RejectReason};
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
+pub use modes::Failsafe;
 
 /// Version of the message contract, in every header. Bump on any layout or meaning change.
 pub const FORMAT_VERSION: u32 = 1;

@@ -26,11 +26,11 @@ pub const MAX_REJECT_REASONS: usize = 16;
 pub const PILOT_AUX_CHANNELS: usize = 8;
 
 macro_rules! code_enum {
-    ($(#[doc = $doc:literal])* $name:ident : $repr:ty { $( $(#[doc = $vdoc:literal])* $v:ident = $c:literal, )* }) => {
-        $(#[doc = $doc])*
+    ($(#[$meta:meta])* $name:ident : $repr:ty { $( $(#[$vmeta:meta])* $v:ident = $c:literal, )* }) => {
+        $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
         #[repr($repr)]
-        pub enum $name { $( $(#[doc = $vdoc])* $v = $c, )* }
+        pub enum $name { $( $(#[$vmeta])* $v = $c, )* }
         impl $name {
             /// Every variant, in code order.
             pub const ALL: &'static [$name] = &[$($name::$v),*];
@@ -83,7 +83,11 @@ code_enum! {
 }
 
 code_enum! {
-    /// Pacing modes (DESIGN.md "Pacing").
+    /// Pacing modes (DESIGN.md "Pacing"): the one definition, for the wire (its code), files
+    /// (serde, lowercase) and flags (clap); [`crate::modes`] has its names.
+    #[derive(serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+    #[serde(rename_all = "lowercase")]
+    #[value(rename_all = "lowercase")]
     Pacing: u32 {
         /// Absolute wall-clock deadlines.
         Realtime = 0,

@@ -81,14 +81,19 @@ impl TransportConfig {
     }
 }
 
-/// The transport of a bus (for logs, reports and benchmarks; code must not branch on it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// The transport of a bus: the one definition, for session and node files (serde:
+/// `iceoryx2`, `zenoh`, `in_process`) and flags (clap: `inprocess`); both spellings, and
+/// `in-process`, are accepted everywhere ([`crate::modes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
 pub enum TransportKind {
-    /// iceoryx2.
+    /// iceoryx2: local, zero-copy shared memory.
     Iceoryx2,
-    /// zenoh.
+    /// zenoh over TCP (across processes and machines).
     Zenoh,
-    /// In-process channels.
+    /// Every process a thread of one process (crossbeam channels).
+    #[serde(alias = "inprocess", alias = "in-process")]
+    #[value(name = "inprocess", alias = "in_process", alias = "in-process")]
     InProcess,
 }
 

@@ -1,8 +1,8 @@
-//! `vtol bridge NAME --session-file FILE ...`: one bridge of an ESSENCE session in this
-//! process (what `vtol run` starts; the same as the `vtol-bridge` binary).
+//! `vtol bridge NAME --plan FILE`: one bridge of an ESSENCE session in this process (what
+//! `vtol run` starts; the same as the `vtol-bridge` binary).
 
 use anyhow::{anyhow, Result};
-use vtol_bridges::launch::{published_line, run_bridge, signal_flag, BridgeArgs};
+use vtol_bridges::launch::{run_process, BridgeArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -13,10 +13,7 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> Result<()> {
-    let stop = signal_flag()?;
-    let (session, ctx) = a.args.load(&a.bridge)?;
-    let report = run_bridge(&a.bridge, &session, &ctx, &stop).map_err(|e| anyhow!("{} bridge: {e}", a.bridge))?;
+    let report = run_process(&a.bridge, &a.args).map_err(|e| anyhow!("{} bridge: {e}", a.bridge))?;
     println!("{report}");
-    println!("{}", published_line(&a.bridge));
     Ok(())
 }

@@ -13,10 +13,13 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::launch::{self, BRIDGES};
+use vtol_messages::launcher::ProcessPlan;
 use vtol_bridges::laws::{Axis, CommandScaling};
 use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
-use vtol_bridges::session::{Placement, Session, TransportName};
+use vtol_bridges::session::{check_base_port, Placement, Session};
 use vtol_messages::bus::mesh_endpoints_on;
+use vtol_messages::launcher::ProcessResult;
+use vtol_messages::{Pacing, TransportKind};
 use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
 
 use crate::plot::{panel_plot, Panel, Series};
@@ -28,21 +31,21 @@ pub struct Args {
     /// Session name instead of the file's (topics vtol/<name>/; sessions side by side).
     #[arg(long)]
     pub session_name: Option<String>,
-    /// Transport instead of the file's: iceoryx2, zenoh or inprocess.
-    #[arg(long)]
-    pub transport: Option<String>,
+    /// Transport instead of the file's.
+    #[arg(long, value_enum)]
+    pub transport: Option<TransportKind>,
     /// zenoh: first loopback port of the session's full mesh instead of the file's.
-    #[arg(long)]
+    #[arg(long, value_parser = base_port)]
     pub base_port: Option<u16>,
-    /// Pacing instead of the file's: lockstep, realtime or free.
-    #[arg(long)]
-    pub pacing: Option<String>,
+    /// Pacing instead of the file's.
+    #[arg(long, value_enum)]
+    pub pacing: Option<Pacing>,
     /// Simulated duration instead of the file's, s.
     #[arg(long)]
     pub duration_s: Option<f64>,
-    /// CPU placement instead of the file's: one_core or unpinned.
-    #[arg(long)]
-    pub cpu: Option<String>,
+    /// CPU placement instead of the file's.
+    #[arg(long, value_enum)]
+    pub cpu: Option<Placement>,
     /// Where logs, summary.json and the PNG go (default runs/<session name>).
     #[arg(long)]
     pub output_dir: Option<PathBuf>,
@@ -108,6 +111,12 @@ pub struct RunSummary {
     pub launcher_peak_rss_kb: Option<u64>,
 }
 
+/// `--base-port`: a port whose whole mesh fits, as the file's `[transport] base_port`.
+fn base_port(s: &str) -> Result<u16, String> {
+    let port: u16 = s.parse().map_err(|e| format!("{e}"))?;
+    check_base_port(port).map(|()| port)
+}
+
 /// This process's peak resident set, kB (Linux `/proc/self/status`).
 fn peak_rss_kb() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -120,14 +129,14 @@ fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
         vtol_messages::Session::new(n).map_err(|e| anyhow!("--session-name: {e}"))?;
         f.name = n.clone();
     }
-    if let Some(t) = &a.transport {
-        f.transport.kind = launch::transport_name(t).map_err(|e| anyhow!("--transport: {e}"))?;
+    if let Some(t) = a.transport {
+        f.transport.kind = t;
     }
     if let Some(p) = a.base_port {
         f.transport.base_port = p;
     }
-    if let Some(p) = &a.pacing {
-        f.pacing = launch::pacing_name(p).map_err(|e| anyhow!("--pacing: {e}"))?;
+    if let Some(p) = a.pacing {
+        f.pacing = p;
     }
     if let Some(d) = a.duration_s {
         if !(d.is_finite() && d > 0.0) {
@@ -135,12 +144,8 @@ fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
         }
         f.duration_s = d;
     }
-    if let Some(c) = &a.cpu {
-        f.cpu.placement = match c.as_str() {
-            "one_core" => Placement::OneCore,
-            "unpinned" => Placement::Unpinned,
-            other => bail!("--cpu: unknown placement `{other}` (one_core or unpinned)"),
-        };
+    if let Some(c) = a.cpu {
+        f.cpu.placement = c;
     }
     if let Some(path) = &a.record {
         f.recording.enabled = true;
@@ -160,69 +165,78 @@ fn enabled(session: &Session) -> Vec<&'static str> {
     names
 }
 
-/// `--name=value`, one argument: a value that starts with `-` (a descent, `-1`) is not
-/// taken for a flag.
-fn flag(name: &str, value: impl std::fmt::Display) -> String {
-    format!("--{name}={value}")
+/// The node's configuration in `session`: its plan, written for a process, handed over as
+/// it is to a thread.
+fn node_config(session: &Session, listen: &[String], connect: &[String]) -> vtol_node::NodeConfig {
+    let f = &session.file;
+    let mut c = vtol_node::NodeConfig {
+        aircraft: f.aircraft.clone(),
+        set: f.set.clone(),
+        session: f.name.clone(),
+        name: "node".into(),
+        pacing: f.pacing,
+        dt_s: f.dt_s,
+        realtime_factor: f.realtime_factor,
+        actuators: vtol_node::config::Actuators::External,
+        steps: session.steps(),
+        failsafe: f.node.failsafe,
+        command_timeout_s: f.node.command_timeout_s,
+        state_every: f.node.state_every,
+        loads_every: f.node.loads_every,
+        ..Default::default()
+    };
+    c.initial.airspeed_m_s = f.initial.airspeed_m_s;
+    c.initial.climb_rate_m_s = f.initial.climb_rate_m_s;
+    c.initial.altitude_m = f.initial.altitude_m;
+    c.bus = vtol_node::config::BusConfig {
+        transport: f.transport.kind,
+        listen: listen.to_vec(),
+        connect: connect.to_vec(),
+        zenoh_config: f.transport.zenoh_config.clone(),
+        queue_depth: f.transport.queue_depth,
+    };
+    c
 }
 
-fn node_args(session: &Session, listen: &[String], connect: &[String]) -> Vec<String> {
+/// The plan of bridge `name` in `session`.
+fn bridge_plan(session: &Session, name: &str, listen: &[String], connect: &[String], out: &Path) -> ProcessPlan {
     let f = &session.file;
-    let mut a: Vec<String> = vec![
-        "node".into(),
-        flag("aircraft", f.aircraft.display()),
-        flag("session", &f.name),
-        flag("name", "node"),
-        flag("transport", f.transport.kind.name()),
-        flag("pacing", f.pacing.name()),
-        flag("dt", f.dt_s),
-        flag("realtime-factor", f.realtime_factor),
-        flag("actuators", "external"),
-        flag("airspeed", f.initial.airspeed_m_s),
-        flag("climb-rate", f.initial.climb_rate_m_s),
-        flag("altitude", f.initial.altitude_m),
-        flag("steps", session.steps()),
-        flag("failsafe", &f.node.failsafe),
-        flag("timeout", f.node.command_timeout_s),
-        flag("state-every", f.node.state_every),
-        flag("loads-every", f.node.loads_every),
-    ];
-    if let Some(q) = f.transport.queue_depth {
-        a.push(flag("queue-depth", q));
+    ProcessPlan {
+        process: name.to_string(),
+        session_file: std::path::absolute(&session.path).unwrap_or_else(|_| session.path.clone()),
+        session: f.name.clone(),
+        transport: f.transport.kind,
+        pacing: f.pacing,
+        listen: listen.to_vec(),
+        connect: connect.to_vec(),
+        recording_path: (name == "recorder").then(|| recording_path(session, out)),
+        result: Some(result_path(out, name)),
     }
-    a.extend(f.set.iter().map(|s| flag("set", s)));
-    a.extend(listen.iter().map(|l| flag("listen", l)));
-    a.extend(connect.iter().map(|c| flag("connect", c)));
-    if let Some(z) = &f.transport.zenoh_config {
-        a.push(flag("zenoh-config", z.display()));
-    }
-    a
 }
 
-fn bridge_args(session: &Session, name: &str, listen: &[String], connect: &[String], out: &Path) -> Vec<String> {
-    let f = &session.file;
-    let mut a: Vec<String> = vec![
-        "bridge".into(),
-        name.into(),
-        "--session-file".into(),
-        session.path.display().to_string(),
-        "--session-name".into(),
-        f.name.clone(),
-        "--transport".into(),
-        f.transport.kind.name().into(),
-        "--pacing".into(),
-        f.pacing.name().into(),
-    ];
-    if name == "recorder" {
-        a.extend(["--recording-path".into(), recording_path(session, out).display().to_string()]);
+/// Where process `name` writes its result.
+fn result_path(out: &Path, name: &str) -> PathBuf {
+    out.join("results").join(format!("{name}.json"))
+}
+
+/// Writes the plan of process `name` into `<out>/plans` and returns the arguments of the
+/// `vtol` command that runs it.
+fn write_plan(session: &Session, name: &str, listen: &[String], connect: &[String], out: &Path) -> Result<Vec<String>> {
+    // Absolute paths: the plan file's directory is not the session file's.
+    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let out = &absolute(out);
+    let path = out.join("plans").join(format!("{name}.toml"));
+    if name == "node" {
+        let mut c = node_config(session, listen, connect);
+        c.aircraft = absolute(&c.aircraft);
+        c.bus.zenoh_config = c.bus.zenoh_config.as_deref().map(absolute);
+        c.result = Some(result_path(out, name));
+        c.write_file(&path)?;
+        Ok(vec!["node".into(), "--config".into(), path.display().to_string()])
+    } else {
+        bridge_plan(session, name, listen, connect, out).write(&path)?;
+        Ok(vec!["bridge".into(), name.into(), "--plan".into(), path.display().to_string()])
     }
-    for l in listen {
-        a.extend(["--listen".into(), l.clone()]);
-    }
-    for c in connect {
-        a.extend(["--connect".into(), c.clone()]);
-    }
-    a
 }
 
 /// The session's MCAP file: `[recording] path`, else `<output dir>/<session name>.mcap`.
@@ -232,7 +246,7 @@ fn recording_path(session: &Session, out: &Path) -> PathBuf {
 
 /// The zenoh endpoints of process `index` of `count` (the monitor is the last).
 fn endpoints(session: &Session, index: usize, count: usize) -> (Vec<String>, Vec<String>) {
-    if session.file.transport.kind == TransportName::Zenoh {
+    if session.file.transport.kind == TransportKind::Zenoh {
         // Each process on its own host's address (`[processes.NAME] host`), the monitor last.
         let mut hosts: Vec<String> = enabled(session).iter().map(|n| session.listen_host(n)).collect();
         hosts.push(session.listen_host("monitor"));
@@ -257,12 +271,12 @@ fn check_files(session: &Session) -> Result<()> {
 #[derive(Default)]
 struct Threads {
     stop: Arc<AtomicBool>,
-    handles: Vec<(String, std::thread::JoinHandle<Result<String>>)>,
+    handles: Vec<(String, std::thread::JoinHandle<Result<ProcessResult>>)>,
 }
 
 impl Threads {
     /// Sets the stop flag and joins every thread: (name, its report or error).
-    fn stop_and_join(self) -> Vec<(String, std::thread::Result<Result<String>>)> {
+    fn stop_and_join(self) -> Vec<(String, std::thread::Result<Result<ProcessResult>>)> {
         self.stop.store(true, Ordering::SeqCst);
         self.handles.into_iter().map(|(n, h)| (n, h.join())).collect()
     }
@@ -276,38 +290,19 @@ fn start_threads(threads: &mut Threads, session: &Session, names: &[&'static str
     for &name in names {
         let stop_flag = threads.stop.clone();
         let s = session.clone();
-        let node_cfg = if name == "node" {
-            let a = node_args(session, &[], &[]);
-            let mut argv = vec!["vtol-node".to_string()];
-            argv.extend(a.into_iter().skip(1));
-            Some(parse_node_config(&argv)?)
-        } else {
-            None
-        };
-        let h = std::thread::Builder::new().name(name.to_string()).spawn(move || -> Result<String> {
+        let node_cfg = (name == "node").then(|| node_config(session, &[], &[]));
+        let h = std::thread::Builder::new().name(name.to_string()).spawn(move || -> Result<ProcessResult> {
             if let Some(cfg) = node_cfg {
                 let summary = vtol_node::run_until(cfg, &stop_flag).map_err(|e| anyhow!("node: {e}"))?;
-                Ok(format!("{summary}\n{}", summary.to_json()))
+                Ok(summary.result(name))
             } else {
                 let ctx = launch::context(&s, name, &[], &[])?;
-                let report = launch::run_bridge(name, &s, &ctx, &stop_flag)?;
-                Ok(format!("{report}\n{}", launch::published_line(name)))
+                Ok(launch::run_bridge(name, &s, &ctx, &stop_flag)?)
             }
         })?;
         threads.handles.push((name.to_string(), h));
     }
     Ok(())
-}
-
-fn parse_node_config(argv: &[String]) -> Result<vtol_node::NodeConfig> {
-    use clap::Parser;
-    #[derive(clap::Parser)]
-    struct NodeCli {
-        #[command(flatten)]
-        node: vtol_node::cli::NodeArgs,
-    }
-    let cli = NodeCli::try_parse_from(argv).map_err(|e| anyhow!("node arguments: {e}"))?;
-    cli.node.to_config().map_err(|e| anyhow!("{e}"))
 }
 
 pub fn run(a: &Args) -> Result<()> {
@@ -320,7 +315,11 @@ pub fn run(a: &Args) -> Result<()> {
     // session under it would take this one's messages for its own.
     let shown = std::path::absolute(&out).unwrap_or_else(|_| out.clone());
     let _claim = vtol_messages::claim::claim(&f.name, "vtol run", &shown)?;
-    std::fs::create_dir_all(out.join("logs")).with_context(|| format!("cannot create {}", out.display()))?;
+    // A result left by an earlier run in the same directory is not this run's.
+    let _ = std::fs::remove_dir_all(out.join("results"));
+    for dir in ["logs", "plans", "results"] {
+        std::fs::create_dir_all(out.join(dir)).with_context(|| format!("cannot create {}", out.join(dir).display()))?;
+    }
     let names = enabled(&session);
     let count = names.len() + 1;
     // Every process signs what it publishes and hears only whom the session allows
@@ -402,7 +401,7 @@ pub fn run(a: &Args) -> Result<()> {
         .chain(std::iter::once(vec!["node"]))
         .filter(|p| !p.is_empty())
         .collect();
-    if f.transport.kind == TransportName::InProcess {
+    if f.transport.kind == TransportKind::InProcess {
         let mut t = Threads::default();
         for (i, phase) in phases.iter().enumerate() {
             if let Err(e) = start_threads(&mut t, &session, phase, &out) {
@@ -431,15 +430,9 @@ pub fn run(a: &Args) -> Result<()> {
             .map(|(i, &name)| {
                 let (l, c) = endpoints(&session, i, count);
                 let opts = session.process(name).unwrap_or_default();
-                let args = if name == "node" {
-                    let mut a = node_args(&session, &l, &c);
-                    a.push("--json".into());
-                    a
-                } else {
-                    bridge_args(&session, name, &l, &c, &out)
-                };
+                let args = write_plan(&session, name, &l, &c, &out)?;
                 let (program, args) = launch::command_line(&session, name, &exe, args);
-                ProcessSpec {
+                Ok(ProcessSpec {
                     name: name.to_string(),
                     program,
                     args,
@@ -448,9 +441,9 @@ pub fn run(a: &Args) -> Result<()> {
                     restart: opts.restart && name != "recorder",
                     max_restarts: f.supervision.max_restarts,
                     log: Some(out.join("logs").join(format!("{name}.log"))),
-                }
+                })
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let mut s = Supervisor::start(Vec::new())?;
         for (i, phase) in phases.iter().enumerate() {
             let (now, later): (Vec<ProcessSpec>, Vec<ProcessSpec>) =
@@ -479,23 +472,26 @@ pub fn run(a: &Args) -> Result<()> {
     let result = supervise(&session, a, &mut mon, sup.as_mut(), threads.as_ref(), &mut events_log, &mut reasons, &out);
     // Stop everything, whatever happened.
     let mut ended = Vec::new();
-    let mut exit_reports: BTreeMap<String, String> = BTreeMap::new();
+    let mut results: BTreeMap<String, ProcessResult> = BTreeMap::new();
     if let Some(s) = sup.as_mut() {
         // The recorder last, so that it has every message the others published.
         ended = s.stop_where(|n| n != "recorder", Duration::from_secs(3));
         ended.extend(s.stop_all(Duration::from_secs(5)));
         for name in &names {
-            if let Ok(log) = std::fs::read_to_string(out.join("logs").join(format!("{name}.log"))) {
-                exit_reports.insert(name.to_string(), log);
+            // A restarted process rewrites its result: it is its last run's.
+            match ProcessResult::read(&result_path(&out, name)) {
+                Ok(Some(r)) => drop(results.insert(name.to_string(), r)),
+                Ok(None) => {}
+                Err(e) => events_log.push(format!("{name}: unreadable result: {e}")),
             }
         }
     }
     if let Some(t) = threads {
         for (name, joined) in t.stop_and_join() {
             match joined {
-                Ok(Ok(report)) => {
-                    events_log.push(format!("{name}: {}", report.lines().next().unwrap_or_default()));
-                    exit_reports.insert(name, report);
+                Ok(Ok(r)) => {
+                    events_log.push(format!("{name}: {}", r.report.lines().next().unwrap_or_default()));
+                    results.insert(name, r);
                 }
                 Ok(Err(e)) => events_log.push(format!("{name} failed: {e:#}")),
                 Err(_) => events_log.push(format!("{name} panicked")),
@@ -505,15 +501,15 @@ pub fn run(a: &Args) -> Result<()> {
     for (name, how) in ended {
         events_log.push(format!("{name} stopped ({how})"));
     }
-    if f.transport.kind == TransportName::Iceoryx2 {
+    if f.transport.kind == TransportKind::Iceoryx2 {
         vtol_messages::bus::cleanup_dead_iceoryx2_nodes();
     }
     let ran = result?;
-    if let Some(why) = exit_reports.get("recorder").and_then(|t| t.lines().rev().find_map(|l| l.strip_prefix(vtol_bridges::recorder::INCOMPLETE_PREFIX))) {
-        reasons.push(format!("the recording is incomplete: {why}"));
+    if let Some(r) = results.get("recorder").filter(|r| r.ok && !r.incomplete.is_empty()) {
+        reasons.push(format!("the recording is incomplete: {}", r.incomplete.join("; ")));
     }
     let restarts = names.iter().map(|n| (n.to_string(), sup.as_ref().map_or(0, |s| s.restarts(n)))).collect();
-    let reports = ExitReports::parse(&exit_reports);
+    let reports = ExitReports::from_results(&results);
     // The node says whether it ran every step (`--steps`); without its report (killed), the
     // states the monitor received do.
     let end = session.steps() as f64 * f.dt_s;
@@ -542,32 +538,15 @@ struct ExitReports {
 }
 
 impl ExitReports {
-    /// From each process's output (its log, or its thread's report): the last
-    /// `published {..}` line of a bridge, the last JSON summary line of the node. A restarted
-    /// process appends to its log, so the last line is its last run's.
-    fn parse(outputs: &BTreeMap<String, String>) -> Self {
+    /// From each process's result (its file, or its thread's return value); a process that
+    /// failed or was killed reports nothing.
+    fn from_results(results: &BTreeMap<String, ProcessResult>) -> Self {
         let mut r = ExitReports::default();
-        for (name, text) in outputs {
-            if name == "node" {
-                let summary = text
-                    .lines()
-                    .rev()
-                    .filter(|l| l.starts_with('{'))
-                    .find_map(|l| serde_json::from_str::<serde_json::Value>(l).ok());
-                if let Some(v) = summary {
-                    r.node_state_digest = v["state_digest"].as_str().map(str::to_string);
-                    r.node_stop = v["stop"].as_str().zip(v["steps"].as_u64()).map(|(s, n)| (s.to_string(), n));
-                    if let Ok(p) = serde_json::from_value(v["published"].clone()) {
-                        r.published.insert(name.clone(), p);
-                    }
-                }
-            } else if let Some(p) = text
-                .lines()
-                .rev()
-                .find_map(|l| l.strip_prefix(launch::PUBLISHED_PREFIX))
-                .and_then(|j| serde_json::from_str(j).ok())
-            {
-                r.published.insert(name.clone(), p);
+        for (name, result) in results.iter().filter(|(_, r)| r.ok) {
+            r.published.insert(name.clone(), result.published.clone());
+            if let Some(end) = &result.node {
+                r.node_state_digest = Some(end.state_digest.clone());
+                r.node_stop = Some((end.stop.clone(), end.steps));
             }
         }
         r
@@ -623,10 +602,9 @@ fn supervise(
                         }
                         let log = out.join("logs").join(format!("{name}.log"));
                         // The human-readable end of the log (not the exit reports for summary.json).
-                        let readable = |l: &&str| !l.starts_with('{') && !l.starts_with(launch::PUBLISHED_PREFIX);
                         let tail = std::fs::read_to_string(&log)
                             .map(|t| {
-                                let last: Vec<&str> = t.lines().rev().filter(readable).take(3).collect();
+                                let last: Vec<&str> = t.lines().rev().take(3).collect();
                                 last.into_iter().rev().collect::<Vec<_>>().join(" | ")
                             })
                             .unwrap_or_default();
@@ -689,7 +667,7 @@ fn supervise(
     }
     let max_wall = if f.supervision.max_wall_s > 0.0 {
         f.supervision.max_wall_s
-    } else if f.pacing == vtol_bridges::session::PacingName::Realtime {
+    } else if f.pacing == Pacing::Realtime {
         10.0 * f.duration_s / f.realtime_factor + 30.0
     } else {
         600.0
@@ -701,7 +679,7 @@ fn supervise(
     // (no restart left) while the simulation stands still (the node waits for the whole loop
     // to start) could only end by the wall-clock limit, so the session stops at once instead.
     // (Once the loop runs, the node's failsafe flies on without the process.)
-    let lockstep = f.pacing == vtol_bridges::session::PacingName::Lockstep;
+    let lockstep = f.pacing == Pacing::Lockstep;
     let (mut last_sim, mut last_advance) = (mon.sim_time(), Instant::now());
     loop {
         mon.poll(Duration::from_millis(20))?;

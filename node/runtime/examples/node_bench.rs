@@ -124,7 +124,7 @@ fn start_node(kind: &str, session: &Session, args: &[&str]) -> Peer {
     let aircraft = repo().join("aircraft/quadrotor.toml");
     if kind == "inprocess" {
         let mut c = vtol_node::NodeConfig { aircraft, session: session.name().into(), ..Default::default() };
-        c.bus.transport = "inprocess".into();
+        c.bus.transport = vtol_messages::TransportKind::InProcess;
         let mut it = args.iter();
         while let Some(a) = it.next() {
             match *a {

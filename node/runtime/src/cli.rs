@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use vtol_dynamics::limits;
+use vtol_messages::{Failsafe, Pacing, TransportKind};
 
 use crate::config::NodeConfig;
 use crate::NodeError;
@@ -27,9 +28,9 @@ pub struct NodeArgs {
     /// Publisher name of this node.
     #[arg(long)]
     pub name: Option<String>,
-    /// Transport: iceoryx2, zenoh or inprocess.
-    #[arg(long)]
-    pub transport: Option<String>,
+    /// Transport.
+    #[arg(long, value_enum)]
+    pub transport: Option<TransportKind>,
     /// zenoh: endpoint to listen on (repeatable), e.g. tcp/127.0.0.1:7447.
     #[arg(long)]
     pub listen: Vec<String>,
@@ -39,9 +40,9 @@ pub struct NodeArgs {
     /// zenoh: JSON5 configuration file.
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
-    /// Pacing: realtime, lockstep or free.
-    #[arg(long)]
-    pub pacing: Option<String>,
+    /// Pacing.
+    #[arg(long, value_enum)]
+    pub pacing: Option<Pacing>,
     /// Fixed step, s (default 0.001).
     #[arg(long)]
     pub dt: Option<f64>,
@@ -69,9 +70,9 @@ pub struct NodeArgs {
     /// Command timeout before the failsafe, s.
     #[arg(long)]
     pub timeout: Option<f64>,
-    /// Failsafe: hold, idle or trim.
-    #[arg(long)]
-    pub failsafe: Option<String>,
+    /// Failsafe when commands stop.
+    #[arg(long, value_enum)]
+    pub failsafe: Option<Failsafe>,
     /// Realtime: most steps caught up after a stall before steps are skipped.
     #[arg(long)]
     pub max_catch_up: Option<u64>,
@@ -111,8 +112,8 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     if let Some(v) = &a.name {
         c.name = v.clone();
     }
-    if let Some(v) = &a.transport {
-        c.bus.transport = v.clone();
+    if let Some(v) = a.transport {
+        c.bus.transport = v;
     }
     if !a.listen.is_empty() {
         c.bus.listen = a.listen.clone();
@@ -123,11 +124,8 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     if let Some(v) = &a.zenoh_config {
         c.bus.zenoh_config = Some(v.clone());
     }
-    if let Some(v) = &a.pacing {
-        c.pacing = match v.parse() {
-            Ok(p) => p,
-            Err(e) => return Err(NodeError::Config(format!("--pacing: {e}"))),
-        };
+    if let Some(v) = a.pacing {
+        c.pacing = v;
     }
     if let Some(v) = &a.actuators {
         c.actuators = match v.parse() {
@@ -135,11 +133,8 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
             Err(e) => return Err(NodeError::Config(format!("--actuators: {e}"))),
         };
     }
-    if let Some(v) = &a.failsafe {
-        c.failsafe = match v.parse() {
-            Ok(p) => p,
-            Err(e) => return Err(NodeError::Config(format!("--failsafe: {e}"))),
-        };
+    if let Some(v) = a.failsafe {
+        c.failsafe = v;
     }
     let flag = |r: &limits::Range, name: &str, v: f64| r.check(name, v).map_err(|e| NodeError::Config(e.to_string()));
     if let Some(v) = a.dt {

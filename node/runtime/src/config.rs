@@ -3,16 +3,18 @@
 
 use std::path::PathBuf;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use vtol_dynamics::limits::{self, OutOfRange};
+
+use vtol_messages::TransportKind;
 
 use crate::gate::Failsafe;
 use crate::pacing::Pacing;
 use crate::NodeError;
 
 /// Where actuator dynamics run (DESIGN.md: engine or actuators bridge, never both).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Actuators {
     /// The engine integrates the actuator models; commands are actuator inputs.
@@ -34,7 +36,7 @@ impl std::str::FromStr for Actuators {
 }
 
 /// The initial flight condition to trim at (degrees only at this edge, and named so).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialCondition {
     pub airspeed_m_s: f64,
@@ -51,7 +53,7 @@ impl Default for InitialCondition {
 }
 
 /// A given initial state instead of a trim (SI except the named degree fields).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GivenState {
     #[serde(default)]
@@ -68,11 +70,11 @@ pub struct GivenState {
 }
 
 /// Which bus and how to reach it.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BusConfig {
-    /// `iceoryx2`, `zenoh` or `inprocess`.
-    pub transport: String,
+    /// `iceoryx2`, `zenoh` or `in_process`.
+    pub transport: TransportKind,
     /// zenoh: endpoints to listen on (default `tcp/127.0.0.1:7447`).
     pub listen: Vec<String>,
     /// zenoh: endpoints to connect to.
@@ -88,12 +90,12 @@ pub struct BusConfig {
 
 impl Default for BusConfig {
     fn default() -> Self {
-        Self { transport: "iceoryx2".into(), listen: Vec::new(), connect: Vec::new(), zenoh_config: None, queue_depth: None }
+        Self { transport: TransportKind::Iceoryx2, listen: Vec::new(), connect: Vec::new(), zenoh_config: None, queue_depth: None }
     }
 }
 
 /// The whole configuration of one node run.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeConfig {
     pub aircraft: PathBuf,
@@ -132,6 +134,9 @@ pub struct NodeConfig {
     /// False: no physics, the state is echoed (the I/O benchmark).
     pub physics: bool,
     pub bus: BusConfig,
+    /// Where the node writes its [`vtol_messages::launcher::ProcessResult`] at its end (a
+    /// session's launcher reads it).
+    pub result: Option<PathBuf>,
 }
 
 impl Default for NodeConfig {
@@ -158,6 +163,7 @@ impl Default for NodeConfig {
             max_wall_s: 0.0,
             physics: true,
             bus: BusConfig::default(),
+            result: None,
         }
     }
 }
@@ -177,6 +183,13 @@ impl NodeConfig {
             }
         }
         Ok(c)
+    }
+
+    /// Writes the configuration as a TOML file that [`NodeConfig::from_file`] reads back
+    /// (a launcher's plan for its node); paths are written as they are, so give them absolute.
+    pub fn write_file(&self, path: &std::path::Path) -> Result<(), NodeError> {
+        let text = toml::to_string(self).map_err(|e| NodeError::Config(format!("{}: {e}", path.display())))?;
+        std::fs::write(path, text).map_err(|source| NodeError::Io { path: path.display().to_string(), source })
     }
 
     /// Checks values that serde cannot.

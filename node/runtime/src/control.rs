@@ -5,7 +5,7 @@
 //! it with the step at which it took effect.
 
 use vtol_dynamics::limits::{self, OutOfRange};
-use vtol_messages::{Pacing as WirePacing, SimCommand, SimControl};
+use vtol_messages::{SimCommand, SimControl};
 
 use crate::engine::EffectorHealth;
 use crate::pacing::Pacing;
@@ -22,7 +22,7 @@ pub fn check_limits(c: &SimControl) -> Result<(), OutOfRange> {
             limits::ALTITUDE_M.check("altitude", c.altitude)?;
             limits::HEADING_RAD.check("heading", c.heading)?;
         }
-        Some(SimCommand::SetPacing) if c.pacing == WirePacing::Realtime as u32 => {
+        Some(SimCommand::SetPacing) if c.pacing == Pacing::Realtime as u32 => {
             limits::REALTIME_FACTOR.check("realtime_factor", c.realtime_factor)?;
         }
         Some(SimCommand::SetWind) => {
@@ -196,12 +196,12 @@ mod tests {
     fn out_of_range_values_are_refused_with_their_key() {
         let mut c = SimControl::default();
         c.command = SimCommand::SetPacing.code();
-        c.pacing = WirePacing::Realtime as u32;
+        c.pacing = Pacing::Realtime as u32;
         c.realtime_factor = 1e-300;
         assert!(check_limits(&c).unwrap_err().to_string().starts_with("realtime_factor = 1e-300 is outside [0.001, 1000]"));
         c.realtime_factor = 2.0;
         check_limits(&c).unwrap();
-        c.pacing = WirePacing::Lockstep as u32;
+        c.pacing = Pacing::Lockstep as u32;
         c.realtime_factor = 1e-300; // not used by lockstep
         check_limits(&c).unwrap();
 

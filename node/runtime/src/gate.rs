@@ -57,31 +57,9 @@ pub fn check_command(expect: &Expect, c: &EffectorCommand, min: &[f64], max: &[f
     c.check_limits(min, max)
 }
 
-/// What to command when valid commands stop arriving.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Failsafe {
-    /// Keep the last valid command.
-    Hold,
-    /// Every effector to its idle value (rotor speeds and thrust to their minimum, other
-    /// effectors to their trim reference).
-    Idle,
-    /// The trim point's effector values.
-    #[default]
-    Trim,
-}
-
-impl std::str::FromStr for Failsafe {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "hold" => Ok(Failsafe::Hold),
-            "idle" => Ok(Failsafe::Idle),
-            "trim" => Ok(Failsafe::Trim),
-            other => Err(format!("unknown failsafe `{other}` (hold, idle or trim)")),
-        }
-    }
-}
+/// What to command when valid commands stop arriving: the contract's, one definition for
+/// node and session files and flags.
+pub use vtol_messages::Failsafe;
 
 /// Outcome of offering one command to the gate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -88,10 +88,26 @@ fn signal_flag() -> Result<Arc<AtomicBool>, NodeError> {
 /// resources (iceoryx2 shared memory, zenoh sockets) are released on return. Installs a
 /// process-wide SIGINT/SIGTERM handler (once); a program with its own handler calls
 /// [`run_until`] with its own flag instead.
+/// With `config.result`, writes the node's result there at the end (its error too).
 pub fn run(config: NodeConfig) -> Result<Summary, NodeError> {
-    let flag = signal_flag()?;
-    let _claim = claim_session(&config.session)?;
-    run_until(config, &flag)
+    let result = config.result.clone();
+    let name = config.name.clone();
+    let run = || {
+        let flag = signal_flag()?;
+        let _claim = claim_session(&config.session)?;
+        run_until(config, &flag)
+    };
+    let outcome = run();
+    if let Some(path) = result {
+        let r = match &outcome {
+            Ok(s) => s.result(&name),
+            Err(e) => vtol_messages::launcher::ProcessResult { process: name, report: e.to_string(), ..Default::default() },
+        };
+        if let Err(e) = r.write(&path) {
+            eprintln!("vtol-node: cannot write its result: {e}");
+        }
+    }
+    outcome
 }
 
 /// Claims the session name on this machine ([`vtol_messages::claim`]), unless this node's

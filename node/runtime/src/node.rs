@@ -17,15 +17,15 @@ use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
 use vtol_messages::bus::{self, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_messages::{
-    new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads,
-    Message, MessageKind, Pacing as WirePacing, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
+    new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads, TransportKind,
+    Message, MessageKind, ProcessState, RejectReason, SequenceGate, Session, SimCommand,
     SimControl, Stamper, TrimPoint, TrimReason,
 };
 
 use crate::config::{Actuators, NodeConfig};
 use crate::control::{check_limits, Action, ControlQueue, Request, RunState};
 use crate::engine::{idle_values, load_aircraft, EffectorHealth, Engine, Initial};
-use crate::gate::{CommandGate, Expect, Failsafe, Offer, RejectCounts};
+use crate::gate::{CommandGate, Expect, Offer, RejectCounts};
 use crate::pacing::{LatenessHistogram, Pacing, RealtimePacer, Tick};
 use crate::summary::{StopReason, Summary};
 use crate::NodeError;
@@ -39,44 +39,24 @@ pub const ZENOH_LINGER: Duration = Duration::from_millis(750);
 /// Longest single wait of the loop.
 pub const MAX_WAIT: Duration = Duration::from_millis(20);
 
-/// Wire code of a pacing.
-pub fn wire_pacing(p: Pacing) -> WirePacing {
-    match p {
-        Pacing::Realtime => WirePacing::Realtime,
-        Pacing::Lockstep => WirePacing::Lockstep,
-        Pacing::Free => WirePacing::Free,
-    }
-}
-
-fn from_wire_pacing(p: WirePacing) -> Pacing {
-    match p {
-        WirePacing::Realtime => Pacing::Realtime,
-        WirePacing::Lockstep => Pacing::Lockstep,
-        WirePacing::Free => Pacing::Free,
-    }
-}
-
 /// Default receive-queue depth where it is local to the subscriber (zenoh, in-process).
 pub const LOCAL_QUEUE_DEPTH: usize = 1024;
 
 /// The transport configuration of the bus section of a node config.
 pub fn transport_config(c: &crate::config::BusConfig) -> Result<TransportConfig, NodeError> {
-    Ok(match c.transport.as_str() {
-        "iceoryx2" => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
+    Ok(match c.transport {
+        TransportKind::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
             queue_depth: c.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH),
             ..Default::default()
         }),
-        "zenoh" => TransportConfig::Zenoh(bus::ZenohConfig {
+        TransportKind::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
             listen: c.listen.clone(),
             connect: c.connect.clone(),
             config_file: c.zenoh_config.clone(),
             queue_depth: c.queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH),
         }),
-        "inprocess" | "in_process" | "in-process" => {
+        TransportKind::InProcess => {
             TransportConfig::InProcess(bus::InProcessConfig { queue_depth: c.queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH) })
-        }
-        other => {
-            return Err(NodeError::Config(format!("unknown transport `{other}` (iceoryx2, zenoh or inprocess)")))
         }
     })
 }
@@ -388,16 +368,12 @@ impl Node {
         let mut m = Health::default();
         m.state = state.code();
         m.failsafe = if self.gate.in_failsafe() {
-            match self.cfg.failsafe {
-                Failsafe::Hold => FailsafeMode::Hold,
-                Failsafe::Idle => FailsafeMode::Idle,
-                Failsafe::Trim => FailsafeMode::Trim,
-            }
+            self.cfg.failsafe.mode()
         } else {
             FailsafeMode::None
         }
         .code();
-        m.pacing = wire_pacing(self.run.pacing).code();
+        m.pacing = self.run.pacing.code();
         m.input_count = 2;
         m.step = self.engine.step;
         m.overruns = self.pacer.counters.overruns;
@@ -615,7 +591,7 @@ impl Node {
             SimCommand::Resume => Action::Resume,
             SimCommand::SingleStep => Action::SingleStep(c.step_count.min(u32::MAX as u64) as u32),
             SimCommand::SetPacing => {
-                Action::SetPacing(from_wire_pacing(WirePacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?))
+                Action::SetPacing(Pacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?)
             }
             SimCommand::InjectFailure | SimCommand::ClearFailure => {
                 let i = c.effector_index as usize;
@@ -676,7 +652,7 @@ impl Node {
             }
             if let Action::SetPacing(_) = a {
                 if let Some(s) = src {
-                    if s.pacing == WirePacing::Realtime as u32 {
+                    if s.pacing == Pacing::Realtime as u32 {
                         let p = pacer_period(self.engine.dt, s.realtime_factor).map_err(|_| RejectReason::OutOfLimits)?;
                         self.pacer.set_period(p, now);
                     }

@@ -11,39 +11,8 @@
 
 use std::time::Duration;
 
-/// The pacing mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Pacing {
-    /// Absolute wall-clock deadlines.
-    Realtime,
-    /// Step k+1 only once the effector command for step k has arrived.
-    Lockstep,
-    /// As fast as possible with the latest inputs.
-    Free,
-}
-
-impl std::str::FromStr for Pacing {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "realtime" => Ok(Pacing::Realtime),
-            "lockstep" => Ok(Pacing::Lockstep),
-            "free" => Ok(Pacing::Free),
-            other => Err(format!("unknown pacing `{other}` (realtime, lockstep or free)")),
-        }
-    }
-}
-
-impl std::fmt::Display for Pacing {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Pacing::Realtime => "realtime",
-            Pacing::Lockstep => "lockstep",
-            Pacing::Free => "free",
-        })
-    }
-}
+/// The pacing mode: the contract's, one definition for the wire, files and flags.
+pub use vtol_messages::Pacing;
 
 /// What the realtime loop does at time `now`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -59,6 +59,22 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// What the node reports to its launcher at its end.
+    pub fn result(&self, process: &str) -> vtol_messages::launcher::ProcessResult {
+        vtol_messages::launcher::ProcessResult {
+            process: process.to_string(),
+            ok: true,
+            report: self.to_string(),
+            published: self.published.iter().cloned().collect(),
+            node: Some(vtol_messages::launcher::NodeEnd {
+                stop: self.stop.name().to_string(),
+                steps: self.steps,
+                state_digest: format!("{:016x}", self.state_digest),
+            }),
+            incomplete: Vec::new(),
+        }
+    }
+
     /// One JSON object (hand-written: no serde_json dependency for one line).
     pub fn to_json(&self) -> String {
         let rejected: Vec<String> = self.rejected.iter().map(|(k, v)| format!("\"{k}\":{v}")).collect();

@@ -20,7 +20,8 @@ fn errors_are_human_readable() {
 
     let out = node().arg("--aircraft").arg(quadrotor()).args(["--pacing", "sometimes"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown pacing `sometimes`"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("invalid value 'sometimes' for '--pacing") && err.contains("lockstep"), "{err}");
 
     let out = node().arg("--aircraft").arg(quadrotor()).args(["--set", "mass.mass_kg=-1", "--transport", "inprocess"]).output().unwrap();
     assert_eq!(out.status.code(), Some(1));

@@ -73,7 +73,7 @@ impl NodeHandle {
         let mut endpoint = None;
         if transport == "inprocess" {
             let mut c = NodeConfig { aircraft: quadrotor(), session: session.into(), ..Default::default() };
-            c.bus.transport = "inprocess".into();
+            c.bus.transport = vtol_messages::TransportKind::InProcess;
             apply_flags(&mut c, extra);
             let stop = Arc::new(AtomicBool::new(false));
             let s2 = stop.clone();

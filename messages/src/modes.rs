@@ -1,0 +1,138 @@
+//! The session's modes by name, one definition each for the wire, files and flags:
+//! [`Pacing`] (DESIGN.md "Pacing"), [`TransportKind`] (DESIGN.md "Transports") and
+//! [`Failsafe`], the node's policy when valid commands stop arriving. Files use serde, flags
+//! clap's `ValueEnum`; `FromStr` (the same names) serves anything else that holds a name.
+
+use crate::bus::TransportKind;
+use crate::{FailsafeMode, Pacing};
+
+/// What the node commands when valid commands stop arriving (the active one travels in
+/// `Health.failsafe` as a [`FailsafeMode`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+#[value(rename_all = "lowercase")]
+pub enum Failsafe {
+    /// Keep the last valid command.
+    Hold,
+    /// Every effector to its idle value (rotor speeds and thrust to their minimum, other
+    /// effectors to their trim reference).
+    Idle,
+    /// The trim point's effector values.
+    #[default]
+    Trim,
+}
+
+impl Failsafe {
+    /// The name in files and flags.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Failsafe::Hold => "hold",
+            Failsafe::Idle => "idle",
+            Failsafe::Trim => "trim",
+        }
+    }
+
+    /// Its code in `Health.failsafe` while it applies.
+    pub fn mode(self) -> FailsafeMode {
+        match self {
+            Failsafe::Hold => FailsafeMode::Hold,
+            Failsafe::Idle => FailsafeMode::Idle,
+            Failsafe::Trim => FailsafeMode::Trim,
+        }
+    }
+}
+
+impl Pacing {
+    /// The name in files and flags.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pacing::Realtime => "realtime",
+            Pacing::Lockstep => "lockstep",
+            Pacing::Free => "free",
+        }
+    }
+}
+
+impl TransportKind {
+    /// The name of its flags (`--transport inprocess`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TransportKind::Iceoryx2 => "iceoryx2",
+            TransportKind::Zenoh => "zenoh",
+            TransportKind::InProcess => "inprocess",
+        }
+    }
+}
+
+/// `FromStr` by the `ValueEnum` names and aliases, with an error that lists them.
+macro_rules! from_value_enum {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                <$t as clap::ValueEnum>::from_str(s, false).map_err(|_| {
+                    let names: Vec<String> = <$t as clap::ValueEnum>::value_variants()
+                        .iter()
+                        .filter_map(|v| clap::ValueEnum::to_possible_value(v).map(|p| p.get_name().to_string()))
+                        .collect();
+                    format!("unknown {} `{s}` ({})", $what, names.join(", "))
+                })
+            }
+        }
+    };
+}
+
+from_value_enum!(Pacing, "pacing");
+from_value_enum!(TransportKind, "transport");
+from_value_enum!(Failsafe, "failsafe");
+
+impl std::fmt::Display for Pacing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::fmt::Display for Failsafe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(serde::Deserialize)]
+    struct File {
+        pacing: Pacing,
+        transport: TransportKind,
+        failsafe: Failsafe,
+    }
+
+    #[test]
+    fn files_flags_and_names_agree() {
+        let f: File = serde_json::from_str(r#"{"pacing":"lockstep","transport":"in_process","failsafe":"idle"}"#).unwrap();
+        assert_eq!((f.pacing, f.transport, f.failsafe), (Pacing::Lockstep, TransportKind::InProcess, Failsafe::Idle));
+        for t in [TransportKind::Iceoryx2, TransportKind::Zenoh, TransportKind::InProcess] {
+            assert_eq!(t.name().parse::<TransportKind>(), Ok(t));
+        }
+        for s in ["inprocess", "in_process", "in-process"] {
+            assert_eq!(s.parse::<TransportKind>(), Ok(TransportKind::InProcess), "{s}");
+            let json = format!("\"{s}\"");
+            assert_eq!(serde_json::from_str::<TransportKind>(&json).unwrap(), TransportKind::InProcess, "{s}");
+        }
+        for p in Pacing::ALL {
+            assert_eq!(p.name().parse::<Pacing>(), Ok(*p));
+            assert_eq!(serde_json::to_string(p).unwrap(), format!("\"{}\"", p.name()));
+        }
+        assert_eq!(Failsafe::Hold.mode(), FailsafeMode::Hold);
+        assert_eq!("trim".parse::<Failsafe>(), Ok(Failsafe::Trim));
+    }
+
+    #[test]
+    fn an_unknown_name_lists_the_known_ones() {
+        assert_eq!("warp".parse::<Pacing>().unwrap_err(), "unknown pacing `warp` (realtime, lockstep, free)");
+        assert_eq!("udp".parse::<TransportKind>().unwrap_err(), "unknown transport `udp` (iceoryx2, zenoh, inprocess)");
+        assert_eq!("panic".parse::<Failsafe>().unwrap_err(), "unknown failsafe `panic` (hold, idle, trim)");
+    }
+}
