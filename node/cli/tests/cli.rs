@@ -589,3 +589,19 @@ fn failures_sweep_and_attainable_from_the_command_line() {
     let run = vtol(&["attainable", &qlc, "--axes", "roll,warp"]).failed();
     assert!(run.stderr.contains("unknown axis `warp`"), "{}", run.stderr);
 }
+
+/// `vtol run`'s mode flags take only the names the session file takes, and `--base-port` only a
+/// port whose whole mesh fits, as the file's `[transport] base_port`: refused before any
+/// process starts, naming the flag.
+#[test]
+fn run_flags_are_checked_before_anything_starts() {
+    let session = aircraft_dir().join("../sessions/default.toml").display().to_string();
+    let run = vtol(&["run", &session, "--base-port", "65533"]).failed();
+    assert!(run.stderr.contains("--base-port") && run.stderr.contains("use at most 65529"), "{}", run.stderr);
+    let run = vtol(&["run", &session, "--base-port", "80"]).failed();
+    assert!(run.stderr.contains("80 is a privileged port"), "{}", run.stderr);
+    for (flag, bad) in [("--pacing", "sometimes"), ("--transport", "udp"), ("--cpu", "all")] {
+        let run = vtol(&["run", &session, flag, bad]).failed();
+        assert!(run.stderr.contains(&format!("invalid value '{bad}' for '{flag}")), "{}", run.stderr);
+    }
+}
