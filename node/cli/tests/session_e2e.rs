@@ -607,12 +607,12 @@ fn a_recording_whose_launcher_was_killed_holds_every_state_or_says_it_does_not()
             let _ = Command::new("kill").args(["-KILL", p]).status();
         }
     }
+    // The node's result (`results/node.json`), which it writes at its end without its launcher.
     let node_log = std::fs::read_to_string(out.join("logs/node.log")).unwrap_or_default();
-    let summary: Value = node_log
-        .lines()
-        .rev()
-        .find_map(|l| l.starts_with('{').then(|| serde_json::from_str(l).ok()).flatten())
-        .unwrap_or_else(|| panic!("no exit report in the node's log:\n{node_log}"));
+    let summary: Value = std::fs::read_to_string(out.join("results/node.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_else(|| panic!("no result from the node (results/node.json); its log:\n{node_log}"));
     let state_topic = format!("vtol/{name}/aircraft/state");
     let published = summary["published"][&state_topic].as_u64().expect("states published");
     let info = Command::new(VTOL).args(["recording", "info", "--json", file.to_str().unwrap()]).output().unwrap();
