@@ -232,7 +232,9 @@ fn write_plan(session: &Session, name: &str, listen: &[String], connect: &[Strin
         c.bus.zenoh_config = c.bus.zenoh_config.as_deref().map(absolute);
         c.result = Some(result_path(out, name));
         c.write_file(&path)?;
-        Ok(vec!["node".into(), "--config".into(), path.display().to_string()])
+        // `--json`: its whole run summary (lateness, command age) in its log, for a reader of
+        // the log; the launcher reads only its result.
+        Ok(vec!["node".into(), "--config".into(), path.display().to_string(), "--json".into()])
     } else {
         bridge_plan(session, name, listen, connect, out).write(&path)?;
         Ok(vec!["bridge".into(), name.into(), "--plan".into(), path.display().to_string()])
