@@ -10,7 +10,7 @@
 //!   session id, so it refuses a replay under another session name: replay is for monitors,
 //!   plotters, the recorder and other tools, not for driving a loop. With credentials, the
 //!   replay signs with the session's replay key, which consumers accept in place of the
-//!   recorded publishers' on the topics of [`vtol_messages::auth::replayed_topics`]
+//!   recorded publishers' on the topics of [`vtol_bus::auth::replayed_topics`]
 //!   (docs/security.md).
 //! - **Pacing** ([`Pace`]): by wall-clock time (`Wall`, message i at the absolute deadline
 //!   `t0 + (log_time_i − log_time_first) / speed`, log time being when the recorder received
@@ -35,7 +35,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use vtol_messages::bus::{Bus, Publisher, Subscriber};
+use vtol_bus::{Bus, Publisher, Subscriber};
 use vtol_messages::topics::Topic;
 use vtol_messages::*;
 
@@ -137,7 +137,7 @@ impl Default for ReplayOptions {
             topics: Vec::new(),
             seek_s: 0.0,
             repeat: false,
-            window: vtol_messages::bus::DEFAULT_QUEUE_DEPTH,
+            window: vtol_bus::DEFAULT_QUEUE_DEPTH,
             consumers: 1,
             ack_timeout: Duration::from_secs(10),
         }
@@ -553,8 +553,8 @@ mod tests {
 
     #[test]
     fn a_consumer_with_session_credentials_accepts_the_replay_credential_and_refuses_another_key() {
-        use vtol_messages::auth::{Credentials, SessionKeys, REPLAY};
-        use vtol_messages::bus::{connect_with_credentials, InProcessConfig, TransportConfig};
+        use vtol_bus::auth::{Credentials, SessionKeys, REPLAY};
+        use vtol_bus::{connect_with_credentials, InProcessConfig, TransportConfig};
         let name = "rs-replay-auth";
         let dir = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);

@@ -305,7 +305,7 @@ pub fn session_plan(processes: &[&str]) -> BTreeMap<String, Vec<String>> {
 /// ([`REPLAY`]): every standard topic but the node's inputs, the effector commands and the
 /// SimControl requests, whose replay into a live session would drive its aircraft.
 pub fn replayed_topics() -> Vec<String> {
-    use crate::topics as t;
+    use vtol_messages::topics as t;
     t::ALL.iter().map(|(suffix, _)| *suffix).filter(|s| ![t::EFFECTOR_COMMAND, t::SIM_CONTROL].contains(s)).map(String::from).collect()
 }
 
@@ -443,7 +443,7 @@ mod tests {
         // the node's inputs, and not for a publisher the topic does not allow.
         let replay = Credentials::load(&dir.join("replay.json")).unwrap();
         assert_eq!(replay.keys.len(), 0, "the replay's file holds no other key");
-        let states = fcs.verifier(crate::topics::AIRCRAFT_STATE);
+        let states = fcs.verifier(vtol_messages::topics::AIRCRAFT_STATE);
         assert_eq!(states.check(id("node"), bytes, Some(&replay.signer().tag(bytes))), Ok(()));
         assert_eq!(states.check(id("fcs"), bytes, Some(&replay.signer().tag(bytes))), Err(RejectReason::Unauthorized));
         assert_eq!(states.check(id("node"), bytes, Some(&operator.signer().tag(bytes))), Err(RejectReason::Unauthenticated));

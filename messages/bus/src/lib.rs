@@ -91,26 +91,7 @@ impl TransportConfig {
     }
 }
 
-/// The transport of a bus (for logs, reports and benchmarks; code must not branch on it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TransportKind {
-    /// iceoryx2.
-    Iceoryx2,
-    /// zenoh.
-    Zenoh,
-    /// In-process channels.
-    InProcess,
-}
-
-impl std::fmt::Display for TransportKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            TransportKind::Iceoryx2 => "iceoryx2",
-            TransportKind::Zenoh => "zenoh",
-            TransportKind::InProcess => "in_process",
-        })
-    }
-}
+pub use vtol_messages::TransportKind;
 
 /// iceoryx2 settings.
 #[derive(Debug, Clone, PartialEq, Deserialize)]

@@ -43,6 +43,7 @@ pub mod cdr;
 pub mod digest;
 pub mod files;
 pub mod header;
+pub mod modes;
 mod message;
 pub mod schema;
 pub mod topics;
@@ -58,6 +59,7 @@ pub use message::{Message, MessageKind, RejectReason, ZeroCopy};
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
+pub use modes::{Failsafe, TransportKind};
 
 /// Version of the message contract, in every header. Bump on any layout or meaning change.
 pub const FORMAT_VERSION: u32 = 1;

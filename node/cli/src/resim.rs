@@ -162,7 +162,7 @@ pub fn run(args: &Args) -> Result<()> {
         altitude_m: sf.initial.altitude_m,
         ..Default::default()
     };
-    let failsafe: Failsafe = sf.node.failsafe.parse().map_err(|e| anyhow!("{file}: the recorded session's [node] failsafe: {e}"))?;
+    let failsafe: Failsafe = sf.node.failsafe;
     let setup = Setup { aircraft_text, aircraft_name: aircraft_name.clone(), overrides, actuators, initial, dt_s: sf.dt_s, failsafe };
     let streams = streams(&rec).with_context(|| file.clone())?;
     let mut baseline = resimulate(&setup, &streams).with_context(|| format!("{file}: re-simulation"))?;

@@ -7,7 +7,7 @@
 use vtol_dynamics::limits::{self, OutOfRange};
 use vtol_dynamics::model::Effector;
 use vtol_dynamics::trim::FlightCondition;
-use vtol_messages::{Pacing as WirePacing, RejectReason, SimCommand, SimControl};
+use vtol_messages::{RejectReason, SimCommand, SimControl};
 
 use crate::engine::{EffectorHealth, Engine, Initial};
 use crate::pacing::Pacing;
@@ -24,7 +24,7 @@ pub fn check_limits(c: &SimControl) -> Result<(), OutOfRange> {
             limits::ALTITUDE_M.check("altitude", c.altitude)?;
             limits::HEADING_RAD.check("heading", c.heading)?;
         }
-        Some(SimCommand::SetPacing) if c.pacing == WirePacing::Realtime as u32 => {
+        Some(SimCommand::SetPacing) if c.pacing == Pacing::Realtime as u32 => {
             limits::REALTIME_FACTOR.check("realtime_factor", c.realtime_factor)?;
         }
         Some(SimCommand::SetWind) => {
@@ -69,7 +69,7 @@ pub fn action_of(c: &SimControl, effectors: &[Effector]) -> Result<Action, Rejec
         SimCommand::Pause => Action::Pause,
         SimCommand::Resume => Action::Resume,
         SimCommand::SingleStep => Action::SingleStep(c.step_count.min(u32::MAX as u64) as u32),
-        SimCommand::SetPacing => Action::SetPacing(from_wire(WirePacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?)),
+        SimCommand::SetPacing => Action::SetPacing(Pacing::from_code(c.pacing).ok_or(RejectReason::InvalidCode)?),
         SimCommand::InjectFailure | SimCommand::ClearFailure => {
             let i = c.effector_index as usize;
             let Some(e) = effectors.get(i) else {
@@ -92,14 +92,6 @@ pub fn action_of(c: &SimControl, effectors: &[Effector]) -> Result<Action, Rejec
         SimCommand::SetWind => Action::Wind(c.wind_ned),
         SimCommand::Acknowledge => return Err(RejectReason::InvalidCode),
     })
-}
-
-fn from_wire(p: WirePacing) -> Pacing {
-    match p {
-        WirePacing::Realtime => Pacing::Realtime,
-        WirePacing::Lockstep => Pacing::Lockstep,
-        WirePacing::Free => Pacing::Free,
-    }
 }
 
 /// What an action did to the physics ([`apply_to_engine`]).
@@ -292,12 +284,12 @@ mod tests {
     fn out_of_range_values_are_refused_with_their_key() {
         let mut c = SimControl::default();
         c.command = SimCommand::SetPacing.code();
-        c.pacing = WirePacing::Realtime as u32;
+        c.pacing = Pacing::Realtime as u32;
         c.realtime_factor = 1e-300;
         assert!(check_limits(&c).unwrap_err().to_string().starts_with("realtime_factor = 1e-300 is outside [0.001, 1000]"));
         c.realtime_factor = 2.0;
         check_limits(&c).unwrap();
-        c.pacing = WirePacing::Lockstep as u32;
+        c.pacing = Pacing::Lockstep as u32;
         c.realtime_factor = 1e-300; // not used by lockstep
         check_limits(&c).unwrap();
 

@@ -90,14 +90,30 @@ fn signal_flag() -> Result<Arc<AtomicBool>, NodeError> {
 /// resources (iceoryx2 shared memory, zenoh sockets) are released on return. Installs a
 /// process-wide SIGINT/SIGTERM handler (once); a program with its own handler calls
 /// [`run_until`] with its own flag instead.
+/// With `config.result`, writes the node's result there at the end (its error too).
 pub fn run(config: NodeConfig) -> Result<Summary, NodeError> {
-    let flag = signal_flag()?;
-    let claim = claim_session(&config.session)?;
-    let _credentials = match &claim {
-        Some(claim) => secure_standalone(&config, claim)?,
-        None => None,
+    let result = config.result.clone();
+    let name = config.name.clone();
+    let run = || {
+        let flag = signal_flag()?;
+        let claim = claim_session(&config.session)?;
+        let _credentials = match &claim {
+            Some(claim) => secure_standalone(&config, claim)?,
+            None => None,
+        };
+        run_until(config, &flag)
     };
-    run_until(config, &flag)
+    let outcome = run();
+    if let Some(path) = result {
+        let r = match &outcome {
+            Ok(s) => s.result(&name),
+            Err(e) => vtol_bus::launcher::ProcessResult { process: name, report: e.to_string(), ..Default::default() },
+        };
+        if let Err(e) = r.write(&path) {
+            eprintln!("vtol-node: cannot write its result: {e}");
+        }
+    }
+    outcome
 }
 
 /// The processes a hand-started node draws credentials for: those of a session
@@ -121,7 +137,7 @@ impl Drop for IssuedCredentials {
 fn secure_standalone(config: &NodeConfig, claim: &vtol_bus::claim::Claim) -> Result<Option<IssuedCredentials>, NodeError> {
     use vtol_bus::auth;
     let in_env = std::env::var_os(auth::CREDENTIALS_ENV).is_some() || std::env::var_os(auth::CREDENTIALS_DIR_ENV).is_some();
-    if in_env || config.bus.transport == "inprocess" {
+    if in_env || config.bus.transport == vtol_bus::TransportKind::InProcess {
         return Ok(None);
     }
     if config.bus.open {

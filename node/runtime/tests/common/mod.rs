@@ -85,7 +85,7 @@ impl NodeHandle {
         let mut endpoint = None;
         if transport == "inprocess" {
             let mut c = NodeConfig { aircraft: quadrotor(), session: session.into(), ..Default::default() };
-            c.bus.transport = "inprocess".into();
+            c.bus.transport = vtol_bus::TransportKind::InProcess;
             apply_flags(&mut c, extra);
             let stop = Arc::new(AtomicBool::new(false));
             let s2 = stop.clone();
