@@ -55,7 +55,7 @@ pub fn response(s: &Sample, axis: Axis, law: Law) -> f64 {
     }
 }
 
-/// The band a response must settle in (issue 5): attitude ±1°, rates ±2°/s, speeds
+/// The band a response must settle in: attitude ±1°, rates ±2°/s, speeds
 /// ±0.2 m/s; SI.
 pub fn band(law: Law) -> f64 {
     match law {
@@ -65,7 +65,7 @@ pub fn band(law: Law) -> f64 {
     }
 }
 
-/// Longest time a response may take to enter its band, s (issue 5).
+/// Longest time a response may take to enter its band, s.
 pub const SETTLE_LIMIT_S: f64 = 3.0;
 
 /// How long the position is watched after an effector failure, s.

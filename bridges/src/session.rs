@@ -131,7 +131,7 @@ impl Default for NodeOptions {
     }
 }
 
-/// `[recording]`: the MCAP recorder (issue 6, `recorder` module, docs/recording.md).
+/// `[recording]`: the MCAP recorder (`recorder` module, docs/recording.md).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordingOptions {

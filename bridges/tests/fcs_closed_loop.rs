@@ -1,6 +1,6 @@
 //! The FCS in a closed loop without the bus (`vtol_bridges::closed_loop`): FCS core →
 //! allocation → engine with internal actuators, RK4 at dt = 1 ms, on the 17-effector
-//! Lift+Cruise in hover at 50 m (the default session of issue 5).
+//! Lift+Cruise in hover at 50 m (the default session, sessions/default.toml).
 
 use std::path::PathBuf;
 
@@ -72,7 +72,7 @@ fn design_at_the_hover_trim() {
     assert!((d.trim_force.z + d.mass * 9.80665).abs() < 1e-3 * d.mass, "{:?}", d.trim_force);
 }
 
-/// The must-show of issue 5 without the bus: ACAH + ACAH + RCHH + VRC, commands 5 s apart;
+/// The default session without the bus: ACAH + ACAH + RCHH + VRC, commands 5 s apart;
 /// each axis enters its band within 3 s of its own command change and stays in it until its
 /// next change (attitude ±1°, yaw rate ±2°/s, vertical speed ±0.2 m/s). Every axis is
 /// checked at every step, so the coupling into the uncommanded axes is checked too.

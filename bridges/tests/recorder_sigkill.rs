@@ -1,4 +1,4 @@
-//! A recorder killed with SIGKILL mid-session (issue 6, must show): the recorder runs as its
+//! A recorder killed with SIGKILL mid-session: the recorder runs as its
 //! own process (`vtol-bridge recorder`) on iceoryx2; the test publishes at about 1 kHz for
 //! 3 s (5 topics), kills it, and checks that
 //! - the stock Python reader reading linearly (no index: the file has no summary) recovers

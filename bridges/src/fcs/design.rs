@@ -38,7 +38,7 @@ pub struct AngleWeights {
     pub control_fraction: f64,
 }
 
-/// Pitch and roll (ACAH, ATT): the band is ±1° (issue 5), reached within 3 s.
+/// Pitch and roll (ACAH, ATT): the band is ±1° (the monitor's bands), reached within 3 s.
 pub const ATTITUDE_WEIGHTS: AngleWeights =
     AngleWeights { integral: 1.0 * DEG, error: 1.0 * DEG, rate: 10.0 * DEG, control_fraction: 0.5 };
 /// Yaw (RCHH heading): the band is ±2°/s of yaw rate: 2° of heading error is 1 s of it.

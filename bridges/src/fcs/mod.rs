@@ -30,7 +30,7 @@
 //!    their control, so attitude is the inner loop.
 //! 4. **Gains.** Discrete LQR, the DARE solved by the structure-preserving doubling
 //!    algorithm ([`lqr::dare`]; Chu, Fan, Lin & Wang 2004), weights by Bryson's rule on the
-//!    bands of issue 5 ([`design::ATTITUDE_WEIGHTS`] ±1°, [`design::HEADING_WEIGHTS`] ±2°/s,
+//!    bands the session monitor checks ([`design::ATTITUDE_WEIGHTS`] ±1°, [`design::HEADING_WEIGHTS`] ±2°/s,
 //!    [`design::HEIGHT_WEIGHTS`] ±0.2 m/s, [`design::RATE_WEIGHTS`],
 //!    [`design::VELOCITY_WEIGHTS`] 0.5 m), control maxima a fraction of the channel's
 //!    authority (TRC: the attitude limit `scaling.attitude_deg`). A design whose closed loop

@@ -1,4 +1,4 @@
-//! The MCAP recorder bridge (issue 6): subscribes to every standard topic of a session
+//! The MCAP recorder bridge (docs/recording.md): subscribes to every standard topic of a session
 //! ([`vtol_messages::topics::ALL`]) and writes one MCAP file that stock tools read (the
 //! Python `mcap` reader with `mcap-ros2-support`, Foxglove). docs/recording.md is the user
 //! guide.

@@ -1,4 +1,4 @@
-//! `vtol resim` and `vtol replay` (issue 6, "Replay") on recordings made here: the node
+//! `vtol resim` and `vtol replay` (DESIGN.md "What users do with it", 2) on recordings made here: the node
 //! (lockstep, external actuators) and the recorder bridge run as threads of this test over
 //! the in-process bus (the same code `vtol node` and `vtol bridge recorder` run), and the
 //! test is the actuators: it answers each AircraftState step k with an EffectorCommand of

@@ -1,4 +1,4 @@
-//! End-to-end ESSENCE sessions (issue 5): `vtol run` starts the node and every bridge as
+//! End-to-end ESSENCE sessions (the paper's section 8): `vtol run` starts the node and every bridge as
 //! separate processes on a real bus; the checks read the `summary.json` it writes.
 //!
 //! Sessions of this file run one at a time (a mutex): they pin their processes to one core
@@ -238,7 +238,7 @@ fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
 #[allow(dead_code)]
 mod recorder_common;
 
-/// Issue 6, must show: the whole default session recorded (`vtol run --record`, every
+/// The whole default session recorded (`vtol run --record`, every
 /// process separate, iceoryx2, lockstep) and read back by the stock Python `mcap` reader
 /// with the stock `mcap-ros2-support` decoder. Every channel holds, for every process, exactly
 /// the messages it says it published at exit (sequence 0..n, in order, nothing else), and

@@ -1,4 +1,4 @@
-//! Analysis benchmarks (issue 7): one optimal trim of the 17-effector Lift+Cruise (power,
+//! Analysis benchmarks (paper sections 6 and 7): one optimal trim of the 17-effector Lift+Cruise (power,
 //! kernel method) in hover, transition and cruise; the Figure 15 speed sweep 0..70 m/s by
 //! 2 m/s; all 66 two-engines-out cases of the 12-rotor aircraft; the 4096-vertex attainable set.
 //! Run: `cargo bench -p vtol-dynamics --bench analysis`; results in BENCHMARKS.md.

@@ -1,4 +1,4 @@
-//! Rotor-fidelity benchmarks (issue 3): the cost of one blade-element evaluation (target
+//! Rotor-fidelity benchmarks (paper section 5): the cost of one blade-element evaluation (target
 //! ≤ 20 ns), one RK4 step of the 17-effector Lift+Cruise with every rotor (12 lift rotors
 //! and the pusher) on BEMT at 8 radial × 12 azimuthal elements (target ≤ 200 µs; with the
 //! uniform momentum inflow and with Pitt–Peters inflow states), and the ratio BEMT /

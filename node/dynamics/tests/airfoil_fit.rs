@@ -1,5 +1,5 @@
 //! The analytic full-range airfoil fitted to Sheldahl & Klimas (1981, SAND80-2114) polars
-//! over −180°…180° (issue 3, "Must show"): RMS error ≤ 0.08 in CL and ≤ 0.06 in CD for each
+//! over −180°…180°: RMS error ≤ 0.08 in CL and ≤ 0.06 in CD for each
 //! of NACA 0012 at Re 2e6 and 5e6 and NACA 0015 at Re 3.6e5, 7e5, 1e6 and 2e6.
 //!
 //! The thresholds are the issue's. For scale: the tables' CL spans ±1.2 and CD 0.006…1.8,

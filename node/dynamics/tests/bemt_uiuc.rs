@@ -1,5 +1,5 @@
 //! BEMT from the UIUC geometry files against the measured APC Thin Electric propellers
-//! (Brandt & Selig, AIAA 2011-1255; issue 3, "Must show"):
+//! (Brandt & Selig, AIAA 2011-1255):
 //! one airfoil parameter set fitted on the APC 10x7 advance-ratio sweeps only, then all
 //! four propellers predicted. Error metric: mean |model − measured|/measured over the points
 //! with measured CT > 0.02; static (J = 0) thrust: mean relative error over the static file.

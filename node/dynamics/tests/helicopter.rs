@@ -1,6 +1,6 @@
 //! The conventional helicopter example (`aircraft/helicopter.toml`, Bo-105 class, BEMT main
 //! and tail rotors): trim from hover to beyond 60 m/s, the vortex-ring-state properties
-//! of the paper's Figure 10 (issue 3) with Johnson's VRS inflow, and the contrasting
+//! of the paper's Figure 10 with Johnson's VRS inflow, and the contrasting
 //! behaviour of Young's VRS curve.
 
 use vtol_dynamics::description;
@@ -148,7 +148,7 @@ fn heave_eigenvalue(ac: &Aircraft, env: &Environment, x: &[f64], u: &[f64]) -> (
 }
 
 /// Vertical descent from 0 to 2.5 v_h (v_h = √(W/(2ρA)) = 10.8 m/s) with Johnson's VRS
-/// inflow: the paper's Figure 10 as checkable properties (issue 3).
+/// inflow: the paper's Figure 10 as checkable properties.
 /// * Collective versus descent rate is non-monotonic between V_z/v_h = 0.3 and 1.5: it
 ///   falls, then rises over a range inside [0.3, 1.5] (the VRS increment of the total flow
 ///   through the disc between Johnson's points N, 0.45, and X, 1.5), then falls again.

@@ -1,4 +1,4 @@
-//! The paper's Rotor Performance Model fitted to BEMT (issue 3, "Must show": hover power
+//! The paper's Rotor Performance Model fitted to BEMT (paper section 5), to the project's thresholds: hover power
 //! within 3 % and forward-flight power within 10 % over μ ≤ 0.3).
 //!
 //! The rotor: the Lift+Cruise lift rotor (`aircraft/lift_cruise.toml`: R = 1.244 m, 3

@@ -1,4 +1,4 @@
-//! Pitt–Peters dynamic inflow (issue 3, "Must show"): in hover the steady state is momentum
+//! Pitt–Peters dynamic inflow (Pitt & Peters 1981; Peters & HaQuang 1988): in hover the steady state is momentum
 //! theory, and the thrust-forced inflow response has the time constant M₁₁/(4·λ₀·Ω)
 //! within 2 %; the inflow states live in the simulation state vector (trim fills them with
 //! their steady values, linearization includes them).

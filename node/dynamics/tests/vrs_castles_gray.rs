@@ -1,7 +1,7 @@
 //! The engine's VRS laws against Castles & Gray (1951, NACA TN-2474) Table I: 6-ft untwisted
 //! rotor, vertical descent, λ1 = v_i/v_h from thrust against λ2 = V/v_h (descent positive),
 //! every run except Run 34 (its V/ΩR column is shifted, see data/README.md), 0 ≤ λ2 ≤ 2.
-//! Issue 3 thresholds: RMS error of v_i/v_h ≤ 0.25 with the published constants, ≤ 0.15
+//! Thresholds: RMS error of v_i/v_h ≤ 0.25 with the published constants, ≤ 0.15
 //! with the model's parameters fitted to the table.
 //! * Young's curve (`young_vrs`): 0.151 published, 0.138 fitted: both met.
 //! * Johnson's model (`johnson_vrs`, the helicopter example's, which has the paper's

@@ -1,7 +1,7 @@
 //! The command gate, pure: validates each incoming effector command, keeps the last valid
 //! one, tracks its age and decides the failsafe. No I/O and no clock: times are passed in.
 //!
-//! Rules (issue 4, "bad input never crashes it and loses nothing"): a message is rejected,
+//! Rules (bad input never crashes the node and loses nothing): a message is rejected,
 //! and counted by [`RejectReason`], when its format version, type or size is wrong, a value
 //! is not finite, its session id or aircraft hash is foreign, its effector count is not the
 //! aircraft's, a value is outside the effector's limits, (lockstep) it is for another step

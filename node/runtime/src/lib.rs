@@ -1,4 +1,4 @@
-//! `vtol-node`: the fixed-step flight-dynamics node (issue 4, DESIGN.md "Pacing").
+//! `vtol-node`: the fixed-step flight-dynamics node (DESIGN.md "Pacing" and "Data flow").
 //!
 //! The node loads an aircraft file, trims at the requested condition (or starts from a
 //! given state), publishes the `TrimPoint`, then steps at a fixed dt under `realtime`,

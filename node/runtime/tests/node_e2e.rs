@@ -1,5 +1,5 @@
 //! End-to-end: `vtol-node` as a real process (in-process: a thread), driven over each
-//! transport by a client in the test (issue 4, "Must show").
+//! transport by a client in the test.
 #![allow(clippy::field_reassign_with_default)]
 
 mod common;

@@ -1,4 +1,4 @@
-// The Lift+Cruise of `aircraft/lift_cruise.toml` with its rotors on BEMT (issue 3's RK4
+// The Lift+Cruise of `aircraft/lift_cruise.toml` with its rotors on BEMT (the rotor-fidelity benchmarks' RK4
 // benchmark configuration), shared by `benches/rotor.rs` and `examples/bemt_steps.rs`
 // through `include!`.
 //
