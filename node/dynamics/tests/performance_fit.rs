@@ -1,5 +1,5 @@
 //! The paper's Rotor Performance Model fitted to BEMT (paper section 5), to the project's thresholds: hover power
-//! within 3 % and forward-flight power within 10 % over μ ≤ 0.3).
+//! within 3 % and forward-flight power within 10 % over μ ≤ 0.3.
 //!
 //! The rotor: the Lift+Cruise lift rotor (`aircraft/lift_cruise.toml`: R = 1.244 m, 3
 //! blades, chord 0.156 m, fixed pitch, performance model C_zm 0.75, C_xp 0.012, κ 1.15)
