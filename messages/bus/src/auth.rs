@@ -349,7 +349,11 @@ impl SessionKeys {
             let path = path.to_path_buf();
             move |source| CredentialsError::Io { path, source }
         };
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        // Owner only: the directory names the session's processes and holds their keys.
+        {
+            use std::os::unix::fs::DirBuilderExt;
+            std::fs::DirBuilder::new().recursive(true).mode(0o700).create(dir).map_err(io(dir))?;
+        }
         let write = |process: &str, file: CredentialsFile| -> Result<PathBuf, CredentialsError> {
             let path = dir.join(format!("{process}.json"));
             let text = serde_json::to_string_pretty(&file).unwrap_or_default();
@@ -381,16 +385,15 @@ impl SessionKeys {
 }
 
 /// What a launcher does before it starts a session's processes: draws the session's keys,
-/// writes every process's credentials file (and the operator's) into `<out>/credentials`,
+/// writes every process's credentials file (and the operator's) into `dir` (owner only),
 /// and points this process's environment at that directory ([`CREDENTIALS_DIR_ENV`]; a
 /// [`CREDENTIALS_ENV`] inherited from the shell is removed), so that the children it starts
 /// and its own threads find their files. Call it before starting any thread that reads the
 /// environment. Returns the operator's file, for tools outside the session.
-pub fn issue_session_credentials(session: &Session, out: &Path, processes: &[&str]) -> Result<PathBuf, CredentialsError> {
-    let dir = out.join("credentials");
-    let operator = SessionKeys::generate(session)?.write_files(&dir, processes)?;
+pub fn issue_session_credentials(session: &Session, dir: &Path, processes: &[&str]) -> Result<PathBuf, CredentialsError> {
+    let operator = SessionKeys::generate(session)?.write_files(dir, processes)?;
     std::env::remove_var(CREDENTIALS_ENV);
-    std::env::set_var(CREDENTIALS_DIR_ENV, &dir);
+    std::env::set_var(CREDENTIALS_DIR_ENV, dir);
     Ok(operator)
 }
 

@@ -49,7 +49,7 @@ pub enum Failsafe {
 
 impl Failsafe {
     /// The name in files and flags.
-    pub fn as_str(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             Failsafe::Hold => "hold",
             Failsafe::Idle => "idle",
@@ -129,7 +129,7 @@ impl std::fmt::Display for Pacing {
 
 impl std::fmt::Display for Failsafe {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
+        f.write_str(self.name())
     }
 }
 

@@ -331,7 +331,7 @@ pub fn run(a: &Args) -> Result<()> {
     // (docs/security.md); the monitor is this process.
     let members: Vec<&str> = names.iter().copied().chain(["monitor"]).collect();
     let wire_session = vtol_messages::Session::new(&f.name).map_err(|e| anyhow!("session name: {e}"))?;
-    let operator = vtol_bus::auth::issue_session_credentials(&wire_session, &out, &members)?;
+    let operator = vtol_bus::auth::issue_session_credentials(&wire_session, &out.join("credentials"), &members)?;
     let exe = std::env::current_exe().context("cannot find the vtol executable")?;
     let core = match f.cpu.placement {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),

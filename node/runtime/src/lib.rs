@@ -145,14 +145,19 @@ fn secure_standalone(config: &NodeConfig, claim: &vtol_bus::claim::Claim) -> Res
         return Ok(None);
     }
     let session = vtol_messages::Session::new(&config.session).map_err(|e| NodeError::Config(e.to_string()))?;
-    let out = claim.path().with_extension("credentials");
-    // The claim is exclusive: a directory left there is a dead node's of this session.
-    let _ = std::fs::remove_dir_all(&out);
-    let issued = IssuedCredentials(out.clone());
+    let dir = claim.path().with_extension("credentials");
+    // The claim is exclusive: a directory left there is a dead node's of this session. It is
+    // made anew, owner only, and made by this node: one that cannot be removed and made again
+    // (planted by another user) is refused.
+    let _ = std::fs::remove_dir_all(&dir);
+    let io = |source| NodeError::Io { path: dir.display().to_string(), source };
+    {
+        use std::os::unix::fs::DirBuilderExt;
+        std::fs::DirBuilder::new().mode(0o700).create(&dir).map_err(io)?;
+    }
+    let issued = IssuedCredentials(dir.clone());
     let credentials = |e: auth::CredentialsError| NodeError::Config(format!("credentials: {e}"));
-    let operator = auth::issue_session_credentials(&session, &out, &STANDALONE_PROCESSES).map_err(credentials)?;
-    let dir = out.join("credentials");
-    restrict_to_owner(&out).and_then(|()| restrict_to_owner(&dir)).map_err(|source| NodeError::Io { path: dir.display().to_string(), source })?;
+    let operator = auth::issue_session_credentials(&session, &dir, &STANDALONE_PROCESSES).map_err(credentials)?;
     eprintln!(
         "vtol-node: bus authenticated (docs/security.md); the session's credentials are in {}: start its bridges with \
          VTOL_CREDENTIALS_DIR={} and give tools VTOL_CREDENTIALS={}, or restart with --open-bus",
@@ -161,16 +166,6 @@ fn secure_standalone(config: &NodeConfig, claim: &vtol_bus::claim::Claim) -> Res
         operator.display()
     );
     Ok(Some(issued))
-}
-
-/// Mode 0700, and refuses a directory someone else owns (planted before this node created it).
-fn restrict_to_owner(dir: &std::path::Path) -> std::io::Result<()> {
-    use std::os::unix::fs::{MetadataExt, PermissionsExt};
-    let ours = std::fs::metadata("/proc/self")?.uid();
-    if std::fs::metadata(dir)?.uid() != ours {
-        return Err(std::io::Error::new(std::io::ErrorKind::PermissionDenied, "owned by another user"));
-    }
-    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700))
 }
 
 /// Claims the session name on this machine ([`vtol_bus::claim`]), unless this node's

@@ -119,7 +119,7 @@ fn a_node_started_by_hand_draws_credentials_and_obeys_only_their_holders() {
     let claims = std::env::temp_dir().join(format!("{session}-claims"));
     let _ = std::fs::remove_dir_all(&claims);
     let node = NodeHandle::start_by_hand("iceoryx2", &session, &node_args("lockstep", "external"), &[("VTOL_SESSION_DIR", &claims)]);
-    let dir = claims.join(format!("{session}.credentials/credentials"));
+    let dir = claims.join(format!("{session}.credentials"));
     let deadline = Instant::now() + WAIT;
     while !dir.join("operator.json").exists() {
         assert!(Instant::now() < deadline, "no credentials in {} within {WAIT:?}", dir.display());
