@@ -6,6 +6,9 @@
 #
 #   fuzz/campaign.sh [SECONDS=600] [TARGET...]
 #   CORE=1 NICE=19 fuzz/campaign.sh 900      # one core, yielding to everything else
+#   SANITIZER=address fuzz/campaign.sh        # default none: the readers are safe Rust, where
+#                                             # a panic, an abort or a stack overflow is the bug
+#                                             # and libFuzzer catches each without ASan
 set -euo pipefail
 cd "$(dirname "$0")"
 seconds=${1:-600}
@@ -15,7 +18,8 @@ targets=("$@")
 run=()
 [ -n "${CORE:-}" ] && run+=(taskset -c "$CORE")
 [ -n "${NICE:-}" ] && run+=(nice -n "$NICE")
-"${run[@]}" cargo +nightly fuzz build --release
+sanitizer=${SANITIZER:-none}
+"${run[@]}" cargo +nightly fuzz build --release --sanitizer "$sanitizer"
 ./seed.sh
 mkdir -p logs
 printf '%-14s %8s %12s %8s %8s %s\n' target wall_s execs cpu_s corpus crashes
@@ -24,7 +28,7 @@ for t in "${targets[@]}"; do
   case $t in aircraft|session|pilot_script|node_config) dict=(-dict=toml.dict) ;; esac
   log=logs/$t.log
   start=$(date +%s)
-  /usr/bin/time -f '%U %S' -o "logs/$t.time" "${run[@]}" cargo +nightly fuzz run --release "$t" "corpus/$t" -- \
+  /usr/bin/time -f '%U %S' -o "logs/$t.time" "${run[@]}" cargo +nightly fuzz run --release --sanitizer "$sanitizer" "$t" "corpus/$t" -- \
     -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=10 -print_final_stats=1 "${dict[@]}" >"$log" 2>&1 || true
   wall=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')

@@ -67,8 +67,7 @@ fn run(a: &Args) -> Result<(), String> {
     let ctx = launch::context(&session, "soak_probe", &[], &a.connect).map_err(|e| e.to_string())?;
     let aircraft = ctx.load_aircraft().map_err(|e| e.to_string())?;
     let bus = ctx.connect().map_err(|e| e.to_string())?;
-    let mut health: Input<Health> =
-        Input::new(&bus, &topics::health(bus.session()), aircraft.hash).map_err(|e| e.to_string())?;
+    let mut health: Input<Health> = Input::new(&bus, &topics::health(bus.session()), aircraft.hash).map_err(|e| e.to_string())?;
     let stop = launch::signal_flag().map_err(|e| e.to_string())?;
     let node = publisher_id("node");
     let mut counters = InputCounters::default();
@@ -76,9 +75,7 @@ fn run(a: &Args) -> Result<(), String> {
     let t0 = Instant::now();
     let every = Duration::from_secs_f64(a.every_s);
     let mut next = t0 + every;
-    println!(
-        "wall_s,step,sim_time_s,state,overruns,skipped_steps,lateness_last_s,lateness_max_s,step_duration_max_s,dropped,healths"
-    );
+    println!("wall_s,step,sim_time_s,state,overruns,skipped_steps,lateness_last_s,lateness_max_s,step_duration_max_s,dropped,healths");
     while !stop.load(Ordering::Relaxed) && (a.for_s == 0.0 || t0.elapsed().as_secs_f64() < a.for_s) {
         let wait_until = (Instant::now() + Duration::from_millis(100)).min(next);
         while let Some(h) = health.wait_next_until(wait_until, &mut counters).map_err(|e| e.to_string())? {

@@ -42,8 +42,8 @@ use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::topics;
 use vtol_messages::{
-    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, Pacing, ProcessState,
-    RejectReason, SimCommand, SimControl, TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
+    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, Pacing, ProcessState, RejectReason, SimCommand,
+    SimControl, TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
 };
 
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
@@ -177,8 +177,7 @@ impl ActuatorBank {
                 return Err(ActuatorError::Model(i));
             }
         }
-        let mut bank =
-            ActuatorBank { models, x: vec![0.0; n], health: vec![EffectorHealth::Healthy; n], held: vec![0.0; n] };
+        let mut bank = ActuatorBank { models, x: vec![0.0; n], health: vec![EffectorHealth::Healthy; n], held: vec![0.0; n] };
         bank.reset(initial_values)?;
         Ok(bank)
     }
@@ -459,11 +458,7 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 /// update, and acknowledged on `control/ack`. A demand value outside its effector's range is
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
-pub fn run(
-    ctx: &crate::BridgeContext,
-    session: &crate::session::SessionFile,
-    stop: &AtomicBool,
-) -> Result<ActuatorsReport, BridgeError> {
+pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
     let _ = session;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
@@ -536,7 +531,12 @@ pub fn run(
             }
             let (Some(d), Some(b)) = (pending, bank.as_mut()) else {
                 // No demand, or no trim point yet (the demand waits for it).
-                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, control_in.last_at], last_step.unwrap_or(0), last_time)?;
+                health.tick_inputs(
+                    &counters,
+                    &[trim_in.last_at, demand_in.last_at, control_in.last_at],
+                    last_step.unwrap_or(0),
+                    last_time,
+                )?;
                 if pending.is_some() {
                     std::thread::sleep(std::time::Duration::from_millis(1));
                 }

@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use vtol_bus::{self as bus, Bus, TransportConfig};
 use vtol_dynamics::description::{self, LoadedDescription, Override};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_bus::{self as bus, Bus, TransportConfig};
 use vtol_messages::{Pacing, Session};
 
 use crate::BridgeError;
@@ -60,8 +60,7 @@ pub fn load_aircraft(path: &Path, set: &[String], mode: ActuatorMode) -> Result<
     let name = path.display().to_string();
     let aircraft_err = |why: String| BridgeError::Aircraft { path: name.clone(), why };
     let text = vtol_messages::files::read_text(path).map_err(|e| aircraft_err(e.to_string()))?;
-    let overrides =
-        set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
+    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
     let loaded = description::parse(&text, &name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;
     let aircraft = Aircraft::build(&loaded, mode).map_err(|e| aircraft_err(e.to_string()))?;
     let hash = loaded.hash.short();

@@ -14,9 +14,7 @@ use std::time::{Duration, Instant};
 
 use vtol_bus::{Bus, Publisher, Subscriber};
 use vtol_messages::topics::{self, publisher_id, Topic};
-use vtol_messages::{
-    new_epoch, Health, Message, Pacing, ProcessState, RejectReason, SequenceGate, Session, Stamper, MAX_INPUTS,
-};
+use vtol_messages::{new_epoch, Health, Message, Pacing, ProcessState, RejectReason, SequenceGate, Session, Stamper, MAX_INPUTS};
 
 use crate::BridgeError;
 
@@ -58,18 +56,8 @@ impl<M: Message> Input<M> {
     /// Subscribes to `topic`; messages must carry `session`'s id and `aircraft_hash` (0 is
     /// also accepted for kinds that are not aircraft-specific).
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let sub = bus.subscriber(topic).map_err(|e| BridgeError::Transport {
-            process: bus.process().to_string(),
-            why: e.to_string(),
-        })?;
-        Ok(Input {
-            sub,
-            gate: SequenceGate::new(),
-            session_id: bus.session().id(),
-            aircraft_hash,
-            last_step: None,
-            last_at: None,
-        })
+        let sub = bus.subscriber(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+        Ok(Input { sub, gate: SequenceGate::new(), session_id: bus.session().id(), aircraft_hash, last_step: None, last_at: None })
     }
 
     /// The topic name.
@@ -157,12 +145,7 @@ impl<M: Message> Input<M> {
     /// The next primary input of a bridge loop: lockstep takes every message in order
     /// (waiting until `deadline`); realtime and free take the newest queued one, waiting
     /// until `deadline` only when none is queued.
-    pub fn next_primary(
-        &mut self,
-        lockstep: bool,
-        deadline: Instant,
-        counters: &mut InputCounters,
-    ) -> Result<Option<M>, BridgeError> {
+    pub fn next_primary(&mut self, lockstep: bool, deadline: Instant, counters: &mut InputCounters) -> Result<Option<M>, BridgeError> {
         if !lockstep {
             if let Some(m) = self.latest(counters)? {
                 return Ok(Some(m));
@@ -210,10 +193,8 @@ impl<M: Message> Drop for Output<M> {
 impl<M: Message> Output<M> {
     /// A publisher on `topic` for process `bus.process()` with a fresh epoch.
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let publisher = bus.publisher(topic).map_err(|e| BridgeError::Transport {
-            process: bus.process().to_string(),
-            why: e.to_string(),
-        })?;
+        let publisher =
+            bus.publisher(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
         let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
         Ok(Output { publisher, stamper, process: bus.process().to_string(), published: 0 })
     }
@@ -221,9 +202,7 @@ impl<M: Message> Output<M> {
     /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.
     pub fn publish(&mut self, msg: &mut M, step: u64, time_s: f64) -> Result<(), BridgeError> {
         self.stamper.stamp(msg, step, time_s);
-        self.publisher
-            .publish(msg)
-            .map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
+        self.publisher.publish(msg).map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
         self.published += 1;
         Ok(())
     }

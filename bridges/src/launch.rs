@@ -10,8 +10,8 @@ use std::sync::atomic::AtomicBool;
 use vtol_bus::{self as bus, TransportConfig};
 
 use vtol_bus::launcher::{ProcessPlan, ProcessResult};
-use vtol_messages::Pacing;
 use vtol_bus::TransportKind;
+use vtol_messages::Pacing;
 
 use crate::session::Session;
 use crate::{BridgeContext, BridgeError};
@@ -70,9 +70,7 @@ pub fn transport_config(session: &Session, listen: &[String], connect: &[String]
             config_file: t.zenoh_config.clone(),
             queue_depth: t.queue_depth.unwrap_or(1024),
         }),
-        TransportKind::InProcess => {
-            TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) })
-        }
+        TransportKind::InProcess => TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) }),
     }
 }
 
@@ -116,7 +114,8 @@ impl BridgeArgs {
     pub fn plan(&self, bridge: &str) -> Result<ProcessPlan, BridgeError> {
         let process = self.process.clone().unwrap_or_else(|| bridge.to_string());
         if let Some(path) = &self.plan {
-            let plan = ProcessPlan::read(path).map_err(|e| BridgeError::File { path: path.display().to_string(), line: 0, why: e.to_string() })?;
+            let plan =
+                ProcessPlan::read(path).map_err(|e| BridgeError::File { path: path.display().to_string(), line: 0, why: e.to_string() })?;
             return Ok(ProcessPlan { process, ..plan });
         }
         let path = self.session_file.clone().unwrap_or_default();
@@ -196,7 +195,14 @@ pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &A
             })
         }
     };
-    Ok(ProcessResult { process: ctx.process.clone(), ok: true, report, published: crate::io::published_by(&ctx.process), node: None, incomplete })
+    Ok(ProcessResult {
+        process: ctx.process.clone(),
+        ok: true,
+        report,
+        published: crate::io::published_by(&ctx.process),
+        node: None,
+        incomplete,
+    })
 }
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death

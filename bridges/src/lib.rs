@@ -22,8 +22,8 @@
 #![allow(clippy::field_reassign_with_default)]
 
 pub mod actuators;
-pub mod closed_loop;
 pub mod allocation;
+pub mod closed_loop;
 pub mod context;
 pub mod fcs;
 pub mod io;

@@ -394,7 +394,7 @@ impl SampleLog {
         for w in &mut self.watches {
             w.push(&s);
         }
-        if self.finals % self.plot_stride == 0 {
+        if self.finals.is_multiple_of(self.plot_stride) {
             self.plot.push(s);
             if self.plot.len() >= 2 * PLOT_SAMPLES {
                 let mut k = 0;
@@ -570,11 +570,8 @@ impl Monitor {
         let deadline = Instant::now() + wait;
         let mut first = true;
         loop {
-            let got = if first {
-                self.state.wait_next_until(deadline, &mut self.counters)?
-            } else {
-                self.state.try_next(&mut self.counters)?
-            };
+            let got =
+                if first { self.state.wait_next_until(deadline, &mut self.counters)? } else { self.state.try_next(&mut self.counters)? };
             first = false;
             let Some(s) = got else { break };
             self.on_state(&s);
@@ -618,11 +615,7 @@ impl Monitor {
         e.overruns = h.overruns;
         e.skipped_steps = h.skipped_steps;
         e.lateness_max_s = h.lateness_max;
-        e.rejected = RejectReason::ALL
-            .iter()
-            .map(|&r| (r.name().to_string(), h.rejections(r)))
-            .filter(|(_, n)| *n > 0)
-            .collect();
+        e.rejected = RejectReason::ALL.iter().map(|&r| (r.name().to_string(), h.rejections(r))).filter(|(_, n)| *n > 0).collect();
     }
 
     fn command_of(&self, p: &PilotInput) -> [f64; 4] {
@@ -733,10 +726,7 @@ mod tests {
         assert_eq!(r[1].unit, "deg");
         assert!((r[1].command + 5.0).abs() < 1e-12);
         // Too slow (τ = 2 s: 3.2 s to settle) fails.
-        let slow: Vec<Sample> = samples
-            .iter()
-            .map(|s| Sample { euler: [0.0, first_order(s.t, 1.0, cmd, 2.0), 0.0], ..*s })
-            .collect();
+        let slow: Vec<Sample> = samples.iter().map(|s| Sample { euler: [0.0, first_order(s.t, 1.0, cmd, 2.0), 0.0], ..*s }).collect();
         assert!(!track_axis(&slow, Axis::Pitch, Law::Acah)[1].pass);
     }
 
@@ -748,12 +738,18 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * dt;
                 let stretch = (t / 7.0).floor();
-                let c = (if stretch as u64 % 2 == 0 { -5f64 } else { 3.0 }).to_radians();
-                let prev = (if stretch as u64 % 2 == 0 { 3f64 } else { -5.0 }).to_radians();
+                let c = (if (stretch as u64).is_multiple_of(2) { -5f64 } else { 3.0 }).to_radians();
+                let prev = (if (stretch as u64).is_multiple_of(2) { 3f64 } else { -5.0 }).to_radians();
                 let tau = if t > 100.0 { 2.0 } else { 0.5 };
                 let theta = c + (prev - c) * (-(t - 7.0 * stretch) / tau).exp();
                 let x = if t >= 50.0 { (t - 50.0).min(3.0) } else { 0.0 };
-                let s = Sample { t, euler: [0.0, theta, 0.0], position_ned: [x, 0.0, -50.0], command: [c, 0.0, 0.0, 0.0], ..Default::default() };
+                let s = Sample {
+                    t,
+                    euler: [0.0, theta, 0.0],
+                    position_ned: [x, 0.0, -50.0],
+                    command: [c, 0.0, 0.0, 0.0],
+                    ..Default::default()
+                };
                 (k, s)
             })
             .collect()
@@ -815,12 +811,7 @@ mod tests {
 
     #[test]
     fn responses_of_the_laws() {
-        let s = Sample {
-            euler: [0.1, -0.05, 0.3],
-            rates: [0.01, 0.02, 0.2],
-            velocity_ned: [3.0, 1.0, -1.5],
-            ..Default::default()
-        };
+        let s = Sample { euler: [0.1, -0.05, 0.3], rates: [0.01, 0.02, 0.2], velocity_ned: [3.0, 1.0, -1.5], ..Default::default() };
         assert_eq!(response(&s, Axis::Pitch, Law::Acah), -0.05);
         assert_eq!(response(&s, Axis::Vertical, Law::Vrc), 1.5);
         let fwd = response(&s, Axis::Pitch, Law::Trc);

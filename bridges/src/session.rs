@@ -30,9 +30,9 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
-use vtol_bus::TransportKind;
 
 use crate::actuators::ActuatorOptions;
 use crate::allocation::AllocationOptions;
@@ -358,7 +358,10 @@ pub fn check_base_port(port: u16) -> Result<(), String> {
     if port < 1024 {
         Err(format!("{port} is a privileged port; use 1024 or above"))
     } else if last > u32::from(u16::MAX) {
-        Err(format!("{port}: the session's {MESH_PORTS} processes listen on {port} to {last}, beyond port 65535; use at most {}", u16::MAX - MESH_PORTS + 1))
+        Err(format!(
+            "{port}: the session's {MESH_PORTS} processes listen on {port} to {last}, beyond port 65535; use at most {}",
+            u16::MAX - MESH_PORTS + 1
+        ))
     } else {
         Ok(())
     }
@@ -376,33 +379,57 @@ pub fn resolve(dir: &Path, p: &Path) -> PathBuf {
 impl Session {
     /// Reads and checks a session file: TOML syntax and types (with the line of the
     /// problem), then values (positive durations, a valid name, laws allowed on their axes).
-    /// Does not read the files it names: [`Session::check_files`] does.
+    /// Does not read the files it names: `vtol check` and `vtol run` do, before a process starts.
     pub fn load(path: &Path) -> Result<Session, BridgeError> {
-        let text = vtol_messages::files::read_text(path)
-            .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+        let text =
+            vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
         Session::parse(&text, path)
     }
 
     /// [`Session::load`] from text (`path` names it in errors and anchors relative paths).
     pub fn parse(text: &str, path: &Path) -> Result<Session, BridgeError> {
         let name = path.display().to_string();
-        let mut file: SessionFile = vtol_dynamics::toml_located::from_str(text).map_err(|e| BridgeError::File { path: name.clone(), line: e.line(text).unwrap_or(0), why: e.describe() })?;
+        let mut file: SessionFile = vtol_dynamics::toml_located::from_str(text).map_err(|e| BridgeError::File {
+            path: name.clone(),
+            line: e.line(text).unwrap_or(0),
+            why: e.describe(),
+        })?;
         let err = |table: &str, key: &str, why: String| BridgeError::File {
             path: name.clone(),
             line: line_of_key(text, table, key),
             why: if table.is_empty() { format!("{key}: {why}") } else { format!("{table}.{key}: {why}") },
         };
         if vtol_messages::Session::new(&file.name).is_err() {
-            return Err(err("", "name", format!("\"{}\" must be 1 to 64 characters of [A-Za-z0-9_-]", limits::truncate_quoted(&file.name, limits::MAX_QUOTED_CHARS))));
+            return Err(err(
+                "",
+                "name",
+                format!(
+                    "\"{}\" must be 1 to 64 characters of [A-Za-z0-9_-]",
+                    limits::truncate_quoted(&file.name, limits::MAX_QUOTED_CHARS)
+                ),
+            ));
         }
         // The key is named again by `err`, with the line: the range error says the value.
         let range = |table: &str, key: &str, r: &limits::Range, v: f64| {
-            r.check("", v).map(drop).map_err(|e| err(table, key, format!("{} is outside [{}, {}]{}", limits::show(v), limits::show(e.min), limits::show(e.max), e.unit)))
+            r.check("", v).map(drop).map_err(|e| {
+                err(table, key, format!("{} is outside [{}, {}]{}", limits::show(v), limits::show(e.min), limits::show(e.max), e.unit))
+            })
         };
         range("", "duration_s", &limits::TIMEOUT_S, file.duration_s)?;
         range("", "dt_s", &limits::DT_S, file.dt_s)?;
-        limits::step_count("", file.duration_s, file.dt_s)
-            .map_err(|e| err("", "duration_s", format!("{} s at dt_s = {} s is {} steps, more than {}", limits::show(file.duration_s), limits::show(file.dt_s), limits::show(e.value), limits::MAX_STEPS)))?;
+        limits::step_count("", file.duration_s, file.dt_s).map_err(|e| {
+            err(
+                "",
+                "duration_s",
+                format!(
+                    "{} s at dt_s = {} s is {} steps, more than {}",
+                    limits::show(file.duration_s),
+                    limits::show(file.dt_s),
+                    limits::show(e.value),
+                    limits::MAX_STEPS
+                ),
+            )
+        })?;
         range("", "realtime_factor", &limits::REALTIME_FACTOR, file.realtime_factor)?;
         let i = file.initial;
         range("initial", "airspeed_m_s", &limits::AIRSPEED_M_S, i.airspeed_m_s)?;
@@ -480,10 +507,7 @@ impl Session {
     /// The address process `name` listens on over zenoh: its `[processes.NAME] host`, else
     /// `[transport] host`, else loopback. `"monitor"` is the launcher's own monitor.
     pub fn listen_host(&self, name: &str) -> String {
-        self.process(name)
-            .and_then(|p| p.host)
-            .or_else(|| self.file.transport.host.clone())
-            .unwrap_or_else(|| "127.0.0.1".to_string())
+        self.process(name).and_then(|p| p.host).or_else(|| self.file.transport.host.clone()).unwrap_or_else(|| "127.0.0.1".to_string())
     }
 }
 
@@ -491,14 +515,20 @@ impl Session {
 /// file: (table, key, why) of the first that is not so.
 fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)> {
     let p = &file.processes;
-    let named = [("node", &p.node), ("pilot", &p.pilot), ("fcs", &p.fcs), ("allocation", &p.allocation), ("actuators", &p.actuators), ("recorder", &p.recorder)];
+    let named = [
+        ("node", &p.node),
+        ("pilot", &p.pilot),
+        ("fcs", &p.fcs),
+        ("allocation", &p.allocation),
+        ("actuators", &p.actuators),
+        ("recorder", &p.recorder),
+    ];
     let hosts = std::iter::once(("transport".to_string(), &file.transport.host))
         .chain(named.iter().map(|(n, o)| (format!("processes.{n}"), &o.host)));
     for (table, host) in hosts {
         let Some(host) = host else { continue };
-        let ip: std::net::IpAddr = host
-            .parse()
-            .map_err(|_| (table.clone(), "host", format!("{host:?} is not an IP address (e.g. \"10.0.0.2\")")))?;
+        let ip: std::net::IpAddr =
+            host.parse().map_err(|_| (table.clone(), "host", format!("{host:?} is not an IP address (e.g. \"10.0.0.2\")")))?;
         if file.transport.kind != TransportKind::Zenoh {
             return Err((table, "host", format!("only a zenoh session has hosts (transport.kind is {})", file.transport.kind.name())));
         }
@@ -589,16 +619,32 @@ mod tests {
     #[test]
     fn values_that_reach_a_duration_or_a_loop_bound_are_range_checked() {
         let cases = [
-            (format!("{MINIMAL}[supervision]\nconnect_timeout_s = 1e300\n"), 7, "supervision.connect_timeout_s: 1e300 is outside [1e-6, 86400] s"),
+            (
+                format!("{MINIMAL}[supervision]\nconnect_timeout_s = 1e300\n"),
+                7,
+                "supervision.connect_timeout_s: 1e300 is outside [1e-6, 86400] s",
+            ),
             (format!("{MINIMAL}[supervision]\nprogress_s = 1e300\n"), 7, "supervision.progress_s: 1e300 is outside"),
             (format!("{MINIMAL}[supervision]\nmax_wall_s = 1e300\n"), 7, "supervision.max_wall_s: 1e300 is outside"),
             (format!("{MINIMAL}[node]\ncommand_timeout_s = 1e300\n"), 7, "node.command_timeout_s: 1e300 is outside"),
             (format!("{MINIMAL}[recording]\nflush_s = 1e300\n"), 7, "recording.flush_s: 1e300 is outside"),
-            (MINIMAL.replace("duration_s = 2.0\n", "duration_s = 2.0\nrealtime_factor = 1e-300\n"), 4, "realtime_factor: 1e-300 is outside [0.001, 1000]"),
+            (
+                MINIMAL.replace("duration_s = 2.0\n", "duration_s = 2.0\nrealtime_factor = 1e-300\n"),
+                4,
+                "realtime_factor: 1e-300 is outside [0.001, 1000]",
+            ),
             (MINIMAL.replace("duration_s = 2.0\n", "duration_s = 2.0\ndt_s = 1e-12\n"), 4, "dt_s: 1e-12 is outside [1e-6, 0.1] s"),
-            (MINIMAL.replace("duration_s = 2.0", "duration_s = 80000.0\ndt_s = 0.000001"), 3, "duration_s: 80000 s at dt_s = 1e-6 s is 8e10 steps, more than 86400000"),
+            (
+                MINIMAL.replace("duration_s = 2.0", "duration_s = 80000.0\ndt_s = 0.000001"),
+                3,
+                "duration_s: 80000 s at dt_s = 1e-6 s is 8e10 steps, more than 86400000",
+            ),
             (format!("{MINIMAL}[initial]\naltitude_m = 1e300\n"), 7, "initial.altitude_m: 1e300 is outside [-1000, 20000] m"),
-            (format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"), 8, "transport.base_port: 65533: the session's 7 processes listen on 65533 to 65539, beyond port 65535; use at most 65529"),
+            (
+                format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"),
+                8,
+                "transport.base_port: 65533: the session's 7 processes listen on 65533 to 65539, beyond port 65535; use at most 65529",
+            ),
             (format!("{MINIMAL}[transport]\nqueue_depth = 100000000\n"), 7, "transport.queue_depth: 100000000 is outside [1, 65536]"),
         ];
         assert_errors(&cases);

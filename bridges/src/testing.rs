@@ -9,9 +9,9 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
-use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
 
 use crate::context::{BridgeContext, LoadedAircraft};
 use crate::session::{Session, SessionFile};
@@ -43,10 +43,9 @@ impl LoopFixture {
         let session = Session::parse(&text, &std::env::temp_dir().join(format!("{name}.toml"))).expect("test session");
         let ctx = crate::launch::context(&session, bridge, &[], &[]).expect("bridge context");
         let loaded = ctx.load_aircraft().expect("quadrotor");
-        let hover = trim(&loaded.aircraft, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default())
-            .expect("hover trim");
-        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node")
-            .expect("in-process bus");
+        let hover =
+            trim(&loaded.aircraft, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).expect("hover trim");
+        let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").expect("in-process bus");
         LoopFixture { session, ctx, loaded, hover, bus }
     }
 
@@ -56,10 +55,7 @@ impl LoopFixture {
     }
 
     /// Runs the bridge's loop `run` on a thread until the returned flag is set.
-    pub fn spawn<R: Send + 'static>(
-        &self,
-        run: fn(&BridgeContext, &SessionFile, &AtomicBool) -> R,
-    ) -> (Arc<AtomicBool>, JoinHandle<R>) {
+    pub fn spawn<R: Send + 'static>(&self, run: fn(&BridgeContext, &SessionFile, &AtomicBool) -> R) -> (Arc<AtomicBool>, JoinHandle<R>) {
         let stop = Arc::new(AtomicBool::new(false));
         let (ctx, file, flag) = (self.ctx.clone(), self.session.file.clone(), stop.clone());
         (stop, std::thread::spawn(move || run(&ctx, &file, &flag)))

@@ -12,8 +12,8 @@ use vtol_bridges::actuators::{run, ActuatorBank};
 use vtol_bridges::io::{Input, InputCounters, Output};
 use vtol_bridges::testing::{until, LoopFixture};
 use vtol_messages::{
-    topics, EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, Health, ProcessState, RejectReason,
-    SimCommand, SimControl, TrimPoint,
+    topics, EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, Health, ProcessState, RejectReason, SimCommand, SimControl,
+    TrimPoint,
 };
 
 #[test]
@@ -58,9 +58,8 @@ fn lockstep_loop_steps_the_bank_applies_failures_and_acks() {
 
     let dt = fx.ctx.dt_s;
     let mut bank = ActuatorBank::new(ac, &trim_values).unwrap();
-    let demand_of = |k: u64| -> Vec<f64> {
-        ac.effectors.iter().map(|e| if k == 1 { e.max * 1.5 } else { e.min + 0.8 * (e.max - e.min) }).collect()
-    };
+    let demand_of =
+        |k: u64| -> Vec<f64> { ac.effectors.iter().map(|e| if k == 1 { e.max * 1.5 } else { e.min + 0.8 * (e.max - e.min) }).collect() };
     let mut publish_demand = |k: u64| {
         let mut m = EffectorDemand::default();
         m.effector_count = n as u32;

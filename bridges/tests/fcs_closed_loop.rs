@@ -64,7 +64,8 @@ fn design_at_the_hover_trim() {
         assert_eq!(d.channel_tau_s[ch], 0.2, "channel {ch}");
         assert!(d.channel_authority[ch] > 0.0);
     }
-    let rhos = d.attitude.iter().map(|l| l.rho).chain([d.height.rho]).chain(d.rate.iter().map(|l| l.rho)).chain([d.forward.rho, d.lateral.rho]);
+    let rhos =
+        d.attitude.iter().map(|l| l.rho).chain([d.height.rho]).chain(d.rate.iter().map(|l| l.rho)).chain([d.forward.rho, d.lateral.rho]);
     for rho in rhos {
         assert!(rho < 1.0, "spectral radius {rho}");
     }
@@ -125,7 +126,10 @@ fn default_session_bands() {
             }
             // Time from the command to entering the band for good (0: never out of it).
             let entry = last_out.map_or(0.0, |t| t + DT - from);
-            println!("{:>17} command {command:7.2} from {from:4.1} s: in band after {entry:.3} s, error over the last 1 s {steady:+.4}", names[axis]);
+            println!(
+                "{:>17} command {command:7.2} from {from:4.1} s: in band after {entry:.3} s, error over the last 1 s {steady:+.4}",
+                names[axis]
+            );
             // At t = 0 the state is the trim: in band from the start.
             let allowed = if from == 0.0 { 0.0 } else { 3.0 };
             if entry > allowed {
@@ -171,9 +175,13 @@ fn trc_holds_position_after_a_velocity_perturbation() {
         let norm = dv[0].hypot(dv[1]);
         let along = |s: &Sample| (s.velocity_ned[0] * dv[0] + s.velocity_ned[1] * dv[1]) / norm;
         let stop = samples.iter().position(|s| s.t > 0.5 && along(s) <= 0.0).unwrap_or(0);
-        let after_stop = samples[stop..].iter().map(|s| {
-            ((s.position_ned[0] - samples[stop].position_ned[0]).powi(2) + (s.position_ned[1] - samples[stop].position_ned[1]).powi(2)).sqrt()
-        }).fold(0.0, f64::max);
+        let after_stop = samples[stop..]
+            .iter()
+            .map(|s| {
+                ((s.position_ned[0] - samples[stop].position_ned[0]).powi(2) + (s.position_ned[1] - samples[stop].position_ned[1]).powi(2))
+                    .sqrt()
+            })
+            .fold(0.0, f64::max);
         println!(
             "TRC dv {dv:?}: max deviation {max_dev:.3} m, final {:.3} m, final speed {speed:.4} m/s, max tilt {max_tilt:.2} deg, stopped at {:.2} s, drift after stop {after_stop:.3} m",
             dist(last), samples[stop].t

@@ -21,9 +21,9 @@ use std::time::{Duration, Instant};
 
 use recorder_common::*;
 use vtol_bridges::io::Output;
+use vtol_bridges::launch;
 use vtol_bridges::recorder::{self, file};
 use vtol_bridges::session::Session;
-use vtol_bridges::launch;
 use vtol_bus::Bus;
 use vtol_messages::*;
 
@@ -103,7 +103,7 @@ impl Full {
         st.effector_count = EFFECTORS as u32;
         self.status.publish(&mut st, k, t).unwrap();
         self.published += 6;
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             let mut l = Loads::default();
             l.element_count = 30;
             l.rotor_count = 13;
@@ -119,7 +119,7 @@ impl Full {
             self.loads.publish(&mut l, k, t).unwrap();
             self.published += 1;
         }
-        if k % 100 == 0 {
+        if k.is_multiple_of(100) {
             for h in &mut self.health {
                 let mut m = Health::default();
                 m.step = k;
@@ -262,6 +262,9 @@ fn iceoryx2_at_1khz(depth: Option<usize>) -> u64 {
 fn recorder_keeps_up_at_1khz_on_iceoryx2() {
     let default_gaps = iceoryx2_at_1khz(None);
     let deep_gaps = iceoryx2_at_1khz(Some(1024));
-    println!("gaps: queue depth 64: {default_gaps}, 1024: {deep_gaps}; load average {}", std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim());
+    println!(
+        "gaps: queue depth 64: {default_gaps}, 1024: {deep_gaps}; load average {}",
+        std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim()
+    );
     assert_eq!(deep_gaps, 0);
 }

@@ -20,7 +20,9 @@ pub fn python_interpreter() -> PathBuf {
 /// and the install command.
 pub fn python_with(modules: &[&str]) -> Command {
     let python = python_interpreter();
-    let probe = "import importlib.util, sys\nmissing = [m for m in sys.argv[1:] if importlib.util.find_spec(m) is None]\nprint(' '.join(missing))".to_string();
+    let probe =
+        "import importlib.util, sys\nmissing = [m for m in sys.argv[1:] if importlib.util.find_spec(m) is None]\nprint(' '.join(missing))"
+            .to_string();
     let out = Command::new(&python).arg("-c").arg(&probe).args(modules).output().unwrap_or_else(|e| {
         panic!("cannot run the Python interpreter {} ({e}); install Python 3, then run {PYTHON_SETUP}", python.display())
     });

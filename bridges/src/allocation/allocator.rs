@@ -689,9 +689,7 @@ fn mixer_table(ac: &Aircraft, mode: &str) -> Result<MixerTable, BridgeError> {
     let mut gain = vec![0.0; m * k];
     for (c, control) in controls.iter().enumerate() {
         for (name, g) in &table[control.as_str()] {
-            let j = ac
-                .effector_index(name)
-                .ok_or_else(|| design(format!("mixer {mode}.{control}: no effector `{name}`")))?;
+            let j = ac.effector_index(name).ok_or_else(|| design(format!("mixer {mode}.{control}: no effector `{name}`")))?;
             gain[j * k + c] = ac.effectors[j].to_si(*g);
         }
     }
@@ -890,7 +888,12 @@ mod tests {
         let fz_err = (w[2] - w0[2]).abs() / weight;
         let m_err = (3..6).map(|i| (w[i] - w0[i]).abs()).fold(0.0, f64::max) / weight;
         eprintln!("lift_3 failed: u = {:?}", u.iter().map(|v| (v * 30.0 / std::f64::consts::PI).round()).collect::<Vec<_>>());
-        eprintln!("lift_3 failed: Fz error {:.3} %, moment error {:.3} % of W x 1 m, {} saturated", fz_err * 100.0, m_err * 100.0, info.saturated);
+        eprintln!(
+            "lift_3 failed: Fz error {:.3} %, moment error {:.3} % of W x 1 m, {} saturated",
+            fz_err * 100.0,
+            m_err * 100.0,
+            info.saturated
+        );
         assert!(fz_err < 0.02 && m_err < 0.02, "{w:?} vs {w0:?}");
         // Stuck: held at its value (here the trim value + 100 rpm), still excluded.
         h[j3] = EffectorState { health: EffectorHealth::Stuck, value: t.effectors[j3] + 10.0 };

@@ -32,9 +32,7 @@ use serde::Deserialize;
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::RIGID_STATES;
 use vtol_messages::topics;
-use vtol_messages::{
-    ControlDemand, EffectorDemand, EffectorStatus, Message, MessageKind, Pacing, ProcessState, TrimPoint,
-};
+use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, Message, MessageKind, Pacing, ProcessState, TrimPoint};
 
 pub use allocator::{AllocationInfo, Allocator, EffectorState, DEFAULT_AXIS_PRIORITY};
 
@@ -97,8 +95,7 @@ impl AllocationOptions {
                 return Err(("effector_weight", format!("{name} = {w}: must be finite and > 0")));
             }
         }
-        if self.axis_priority.iter().any(|p| !(p.is_finite() && *p >= 0.0)) || self.axis_priority.iter().all(|p| *p == 0.0)
-        {
+        if self.axis_priority.iter().any(|p| !(p.is_finite() && *p >= 0.0)) || self.axis_priority.iter().all(|p| *p == 0.0) {
             return Err(("axis_priority", format!("{:?}: finite, >= 0, not all 0", self.axis_priority)));
         }
         if !(self.status_wait_s.is_finite() && (0.0..=60.0).contains(&self.status_wait_s)) {
@@ -195,11 +192,7 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
-pub fn run(
-    ctx: &crate::BridgeContext,
-    session: &crate::session::SessionFile,
-    stop: &AtomicBool,
-) -> Result<AllocationReport, BridgeError> {
+pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
     let options = &session.allocation;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
@@ -210,8 +203,7 @@ pub fn run(
     let mut demand_in: Input<ControlDemand> = Input::new(&bus, &topics::control_demand(&ctx.session), hash)?;
     let mut status_in: Input<EffectorStatus> = Input::new(&bus, &topics::effector_status(&ctx.session), hash)?;
     let mut out: Output<EffectorDemand> = Output::new(&bus, &topics::effector_demand(&ctx.session), hash)?;
-    let mut health =
-        HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, ControlDemand::KIND, EffectorStatus::KIND])?;
+    let mut health = HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, ControlDemand::KIND, EffectorStatus::KIND])?;
     let lockstep = ctx.pacing == Pacing::Lockstep;
     // In lockstep with an actuators bridge, the status of step k-1 is published every step.
     let actuators_publish = lockstep && session.processes.actuators.enabled;
@@ -268,12 +260,22 @@ pub fn run(
                 }
             }
             let Some(d) = pending else {
-                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
+                health.tick_inputs(
+                    &counters,
+                    &[trim_in.last_at, demand_in.last_at, status_in.last_at],
+                    last_step.unwrap_or(0),
+                    last_time,
+                )?;
                 continue;
             };
             let Some(alloc) = allocator.as_mut() else {
                 // No trim point yet: keep the demand and wait for one.
-                health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
+                health.tick_inputs(
+                    &counters,
+                    &[trim_in.last_at, demand_in.last_at, status_in.last_at],
+                    last_step.unwrap_or(0),
+                    last_time,
+                )?;
                 if !lockstep {
                     pending = None;
                 }

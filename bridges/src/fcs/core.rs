@@ -238,7 +238,13 @@ impl Fcs {
             Axis::Yaw => pilot.yaw,
             Axis::Vertical => pilot.throttle,
         };
-        let stick = if stick.is_finite() { stick } else if axis == Axis::Vertical { 0.5 } else { 0.0 };
+        let stick = if stick.is_finite() {
+            stick
+        } else if axis == Axis::Vertical {
+            0.5
+        } else {
+            0.0
+        };
         self.options.scaling.stick_to_command(axis, law, stick)
     }
 
@@ -268,7 +274,12 @@ impl Fcs {
         let v_ned = DVec3::from(state.velocity_ned);
         if !self.started {
             self.started = true;
-            self.models = [Model { x: phi, ..Default::default() }, Model { x: theta, ..Default::default() }, Model { x: psi, ..Default::default() }, Model { x: rb.position_ned.z, ..Default::default() }];
+            self.models = [
+                Model { x: phi, ..Default::default() },
+                Model { x: theta, ..Default::default() },
+                Model { x: psi, ..Default::default() },
+                Model { x: rb.position_ned.z, ..Default::default() },
+            ];
             for (i, m) in self.vel.iter_mut().enumerate() {
                 m.model.v = heading_axes(v_ned, psi)[1 - i];
             }

@@ -39,14 +39,11 @@ pub struct AngleWeights {
 }
 
 /// Pitch and roll (ACAH, ATT): the band is ±1° (the monitor's bands), reached within 3 s.
-pub const ATTITUDE_WEIGHTS: AngleWeights =
-    AngleWeights { integral: 1.0 * DEG, error: 1.0 * DEG, rate: 10.0 * DEG, control_fraction: 0.5 };
+pub const ATTITUDE_WEIGHTS: AngleWeights = AngleWeights { integral: 1.0 * DEG, error: 1.0 * DEG, rate: 10.0 * DEG, control_fraction: 0.5 };
 /// Yaw (RCHH heading): the band is ±2°/s of yaw rate: 2° of heading error is 1 s of it.
-pub const HEADING_WEIGHTS: AngleWeights =
-    AngleWeights { integral: 2.0 * DEG, error: 2.0 * DEG, rate: 2.0 * DEG, control_fraction: 0.5 };
+pub const HEADING_WEIGHTS: AngleWeights = AngleWeights { integral: 2.0 * DEG, error: 2.0 * DEG, rate: 2.0 * DEG, control_fraction: 0.5 };
 /// Heave (VRC height): the band is ±0.2 m/s of vertical speed: 0.2 m is 1 s of it.
-pub const HEIGHT_WEIGHTS: AngleWeights =
-    AngleWeights { integral: 0.2, error: 0.2, rate: 0.2, control_fraction: 0.5 };
+pub const HEIGHT_WEIGHTS: AngleWeights = AngleWeights { integral: 0.2, error: 0.2, rate: 0.2, control_fraction: 0.5 };
 
 /// Bryson maxima of a rate loop (SAS; states ∫ė, ė, lag).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -268,14 +265,7 @@ fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeig
     let q = bryson(&[w.integral, w.rate, f64::INFINITY]);
     let r = bryson(&[nu_authority * w.control_fraction]);
     let (k, rho) = dlqr(&a, &b, &q, &r).map_err(|e| design_err(what, e))?;
-    Ok(RateLoop {
-        k: [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
-        damping,
-        tau_s: tau,
-        alpha: 1.0 - (-dt / tau).exp(),
-        nu_max: nu_authority,
-        rho,
-    })
+    Ok(RateLoop { k: [k[(0, 0)], k[(0, 1)], k[(0, 2)]], damping, tau_s: tau, alpha: 1.0 - (-dt / tau).exp(), nu_max: nu_authority, rho })
 }
 
 /// The velocity loop of one horizontal axis around the closed attitude loop `inner` and
@@ -371,7 +361,13 @@ impl Design {
         if x0.len() != ac.n_states() || u0.len() != ac.n_effectors() {
             return Err(design_err(
                 "trim point",
-                format!("{} states and {} effectors given, the aircraft has {} and {}", x0.len(), u0.len(), ac.n_states(), ac.n_effectors()),
+                format!(
+                    "{} states and {} effectors given, the aircraft has {} and {}",
+                    x0.len(),
+                    u0.len(),
+                    ac.n_states(),
+                    ac.n_effectors()
+                ),
             ));
         }
         if x0.iter().chain(u0).any(|v| !v.is_finite()) {
@@ -424,8 +420,28 @@ impl Design {
             rate_loop("pitch-rate axis", a[(Q, Q)], tau[M], authority[M] / iyy, &RATE_WEIGHTS, dt)?,
             rate_loop("yaw-rate axis", a[(R, R)], tau[N], authority[N] / izz, &RATE_WEIGHTS, dt)?,
         ];
-        let forward = velocity_loop("forward-speed axis", a[(U, U)], a[(U, EY)], a[(Q, U)], &pitch, super::core::ATTITUDE_MODEL_RAD_S, tilt_max, &VELOCITY_WEIGHTS, dt)?;
-        let lateral = velocity_loop("lateral-speed axis", a[(V, V)], a[(V, EX)], a[(P, V)], &roll, super::core::ATTITUDE_MODEL_RAD_S, tilt_max, &VELOCITY_WEIGHTS, dt)?;
+        let forward = velocity_loop(
+            "forward-speed axis",
+            a[(U, U)],
+            a[(U, EY)],
+            a[(Q, U)],
+            &pitch,
+            super::core::ATTITUDE_MODEL_RAD_S,
+            tilt_max,
+            &VELOCITY_WEIGHTS,
+            dt,
+        )?;
+        let lateral = velocity_loop(
+            "lateral-speed axis",
+            a[(V, V)],
+            a[(V, EX)],
+            a[(P, V)],
+            &roll,
+            super::core::ATTITUDE_MODEL_RAD_S,
+            tilt_max,
+            &VELOCITY_WEIGHTS,
+            dt,
+        )?;
         Ok(Design {
             dt,
             trim_force: diag.total.force,
@@ -451,7 +467,9 @@ impl std::fmt::Display for Design {
         for (i, c) in CHANNELS.iter().enumerate() {
             writeln!(f, "  {c}: lag {:.3} s, authority {:.1}", self.channel_tau_s[i], self.channel_authority[i])?;
         }
-        for (name, l) in ["roll", "pitch", "heading"].iter().zip(&self.attitude).chain([("height", &self.height)].iter().map(|(n, l)| (n, *l))) {
+        for (name, l) in
+            ["roll", "pitch", "heading"].iter().zip(&self.attitude).chain([("height", &self.height)].iter().map(|(n, l)| (n, *l)))
+        {
             writeln!(
                 f,
                 "  {name}: k = [{:.4}, {:.4}, {:.4}, {:.4}], stiffness {:.4}, damping {:.4}, tau {:.3}, nu_max {:.4}, rho {:.6}",

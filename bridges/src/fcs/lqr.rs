@@ -62,12 +62,7 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 }
 
 /// Discrete LQR gain K (u = −K·x) and the spectral radius of the closed loop A − B·K.
-pub fn dlqr(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<(DMatrix<f64>, f64), String> {
+pub fn dlqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64), String> {
     let x = dare(a, b, q, r)?;
     let s = r + b.transpose() * &x * b;
     let k = s.lu().solve(&(b.transpose() * &x * a)).ok_or("R + BᵀXB is singular")?;
@@ -101,8 +96,13 @@ mod tests {
     #[test]
     fn scalar_dare_matches_closed_form() {
         let (a, b, q, r) = (1.2, 0.5, 2.0, 0.3);
-        let x = dare(&DMatrix::from_element(1, 1, a), &DMatrix::from_element(1, 1, b), &DMatrix::from_element(1, 1, q), &DMatrix::from_element(1, 1, r))
-            .unwrap()[(0, 0)];
+        let x = dare(
+            &DMatrix::from_element(1, 1, a),
+            &DMatrix::from_element(1, 1, b),
+            &DMatrix::from_element(1, 1, q),
+            &DMatrix::from_element(1, 1, r),
+        )
+        .unwrap()[(0, 0)];
         let residual = a * a * x - a * a * b * b * x * x / (r + b * b * x) + q - x;
         assert!(residual.abs() < 1e-10 * x, "residual {residual}");
         assert!(x > 0.0);
@@ -122,8 +122,7 @@ mod tests {
         let r = bryson(&[1.0]);
         let x = dare(&phi, &gamma, &q, &r).unwrap();
         let s = &r + gamma.transpose() * &x * &gamma;
-        let res = phi.transpose() * &x * &phi
-            - phi.transpose() * &x * &gamma * s.try_inverse().unwrap() * gamma.transpose() * &x * &phi
+        let res = phi.transpose() * &x * &phi - phi.transpose() * &x * &gamma * s.try_inverse().unwrap() * gamma.transpose() * &x * &phi
             + &q
             - &x;
         assert!(res.norm() < 1e-8 * x.norm(), "DARE residual {}", res.norm());

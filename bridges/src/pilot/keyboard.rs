@@ -114,9 +114,7 @@ impl KeyboardPilot {
                 }
             }
             KeyAction::Lever(dir) => self.values.throttle = (self.values.throttle + dir * LEVER_STEP).clamp(0.0, 1.0),
-            KeyAction::Transition(dir) => {
-                self.values.transition = (self.values.transition + dir * LEVER_STEP).clamp(0.0, 1.0)
-            }
+            KeyAction::Transition(dir) => self.values.transition = (self.values.transition + dir * LEVER_STEP).clamp(0.0, 1.0),
             KeyAction::Centre => {
                 let transition = self.values.transition;
                 self.values = PilotValues { transition, ..PilotValues::default() };

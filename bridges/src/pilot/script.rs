@@ -273,11 +273,7 @@ impl ScriptEvent {
             EventAction::Fail { effector, value } | EventAction::Stuck { effector, value } => {
                 m.command = SimCommand::InjectFailure.code();
                 m.effector_index = effector as u32;
-                let h = if matches!(self.action, EventAction::Fail { .. }) {
-                    EffectorHealth::Failed
-                } else {
-                    EffectorHealth::Stuck
-                };
+                let h = if matches!(self.action, EventAction::Fail { .. }) { EffectorHealth::Failed } else { EffectorHealth::Stuck };
                 m.failure = h.code() as u32;
                 m.failure_value = value;
             }
@@ -442,14 +438,9 @@ impl PilotScript {
 
     /// Reads and checks a pilot script (module doc): every problem is reported as
     /// `file:line: reason`.
-    pub fn load(
-        path: &Path,
-        laws: &LawSelection,
-        scaling: &CommandScaling,
-        aircraft: &Aircraft,
-    ) -> Result<PilotScript, BridgeError> {
-        let text = vtol_messages::files::read_text(path)
-            .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+    pub fn load(path: &Path, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+        let text =
+            vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
         PilotScript::parse(&text, path, laws, scaling, aircraft)
     }
 
@@ -495,8 +486,7 @@ impl PilotScript {
             let limits = if axis == Axis::Vertical { (0.0, 1.0) } else { (-1.0, 1.0) };
             script.axes[i] = profile(&w, lists[i].as_deref().unwrap_or(&[]), axis.name(), centre, &range, limits)?;
         }
-        script.transition =
-            profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &|v| v, (0.0, 1.0))?;
+        script.transition = profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &|v| v, (0.0, 1.0))?;
         script.buttons = switches(&w, raw.buttons.as_deref().unwrap_or(&[]), "buttons")?;
         script.mode = switches(&w, raw.mode.as_deref().unwrap_or(&[]), "mode")?;
         for ev in raw.event.as_deref().unwrap_or(&[]) {
@@ -515,8 +505,7 @@ impl PilotScript {
                 let si = CommandScaling::edge_to_si(law, value);
                 // Unclamped: one unit of stick commands stick_to_command(1) − stick_to_command(0).
                 let centre = if axis == Axis::Vertical { 0.5 } else { 0.0 };
-                let per_stick = self.scaling.stick_to_command(axis, law, centre + 1.0)
-                    - self.scaling.stick_to_command(axis, law, centre);
+                let per_stick = self.scaling.stick_to_command(axis, law, centre + 1.0) - self.scaling.stick_to_command(axis, law, centre);
                 centre + si / per_stick
             }
         }
@@ -543,9 +532,7 @@ impl PilotScript {
 
     /// Every pilot control at simulation time `t`, s.
     pub fn input_at(&self, t: f64) -> PilotValues {
-        let switch = |list: &[(f64, u32)]| {
-            list.iter().take_while(|(at, _)| t >= at - TIME_TOLERANCE_S).last().map_or(0, |(_, v)| *v)
-        };
+        let switch = |list: &[(f64, u32)]| list.iter().take_while(|(at, _)| t >= at - TIME_TOLERANCE_S).last().map_or(0, |(_, v)| *v);
         PilotValues {
             pitch: self.axis_at(Axis::Pitch, t),
             roll: self.axis_at(Axis::Roll, t),
@@ -582,9 +569,7 @@ fn profile(
             "ramp" => &["from_s", "to_s", "to"],
             "doublet" => &["at_s", "width_s", "amplitude"],
             "hold" => &["from_s", "to_s", "value"],
-            other => {
-                return Err(w.at(kind.span(), format!("{axis}: unknown segment kind `{other}` (step, ramp, doublet or hold)")))
-            }
+            other => return Err(w.at(kind.span(), format!("{axis}: unknown segment kind `{other}` (step, ramp, doublet or hold)"))),
         };
         let given = [
             ("at_s", &r.at_s),
@@ -596,7 +581,9 @@ fn profile(
             ("amplitude", &r.amplitude),
         ];
         if let Some((n, Some(f))) = given.iter().find(|(n, f)| f.is_some() && !allowed.contains(n)) {
-            return Err(w.at(f.span(), format!("{ctx}: field `{n}` does not belong to a {} (fields: {})", kind.get_ref(), allowed.join(", "))));
+            return Err(
+                w.at(f.span(), format!("{ctx}: field `{n}` does not belong to a {} (fields: {})", kind.get_ref(), allowed.join(", ")))
+            );
         }
         let seg = match kind.get_ref().as_str() {
             "step" => Segment::Step { at_s: *need(&r.at_s, "at_s")?.get_ref(), value: *need(&r.value, "value")?.get_ref() },
@@ -617,7 +604,11 @@ fn profile(
                 if *width.get_ref() <= 0.0 {
                     return Err(w.at(width.span(), format!("{ctx}: width_s = {} must be positive", width.get_ref())));
                 }
-                Segment::Doublet { at_s: *need(&r.at_s, "at_s")?.get_ref(), width_s: *width.get_ref(), amplitude: *need(&r.amplitude, "amplitude")?.get_ref() }
+                Segment::Doublet {
+                    at_s: *need(&r.at_s, "at_s")?.get_ref(),
+                    width_s: *width.get_ref(),
+                    amplitude: *need(&r.amplitude, "amplitude")?.get_ref(),
+                }
             }
         };
         if seg.start() < 0.0 {
@@ -632,18 +623,19 @@ fn profile(
         if let Some(p) = prev {
             let overlap = seg.start() < p.end() - TIME_TOLERANCE_S || (seg.start() - p.start()).abs() <= TIME_TOLERANCE_S;
             if overlap {
-                return Err(w.at(span.clone(), format!(
+                return Err(w.at(
+                    span.clone(),
+                    format!(
                     "{axis}: segment starting at {} s overlaps the one from {} s to {} s (segments take over in turn and may not overlap)",
                     seg.start(), p.start(), p.end()
-                )));
+                ),
+                ));
             }
         }
         for v in seg.extremes(level) {
             let s = stick(v);
             if !(s >= lo - 1e-12 && s <= hi + 1e-12) {
-                return Err(w.at(span.clone(), format!(
-                    "{axis}: value {v} is beyond full stick (stick {s:.4}, range {lo}..{hi})"
-                )));
+                return Err(w.at(span.clone(), format!("{axis}: value {v} is beyond full stick (stick {s:.4}, range {lo}..{hi})")));
             }
         }
         level = seg.level_after(level);
@@ -683,14 +675,16 @@ fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<Scrip
     let value_si = |i: usize, what: &str, default: Option<f64>| -> Result<f64, BridgeError> {
         let e = &aircraft.effectors[i];
         match &r.value {
-            None => default.ok_or_else(|| {
-                w.at(r.action.span(), format!("event {what}: missing field `value` (in {} for {})", e.unit, e.name))
-            }),
+            None => {
+                default.ok_or_else(|| w.at(r.action.span(), format!("event {what}: missing field `value` (in {} for {})", e.unit, e.name)))
+            }
             Some(v) => {
                 let file = w.finite(v, "event value")?;
                 let (lo, hi) = (e.from_si(e.min), e.from_si(e.max));
                 if !(file >= lo.min(hi) && file <= hi.max(lo)) {
-                    return Err(w.at(v.span(), format!("event {what}: value {file} {} outside the range of {} [{lo}, {hi}]", e.unit, e.name)));
+                    return Err(
+                        w.at(v.span(), format!("event {what}: value {file} {} outside the range of {} [{lo}, {hi}]", e.unit, e.name))
+                    );
                 }
                 Ok(e.to_si(file).clamp(e.min, e.max))
             }
@@ -935,9 +929,19 @@ mod tests {
             ("units = \"furlongs\"\n".into(), 1, "unknown units `furlongs`"),
             (seg("kind = \"step\"\nat_s = 1.0\nvalue = 1.5\n"), 3, "beyond full stick"),
             ("[[pitch]]\nkind = \"step\"\nat_s = 1.0\nvalue = -25.0\n".into(), 2, "beyond full stick"),
-            (seg("kind = \"doublet\"\nat_s = 1.0\nwidth_s = 0.5\namplitude = 0.7\n[[pitch]]\nkind = \"step\"\nat_s = 0.5\nvalue = 0.5\n"), 3, "beyond full stick"),
+            (
+                seg(
+                    "kind = \"doublet\"\nat_s = 1.0\nwidth_s = 0.5\namplitude = 0.7\n[[pitch]]\nkind = \"step\"\nat_s = 0.5\nvalue = 0.5\n",
+                ),
+                3,
+                "beyond full stick",
+            ),
             ("units = \"stick\"\n[[vertical]]\nkind = \"step\"\nat_s = 1.0\nvalue = -0.1\n".into(), 3, "range 0..1"),
-            (seg("kind = \"hold\"\nfrom_s = 1.0\nto_s = 3.0\nvalue = 0.1\n[[pitch]]\nkind = \"step\"\nat_s = 2.0\nvalue = 0.2\n"), 8, "overlaps"),
+            (
+                seg("kind = \"hold\"\nfrom_s = 1.0\nto_s = 3.0\nvalue = 0.1\n[[pitch]]\nkind = \"step\"\nat_s = 2.0\nvalue = 0.2\n"),
+                8,
+                "overlaps",
+            ),
             (seg("kind = \"step\"\nat_s = 1.0\nvalue = 0.1\nwidth_s = 2.0\n"), 6, "does not belong"),
             (seg("kind = \"step\"\nat_s = 1.0\nvalue = 0.1\nbogus = 2\n"), 6, "bogus"),
             ("[[event]]\nat_s = 5.0\naction = \"explode\"\neffector = \"lift_1\"\n".into(), 3, "unknown action"),

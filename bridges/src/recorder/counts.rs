@@ -56,10 +56,7 @@ impl Counts {
         let seq = header.sequence;
         match self.streams.get_mut(&key) {
             None => {
-                self.streams.insert(
-                    key,
-                    StreamCounts { messages: 1, first_sequence: seq, last_sequence: seq, ..Default::default() },
-                );
+                self.streams.insert(key, StreamCounts { messages: 1, first_sequence: seq, last_sequence: seq, ..Default::default() });
                 Verdict::Write
             }
             Some(c) => {

@@ -10,8 +10,8 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use mcap::read::{LinearReader, Options};
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader as SansIoReader, LinearReaderOptions};
 use mcap::records::{self, Record};
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader as SansIoReader, LinearReaderOptions};
 use serde::Serialize;
 
 use crate::BridgeError;

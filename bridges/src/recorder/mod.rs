@@ -56,8 +56,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use vtol_dynamics::description::{self, Override};
 use vtol_bus::{Bus, ReceiveError, Subscriber, TransportConfig};
+use vtol_dynamics::description::{self, Override};
 use vtol_messages::topics::Topic;
 use vtol_messages::*;
 
@@ -156,7 +156,13 @@ impl Clock {
 
 /// A message on its way to the writer thread.
 enum ToWriter {
-    Message { channel: u16, sequence: u32, log_time: u64, publish_time: u64, data: Vec<u8> },
+    Message {
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        data: Vec<u8>,
+    },
     /// The counts and completeness records, then the end of the file.
     Finish(BTreeMap<String, String>, BTreeMap<String, String>),
 }
@@ -230,7 +236,7 @@ impl Sink {
             self.last_step = header.step;
             self.last_time = header.time;
             if let Some((tf, pose)) = self.pose_channels {
-                if self.pose_every > 0 && header.step % self.pose_every == 0 {
+                if self.pose_every > 0 && header.step.is_multiple_of(self.pose_every) {
                     let t = self.clock.next();
                     let data = foxglove::frame_transform(state, t);
                     self.send(ToWriter::Message { channel: tf, sequence: header.sequence as u32, log_time: t, publish_time, data });
@@ -309,9 +315,7 @@ impl<M: Message + 'static> Tap for TypedTap<M> {
 fn tap<M: Message + 'static>(bus: &Bus, suffix: &str, channel: u16) -> Result<Box<dyn Tap>, BridgeError> {
     let topic = Topic::<M>::custom(bus.session(), suffix)
         .map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
-    let sub = bus
-        .subscriber(&topic)
-        .map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+    let sub = bus.subscriber(&topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
     Ok(Box::new(TypedTap { sub, channel, topic: topic.name().to_string() }))
 }
 
@@ -381,22 +385,14 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     let aircraft_name = ctx.aircraft_path.display().to_string();
     let aircraft_err = |why: String| BridgeError::Aircraft { path: aircraft_name.clone(), why };
     let aircraft_text = vtol_messages::files::read_text(&ctx.aircraft_path).map_err(|e| aircraft_err(e.to_string()))?;
-    let overrides = ctx
-        .aircraft_set
-        .iter()
-        .map(|s| Override::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| aircraft_err(e.to_string()))?;
+    let overrides =
+        ctx.aircraft_set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
     let loaded = description::parse(&aircraft_text, &aircraft_name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;
     let hash = loaded.hash.hex();
 
     let mut w = RecordingWriter::create(
         &path,
-        &WriterOptions {
-            flush_every: Duration::from_secs_f64(opts.flush_s),
-            zstd_level: opts.zstd_level,
-            ..Default::default()
-        },
+        &WriterOptions { flush_every: Duration::from_secs_f64(opts.flush_s), zstd_level: opts.zstd_level, ..Default::default() },
     )?;
     w.metadata(SESSION_METADATA, session_metadata(ctx, session, &aircraft_text, &hash, start_ns))?;
     w.attach(&file_name(&ctx.aircraft_path), "application/toml", start_ns, aircraft_text.as_bytes())?;
@@ -420,8 +416,13 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     }
     let pose_channels = if opts.pose_every > 0 {
         let root = format!("{}/{}", topics::ROOT, ctx.session.name());
-        let tf = w.add_json_channel(&format!("{root}/{TRANSFORM_SUFFIX}"), foxglove::FRAME_TRANSFORM_SCHEMA, &foxglove::frame_transform_schema())?;
-        let pose = w.add_json_channel(&format!("{root}/{POSE_SUFFIX}"), foxglove::POSE_IN_FRAME_SCHEMA, &foxglove::pose_in_frame_schema())?;
+        let tf = w.add_json_channel(
+            &format!("{root}/{TRANSFORM_SUFFIX}"),
+            foxglove::FRAME_TRANSFORM_SCHEMA,
+            &foxglove::frame_transform_schema(),
+        )?;
+        let pose =
+            w.add_json_channel(&format!("{root}/{POSE_SUFFIX}"), foxglove::POSE_IN_FRAME_SCHEMA, &foxglove::pose_in_frame_schema())?;
         Some((tf, pose))
     } else {
         None
@@ -503,15 +504,14 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     }
     let counts = sink.counts.clone();
     let incomplete = sink.incomplete(session.file.node.state_every);
-    let completeness = BTreeMap::from([
-        ("complete".to_string(), incomplete.is_empty().to_string()),
-        ("reasons".to_string(), incomplete.join("\n")),
-    ]);
+    let completeness =
+        BTreeMap::from([("complete".to_string(), incomplete.is_empty().to_string()), ("reasons".to_string(), incomplete.join("\n"))]);
     sink.send(ToWriter::Finish(counts.to_metadata(), completeness));
     drop(sink);
-    let written = writer
-        .join()
-        .map_err(|_| BridgeError::Write { path: recording_path(session).display().to_string(), why: "the writer thread panicked".into() })??;
+    let written = writer.join().map_err(|_| BridgeError::Write {
+        path: recording_path(session).display().to_string(),
+        why: "the writer thread panicked".into(),
+    })??;
     result?;
     let path = recording_path(session);
     let file_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);

@@ -266,7 +266,15 @@ impl std::fmt::Display for ReplayReport {
         writeln!(
             f,
             "replay of {} on {} (session {}), {}: {} messages in {:.3} s ({:.0}/s), {} loop(s), {} undecodable",
-            self.file, self.transport, self.session, self.mode, self.published, self.wall_s, self.messages_per_s, self.loops, self.undecodable
+            self.file,
+            self.transport,
+            self.session,
+            self.mode,
+            self.published,
+            self.wall_s,
+            self.messages_per_s,
+            self.loops,
+            self.undecodable
         )?;
         for (t, n) in &self.per_topic {
             writeln!(f, "  {t:<24} {n:>9}")?;
@@ -360,7 +368,8 @@ impl<'a> Replay<'a> {
         if !(opts.seek_s.is_finite() && opts.seek_s >= 0.0) {
             return Err(ReplayError::Invalid { what: "seek_s", value: opts.seek_s, range: "0 or positive" });
         }
-        let wanted = |c: &super::reader::Channel| opts.topics.is_empty() || opts.topics.iter().any(|p| glob(p, &c.suffix) || glob(p, &c.topic));
+        let wanted =
+            |c: &super::reader::Channel| opts.topics.is_empty() || opts.topics.iter().any(|p| glob(p, &c.suffix) || glob(p, &c.topic));
         let first_log = rec.messages.first().map(|m| m.log_time).unwrap_or(0);
         let from = first_log.saturating_add((opts.seek_s * 1e9) as u64);
         let messages: Vec<&Recorded> = rec.messages.iter().filter(|m| m.log_time >= from && wanted(rec.channel(m))).collect();

@@ -115,10 +115,8 @@ impl RecordingWriter {
     /// of that kind); returns the channel id.
     pub fn add_bus_channel(&mut self, topic: &str, kind: MessageKind) -> Result<u16, BridgeError> {
         let schema = self.schema(&schema_name(kind), "ros2msg", &kind.mcap_schema_text())?;
-        let meta = BTreeMap::from([
-            (KIND_KEY.to_string(), kind.ros_name().to_string()),
-            ("vtol.type_id".to_string(), (kind as u32).to_string()),
-        ]);
+        let meta =
+            BTreeMap::from([(KIND_KEY.to_string(), kind.ros_name().to_string()), ("vtol.type_id".to_string(), (kind as u32).to_string())]);
         self.writer.add_channel(schema, topic, "cdr", &meta).map_err(|e| self.err(e))
     }
 

@@ -195,11 +195,7 @@ impl TestPublisher {
         st.health[(step % 4) as usize] = (step % 3) as u8;
         st.value[1] = val(step, 40);
         self.status.publish(&mut st, step, t).unwrap();
-        out.push(sent(
-            &self.names[3],
-            &st,
-            json!({"effector_count": 4, "health": st.health.to_vec(), "value": hxs(&st.value)}),
-        ));
+        out.push(sent(&self.names[3], &st, json!({"effector_count": 4, "health": st.health.to_vec(), "value": hxs(&st.value)})));
 
         if step.rem_euclid(10) == 0 {
             let mut l = Loads::default();
@@ -242,11 +238,7 @@ pub fn python_read_with(file: &Path, args: &[&str]) -> Value {
     let mut cmd = python::python_with(&["mcap", "mcap_ros2"]);
     cmd.arg(&script).arg(file).args(args);
     let out = cmd.output().expect("the Python reader starts");
-    assert!(
-        out.status.success(),
-        "read_recording.py failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "read_recording.py failed:\n{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).expect("JSON from read_recording.py")
 }
 
@@ -278,12 +270,7 @@ pub fn check_python_channel(py: &Value, topic: &str, expected: &[Sent], all: boo
 /// recorder as a thread: writes the session (`extra` appended to its `[recording]`), waits
 /// for the recorder to subscribe, publishes as fast as possible, stops the recorder.
 /// Returns the session file, the report and what was published.
-pub fn record_in_process(
-    dir: &Path,
-    name: &str,
-    steps: u64,
-    extra: &str,
-) -> (PathBuf, vtol_bridges::recorder::RecorderReport, Vec<Sent>) {
+pub fn record_in_process(dir: &Path, name: &str, steps: u64, extra: &str) -> (PathBuf, vtol_bridges::recorder::RecorderReport, Vec<Sent>) {
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::time::{Duration, Instant};
     use vtol_bridges::{launch, recorder, session::Session};

@@ -17,9 +17,9 @@
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use vtol_bus::{mesh_endpoints, InProcessConfig, Iceoryx2Config, ZenohConfig};
-use vtol_messages::{EffectorCommand, Session, Stamper, Topic};
 use vtol_bus::{connect, TransportConfig};
+use vtol_bus::{mesh_endpoints, Iceoryx2Config, InProcessConfig, ZenohConfig};
+use vtol_messages::{EffectorCommand, Session, Stamper, Topic};
 
 const STOP_STEP: u64 = u64::MAX;
 

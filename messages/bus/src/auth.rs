@@ -97,7 +97,7 @@ fn hex(bytes: &[u8]) -> String {
 }
 
 fn unhex(text: &str) -> Option<Vec<u8>> {
-    if text.len() % 2 != 0 || !text.is_ascii() {
+    if !text.len().is_multiple_of(2) || !text.is_ascii() {
         return None;
     }
     (0..text.len()).step_by(2).map(|i| u8::from_str_radix(&text[i..i + 2], 16).ok()).collect()
@@ -219,10 +219,7 @@ impl Credentials {
     /// publishers whose keys this process holds, and the replay's key where it stands in.
     pub fn verifier(&self, suffix: &str) -> Verifier {
         let allowed = self.topics.get(suffix).unwrap_or(&self.other_topics);
-        let keys = allowed
-            .iter()
-            .filter_map(|name| self.keys.get(name).map(|k| (publisher_id(name), keyed(k))))
-            .collect();
+        let keys = allowed.iter().filter_map(|name| self.keys.get(name).map(|k| (publisher_id(name), keyed(k)))).collect();
         let replay = self.replayed.iter().any(|t| t == suffix).then(|| self.keys.get(REPLAY).map(keyed)).flatten();
         Verifier { keys, replay }
     }
@@ -320,9 +317,7 @@ impl SessionKeys {
     /// Fresh keys for `session`, from the operating system's random source.
     pub fn generate(session: &Session) -> Result<Self, CredentialsError> {
         let mut secret = [0; KEY_LEN];
-        std::fs::File::open("/dev/urandom")
-            .and_then(|mut f| f.read_exact(&mut secret))
-            .map_err(CredentialsError::Random)?;
+        std::fs::File::open("/dev/urandom").and_then(|mut f| f.read_exact(&mut secret)).map_err(CredentialsError::Random)?;
         Ok(SessionKeys { session: session.name().to_string(), secret })
     }
 

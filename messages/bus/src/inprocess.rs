@@ -51,11 +51,7 @@ pub(crate) struct InProcessBus {
 impl InProcessBus {
     pub(crate) fn connect(config: &InProcessConfig, session: &Session) -> Result<Self, ConnectError> {
         if config.queue_depth == 0 {
-            return Err(ConnectError::InvalidConfig {
-                transport: TransportKind::InProcess,
-                what: "queue_depth",
-                value: "0".into(),
-            });
+            return Err(ConnectError::InvalidConfig { transport: TransportKind::InProcess, what: "queue_depth", value: "0".into() });
         }
         let mut reg = registry().lock().unwrap_or_else(|e| e.into_inner());
         reg.retain(|_, hub| hub.strong_count() > 0);
@@ -74,9 +70,7 @@ impl InProcessBus {
         let mut topics = self.hub.topics.lock().unwrap_or_else(|e| e.into_inner());
         let entry = topics
             .entry(topic.name().to_string())
-            .or_insert_with(|| {
-                Arc::new(Channels::<M> { slots: RwLock::new(Vec::new()), next_id: AtomicU64::new(0) })
-            })
+            .or_insert_with(|| Arc::new(Channels::<M> { slots: RwLock::new(Vec::new()), next_id: AtomicU64::new(0) }))
             .clone();
         entry.downcast::<Channels<M>>().map_err(|_| PortError::TypeMismatch {
             transport: TransportKind::InProcess,
@@ -94,11 +88,7 @@ impl InProcessBus {
         let (tx, rx) = crossbeam_channel::bounded(self.queue_depth);
         let id = channels.next_id.fetch_add(1, Ordering::Relaxed);
         let dropped = Arc::new(AtomicU64::new(0));
-        channels
-            .slots
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(Slot { id, tx, rx: rx.clone(), dropped: dropped.clone() });
+        channels.slots.write().unwrap_or_else(|e| e.into_inner()).push(Slot { id, tx, rx: rx.clone(), dropped: dropped.clone() });
         Ok(InProcessSubscriber { channels, id, rx, dropped })
     }
 }

@@ -43,11 +43,7 @@ fn default_iox_config() -> &'static Config {
 /// [`super::connect`] does this on every iceoryx2 connect; tests call it after killing a
 /// child. Returns (cleaned, failed).
 pub fn cleanup_dead_iceoryx2_nodes() -> (u64, u64) {
-    match NodeBuilder::new()
-        .config(default_iox_config())
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Svc>()
-    {
+    match NodeBuilder::new().config(default_iox_config()).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>() {
         Ok(node) => {
             let s = node.try_cleanup_dead_nodes();
             (s.cleanups, s.failed_cleanups)
@@ -102,17 +98,11 @@ pub(crate) struct IoxBus {
 
 impl IoxBus {
     pub(crate) fn connect(config: &Iceoryx2Config, session: &Session, process: &str) -> Result<Self, ConnectError> {
-        for (what, v) in [
-            ("queue_depth", config.queue_depth),
-            ("max_publishers", config.max_publishers),
-            ("max_subscribers", config.max_subscribers),
-        ] {
+        for (what, v) in
+            [("queue_depth", config.queue_depth), ("max_publishers", config.max_publishers), ("max_subscribers", config.max_subscribers)]
+        {
             if v == 0 {
-                return Err(ConnectError::InvalidConfig {
-                    transport: TransportKind::Iceoryx2,
-                    what,
-                    value: "0".into(),
-                });
+                return Err(ConnectError::InvalidConfig { transport: TransportKind::Iceoryx2, what, value: "0".into() });
             }
         }
         let node_name = format!("vtol/{}/{}", session.name(), process);
@@ -156,11 +146,7 @@ impl IoxBus {
             .map_err(|e| {
                 let text = format!("{e:?}");
                 if text.contains("IncompatibleTypes") || text.contains("Incompatible") {
-                    PortError::TypeMismatch {
-                        transport: TransportKind::Iceoryx2,
-                        topic: topic.to_string(),
-                        requested: M::KIND.ros_name(),
-                    }
+                    PortError::TypeMismatch { transport: TransportKind::Iceoryx2, topic: topic.to_string(), requested: M::KIND.ros_name() }
                 } else {
                     err("service", text.into())
                 }
@@ -207,11 +193,11 @@ impl IoxBus {
             topic: t.to_string(),
             source: boxed(e),
         })?;
-        let port = service
-            .subscriber_builder()
-            .buffer_size(self.config.queue_depth)
-            .create()
-            .map_err(|e| PortError::Iceoryx2 { what: "subscriber", topic: t.to_string(), source: boxed(e) })?;
+        let port = service.subscriber_builder().buffer_size(self.config.queue_depth).create().map_err(|e| PortError::Iceoryx2 {
+            what: "subscriber",
+            topic: t.to_string(),
+            source: boxed(e),
+        })?;
         Ok(IoxSubscriber { port, listener, topic: t.to_string(), _m: PhantomData })
     }
 }
@@ -225,22 +211,15 @@ pub(crate) struct IoxPublisher<M: Message> {
 
 impl<M: Message> IoxPublisher<M> {
     pub(crate) fn publish(&self, msg: &M, tag: Option<Tag>) -> Result<(), PublishError> {
-        let mut sample = self.port.loan_uninit().map_err(|e| PublishError::Iceoryx2 {
-            what: "loan",
-            topic: self.topic.clone(),
-            source: boxed(e),
-        })?;
+        let mut sample =
+            self.port.loan_uninit().map_err(|e| PublishError::Iceoryx2 { what: "loan", topic: self.topic.clone(), source: boxed(e) })?;
         *sample.user_header_mut() = tag.unwrap_or_default();
         sample.write_payload(*msg).send().map_err(|e| PublishError::Iceoryx2 {
             what: "send",
             topic: self.topic.clone(),
             source: boxed(e),
         })?;
-        self.notifier.notify().map_err(|e| PublishError::Iceoryx2 {
-            what: "notify",
-            topic: self.topic.clone(),
-            source: boxed(e),
-        })?;
+        self.notifier.notify().map_err(|e| PublishError::Iceoryx2 { what: "notify", topic: self.topic.clone(), source: boxed(e) })?;
         Ok(())
     }
 

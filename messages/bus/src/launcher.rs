@@ -18,8 +18,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
-use vtol_messages::TransportKind;
 use vtol_messages::Pacing;
+use vtol_messages::TransportKind;
 
 /// The environment variable holding the launcher's process id.
 pub const LAUNCHER_PID_ENV: &str = "VTOL_LAUNCHER_PID";
@@ -130,7 +130,8 @@ impl ProcessPlan {
 
     /// Reads a plan written by [`ProcessPlan::write`].
     pub fn read(path: &Path) -> Result<ProcessPlan, PlanError> {
-        let text = vtol_messages::files::read_text(path).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
+        let text = vtol_messages::files::read_text(path)
+            .map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
         toml::from_str(&text).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })
     }
 }
@@ -172,7 +173,8 @@ impl ProcessResult {
     /// Writes the result to `path` (JSON), whole or not at all: the launcher never reads
     /// half a file.
     pub fn write(&self, path: &Path) -> Result<(), PlanError> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
+        let text =
+            serde_json::to_string_pretty(self).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
         write_whole(path, text.as_bytes())
     }
 

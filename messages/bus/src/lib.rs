@@ -218,7 +218,9 @@ pub enum ConnectError {
         source: TransportSource,
     },
     /// An endpoint is not on loopback and no configuration file allows it.
-    #[error("zenoh: endpoint {endpoint:?} is not tcp on loopback (127.0.0.1, [::1], localhost); give a config_file to use other endpoints")]
+    #[error(
+        "zenoh: endpoint {endpoint:?} is not tcp on loopback (127.0.0.1, [::1], localhost); give a config_file to use other endpoints"
+    )]
     NonLoopbackEndpoint {
         /// Endpoint.
         endpoint: String,

@@ -58,15 +58,10 @@ pub(crate) struct ZenohBus {
 impl ZenohBus {
     pub(crate) fn connect(c: &ZenohConfig) -> Result<Self, ConnectError> {
         if c.queue_depth == 0 {
-            return Err(ConnectError::InvalidConfig {
-                transport: TransportKind::Zenoh,
-                what: "queue_depth",
-                value: "0".into(),
-            });
+            return Err(ConnectError::InvalidConfig { transport: TransportKind::Zenoh, what: "queue_depth", value: "0".into() });
         }
         let mut config = match &c.config_file {
-            Some(path) => zenoh::Config::from_file(path)
-                .map_err(|e| ConnectError::ZenohConfigFile { path: path.clone(), source: e })?,
+            Some(path) => zenoh::Config::from_file(path).map_err(|e| ConnectError::ZenohConfigFile { path: path.clone(), source: e })?,
             None => {
                 if let Some(bad) = c.listen.iter().chain(&c.connect).find(|e| !is_loopback(e)) {
                     return Err(ConnectError::NonLoopbackEndpoint { endpoint: bad.clone() });
@@ -74,14 +69,8 @@ impl ZenohBus {
                 zenoh::Config::default()
             }
         };
-        let listen = if c.listen.is_empty() && c.config_file.is_none() {
-            vec!["tcp/127.0.0.1:0".to_string()]
-        } else {
-            c.listen.clone()
-        };
-        let json_list = |v: &[String]| {
-            format!("[{}]", v.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(","))
-        };
+        let listen = if c.listen.is_empty() && c.config_file.is_none() { vec!["tcp/127.0.0.1:0".to_string()] } else { c.listen.clone() };
+        let json_list = |v: &[String]| format!("[{}]", v.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(","));
         let mut settings: Vec<(&str, String)> = Vec::new();
         if c.config_file.is_none() {
             settings.push(("mode", "\"peer\"".into()));
@@ -104,9 +93,7 @@ impl ZenohBus {
                 source: e,
             })?;
         }
-        let session = zenoh::open(config)
-            .wait()
-            .map_err(|e| ConnectError::ZenohOpen { listen: listen.clone(), source: e })?;
+        let session = zenoh::open(config).wait().map_err(|e| ConnectError::ZenohOpen { listen: listen.clone(), source: e })?;
         Ok(ZenohBus { session, queue_depth: c.queue_depth })
     }
 
@@ -166,11 +153,7 @@ impl<M: Message> ZenohPublisher<M> {
     pub(crate) fn publish(&self, msg: &M, signer: Option<&Signer>) -> Result<(), PublishError> {
         let bytes = msg.encode_cdr();
         let tag = signer.map(|s| s.tag(&bytes).to_vec());
-        self.publisher
-            .put(bytes)
-            .attachment(tag)
-            .wait()
-            .map_err(|e| PublishError::Zenoh { topic: self.topic.clone(), source: e })
+        self.publisher.put(bytes).attachment(tag).wait().map_err(|e| PublishError::Zenoh { topic: self.topic.clone(), source: e })
     }
 
     pub(crate) fn has_subscribers(&self) -> bool {

@@ -4,7 +4,8 @@ use vtol_bus::{Iceoryx2Config, InProcessConfig, TransportConfig, TransportKind};
 
 #[test]
 fn transport_config_deserializes() {
-    let c: TransportConfig = serde_json::from_str(r#"{"kind":"zenoh","listen":["tcp/127.0.0.1:7501"],"connect":["tcp/127.0.0.1:7500"]}"#).unwrap();
+    let c: TransportConfig =
+        serde_json::from_str(r#"{"kind":"zenoh","listen":["tcp/127.0.0.1:7501"],"connect":["tcp/127.0.0.1:7500"]}"#).unwrap();
     assert_eq!(c.kind(), TransportKind::Zenoh);
     let c: TransportConfig = serde_json::from_str(r#"{"kind":"iceoryx2"}"#).unwrap();
     assert_eq!(c, TransportConfig::Iceoryx2(Iceoryx2Config::default()));

@@ -3,11 +3,9 @@ mod common;
 use std::time::Duration;
 
 use common::*;
-use vtol_bus::{
-    cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix, Iceoryx2Config,
-};
-use vtol_messages::topics;
+use vtol_bus::{cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix, Iceoryx2Config};
 use vtol_bus::{connect, TransportConfig};
+use vtol_messages::topics;
 
 fn cfg() -> TransportConfig {
     TransportConfig::Iceoryx2(Iceoryx2Config::default())
@@ -82,8 +80,7 @@ fn type_mismatch_on_one_topic_is_an_error() {
     {
         let bus = connect(&cfg(), &s, "x").unwrap();
         let _a = bus.subscriber(&topics::aircraft_state(&s)).unwrap();
-        let wrong: vtol_messages::Topic<vtol_messages::Loads> =
-            vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
+        let wrong: vtol_messages::Topic<vtol_messages::Loads> = vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
         let e = bus.publisher(&wrong).unwrap_err();
         assert!(matches!(e, vtol_bus::PortError::TypeMismatch { .. }), "{e}");
     }

@@ -2,8 +2,8 @@
 mod common;
 use common::*;
 use vtol_bus::InProcessConfig;
-use vtol_messages::{topics, Stamper};
 use vtol_bus::{connect, TransportConfig};
+use vtol_messages::{topics, Stamper};
 
 fn cfg() -> TransportConfig {
     TransportConfig::InProcess(InProcessConfig::default())
@@ -51,8 +51,7 @@ fn type_mismatch_on_one_topic_is_an_error() {
     let s = session("ip-types");
     let bus = connect(&cfg(), &s, "x").unwrap();
     let _a = bus.subscriber(&topics::aircraft_state(&s)).unwrap();
-    let wrong: vtol_messages::Topic<vtol_messages::Loads> =
-        vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
+    let wrong: vtol_messages::Topic<vtol_messages::Loads> = vtol_messages::Topic::custom(&s, "aircraft/state").unwrap();
     assert!(matches!(bus.publisher(&wrong), Err(vtol_bus::PortError::TypeMismatch { .. })));
 }
 

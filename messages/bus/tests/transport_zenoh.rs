@@ -1,8 +1,8 @@
 //! zenoh transport: peers on loopback, threads and a child process; loopback enforcement.
 mod common;
 use common::*;
-use vtol_bus::{mesh_endpoints, ZenohConfig};
 use std::time::{Duration, Instant};
+use vtol_bus::{mesh_endpoints, ZenohConfig};
 
 use vtol_bus::connect_with_credentials;
 use vtol_bus::{connect, ConnectError, TransportConfig};
@@ -16,9 +16,7 @@ fn mesh(base: u16, index: usize, count: usize) -> TransportConfig {
 fn free_base(count: u16) -> u16 {
     loop {
         let base = free_port();
-        if base < u16::MAX - count
-            && (1..count).all(|i| std::net::TcpListener::bind(("127.0.0.1", base + i)).is_ok())
-        {
+        if base < u16::MAX - count && (1..count).all(|i| std::net::TcpListener::bind(("127.0.0.1", base + i)).is_ok()) {
             return base;
         }
     }
@@ -65,10 +63,7 @@ fn non_loopback_endpoints_need_a_config_file() {
         let e = connect(&c, &s, "x").unwrap_err();
         assert!(matches!(e, ConnectError::NonLoopbackEndpoint { .. }), "{ep}: {e}");
     }
-    let c = TransportConfig::Zenoh(ZenohConfig {
-        config_file: Some("/nonexistent/zenoh.json5".into()),
-        ..ZenohConfig::default()
-    });
+    let c = TransportConfig::Zenoh(ZenohConfig { config_file: Some("/nonexistent/zenoh.json5".into()), ..ZenohConfig::default() });
     assert!(matches!(connect(&c, &s, "x").unwrap_err(), ConnectError::ZenohConfigFile { .. }));
 }
 

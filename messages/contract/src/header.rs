@@ -50,27 +50,18 @@ pub const fn fnv1a64(text: &str) -> u64 {
 /// A fresh publisher epoch: nanoseconds since the Unix epoch now (monotone across restarts
 /// unless the wall clock steps back), never 0.
 pub fn new_epoch() -> u64 {
-    let ns = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(1);
+    let ns = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(1);
     ns.max(1)
 }
 
 impl MessageHeader {
     /// Checks session and aircraft: a foreign session id is always rejected; the aircraft hash
     /// must match, except that messages of kinds that are not aircraft-specific may carry 0.
-    pub fn check_origin(
-        &self,
-        kind: MessageKind,
-        session_id: u64,
-        aircraft_hash: u64,
-    ) -> Result<(), RejectReason> {
+    pub fn check_origin(&self, kind: MessageKind, session_id: u64, aircraft_hash: u64) -> Result<(), RejectReason> {
         if self.session_id != session_id {
             return Err(RejectReason::ForeignSession);
         }
-        let hash_ok = self.aircraft_hash == aircraft_hash
-            || (self.aircraft_hash == 0 && !kind.requires_aircraft_hash());
+        let hash_ok = self.aircraft_hash == aircraft_hash || (self.aircraft_hash == 0 && !kind.requires_aircraft_hash());
         if !hash_ok {
             return Err(RejectReason::ForeignAircraft);
         }

@@ -43,8 +43,8 @@ pub mod cdr;
 pub mod digest;
 pub mod files;
 pub mod header;
-pub mod modes;
 mod message;
+pub mod modes;
 pub mod schema;
 pub mod topics;
 pub mod types;
@@ -56,10 +56,10 @@ pub use header::{
     SEQUENCE_JUMP_SLACK,
 };
 pub use message::{Message, MessageKind, RejectReason, ZeroCopy};
+pub use modes::{Failsafe, TransportKind};
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
-pub use modes::{Failsafe, TransportKind};
 
 /// Version of the message contract, in every header. Bump on any layout or meaning change.
 pub const FORMAT_VERSION: u32 = 1;
@@ -73,10 +73,7 @@ pub mod __private {
 /// The `.msg` files of every type (`MessageHeader.msg` and the ten messages): (file name,
 /// text). Field types refer to `vtol_msgs/MessageHeader`, as in a ROS 2 package `vtol_msgs`.
 pub fn msg_files() -> Vec<(String, String)> {
-    let mut files = vec![(
-        "MessageHeader.msg".to_string(),
-        <MessageHeader as MsgDefinition>::msg_text(),
-    )];
+    let mut files = vec![("MessageHeader.msg".to_string(), <MessageHeader as MsgDefinition>::msg_text())];
     for kind in MessageKind::ALL {
         files.push((format!("{}.msg", kind.ros_name()), kind.msg_text()));
     }

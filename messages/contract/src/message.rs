@@ -236,10 +236,7 @@ pub trait Message: MsgDefinition + ZeroCopy + std::fmt::Debug + Default + Send +
         let mut r = CdrReader::new(payload)?;
         let header = MessageHeader::decode(&mut r)?;
         if header.format_version != FORMAT_VERSION {
-            return Err(DecodeError::WrongVersion {
-                found: header.format_version,
-                expected: FORMAT_VERSION,
-            });
+            return Err(DecodeError::WrongVersion { found: header.format_version, expected: FORMAT_VERSION });
         }
         if header.type_id != Self::KIND as u32 {
             return Err(DecodeError::WrongType { found: header.type_id, expected: Self::KIND as u32 });

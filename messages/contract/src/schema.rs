@@ -10,8 +10,7 @@ pub const ROS_PACKAGE: &str = "vtol_msgs";
 
 /// Separator between a schema and its dependencies in MCAP `ros2msg` schemas (the same line
 /// `ros2 bag` writes): 80 `=` then `MSG: pkg/Type`.
-pub const MCAP_DEPENDENCY_SEPARATOR: &str =
-    "================================================================================";
+pub const MCAP_DEPENDENCY_SEPARATOR: &str = "================================================================================";
 
 /// A value that can be a field of a bus message: fixed size, CDR-encodable, with a ROS 2 type.
 pub trait Field: Copy + 'static {
@@ -193,4 +192,3 @@ macro_rules! bus_struct {
         }
     };
 }
-

@@ -8,9 +8,9 @@
 //! each has a typed accessor. Fixed capacities: [`MAX_EFFECTORS`] = 64,
 //! [`MAX_ROTORS`] = 32, [`MAX_ELEMENTS`] = 64, [`MAX_INPUTS`] = 16.
 
-use crate::header::MessageHeader;
 #[cfg(feature = "zero-copy")]
 use crate::__private::ZeroCopySend;
+use crate::header::MessageHeader;
 use crate::{bus_struct, RejectReason};
 
 /// Capacity of every effector array (aircraft file `[[effectors]]`).
@@ -476,12 +476,7 @@ fn within(v: f64, lo: f64, hi: f64) -> Result<(), RejectReason> {
 
 /// Checks a value array against per-effector limits `[min, max]` (SI, aircraft order); used
 /// by the node for [`EffectorCommand`] and by the actuators for [`EffectorDemand`].
-pub fn check_effector_limits(
-    count: u32,
-    value: &[f64; MAX_EFFECTORS],
-    min: &[f64],
-    max: &[f64],
-) -> Result<(), RejectReason> {
+pub fn check_effector_limits(count: u32, value: &[f64; MAX_EFFECTORS], min: &[f64], max: &[f64]) -> Result<(), RejectReason> {
     let n = count as usize;
     if n > MAX_EFFECTORS || n > min.len() || n > max.len() {
         return Err(RejectReason::CountAboveCapacity);

@@ -41,7 +41,8 @@ pub struct Args {
 
 fn compute(ac: &Aircraft, args: &Args, env: &Environment) -> Result<AttainableSet> {
     let c = args.condition.condition(ac, args.speed).map_err(|e| anyhow::anyhow!(e))?;
-    let t = vtol_dynamics::trim::trim(ac, &c, env, &args.condition.options()).map_err(|e| anyhow::anyhow!("cannot trim at {} m/s: {e}", args.speed))?;
+    let t = vtol_dynamics::trim::trim(ac, &c, env, &args.condition.options())
+        .map_err(|e| anyhow::anyhow!("cannot trim at {} m/s: {e}", args.speed))?;
     Ok(attainable(ac, &t, env, &default_effectors(ac))?)
 }
 
@@ -69,17 +70,47 @@ pub fn run(args: &Args) -> Result<()> {
     let poly = a.zonogon(i, j);
     let (zlo, zhi) = a.zonotope_bounds();
     if args.json {
-        let axes_json: Vec<_> = (0..6).map(|k| json!({"axis": AXES[k], "authority": a.authority[k], "normalised": norm[k],
-            "vertex_min": a.vertex_min[k], "vertex_max": a.vertex_max[k], "zonotope_min": zlo[k], "zonotope_max": zhi[k], "trim": a.a0[k]})).collect();
-        println!("{}", serde_json::to_string_pretty(&json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "effectors": a.names,
+        let axes_json: Vec<_> = (0..6)
+            .map(|k| {
+                json!({"axis": AXES[k], "authority": a.authority[k], "normalised": norm[k],
+            "vertex_min": a.vertex_min[k], "vertex_max": a.vertex_max[k], "zonotope_min": zlo[k], "zonotope_max": zhi[k], "trim": a.a0[k]})
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "effectors": a.names,
             "vertex_count": a.vertices.len(), "time_s": secs, "axes": axes_json, "projection": {"x": AXES[i], "y": AXES[j], "zonogon": poly},
-            "generators": a.generators, "centre": a.centre, "vertices": a.vertices}))?);
+            "generators": a.generators, "centre": a.centre, "vertices": a.vertices})
+            )?
+        );
     } else {
-        println!("{} (hash {}), {} m/s: {} effectors ({}), {} vertices in {:.3} s", ac.name, short_hash(&ac), args.speed, a.names.len(), a.names.join(", "), a.vertices.len(), secs);
-        let mut t = Table::new(["axis", "trim", "vertex_min", "vertex_max", "zonotope_min", "zonotope_max", "authority", "normalised"].map(String::from).to_vec());
+        println!(
+            "{} (hash {}), {} m/s: {} effectors ({}), {} vertices in {:.3} s",
+            ac.name,
+            short_hash(&ac),
+            args.speed,
+            a.names.len(),
+            a.names.join(", "),
+            a.vertices.len(),
+            secs
+        );
+        let mut t = Table::new(
+            ["axis", "trim", "vertex_min", "vertex_max", "zonotope_min", "zonotope_max", "authority", "normalised"]
+                .map(String::from)
+                .to_vec(),
+        );
         for k in 0..6 {
-            t.row(vec![AXES[k].to_string(), num(a.a0[k], 4), num(a.vertex_min[k], 4), num(a.vertex_max[k], 4), num(zlo[k], 4), num(zhi[k], 4), num(a.authority[k], 4),
-                norm[k].map_or("-".into(), |v| num(v, 4))]);
+            t.row(vec![
+                AXES[k].to_string(),
+                num(a.a0[k], 4),
+                num(a.vertex_min[k], 4),
+                num(a.vertex_max[k], 4),
+                num(zlo[k], 4),
+                num(zhi[k], 4),
+                num(a.authority[k], 4),
+                norm[k].map_or("-".into(), |v| num(v, 4)),
+            ]);
         }
         print!("{}", t.render());
         println!("zonogon on ({}, {}): {} vertices", AXES[i], AXES[j], poly.len());
@@ -87,7 +118,10 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(png) = &args.plot {
         let series = vec![
             Series { name: "linearised zonogon".into(), points: poly },
-            Series { name: format!("{} min/max vertices (nonlinear)", a.vertices.len()), points: a.vertices.iter().map(|v| (v[i], v[j])).collect() },
+            Series {
+                name: format!("{} min/max vertices (nonlinear)", a.vertices.len()),
+                points: a.vertices.iter().map(|v| (v[i], v[j])).collect(),
+            },
         ];
         let title = format!("{}: attainable ({}, {}) at {} m/s", ac.name, AXES[i], AXES[j], args.speed);
         crate::scatter::points_plot(png, &title, AXES[i], AXES[j], &series, 1)?;

@@ -40,7 +40,12 @@ pub fn run(args: &Args) -> Result<()> {
     let ac = load(&args.aircraft, ActuatorMode::External)?;
     let env = Environment::default();
     let c = args.condition.condition(&ac, args.speed).map_err(|e| anyhow::anyhow!(e))?;
-    let opts = OptimalTrimOptions { criterion: args.criterion.criterion(), strategy_starts: false, trim: args.condition.options(), ..Default::default() };
+    let opts = OptimalTrimOptions {
+        criterion: args.criterion.criterion(),
+        strategy_starts: false,
+        trim: args.condition.options(),
+        ..Default::default()
+    };
     let t0 = std::time::Instant::now();
     let a = failures(&ac, &c, &env, args.engines_out, &opts)?;
     let secs = t0.elapsed().as_secs_f64();
@@ -52,20 +57,43 @@ pub fn run(args: &Args) -> Result<()> {
             Err(e) => json!({"failed": k.failed_names, "trimmed": false, "error": e}),
         }).collect();
         let n = &a.nominal;
-        println!("{}", serde_json::to_string_pretty(&json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "engines_out": args.engines_out,
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "engines_out": args.engines_out,
             "nominal": {"max_thrust_n": n.max_thrust_n, "max_torque_nm": n.max_torque_nm, "max_power_w": n.max_power_w, "total_power_w": n.optimum.trim.total_power_w},
-            "cases": cases, "time_s": secs}))?);
+            "cases": cases, "time_s": secs})
+            )?
+        );
         return Ok(());
     }
     let n = &a.nominal;
-    println!("{} (hash {}), {} m/s, {} engine(s) out: {} cases in {:.2} s; AEO T0 {:.1} N, Q0 {:.2} N·m, P0 {:.2} kW per rotor",
-        ac.name, short_hash(&ac), args.speed, args.engines_out, a.cases.len(), secs, n.max_thrust_n, n.max_torque_nm, n.max_power_w / 1e3);
-    let mut t = Table::new(["failed", "Tmax/T0", "Qmax/Q0", "Pmax/P0", "total_kw", "pitch_deg", "roll_deg"].map(String::from).to_vec()).left_align(&[0]);
+    println!(
+        "{} (hash {}), {} m/s, {} engine(s) out: {} cases in {:.2} s; AEO T0 {:.1} N, Q0 {:.2} N·m, P0 {:.2} kW per rotor",
+        ac.name,
+        short_hash(&ac),
+        args.speed,
+        args.engines_out,
+        a.cases.len(),
+        secs,
+        n.max_thrust_n,
+        n.max_torque_nm,
+        n.max_power_w / 1e3
+    );
+    let mut t = Table::new(["failed", "Tmax/T0", "Qmax/Q0", "Pmax/P0", "total_kw", "pitch_deg", "roll_deg"].map(String::from).to_vec())
+        .left_align(&[0]);
     for k in &a.cases {
         let name = k.failed_names.join("+");
         match &k.outcome {
-            Ok(r) => t.row(vec![name, fixed(r.thrust_ratio, 3), fixed(r.torque_ratio, 3), fixed(r.power_ratio, 3), fixed(r.optimum.trim.total_power_w / 1e3, 2),
-                fixed(r.optimum.trim.pitch_rad.to_degrees(), 2), fixed(r.optimum.trim.roll_rad.to_degrees(), 2)]),
+            Ok(r) => t.row(vec![
+                name,
+                fixed(r.thrust_ratio, 3),
+                fixed(r.torque_ratio, 3),
+                fixed(r.power_ratio, 3),
+                fixed(r.optimum.trim.total_power_w / 1e3, 2),
+                fixed(r.optimum.trim.pitch_rad.to_degrees(), 2),
+                fixed(r.optimum.trim.roll_rad.to_degrees(), 2),
+            ]),
             Err(e) => t.row(vec![name, format!("untrimmable: {e}")]),
         }
     }

@@ -109,7 +109,11 @@ pub fn run(args: &Args) -> Result<()> {
     for (k, v) in params {
         let _ = writeln!(toml, "{k} = {v:e}");
     }
-    let _ = writeln!(toml, "\n[fit]\npoints = {}\nrms_cl = {:e}\nrms_cd = {:e}\nmax_abs_cl = {:e}\nmax_abs_cd = {:e}", fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd);
+    let _ = writeln!(
+        toml,
+        "\n[fit]\npoints = {}\nrms_cl = {:e}\nrms_cd = {:e}\nmax_abs_cl = {:e}\nmax_abs_cd = {:e}",
+        fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd
+    );
     std::fs::write(&out, toml).with_context(|| format!("cannot write {}", out.display()))?;
 
     let csv_path = args.residuals.clone().unwrap_or_else(|| default_path(&args.polar, ".residuals.csv"));
@@ -156,7 +160,10 @@ pub fn run(args: &Args) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
-        println!("{name}: {} points, RMS CL {:.4}, RMS CD {:.4} (max |error| {:.3}, {:.3})", fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd);
+        println!(
+            "{name}: {} points, RMS CL {:.4}, RMS CD {:.4} (max |error| {:.3}, {:.3})",
+            fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd
+        );
         for (k, v) in params {
             println!("  {k:28} {v:.6}");
         }

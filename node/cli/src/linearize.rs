@@ -89,9 +89,7 @@ pub fn run(args: &Args) -> Result<()> {
     print!("{}", matrix(|i, j| lm.b[(i, j)], &lm.state_names, &lm.input_names));
     println!("\nModes:");
     let mut table = Table::new(
-        ["eigenvalue", "freq_rad_s", "damping", "period_s", "t_half_double_s", "label", "dominant_states"]
-            .map(String::from)
-            .to_vec(),
+        ["eigenvalue", "freq_rad_s", "damping", "period_s", "t_half_double_s", "label", "dominant_states"].map(String::from).to_vec(),
     )
     .left_align(&[5, 6]);
     for m in &ms {

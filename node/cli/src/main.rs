@@ -2,17 +2,20 @@
 //!
 //! The binary parses arguments, calls the engine (`vtol-dynamics`) and formats what comes
 //! back (tables, JSON, CSV, PNG). No physics here.
+// The argument structs' doc comments are clap help text, read in a terminal: `<name>` there is
+// a placeholder, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 mod aircraft;
 mod attainable;
 mod bridge;
 mod check;
+mod failures;
 mod fit_airfoil;
 mod format;
-mod failures;
 mod linearize;
-mod optimal;
 mod node;
+mod optimal;
 mod plot;
 mod recording;
 mod replay;

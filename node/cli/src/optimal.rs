@@ -45,7 +45,10 @@ fn strategies(modes: &[String]) -> Vec<(String, TrimOptions)> {
     if modes.len() > 1 {
         let all: Vec<&String> = modes.iter().collect();
         out.push((format!("{} mixers", modes.join("+")), TrimOptions { controls: m(&all), ..TrimOptions::default() }));
-        out.push((format!("{} mixers, pitch level", modes.join("+")), TrimOptions { controls: m(&all), free_pitch: false, ..TrimOptions::default() }));
+        out.push((
+            format!("{} mixers, pitch level", modes.join("+")),
+            TrimOptions { controls: m(&all), free_pitch: false, ..TrimOptions::default() },
+        ));
     }
     out.push(("all effectors (min-norm)".into(), TrimOptions::default()));
     out
@@ -79,7 +82,9 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
                 Ok(t) => {
                     row.push(fixed(t.total_power_w / 1e3, 3));
                     curves[k].points.push((s, t.total_power_w / 1e3));
-                    strategy_json.push(json!({"strategy": name, "trimmed": true, "total_power_w": t.total_power_w, "pitch_deg": t.pitch_rad.to_degrees()}));
+                    strategy_json.push(
+                        json!({"strategy": name, "trimmed": true, "total_power_w": t.total_power_w, "pitch_deg": t.pitch_rad.to_degrees()}),
+                    );
                 }
                 Err(e) => {
                     row.push("-".into());
@@ -92,7 +97,12 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         match &o {
             Ok(o) => {
-                row.extend([fixed(o.trim.total_power_w / 1e3, 3), fixed(o.trim.pitch_rad.to_degrees(), 2), format!("{:.6e}", o.value), format!("{ms:.0}")]);
+                row.extend([
+                    fixed(o.trim.total_power_w / 1e3, 3),
+                    fixed(o.trim.pitch_rad.to_degrees(), 2),
+                    format!("{:.6e}", o.value),
+                    format!("{ms:.0}"),
+                ]);
                 curves.last_mut().expect("optimal curve").points.push((s, o.trim.total_power_w / 1e3));
             }
             Err(e) => {
@@ -132,7 +142,13 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
             "method": format!("{method:?}").to_lowercase(), "points": points, "plot": plot_path.as_ref().map(|p| p.display().to_string())});
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("{} (hash {}), optimal trim minimising {} ({:?} method); strategy columns: total power of each fixed strategy's trim", ac.name, short_hash(&ac), criterion.criterion().name(), method);
+        println!(
+            "{} (hash {}), optimal trim minimising {} ({:?} method); strategy columns: total power of each fixed strategy's trim",
+            ac.name,
+            short_hash(&ac),
+            criterion.criterion().name(),
+            method
+        );
         print!("{}", table.render());
     }
     if let Some(p) = &plot_path {

@@ -112,7 +112,10 @@ pub fn run(a: &Args) -> Result<()> {
     let file = a.file.display().to_string();
     let name = match &a.session_name {
         Some(n) => n.clone(),
-        None => rec.session_meta("session_name").map(String::from).ok_or_else(|| anyhow!("{file}: no session name in the recording; give --session-name"))?,
+        None => rec
+            .session_meta("session_name")
+            .map(String::from)
+            .ok_or_else(|| anyhow!("{file}: no session name in the recording; give --session-name"))?,
     };
     let session = Session::new(&name).map_err(|e| anyhow!("--session-name: {e}"))?;
     let bus = bus::connect(&transport(a)?, &session, &a.process).with_context(|| format!("connecting to session {name}"))?;

@@ -81,7 +81,14 @@ impl std::fmt::Display for Report<'_> {
         let r = self.run;
         writeln!(f, "{}: {} pacing, dt {} s, recorded by version {}", self.file, self.pacing, self.dt_s, self.recorded_version)?;
         let set = |v: &[String]| if v.is_empty() { String::new() } else { format!(" --set {}", v.join(" --set ")) };
-        writeln!(f, "aircraft: {}{} (hash {}, recorded {})", self.aircraft, set(&self.overrides), r.aircraft_hash_resim, r.aircraft_hash_recorded)?;
+        writeln!(
+            f,
+            "aircraft: {}{} (hash {}, recorded {})",
+            self.aircraft,
+            set(&self.overrides),
+            r.aircraft_hash_resim,
+            r.aircraft_hash_recorded
+        )?;
         writeln!(
             f,
             "steps: {} re-simulated, {} states compared, {} commands applied ({} rejected as the node would), {} failsafe steps",
@@ -102,19 +109,33 @@ impl std::fmt::Display for Report<'_> {
         let fin = c.final_step.map_or(String::new(), |s| format!("final |dev| (step {s})"));
         writeln!(f, "{:<28} {:>14} {:>30} {:>8} {:>10} {:>22}", "field", "max |dev|", "worst at", "step", "steps !=", fin)?;
         for d in &c.fields {
-            writeln!(f, "{:<28} {:>14.6e} {:>30} {:>8} {:>10} {:>22.6e}", d.field, d.max_abs, d.worst_component, d.worst_step, d.steps_differing, d.final_abs)?;
+            writeln!(
+                f,
+                "{:<28} {:>14.6e} {:>30} {:>8} {:>10} {:>22.6e}",
+                d.field, d.max_abs, d.worst_component, d.worst_step, d.steps_differing, d.final_abs
+            )?;
         }
         let (a, b) = if what_if { ("baseline", "what-if") } else { ("recorded", "recomputed") };
         match (&c.first_difference, what_if) {
             (None, false) => writeln!(f, "bit-identical: yes ({} states)", c.compared)?,
             (None, true) => writeln!(f, "first divergence: none, the runs are bit-identical ({} states)", c.compared)?,
-            (Some(d), false) => writeln!(f, "bit-identical: no, first difference at step {} in {} ({a} {:e}, {b} {:e})", d.step, d.field, d.recorded, d.recomputed)?,
-            (Some(d), true) => writeln!(f, "first divergence: step {} in {} ({a} {:e}, {b} {:e})", d.step, d.field, d.recorded, d.recomputed)?,
+            (Some(d), false) => writeln!(
+                f,
+                "bit-identical: no, first difference at step {} in {} ({a} {:e}, {b} {:e})",
+                d.step, d.field, d.recorded, d.recomputed
+            )?,
+            (Some(d), true) => {
+                writeln!(f, "first divergence: step {} in {} ({a} {:e}, {b} {:e})", d.step, d.field, d.recorded, d.recomputed)?
+            }
         }
         if let Some(t) = c.tolerance {
             match &c.first_exceeding {
                 None => writeln!(f, "within tolerance {t:e}: yes")?,
-                Some(d) => writeln!(f, "within tolerance {t:e}: no, first exceeded at step {} in {} ({a} {:e}, {b} {:e})", d.step, d.field, d.recorded, d.recomputed)?,
+                Some(d) => writeln!(
+                    f,
+                    "within tolerance {t:e}: no, first exceeded at step {} in {} ({a} {:e}, {b} {:e})",
+                    d.step, d.field, d.recorded, d.recomputed
+                )?,
             }
         }
         let verdict = match (what_if, self.checked, self.pass) {
@@ -139,8 +160,11 @@ fn streams(rec: &Recording) -> Result<Streams> {
 pub fn run(args: &Args) -> Result<()> {
     let rec = Recording::load(&args.file)?;
     let file = args.file.display().to_string();
-    let meta = |k: &str| rec.session_meta(k).ok_or_else(|| anyhow!("{file}: no `session` metadata entry `{k}` (not a recording of the recorder bridge?)"));
-    let session = Session::parse(meta("session_text")?, Path::new(meta("session_file")?)).with_context(|| format!("{file}: the recorded session file"))?;
+    let meta = |k: &str| {
+        rec.session_meta(k).ok_or_else(|| anyhow!("{file}: no `session` metadata entry `{k}` (not a recording of the recorder bridge?)"))
+    };
+    let session = Session::parse(meta("session_text")?, Path::new(meta("session_file")?))
+        .with_context(|| format!("{file}: the recorded session file"))?;
     let sf = &session.file;
     let pacing = rec.session_meta("pacing").unwrap_or(sf.pacing.name()).to_string();
 

@@ -13,14 +13,14 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::launch::{self, BRIDGES};
-use vtol_bus::launcher::ProcessPlan;
 use vtol_bridges::laws::{Axis, CommandScaling};
 use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
 use vtol_bridges::session::{check_base_port, Placement, Session};
+use vtol_bus::launcher::ProcessPlan;
 use vtol_bus::launcher::ProcessResult;
 use vtol_bus::mesh_endpoints_on;
-use vtol_messages::Pacing;
 use vtol_bus::TransportKind;
+use vtol_messages::Pacing;
 use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
 
 use crate::plot::{panel_plot, Panel, Series};
@@ -382,11 +382,7 @@ pub fn run(a: &Args) -> Result<()> {
             if let Some(name) = dead() {
                 let log = out.join("logs").join(format!("{name}.log"));
                 let last = std::fs::read_to_string(&log).ok().and_then(|t| t.lines().last().map(str::to_string));
-                bail!(
-                    "{name} stopped during start-up: {} (log: {})",
-                    last.unwrap_or_else(|| "no output".into()),
-                    log.display()
-                );
+                bail!("{name} stopped during start-up: {} (log: {})", last.unwrap_or_else(|| "no output".into()), log.display());
             }
             if launch::signal_flag()?.load(Ordering::Relaxed) {
                 bail!("stopped by a signal during start-up");
@@ -451,8 +447,7 @@ pub fn run(a: &Args) -> Result<()> {
             .collect::<Result<_>>()?;
         let mut s = Supervisor::start(Vec::new())?;
         for (i, phase) in phases.iter().enumerate() {
-            let (now, later): (Vec<ProcessSpec>, Vec<ProcessSpec>) =
-                specs.into_iter().partition(|p| phase.contains(&p.name.as_str()));
+            let (now, later): (Vec<ProcessSpec>, Vec<ProcessSpec>) = specs.into_iter().partition(|p| phase.contains(&p.name.as_str()));
             specs = later;
             s.add(now)?;
             if i + 1 == phases.len() {

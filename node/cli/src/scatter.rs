@@ -60,8 +60,14 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
         }
     }
     if text && !series.is_empty() {
-        chart.configure_series_labels().label_font((FAMILY, 16)).background_style(WHITE.mix(0.8)).border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight).draw().map_err(|e| err(&e))?;
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 16))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

@@ -257,8 +257,23 @@ pub fn run(args: &Args) -> Result<()> {
 /// The CSV header: rigid body, achieved effectors in their file units, rotor thrust and power.
 pub fn csv_header(ac: &Aircraft) -> Vec<String> {
     let mut h: Vec<String> = [
-        "time_s", "north_m", "east_m", "down_m", "vn_m_s", "ve_m_s", "vd_m_s", "qw", "qx", "qy", "qz", "roll_deg",
-        "pitch_deg", "yaw_deg", "p_rad_s", "q_rad_s", "r_rad_s",
+        "time_s",
+        "north_m",
+        "east_m",
+        "down_m",
+        "vn_m_s",
+        "ve_m_s",
+        "vd_m_s",
+        "qw",
+        "qx",
+        "qy",
+        "qz",
+        "roll_deg",
+        "pitch_deg",
+        "yaw_deg",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
     ]
     .map(String::from)
     .to_vec();

@@ -61,17 +61,30 @@ pub fn run(args: &Args) -> Result<()> {
                     "damping_ratio": m.damping_ratio, "natural_frequency_rad_s": m.natural_frequency_rad_s})).collect::<Vec<_>>()}),
             Err(e) => json!({"value": p.value, "trimmed": false, "error": e}),
         }).collect();
-        println!("{}", serde_json::to_string_pretty(&json!({"aircraft": ac.name, "parameter": param, "speed_m_s": args.speed, "points": out}))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"aircraft": ac.name, "parameter": param, "speed_m_s": args.speed, "points": out}))?
+        );
     } else {
         println!("{} swept over {param} at {} m/s ({} values)", ac.name, args.speed, values.len());
-        let mut t = Table::new(["value", "power_kw", "P/P_ref", "pitch_deg", "eigenvalue", "label"].map(String::from).to_vec()).left_align(&[5]);
+        let mut t =
+            Table::new(["value", "power_kw", "P/P_ref", "pitch_deg", "eigenvalue", "label"].map(String::from).to_vec()).left_align(&[5]);
         for p in &points {
             match &p.outcome {
                 Ok(s) => {
                     for (k, m) in s.modes.iter().enumerate() {
-                        let ev = if m.eigenvalue_im == 0.0 { num(m.eigenvalue_re, 4) } else { format!("{} ± {}i", num(m.eigenvalue_re, 4), num(m.eigenvalue_im, 4)) };
+                        let ev = if m.eigenvalue_im == 0.0 {
+                            num(m.eigenvalue_re, 4)
+                        } else {
+                            format!("{} ± {}i", num(m.eigenvalue_re, 4), num(m.eigenvalue_im, 4))
+                        };
                         let head = if k == 0 {
-                            vec![num(p.value, 4), num(s.total_power_w / 1e3, 5), p0.map_or("-".into(), |p0| num(s.total_power_w / p0, 6)), num(s.trim.pitch_rad.to_degrees(), 4)]
+                            vec![
+                                num(p.value, 4),
+                                num(s.total_power_w / 1e3, 5),
+                                p0.map_or("-".into(), |p0| num(s.total_power_w / p0, 6)),
+                                num(s.trim.pitch_rad.to_degrees(), 4),
+                            ]
                         } else {
                             vec![String::new(); 4]
                         };
@@ -86,19 +99,39 @@ pub fn run(args: &Args) -> Result<()> {
         print!("{}", t.render());
     }
     if let Some(png) = &args.plot {
-        let series: Vec<Series> = points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| Series {
-            name: format!("{param} = {}", num(p.value, 4)),
-            points: s.modes.iter().flat_map(|m| {
-                let v = vec![(m.eigenvalue_re, m.eigenvalue_im)];
-                if m.eigenvalue_im > 0.0 { [v, vec![(m.eigenvalue_re, -m.eigenvalue_im)]].concat() } else { v }
-            }).collect(),
-        })).collect();
+        let series: Vec<Series> = points
+            .iter()
+            .filter_map(|p| {
+                p.outcome.as_ref().ok().map(|s| Series {
+                    name: format!("{param} = {}", num(p.value, 4)),
+                    points: s
+                        .modes
+                        .iter()
+                        .flat_map(|m| {
+                            let v = vec![(m.eigenvalue_re, m.eigenvalue_im)];
+                            if m.eigenvalue_im > 0.0 {
+                                [v, vec![(m.eigenvalue_re, -m.eigenvalue_im)]].concat()
+                            } else {
+                                v
+                            }
+                        })
+                        .collect(),
+                })
+            })
+            .collect();
         crate::scatter::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)?;
         eprintln!("wrote {}", png.display());
     }
     if let Some(png) = &args.power_plot {
-        let pts: Vec<(f64, f64)> = points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s.total_power_w / 1e3))).collect();
-        plot::line_plot(png, &format!("{}: total power at {} m/s", ac.name, args.speed), &param, "power (kW)", &[Series { name: "total rotor power".into(), points: pts }])?;
+        let pts: Vec<(f64, f64)> =
+            points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s.total_power_w / 1e3))).collect();
+        plot::line_plot(
+            png,
+            &format!("{}: total power at {} m/s", ac.name, args.speed),
+            &param,
+            "power (kW)",
+            &[Series { name: "total rotor power".into(), points: pts }],
+        )?;
         eprintln!("wrote {}", png.display());
     }
     Ok(())

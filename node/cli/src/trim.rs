@@ -62,10 +62,7 @@ impl ConditionArgs {
         let climb_angle_rad = match (self.climb_rate, self.climb_angle_deg) {
             (Some(rate), _) => {
                 if rate.abs() > speed {
-                    return Err(format!(
-                        "a climb rate of {rate} m/s needs an airspeed of at least {} m/s",
-                        rate.abs()
-                    ));
+                    return Err(format!("a climb rate of {rate} m/s needs an airspeed of at least {} m/s", rate.abs()));
                 }
                 if speed > 0.0 {
                     (rate / speed).asin()
@@ -104,10 +101,7 @@ impl ConditionArgs {
                 Ok(c) => c,
                 Err(e) => return speeds.iter().map(|_| Err(e.clone())).collect(),
             };
-            return trim_sweep(ac, speeds, &base, env, &options)
-                .into_iter()
-                .map(|r| r.map_err(|e| e.to_string()))
-                .collect();
+            return trim_sweep(ac, speeds, &base, env, &options).into_iter().map(|r| r.map_err(|e| e.to_string())).collect();
         }
         let mut previous: Option<TrimResult> = None;
         speeds
@@ -116,9 +110,7 @@ impl ConditionArgs {
                 let condition = self.condition(ac, speed)?;
                 let first = |e: TrimError| e.to_string();
                 let result = match &previous {
-                    Some(p) => trim_from(ac, &condition, env, &options, p)
-                        .or_else(|_| trim(ac, &condition, env, &options))
-                        .map_err(first),
+                    Some(p) => trim_from(ac, &condition, env, &options, p).or_else(|_| trim(ac, &condition, env, &options)).map_err(first),
                     None => trim(ac, &condition, env, &options).map_err(first),
                 };
                 if let Ok(r) = &result {
@@ -169,11 +161,8 @@ pub fn run(args: &Args) -> Result<()> {
     let plot_path = if args.no_plot {
         None
     } else {
-        let points: Vec<(f64, f64)> = speeds
-            .iter()
-            .zip(&results)
-            .filter_map(|(s, r)| r.as_ref().ok().map(|r| (*s, r.total_power_w / 1000.0)))
-            .collect();
+        let points: Vec<(f64, f64)> =
+            speeds.iter().zip(&results).filter_map(|(s, r)| r.as_ref().ok().map(|r| (*s, r.total_power_w / 1000.0))).collect();
         if points.is_empty() {
             eprintln!("warning: no speed trimmed, no plot written");
             None
@@ -209,12 +198,7 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(p) = &plot_path {
         eprintln!("wrote the power-versus-speed plot to {}", p.display());
     }
-    let failed: Vec<String> = speeds
-        .iter()
-        .zip(&results)
-        .filter(|(_, r)| r.is_err())
-        .map(|(s, _)| format!("{s}"))
-        .collect();
+    let failed: Vec<String> = speeds.iter().zip(&results).filter(|(_, r)| r.is_err()).map(|(s, _)| format!("{s}")).collect();
     if !failed.is_empty() {
         bail!("{} of {} speed(s) did not trim: {} m/s", failed.len(), speeds.len(), failed.join(", "));
     }

@@ -161,7 +161,12 @@ const MALFORMED: [(&str, &str, &str, Expected); 16] = [
     ("wrong_type_in_rotor", "blades = 2", "blades = \"two\"", &[(30, "elements.rotor_1.rotor.blades")]),
     ("wrong_choice", "spin = \"ccw\"", "spin = 1", &[(30, "elements.rotor_1.rotor.spin")]),
     ("unknown_model", "type = \"coefficients\"", "type = \"coefficient\"", &[(30, "elements.rotor_1.rotor.model.type")]),
-    ("wrong_type_in_model", "kt_n_s2_per_rad2 = 1.0e-5", "kt_n_s2_per_rad2 = \"1e-5\"", &[(30, "elements.rotor_1.rotor.model.kt_n_s2_per_rad2")]),
+    (
+        "wrong_type_in_model",
+        "kt_n_s2_per_rad2 = 1.0e-5",
+        "kt_n_s2_per_rad2 = \"1e-5\"",
+        &[(30, "elements.rotor_1.rotor.model.kt_n_s2_per_rad2")],
+    ),
     // A value the message does not quote: the model table.
     // The mast's link to the unreadable element is reported too, as such.
     ("array_for_number", "cds_m2 = 0.02", "cds_m2 = [0.02]", &[(19, "elements.body_drag.drag"), (23, "elements.mast.parent")]),
@@ -178,12 +183,7 @@ const MALFORMED: [(&str, &str, &str, Expected); 16] = [
         "type = \"fuselage\"\nparent = \"mast\"",
         &[(19, "elements.body_drag.parent"), (24, "elements.mast.parent")],
     ),
-    (
-        "unknown_field",
-        "position_m = [0.0, 0.0, -0.1]",
-        "position_m = [0.0, 0.0, -0.1]\ncolour = \"red\"",
-        &[(25, "elements.mast.colour")],
-    ),
+    ("unknown_field", "position_m = [0.0, 0.0, -0.1]", "position_m = [0.0, 0.0, -0.1]\ncolour = \"red\"", &[(25, "elements.mast.colour")]),
 ];
 
 #[test]
@@ -384,8 +384,8 @@ fn col(header: &str, name: &str) -> usize {
 fn simulate_hover_stays_put_with_the_exact_csv_header() {
     let dir = Scratch::new("hover");
     let out = dir.path("history.csv");
-    let run = vtol(&["simulate", &aircraft("quadrotor.toml"), "--speed", "0", "--duration", "5", "--output", &out.display().to_string()])
-        .ok();
+    let run =
+        vtol(&["simulate", &aircraft("quadrotor.toml"), "--speed", "0", "--duration", "5", "--output", &out.display().to_string()]).ok();
     assert!(run.stdout.contains("wrote 1251 rows"), "{}", run.stdout);
     let (header, rows) = read_csv(&out);
     assert_eq!(header, HEADER);
@@ -522,14 +522,30 @@ fn hot_day_needs_more_rotor_speed_and_linearize_can_keep_the_actuators() {
 fn node_subcommand_runs_the_node_in_process() {
     let quad = aircraft("quadrotor.toml");
     let session = format!("cli-node-{}", std::process::id());
-    let run = vtol(&["node", "--aircraft", &quad, "--session", &session, "--transport", "inprocess", "--pacing", "free", "--steps", "200", "--json"]).ok();
+    let run = vtol(&[
+        "node",
+        "--aircraft",
+        &quad,
+        "--session",
+        &session,
+        "--transport",
+        "inprocess",
+        "--pacing",
+        "free",
+        "--steps",
+        "200",
+        "--json",
+    ])
+    .ok();
     let summary = run.json();
     assert_eq!(summary["steps"], 200, "{}", run.stdout);
     assert_eq!(summary["states_published"], 201, "the trim state and one per step");
     // Trimmed hover with no commands: the node holds the trim; 0.2 s of it stays put.
     let pos = summary["final_position_ned"].as_array().unwrap();
     assert!(pos.iter().all(|p| p.as_f64().unwrap().abs() < 1e-9), "{pos:?}");
-    let run = vtol(&["node", "--aircraft", "/nonexistent/aircraft.toml", "--session", &session, "--transport", "inprocess", "--steps", "5"]).failed();
+    let run =
+        vtol(&["node", "--aircraft", "/nonexistent/aircraft.toml", "--session", &session, "--transport", "inprocess", "--steps", "5"])
+            .failed();
     assert!(run.stderr.contains("/nonexistent/aircraft.toml"), "{}", run.stderr);
 }
 
@@ -542,7 +558,21 @@ fn node_runs_an_aircraft_with_dynamic_inflow_states() {
     assert!(text.contains("inflow = \"johnson_vrs\""));
     let file = dir.write("heli_pp.toml", &text.replace("inflow = \"johnson_vrs\"", "inflow = \"pitt_peters\""));
     let session = format!("cli-node-pp-{}", std::process::id());
-    let run = vtol(&["node", "--aircraft", &file.display().to_string(), "--session", &session, "--transport", "inprocess", "--pacing", "free", "--steps", "100", "--json"]).ok();
+    let run = vtol(&[
+        "node",
+        "--aircraft",
+        &file.display().to_string(),
+        "--session",
+        &session,
+        "--transport",
+        "inprocess",
+        "--pacing",
+        "free",
+        "--steps",
+        "100",
+        "--json",
+    ])
+    .ok();
     let summary = run.json();
     assert_eq!(summary["steps"], 100, "{}", run.stdout);
     // Trimmed hover, inflow states at their steady values: 0.1 s without commands stays put.
@@ -565,7 +595,20 @@ fn failures_sweep_and_attainable_from_the_command_line() {
     // Hover power against cant: ΔP/P0 within 10 % of (cos d)^-1.5 - 1 (paper section 7; the
     // BEMT rotors' Reynolds scalings put it ~9 % below, node/dynamics/tests/analysis_sweep.rs),
     // and the hover modes labelled (heave among them, stable).
-    let s = vtol(&["sweep", &qlc, "--set", "lift_rotors.cant_deg=-10:10:10", "--speed", "0", "--json", "--plot", "/dev/null", "--power-plot", "/dev/null"]).json();
+    let s = vtol(&[
+        "sweep",
+        &qlc,
+        "--set",
+        "lift_rotors.cant_deg=-10:10:10",
+        "--speed",
+        "0",
+        "--json",
+        "--plot",
+        "/dev/null",
+        "--power-plot",
+        "/dev/null",
+    ])
+    .json();
     let points = s["points"].as_array().unwrap();
     assert_eq!(points.len(), 3);
     let law = 10f64.to_radians().cos().powf(-1.5) - 1.0;

@@ -32,7 +32,8 @@ fn dependencies_between_our_crates_follow_the_design() {
     assert_eq!(ours, allowed.keys().map(|s| s.to_string()).collect(), "a crate was added or renamed: update ALLOWED and the README");
     for p in meta["packages"].as_array().unwrap() {
         let name = p["name"].as_str().unwrap();
-        let deps: BTreeSet<&str> = p["dependencies"].as_array().unwrap().iter().map(|d| d["name"].as_str().unwrap()).filter(|d| ours.contains(*d)).collect();
+        let deps: BTreeSet<&str> =
+            p["dependencies"].as_array().unwrap().iter().map(|d| d["name"].as_str().unwrap()).filter(|d| ours.contains(*d)).collect();
         let extra: Vec<&&str> = deps.iter().filter(|d| !allowed[name].contains(d)).collect();
         assert!(extra.is_empty(), "{name} depends on {extra:?}, which DESIGN.md's dependency rule forbids");
     }

@@ -76,7 +76,10 @@ impl Namespaces {
     /// namespace joined by the user-space link of bench/netns_link.py. Returns which.
     fn impair(&mut self, delay_ms: f64, loss: f64) -> Result<&'static str, String> {
         let (delay, loss_pct) = (format!("{delay_ms}ms"), format!("{}%", loss * 100.0));
-        let ends = [(self.node.clone(), self.node_if.clone(), NODE_ADDR, BRIDGES_ADDR), (self.bridges.clone(), self.bridges_if.clone(), BRIDGES_ADDR, NODE_ADDR)];
+        let ends = [
+            (self.node.clone(), self.node_if.clone(), NODE_ADDR, BRIDGES_ADDR),
+            (self.bridges.clone(), self.bridges_if.clone(), BRIDGES_ADDR, NODE_ADDR),
+        ];
         let netem = |(n, dev, ..): &(String, String, &str, &str)| {
             ip(&["netns", "exec", n, "tc", "qdisc", "replace", "dev", dev, "root", "netem", "delay", &delay, "loss", &loss_pct])
         };
@@ -175,8 +178,7 @@ fn run(file: &Path, out: &Path, inside: Option<&str>, extra: &[&str], limit: Dur
     argv.extend(["--output-dir".into(), out.display().to_string()]);
     argv.extend(extra.iter().map(|s| s.to_string()));
     let (program, args) = if inside.is_some() { ("ip", &argv[..]) } else { (VTOL, &argv[1..]) };
-    let mut child: Child =
-        Command::new(program).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
+    let mut child: Child = Command::new(program).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
     let start = Instant::now();
     let pid_of = |name: &str| std::fs::read_to_string(out.join("pids").join(name)).ok().map(|p| p.trim().to_string());
     let mut placed = (None, None);
@@ -274,7 +276,10 @@ fn a_session_split_over_two_namespaces_is_bit_identical_to_loopback_also_with_de
         assert_eq!(r.summary["states_received"].as_u64(), Some(steps + 1), "{what}");
         assert_eq!(r.summary["state_stream_hash"].as_str(), Some(hash.as_str()), "{what}: state stream differs from loopback");
         assert_eq!(r.summary["node_state_digest"], digest, "{what}: node digest differs from loopback");
-        assert!(r.summary["processes"].as_array().unwrap().iter().all(|p| p["failsafes_seen"].as_array().unwrap().is_empty()), "{what}: a failsafe ran");
+        assert!(
+            r.summary["processes"].as_array().unwrap().iter().all(|p| p["failsafes_seen"].as_array().unwrap().is_empty()),
+            "{what}: a failsafe ran"
+        );
     };
     let f = session_file(&dir, &name("split"), PORTS[1], Some(&ns), lockstep_timeout_s);
     let split = run(&f, &dir.join("split"), Some(&ns.bridges), &dur, limit);
@@ -292,7 +297,12 @@ fn a_session_split_over_two_namespaces_is_bit_identical_to_loopback_also_with_de
     let realtime = run(&f, &dir.join("realtime"), Some(&ns.bridges), &["--pacing", "realtime", "--duration-s", &rt_s], limit);
     assert_eq!(realtime.placed, in_place);
     assert!(realtime.node["command_age_max_s"].as_f64().is_some_and(f64::is_finite), "{}", realtime.node);
-    for (label, r) in [("loopback lockstep", &reference), ("split lockstep", &split), ("split lockstep netem", &lossy), ("split realtime netem", &realtime)] {
+    for (label, r) in [
+        ("loopback lockstep", &reference),
+        ("split lockstep", &split),
+        ("split lockstep netem", &lossy),
+        ("split realtime netem", &realtime),
+    ] {
         println!("{}", figures(label, r));
     }
     let _ = std::fs::remove_dir_all(&dir);

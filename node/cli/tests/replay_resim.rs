@@ -219,7 +219,10 @@ fn resim_what_if_reports_how_the_runs_differ_and_exits_0() {
     let out = text(&w);
     println!("{out}");
     assert!(w.status.success(), "a what-if exits 0: {out}");
-    assert!(out.contains("what-if: --set mass.mass_kg=1.1716 against the baseline re-simulation, which reproduces the recording bit for bit"), "{out}");
+    assert!(
+        out.contains("what-if: --set mass.mass_kg=1.1716 against the baseline re-simulation, which reproduces the recording bit for bit"),
+        "{out}"
+    );
     assert!(out.contains("first divergence: step "), "{out}");
     assert!(out.contains("verdict: what-if reported"), "{out}");
     let j = vtol(&["resim", file, "--set", "mass.mass_kg=1.1716", "--json"]);
@@ -328,7 +331,13 @@ struct Consumer {
 }
 
 impl Consumer {
-    fn start(transport: TransportConfig, session: &str, expected: usize, ack_every: u64, per_message: Duration) -> (Consumer, Arc<AtomicBool>) {
+    fn start(
+        transport: TransportConfig,
+        session: &str,
+        expected: usize,
+        ack_every: u64,
+        per_message: Duration,
+    ) -> (Consumer, Arc<AtomicBool>) {
         let ready = Arc::new(AtomicBool::new(false));
         let r = ready.clone();
         let session = Session::new(session).unwrap();
@@ -423,9 +432,8 @@ fn replay_at_1x_keeps_counts_order_and_timing() {
     let transport = TransportConfig::Iceoryx2(vtol_bus::Iceoryx2Config { queue_depth: 1024, ..Default::default() });
     let (consumer, ready) = Consumer::start(transport, &session, total, 0, Duration::ZERO);
     wait_ready(&ready);
-    let out = vtol(&[
-        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "iceoryx2", "--queue-depth", "1024", "--json",
-    ]);
+    let out =
+        vtol(&["replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "iceoryx2", "--queue-depth", "1024", "--json"]);
     assert!(out.status.success(), "{}", text(&out));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     let (got, dropped) = consumer.handle.join().unwrap();
@@ -437,8 +445,7 @@ fn replay_at_1x_keeps_counts_order_and_timing() {
     // the error against the absolute schedule from the first arrival.
     let states: Vec<Instant> = got.iter().filter(|g| g.0 == "aircraft/state").map(|g| g.2).collect();
     let inter: Vec<f64> = states.windows(2).map(|w| ((w[1] - w[0]).as_secs_f64() - 1e-3).abs()).collect();
-    let absolute: Vec<f64> =
-        states.iter().enumerate().map(|(k, t)| ((*t - states[0]).as_secs_f64() - k as f64 * 1e-3).abs()).collect();
+    let absolute: Vec<f64> = states.iter().enumerate().map(|(k, t)| ((*t - states[0]).as_secs_f64() - k as f64 * 1e-3).abs()).collect();
     let late: Vec<usize> = inter.iter().enumerate().filter(|(_, e)| **e > 1e-3).map(|(i, _)| i).collect();
     println!("inter-message errors above 1 ms: {} of {}, at states {:?}", late.len(), inter.len(), &late[..late.len().min(20)]);
     println!(
@@ -466,8 +473,20 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
     wait_ready(&ready);
     let t = Instant::now();
     let out = vtol(&[
-        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "zenoh",
-        "--listen", "tcp/127.0.0.1:7950", "--connect", "tcp/127.0.0.1:7951", "--as-fast-as-possible", "--window", "64", "--json",
+        "replay",
+        rec.to_str().unwrap(),
+        "--session-name",
+        &session,
+        "--transport",
+        "zenoh",
+        "--listen",
+        "tcp/127.0.0.1:7950",
+        "--connect",
+        "tcp/127.0.0.1:7951",
+        "--as-fast-as-possible",
+        "--window",
+        "64",
+        "--json",
     ]);
     let wall = t.elapsed();
     assert!(out.status.success(), "{}", text(&out));
@@ -489,14 +508,33 @@ fn replay_as_fast_as_possible_into_a_slow_consumer_loses_nothing() {
     let (consumer, ready) = Consumer::start(transport, &session, 1000, 8, Duration::ZERO);
     wait_ready(&ready);
     let out = vtol(&[
-        "replay", rec.to_str().unwrap(), "--session-name", &session, "--transport", "zenoh",
-        "--listen", "tcp/127.0.0.1:7952", "--connect", "tcp/127.0.0.1:7953", "--as-fast-as-possible",
-        "--topics", "aircraft/st*", "--seek-s", "1.0", "--json",
+        "replay",
+        rec.to_str().unwrap(),
+        "--session-name",
+        &session,
+        "--transport",
+        "zenoh",
+        "--listen",
+        "tcp/127.0.0.1:7952",
+        "--connect",
+        "tcp/127.0.0.1:7953",
+        "--as-fast-as-possible",
+        "--topics",
+        "aircraft/st*",
+        "--seek-s",
+        "1.0",
+        "--json",
     ]);
     assert!(out.status.success(), "{}", text(&out));
     let (got, dropped) = consumer.handle.join().unwrap();
     assert_eq!(dropped, 0);
-    let seqs: Vec<u64> = got.iter().map(|g| { assert_eq!(g.0, "aircraft/state"); g.1 }).collect();
+    let seqs: Vec<u64> = got
+        .iter()
+        .map(|g| {
+            assert_eq!(g.0, "aircraft/state");
+            g.1
+        })
+        .collect();
     assert_eq!(seqs, (1000..SYNTH_STATES).collect::<Vec<_>>());
 }
 
@@ -511,8 +549,19 @@ fn replay_paced_by_simulated_time_and_telling_the_wait_for_subscribers() {
     let rec = synth_recording_at(&dir, 5);
     let replay = |pace: &str| {
         let out = vtol(&[
-            "replay", rec.to_str().unwrap(), "--session-name", "rs-replay-pace", "--transport", "inprocess",
-            "--pace", pace, "--speed", "4", "--wait-subscribers-s", "1.5", "--json",
+            "replay",
+            rec.to_str().unwrap(),
+            "--session-name",
+            "rs-replay-pace",
+            "--transport",
+            "inprocess",
+            "--pace",
+            pace,
+            "--speed",
+            "4",
+            "--wait-subscribers-s",
+            "1.5",
+            "--json",
         ]);
         assert!(out.status.success(), "{}", text(&out));
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
@@ -554,7 +603,8 @@ fn reference_recordings_resimulate_bit_identically() {
         assert!(out.status.success(), "{} does not re-simulate bit for bit:\n{t}", f.display());
         assert!(t.contains("bit-identical: yes"), "{t}");
         // Each is a real session: every state of its duration re-simulated.
-        let states: u64 = t.split("bit-identical: yes (").nth(1).and_then(|r| r.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or(0);
+        let states: u64 =
+            t.split("bit-identical: yes (").nth(1).and_then(|r| r.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or(0);
         assert!(states >= 3001, "{}: only {states} states re-simulated", f.display());
     }
 }
@@ -580,7 +630,7 @@ fn foxglove_layout_refers_to_channels_and_fields_of_the_default_recording() {
         let Some(path) = rest.strip_prefix('.') else { continue }; // a bare topic (3-D panel, raw messages)
         let field: String = path.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
         let kind = vtol_messages::MessageKind::ALL
-            .into_iter()
+            .iter()
             .find(|k| schema == format!("vtol_msgs/msg/{}", k.ros_name()))
             .unwrap_or_else(|| panic!("{topic}: schema {schema} is not a bus type"));
         let declares = kind.msg_text().lines().any(|l| l.split_whitespace().nth(1) == Some(field.as_str()));

@@ -21,8 +21,26 @@ use vtol_messages::Message;
 
 /// Values that break conversions and bounds: what a clumsy or hostile file would hold.
 const EXTREMES: &[&str] = &[
-    "1e300", "-1e300", "1e-300", "0", "-0.0", "-1", "nan", "inf", "-inf", "1e308", "18446744073709551615",
-    "9223372036854775807", "-9223372036854775808", "4294967296", "65536", "\"\"", "[]", "{}", "true", "\"x\"",
+    "1e300",
+    "-1e300",
+    "1e-300",
+    "0",
+    "-0.0",
+    "-1",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "18446744073709551615",
+    "9223372036854775807",
+    "-9223372036854775808",
+    "4294967296",
+    "65536",
+    "\"\"",
+    "[]",
+    "{}",
+    "true",
+    "\"x\"",
 ];
 const BYTES: &[u8] = &[0x00, 0xff, 0x7f, 0x80, b'\n', b'"', b'[', b']', b'=', b'.', b'-', b'e', b'{', b'}'];
 
@@ -76,7 +94,8 @@ fn mutate(rng: &mut Rng, seed: &[u8], others: &[Vec<u8>], text: bool) -> Vec<u8>
                     .collect();
                 if !starts.is_empty() {
                     let a = starts[rng.below(starts.len())];
-                    let len = s[a..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '_' || c == '-')).unwrap_or(s.len() - a);
+                    let len =
+                        s[a..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '_' || c == '-')).unwrap_or(s.len() - a);
                     v = format!("{}{}{}", &s[..a], EXTREMES[rng.below(EXTREMES.len())], &s[a + len..]).into_bytes();
                 }
             }
@@ -103,14 +122,7 @@ fn mutate(rng: &mut Rng, seed: &[u8], others: &[Vec<u8>], text: bool) -> Vec<u8>
 /// Feeds `iterations` mutants of `seeds` to `entry` (at most `budget` of wall time: a bound,
 /// not a measurement). Every seed must be accepted (else the mutants test nothing); no mutant
 /// may panic; when `names` is given, every error must contain it.
-fn campaign(
-    target: &str,
-    entry: fn(&[u8]) -> Result<(), String>,
-    seeds: &[Vec<u8>],
-    text: bool,
-    names: Option<&str>,
-    iterations: usize,
-) {
+fn campaign(target: &str, entry: fn(&[u8]) -> Result<(), String>, seeds: &[Vec<u8>], text: bool, names: Option<&str>, iterations: usize) {
     let budget = Duration::from_secs(60);
     assert!(!seeds.is_empty(), "{target}: no seeds");
     for (i, s) in seeds.iter().enumerate() {
@@ -198,9 +210,7 @@ fn bus_receive_path_never_panics() {
     // one `bus_receive` maps back (index in MessageKind::ALL).
     let msgs = message_seeds();
     let frame = |d: &Vec<u8>| {
-        let kind = vtol_messages::MessageKind::ALL.iter().position(|k| {
-            u32::from_le_bytes(d[8..12].try_into().unwrap()) == *k as u32
-        });
+        let kind = vtol_messages::MessageKind::ALL.iter().position(|k| u32::from_le_bytes(d[8..12].try_into().unwrap()) == *k as u32);
         let mut f = vec![kind.unwrap_or(0) as u8];
         f.extend_from_slice(&(d.len() as u16).to_le_bytes());
         f.extend_from_slice(d);
@@ -223,7 +233,14 @@ fn session_files_never_panic_and_errors_name_the_file() {
 
 #[test]
 fn pilot_scripts_never_panic_and_errors_name_the_file() {
-    campaign("pilot_script", pilot_script, &[read("sessions/default_pilot.toml"), read("sessions/rotor_failure_pilot.toml")], true, Some(PILOT_NAME), 20_000);
+    campaign(
+        "pilot_script",
+        pilot_script,
+        &[read("sessions/default_pilot.toml"), read("sessions/rotor_failure_pilot.toml")],
+        true,
+        Some(PILOT_NAME),
+        20_000,
+    );
 }
 
 /// A node configuration as `vtol-node --config` takes it (node/runtime/src/config.rs).

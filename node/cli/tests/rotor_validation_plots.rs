@@ -102,10 +102,13 @@ fn uiuc_ct_cp_plots() {
         // Model curves at the lowest and highest sweep rpm (the Reynolds scaling of lift
         // makes the coefficients depend on rpm at a fixed J).
         let jmax = pts.iter().map(|p| p.j).fold(0.0, f64::max);
-        let curve = |rpm: f64| -> Vec<(f64, (f64, f64))> { (0..=40).map(|k| jmax * k as f64 / 40.0).map(|j| (j, coefficients(&r, rpm, j))).collect() };
+        let curve = |rpm: f64| -> Vec<(f64, (f64, f64))> {
+            (0..=40).map(|k| jmax * k as f64 / 40.0).map(|j| (j, coefficients(&r, rpm, j))).collect()
+        };
         let (lo, hi) = (pts.iter().map(|p| p.rpm).fold(f64::INFINITY, f64::min), pts.iter().map(|p| p.rpm).fold(0.0, f64::max));
         let (c_lo, c_hi) = (curve(lo), curve(hi));
-        let model = |c: &[(f64, (f64, f64))], ct: bool| -> Vec<(f64, f64)> { c.iter().map(|(j, v)| (*j, if ct { v.0 } else { v.1 })).collect() };
+        let model =
+            |c: &[(f64, (f64, f64))], ct: bool| -> Vec<(f64, f64)> { c.iter().map(|(j, v)| (*j, if ct { v.0 } else { v.1 })).collect() };
         let series = [
             Series { name: "CT measured".into(), points: pts.iter().map(|p| (p.j, p.ct)).collect() },
             Series { name: format!("CT BEMT ({lo:.0} rpm)"), points: model(&c_lo, true) },

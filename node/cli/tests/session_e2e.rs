@@ -73,12 +73,7 @@ fn spawn_session(session: &str, name: &str, extra: &[&str]) -> (Child, PathBuf) 
     args.extend(["--session-name".into(), format!("e2e-{}-{name}", std::process::id())]);
     args.extend(["--output-dir".into(), out.display().to_string(), "--quiet".into()]);
     args.extend(extra.iter().map(|s| s.to_string()));
-    let child = Command::new(VTOL)
-        .args(&args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start vtol run");
+    let child = Command::new(VTOL).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
     (child, out)
 }
 
@@ -222,10 +217,7 @@ fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
         let path = dir.join(file);
         std::fs::write(&path, text).unwrap();
         let out = dir.join(format!("out-{file}"));
-        let o = Command::new(VTOL)
-            .args(["run", path.to_str().unwrap(), "--output-dir", out.to_str().unwrap()])
-            .output()
-            .unwrap();
+        let o = Command::new(VTOL).args(["run", path.to_str().unwrap(), "--output-dir", out.to_str().unwrap()]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{file} accepted");
         assert!(err.contains(want), "{file}: {err}");
@@ -235,7 +227,6 @@ fn malformed_session_or_pilot_file_fails_before_any_process_starts() {
 }
 
 #[path = "../../../bridges/tests/recorder_common/mod.rs"]
-#[allow(dead_code)]
 mod recorder_common;
 
 /// The whole default session recorded (`vtol run --record`, every
@@ -250,12 +241,7 @@ fn recorded_default_session_holds_exactly_what_every_process_published() {
     let out = out_dir("record");
     std::fs::create_dir_all(&out).unwrap();
     let file = out.join("default.mcap");
-    let r = run_session(
-        "sessions/default.toml",
-        "record",
-        &["--record", file.to_str().unwrap()],
-        Duration::from_secs(240),
-    );
+    let r = run_session("sessions/default.toml", "record", &["--record", file.to_str().unwrap()], Duration::from_secs(240));
     assert!(r.ok, "{}", describe(&r));
     let s = r.summary.as_ref().unwrap_or_else(|| panic!("no summary\n{}", describe(&r)));
     check_default_tracking(s, &r);
@@ -380,7 +366,8 @@ fn a_process_gone_for_good_while_the_simulation_stands_still_stops_the_session()
 
 /// Whether a process runs (a zombie, dead but not reaped by its new parent, does not).
 fn runs(pid: &str) -> bool {
-    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')))
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .is_ok_and(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')))
 }
 
 /// A launcher killed with SIGKILL cannot stop its processes: each notices that its parent
@@ -410,7 +397,10 @@ fn a_killed_launcher_leaves_no_process_behind() {
     for (_, p) in &left {
         let _ = Command::new("kill").args(["-KILL", p]).status();
     }
-    let logs: String = names.iter().map(|n| format!("--- {n}:\n{}", std::fs::read_to_string(out.join("logs").join(format!("{n}.log"))).unwrap_or_default())).collect();
+    let logs: String = names
+        .iter()
+        .map(|n| format!("--- {n}:\n{}", std::fs::read_to_string(out.join("logs").join(format!("{n}.log"))).unwrap_or_default()))
+        .collect();
     assert!(left.is_empty(), "still running 20 s after the launcher was killed: {left:?}\n{logs}");
     // Each said why it stopped (the poll is 0.2 s; the rest is the normal shutdown).
     for n in names {
@@ -466,7 +456,8 @@ fn recorded_session(tag: &str) -> (PathBuf, PathBuf, String, PathBuf, Child, Vec
     let file = dir.join(format!("{tag}.mcap"));
     let name = format!("launch-{}-{tag}", std::process::id());
     let out = dir.join("out");
-    let child = spawn_named(&root().join("sessions/default.toml"), &name, &out, &["--duration-s", "120", "--record", file.to_str().unwrap()]);
+    let child =
+        spawn_named(&root().join("sessions/default.toml"), &name, &out, &["--duration-s", "120", "--record", file.to_str().unwrap()]);
     let pids = started_pids(&out, &["node", "recorder"]);
     // The loop runs within a few seconds of the start.
     std::thread::sleep(Duration::from_secs(3));
@@ -482,9 +473,7 @@ fn a_descent_runs_and_a_second_session_under_its_name_is_refused_at_once() {
     let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = out_dir("launch-same-name");
     std::fs::create_dir_all(&dir).unwrap();
-    let session = session_copy(&dir, "default.toml", "descent.toml", &|t| {
-        t.replace("climb_rate_m_s = 0.0", "climb_rate_m_s = -1.0")
-    });
+    let session = session_copy(&dir, "default.toml", "descent.toml", &|t| t.replace("climb_rate_m_s = 0.0", "climb_rate_m_s = -1.0"));
     assert!(std::fs::read_to_string(&session).unwrap().contains("climb_rate_m_s = -1.0"), "the default session's [initial] changed");
     let name = format!("launch-{}-same", std::process::id());
     let (out_a, out_b) = (dir.join("a"), dir.join("b"));
@@ -571,10 +560,15 @@ fn a_failing_band_fails_the_session_and_a_very_short_run_is_reported_as_it_ran()
     assert!(failing.iter().any(|t| t["axis"] == "vertical"), "{}", describe(&r));
     assert!(!r.ok, "a session with a FAIL row exited 0\n{}", describe(&r));
     assert_eq!(s["ok"], false);
-    assert!(s["reasons"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().starts_with("vertical (vrc) command 40.000 m/s")), "{}", s["reasons"]);
+    assert!(
+        s["reasons"].as_array().unwrap().iter().any(|x| x.as_str().unwrap().starts_with("vertical (vrc) command 40.000 m/s")),
+        "{}",
+        s["reasons"]
+    );
 
     let out = dir.join("short");
-    let short = spawn_named(&root().join("sessions/default.toml"), &format!("{name}-short"), &out, &["--pacing", "free", "--duration-s", "0.01"]);
+    let short =
+        spawn_named(&root().join("sessions/default.toml"), &format!("{name}-short"), &out, &["--pacing", "free", "--duration-s", "0.01"]);
     let (ok, stdout, stderr) = wait_bounded(short, Duration::from_secs(120), &out);
     let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
     assert!(!r.stderr.contains("stopped during start-up"), "{}", describe(&r));
@@ -618,7 +612,12 @@ fn a_recording_whose_launcher_was_killed_holds_every_state_or_says_it_does_not()
     let info = Command::new(VTOL).args(["recording", "info", "--json", file.to_str().unwrap()]).output().unwrap();
     assert!(info.status.success(), "{}", String::from_utf8_lossy(&info.stderr));
     let info: Value = serde_json::from_slice(&info.stdout).unwrap();
-    let recorded = info["channels"].as_array().unwrap().iter().find(|c| c["topic"] == state_topic.as_str()).map_or(0, |c| c["messages"].as_u64().unwrap());
+    let recorded = info["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["topic"] == state_topic.as_str())
+        .map_or(0, |c| c["messages"].as_u64().unwrap());
     let whole = &info["metadata"]["completeness"];
     assert!(whole.is_object(), "no completeness record: {}", info["metadata"]);
     if recorded == published {

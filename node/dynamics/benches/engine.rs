@@ -60,9 +60,7 @@ fn trim_and_linearize(c: &mut Criterion) {
         b.iter(|| trim(&ac, black_box(&condition), &env, &TrimOptions::default()).expect("trims"))
     });
     let t = trim(&ac, &condition, &env, &TrimOptions::default()).expect("trims");
-    c.bench_function("linearize/lift_cruise_30_m_s", |b| {
-        b.iter(|| linearize(&ac, black_box(&t.state), black_box(&t.effectors), &env))
-    });
+    c.bench_function("linearize/lift_cruise_30_m_s", |b| b.iter(|| linearize(&ac, black_box(&t.state), black_box(&t.effectors), &env)));
 }
 
 criterion_group!(benches, rk4_step, trim_and_linearize);

@@ -28,7 +28,9 @@ fn lift_cruise(rotors: Rotors) -> Aircraft {
 }
 
 fn rotor(model: &str, radial: usize, azimuthal: usize) -> Rotor {
-    let model = model.trim().replace("radial_elements = 8, azimuthal_elements = 12", &format!("radial_elements = {radial}, azimuthal_elements = {azimuthal}"));
+    let model = model
+        .trim()
+        .replace("radial_elements = 8, azimuthal_elements = 12", &format!("radial_elements = {radial}, azimuthal_elements = {azimuthal}"));
     let t: toml::Table = toml::from_str(&format!("r = {{ radius_m = 1.244, blades = 3, spin = \"ccw\", {model} }}")).expect("rotor");
     t["r"].clone().try_into().expect("rotor")
 }
@@ -40,7 +42,8 @@ fn blade_element(c: &mut Criterion) {
     let bemt = BEMT_MODEL.replace("type = \"bemt\",", "type = \"bemt\", inflow = \"pitt_peters\",");
     let r = rotor(&bemt, 32, 32).prepare();
     let omega = 132.5;
-    let flow = ElementFlow { velocity: DVec3::new(0.2 * omega * 1.244, 0.0, -1.0), angular_velocity: DVec3::ZERO, air: AirState::sea_level() };
+    let flow =
+        ElementFlow { velocity: DVec3::new(0.2 * omega * 1.244, 0.0, -1.0), angular_velocity: DVec3::ZERO, air: AirState::sea_level() };
     let op = RotorOperating::at_speed(omega);
     let states = [8.0, 0.2, 1.0];
     let mut d = [0.0; 3];

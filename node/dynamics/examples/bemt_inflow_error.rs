@@ -16,8 +16,10 @@ const BEMT_MODEL: &str = include_str!("../tests/data/lift_rotor_bemt_model.txt")
 const RADIUS_M: f64 = 1.244;
 
 fn rotor(passes: usize) -> PreparedRotor {
-    let model = BEMT_MODEL.trim().replace("model = ", "").replace("type = \"bemt\",", &format!("type = \"bemt\", inflow_passes = {passes},"));
-    let t: toml::Table = toml::from_str(&format!("r = {{ radius_m = {RADIUS_M}, blades = 3, spin = \"ccw\", model = {model} }}")).expect("rotor");
+    let model =
+        BEMT_MODEL.trim().replace("model = ", "").replace("type = \"bemt\",", &format!("type = \"bemt\", inflow_passes = {passes},"));
+    let t: toml::Table =
+        toml::from_str(&format!("r = {{ radius_m = {RADIUS_M}, blades = 3, spin = \"ccw\", model = {model} }}")).expect("rotor");
     let r: Rotor = t["r"].clone().try_into().expect("rotor");
     r.prepare()
 }
@@ -57,7 +59,13 @@ fn main() {
                         errors[p].0.push(et);
                         errors[p].1.push(eq);
                         if et > worst[p].0 {
-                            worst[p] = (et, format!("Ω {omega:.0} rad/s, V_x {vx:.0}, V_z {vz:.1} m/s, θ {collective:.3}: T {:.1} N against {:.1}", o.thrust_n, r.thrust_n));
+                            worst[p] = (
+                                et,
+                                format!(
+                                    "Ω {omega:.0} rad/s, V_x {vx:.0}, V_z {vz:.1} m/s, θ {collective:.3}: T {:.1} N against {:.1}",
+                                    o.thrust_n, r.thrust_n
+                                ),
+                            );
                         }
                     }
                 }

@@ -37,8 +37,9 @@ fn main() {
     }
     let per_step = start.elapsed().as_secs_f64() / steps.max(1) as f64;
     rk4.step(&ac, &mut x, &t.effectors, &env, 0.004);
-    let hash = x.iter().flat_map(|v| v.to_bits().to_le_bytes()).fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
+    let hash = x
+        .iter()
+        .flat_map(|v| v.to_bits().to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     println!("{steps} steps, {:.1} us per step, one-step state hash {hash:016x}", per_step * 1e6);
 }

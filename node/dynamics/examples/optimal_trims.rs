@@ -29,7 +29,9 @@ fn main() {
                 let a = failures(&ac, &FlightCondition::level(0.0), &env, 2, &o).expect("failure analysis");
                 for c in &a.cases {
                     match &c.outcome {
-                        Ok(r) => println!("TEI {:?}: T {:.9} Q {:.9} P {:.9}", c.failed_names, r.thrust_ratio, r.torque_ratio, r.power_ratio),
+                        Ok(r) => {
+                            println!("TEI {:?}: T {:.9} Q {:.9} P {:.9}", c.failed_names, r.thrust_ratio, r.torque_ratio, r.power_ratio)
+                        }
                         Err(e) => println!("TEI {:?}: {e}", c.failed_names),
                     }
                 }

@@ -36,8 +36,9 @@ fn main() {
     // Bits of the state after one step (FNV-1a over every f64): equal hashes = identical
     // results, for comparing builds.
     rk4.step(&ac, &mut x, &t.effectors, &env, 0.004);
-    let hash = x.iter().flat_map(|v| v.to_bits().to_le_bytes()).fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
+    let hash = x
+        .iter()
+        .flat_map(|v| v.to_bits().to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     println!("{name}: {steps} steps, checksum {check:.17e}, one-step state hash {hash:016x}");
 }

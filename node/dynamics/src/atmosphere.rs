@@ -125,11 +125,7 @@ impl PressureTable {
     fn build() -> Self {
         let n = ((H_MAX - H_MIN) / H_STEP).round() as usize + 1;
         let p: Vec<f64> = (0..n).map(|i| standard_pressure(H_MIN + i as f64 * H_STEP)).collect();
-        let dp = p
-            .iter()
-            .enumerate()
-            .map(|(i, p)| -p * G0 / (R_AIR * standard_temperature(H_MIN + i as f64 * H_STEP)))
-            .collect();
+        let dp = p.iter().enumerate().map(|(i, p)| -p * G0 / (R_AIR * standard_temperature(H_MIN + i as f64 * H_STEP))).collect();
         Self { p, dp }
     }
 

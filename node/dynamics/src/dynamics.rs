@@ -11,15 +11,18 @@
 use glam::{DMat3, DVec3};
 use wide::f64x4;
 
+use crate::aero::interp::atan2_x4;
 use crate::atmosphere::{AirState, Atmosphere, G0};
 use crate::loads::{ElementFlow, Wrench};
-use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
-use crate::aero::interp::atan2_x4;
-use crate::model::plan::{ActuatorLanes, CoefficientGroupKernel, CoefficientRotorKernel, Kernel, FlatPlateGroupKernel, LanePoses, PlanarGroupKernel, PlanarModel, RotorGroupKernel, RotorGroups};
-use crate::wide_n::{Lane, WideN};
+use crate::model::plan::{
+    ActuatorLanes, CoefficientGroupKernel, CoefficientRotorKernel, FlatPlateGroupKernel, Kernel, LanePoses, PlanarGroupKernel, PlanarModel,
+    RotorGroupKernel, RotorGroups,
+};
 use crate::model::Pose;
+use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding};
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
+use crate::wide_n::{Lane, WideN};
 
 /// What surrounds the aircraft.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,7 +99,8 @@ fn actuator_rate_x4(a: &ActuatorLanes, state: &[f64], command: &[f64]) -> [f64; 
         let x = x.simd_lt(min).select(min, x);
         x.simd_gt(max).select(max, x)
     };
-    let (state, command) = (f64x4::new([state[0], state[1], state[2], state[3]]), f64x4::new([command[0], command[1], command[2], command[3]]));
+    let (state, command) =
+        (f64x4::new([state[0], state[1], state[2], state[3]]), f64x4::new([command[0], command[1], command[2], command[3]]));
     let target = clamp(command, a.min, a.max);
     clamp((target - state) * a.inv_time_constant, -a.rate_limit, a.rate_limit).to_array()
 }
@@ -261,7 +265,8 @@ fn derivative_core<const DIAG: bool>(
             };
             if let Some(elements) = fallback {
                 for &i in elements {
-                    total.add(cold(|| element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag)));
+                    total
+                        .add(cold(|| element_wrench::<DIAG>(ac, i, effectors, effector_rates, &mut frame, &mut element_states, &mut diag)));
                 }
             }
         }
@@ -351,11 +356,7 @@ fn element_wrench<const DIAG: bool>(
                     flow
                 }
                 FlowUse::Full => {
-                    full = ElementFlow {
-                        velocity: to_element(r_be, v_body),
-                        angular_velocity: to_element(r_be, omega),
-                        air: flow.air,
-                    };
+                    full = ElementFlow { velocity: to_element(r_be, v_body), angular_velocity: to_element(r_be, omega), air: flow.air };
                     &full
                 }
             };
@@ -436,7 +437,17 @@ fn coefficient_group(g: &CoefficientGroupKernel, effectors: &[f64], effector_rat
     let rates = has_rate.any().then(|| (WideN([f64x4::from(rate)]), WideN([has_rate])));
     let one_four = |v: [f64x4; 3]| v.map(|c| WideN([c]));
     let loads = [WideN([kt * w2]), WideN([kq * w2]), WideN([speed])];
-    add_axial_lanes(&one_four(g.axis), &one_four(g.position), one_four(g.h_per_speed), WideN([g.spin_sign]), loads, rates, frame, g.rotors.len(), total);
+    add_axial_lanes(
+        &one_four(g.axis),
+        &one_four(g.position),
+        one_four(g.h_per_speed),
+        WideN([g.spin_sign]),
+        loads,
+        rates,
+        frame,
+        g.rotors.len(),
+        total,
+    );
 }
 
 /// Adds the wrenches of a [`RotorGroupKernel`]'s 4N rotors to `total`, lane by lane in
@@ -496,11 +507,8 @@ fn add_axial_lanes<const N: usize>(
         }
     }
     let q = spin_sign * torque;
-    let moment = [
-        m[0] + (c[0] * q + (py * fz - fy * pz)),
-        m[1] + (c[1] * q + (pz * fx - fz * px)),
-        m[2] + (c[2] * q + (px * fy - fx * py)),
-    ];
+    let moment =
+        [m[0] + (c[0] * q + (py * fz - fy * pz)), m[1] + (c[1] * q + (pz * fx - fz * px)), m[2] + (c[2] * q + (px * fy - fx * py))];
     for k in 0..N {
         add_lanes(total, lanes.saturating_sub(4 * k).min(4), force.map(|f| f.0[k]), moment.map(|m| m.0[k]));
     }
@@ -612,11 +620,7 @@ fn lane_velocity<T: Lane>(p: &LanePoses<T>, frame: &Frame) -> [T; 3] {
     let sp = T::splat;
     let (v, o) = (frame.v_air, frame.omega);
     let [px, py, pz] = p.position;
-    [
-        sp(v.x) + (sp(o.y) * pz - py * sp(o.z)),
-        sp(v.y) + (sp(o.z) * px - pz * sp(o.x)),
-        sp(v.z) + (sp(o.x) * py - px * sp(o.y)),
-    ]
+    [sp(v.x) + (sp(o.y) * pz - py * sp(o.z)), sp(v.y) + (sp(o.z) * px - pz * sp(o.x)), sp(v.z) + (sp(o.x) * py - px * sp(o.y))]
 }
 
 /// [`lane_velocity`] in element axes (to_element: one dot product per element axis).
@@ -682,11 +686,7 @@ fn flat_plate_group(g: &FlatPlateGroupKernel, frame: &Frame, total: &mut WrenchS
     // R·0 (the zero local moment), then ZERO + (R·0 + r × f).
     let zero = f64x4::ZERO;
     let r0 = [a[0] * zero + b[0] * zero + c[0] * zero, a[1] * zero + b[1] * zero + c[1] * zero, a[2] * zero + b[2] * zero + c[2] * zero];
-    let moment = [
-        zero + (r0[0] + (py * gz - gy * pz)),
-        zero + (r0[1] + (pz * gx - gz * px)),
-        zero + (r0[2] + (px * gy - gx * py)),
-    ];
+    let moment = [zero + (r0[0] + (py * gz - gy * pz)), zero + (r0[1] + (pz * gx - gz * px)), zero + (r0[2] + (px * gy - gx * py))];
     add_lanes(total, g.elements.len(), force, moment);
 }
 

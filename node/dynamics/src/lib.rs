@@ -9,24 +9,24 @@
 //! quaternions in files and outputs.
 
 pub mod aero;
+pub mod analysis;
 pub mod atmosphere;
-pub mod lanes;
-pub mod limits;
-pub mod lsq;
-pub mod mutate;
-pub mod loads;
-pub mod problems;
-pub mod toml_located;
-pub mod rotor;
-pub mod units;
 pub mod description;
 pub mod dynamics;
 pub mod integrate;
+pub mod lanes;
+pub mod limits;
 pub mod linearize;
+pub mod loads;
+pub mod lsq;
 pub mod model;
 pub mod modes;
+pub mod mutate;
+pub mod problems;
+pub mod rotor;
 pub mod simulate;
 pub mod state;
+pub mod toml_located;
 pub mod trim;
-pub mod analysis;
+pub mod units;
 mod wide_n;

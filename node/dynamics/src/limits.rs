@@ -67,8 +67,13 @@ impl Range {
     /// holds, as every range below does).
     pub fn seconds(&self, key: &str, value: f64) -> Result<Duration, OutOfRange> {
         let s = self.check(key, value)?;
-        Duration::try_from_secs_f64(s)
-            .map_err(|_| OutOfRange { key: key.to_string(), value, min: self.min, max: self.max, unit: self.unit })
+        Duration::try_from_secs_f64(s).map_err(|_| OutOfRange {
+            key: key.to_string(),
+            value,
+            min: self.min,
+            max: self.max,
+            unit: self.unit,
+        })
     }
 }
 

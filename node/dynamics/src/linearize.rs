@@ -8,9 +8,9 @@
 //! *body* axes (so e_x, e_y, e_z are small roll, pitch, yaw rotations about the body axes;
 //! at a level attitude they are the Euler-angle perturbations). Its kinematics are exact:
 //! ė = J_r⁻¹(e)·ω, with J_r the right Jacobian of SO(3),
-//!   J_r⁻¹(e) = I + ½[e]× + (1/|e|² − (1 + cos|e|)/(2|e| sin|e|))·[e]×²,
+//!   J_r⁻¹(e) = I + ½\[e\]× + (1/|e|² − (1 + cos|e|)/(2|e| sin|e|))·\[e\]×²,
 //! so that central differences around e = 0 see the correct ė at ±h (at e = 0 it is simply
-//! ω, and ∂ė/∂e = −½[ω]× matters in a turn).
+//! ω, and ∂ė/∂e = −½\[ω\]× matters in a turn).
 //!
 //! # Inputs
 //! The aircraft's input vector: effector commands when the actuators run inside the engine
@@ -171,15 +171,7 @@ pub fn linearize(ac: &Aircraft, x0: &[f64], u0: &[f64], env: &Environment) -> Li
     state_names.extend(ac.element_state_names());
     // Element states (induced velocities, m/s): 1 m/s.
     state_scales.extend(std::iter::repeat_n(1.0, ac.n_element_states));
-    LinearModel {
-        a,
-        b,
-        state_names,
-        input_names: ac.effectors.iter().map(|e| e.name.clone()).collect(),
-        x0,
-        u0: u0.to_vec(),
-        state_scales,
-    }
+    LinearModel { a, b, state_names, input_names: ac.effectors.iter().map(|e| e.name.clone()).collect(), x0, u0: u0.to_vec(), state_scales }
 }
 
 #[cfg(test)]

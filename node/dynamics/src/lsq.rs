@@ -198,16 +198,7 @@ mod tests {
     #[test]
     fn respects_bounds() {
         // Unconstrained minimum at p = 3; the box stops it at 2.
-        let rep = levenberg_marquardt(
-            |p, r| r[0] = p[0] - 3.0,
-            &[0.0],
-            &[-1.0],
-            &[2.0],
-            &[1.0],
-            1,
-            &LsqOptions::default(),
-        )
-        .unwrap();
+        let rep = levenberg_marquardt(|p, r| r[0] = p[0] - 3.0, &[0.0], &[-1.0], &[2.0], &[1.0], 1, &LsqOptions::default()).unwrap();
         assert_eq!(rep.params[0], 2.0);
     }
 
@@ -215,17 +206,8 @@ mod tests {
     fn rejects_bad_input() {
         let f = |_: &[f64], r: &mut [f64]| r[0] = f64::NAN;
         let o = LsqOptions::default();
-        assert!(matches!(
-            levenberg_marquardt(f, &[0.0], &[1.0], &[0.0], &[1.0], 1, &o),
-            Err(LsqError::Bounds { index: 0, .. })
-        ));
-        assert!(matches!(
-            levenberg_marquardt(f, &[0.0], &[-1.0], &[1.0], &[1.0], 1, &o),
-            Err(LsqError::NonFiniteStart { index: 0 })
-        ));
-        assert!(matches!(
-            levenberg_marquardt(f, &[0.0, 1.0], &[-1.0], &[1.0], &[1.0], 1, &o),
-            Err(LsqError::Dimensions { .. })
-        ));
+        assert!(matches!(levenberg_marquardt(f, &[0.0], &[1.0], &[0.0], &[1.0], 1, &o), Err(LsqError::Bounds { index: 0, .. })));
+        assert!(matches!(levenberg_marquardt(f, &[0.0], &[-1.0], &[1.0], &[1.0], 1, &o), Err(LsqError::NonFiniteStart { index: 0 })));
+        assert!(matches!(levenberg_marquardt(f, &[0.0, 1.0], &[-1.0], &[1.0], &[1.0], 1, &o), Err(LsqError::Dimensions { .. })));
     }
 }

@@ -105,8 +105,7 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
         })
         .collect();
     eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
-    let scales: Vec<f64> =
-        if lin.state_scales.len() == n { lin.state_scales.clone() } else { vec![1.0; n] };
+    let scales: Vec<f64> = if lin.state_scales.len() == n { lin.state_scales.clone() } else { vec![1.0; n] };
     // Hover: the velocity scale V_s is at its 1 m/s floor (u is state 3).
     let hover = scales.get(3).is_some_and(|&v| v <= 1.0);
 
@@ -126,8 +125,7 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
             let mean = members.iter().map(|&j| eig[j].re).sum::<f64>() / members.len() as f64;
             let mut vectors = if members.len() > 1 { aligned_null_space(a, mean, &scales, members.len()) } else { Vec::new() };
             while vectors.len() < members.len() {
-                let v = inverse_iteration(a, C::new(mean, 0.0), scale)
-                    .unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
+                let v = inverse_iteration(a, C::new(mean, 0.0), scale).unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
                 vectors.push(v);
             }
             // A simple eigenvalue's left eigenvector gives its participation factors (in
@@ -188,8 +186,7 @@ fn aligned_null_space(a: &DMatrix<f64>, lam: f64, scales: &[f64], k: usize) -> V
     // Row-pivoted elimination so that column t is 1 at pivot p_t and 0 at the others.
     let mut pivots: Vec<usize> = Vec::with_capacity(d);
     for t in 0..d {
-        let Some(p) = (0..n).filter(|i| !pivots.contains(i)).max_by(|&x, &y| w[(x, t)].abs().total_cmp(&w[(y, t)].abs()))
-        else {
+        let Some(p) = (0..n).filter(|i| !pivots.contains(i)).max_by(|&x, &y| w[(x, t)].abs().total_cmp(&w[(y, t)].abs())) else {
             break;
         };
         let pv = w[(p, t)];

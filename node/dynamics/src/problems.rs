@@ -97,10 +97,7 @@ impl Problems {
         }
         self.all_finite(key, values);
         if let Some(i) = values.windows(2).position(|w| w[1] <= w[0]) {
-            self.push(
-                format!("{key}[{}]", i + 1),
-                format!("must be strictly increasing ({} follows {})", values[i + 1], values[i]),
-            );
+            self.push(format!("{key}[{}]", i + 1), format!("must be strictly increasing ({} follows {})", values[i + 1], values[i]));
         }
     }
 

@@ -48,11 +48,7 @@ pub struct SimulationSpec {
 impl SimulationSpec {
     /// A spec running `duration_s` (rounded to whole steps) with the trim inputs held.
     pub fn for_duration(dt_s: f64, duration_s: f64, initial_state: Vec<f64>, trim_inputs: Vec<f64>) -> Self {
-        let steps = if dt_s > 0.0 && duration_s.is_finite() && duration_s > 0.0 {
-            (duration_s / dt_s).round() as usize
-        } else {
-            0
-        };
+        let steps = if dt_s > 0.0 && duration_s.is_finite() && duration_s > 0.0 { (duration_s / dt_s).round() as usize } else { 0 };
         Self { dt_s, steps, initial_state, trim_inputs, profiles: Vec::new() }
     }
 
@@ -72,11 +68,7 @@ impl SimulationSpec {
                     out[effector] += delta_si;
                 }
                 InputProfile::Ramp { effector, start_s, end_s, delta_si } if reached(start_s) => {
-                    let f = if end_s > start_s && !reached(end_s) {
-                        ((t - start_s) / (end_s - start_s)).clamp(0.0, 1.0)
-                    } else {
-                        1.0
-                    };
+                    let f = if end_s > start_s && !reached(end_s) { ((t - start_s) / (end_s - start_s)).clamp(0.0, 1.0) } else { 1.0 };
                     out[effector] += f * delta_si;
                 }
                 _ => {}
@@ -148,20 +140,15 @@ pub enum SimulationError {
 /// Name of state `i` (for messages and tables): `north_m` … `r_rad_s`, then the effector
 /// names of the actuator states.
 pub fn state_name(ac: &Aircraft, i: usize) -> String {
-    const RIGID: [&str; RIGID_STATES] = [
-        "north_m", "east_m", "down_m", "u_m_s", "v_m_s", "w_m_s", "qw", "qx", "qy", "qz", "p_rad_s", "q_rad_s",
-        "r_rad_s",
-    ];
+    const RIGID: [&str; RIGID_STATES] =
+        ["north_m", "east_m", "down_m", "u_m_s", "v_m_s", "w_m_s", "qw", "qx", "qy", "qz", "p_rad_s", "q_rad_s", "r_rad_s"];
     let start = ac.element_state_start();
     if i >= start && i < ac.n_states() {
         return ac.element_state_names().get(i - start).cloned().unwrap_or_else(|| format!("state_{i}"));
     }
     match RIGID.get(i) {
         Some(n) => (*n).to_string(),
-        None => ac
-            .effectors
-            .get(i - ACTUATORS)
-            .map_or_else(|| format!("state_{i}"), |e| format!("actuator `{}`", e.name)),
+        None => ac.effectors.get(i - ACTUATORS).map_or_else(|| format!("state_{i}"), |e| format!("actuator `{}`", e.name)),
     }
 }
 
@@ -186,7 +173,16 @@ impl<'a> Simulator<'a> {
         check(ac, spec)?;
         let mut u = vec![0.0; ac.n_effectors()];
         spec.inputs_at(0.0, &mut u);
-        Ok(Self { ac, env: *env, spec, rk4: Rk4::for_aircraft(ac), x: spec.initial_state.clone(), prev: spec.initial_state.clone(), u, step: 0 })
+        Ok(Self {
+            ac,
+            env: *env,
+            spec,
+            rk4: Rk4::for_aircraft(ac),
+            x: spec.initial_state.clone(),
+            prev: spec.initial_state.clone(),
+            u,
+            step: 0,
+        })
     }
 
     /// Steps taken so far.
@@ -247,12 +243,7 @@ impl<'a> Simulator<'a> {
 }
 
 /// Runs `spec`, recording the initial instant, every `record_every`-th step and the last.
-pub fn simulate(
-    ac: &Aircraft,
-    env: &Environment,
-    spec: &SimulationSpec,
-    record_every: usize,
-) -> Result<Vec<Sample>, SimulationError> {
+pub fn simulate(ac: &Aircraft, env: &Environment, spec: &SimulationSpec, record_every: usize) -> Result<Vec<Sample>, SimulationError> {
     if record_every == 0 {
         return Err(SimulationError::RecordEvery);
     }
@@ -295,10 +286,7 @@ fn check(ac: &Aircraft, spec: &SimulationSpec) -> Result<(), SimulationError> {
         return Err(SimulationError::InitialState { index, name: state_name(ac, index), value });
     }
     if let Some(i) = spec.trim_inputs.iter().position(|v| !v.is_finite()) {
-        return Err(SimulationError::Profile {
-            index: 0,
-            why: format!("trim input of `{}` is not finite", ac.effectors[i].name),
-        });
+        return Err(SimulationError::Profile { index: 0, why: format!("trim input of `{}` is not finite", ac.effectors[i].name) });
     }
     let n = ac.n_effectors();
     for (index, p) in spec.profiles.iter().enumerate() {
@@ -327,11 +315,7 @@ fn check(ac: &Aircraft, spec: &SimulationSpec) -> Result<(), SimulationError> {
             }
             InputProfile::Table { times_s, values_si } => {
                 if times_s.is_empty() || times_s.len() != values_si.len() {
-                    return bad(format!(
-                        "a table needs one row of values per time ({} times, {} rows)",
-                        times_s.len(),
-                        values_si.len()
-                    ));
+                    return bad(format!("a table needs one row of values per time ({} times, {} rows)", times_s.len(), values_si.len()));
                 }
                 if let Some(i) = times_s.iter().position(|t| !t.is_finite()) {
                     return bad(format!("table time {} is not finite (row {})", times_s[i], i + 1));
@@ -397,11 +381,7 @@ pub struct TableError {
 /// per time, strictly increasing. Blank lines and lines starting with `#` are skipped.
 pub fn parse_effector_table(text: &str, effectors: &[Effector]) -> Result<EffectorTable, TableError> {
     let err = |line, column, message: String| TableError { line, column, message };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let Some((hline, header)) = lines.next() else {
         return Err(err(1, 1, "the table is empty: expected a header `time_s,<effector>,...`".into()));
     };
@@ -421,11 +401,7 @@ pub fn parse_effector_table(text: &str, effectors: &[Effector]) -> Result<Effect
             ));
         };
         if let Some(first) = columns.iter().position(|&x| x == e) {
-            return Err(err(
-                hline,
-                c + 1,
-                format!("effector `{}` is given twice (also column {})", effectors[e].name, first + 2),
-            ));
+            return Err(err(hline, c + 1, format!("effector `{}` is given twice (also column {})", effectors[e].name, first + 2)));
         }
         columns.push(e);
         scales.push(scale);

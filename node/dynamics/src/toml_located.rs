@@ -39,7 +39,11 @@ impl TomlProblem {
 
 /// Deserializes a TOML document.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, TomlProblem> {
-    let de = toml::Deserializer::parse(text).map_err(|e| TomlProblem { offset: e.span().map(|s| s.start), key: String::new(), message: shorten_quoted_values(e.message().trim()) })?;
+    let de = toml::Deserializer::parse(text).map_err(|e| TomlProblem {
+        offset: e.span().map(|s| s.start),
+        key: String::new(),
+        message: shorten_quoted_values(e.message().trim()),
+    })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let tracked = e.path().to_string();
         let inner = e.into_inner();
@@ -75,7 +79,9 @@ fn refine(root: Option<&toml::Value>, tracked: String, message: &str) -> (String
     }
     // toml's words for a non-string where the name of a choice belongs.
     let message = match (message, root.and_then(|r| sub_value(r, &path))) {
-        ("invalid type: unit variant, expected string only" | "wanted string or table", Some(v)) => format!("expected a string naming one of the choices, got {v}"),
+        ("invalid type: unit variant, expected string only" | "wanted string or table", Some(v)) => {
+            format!("expected a string naming one of the choices, got {v}")
+        }
         _ => message.to_string(),
     };
     (path, message)
@@ -246,7 +252,8 @@ mod tests {
         let text = GOOD.replace("side = \"left\"", "side = \"up\"").replace("side = \"right\"", "side = \"up\"");
         let p = from_str::<File>(&text).unwrap_err();
         assert_eq!(p.key, "parts[0].side", "{p:?}");
-        let v: toml::Value = toml::from_str::<toml::Table>("model = { type = \"simple\", gain = \"x\" }\nother = \"x\"\n").map(toml::Value::Table).unwrap();
+        let v: toml::Value =
+            toml::from_str::<toml::Table>("model = { type = \"simple\", gain = \"x\" }\nother = \"x\"\n").map(toml::Value::Table).unwrap();
         let p = from_value::<std::collections::BTreeMap<String, Model>>(v).unwrap_err();
         // The search looks only below the tracked path, so `other` does not count.
         assert_eq!(p.key, "model.gain", "{p:?}");

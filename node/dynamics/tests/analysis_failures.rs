@@ -111,7 +111,9 @@ fn lift_cruise_mirror_failures_agree() {
             panic!("{:?} has no mirror rotor", c.failed_names)
         };
         let (x, y) = (c.outcome.as_ref().unwrap(), m.outcome.as_ref().unwrap());
-        for (what, u, v) in [("T", x.thrust_ratio, y.thrust_ratio), ("Q", x.torque_ratio, y.torque_ratio), ("P", x.power_ratio, y.power_ratio)] {
+        for (what, u, v) in
+            [("T", x.thrust_ratio, y.thrust_ratio), ("Q", x.torque_ratio, y.torque_ratio), ("P", x.power_ratio, y.power_ratio)]
+        {
             assert!((u - v).abs() <= 1e-5 * u, "{what}: {:?} {u:.9} vs mirror {:?} {v:.9}", c.failed_names, m.failed_names);
         }
         pairs += 1;

@@ -48,7 +48,15 @@ fn lift_cruise_power_optimum_beats_every_strategy() {
         let ts = t0.elapsed();
         assert!(k.residual_norm <= 1e-6, "{speed} m/s: residual {}", k.residual_norm);
         let mut min_fixed = f64::INFINITY;
-        let mut line = format!("{speed:4} m/s: kernel {:.3} kW ({:.1} ms, {} evals), sqp {:.3} kW ({:.1} ms, {} evals)", k.value / 1e3, tk.as_secs_f64() * 1e3, k.evaluations, s.value / 1e3, ts.as_secs_f64() * 1e3, s.evaluations);
+        let mut line = format!(
+            "{speed:4} m/s: kernel {:.3} kW ({:.1} ms, {} evals), sqp {:.3} kW ({:.1} ms, {} evals)",
+            k.value / 1e3,
+            tk.as_secs_f64() * 1e3,
+            k.evaluations,
+            s.value / 1e3,
+            ts.as_secs_f64() * 1e3,
+            s.evaluations
+        );
         for (name, o) in strategies() {
             if let Ok(t) = trim(&ac, &c, &env, &o) {
                 line += &format!(", {name} {:.3}", t.total_power_w / 1e3);
@@ -75,7 +83,12 @@ fn square_configuration_optimum_is_the_unique_trim() {
     for method in [Method::Kernel, Method::Sqp] {
         for criterion in [Criterion::Power, Criterion::MaxThrust] {
             let o = optimal_trim(&ac, &c, &env, &OptimalTrimOptions { method, criterion, random_starts: 2, ..Default::default() }).unwrap();
-            assert!((o.trim.total_power_w - t.total_power_w).abs() <= 1e-9 * t.total_power_w, "{method:?} {criterion:?}: {} vs {}", o.trim.total_power_w, t.total_power_w);
+            assert!(
+                (o.trim.total_power_w - t.total_power_w).abs() <= 1e-9 * t.total_power_w,
+                "{method:?} {criterion:?}: {} vs {}",
+                o.trim.total_power_w,
+                t.total_power_w
+            );
             for (i, e) in ac.effectors.iter().enumerate() {
                 assert!((o.trim.effectors[i] - t.effectors[i]).abs() <= 1e-6 * (e.max - e.min), "{method:?}: {}", e.name);
             }

@@ -17,7 +17,12 @@ fn quad_lift_cruise() -> String {
 /// The real part of the one mode labelled `name` (panics if there is not exactly one).
 fn only(s: &StabilityPoint, name: &str, cant: f64) -> f64 {
     let m: Vec<_> = s.modes.iter().filter(|m| m.label == name).collect();
-    assert_eq!(m.len(), 1, "cant {cant}: {name} modes {:?}", s.modes.iter().map(|m| (&m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>());
+    assert_eq!(
+        m.len(),
+        1,
+        "cant {cant}: {name} modes {:?}",
+        s.modes.iter().map(|m| (&m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>()
+    );
     m[0].eigenvalue_re
 }
 
@@ -61,7 +66,17 @@ fn only(s: &StabilityPoint, name: &str, cant: f64) -> f64 {
 fn cant_sweep_in_hover_gives_the_hover_modes_and_the_power_law() {
     let text = quad_lift_cruise();
     let (param, values) = parse_range("lift_rotors.cant_deg=-10:10:1").unwrap();
-    let points = sweep(&text, "quad_lift_cruise.toml", &[], &param, &values, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).unwrap();
+    let points = sweep(
+        &text,
+        "quad_lift_cruise.toml",
+        &[],
+        &param,
+        &values,
+        &FlightCondition::level(0.0),
+        &Environment::default(),
+        &TrimOptions::default(),
+    )
+    .unwrap();
     assert_eq!(points.len(), 21);
     let ok: Vec<_> = points.iter().map(|p| p.outcome.as_ref().unwrap_or_else(|e| panic!("cant {}: {e}", p.value))).collect();
     let zero = 10;
@@ -70,12 +85,21 @@ fn cant_sweep_in_hover_gives_the_hover_modes_and_the_power_law() {
 
     // The power exponent of the file's rotor in hover, P ∝ T^k, from two static points.
     let ac = build_with(&text, "q", &[], &param, 0.0, ActuatorMode::External).unwrap();
-    let rotor = ac.elements.iter().find_map(|e| match &e.model {
-        ElementModel::Rotor(b) if e.name == "lift_rotor_1" => Some(&b.rotor),
-        _ => None,
-    }).unwrap();
+    let rotor = ac
+        .elements
+        .iter()
+        .find_map(|e| match &e.model {
+            ElementModel::Rotor(b) if e.name == "lift_rotor_1" => Some(&b.rotor),
+            _ => None,
+        })
+        .unwrap();
     let omega = ok[zero].trim.effectors[0];
-    let at = |w: f64| rotor.evaluate(&ElementFlow { velocity: glam::DVec3::ZERO, angular_velocity: glam::DVec3::ZERO, air: AirState::sea_level() }, &RotorOperating::at_speed(w));
+    let at = |w: f64| {
+        rotor.evaluate(
+            &ElementFlow { velocity: glam::DVec3::ZERO, angular_velocity: glam::DVec3::ZERO, air: AirState::sea_level() },
+            &RotorOperating::at_speed(w),
+        )
+    };
     let (lo, hi) = (at(0.98 * omega), at(1.02 * omega));
     let k = (hi.power_w / lo.power_w).ln() / (hi.thrust_n / lo.thrust_n).ln();
     eprintln!("hover {:.0} rpm, P ∝ T^{k:.4}", omega * 60.0 / std::f64::consts::TAU);
@@ -87,12 +111,26 @@ fn cant_sweep_in_hover_gives_the_hover_modes_and_the_power_law() {
         let c = p.value;
         assert!(s.trim.residual_norm < 1e-6, "cant {c}: residual {}", s.trim.residual_norm);
         assert_eq!(s.eigenvalue_count, 12, "cant {c}: 12 rigid-body states with external actuators");
-        eprintln!("cant {c:+5.1} deg: P = {:.2} W; {}", s.total_power_w,
-            s.modes.iter().map(|m| format!("{}({:.3}{:+.3}i)", m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>().join(", "));
-        let fixed: usize = s.modes.iter().filter(|m| m.label == "position" || m.label == "heading").map(|m| if m.eigenvalue_im > 0.0 { 2 } else { 1 }).sum();
+        eprintln!(
+            "cant {c:+5.1} deg: P = {:.2} W; {}",
+            s.total_power_w,
+            s.modes.iter().map(|m| format!("{}({:.3}{:+.3}i)", m.label, m.eigenvalue_re, m.eigenvalue_im)).collect::<Vec<_>>().join(", ")
+        );
+        let fixed: usize = s
+            .modes
+            .iter()
+            .filter(|m| m.label == "position" || m.label == "heading")
+            .map(|m| if m.eigenvalue_im > 0.0 { 2 } else { 1 })
+            .sum();
         assert_eq!(fixed, 4, "cant {c}: x_N, y_E, heading and altitude");
         for m in s.modes.iter().filter(|m| m.label != "position" && m.label != "heading") {
-            assert!(paper.contains(&m.label.as_str()), "cant {c}: {} ({} {:+}i) not in the paper's vocabulary", m.label, m.eigenvalue_re, m.eigenvalue_im);
+            assert!(
+                paper.contains(&m.label.as_str()),
+                "cant {c}: {} ({} {:+}i) not in the paper's vocabulary",
+                m.label,
+                m.eigenvalue_re,
+                m.eigenvalue_im
+            );
         }
         // Heave: one real, stable mode, barely moved by the cant.
         let heave = only(s, "heave", c);
@@ -160,7 +198,17 @@ fn bad_sweeps_are_errors() {
 fn cant_sweep_in_transition_keeps_the_modes() {
     let text = quad_lift_cruise();
     let (param, values) = parse_range("lift_rotors.cant_deg=-10:10:5").unwrap();
-    let points = sweep(&text, "quad_lift_cruise.toml", &[], &param, &values, &FlightCondition::level(8.0), &Environment::default(), &TrimOptions::default()).unwrap();
+    let points = sweep(
+        &text,
+        "quad_lift_cruise.toml",
+        &[],
+        &param,
+        &values,
+        &FlightCondition::level(8.0),
+        &Environment::default(),
+        &TrimOptions::default(),
+    )
+    .unwrap();
     let ok: Vec<_> = points.iter().map(|p| p.outcome.as_ref().unwrap_or_else(|e| panic!("cant {}: {e}", p.value))).collect();
     let oscillatory = |s: &StabilityPoint| {
         let mut l: Vec<String> = s.modes.iter().filter(|m| m.eigenvalue_im != 0.0).map(|m| m.label.clone()).collect();
@@ -169,7 +217,12 @@ fn cant_sweep_in_transition_keeps_the_modes() {
     };
     // Real roots other than the rigid-body position ones, ascending.
     let real = |s: &StabilityPoint| {
-        let mut r: Vec<(f64, String)> = s.modes.iter().filter(|m| m.eigenvalue_im == 0.0 && m.label != "position").map(|m| (m.eigenvalue_re, m.label.clone())).collect();
+        let mut r: Vec<(f64, String)> = s
+            .modes
+            .iter()
+            .filter(|m| m.eigenvalue_im == 0.0 && m.label != "position")
+            .map(|m| (m.eigenvalue_re, m.label.clone()))
+            .collect();
         r.sort_by(|a, b| a.0.total_cmp(&b.0));
         r
     };
@@ -183,7 +236,8 @@ fn cant_sweep_in_transition_keeps_the_modes() {
     }
     // The cant changes the dynamics (the lateral pair moves by > 1e-3 1/s) and the power
     // rises on both sides of 0.
-    let pair = |s: &StabilityPoint, name: &str| s.modes.iter().find(|m| m.label == name).map(|m| (m.eigenvalue_re, m.eigenvalue_im)).unwrap();
+    let pair =
+        |s: &StabilityPoint, name: &str| s.modes.iter().find(|m| m.label == name).map(|m| (m.eigenvalue_re, m.eigenvalue_im)).unwrap();
     let (a, b) = (pair(ok[0], "lateral phugoid"), pair(ok[2], "lateral phugoid"));
     assert!((a.0 - b.0).hypot(a.1 - b.1) > 1e-3, "{a:?} vs {b:?}");
     assert!(ok[0].total_power_w > ok[2].total_power_w && ok[4].total_power_w > ok[2].total_power_w);

@@ -30,10 +30,30 @@ fn read(name: &str) -> String {
 
 /// Propellers: (name, diameter in inches, static file, sweep files with their rpm).
 const PROPS: [(&str, f64, &str, [&str; 7]); 4] = [
-    ("9x6", 9.0, "apce_9x6_static_rd0987.txt", ["rd0988_4003", "rd0989_5013", "rd0990_5000", "rd0991_6038", "rd0992_6015", "rd0993_6701", "rd0994_6715"]),
-    ("10x5", 10.0, "apce_10x5_static_pg0819.txt", ["pg0820_4005", "kt0821_5000", "kt0822_4993", "kt0823_6005", "kt0824_6018", "kt0825_6707", "kt0826_6710"]),
-    ("10x7", 10.0, "apce_10x7_static_pg0811.txt", ["pg0812_4007", "pg0813_5018", "pg0814_5001", "pg0815_6020", "pg0816_6015", "pg0817_6531", "pg0818_6519"]),
-    ("11x7", 11.0, "apce_11x7_static_kt0534.txt", ["kt0535_3003", "kt0536_3998", "kt0537_3995", "kt0538_4997", "kt0539_4997", "kt0540_5988", "kt0541_6003"]),
+    (
+        "9x6",
+        9.0,
+        "apce_9x6_static_rd0987.txt",
+        ["rd0988_4003", "rd0989_5013", "rd0990_5000", "rd0991_6038", "rd0992_6015", "rd0993_6701", "rd0994_6715"],
+    ),
+    (
+        "10x5",
+        10.0,
+        "apce_10x5_static_pg0819.txt",
+        ["pg0820_4005", "kt0821_5000", "kt0822_4993", "kt0823_6005", "kt0824_6018", "kt0825_6707", "kt0826_6710"],
+    ),
+    (
+        "10x7",
+        10.0,
+        "apce_10x7_static_pg0811.txt",
+        ["pg0812_4007", "pg0813_5018", "pg0814_5001", "pg0815_6020", "pg0816_6015", "pg0817_6531", "pg0818_6519"],
+    ),
+    (
+        "11x7",
+        11.0,
+        "apce_11x7_static_kt0534.txt",
+        ["kt0535_3003", "kt0536_3998", "kt0537_3995", "kt0538_4997", "kt0539_4997", "kt0540_5988", "kt0541_6003"],
+    ),
 ];
 
 pub fn rotor(name: &str, diameter_in: f64, airfoil: AnalyticAirfoil, reynolds_lift_exponent: f64) -> Rotor {
@@ -131,4 +151,3 @@ fn uiuc_propellers_fit_on_10x7_and_predict_all_four() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
-

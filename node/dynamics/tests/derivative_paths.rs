@@ -91,9 +91,7 @@ fn reference_wrenches(ac: &Aircraft, x: &[f64], dx: &[f64]) -> Vec<Wrench> {
                 ElementModel::None => return Wrench::ZERO,
                 ElementModel::Airframe(m) => (m.loads(&flow), DVec3::ZERO),
                 ElementModel::Wing(w) => (w.loads(&flow), DVec3::ZERO),
-                ElementModel::ControlSurface { surface, effector, gain } => {
-                    (surface.loads(&flow, gain * achieved[*effector]), DVec3::ZERO)
-                }
+                ElementModel::ControlSurface { surface, effector, gain } => (surface.loads(&flow, gain * achieved[*effector]), DVec3::ZERO),
                 ElementModel::Rotor(b) => {
                     let op = RotorOperating {
                         speed_rad_s: b.speed.map_or(0.0, |k| achieved[k]),

@@ -71,7 +71,11 @@ fn physical_upper_bounds_refuse_and_suspicious_values_warn() {
     let p = problems(&edit(&base, "radius_m = 1.244", "radius_m = 127.0"));
     assert!(p.iter().any(|m| m.contains("must be at most 100")), "{p:?}");
     let loaded = description::parse(&edit(&base, "radius_m = 1.244", "radius_m = 25.0"), "a.toml", &[]).unwrap();
-    assert!(loaded.warnings.iter().any(|w| w.key == "elements.lift_rotors.rotor.radius_m" && w.message.contains("larger than any rotor built")), "{:?}", loaded.warnings);
+    assert!(
+        loaded.warnings.iter().any(|w| w.key == "elements.lift_rotors.rotor.radius_m" && w.message.contains("larger than any rotor built")),
+        "{:?}",
+        loaded.warnings
+    );
     assert_eq!(loaded.warnings.len(), 1, "once for the group: {:?}", loaded.warnings);
     assert!(description::parse(&base, "a.toml", &[]).unwrap().warnings.is_empty());
 }

@@ -26,14 +26,8 @@ use vtol_dynamics::loads::Wrench;
 use vtol_dynamics::model::{ActuatorMode, Aircraft, ElementModel};
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
-const FILES: [&str; 6] = [
-    "quadrotor.toml",
-    "quad_lift_cruise.toml",
-    "lift_cruise.toml",
-    "tandem_tilt.toml",
-    "fixed_wing.toml",
-    "helicopter.toml",
-];
+const FILES: [&str; 6] =
+    ["quadrotor.toml", "quad_lift_cruise.toml", "lift_cruise.toml", "tandem_tilt.toml", "fixed_wing.toml", "helicopter.toml"];
 
 /// Sea-level ISA density, kg/m³.
 const RHO: f64 = 1.225;
@@ -137,9 +131,7 @@ fn lift_disc_area(ac: &Aircraft) -> f64 {
     ac.rotors
         .iter()
         .filter_map(|&i| match &ac.elements[i].model {
-            ElementModel::Rotor(b) if b.speed.is_some_and(|s| lift.contains(&ac.effectors[s].name)) => {
-                Some(b.rotor.disc_area_m2())
-            }
+            ElementModel::Rotor(b) if b.speed.is_some_and(|s| lift.contains(&ac.effectors[s].name)) => Some(b.rotor.disc_area_m2()),
             _ => None,
         })
         .sum()
@@ -275,7 +267,9 @@ fn propellers_beat_the_drag_at_cruise_speed() {
         let drag = -wrench(&ac, vel, &with_tilts_forward(&ac, effectors(&ac, 0.0, |_| false))).force.x;
         let u = with_tilts_forward(&ac, effectors(&ac, 1.0, |n| propulsive.iter().any(|p| p == n)));
         let net = wrench(&ac, vel, &u).force.x;
-        println!("{file}: at cruise {v} m/s, alpha 0: drag {drag:.1} N (rotors stopped), net x force at max propulsive rotor speed {net:.1} N");
+        println!(
+            "{file}: at cruise {v} m/s, alpha 0: drag {drag:.1} N (rotors stopped), net x force at max propulsive rotor speed {net:.1} N"
+        );
         assert!(drag > 0.0, "{file}: no drag at cruise speed");
         // Margin: the net force must exceed 20 % of the drag (to climb and accelerate).
         assert!(net > 0.2 * drag, "{file}: the propeller(s) cannot overcome the drag at cruise speed");
@@ -323,8 +317,7 @@ fn mixer_signs_follow_the_convention() {
             for (control, component, meaning) in checks {
                 let Some(du) = mixer(&ac, mode, control) else { continue };
                 // A small step (10 % of the gains) within the limits.
-                let u: Vec<f64> =
-                    (0..n).map(|k| ac.effectors[k].clamp(base[k] + 0.1 * du[k])).collect();
+                let u: Vec<f64> = (0..n).map(|k| ac.effectors[k].clamp(base[k] + 0.1 * du[k])).collect();
                 let w1 = wrench(&ac, vel, &u);
                 let change = component(&w1) - component(&w0);
                 let d = Wrench { force: w1.force - w0.force, moment: w1.moment - w0.moment };
@@ -351,9 +344,7 @@ fn quad_lift_cruise_cant_sweep_overrides_apply() {
         assert!(f.y.abs() < 1e-9 * f0.z.abs(), "cant {cant}: side force {}", f.y);
         let ratio = f.z / f0.z;
         assert!((ratio - f64::cos(cant.to_radians())).abs() < 1e-9, "cant {cant}: lift ratio {ratio}");
-        let roll = |name: &str| {
-            ac.description.elements.iter().find(|e| e.name == name).map(|e| e.mount.orientation_deg[0]).unwrap()
-        };
+        let roll = |name: &str| ac.description.elements.iter().find(|e| e.name == name).map(|e| e.mount.orientation_deg[0]).unwrap();
         assert_eq!(roll("lift_rotor_1"), cant, "right rotor: roll = +cant (outboard positive)");
         assert_eq!(roll("lift_rotor_3"), -cant, "left rotor: roll = -cant");
     }

@@ -180,7 +180,8 @@ fn helicopter_vortex_ring_state_in_vertical_descent() {
         heave.push(lam);
     }
     // Slope sign of the collective between neighbouring points (midpoints).
-    let rising: Vec<(f64, bool)> = (1..ratios.len()).map(|i| (0.5 * (ratios[i] + ratios[i - 1]), collective[i] > collective[i - 1])).collect();
+    let rising: Vec<(f64, bool)> =
+        (1..ratios.len()).map(|i| (0.5 * (ratios[i] + ratios[i - 1]), collective[i] > collective[i - 1])).collect();
     let rise: Vec<f64> = rising.iter().filter(|r| r.1).map(|r| r.0).collect();
     println!("collective rises with descent rate at Vz/vh midpoints {rise:?}");
     assert!(!rise.is_empty(), "collective is monotonic in descent rate");

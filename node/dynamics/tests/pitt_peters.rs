@@ -60,7 +60,10 @@ fn pitt_peters_hover_steady_state_is_momentum_theory() {
     let out = rotor.evaluate_with_states(&flow, &op, Some(&v), Some(&mut dv));
     let rho = flow.air.density;
     let v_mt = (out.thrust_n / (2.0 * rho * rotor.disc_area_m2())).sqrt();
-    println!("hover: T {:.1} N, Pitt–Peters v0 {:.6} m/s, momentum {:.6} m/s, v1s {:.2e}, v1c {:.2e}, rates {dv:?}", out.thrust_n, v[0], v_mt, v[1], v[2]);
+    println!(
+        "hover: T {:.1} N, Pitt–Peters v0 {:.6} m/s, momentum {:.6} m/s, v1s {:.2e}, v1c {:.2e}, rates {dv:?}",
+        out.thrust_n, v[0], v_mt, v[1], v[2]
+    );
     assert!(((v[0] - v_mt) / v_mt).abs() < 2e-5, "{} vs {v_mt}", v[0]);
     assert!(v[1].abs() < 1e-9 && v[2].abs() < 1e-9, "{v:?}");
     assert!(dv.iter().all(|d| d.abs() < 1e-8), "{dv:?}");
@@ -115,7 +118,11 @@ fn pitt_peters_hover_time_constant() {
         }
     }
     let measured = crossed.expect("the inflow reaches 63 % of its step");
-    println!("hover v0 {:.4} m/s, λ0 {lambda0:.5}: τ = M11/(4λ0Ω) = {tau:.5} s, measured {measured:.5} s ({:+.3} %)", v[0], 100.0 * (measured / tau - 1.0));
+    println!(
+        "hover v0 {:.4} m/s, λ0 {lambda0:.5}: τ = M11/(4λ0Ω) = {tau:.5} s, measured {measured:.5} s ({:+.3} %)",
+        v[0],
+        100.0 * (measured / tau - 1.0)
+    );
     assert!((measured / tau - 1.0).abs() < 0.02, "measured {measured} s vs {tau} s");
 }
 
@@ -140,7 +147,12 @@ fn pitt_peters_states_in_the_state_vector() {
         state_derivative(&ac, &r.state, &r.effectors, &env, &mut dx);
         let acc = [dx[3], dx[4], dx[5], dx[10], dx[11], dx[12]];
         let acc_norm = acc.iter().map(|a| a * a).sum::<f64>().sqrt();
-        println!("{speed} m/s: residual {:.2e}, full-state accelerations {acc_norm:.2e}, inflow {:?}, rates {:?}", r.residual_norm, &r.state[s..], &dx[s..]);
+        println!(
+            "{speed} m/s: residual {:.2e}, full-state accelerations {acc_norm:.2e}, inflow {:?}, rates {:?}",
+            r.residual_norm,
+            &r.state[s..],
+            &dx[s..]
+        );
         assert!(r.residual_norm < 1e-8, "{speed}: {}", r.residual_norm);
         assert!(acc_norm < 1e-8, "{speed}: {acc_norm}");
         assert!(dx[s..].iter().all(|d| d.abs() < 1e-6), "{:?}", &dx[s..]);

@@ -72,9 +72,7 @@ fn torque_free_body_conserves_energy_and_angular_momentum() {
 
 #[test]
 fn composite_mass_properties_follow_the_parallel_axis_theorem() {
-    let text = format!(
-        "{BARE}\n[elements.pod]\ntype = \"boom\"\nposition_m = [1.1, 0.0, 0.05]\nmass_kg = 2.0\n"
-    );
+    let text = format!("{BARE}\n[elements.pod]\ntype = \"boom\"\nposition_m = [1.1, 0.0, 0.05]\nmass_kg = 2.0\n");
     let ac = Aircraft::build(&parse(&text, "pod.toml", &[]).unwrap(), ActuatorMode::External).unwrap();
     // Two 2 kg masses at x = 0.1 and 1.1 (same y, z): CG halfway, each 0.5 m away.
     assert!((ac.cg_datum_m - DVec3::new(0.6, 0.0, 0.05)).length() < 1e-12);

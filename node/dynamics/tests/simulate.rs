@@ -4,9 +4,7 @@
 use vtol_dynamics::description::{self, Override};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::simulate::{
-    parse_effector_table, simulate, InputProfile, SimulationError, SimulationSpec, Simulator,
-};
+use vtol_dynamics::simulate::{parse_effector_table, simulate, InputProfile, SimulationError, SimulationSpec, Simulator};
 use vtol_dynamics::state::{RigidBody, ACTUATORS};
 
 /// A drag-free quadrotor with constant-coefficient rotors (T = k_T Ω²), X layout.

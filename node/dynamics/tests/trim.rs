@@ -100,8 +100,7 @@ fn quadrotor_steady_climb_and_descent() {
     let env = Environment::default();
     for (speed, rate) in [(6.0, 2.0), (8.0, -1.5), (3.0, 3.0)] {
         let cond = FlightCondition::with_climb_rate(speed, rate);
-        let r = trim(&ac, &cond, &env, &TrimOptions::default())
-            .unwrap_or_else(|e| panic!("V={speed} climb {rate}: {e}"));
+        let r = trim(&ac, &cond, &env, &TrimOptions::default()).unwrap_or_else(|e| panic!("V={speed} climb {rate}: {e}"));
         assert!(r.residual_norm < 1e-8, "residual {:e}", r.residual_norm);
         let rb = RigidBody::read(&r.state);
         let v = rb.velocity_ned();
@@ -360,7 +359,6 @@ fn quad_lift_cruise_power_bucket() {
         }
     }
 }
-
 
 /// Vertical climb and descent (γ = ±90°) of every VTOL example, the helicopter included:
 /// sideslip is then solved for (its trim roll for the tail rotor would otherwise tilt the

@@ -41,7 +41,9 @@ fn table_i() -> Vec<(f64, f64)> {
         let text = std::fs::read_to_string(&path).unwrap();
         for line in text.lines().skip(1) {
             let cols: Vec<&str> = line.split(',').collect();
-            let (Some(l2), Some(l1)) = (cols.get(3).and_then(|x| x.trim().parse::<f64>().ok()), cols.get(4).and_then(|x| x.trim().parse::<f64>().ok())) else {
+            let (Some(l2), Some(l1)) =
+                (cols.get(3).and_then(|x| x.trim().parse::<f64>().ok()), cols.get(4).and_then(|x| x.trim().parse::<f64>().ok()))
+            else {
                 continue; // '-' (not derivable) rows
             };
             if (0.0..=2.0).contains(&l2) {
@@ -111,7 +113,16 @@ fn johnson_vrs_against_castles_and_gray_table_i() {
     let e_pub = rms(&published, &pts);
     let lo = [0.8, 0.3, 0.5, -1.0, -1.9, -2.5, -0.4];
     let hi = [1.3, 1.5, 2.0, -0.25, -1.1, -1.65, -0.05];
-    let make = |p: &[f64]| JohnsonVrs { kappa: p[0], total_n: p[1], total_x: p[2], vz_n: p[3], vz_x: p[4], vz_e: p[5], vz_d: p[6], ..JohnsonVrs::default() };
+    let make = |p: &[f64]| JohnsonVrs {
+        kappa: p[0],
+        total_n: p[1],
+        total_x: p[2],
+        vz_n: p[3],
+        vz_x: p[4],
+        vz_e: p[5],
+        vz_d: p[6],
+        ..JohnsonVrs::default()
+    };
     let start = [1.0, 0.85, 1.25, -0.45, -1.5, -2.0, -0.2];
     let rep = levenberg_marquardt(
         |p, r| {
@@ -230,7 +241,8 @@ fn young_vrs_curve_against_castles_and_gray_table_i() {
         make(&rep.params)
     };
     let e = |m: &YoungVrs| rms_of(|z| m.normalized(0.0, z), &pts);
-    let fitted = [fit_from(&[1.0, 1.0, -1.5, -2.0]), fit_from(&[1.0, 1.0, -1.5, -2.3])].into_iter().min_by(|a, b| e(a).total_cmp(&e(b))).unwrap();
+    let fitted =
+        [fit_from(&[1.0, 1.0, -1.5, -2.0]), fit_from(&[1.0, 1.0, -1.5, -2.3])].into_iter().min_by(|a, b| e(a).total_cmp(&e(b))).unwrap();
     let e_fit = e(&fitted);
     eprintln!("Young curve: RMS published {e_pub:.3} (as printed, no fillets: {e_printed:.3}), fitted {e_fit:.3} ({fitted:?})");
     assert!(e_pub <= 0.25, "published: RMS {e_pub}");

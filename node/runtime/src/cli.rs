@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
+use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
-use vtol_bus::TransportKind;
 
 use crate::config::NodeConfig;
 use crate::NodeError;
@@ -23,7 +23,7 @@ pub struct NodeArgs {
     /// Parameter override of the aircraft file, PATH=VALUE (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Session name: topics under vtol/<session>/.
+    /// Session name: topics under `vtol/<session>/`.
     #[arg(long)]
     pub session: Option<String>,
     /// Publisher name of this node.
@@ -186,4 +186,3 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     }
     Ok(c)
 }
-

@@ -182,8 +182,7 @@ impl Default for NodeConfig {
 impl NodeConfig {
     /// Reads a TOML configuration file; relative aircraft paths are taken relative to it.
     pub fn from_file(path: &std::path::Path) -> Result<Self, NodeError> {
-        let text = vtol_messages::files::read_text(path)
-            .map_err(|source| NodeError::Io { path: path.display().to_string(), source })?;
+        let text = vtol_messages::files::read_text(path).map_err(|source| NodeError::Io { path: path.display().to_string(), source })?;
         let mut c: NodeConfig = vtol_dynamics::toml_located::from_str(&text).map_err(|e| {
             let at = e.line(&text).map(|l| format!(":{l}")).unwrap_or_default();
             NodeError::Config(format!("{}{at}: {}", path.display(), e.describe()))
@@ -236,7 +235,12 @@ impl NodeConfig {
         range(limits::TURN_RATE_DEG_S.check("initial.turn_rate_deg_s", i.turn_rate_deg_s))?;
         range(limits::ANGLE_DEG.check("initial.sideslip_deg", i.sideslip_deg))?;
         if let Some(g) = &self.initial_state {
-            let fields = [("position_ned_m", &g.position_ned_m), ("velocity_body_m_s", &g.velocity_body_m_s), ("euler_deg", &g.euler_deg), ("rates_body_rad_s", &g.rates_body_rad_s)];
+            let fields = [
+                ("position_ned_m", &g.position_ned_m),
+                ("velocity_body_m_s", &g.velocity_body_m_s),
+                ("euler_deg", &g.euler_deg),
+                ("rates_body_rad_s", &g.rates_body_rad_s),
+            ];
             for (key, v) in fields {
                 if v.iter().any(|x| !x.is_finite()) {
                     return bad(format!("initial_state.{key} {v:?} must be finite"));
@@ -252,7 +256,10 @@ impl NodeConfig {
             }
         }
         if self.session.is_empty() || self.session.contains('/') {
-            return bad(format!("session name `{}` must be non-empty and without `/`", limits::truncate_quoted(&self.session, limits::MAX_QUOTED_CHARS)));
+            return bad(format!(
+                "session name `{}` must be non-empty and without `/`",
+                limits::truncate_quoted(&self.session, limits::MAX_QUOTED_CHARS)
+            ));
         }
         Ok(())
     }
@@ -298,8 +305,14 @@ mod tests {
             (NodeConfig { health_hz: 1e-300, ..c.clone() }, "health_hz = 1e-300 is outside"),
             (NodeConfig { announce_s: f64::NAN, ..c.clone() }, "announce_s = NaN is outside"),
             (NodeConfig { dt_s: 1e-12, ..c.clone() }, "dt_s = 1e-12 is outside [1e-6, 0.1] s"),
-            (NodeConfig { initial: InitialCondition { altitude_m: -1e9, ..Default::default() }, ..c.clone() }, "initial.altitude_m = -1e9 is outside"),
-            (NodeConfig { bus: BusConfig { queue_depth: Some(usize::MAX), ..Default::default() }, ..c.clone() }, "bus.queue_depth = 18446744073709551615 is outside [1, 65536]"),
+            (
+                NodeConfig { initial: InitialCondition { altitude_m: -1e9, ..Default::default() }, ..c.clone() },
+                "initial.altitude_m = -1e9 is outside",
+            ),
+            (
+                NodeConfig { bus: BusConfig { queue_depth: Some(usize::MAX), ..Default::default() }, ..c.clone() },
+                "bus.queue_depth = 18446744073709551615 is outside [1, 65536]",
+            ),
         ];
         for (bad, want) in cases {
             let e = bad.validate().unwrap_err().to_string();

@@ -41,7 +41,10 @@ pub fn check_limits(c: &SimControl) -> Result<(), OutOfRange> {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
     /// Re-trim at a flight condition and heading (rad), and restart from it.
-    Reset { condition: vtol_dynamics::trim::FlightCondition, heading_rad: f64 },
+    Reset {
+        condition: vtol_dynamics::trim::FlightCondition,
+        heading_rad: f64,
+    },
     Pause,
     Resume,
     /// While paused: run this many steps, then stay paused.

@@ -72,8 +72,7 @@ pub fn load_aircraft(
         .map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
     let loaded = description::parse(text, source_name, &overrides)
         .map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
-    let ac = Aircraft::build(&loaded, mode)
-        .map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
+    let ac = Aircraft::build(&loaded, mode).map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
     Ok((loaded, ac))
 }
 
@@ -156,8 +155,8 @@ impl Engine {
     pub fn reset(&mut self, initial: &Initial) -> Result<(), NodeError> {
         let tp = match initial {
             Initial::Trim(fc) => {
-                let r: TrimResult = trim::trim(&self.ac, fc, &self.env, &TrimOptions::default())
-                    .map_err(|e| NodeError::Trim(e.to_string()))?;
+                let r: TrimResult =
+                    trim::trim(&self.ac, fc, &self.env, &TrimOptions::default()).map_err(|e| NodeError::Trim(e.to_string()))?;
                 TrimPointData { condition: Some(*fc), state: r.state, effectors: r.effectors, residual_norm: r.residual_norm }
             }
             Initial::State { rigid, effectors } => {
@@ -322,7 +321,8 @@ mod tests {
 
     #[test]
     fn stuck_and_failed_effectors() {
-        let mut e = Engine::new(quad(ActuatorMode::External), Environment::default(), 1e-3, &Initial::Trim(FlightCondition::level(0.0))).unwrap();
+        let mut e =
+            Engine::new(quad(ActuatorMode::External), Environment::default(), 1e-3, &Initial::Trim(FlightCondition::level(0.0))).unwrap();
         let trim = e.trim_point.effectors.clone();
         e.set_health(0, EffectorHealth::Failed, None).unwrap();
         e.set_health(1, EffectorHealth::Stuck, None).unwrap();

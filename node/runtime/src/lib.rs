@@ -178,4 +178,3 @@ fn claim_session(name: &str) -> Result<Option<vtol_bus::claim::Claim>, NodeError
     let here = std::env::current_dir().unwrap_or_default();
     Ok(Some(vtol_bus::claim::claim(name, "vtol node", &here)?))
 }
-

@@ -10,14 +10,17 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use vtol_bus::TransportKind;
+use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::limits::{self, OutOfRange};
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::state::RigidBody;
 use vtol_dynamics::trim::FlightCondition;
-use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig};
-use vtol_messages::{new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads, Message, MessageKind, ProcessState, RejectReason, SequenceGate, Session, SimCommand, SimControl, Stamper, TrimPoint, TrimReason};
-use vtol_bus::TransportKind;
+use vtol_messages::{
+    new_epoch, topics, topics::publisher_id, AircraftState, Digest, EffectorCommand, EffectorStatus, FailsafeMode, Health, Loads, Message,
+    MessageKind, ProcessState, RejectReason, SequenceGate, Session, SimCommand, SimControl, Stamper, TrimPoint, TrimReason,
+};
 
 use crate::config::{Actuators, NodeConfig};
 use crate::control::{action_of, apply_to_engine, Action, Applied, ControlQueue, Request, RunState};
@@ -364,12 +367,7 @@ impl Node {
         let now = self.now();
         let mut m = Health::default();
         m.state = state.code();
-        m.failsafe = if self.gate.in_failsafe() {
-            self.cfg.failsafe.mode()
-        } else {
-            FailsafeMode::None
-        }
-        .code();
+        m.failsafe = if self.gate.in_failsafe() { self.cfg.failsafe.mode() } else { FailsafeMode::None }.code();
         m.pacing = self.run.pacing.code();
         m.input_count = 2;
         m.step = self.engine.step;
@@ -531,9 +529,8 @@ impl Node {
 
     fn receive_control(&mut self, c: SimControl) -> Result<(), NodeError> {
         self.control_received += 1;
-        let valid = c
-            .validate()
-            .and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash));
+        let valid =
+            c.validate().and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash));
         let failure = matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure));
         if valid.is_ok() && failure && self.engine.ac.actuator_mode == ActuatorMode::External {
             // DESIGN.md: failures are applied (and acknowledged) by whoever runs the
@@ -585,10 +582,7 @@ impl Node {
             return Ok(());
         }
         for req in self.queue.due(k) {
-            let src_index = self
-                .pending_sources
-                .iter()
-                .position(|s| s.header.publisher_id == req.publisher && s.header.sequence == req.id);
+            let src_index = self.pending_sources.iter().position(|s| s.header.publisher_id == req.publisher && s.header.sequence == req.id);
             let src = src_index.map(|i| self.pending_sources.swap_remove(i));
             let result = self.apply_action(&req.action, src.as_ref());
             if let Some(s) = src {
@@ -648,12 +642,12 @@ impl Node {
         self.run.stepped();
         self.ready_step = None;
         let k = self.engine.step;
-        if k % self.cfg.state_every == 0 {
+        if k.is_multiple_of(self.cfg.state_every) {
             self.publish_state()?;
         } else {
             self.fill_state();
         }
-        if self.cfg.loads_every > 0 && k % self.cfg.loads_every == 0 {
+        if self.cfg.loads_every > 0 && k.is_multiple_of(self.cfg.loads_every) {
             self.publish_loads()?;
         }
         self.step_duration_max = self.step_duration_max.max(t0.elapsed());

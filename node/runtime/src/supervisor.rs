@@ -136,12 +136,7 @@ fn spawn(spec: &ProcessSpec) -> Result<Child, SupervisorError> {
         source,
     })?;
     if let Some(core) = spec.cpu {
-        pin(child.id(), core).map_err(|why| SupervisorError::Affinity {
-            name: spec.name.clone(),
-            pid: child.id(),
-            core,
-            why,
-        })?;
+        pin(child.id(), core).map_err(|why| SupervisorError::Affinity { name: spec.name.clone(), pid: child.id(), core, why })?;
     }
     Ok(child)
 }
@@ -197,10 +192,7 @@ impl Supervisor {
     /// True if process `name` has exited on its own with success (exit code 0) and is not
     /// running again.
     pub fn succeeded(&self, name: &str) -> bool {
-        self.procs
-            .iter()
-            .find(|p| p.spec.name == name)
-            .is_some_and(|p| p.child.is_none() && p.last_status.is_some_and(|s| s.success()))
+        self.procs.iter().find(|p| p.spec.name == name).is_some_and(|p| p.child.is_none() && p.last_status.is_some_and(|s| s.success()))
     }
 
     /// Whether process `name` is one of this supervisor's.
@@ -238,12 +230,7 @@ impl Supervisor {
             };
             p.child = None;
             p.last_status = Some(status);
-            self.events.push(Event::Exited {
-                name: p.spec.name.clone(),
-                pid,
-                status: describe(&status),
-                success: status.success(),
-            });
+            self.events.push(Event::Exited { name: p.spec.name.clone(), pid, status: describe(&status), success: status.success() });
             if p.spec.restart && p.restarts < p.spec.max_restarts {
                 match spawn(&p.spec) {
                     Ok(c) => {

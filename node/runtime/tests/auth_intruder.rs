@@ -35,12 +35,7 @@ fn python(script: &str, args: &[String]) -> Output {
         std::thread::sleep(Duration::from_millis(20));
     }
     let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{script} failed: {}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{script} failed: {}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     out
 }
 
@@ -55,12 +50,8 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
     let keys = SessionKeys::generate(&Session::new(&session).unwrap()).unwrap();
     let operator = keys.write_files(&dir.join("credentials"), &["node", "actuators"]).unwrap();
     let node_creds = dir.join("credentials/node.json");
-    let node = NodeHandle::start_with_env(
-        "zenoh",
-        &session,
-        &node_args("realtime", "external"),
-        &[(CREDENTIALS_ENV, Path::new(&node_creds))],
-    );
+    let node =
+        NodeHandle::start_with_env("zenoh", &session, &node_args("realtime", "external"), &[(CREDENTIALS_ENV, Path::new(&node_creds))]);
     // An observer on an open bus: it hears everything (nothing is encrypted) but is obeyed
     // by no one.
     let client = Client::connect(&node, "auth-observer");
@@ -73,10 +64,7 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
         a.extend(extra.iter().map(|s| s.to_string()));
         a
     };
-    let out = python(
-        "intruder.py",
-        &common(&["--effectors", &trim.len().to_string(), "--speed", &trim[0].to_string(), "--scale", "0.8"]),
-    );
+    let out = python("intruder.py", &common(&["--effectors", &trim.len().to_string(), "--speed", &trim[0].to_string(), "--scale", "0.8"]));
     let sent = String::from_utf8_lossy(&out.stdout).replace(' ', "");
     let commands = json_u64(&sent, "commands");
     let controls = json_u64(&sent, "controls");
@@ -85,8 +73,7 @@ fn an_intruder_without_credentials_is_refused_and_counted_and_the_operator_is_ob
     // the Pauses carry the operator's id (unauthenticated), half the intruder's own
     // (unauthorized). Nothing is lost on zenoh's reliable links, so all are counted.
     let h = client.health_until("the intruder's messages counted", |h| {
-        h.rejections(RejectReason::Unauthenticated) >= commands + controls / 2
-            && h.rejections(RejectReason::Unauthorized) >= controls / 2
+        h.rejections(RejectReason::Unauthenticated) >= commands + controls / 2 && h.rejections(RejectReason::Unauthorized) >= controls / 2
     });
     assert_ne!(h.state, ProcessState::Paused as u32, "the intruder's Pause was obeyed: {h:?}");
     assert_eq!(h.rejections(RejectReason::Unauthenticated), commands + controls / 2);

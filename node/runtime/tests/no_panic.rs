@@ -97,7 +97,19 @@ struct Flags {
 
 #[test]
 fn node_flags_with_any_values_validate_or_are_refused_naming_the_flag() {
-    let flags = ["--dt", "--realtime-factor", "--timeout", "--max-wall", "--airspeed", "--climb-rate", "--altitude", "--queue-depth", "--state-every", "--steps", "--max-catch-up"];
+    let flags = [
+        "--dt",
+        "--realtime-factor",
+        "--timeout",
+        "--max-wall",
+        "--airspeed",
+        "--climb-rate",
+        "--altitude",
+        "--queue-depth",
+        "--state-every",
+        "--steps",
+        "--max-catch-up",
+    ];
     let words = ["nan", "inf", "-inf", "abc", "", "-1", "0", "18446744073709551615", "1e-300", "1e300"];
     let mut rng = SplitMix64(0xF1A9);
     let (mut ok, mut refused) = (0, 0);
@@ -106,7 +118,11 @@ fn node_flags_with_any_values_validate_or_are_refused_naming_the_flag() {
         let mut chosen = Vec::new();
         for _ in 0..1 + rng.below(3) {
             let f = flags[rng.below(flags.len())];
-            let v = if rng.below(2) == 0 { words[rng.below(words.len())].to_string() } else { format!("{}", EXTREME_FLOATS[rng.below(EXTREME_FLOATS.len())]) };
+            let v = if rng.below(2) == 0 {
+                words[rng.below(words.len())].to_string()
+            } else {
+                format!("{}", EXTREME_FLOATS[rng.below(EXTREME_FLOATS.len())])
+            };
             argv.push(format!("{f}={v}"));
             chosen.push(f);
         }
@@ -195,7 +211,16 @@ fn simcontrol_values_never_crash_or_diverge_the_node() {
     let h = c.health_after(a.header.step, "node");
     assert!(h.rejected[RejectReason::OutOfLimits as usize] >= 3, "{:?}", h.rejected);
 
-    let codes = [SimCommand::Reset, SimCommand::Pause, SimCommand::Resume, SimCommand::SingleStep, SimCommand::SetPacing, SimCommand::InjectFailure, SimCommand::ClearFailure, SimCommand::SetWind];
+    let codes = [
+        SimCommand::Reset,
+        SimCommand::Pause,
+        SimCommand::Resume,
+        SimCommand::SingleStep,
+        SimCommand::SetPacing,
+        SimCommand::InjectFailure,
+        SimCommand::ClearFailure,
+        SimCommand::SetWind,
+    ];
     let mut rng = SplitMix64(0x51C0);
     let (mut done, mut refusals) = (0, 0);
     for _ in 0..120 {

@@ -7,9 +7,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::*;
-use vtol_messages::{
-    FailsafeMode, ProcessState, RejectReason, SimCommand, Stamper, FORMAT_VERSION,
-};
+use vtol_messages::{FailsafeMode, ProcessState, RejectReason, SimCommand, Stamper, FORMAT_VERSION};
 
 /// One test function per transport.
 macro_rules! per_transport {

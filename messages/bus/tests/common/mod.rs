@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 
 use vtol_bus::auth::{Credentials, SessionKeys};
 use vtol_bus::connect_with_credentials;
-use vtol_messages::{topics, EffectorCommand, RejectReason, Session, Stamper, Topic};
 use vtol_bus::{connect, Bus, ReceiveError, TransportConfig};
+use vtol_messages::{topics, EffectorCommand, RejectReason, Session, Stamper, Topic};
 
 pub const N: usize = 200;
 

@@ -140,8 +140,7 @@ fn default_session() -> &'static (Session, Aircraft) {
 pub fn pilot_script(data: &[u8]) -> Result<(), String> {
     let (s, aircraft) = default_session();
     let path = repo().join("sessions").join(PILOT_NAME);
-    let script =
-        PilotScript::parse(&text(data), &path, &s.file.fcs.laws, &s.file.fcs.scaling, aircraft).map_err(|e| e.to_string())?;
+    let script = PilotScript::parse(&text(data), &path, &s.file.fcs.laws, &s.file.fcs.scaling, aircraft).map_err(|e| e.to_string())?;
     let mut schedule = script.schedule(s.file.dt_s);
     for k in [0, 1, 1000, 1_000_000, u64::MAX] {
         schedule.due(k);

@@ -196,11 +196,7 @@ impl AnalyticAirfoil {
         for i in 0..N_PARAMS {
             let k = format!("{key}.{}", fields[i]);
             if p.finite(&k, v[i]) && !(v[i] >= lo[i] && v[i] <= hi[i]) {
-                let (a, b) = if fields[i].ends_with("_deg") {
-                    (lo[i].to_degrees(), hi[i].to_degrees())
-                } else {
-                    (lo[i], hi[i])
-                };
+                let (a, b) = if fields[i].ends_with("_deg") { (lo[i].to_degrees(), hi[i].to_degrees()) } else { (lo[i], hi[i]) };
                 p.push(k, format!("must be within [{a}, {b}] ({}), got {}", Self::NAMES[i], self.value_for_message(i)));
             }
         }
@@ -398,7 +394,12 @@ mod tests {
         // curvature is largest (the stall knee), and rounding adds ~1e−16/h = 1e−11: 1e−5
         // absolute (slopes are O(1…10) per rad) separates a wrong term (O(0.1) or more) from
         // truncation. Cambered and symmetric sections, over the circle.
-        let cambered = AnalyticAirfoil { angle_of_attack_no_lift_deg: -4.0, linear_range_center_deg: -1.0, drag_bucket_drop: 0.01, ..AnalyticAirfoil::symmetric(0.12) };
+        let cambered = AnalyticAirfoil {
+            angle_of_attack_no_lift_deg: -4.0,
+            linear_range_center_deg: -1.0,
+            drag_bucket_drop: 0.01,
+            ..AnalyticAirfoil::symmetric(0.12)
+        };
         for def in [AnalyticAirfoil::symmetric(0.12), cambered] {
             let a = def.prepare();
             let h = 1e-5;
@@ -410,7 +411,11 @@ mod tests {
                 assert!(cl == cl0 && cd == cd0, "values differ at {k}");
                 let (p, m) = (a.coefficients(x + h), a.coefficients(x - h));
                 let (fl, fd) = ((p.cl - m.cl) / (2.0 * h), (p.cd - m.cd) / (2.0 * h));
-                assert!((dcl - fl).abs() < 1e-5 && (dcd - fd).abs() < 1e-5, "at {:.2}°: dCL {dcl} vs {fl}, dCD {dcd} vs {fd}", x.to_degrees());
+                assert!(
+                    (dcl - fl).abs() < 1e-5 && (dcd - fd).abs() < 1e-5,
+                    "at {:.2}°: dCL {dcl} vs {fl}, dCD {dcd} vs {fd}",
+                    x.to_degrees()
+                );
             }
         }
     }

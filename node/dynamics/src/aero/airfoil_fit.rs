@@ -224,10 +224,7 @@ mod tests {
     #[test]
     fn parsers_report_what_and_where() {
         assert!(matches!(parse_foam_polar("// only comments\n"), Err(PolarFileError::NoData)));
-        assert_eq!(
-            parse_foam_polar("(1 0.1 0.01)\n(2 x 0.02)\n"),
-            Err(PolarFileError::BadRow { line: 2, text: "(2 x 0.02)".into() })
-        );
+        assert_eq!(parse_foam_polar("(1 0.1 0.01)\n(2 x 0.02)\n"), Err(PolarFileError::BadRow { line: 2, text: "(2 x 0.02)".into() }));
         let cactus = "Reynolds Number: 1e4\nAOA CL CD Cm\n0 0 0.01 0\n1 0.1 0.01 0\nReynolds Number: 2e4\n0 0 0.02 0\n";
         assert_eq!(parse_cactus_table(cactus, 2e4).unwrap(), vec![[0.0, 0.0, 0.02, 0.0]]);
         assert_eq!(parse_cactus_table(cactus, 1e4).unwrap().len(), 2);

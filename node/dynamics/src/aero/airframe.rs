@@ -103,20 +103,20 @@ pub struct Polar3d {
     pub alpha_deg: Vec<f64>,
     /// Sideslip (deg), strictly increasing, within [−90, 90].
     pub beta_deg: Vec<f64>,
-    /// Lift coefficient (–) [alpha][beta].
+    /// Lift coefficient (–) `[alpha][beta]`.
     pub cl: Vec<Vec<f64>>,
-    /// Side-force coefficient (–), positive to the right (+y_w) [alpha][beta]; empty: zeros.
+    /// Side-force coefficient (–), positive to the right (+y_w) `[alpha][beta]`; empty: zeros.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cy: Vec<Vec<f64>>,
-    /// Drag coefficient (–), ≥ 0 [alpha][beta].
+    /// Drag coefficient (–), ≥ 0 `[alpha][beta]`.
     pub cd: Vec<Vec<f64>>,
-    /// Pitching moment coefficient (–), nose-up positive [alpha][beta]; empty: zeros.
+    /// Pitching moment coefficient (–), nose-up positive `[alpha][beta]`; empty: zeros.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cm: Vec<Vec<f64>>,
-    /// Rolling moment coefficient (–), right wing down positive [alpha][beta]; empty: zeros.
+    /// Rolling moment coefficient (–), right wing down positive `[alpha][beta]`; empty: zeros.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cl_roll: Vec<Vec<f64>>,
-    /// Yawing moment coefficient (–), nose right positive [alpha][beta]; empty: zeros.
+    /// Yawing moment coefficient (–), nose right positive `[alpha][beta]`; empty: zeros.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cn: Vec<Vec<f64>>,
 }
@@ -137,9 +137,7 @@ impl AirframeDrag {
         let v = flow.velocity;
         let rho = flow.air.density;
         match self {
-            AirframeDrag::FlatPlate(m) => {
-                Wrench::new(-0.5 * rho * v.length() * m.cds_m2 * v, DVec3::ZERO)
-            }
+            AirframeDrag::FlatPlate(m) => Wrench::new(-0.5 * rho * v.length() * m.cds_m2 * v, DVec3::ZERO),
             AirframeDrag::Quadratic(m) => {
                 let speed = v.length();
                 if speed == 0.0 {
@@ -150,10 +148,7 @@ impl AirframeDrag {
                 let cx = m.cx0 + m.cx1 * a.sqrt() + m.cx2 * a * a;
                 let sign = (v.x / (speed * QUADRATIC_RAMP_SIN)).clamp(-1.0, 1.0);
                 let q = flow.dynamic_pressure();
-                Wrench::new(
-                    DVec3::new(-q * m.reference_area_m2 * cx * sign, 0.0, 0.0),
-                    DVec3::ZERO,
-                )
+                Wrench::new(DVec3::new(-q * m.reference_area_m2 * cx * sign, 0.0, 0.0), DVec3::ZERO)
             }
             AirframeDrag::Polar2d(m) => {
                 let v2 = v.x * v.x + v.z * v.z;
@@ -165,10 +160,7 @@ impl AirframeDrag {
                 let cm = interp1(&m.alpha_deg, &m.cm, a_deg);
                 let qs = q * m.reference_area_m2;
                 let (s, c) = flow_direction(v.x, v.z, v2, alpha);
-                Wrench::new(
-                    -qs * DVec3::new(cd * c - cl * s, 0.0, cd * s + cl * c),
-                    DVec3::new(0.0, qs * m.reference_length_m * cm, 0.0),
-                )
+                Wrench::new(-qs * DVec3::new(cd * c - cl * s, 0.0, cd * s + cl * c), DVec3::new(0.0, qs * m.reference_length_m * cm, 0.0))
             }
             AirframeDrag::Polar3d(m) => {
                 let xz2 = v.x * v.x + v.z * v.z;
@@ -182,20 +174,13 @@ impl AirframeDrag {
                 let (cl, cy, cd) = (look(&m.cl), look(&m.cy), look(&m.cd));
                 let (sa, ca) = flow_direction(v.x, v.z, xz2, alpha);
                 let speed = v2.sqrt();
-                let (sb, cb) = if speed.is_normal() {
-                    (v.y / speed, xz / speed)
-                } else {
-                    beta.sin_cos()
-                };
+                let (sb, cb) = if speed.is_normal() { (v.y / speed, xz / speed) } else { beta.sin_cos() };
                 let x_w = DVec3::new(ca * cb, sb, sa * cb);
                 let y_w = DVec3::new(-ca * sb, cb, -sa * sb);
                 let z_w = DVec3::new(-sa, 0.0, ca);
                 let qs = q * m.reference_area_m2;
                 let qsl = qs * m.reference_length_m;
-                Wrench::new(
-                    qs * (-cd * x_w + cy * y_w - cl * z_w),
-                    qsl * DVec3::new(look(&m.cl_roll), look(&m.cm), look(&m.cn)),
-                )
+                Wrench::new(qs * (-cd * x_w + cy * y_w - cl * z_w), qsl * DVec3::new(look(&m.cl_roll), look(&m.cm), look(&m.cn)))
             }
         }
     }
@@ -229,10 +214,7 @@ impl AirframeDrag {
                     for (name, col) in [("cl", &m.cl), ("cd", &m.cd), ("cm", &m.cm)] {
                         if let (Some(a), Some(b)) = (col.first(), col.last()) {
                             if col.len() == n && (a - b).abs() > 1e-6 {
-                                p.push(
-                                    format!("{key}.{name}[{}]", n - 1),
-                                    "must equal the value at -180 deg (continuity at ±180 deg)",
-                                );
+                                p.push(format!("{key}.{name}[{}]", n - 1), "must equal the value at -180 deg (continuity at ±180 deg)");
                             }
                         }
                     }
@@ -266,35 +248,20 @@ fn validate_axis(key: &str, xs: &[f64], limit: f64, p: &mut Problems) {
     p.increasing(key, xs, 2);
     for (i, &x) in xs.iter().enumerate() {
         if x.is_finite() && x.abs() > limit {
-            p.push(
-                format!("{key}[{i}]"),
-                format!("must be within [-{limit}, {limit}], got {x}"),
-            );
+            p.push(format!("{key}[{i}]"), format!("must be within [-{limit}, {limit}], got {x}"));
         }
     }
 }
 
-/// A [alpha][beta] table of the given shape, finite (and ≥ 0 when `non_negative`).
-fn validate_grid(
-    key: &str,
-    t: &[Vec<f64>],
-    (rows, cols): (usize, usize),
-    non_negative: bool,
-    p: &mut Problems,
-) {
+/// A `[alpha][beta]` table of the given shape, finite (and ≥ 0 when `non_negative`).
+fn validate_grid(key: &str, t: &[Vec<f64>], (rows, cols): (usize, usize), non_negative: bool, p: &mut Problems) {
     if t.len() != rows {
-        p.push(
-            key,
-            format!("has {} rows but alpha_deg has {rows} entries", t.len()),
-        );
+        p.push(key, format!("has {} rows but alpha_deg has {rows} entries", t.len()));
     }
     for (i, row) in t.iter().enumerate() {
         let k = format!("{key}[{i}]");
         if row.len() != cols {
-            p.push(
-                k.clone(),
-                format!("has {} columns but beta_deg has {cols} entries", row.len()),
-            );
+            p.push(k.clone(), format!("has {} columns but beta_deg has {cols} entries", row.len()));
         }
         for (j, &v) in row.iter().enumerate() {
             if non_negative {
@@ -312,11 +279,7 @@ mod tests {
     use crate::atmosphere::AirState;
 
     fn flow(v: DVec3) -> ElementFlow {
-        ElementFlow {
-            velocity: v,
-            angular_velocity: DVec3::ZERO,
-            air: AirState::sea_level(),
-        }
+        ElementFlow { velocity: v, angular_velocity: DVec3::ZERO, air: AirState::sea_level() }
     }
 
     /// Relative tolerance for closed-form checks: a few ulps of the handful of operations.
@@ -340,19 +303,11 @@ mod tests {
     #[test]
     fn flat_plate_drag_is_q_cds_against_the_velocity() {
         let m = AirframeDrag::FlatPlate(FlatPlate { cds_m2: 0.3 });
-        for v in [
-            DVec3::new(20.0, 0.0, 0.0),
-            DVec3::new(-3.0, 4.0, -12.0),
-            DVec3::new(0.0, 0.0, 7.0),
-        ] {
+        for v in [DVec3::new(20.0, 0.0, 0.0), DVec3::new(-3.0, 4.0, -12.0), DVec3::new(0.0, 0.0, 7.0)] {
             let f = flow(v);
             let w = m.loads(&f);
             let expected = 0.5 * f.air.density * v.length_squared() * 0.3;
-            assert!(
-                close(w.force.length(), expected),
-                "{} vs {expected}",
-                w.force.length()
-            );
+            assert!(close(w.force.length(), expected), "{} vs {expected}", w.force.length());
             assert!(close(w.force.normalize().dot(v.normalize()), -1.0));
             assert_eq!(w.moment, DVec3::ZERO);
         }
@@ -361,22 +316,13 @@ mod tests {
 
     #[test]
     fn quadratic_model_follows_the_paper_formula_and_opposes_x_motion() {
-        let m = AirframeDrag::Quadratic(QuadraticDrag {
-            reference_area_m2: 1.5,
-            cx0: 0.04,
-            cx1: 0.02,
-            cx2: 0.3,
-        });
+        let m = AirframeDrag::Quadratic(QuadraticDrag { reference_area_m2: 1.5, cx0: 0.04, cx1: 0.02, cx2: 0.3 });
         let alpha = 12_f64.to_radians();
         let v = 30.0 * DVec3::new(alpha.cos(), 0.0, alpha.sin());
         let f = flow(v);
         let cx = 0.04 + 0.02 * alpha.sqrt() + 0.3 * alpha * alpha;
         let w = m.loads(&f);
-        assert!(
-            close(w.force.x, -f.dynamic_pressure() * 1.5 * cx),
-            "{}",
-            w.force.x
-        );
+        assert!(close(w.force.x, -f.dynamic_pressure() * 1.5 * cx), "{}", w.force.x);
         assert_eq!((w.force.y, w.force.z), (0.0, 0.0));
         // Rearward flight at the mirrored angle: same magnitude, force along +x.
         let back = m.loads(&flow(DVec3::new(-v.x, 0.0, v.z)));
@@ -467,17 +413,8 @@ mod tests {
         let w = m3.loads(&flow(v));
         let (cl, cd) = (0.2, 0.05);
         let q = flow(v).dynamic_pressure();
-        let expected = -q
-            * DVec3::new(
-                cd * a.cos() - cl * a.sin(),
-                0.0,
-                cd * a.sin() + cl * a.cos(),
-            );
-        assert!(
-            (w.force - expected).length() < EXACT * expected.length(),
-            "{:?} {expected:?}",
-            w.force
-        );
+        let expected = -q * DVec3::new(cd * a.cos() - cl * a.sin(), 0.0, cd * a.sin() + cl * a.cos());
+        assert!((w.force - expected).length() < EXACT * expected.length(), "{:?} {expected:?}", w.force);
         assert_eq!(m3.loads(&flow(DVec3::ZERO)), Wrench::ZERO);
     }
 
@@ -504,17 +441,12 @@ mod tests {
             assert!(keys.contains(&k), "{k} missing from {keys:?}");
         }
         let mut p = Problems::default();
-        let AirframeDrag::Polar3d(mut m) = polar3d() else {
-            unreachable!()
-        };
+        let AirframeDrag::Polar3d(mut m) = polar3d() else { unreachable!() };
         m.cn[1].pop();
         m.beta_deg[2] = 95.0;
         AirframeDrag::Polar3d(m).validate("f", &mut p);
         let keys: Vec<&str> = p.list.iter().map(|x| x.key.as_str()).collect();
-        assert!(
-            keys.contains(&"f.cn[1]") && keys.contains(&"f.beta_deg[2]"),
-            "{keys:?}"
-        );
+        assert!(keys.contains(&"f.cn[1]") && keys.contains(&"f.beta_deg[2]"), "{keys:?}");
         let mut p = Problems::default();
         polar3d().validate("f", &mut p);
         polar2d().validate("g", &mut p);
@@ -524,11 +456,7 @@ mod tests {
     #[test]
     fn nan_flow_does_not_panic() {
         let f = flow(DVec3::new(f64::NAN, 1.0, 0.0));
-        for m in [
-            polar2d(),
-            polar3d(),
-            AirframeDrag::FlatPlate(FlatPlate { cds_m2: 1.0 }),
-        ] {
+        for m in [polar2d(), polar3d(), AirframeDrag::FlatPlate(FlatPlate { cds_m2: 1.0 })] {
             let _ = m.loads(&f);
         }
     }
@@ -537,10 +465,7 @@ mod tests {
     fn toml_round_trip_with_model_tag() {
         let m: AirframeDrag = toml::from_str("model = \"flat_plate\"\ncds_m2 = 0.2\n").unwrap();
         assert_eq!(m, AirframeDrag::FlatPlate(FlatPlate { cds_m2: 0.2 }));
-        assert!(
-            toml::from_str::<AirframeDrag>("model = \"flat_plate\"\ncds_m2 = 0.2\nx = 1\n")
-                .is_err()
-        );
+        assert!(toml::from_str::<AirframeDrag>("model = \"flat_plate\"\ncds_m2 = 0.2\nx = 1\n").is_err());
         let text = toml::to_string(&polar3d()).unwrap();
         assert_eq!(toml::from_str::<AirframeDrag>(&text).unwrap(), polar3d());
     }

@@ -83,10 +83,7 @@ impl ControlSurface {
     /// Fade factor in [0, 1] of the increments at angle of attack `alpha_rad` (C¹ in α).
     #[inline]
     pub fn attached_flow_factor(&self, alpha_rad: f64) -> f64 {
-        let (lo, hi) = (
-            self.fade_start_deg.to_radians(),
-            self.fade_end_deg.to_radians(),
-        );
+        let (lo, hi) = (self.fade_start_deg.to_radians(), self.fade_end_deg.to_radians());
         let a = alpha_rad.abs();
         if a <= lo {
             return 1.0;
@@ -108,26 +105,10 @@ impl ControlSurface {
         }
         p.non_negative(&format!("{key}.dcd_per_rad"), self.dcd_per_rad);
         p.finite(&format!("{key}.dcm_per_rad"), self.dcm_per_rad);
-        p.within(
-            &format!("{key}.fade_start_deg"),
-            self.fade_start_deg,
-            0.0,
-            180.0,
-        );
-        p.within(
-            &format!("{key}.fade_end_deg"),
-            self.fade_end_deg,
-            0.0,
-            180.0,
-        );
+        p.within(&format!("{key}.fade_start_deg"), self.fade_start_deg, 0.0, 180.0);
+        p.within(&format!("{key}.fade_end_deg"), self.fade_end_deg, 0.0, 180.0);
         if self.fade_end_deg <= self.fade_start_deg {
-            p.push(
-                format!("{key}.fade_end_deg"),
-                format!(
-                    "must be greater than fade_start_deg ({})",
-                    self.fade_start_deg
-                ),
-            );
+            p.push(format!("{key}.fade_end_deg"), format!("must be greater than fade_start_deg ({})", self.fade_start_deg));
         }
     }
 }
@@ -139,11 +120,7 @@ mod tests {
     use glam::DVec3;
 
     fn flow(v: DVec3) -> ElementFlow {
-        ElementFlow {
-            velocity: v,
-            angular_velocity: DVec3::ZERO,
-            air: AirState::sea_level(),
-        }
+        ElementFlow { velocity: v, angular_velocity: DVec3::ZERO, air: AirState::sea_level() }
     }
 
     fn flap() -> ControlSurface {
@@ -165,11 +142,7 @@ mod tests {
         let d = 10_f64.to_radians();
         let up = flap().loads(&f, d);
         // Level flow: ΔL = qS·dCL·δ up (−z), ΔD = qS·dCD·|δ| back; closed form, 1e-12 rel.
-        assert!(
-            (up.force.z + qs * 2.0 * d).abs() < 1e-12 * qs,
-            "{:?}",
-            up.force
-        );
+        assert!((up.force.z + qs * 2.0 * d).abs() < 1e-12 * qs, "{:?}", up.force);
         assert!((up.force.x + qs * 0.1 * d).abs() < 1e-12 * qs);
         assert!((up.moment.y - qs * 0.25 * -0.5 * d).abs() < 1e-12 * qs);
         let down = flap().loads(&f, -d);
@@ -202,10 +175,7 @@ mod tests {
             let e = edge.to_radians();
             let slope_in = (c.attached_flow_factor(e) - c.attached_flow_factor(e - h)) / h;
             let slope_out = (c.attached_flow_factor(e + h) - c.attached_flow_factor(e)) / h;
-            assert!(
-                slope_in.abs() < 1e-4 && slope_out.abs() < 1e-4,
-                "{edge}: {slope_in} {slope_out}"
-            );
+            assert!(slope_in.abs() < 1e-4 && slope_out.abs() < 1e-4, "{edge}: {slope_in} {slope_out}");
         }
         let reversed = c.loads(&flow(DVec3::new(-20.0, 0.0, 1.0)), 0.3);
         assert_eq!(reversed.force.length(), 0.0);
@@ -220,14 +190,7 @@ mod tests {
         let mut p = Problems::default();
         c.validate("elements.flap", &mut p);
         let keys: Vec<&str> = p.list.iter().map(|x| x.key.as_str()).collect();
-        assert_eq!(
-            keys,
-            [
-                "elements.flap.dcl_per_rad",
-                "elements.flap.dcd_per_rad",
-                "elements.flap.fade_end_deg"
-            ]
-        );
+        assert_eq!(keys, ["elements.flap.dcl_per_rad", "elements.flap.dcd_per_rad", "elements.flap.fade_end_deg"]);
         let mut p = Problems::default();
         flap().validate("f", &mut p);
         assert!(p.is_empty());

@@ -21,13 +21,8 @@ const ATAN_P: [f64; 5] = [
     -6.485021904942025371773E1,
 ];
 #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
-const ATAN_Q: [f64; 5] = [
-    2.485846490142306297962E1,
-    1.650270098316988542046E2,
-    4.328810604912902668951E2,
-    4.853903996359136964868E2,
-    1.945506571482613964425E2,
-];
+const ATAN_Q: [f64; 5] =
+    [2.485846490142306297962E1, 1.650270098316988542046E2, 4.328810604912902668951E2, 4.853903996359136964868E2, 1.945506571482613964425E2];
 /// tan(3π/8) = 1 + √2: Cephes' upper reduction threshold.
 #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
 const TAN_3PI_8: f64 = 2.41421356237309504880;
@@ -137,13 +132,7 @@ pub(crate) fn bilinear(xs: &[f64], ys: &[f64], table: &[Vec<f64>], x: f64, y: f6
     let (Some((i0, i1, t)), Some((j0, j1, u))) = (bracket(xs, x), bracket(ys, y)) else {
         return f64::NAN;
     };
-    let v = |i: usize, j: usize| {
-        table
-            .get(i)
-            .and_then(|r| r.get(j))
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
+    let v = |i: usize, j: usize| table.get(i).and_then(|r| r.get(j)).copied().unwrap_or(f64::NAN);
     let lo = v(i0, j0) + u * (v(i0, j1) - v(i0, j0));
     let hi = v(i1, j0) + u * (v(i1, j1) - v(i1, j0));
     lo + t * (hi - lo)
@@ -181,7 +170,9 @@ mod tests {
         assert_eq!(atan2(0.0, -3.0), PI);
         assert_eq!(atan2(-0.0, -3.0), -PI);
         assert_eq!(atan2(1.0, 1.0), FRAC_PI_4);
-        for (y, x) in [(0.0, 0.0), (-0.0, -0.0), (0.0, -0.0), (f64::INFINITY, 1.0), (1.0, f64::NEG_INFINITY), (f64::INFINITY, f64::INFINITY)] {
+        for (y, x) in
+            [(0.0, 0.0), (-0.0, -0.0), (0.0, -0.0), (f64::INFINITY, 1.0), (1.0, f64::NEG_INFINITY), (f64::INFINITY, f64::INFINITY)]
+        {
             assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "({y}, {x})");
         }
         assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());

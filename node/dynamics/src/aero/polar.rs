@@ -178,30 +178,18 @@ impl PreparedPolar {
     #[inline]
     pub fn coefficients(&self, alpha_rad: f64) -> Coefficients {
         if !alpha_rad.is_finite() {
-            return Coefficients {
-                cl: f64::NAN,
-                cd: f64::NAN,
-                cm: f64::NAN,
-            };
+            return Coefficients { cl: f64::NAN, cd: f64::NAN, cm: f64::NAN };
         }
         const N: usize = GRID_INTERVALS;
         // Inside (−π, π) (every atan2 result but ±π) the wrap is the identity: skip its
         // `round`, a libm call on baseline x86-64.
-        let wrapped = if alpha_rad.abs() < PI {
-            alpha_rad
-        } else {
-            alpha_rad - TAU * (alpha_rad / TAU).round()
-        };
+        let wrapped = if alpha_rad.abs() < PI { alpha_rad } else { alpha_rad - TAU * (alpha_rad / TAU).round() };
         let u = ((wrapped + PI) * (N as f64 / TAU)).clamp(0.0, N as f64);
         // ⌊u⌋ for 0 ≤ u ≤ N by a 32-bit conversion (one instruction; u64 takes several).
         let i = (u as i32 as usize).min(N - 1);
         let t = u - i as u32 as f64;
         let (a, b) = (self.grid[i], self.grid[i + 1]);
-        Coefficients {
-            cl: a[0] + t * (b[0] - a[0]),
-            cd: a[1] + t * (b[1] - a[1]),
-            cm: a[2] + t * (b[2] - a[2]),
-        }
+        Coefficients { cl: a[0] + t * (b[0] - a[0]), cd: a[1] + t * (b[1] - a[1]), cm: a[2] + t * (b[2] - a[2]) }
     }
 
     /// Finite-wing lift-curve slope used in the attached range (1/rad).
@@ -249,11 +237,7 @@ impl Points {
         let (a, b) = (p[j - 1], p[j]);
         let d = b[0] - a[0];
         let t = if d > 0.0 { (alpha - a[0]) / d } else { 1.0 };
-        [
-            a[1] + t * (b[1] - a[1]),
-            a[2] + t * (b[2] - a[2]),
-            a[3] + t * (b[3] - a[3]),
-        ]
+        [a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2]), a[3] + t * (b[3] - a[3])]
     }
 }
 
@@ -268,18 +252,11 @@ struct Viterna {
 impl Viterna {
     fn matched(cd_max: f64, alpha_s: f64, cl_s: f64, cd_s: f64) -> Self {
         let (s, c) = alpha_s.sin_cos();
-        Self {
-            cd_max,
-            a2: (cl_s - cd_max * s * c) * s / (c * c),
-            b2: (cd_s - cd_max * s * s) / c,
-        }
+        Self { cd_max, a2: (cl_s - cd_max * s * c) * s / (c * c), b2: (cd_s - cd_max * s * s) / c }
     }
     fn eval(&self, alpha: f64) -> (f64, f64) {
         let (s, c) = alpha.sin_cos();
-        (
-            self.cd_max * s * c + self.a2 * c * c / s,
-            self.cd_max * s * s + self.b2 * c,
-        )
+        (self.cd_max * s * c + self.a2 * c * c / s, self.cd_max * s * s + self.b2 * c)
     }
 }
 
@@ -303,12 +280,9 @@ impl FullCircle {
         if alpha >= first && alpha <= last {
             self.pts.at(alpha)
         } else if alpha > last {
-            self.positive
-                .eval(alpha, &|x| self.pts.at(x)[1], self.cd_att0)
+            self.positive.eval(alpha, &|x| self.pts.at(x)[1], self.cd_att0)
         } else if alpha < first {
-            let [cl, cd, cm] = self
-                .negative
-                .eval(-alpha, &|x| self.pts.at(-x)[1], self.cd_att0);
+            let [cl, cd, cm] = self.negative.eval(-alpha, &|x| self.pts.at(-x)[1], self.cd_att0);
             [-cl, cd, -cm]
         } else {
             [f64::NAN; 3]
@@ -331,11 +305,7 @@ impl Extension {
         let [clt, cdt, cmt] = self.target;
         let Some(v) = self.viterna else {
             let t = ((x - ae) / (PI - ae)).clamp(0.0, 1.0);
-            return [
-                cle + t * (clt - cle),
-                cde + t * (cdt - cde),
-                cme + t * (cmt - cme),
-            ];
+            return [cle + t * (clt - cle), cde + t * (cdt - cde), cme + t * (cmt - cme)];
         };
         let (cl, cd) = if x <= FRAC_PI_2 {
             v.eval(x)
@@ -348,9 +318,7 @@ impl Extension {
             (cl, cd_att(PI - x) + (cdt - cd_att0) * (1.0 - s))
         };
         let w = ((PI - x) / (PI - ae)).clamp(0.0, 1.0);
-        let cm = cm_separated(x, cl, cd)
-            + (cme - cm_separated(ae, cle, cde)) * w
-            + (cmt - cm_separated(PI, clt, cdt)) * (1.0 - w);
+        let cm = cm_separated(x, cl, cd) + (cme - cm_separated(ae, cle, cde)) * w + (cmt - cm_separated(PI, clt, cdt)) * (1.0 - w);
         [cl, cd.max(0.0), cm]
     }
 }
@@ -375,23 +343,10 @@ impl LinearPolar {
         } else {
             1
         };
-        let alpha: Vec<f64> = (0..=n)
-            .map(|i| lo + (hi - lo) * i as f64 / n as f64)
-            .collect();
-        let cl: Vec<f64> = alpha
-            .iter()
-            .map(|a| self.cl0 + self.cl_alpha_per_rad * a)
-            .collect();
+        let alpha: Vec<f64> = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
+        let cl: Vec<f64> = alpha.iter().map(|a| self.cl0 + self.cl_alpha_per_rad * a).collect();
         let cd = cl.iter().map(|c| self.cd0 + self.cd_k * c * c).collect();
-        Section {
-            cm: vec![self.cm0; alpha.len()],
-            alpha,
-            cl,
-            cd,
-            stall: (lo, hi),
-            a0: self.cl_alpha_per_rad,
-            cd_max: self.cd_max,
-        }
+        Section { cm: vec![self.cm0; alpha.len()], alpha, cl, cd, stall: (lo, hi), a0: self.cl_alpha_per_rad, cd_max: self.cd_max }
     }
 }
 
@@ -408,12 +363,7 @@ impl TablePolar {
             cd_max: self.cd_max,
         };
         for i in 0..n {
-            let row = [
-                self.alpha_deg[i],
-                self.cl[i],
-                self.cd[i],
-                self.cm.get(i).copied().unwrap_or(0.0),
-            ];
+            let row = [self.alpha_deg[i], self.cl[i], self.cd[i], self.cm.get(i).copied().unwrap_or(0.0)];
             let increasing = s.alpha.last().is_none_or(|&a| row[0].to_radians() > a);
             if row.iter().all(|v| v.is_finite()) && increasing {
                 s.alpha.push(row[0].to_radians().clamp(-PI, PI));
@@ -459,10 +409,7 @@ impl TablePolar {
         }
         let fit = (n * sxy - sx * sy) / (n * sxx - sx * sx);
         let ends = (s.interp_cl(hi) - s.interp_cl(lo)) / (hi - lo);
-        s.a0 = [fit, ends, TAU]
-            .into_iter()
-            .find(|v| v.is_finite() && *v > 0.0)
-            .unwrap_or(TAU);
+        s.a0 = [fit, ends, TAU].into_iter().find(|v| v.is_finite() && *v > 0.0).unwrap_or(TAU);
         s
     }
 }
@@ -484,47 +431,22 @@ impl Section {
 
 impl AirfoilPolar {
     /// The exact (not yet sampled) full-circle polar, with (a, a0, CDmax, stall angles).
-    fn full_circle(
-        &self,
-        aspect_ratio: f64,
-        span_efficiency: f64,
-    ) -> (FullCircle, (f64, f64, f64, (f64, f64))) {
-        let ar = if aspect_ratio > 0.0 {
-            aspect_ratio
-        } else {
-            f64::INFINITY
-        };
-        let e = if span_efficiency > 0.0 && span_efficiency.is_finite() {
-            span_efficiency
-        } else {
-            1.0
-        };
+    fn full_circle(&self, aspect_ratio: f64, span_efficiency: f64) -> (FullCircle, (f64, f64, f64, (f64, f64))) {
+        let ar = if aspect_ratio > 0.0 { aspect_ratio } else { f64::INFINITY };
+        let e = if span_efficiency > 0.0 && span_efficiency.is_finite() { span_efficiency } else { 1.0 };
         let sec = match self {
             AirfoilPolar::Linear(l) => l.section(),
             AirfoilPolar::Table(t) => t.section(),
         };
         if sec.alpha.len() < 2 {
             let nan = [f64::NAN; 4];
-            let ext = Extension {
-                end: nan,
-                target: [f64::NAN; 3],
-                viterna: None,
-            };
-            let circle = FullCircle {
-                pts: Points(vec![nan]),
-                positive: ext,
-                negative: ext,
-                cd_att0: f64::NAN,
-            };
+            let ext = Extension { end: nan, target: [f64::NAN; 3], viterna: None };
+            let circle = FullCircle { pts: Points(vec![nan]), positive: ext, negative: ext, cd_att0: f64::NAN };
             return (circle, (f64::NAN, sec.a0, f64::NAN, (f64::NAN, f64::NAN)));
         }
         let a = lift_slope_3d(sec.a0, ar, e);
         let tau = (1.0 / a - 1.0 / sec.a0).max(0.0);
-        let k_induced = if ar.is_finite() {
-            1.0 / (PI * e * ar)
-        } else {
-            0.0
-        };
+        let k_induced = if ar.is_finite() { 1.0 / (PI * e * ar) } else { 0.0 };
         let max_cl = sec.cl.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
         let fade = (2.0 * tau * max_cl).clamp(10_f64.to_radians(), 60_f64.to_radians());
         let (lo, hi) = sec.stall;
@@ -544,10 +466,7 @@ impl AirfoilPolar {
             (map(lo), map(hi))
         };
         let data_cd_max = sec.cd.iter().fold(0.0_f64, |m, &c| m.max(c));
-        let cd_max = sec
-            .cd_max
-            .unwrap_or(1.11 + 0.018 * ar.min(CD_MAX_AR_CAP))
-            .max(data_cd_max);
+        let cd_max = sec.cd_max.unwrap_or(1.11 + 0.018 * ar.min(CD_MAX_AR_CAP)).max(data_cd_max);
         let (first, last) = (pts.first(), pts.last());
         let covered_pos = last[0] >= PI - 1e-9;
         let covered_neg = first[0] <= -PI + 1e-9;
@@ -560,21 +479,12 @@ impl AirfoilPolar {
             [0.0, cd_att0, 0.0]
         };
         let viterna_for = |end: [f64; 4]| {
-            (end[0] > 0.0 && end[0] <= VITERNA_MAX_END_DEG.to_radians())
-                .then(|| Viterna::matched(cd_max, end[0], end[1], end[2]))
+            (end[0] > 0.0 && end[0] <= VITERNA_MAX_END_DEG.to_radians()).then(|| Viterna::matched(cd_max, end[0], end[1], end[2]))
         };
         let mirrored_end = [-first[0], -first[1], first[2], -first[3]];
         let circle = FullCircle {
-            positive: Extension {
-                end: last,
-                target,
-                viterna: viterna_for(last),
-            },
-            negative: Extension {
-                end: mirrored_end,
-                target: [-target[0], target[1], -target[2]],
-                viterna: viterna_for(mirrored_end),
-            },
+            positive: Extension { end: last, target, viterna: viterna_for(last) },
+            negative: Extension { end: mirrored_end, target: [-target[0], target[1], -target[2]], viterna: viterna_for(mirrored_end) },
             pts,
             cd_att0,
         };
@@ -586,20 +496,13 @@ impl AirfoilPolar {
     /// 2-D section itself) and Oswald span efficiency `span_efficiency`. Non-positive or
     /// NaN values are replaced by AR = ∞ and e = 1 (validate the description first).
     pub fn prepare(&self, aspect_ratio: f64, span_efficiency: f64) -> PreparedPolar {
-        let (circle, (lift_slope, section_lift_slope, cd_max, stall_rad)) =
-            self.full_circle(aspect_ratio, span_efficiency);
+        let (circle, (lift_slope, section_lift_slope, cd_max, stall_rad)) = self.full_circle(aspect_ratio, span_efficiency);
         let mut grid = Box::new([[0.0; 3]; GRID_INTERVALS + 1]);
         for (i, point) in grid.iter_mut().enumerate() {
             let alpha = if i == GRID_INTERVALS { PI } else { -PI + TAU * i as f64 / GRID_INTERVALS as f64 };
             *point = circle.eval(alpha);
         }
-        PreparedPolar {
-            grid,
-            lift_slope,
-            section_lift_slope,
-            cd_max,
-            stall_rad,
-        }
+        PreparedPolar { grid, lift_slope, section_lift_slope, cd_max, stall_rad }
     }
 
     /// Table polar from parsed rows `[alpha_deg, cl, cd, cm]` (see [`parse_polar_columns`]).
@@ -638,13 +541,8 @@ impl LinearPolar {
         p.non_negative(&format!("{key}.cd_k"), self.cd_k);
         p.finite(&format!("{key}.cm0"), self.cm0);
         let k = format!("{key}.alpha_stall_deg");
-        if p.finite(&k, self.alpha_stall_deg)
-            && !(self.alpha_stall_deg > 0.0 && self.alpha_stall_deg <= 60.0)
-        {
-            p.push(
-                k,
-                format!("must be within (0, 60], got {}", self.alpha_stall_deg),
-            );
+        if p.finite(&k, self.alpha_stall_deg) && !(self.alpha_stall_deg > 0.0 && self.alpha_stall_deg <= 60.0) {
+            p.push(k, format!("must be within (0, 60], got {}", self.alpha_stall_deg));
         }
         if let Some(n) = self.alpha_stall_negative_deg {
             let k = format!("{key}.alpha_stall_negative_deg");
@@ -676,16 +574,10 @@ impl TablePolar {
             return;
         };
         if !(first == -180.0 || (first > -90.0 && first < 0.0)) {
-            p.push(
-                format!("{ka}[0]"),
-                format!("must be -180 or within (-90, 0), got {first}"),
-            );
+            p.push(format!("{ka}[0]"), format!("must be -180 or within (-90, 0), got {first}"));
         }
         if !(last == 180.0 || (last > 0.0 && last < 90.0)) {
-            p.push(
-                format!("{ka}[{}]", n - 1),
-                format!("must be 180 or within (0, 90), got {last}"),
-            );
+            p.push(format!("{ka}[{}]", n - 1), format!("must be 180 or within (0, 90), got {last}"));
         }
         if first == -180.0 && last == 180.0 {
             let same = |v: &[f64]| match (v.first(), v.last()) {
@@ -694,29 +586,20 @@ impl TablePolar {
             };
             for (name, v) in [("cl", &self.cl), ("cd", &self.cd), ("cm", &self.cm)] {
                 if !same(v) {
-                    p.push(
-                        format!("{key}.{name}[{}]", n - 1),
-                        "must equal the value at -180 deg so the polar is continuous at ±180 deg",
-                    );
+                    p.push(format!("{key}.{name}[{}]", n - 1), "must equal the value at -180 deg so the polar is continuous at ±180 deg");
                 }
             }
         }
         if let Some(s) = self.alpha_stall_deg {
             let k = format!("{key}.alpha_stall_deg");
             if p.finite(&k, s) && !(s > 0.0 && s <= last) {
-                p.push(
-                    k,
-                    format!("must be within (0, {last}] (the table's last row), got {s}"),
-                );
+                p.push(k, format!("must be within (0, {last}] (the table's last row), got {s}"));
             }
         }
         if let Some(s) = self.alpha_stall_negative_deg {
             let k = format!("{key}.alpha_stall_negative_deg");
             if p.finite(&k, s) && !(s < 0.0 && s >= first) {
-                p.push(
-                    k,
-                    format!("must be within [{first}, 0) (the table's first row), got {s}"),
-                );
+                p.push(k, format!("must be within [{first}, 0) (the table's first row), got {s}"));
             }
         }
     }
@@ -726,17 +609,9 @@ impl TablePolar {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PolarParseError {
     #[error("line {line}: needs column {column} (0-based) but has only {found} columns")]
-    MissingColumn {
-        line: usize,
-        column: usize,
-        found: usize,
-    },
+    MissingColumn { line: usize, column: usize, found: usize },
     #[error("line {line}: column {column} (0-based) is not a finite number: {value}")]
-    NotFinite {
-        line: usize,
-        column: usize,
-        value: f64,
-    },
+    NotFinite { line: usize, column: usize, value: f64 },
     #[error("no data rows: every line was skipped as a header or comment")]
     NoData,
 }
@@ -757,30 +632,15 @@ pub fn parse_polar_columns(
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("");
         values.clear();
-        if line
-            .split_whitespace()
-            .any(|t| t.parse::<f64>().map(|v| values.push(v)).is_err())
-            || values.is_empty()
-        {
+        if line.split_whitespace().any(|t| t.parse::<f64>().map(|v| values.push(v)).is_err()) || values.is_empty() {
             continue;
         }
         let mut row = [0.0; 4];
-        for (slot, col) in [Some(alpha_col), Some(cl_col), Some(cd_col), cm_col]
-            .into_iter()
-            .enumerate()
-        {
+        for (slot, col) in [Some(alpha_col), Some(cl_col), Some(cd_col), cm_col].into_iter().enumerate() {
             let Some(col) = col else { continue };
-            let value = *values.get(col).ok_or(PolarParseError::MissingColumn {
-                line: i + 1,
-                column: col,
-                found: values.len(),
-            })?;
+            let value = *values.get(col).ok_or(PolarParseError::MissingColumn { line: i + 1, column: col, found: values.len() })?;
             if !value.is_finite() {
-                return Err(PolarParseError::NotFinite {
-                    line: i + 1,
-                    column: col,
-                    value,
-                });
+                return Err(PolarParseError::NotFinite { line: i + 1, column: col, value });
             }
             row[slot] = value;
         }
@@ -796,10 +656,7 @@ pub fn parse_polar_columns(
 mod tests {
     use super::*;
 
-    const DATA: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/airfoils/"
-    );
+    const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/airfoils/");
 
     fn read(name: &str) -> String {
         std::fs::read_to_string(format!("{DATA}{name}")).unwrap_or_else(|e| panic!("{name}: {e}"))
@@ -809,12 +666,7 @@ mod tests {
     fn sheldahl(name: &str) -> Vec<[f64; 4]> {
         read(name)
             .lines()
-            .filter_map(|l| {
-                l.trim()
-                    .strip_prefix('(')?
-                    .strip_suffix(')')
-                    .map(str::to_owned)
-            })
+            .filter_map(|l| l.trim().strip_prefix('(')?.strip_suffix(')').map(str::to_owned))
             .map(|l| {
                 let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
                 [v[0], v[1], v[2], 0.0]
@@ -836,8 +688,7 @@ mod tests {
     }
 
     fn xfoil_4412() -> AirfoilPolar {
-        let rows =
-            parse_polar_columns(&read("NACA_4412_polar_Re_200000.txt"), 0, 1, 2, Some(4)).unwrap();
+        let rows = parse_polar_columns(&read("NACA_4412_polar_Re_200000.txt"), 0, 1, 2, Some(4)).unwrap();
         AirfoilPolar::from_rows(&rows)
     }
 
@@ -861,31 +712,19 @@ mod tests {
 
     #[test]
     fn parses_xfoil_polar_with_header() {
-        let rows =
-            parse_polar_columns(&read("NACA_4412_polar_Re_200000.txt"), 0, 1, 2, Some(4)).unwrap();
+        let rows = parse_polar_columns(&read("NACA_4412_polar_Re_200000.txt"), 0, 1, 2, Some(4)).unwrap();
         assert_eq!(rows.len(), 103, "12 header lines skipped, 103 data rows");
         assert_eq!(rows[0], [-8.5, -0.4088, 0.08983, -0.0344]);
         assert_eq!(rows[102], [17.25, 1.4151, 0.09369, -0.0318]);
         assert_eq!(
             parse_polar_columns("alpha cl\n1.0 0.1\n", 0, 1, 2, None),
-            Err(PolarParseError::MissingColumn {
-                line: 2,
-                column: 2,
-                found: 2
-            })
+            Err(PolarParseError::MissingColumn { line: 2, column: 2, found: 2 })
         );
         assert!(matches!(
             parse_polar_columns("# c\n1 0.1 nan\n", 0, 1, 2, None),
-            Err(PolarParseError::NotFinite {
-                line: 2,
-                column: 2,
-                ..
-            })
+            Err(PolarParseError::NotFinite { line: 2, column: 2, .. })
         ));
-        assert_eq!(
-            parse_polar_columns("alpha cl cd\n---\n", 0, 1, 2, None),
-            Err(PolarParseError::NoData)
-        );
+        assert_eq!(parse_polar_columns("alpha cl cd\n---\n", 0, 1, 2, None), Err(PolarParseError::NoData));
         // Comments and CRLF line ends.
         let rows = parse_polar_columns("1 0.1 0.01 # x\r\n2 0.2 0.02\r\n", 0, 1, 2, None).unwrap();
         assert_eq!(rows, vec![[1.0, 0.1, 0.01, 0.0], [2.0, 0.2, 0.02, 0.0]]);
@@ -943,34 +782,17 @@ mod tests {
             ("symmetric linear", linear(0.0, 12.0), 8.0),
             ("cambered linear, low AR", linear(0.4, 14.0), 2.5),
             ("XFOIL NACA 4412", xfoil_4412(), 6.0),
-            (
-                "full-range NACA 0012",
-                AirfoilPolar::from_rows(&sheldahl("NACA0012_2e6.dat")),
-                6.0,
-            ),
+            ("full-range NACA 0012", AirfoilPolar::from_rows(&sheldahl("NACA0012_2e6.dat")), 6.0),
         ] {
             let (circle, (_, _, _, (lo, hi))) = polar.full_circle(ar, 1.0);
             // Exact construction: at every joint the two branches meet (1e-9: round-off of
             // the trigonometric matching, far below any physical jump).
             let first = circle.pts.first()[0];
             let last = circle.pts.last()[0];
-            for joint in [
-                first,
-                last,
-                FRAC_PI_2,
-                -FRAC_PI_2,
-                PI - last,
-                -PI - first,
-                lo,
-                hi,
-            ] {
+            for joint in [first, last, FRAC_PI_2, -FRAC_PI_2, PI - last, -PI - first, lo, hi] {
                 let (l, r) = (circle.eval(joint - 1e-12), circle.eval(joint + 1e-12));
                 for k in 0..3 {
-                    assert!(
-                        (l[k] - r[k]).abs() < 1e-9,
-                        "{name}: joint {} coef {k}: {l:?} {r:?}",
-                        joint.to_degrees()
-                    );
+                    assert!((l[k] - r[k]).abs() < 1e-9, "{name}: joint {} coef {k}: {l:?} {r:?}", joint.to_degrees());
                 }
             }
             let (m, p) = (circle.eval(-PI), circle.eval(PI));
@@ -1027,27 +849,18 @@ mod tests {
         // Rows fall on the 0.25° grid: values are reproduced to round-off.
         for r in &rows {
             let c = p.coefficients(r[0].to_radians());
-            assert!(
-                (c.cl - r[1]).abs() < 1e-9 && (c.cd - r[2]).abs() < 1e-9,
-                "{r:?}: {c:?}"
-            );
+            assert!((c.cl - r[1]).abs() < 1e-9 && (c.cd - r[2]).abs() < 1e-9, "{r:?}: {c:?}");
         }
         // With a finite span, the post-stall rows (beyond the 10° fade) are kept as given.
         let p = AirfoilPolar::from_rows(&rows).prepare(6.0, 1.0);
         for r in rows.iter().filter(|r| r[0].abs() >= 40.0) {
             let c = p.coefficients(r[0].to_radians());
-            assert!(
-                (c.cl - r[1]).abs() < 1e-9 && (c.cd - r[2]).abs() < 1e-9,
-                "{r:?}: {c:?}"
-            );
+            assert!((c.cl - r[1]).abs() < 1e-9 && (c.cd - r[2]).abs() < 1e-9, "{r:?}: {c:?}");
         }
     }
 
     fn rms_post_stall(p: &PreparedPolar, rows: &[[f64; 4]]) -> (f64, f64, usize) {
-        let sel: Vec<_> = rows
-            .iter()
-            .filter(|r| (30.0..=150.0).contains(&r[0].abs()))
-            .collect();
+        let sel: Vec<_> = rows.iter().filter(|r| (30.0..=150.0).contains(&r[0].abs())).collect();
         let (mut scl, mut scd) = (0.0, 0.0);
         for r in &sel {
             let c = p.coefficients(r[0].to_radians());
@@ -1064,18 +877,12 @@ mod tests {
         assert_eq!(rows.len(), 117);
         // Section data up to the measured stall (CL max 1.2169 at ±13°), extended as a 2-D
         // section (AR → ∞: no finite-span correction, default CDmax = 1.11 + 0.018·50).
-        let attached: Vec<[f64; 4]> = rows
-            .iter()
-            .copied()
-            .filter(|r| r[0].abs() <= 13.0)
-            .collect();
+        let attached: Vec<[f64; 4]> = rows.iter().copied().filter(|r| r[0].abs() <= 13.0).collect();
         let polar = AirfoilPolar::from_rows(&attached);
         let p = polar.prepare(f64::INFINITY, 1.0);
         assert!((p.cd_max() - 2.01).abs() < 1e-12);
         let (cl_rms, cd_rms, n) = rms_post_stall(&p, &rows);
-        let AirfoilPolar::Table(mut t) = polar else {
-            unreachable!()
-        };
+        let AirfoilPolar::Table(mut t) = polar else { unreachable!() };
         t.cd_max = Some(1.8);
         let p18 = AirfoilPolar::Table(t).prepare(f64::INFINITY, 1.0);
         let (cl18, cd18, _) = rms_post_stall(&p18, &rows);
@@ -1085,20 +892,14 @@ mod tests {
         // Tolerance: Viterna–Corrigan is an engineering estimate; errors of about 10 % of the
         // peak post-stall values (CL 1.09, CD 1.80) are its accuracy level. The bounds sit
         // just above the measured RMS (0.083/0.133 and 0.107/0.161) so a regression shows.
-        assert!(
-            cl_rms < 0.10 && cd_rms < 0.15,
-            "RMS CL {cl_rms}, CD {cd_rms}"
-        );
+        assert!(cl_rms < 0.10 && cd_rms < 0.15, "RMS CL {cl_rms}, CD {cd_rms}");
         assert!(cl18 < 0.12 && cd18 < 0.18, "RMS CL {cl18}, CD {cd18}");
-        for r in rows
-            .iter()
-            .filter(|r| r[0] >= 30.0 && r[0] <= 150.0 && r[0] % 15.0 == 0.0)
-        {
-            let (c, c18) = (
-                p.coefficients(r[0].to_radians()),
-                p18.coefficients(r[0].to_radians()),
+        for r in rows.iter().filter(|r| r[0] >= 30.0 && r[0] <= 150.0 && r[0] % 15.0 == 0.0) {
+            let (c, c18) = (p.coefficients(r[0].to_radians()), p18.coefficients(r[0].to_radians()));
+            println!(
+                "{:5.0}°  measured CL {:6.3} CD {:5.3} | Viterna CL {:6.3} CD {:5.3} | CDmax 1.8: CL {:6.3} CD {:5.3}",
+                r[0], r[1], r[2], c.cl, c.cd, c18.cl, c18.cd
             );
-            println!("{:5.0}°  measured CL {:6.3} CD {:5.3} | Viterna CL {:6.3} CD {:5.3} | CDmax 1.8: CL {:6.3} CD {:5.3}", r[0], r[1], r[2], c.cl, c.cd, c18.cl, c18.cd);
         }
     }
 
@@ -1204,8 +1005,7 @@ mod tests {
 
     #[test]
     fn toml_forms() {
-        let l: AirfoilPolar =
-            toml::from_str("model = \"linear\"\ncd0 = 0.01\nalpha_stall_deg = 15.0\n").unwrap();
+        let l: AirfoilPolar = toml::from_str("model = \"linear\"\ncd0 = 0.01\nalpha_stall_deg = 15.0\n").unwrap();
         assert_eq!(
             l,
             AirfoilPolar::Linear(LinearPolar {
@@ -1219,18 +1019,9 @@ mod tests {
                 cd_max: None,
             })
         );
-        let t: AirfoilPolar = toml::from_str(
-            "model = \"table\"\nalpha_deg = [-10, 10]\ncl = [-1, 1]\ncd = [0.02, 0.02]\n",
-        )
-        .unwrap();
+        let t: AirfoilPolar = toml::from_str("model = \"table\"\nalpha_deg = [-10, 10]\ncl = [-1, 1]\ncd = [0.02, 0.02]\n").unwrap();
         assert!(matches!(t, AirfoilPolar::Table(ref x) if x.cm.is_empty()));
-        assert!(toml::from_str::<AirfoilPolar>(
-            "model = \"linear\"\ncd0 = 0.01\nalpha_stall_deg = 15\nfoo = 1\n"
-        )
-        .is_err());
-        assert_eq!(
-            toml::from_str::<AirfoilPolar>(&toml::to_string(&t).unwrap()).unwrap(),
-            t
-        );
+        assert!(toml::from_str::<AirfoilPolar>("model = \"linear\"\ncd0 = 0.01\nalpha_stall_deg = 15\nfoo = 1\n").is_err());
+        assert_eq!(toml::from_str::<AirfoilPolar>(&toml::to_string(&t).unwrap()).unwrap(), t);
     }
 }

@@ -58,9 +58,7 @@ impl Wing {
         PreparedWing {
             area_m2: self.area_m2(),
             chord_m: self.chord_m,
-            polar: self
-                .airfoil
-                .prepare(self.effective_aspect_ratio(), self.span_efficiency),
+            polar: self.airfoil.prepare(self.effective_aspect_ratio(), self.span_efficiency),
         }
     }
 
@@ -69,13 +67,8 @@ impl Wing {
         p.positive(&format!("{key}.span_m"), self.span_m);
         p.positive(&format!("{key}.chord_m"), self.chord_m);
         let k = format!("{key}.span_efficiency");
-        if p.finite(&k, self.span_efficiency)
-            && !(self.span_efficiency > 0.0 && self.span_efficiency <= 1.0)
-        {
-            p.push(
-                k,
-                format!("must be within (0, 1], got {}", self.span_efficiency),
-            );
+        if p.finite(&k, self.span_efficiency) && !(self.span_efficiency > 0.0 && self.span_efficiency <= 1.0) {
+            p.push(k, format!("must be within (0, 1], got {}", self.span_efficiency));
         }
         if let Some(ar) = self.aspect_ratio {
             p.positive(&format!("{key}.aspect_ratio"), ar);
@@ -96,7 +89,7 @@ impl PreparedWing {
     /// Aerodynamic wrench in element axes about the element origin (quarter chord,
     /// mid-span). Zero at zero airspeed; no allocation.
     ///
-    /// α comes from the fast [`atan2`] of `aero::interp` (within 1.4e-15 rad of libm's), and
+    /// α comes from the fast `atan2` of `aero::interp` (within 1.4e-15 rad of libm's), and
     /// sin α, cos α from the unit vector (w, u)/√(u² + w²) rather than from α.
     #[inline]
     pub fn loads(&self, flow: &ElementFlow) -> Wrench {
@@ -165,19 +158,8 @@ pub(crate) fn planar_loads(rho: f64, area: f64, chord: f64, u: f64, w: f64, v2: 
 /// `qs` = q·S (N), reference length `chord` (m) and (`s`, `c`) = (sin α, cos α). See
 /// `airframe.rs` for the derivation.
 #[inline]
-pub(crate) fn lift_drag_moment(
-    qs: f64,
-    chord: f64,
-    s: f64,
-    c: f64,
-    cl: f64,
-    cd: f64,
-    cm: f64,
-) -> Wrench {
-    Wrench::new(
-        qs * DVec3::new(cl * s - cd * c, 0.0, -cl * c - cd * s),
-        DVec3::new(0.0, qs * chord * cm, 0.0),
-    )
+pub(crate) fn lift_drag_moment(qs: f64, chord: f64, s: f64, c: f64, cl: f64, cd: f64, cm: f64) -> Wrench {
+    Wrench::new(qs * DVec3::new(cl * s - cd * c, 0.0, -cl * c - cd * s), DVec3::new(0.0, qs * chord * cm, 0.0))
 }
 
 #[cfg(test)]
@@ -187,11 +169,7 @@ mod tests {
     use crate::atmosphere::AirState;
 
     fn flow(v: DVec3) -> ElementFlow {
-        ElementFlow {
-            velocity: v,
-            angular_velocity: DVec3::ZERO,
-            air: AirState::sea_level(),
-        }
+        ElementFlow { velocity: v, angular_velocity: DVec3::ZERO, air: AirState::sea_level() }
     }
 
     fn symmetric_wing() -> Wing {
@@ -222,11 +200,7 @@ mod tests {
         assert!(l.force.z.abs() < 1e-12, "{:?}", l.force);
         let q = 0.5 * f.air.density * 400.0;
         // CD = cd0 exactly at CL = 0 (no induced drag); grid interpolation is exact here.
-        assert!(
-            (l.force.x + q * 0.5 * 0.01).abs() < 1e-12 * q,
-            "{:?}",
-            l.force
-        );
+        assert!((l.force.x + q * 0.5 * 0.01).abs() < 1e-12 * q, "{:?}", l.force);
         assert_eq!(l.force.y, 0.0);
     }
 
@@ -241,12 +215,7 @@ mod tests {
         let lift = l.force.dot(DVec3::new(a.sin(), 0.0, -a.cos()));
         let slope = crate::aero::polar::lift_slope_3d(std::f64::consts::TAU, 8.0, 0.9);
         // Linear range, so the grid interpolation is exact up to round-off.
-        assert!(
-            (lift / qs - slope * a).abs() < 1e-9,
-            "{} vs {}",
-            lift / qs,
-            slope * a
-        );
+        assert!((lift / qs - slope * a).abs() < 1e-9, "{} vs {}", lift / qs, slope * a);
         assert!(l.force.z < 0.0);
     }
 
@@ -272,11 +241,7 @@ mod tests {
         let l = w.loads(&f);
         let qs = f.dynamic_pressure() * 0.5;
         // α = 90°: CD = CDmax = 1.11 + 0.018·8 (Viterna); CL(90°) = 0.
-        assert!(
-            (-l.force.z / qs - (1.11 + 0.018 * 8.0)).abs() < 1e-9,
-            "{:?}",
-            l.force
-        );
+        assert!((-l.force.z / qs - (1.11 + 0.018 * 8.0)).abs() < 1e-9, "{:?}", l.force);
         assert!(l.force.x.abs() < 1e-9 * qs);
         // A flat plate's normal force acts near mid-chord: nose-down moment.
         assert!(l.moment.y < 0.0);
@@ -287,11 +252,7 @@ mod tests {
         let w = symmetric_wing().prepare();
         assert_eq!(w.loads(&flow(DVec3::ZERO)), Wrench::ZERO);
         assert_eq!(w.loads(&flow(DVec3::new(0.0, 10.0, 0.0))), Wrench::ZERO);
-        assert!(w
-            .loads(&flow(DVec3::new(f64::NAN, 0.0, 1.0)))
-            .force
-            .x
-            .is_nan());
+        assert!(w.loads(&flow(DVec3::new(f64::NAN, 0.0, 1.0))).force.x.is_nan());
     }
 
     #[test]
@@ -315,14 +276,7 @@ mod tests {
         });
         wing.validate("elements.wing", &mut p);
         let keys: Vec<&str> = p.list.iter().map(|x| x.key.as_str()).collect();
-        assert_eq!(
-            keys,
-            [
-                "elements.wing.span_m",
-                "elements.wing.span_efficiency",
-                "elements.wing.airfoil.cd"
-            ]
-        );
+        assert_eq!(keys, ["elements.wing.span_m", "elements.wing.span_efficiency", "elements.wing.airfoil.cd"]);
     }
 
     #[test]
@@ -340,9 +294,7 @@ mod tests {
         let text = "span_m = 1.2\nchord_m = 0.2\n[airfoil]\nmodel = \"linear\"\ncd0 = 0.012\nalpha_stall_deg = 14\n";
         let w: Wing = toml::from_str(text).unwrap();
         assert_eq!(w.span_efficiency, 1.0);
-        let AirfoilPolar::Linear(l) = &w.airfoil else {
-            panic!("{w:?}")
-        };
+        let AirfoilPolar::Linear(l) = &w.airfoil else { panic!("{w:?}") };
         assert_eq!(l.cl_alpha_per_rad, std::f64::consts::TAU);
         assert!(toml::from_str::<Wing>(&format!("{text}cl_typo = 1\n")).is_err());
     }

@@ -166,7 +166,21 @@ pub fn attainable(ac: &Aircraft, t: &TrimResult, env: &Environment, effectors: &
         return Err(AttainableError::NonFinite);
     }
     let names = effectors.iter().map(|&i| ac.effectors[i].name.clone()).collect();
-    Ok(AttainableSet { effectors: effectors.to_vec(), names, a0, vertices, b, u0, min, max, centre, generators, authority, vertex_min, vertex_max })
+    Ok(AttainableSet {
+        effectors: effectors.to_vec(),
+        names,
+        a0,
+        vertices,
+        b,
+        u0,
+        min,
+        max,
+        centre,
+        generators,
+        authority,
+        vertex_min,
+        vertex_max,
+    })
 }
 
 impl AttainableSet {

@@ -106,7 +106,15 @@ fn case(o: OptimalTrim, nominal: Option<&CaseResult>, lifting: &[usize]) -> Case
     let max_torque_nm = r.iter().map(|x| x.torque_nm.abs()).fold(f64::NEG_INFINITY, f64::max);
     let max_power_w = r.iter().map(|x| x.power_w).fold(f64::NEG_INFINITY, f64::max);
     let (t0, q0, p0) = nominal.map_or((max_thrust_n, max_torque_nm, max_power_w), |n| (n.max_thrust_n, n.max_torque_nm, n.max_power_w));
-    CaseResult { optimum: o, max_thrust_n, max_torque_nm, max_power_w, thrust_ratio: max_thrust_n / t0, torque_ratio: max_torque_nm / q0, power_ratio: max_power_w / p0 }
+    CaseResult {
+        optimum: o,
+        max_thrust_n,
+        max_torque_nm,
+        max_power_w,
+        thrust_ratio: max_thrust_n / t0,
+        torque_ratio: max_torque_nm / q0,
+        power_ratio: max_power_w / p0,
+    }
 }
 
 /// Every combination of exactly `engines_out` failed lifting rotors at `condition`.

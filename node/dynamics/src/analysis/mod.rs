@@ -3,9 +3,9 @@
 //! and attainable control sets. Each is a pure function of an aircraft (and, for the
 //! sweeps, of its description text with overrides); the `vtol` command formats them.
 
+pub mod attainable;
 pub mod failures;
 pub mod optimal_trim;
 mod space;
 mod sqp;
 pub mod sweep;
-pub mod attainable;

@@ -56,7 +56,7 @@
 //! cruise took half of all evaluations to reach a local optimum 50 % above the best).
 //!
 //! # Reference optimiser ([`Method::Sqp`])
-//! A general SQP (see [`super::sqp`]) whose quadratic subproblems are solved by the
+//! A general SQP (see `analysis::sqp`) whose quadratic subproblems are solved by the
 //! Clarabel interior-point solver: the max criteria become the smooth epigraph problem
 //! min s s.t. cᵢ(z) ≤ s, so it needs no smoothing.
 
@@ -222,11 +222,13 @@ impl Terms {
             Criterion::Power => vec![(Quantity::Power, 1.0, scale(Quantity::Power))],
             Criterion::MaxThrust => vec![(Quantity::Thrust, 1.0, scale(Quantity::Thrust))],
             Criterion::MaxTorque => vec![(Quantity::Torque, 1.0, scale(Quantity::Torque))],
-            Criterion::Weighted { power, max_thrust, max_torque } => [(Quantity::Power, power), (Quantity::Thrust, max_thrust), (Quantity::Torque, max_torque)]
-                .into_iter()
-                .filter(|(_, w)| *w != 0.0)
-                .map(|(q, w)| (q, w, scale(q)))
-                .collect(),
+            Criterion::Weighted { power, max_thrust, max_torque } => {
+                [(Quantity::Power, power), (Quantity::Thrust, max_thrust), (Quantity::Torque, max_torque)]
+                    .into_iter()
+                    .filter(|(_, w)| *w != 0.0)
+                    .map(|(q, w)| (q, w, scale(q)))
+                    .collect()
+            }
         };
         Self { list }
     }
@@ -665,7 +667,12 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
         [8.0, 32.0]
             .iter()
             .enumerate()
-            .map(|(i, &k)| Stage { p: if i < 1 { (1e2 * p_final).min(1e-4) } else { p_final }, k, h0: 0.05 / (1 << (2 * i)) as f64, h_min: 1e-4 / (1 << (2 * i)) as f64 })
+            .map(|(i, &k)| Stage {
+                p: if i < 1 { (1e2 * p_final).min(1e-4) } else { p_final },
+                k,
+                h0: 0.05 / (1 << (2 * i)) as f64,
+                h_min: 1e-4 / (1 << (2 * i)) as f64,
+            })
             .collect()
     };
     let mut z = z0.to_vec();
@@ -725,7 +732,8 @@ fn kernel_search(local: &mut Local, z0: &[f64], p_final: f64, max_iterations: us
                     }
                 }
                 if let Some((zs, v, d)) = cand {
-                    best = line_search(local, &corr, &z, phi0, &d, h, stage).map(|(zs, v, _)| (zs, v)).filter(|b| b.1 < v).or(Some((zs, v)));
+                    best =
+                        line_search(local, &corr, &z, phi0, &d, h, stage).map(|(zs, v, _)| (zs, v)).filter(|b| b.1 < v).or(Some((zs, v)));
                 }
             }
             match best {
@@ -853,7 +861,15 @@ fn settle(local: &mut Local, corr: &DMatrix<f64>, mut z: Vec<f64>, stage: &Stage
 /// Line search along the unit (max-norm) direction d from z: doubling while it improves,
 /// thirds while it does not, then one quadratic interpolation through the best point and
 /// its neighbours.
-fn line_search(local: &mut Local, corr: &DMatrix<f64>, z: &[f64], phi0: f64, d: &[f64], h: f64, stage: &Stage) -> Option<(Vec<f64>, f64, f64)> {
+fn line_search(
+    local: &mut Local,
+    corr: &DMatrix<f64>,
+    z: &[f64],
+    phi0: f64,
+    d: &[f64],
+    h: f64,
+    stage: &Stage,
+) -> Option<(Vec<f64>, f64, f64)> {
     let t_max = ratio_test(&local.space.limits, z, d);
     if t_max <= 1e-14 {
         return None;
@@ -954,7 +970,10 @@ fn starts(
         }
         if opts.trim.free_pitch {
             // The same strategies with the pitch held level (paper Figure 15's "pitch-level").
-            let level: Vec<TrimOptions> = std::iter::once(opts.trim.clone()).chain(variants.iter().cloned()).map(|o| TrimOptions { free_pitch: false, ..o }).collect();
+            let level: Vec<TrimOptions> = std::iter::once(opts.trim.clone())
+                .chain(variants.iter().cloned())
+                .map(|o| TrimOptions { free_pitch: false, ..o })
+                .collect();
             variants.extend(level);
         }
         for o in variants {
@@ -975,10 +994,7 @@ fn starts(
         }
     }
     if out.is_empty() {
-        return Err(OptimalTrimError::NoStart {
-            speed_m_s: condition.airspeed_m_s,
-            source: first_err.unwrap_or(TrimError::NoControls),
-        });
+        return Err(OptimalTrimError::NoStart { speed_m_s: condition.airspeed_m_s, source: first_err.unwrap_or(TrimError::NoControls) });
     }
     Ok(out)
 }
@@ -1044,7 +1060,15 @@ pub fn optimal_trim(
         if std::env::var_os("VTOL_DEBUG_OPTIMAL").is_some() {
             let v0 = local.eval(z0, f64::INFINITY).unwrap_or(f64::NAN);
             let _ = local.eval(&r.z, f64::INFINITY);
-            eprintln!("start {:.9} -> {:.9} (res {:.1e}, viol {:.1e}, {} it, {} evaluations)", v0, v, norm(&local.f), local.space.violation(&r.z), r.iterations, local.space.evaluations - evaluations_before);
+            eprintln!(
+                "start {:.9} -> {:.9} (res {:.1e}, viol {:.1e}, {} it, {} evaluations)",
+                v0,
+                v,
+                norm(&local.f),
+                local.space.violation(&r.z),
+                r.iterations,
+                local.space.evaluations - evaluations_before
+            );
         }
         if norm(&local.f) > p || local.space.violation(&r.z) > 1e-9 {
             continue;
@@ -1054,7 +1078,12 @@ pub fn optimal_trim(
         }
     }
     let Some((mut z, mut v)) = best else {
-        return Err(OptimalTrimError::Lost { speed_m_s: condition.airspeed_m_s, method: opts.method, residual: norm(&local.f), tolerance: p });
+        return Err(OptimalTrimError::Lost {
+            speed_m_s: condition.airspeed_m_s,
+            method: opts.method,
+            residual: norm(&local.f),
+            tolerance: p,
+        });
     };
     if opts.method == Method::Kernel && local.terms.smooth() {
         // Restarts from the best optimum with the step sizes reset: a search that stalled

@@ -14,7 +14,9 @@ use crate::loads::Wrench;
 use crate::model::{ActuatorMode, Aircraft, ElementModel, Link};
 use crate::rotor::RotorOutput;
 use crate::state::{RigidBody, ACTUATORS, OMEGA, RIGID_STATES, VEL};
-use crate::trim::{control_map, validate_condition, ControlMap, FlightCondition, TrimError, TrimOptions, TrimResult, ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
+use crate::trim::{
+    control_map, validate_condition, ControlMap, FlightCondition, TrimError, TrimOptions, TrimResult, ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S,
+};
 
 /// Effector values within this fraction of their range from a limit count as at it.
 const AT_LIMIT: f64 = 1e-9;

@@ -93,7 +93,8 @@ fn linearize(local: &mut Local, z: &[f64]) -> Option<Linearization> {
 }
 
 fn merit(local: &Local, lin: &Linearization, rho: f64) -> f64 {
-    let obj: f64 = local.terms.list.iter().zip(&lin.comps).map(|((_, w, _), (c, _))| w * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum();
+    let obj: f64 =
+        local.terms.list.iter().zip(&lin.comps).map(|((_, w, _), (c, _))| w * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum();
     obj + rho * lin.f.iter().map(|v| v.abs()).sum::<f64>()
 }
 
@@ -286,7 +287,11 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, 
         }
         let d1: Vec<f64> = zn.iter().zip(&z).map(|(a, b)| a - b).collect();
         let slack = |v: f64| if v.abs() < 1e-9 { 0.0 } else { v };
-        let tau = if local.space.violation(&zn) <= 1e-12 { 1.0 } else { super::optimal_trim::ratio_test(&local.space.limits, &z, &d1.iter().map(|v| slack(*v)).collect::<Vec<_>>()).min(1.0) };
+        let tau = if local.space.violation(&zn) <= 1e-12 {
+            1.0
+        } else {
+            super::optimal_trim::ratio_test(&local.space.limits, &z, &d1.iter().map(|v| slack(*v)).collect::<Vec<_>>()).min(1.0)
+        };
         let step: Vec<f64> = d1.iter().map(|v| v * tau).collect();
         let pred = pred * tau;
         let zn: Vec<f64> = z.iter().zip(&step).map(|(a, b)| a + b).collect();

@@ -98,7 +98,12 @@ pub fn build_with(
 }
 
 /// Trim, linearize (external actuators) and modes of one built aircraft.
-pub fn stability_point(ac: &Aircraft, condition: &FlightCondition, env: &Environment, options: &TrimOptions) -> Result<StabilityPoint, String> {
+pub fn stability_point(
+    ac: &Aircraft,
+    condition: &FlightCondition,
+    env: &Environment,
+    options: &TrimOptions,
+) -> Result<StabilityPoint, String> {
     let t = trim(ac, condition, env, options).map_err(|e| e.to_string())?;
     let lm = linearize(ac, &t.state, &t.effectors, env);
     let ms = modes(&lm);

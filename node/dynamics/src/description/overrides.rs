@@ -22,16 +22,12 @@ impl Override {
     /// Parses `PATH=VALUE`; the value must be a finite number.
     pub fn parse(text: &str) -> Result<Self, DescriptionError> {
         let bad = |why: String| DescriptionError::Override { spec: text.to_string(), why };
-        let (path, value) =
-            text.split_once('=').ok_or_else(|| bad("expected PATH=VALUE".to_string()))?;
+        let (path, value) = text.split_once('=').ok_or_else(|| bad("expected PATH=VALUE".to_string()))?;
         let path = path.trim();
         if path.is_empty() {
             return Err(bad("the path is empty".to_string()));
         }
-        let value: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("`{}` is not a number", value.trim())))?;
+        let value: f64 = value.trim().parse().map_err(|_| bad(format!("`{}` is not a number", value.trim())))?;
         if !value.is_finite() {
             return Err(bad(format!("{value} is not a finite number")));
         }
@@ -43,10 +39,7 @@ impl Override {
 pub fn apply(doc: &mut DocumentMut, overrides: &[Override]) -> Result<(), DescriptionError> {
     for o in overrides {
         let paths = numeric_paths(doc);
-        let target = resolve(&paths, &o.path).map_err(|why| DescriptionError::Override {
-            spec: format!("{}={}", o.path, o.value),
-            why,
-        })?;
+        let target = resolve(&paths, &o.path).map_err(|why| DescriptionError::Override { spec: format!("{}={}", o.path, o.value), why })?;
         set(doc, &target, o.value);
     }
     Ok(())
@@ -107,30 +100,19 @@ fn resolve(paths: &[String], wanted: &str) -> Result<String, String> {
     if paths.iter().any(|p| p == wanted) {
         return Ok(wanted.to_string());
     }
-    let matches: Vec<&String> = paths
-        .iter()
-        .filter(|p| p.ends_with(wanted) && p[..p.len() - wanted.len()].ends_with('.'))
-        .collect();
+    let matches: Vec<&String> = paths.iter().filter(|p| p.ends_with(wanted) && p[..p.len() - wanted.len()].ends_with('.')).collect();
     match matches.as_slice() {
         [one] => Ok((*one).clone()),
         [] => {
             let last = wanted.rsplit('.').next().unwrap_or(wanted);
-            let near: Vec<&str> = paths
-                .iter()
-                .filter(|p| p.rsplit('.').next() == Some(last))
-                .map(String::as_str)
-                .take(6)
-                .collect();
+            let near: Vec<&str> = paths.iter().filter(|p| p.rsplit('.').next() == Some(last)).map(String::as_str).take(6).collect();
             if near.is_empty() {
                 Err("no numeric field has this path".to_string())
             } else {
                 Err(format!("no numeric field has this path; fields named `{last}`: {}", near.join(", ")))
             }
         }
-        many => Err(format!(
-            "the path is ambiguous, it matches {}",
-            many.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")
-        )),
+        many => Err(format!("the path is ambiguous, it matches {}", many.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", "))),
     }
 }
 

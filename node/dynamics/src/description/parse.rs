@@ -27,31 +27,19 @@ struct RawFile {
 }
 
 /// Keys every element table may carry (the [`Mount`]).
-const MOUNT_KEYS: [&str; 6] =
-    ["parent", "position_m", "orientation_deg", "link", "mass_kg", "inertia_kg_m2"];
+const MOUNT_KEYS: [&str; 6] = ["parent", "position_m", "orientation_deg", "link", "mass_kg", "inertia_kg_m2"];
 
 /// Parses and validates an aircraft file. `source_name` (usually the path) prefixes every
 /// message; `overrides` are applied first, and the hash is of the overridden content.
-pub fn parse(
-    text: &str,
-    source_name: &str,
-    overrides: &[Override],
-) -> Result<LoadedDescription, DescriptionError> {
+pub fn parse(text: &str, source_name: &str, overrides: &[Override]) -> Result<LoadedDescription, DescriptionError> {
     let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
         let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-        DescriptionError::Syntax {
-            source_name: source_name.to_string(),
-            line,
-            column,
-            message: e.message().trim().to_string(),
-        }
+        DescriptionError::Syntax { source_name: source_name.to_string(), line, column, message: e.message().trim().to_string() }
     })?;
     overrides::apply(&mut doc, overrides)?;
     let text = doc.to_string();
-    let invalid = |problems: Problems| DescriptionError::Invalid {
-        source_name: source_name.to_string(),
-        problems: locate(&text, problems),
-    };
+    let invalid =
+        |problems: Problems| DescriptionError::Invalid { source_name: source_name.to_string(), problems: locate(&text, problems) };
 
     let table: toml::Table = toml::from_str(&text).map_err(|e| {
         let mut p = Problems::default();
@@ -178,10 +166,7 @@ fn read_element(name: &str, mut table: toml::Table, out: &mut Vec<NamedElement>,
             Some(if kind == "hinge" { ElementKind::Hinge } else { ElementKind::Motor })
         }
         other => {
-            p.push(
-                format!("{key}.type"),
-                format!("unknown element type `{other}` (expected one of {})", ELEMENT_TYPES.join(", ")),
-            );
+            p.push(format!("{key}.type"), format!("unknown element type `{other}` (expected one of {})", ELEMENT_TYPES.join(", ")));
             None
         }
     };
@@ -191,7 +176,8 @@ fn read_element(name: &str, mut table: toml::Table, out: &mut Vec<NamedElement>,
 }
 
 /// The keys of a rotor_group instance besides `name` and the mount's.
-const INSTANCE_KEYS: [&str; 6] = ["spin", "speed_effector", "pitch_effector", "thrust_effector", "cyclic_cos_effector", "cyclic_sin_effector"];
+const INSTANCE_KEYS: [&str; 6] =
+    ["spin", "speed_effector", "pitch_effector", "thrust_effector", "cyclic_cos_effector", "cyclic_sin_effector"];
 
 /// A problem of a group's shared `rotor` table is found once per instance (each instance
 /// decodes and validates its own copy): report it once, at the shared table's key. The
@@ -213,13 +199,7 @@ fn fold_group_problems(list: &mut Vec<crate::problems::Problem>) {
 /// A set of identical rotors: `rotor` is the shared definition, `instances` give each one's
 /// name, position, spin and effectors, `cant_deg` tilts every thrust vector about the body
 /// x axis, positive outboard (anhedral) and mirrored by side (paper section 7, Figure 18).
-fn read_rotor_group(
-    name: &str,
-    key: &str,
-    mut table: toml::Table,
-    out: &mut Vec<NamedElement>,
-    p: &mut Problems,
-) {
+fn read_rotor_group(name: &str, key: &str, mut table: toml::Table, out: &mut Vec<NamedElement>, p: &mut Problems) {
     let cant_deg = match table.remove("cant_deg") {
         None => 0.0,
         Some(toml::Value::Float(x)) => x,
@@ -265,7 +245,10 @@ fn read_rotor_group(
         if let Some(k) = inst.keys().find(|k| !INSTANCE_KEYS.contains(&k.as_str()) && !MOUNT_KEYS.contains(&k.as_str())) {
             let mut expected: Vec<&str> = INSTANCE_KEYS.iter().chain(MOUNT_KEYS.iter()).copied().collect();
             expected.sort_unstable();
-            p.push(format!("{ikey}.{k}"), format!("unknown field `{k}` for a rotor_group instance, expected one of name, {}", expected.join(", ")));
+            p.push(
+                format!("{ikey}.{k}"),
+                format!("unknown field `{k}` for a rotor_group instance, expected one of name, {}", expected.join(", ")),
+            );
             continue;
         }
         let mut mount_table = group_mount.clone();
@@ -275,9 +258,7 @@ fn read_rotor_group(
             r.insert("spin".to_string(), spin);
         }
         inst.insert("rotor".to_string(), rotor);
-        let (Some(mut mount), Some(desc)) =
-            (decode::<Mount>(mount_table, &ikey, p), decode::<RotorDesc>(inst, &ikey, p))
-        else {
+        let (Some(mut mount), Some(desc)) = (decode::<Mount>(mount_table, &ikey, p), decode::<RotorDesc>(inst, &ikey, p)) else {
             continue;
         };
         let side = mount.position_m[1];
@@ -308,13 +289,9 @@ fn locate(text: &str, problems: Problems) -> Vec<LocatedProblem> {
 
 fn locate_list(text: &str, list: Vec<crate::problems::Problem>) -> Vec<LocatedProblem> {
     let doc = toml_edit::Document::parse(text.to_string()).ok();
-    list
-        .into_iter()
+    list.into_iter()
         .map(|pr| {
-            let line = doc
-                .as_ref()
-                .and_then(|d| span_of(d.as_table(), &pr.key))
-                .map(|offset| line_col(text, offset).0);
+            let line = doc.as_ref().and_then(|d| span_of(d.as_table(), &pr.key)).map(|offset| line_col(text, offset).0);
             LocatedProblem { line, key: pr.key, message: pr.message }
         })
         .collect()

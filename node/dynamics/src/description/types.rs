@@ -239,8 +239,7 @@ impl ElementKind {
 }
 
 /// The element types a file may name (`rotor_group` expands into `rotor`s).
-pub const ELEMENT_TYPES: [&str; 8] =
-    ["fuselage", "boom", "wing", "control_surface", "rotor", "rotor_group", "hinge", "motor"];
+pub const ELEMENT_TYPES: [&str; 8] = ["fuselage", "boom", "wing", "control_surface", "rotor", "rotor_group", "hinge", "motor"];
 
 /// Fuselage or boom: an airframe drag model (optional: a boom may only carry mass).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

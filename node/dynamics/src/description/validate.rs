@@ -121,13 +121,7 @@ fn effectors(d: &AircraftDescription, p: &mut Problems) -> HashMap<String, Effec
     seen
 }
 
-fn effector_ref(
-    key: &str,
-    name: &str,
-    want: EffectorKind,
-    effectors: &HashMap<String, EffectorKind>,
-    p: &mut Problems,
-) {
+fn effector_ref(key: &str, name: &str, want: EffectorKind, effectors: &HashMap<String, EffectorKind>, p: &mut Problems) {
     match effectors.get(name) {
         None => p.push(key, format!("refers to effector `{name}`, which is not defined in [[effectors]]")),
         Some(k) if *k != want => {
@@ -280,7 +274,10 @@ fn unused_effectors(d: &AircraftDescription, p: &mut Problems) {
                 used.insert(&c.effector);
             }
             ElementKind::Rotor(r) => {
-                for name in [&r.speed_effector, &r.pitch_effector, &r.thrust_effector, &r.cyclic_cos_effector, &r.cyclic_sin_effector].into_iter().flatten() {
+                for name in [&r.speed_effector, &r.pitch_effector, &r.thrust_effector, &r.cyclic_cos_effector, &r.cyclic_sin_effector]
+                    .into_iter()
+                    .flatten()
+                {
                     used.insert(name);
                 }
             }

@@ -6,9 +6,7 @@ use glam::{DMat3, DVec3};
 
 use super::kinematics::euler_321;
 use super::*;
-use crate::description::{
-    ActuatorDesc, ElementKind, InertiaDesc, LinkDesc, LoadedDescription, BODY,
-};
+use crate::description::{ActuatorDesc, ElementKind, InertiaDesc, LinkDesc, LoadedDescription, BODY};
 
 /// Why a validated description still cannot be built (combined properties).
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -62,8 +60,7 @@ impl Aircraft {
                 }
             })
             .collect();
-        let eff_index: HashMap<&str, usize> =
-            effectors.iter().enumerate().map(|(i, e)| (e.name.as_str(), i)).collect();
+        let eff_index: HashMap<&str, usize> = effectors.iter().enumerate().map(|(i, e)| (e.name.as_str(), i)).collect();
         let eff = |name: &str| eff_index.get(name).copied().unwrap_or(0);
 
         // Topological order: repeatedly take elements whose parent is placed.
@@ -137,15 +134,11 @@ impl Aircraft {
                 }
             };
             let model = match &e.kind {
-                ElementKind::Fuselage(f) | ElementKind::Boom(f) => {
-                    f.drag.clone().map_or(ElementModel::None, ElementModel::Airframe)
-                }
+                ElementKind::Fuselage(f) | ElementKind::Boom(f) => f.drag.clone().map_or(ElementModel::None, ElementModel::Airframe),
                 ElementKind::Wing(w) => ElementModel::Wing(w.prepare()),
-                ElementKind::ControlSurface(c) => ElementModel::ControlSurface {
-                    surface: c.surface.clone(),
-                    effector: eff(&c.effector),
-                    gain: c.gain,
-                },
+                ElementKind::ControlSurface(c) => {
+                    ElementModel::ControlSurface { surface: c.surface.clone(), effector: eff(&c.effector), gain: c.gain }
+                }
                 ElementKind::Rotor(r) => {
                     rotors.push(elements.len());
                     ElementModel::Rotor(RotorBinding {

@@ -32,12 +32,8 @@ impl Element {
         let base = DMat3::from_quat(self.rotation);
         match self.link {
             Link::Fixed => (self.offset, base),
-            Link::Rotation { axis, effector, gain } => {
-                (self.offset, DMat3::from_axis_angle(axis, gain * effectors[effector]) * base)
-            }
-            Link::Translation { axis, effector, gain } => {
-                (self.offset + axis * (gain * effectors[effector]), base)
-            }
+            Link::Rotation { axis, effector, gain } => (self.offset, DMat3::from_axis_angle(axis, gain * effectors[effector]) * base),
+            Link::Translation { axis, effector, gain } => (self.offset + axis * (gain * effectors[effector]), base),
         }
     }
 }

@@ -70,9 +70,17 @@ impl Effector {
 pub enum Link {
     Fixed,
     /// Rotation about a unit axis (parent axes) by gain × effector value.
-    Rotation { axis: DVec3, effector: usize, gain: f64 },
+    Rotation {
+        axis: DVec3,
+        effector: usize,
+        gain: f64,
+    },
     /// Translation along a unit axis (parent axes) by gain × effector value.
-    Translation { axis: DVec3, effector: usize, gain: f64 },
+    Translation {
+        axis: DVec3,
+        effector: usize,
+        gain: f64,
+    },
 }
 
 /// An element's load model with its effector bindings (indices into the effector table).
@@ -82,7 +90,11 @@ pub enum ElementModel {
     None,
     Airframe(AirframeDrag),
     Wing(PreparedWing),
-    ControlSurface { surface: ControlSurface, effector: usize, gain: f64 },
+    ControlSurface {
+        surface: ControlSurface,
+        effector: usize,
+        gain: f64,
+    },
     Rotor(RotorBinding),
 }
 

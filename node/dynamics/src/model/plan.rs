@@ -87,7 +87,11 @@ pub(crate) struct FlatPlateGroupKernel {
 pub(crate) enum PlanarModel {
     Wing(PreparedWing),
     /// Control surface driven by `gain` × effector `effector`.
-    Surface { surface: ControlSurface, effector: usize, gain: f64 },
+    Surface {
+        surface: ControlSurface,
+        effector: usize,
+        gain: f64,
+    },
 }
 
 /// Up to four fixed wing-like elements, their poses as lanes (unused lanes repeat lane 0

@@ -49,7 +49,7 @@
 //! vortex-ring bridge, or Johnson's VRS model, [`super::vrs`]); the blade-element thrust and
 //! the momentum inflow are made consistent by Newton's method on v. It starts from the
 //! inflow consistent with linear blade aerodynamics averaged over the azimuth (closed form,
-//! [`PreparedBemt::linear_start`]), takes a first Newton step on a coarse grid of 4
+//! `PreparedBemt::linear_start`), takes a first Newton step on a coarse grid of 4
 //! azimuths (when the azimuth count is a multiple of 4 above 4; without it one pass is
 //! about 20× less accurate, median 2.3e−3 on the grid below), then `inflow_passes`
 //! (default 1) passes over every element, each returning T
@@ -67,7 +67,7 @@
 //!
 //! The element loop runs on 8 lanes (`wide::f64x8`: two AVX registers whose independent
 //! halves interleave, hiding the latency of the loop's long dependency chains), elements
-//! padded with zero weight and stored eight by eight ([`Block`]). Its transcendental functions are those of
+//! padded with zero weight and stored eight by eight (`Block`). Its transcendental functions are those of
 //! [`crate::lanes`] (exp, ln, acos and Prandtl's factor without `wide`'s special-case
 //! handling; each tested against the standard library to 1e−15), the blade pitch goes
 //! through sin/cos of the twist (once) and of the collective and cyclic (once per azimuth),
@@ -194,9 +194,7 @@ impl BemtModel {
         let mut last = 0.0;
         for (i, s) in self.sections.iter().enumerate() {
             let k = format!("{key}.sections[{i}]");
-            if p.finite(&format!("{k}.r_over_radius"), s.r_over_radius)
-                && !(s.r_over_radius > last && s.r_over_radius <= 1.0 + 1e-9)
-            {
+            if p.finite(&format!("{k}.r_over_radius"), s.r_over_radius) && !(s.r_over_radius > last && s.r_over_radius <= 1.0 + 1e-9) {
                 p.push(format!("{k}.r_over_radius"), format!("must increase strictly within (0, 1], got {} after {last}", s.r_over_radius));
             }
             last = s.r_over_radius;
@@ -208,7 +206,10 @@ impl BemtModel {
         if self.radial_elements == 0 || self.azimuthal_elements == 0 || n > MAX_ELEMENTS {
             p.push(
                 format!("{key}.radial_elements"),
-                format!("radial × azimuthal elements must be within 1…{MAX_ELEMENTS}, got {} × {}", self.radial_elements, self.azimuthal_elements),
+                format!(
+                    "radial × azimuthal elements must be within 1…{MAX_ELEMENTS}, got {} × {}",
+                    self.radial_elements, self.azimuthal_elements
+                ),
             );
         }
         if self.inflow_passes == 0 || self.inflow_passes > 20 {
@@ -216,15 +217,22 @@ impl BemtModel {
         }
         if let (Some(h), Some(first)) = (self.hub_r_over_radius, self.sections.first()) {
             if p.finite(&format!("{key}.hub_r_over_radius"), h) && !(h >= first.r_over_radius - 1e-9 && h < 1.0) {
-                p.push(format!("{key}.hub_r_over_radius"), format!("must be within [{}, 1) (the first section and the tip), got {h}", first.r_over_radius));
+                p.push(
+                    format!("{key}.hub_r_over_radius"),
+                    format!("must be within [{}, 1) (the first section and the tip), got {h}", first.r_over_radius),
+                );
             }
         }
         self.vrs.validate(&format!("{key}.vrs"), p);
         self.young_vrs.validate(&format!("{key}.young_vrs"), p);
-        if p.finite(&format!("{key}.reynolds_drag_exponent"), self.reynolds_drag_exponent) && !(-1.0..=0.0).contains(&self.reynolds_drag_exponent) {
+        if p.finite(&format!("{key}.reynolds_drag_exponent"), self.reynolds_drag_exponent)
+            && !(-1.0..=0.0).contains(&self.reynolds_drag_exponent)
+        {
             p.push(format!("{key}.reynolds_drag_exponent"), format!("must be within [-1, 0], got {}", self.reynolds_drag_exponent));
         }
-        if p.finite(&format!("{key}.reynolds_lift_exponent"), self.reynolds_lift_exponent) && !(0.0..=1.0).contains(&self.reynolds_lift_exponent) {
+        if p.finite(&format!("{key}.reynolds_lift_exponent"), self.reynolds_lift_exponent)
+            && !(0.0..=1.0).contains(&self.reynolds_lift_exponent)
+        {
             p.push(format!("{key}.reynolds_lift_exponent"), format!("must be within [0, 1], got {}", self.reynolds_lift_exponent));
         }
         p.positive(&format!("{key}.reynolds_reference"), self.reynolds_reference);
@@ -274,7 +282,11 @@ impl BemtModel {
         // the azimuth exactly; those of linear aerodynamics in edgewise flow are ≤ 2).
         let coarse_blocks = if n_a > 4 && n_a.is_multiple_of(4) {
             let step = n_a / 4;
-            let mut coarse: Vec<Lane> = lanes[..n].iter().filter(|l| l.azimuth.is_multiple_of(step)).map(|l| Lane { chord_dr: l.chord_dr * step as f64, ..*l }).collect();
+            let mut coarse: Vec<Lane> = lanes[..n]
+                .iter()
+                .filter(|l| l.azimuth.is_multiple_of(step))
+                .map(|l| Lane { chord_dr: l.chord_dr * step as f64, ..*l })
+                .collect();
             while !coarse.len().is_multiple_of(LANES) {
                 coarse.push(Lane::padding(r_tip));
             }
@@ -322,10 +334,7 @@ fn interpolate(secs: &[BladeSection], x: f64) -> (f64, f64) {
     let k = secs.partition_point(|s| s.r_over_radius < x).clamp(1, secs.len() - 1);
     let (a, b) = (secs[k - 1], secs[k]);
     let t = ((x - a.r_over_radius) / (b.r_over_radius - a.r_over_radius)).clamp(0.0, 1.0);
-    (
-        a.chord_over_radius + t * (b.chord_over_radius - a.chord_over_radius),
-        a.twist_deg + t * (b.twist_deg - a.twist_deg),
-    )
+    (a.chord_over_radius + t * (b.chord_over_radius - a.chord_over_radius), a.twist_deg + t * (b.twist_deg - a.twist_deg))
 }
 
 /// Per-element values the scalar code (per-annulus momentum) reads.
@@ -518,7 +527,7 @@ pub struct PreparedBemt {
 }
 
 /// Blade sums of the linear-aerodynamics thrust that starts the uniform inflow
-/// ([`PreparedBemt::linear_start`]); w = c·dr·b/N, β = twist − α₀ (rad), sums over elements.
+/// (`PreparedBemt::linear_start`); w = c·dr·b/N, β = twist − α₀ (rad), sums over elements.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct LinearStart {
     /// Σ w (m²), Σ w r (m³), Σ w r² (m⁴)
@@ -565,7 +574,13 @@ impl PreparedBemt {
     /// One pass over every element with the inflow `field`; with `SLOPES` also the
     /// approximate ∂T/∂v₀ and ∂T/∂θ₀ (zero without: only the Newton steps read them).
     #[inline]
-    fn pass<const SLOPES: bool>(&self, k: &Kinematics, field: InflowField, radius: f64, diag: Option<&mut Vec<ElementDiagnostic>>) -> PassSums {
+    fn pass<const SLOPES: bool>(
+        &self,
+        k: &Kinematics,
+        field: InflowField,
+        radius: f64,
+        diag: Option<&mut Vec<ElementDiagnostic>>,
+    ) -> PassSums {
         self.pass_local::<SLOPES>(k, field, radius, diag, None)
     }
 
@@ -887,7 +902,13 @@ impl PreparedBemt {
     }
 
     /// Classical propeller BEMT: per-element momentum, Newton on each element's inflow.
-    fn solve_annulus(&self, flow: &ElementFlow, op: &RotorOperating, disc: &Disc, diag: Option<&mut Vec<ElementDiagnostic>>) -> (PassSums, f64, f64, f64) {
+    fn solve_annulus(
+        &self,
+        flow: &ElementFlow,
+        op: &RotorOperating,
+        disc: &Disc,
+        diag: Option<&mut Vec<ElementDiagnostic>>,
+    ) -> (PassSums, f64, f64, f64) {
         let rho = flow.air.density;
         let k = self.kinematics(flow, op, op.speed_rad_s, op.collective_rad);
         let n = self.e.r.len();
@@ -1108,7 +1129,13 @@ impl PreparedBemt {
     }
 
     /// Pitt–Peters: loads at the state field `v` and the state derivative.
-    pub(crate) fn evaluate_dynamic(&self, disc: &Disc, flow: &ElementFlow, op: &RotorOperating, v: [f64; 3]) -> (AxialLoads, Wrench, [f64; 3]) {
+    pub(crate) fn evaluate_dynamic(
+        &self,
+        disc: &Disc,
+        flow: &ElementFlow,
+        op: &RotorOperating,
+        v: [f64; 3],
+    ) -> (AxialLoads, Wrench, [f64; 3]) {
         let field = InflowField { v0: v[0], vs: v[1], vc: v[2] };
         let (s, omega) = self.loads_with_field(flow, op, disc, field);
         let hub = flow.velocity.to_array();
@@ -1182,17 +1209,9 @@ impl PreparedBemt {
 
 /// Axial loads and the full wrench (rotor axes, about the hub) of a pass.
 pub(crate) fn to_loads(s: &PassSums, v: f64, omega: f64, spin: f64) -> (AxialLoads, Wrench) {
-    let loads = AxialLoads {
-        thrust_n: s.thrust,
-        torque_nm: s.torque,
-        power_w: s.torque * omega,
-        induced_velocity_m_s: v,
-        speed_rad_s: omega,
-    };
-    let wrench = Wrench {
-        force: glam::DVec3::new(s.fx, s.fy, -s.thrust),
-        moment: glam::DVec3::new(s.mx, s.my, spin * s.torque),
-    };
+    let loads =
+        AxialLoads { thrust_n: s.thrust, torque_nm: s.torque, power_w: s.torque * omega, induced_velocity_m_s: v, speed_rad_s: omega };
+    let wrench = Wrench { force: glam::DVec3::new(s.fx, s.fy, -s.thrust), moment: glam::DVec3::new(s.mx, s.my, spin * s.torque) };
     (loads, wrench)
 }
 
@@ -1285,7 +1304,12 @@ mod tests {
         let (_, b) = blade(8, 12, "tip_loss = false");
         for (n, (v, w, v0, theta0, cyc)) in cases.into_iter().enumerate() {
             let flow = ElementFlow { velocity: v, angular_velocity: w, air: AirState::sea_level() };
-            let op = RotorOperating { cyclic_cos_rad: cyc, cyclic_sin_rad: -0.5 * cyc, collective_rad: theta0, ..RotorOperating::at_speed(130.0) };
+            let op = RotorOperating {
+                cyclic_cos_rad: cyc,
+                cyclic_sin_rad: -0.5 * cyc,
+                collective_rad: theta0,
+                ..RotorOperating::at_speed(130.0)
+            };
             let thrust = |v0: f64, theta0: f64| {
                 let k = b.kinematics(&flow, &op, op.speed_rad_s, theta0);
                 b.pass::<false>(&k, InflowField { v0, ..Default::default() }, 1.244, None).thrust
@@ -1316,7 +1340,16 @@ mod tests {
             // cyclic with more azimuths than the table (per-lane sin_cos), Reynolds scaling
             (5, 70, "reynolds_drag_exponent = -0.5", DVec3::new(-15.0, 0.0, 3.0), DVec3::ZERO, [4.0, 0.0, 0.0], 0.2, -0.05),
             // Reynolds scaling of lift and drag (hover, cyclic through the table)
-            (8, 12, "reynolds_drag_exponent = -0.5\nreynolds_lift_exponent = 0.25", DVec3::new(3.0, 0.0, -1.0), DVec3::ZERO, [6.0, 0.0, 0.0], 0.1, 0.03),
+            (
+                8,
+                12,
+                "reynolds_drag_exponent = -0.5\nreynolds_lift_exponent = 0.25",
+                DVec3::new(3.0, 0.0, -1.0),
+                DVec3::ZERO,
+                [6.0, 0.0, 0.0],
+                0.1,
+                0.03,
+            ),
             // lift scaling alone
             (6, 1, "reynolds_lift_exponent = 0.3", DVec3::new(0.0, 0.0, -8.0), DVec3::ZERO, [2.0, 0.0, 0.0], 0.15, 0.0),
             // windmill / descent, stalled and reversed elements, no tip loss
@@ -1329,7 +1362,12 @@ mod tests {
         for (n, (n_r, n_a, extra, v, w, inflow, theta0, cyc)) in cases.into_iter().enumerate() {
             let (text_model, b) = blade(n_r, n_a, extra);
             let flow = ElementFlow { velocity: v, angular_velocity: w, air: AirState::sea_level() };
-            let op = RotorOperating { cyclic_cos_rad: cyc, cyclic_sin_rad: -0.5 * cyc, collective_rad: theta0, ..RotorOperating::at_speed(130.0) };
+            let op = RotorOperating {
+                cyclic_cos_rad: cyc,
+                cyclic_sin_rad: -0.5 * cyc,
+                collective_rad: theta0,
+                ..RotorOperating::at_speed(130.0)
+            };
             let k = b.kinematics(&flow, &op, op.speed_rad_s, op.collective_rad);
             let field = InflowField { v0: inflow[0], vs: inflow[1], vc: inflow[2] };
             let fast = b.pass::<true>(&k, field, 1.244, None);

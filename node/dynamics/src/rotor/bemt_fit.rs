@@ -126,6 +126,14 @@ pub fn fit_propeller_airfoil(rotor: &Rotor, points: &[PropellerPoint], which: &[
             res[2 * k + 1] = (cp - pt.cp) / pt.cp;
         }
     };
-    let rep = levenberg_marquardt(residuals, &start, &lo, &hi, &scale, 2 * pts.len(), &LsqOptions { max_iterations: 60, relative_cost_tolerance: 1e-8 })?;
+    let rep = levenberg_marquardt(
+        residuals,
+        &start,
+        &lo,
+        &hi,
+        &scale,
+        2 * pts.len(),
+        &LsqOptions { max_iterations: 60, relative_cost_tolerance: 1e-8 },
+    )?;
     Ok(with(&rep.params))
 }

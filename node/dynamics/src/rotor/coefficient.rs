@@ -109,12 +109,7 @@ impl PreparedCoefficients {
     }
 
     #[inline]
-    pub(crate) fn evaluate(
-        &self,
-        disc: &Disc,
-        flow: &ElementFlow,
-        op: &RotorOperating,
-    ) -> AxialLoads {
+    pub(crate) fn evaluate(&self, disc: &Disc, flow: &ElementFlow, op: &RotorOperating) -> AxialLoads {
         let rho = flow.air.density;
         let (kt, kq) = self.at_density(rho);
         let omega = if op.thrust_demand_n.is_finite() && kt != 0.0 {
@@ -149,14 +144,7 @@ impl CoefficientTable {
     pub(crate) fn prepare(&self, disc: Disc) -> PreparedTable {
         let d = 2.0 * disc.radius_m;
         let (ct, cp) = (Pchip::new(&self.j, &self.ct), Pchip::new(&self.j, &self.cp));
-        PreparedTable {
-            same_knots: ct.x == cp.x,
-            ct,
-            cp,
-            two_pi_over_diameter: 2.0 * PI / d,
-            d4: d.powi(4),
-            d5: d.powi(5),
-        }
+        PreparedTable { same_knots: ct.x == cp.x, ct, cp, two_pi_over_diameter: 2.0 * PI / d, d4: d.powi(4), d5: d.powi(5) }
     }
 }
 
@@ -176,21 +164,10 @@ impl PreparedTable {
     /// Loads from the tables; with `INDUCED` = false the induced velocity (a diagnostic:
     /// thrust and torque come from the tables alone) is left at zero and not solved for.
     #[inline]
-    pub(crate) fn evaluate_with<const INDUCED: bool>(
-        &self,
-        disc: &Disc,
-        flow: &ElementFlow,
-        op: &RotorOperating,
-    ) -> AxialLoads {
+    pub(crate) fn evaluate_with<const INDUCED: bool>(&self, disc: &Disc, flow: &ElementFlow, op: &RotorOperating) -> AxialLoads {
         let omega = op.speed_rad_s;
         if omega == 0.0 {
-            return AxialLoads {
-                thrust_n: 0.0,
-                torque_nm: 0.0,
-                power_w: 0.0,
-                induced_velocity_m_s: 0.0,
-                speed_rad_s: 0.0,
-            };
+            return AxialLoads { thrust_n: 0.0, torque_nm: 0.0, power_w: 0.0, induced_velocity_m_s: 0.0, speed_rad_s: 0.0 };
         }
         let rho = flow.air.density;
         let sgn = omega.signum();
@@ -210,13 +187,7 @@ impl PreparedTable {
         } else {
             0.0
         };
-        AxialLoads {
-            thrust_n: thrust,
-            torque_nm: power * inv_omega,
-            power_w: power,
-            induced_velocity_m_s,
-            speed_rad_s: omega,
-        }
+        AxialLoads { thrust_n: thrust, torque_nm: power * inv_omega, power_w: power, induced_velocity_m_s, speed_rad_s: omega }
     }
 }
 
@@ -351,11 +322,7 @@ fn parse_columns(text: &str, expected: usize) -> Result<UiucColumns, UiucParseEr
         }
         let mut values = [0.0; 4];
         for (v, f) in values.iter_mut().zip(&fields) {
-            *v = f
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| UiucParseError::Number { line, text: (*f).to_string() })?;
+            *v = f.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| UiucParseError::Number { line, text: (*f).to_string() })?;
         }
         a.push(values[0]);
         b.push(values[1]);
@@ -378,10 +345,7 @@ mod tests {
         let want = (vec![0.1, 0.2], vec![0.09, 0.08], vec![0.05, 0.05]);
         assert_eq!(parse_uiuc_table(lf).unwrap(), want);
         assert_eq!(parse_uiuc_table(&crlf).unwrap(), want);
-        assert_eq!(
-            parse_uiuc_table("J CT CP eta\n0.1 0.09 0.05\n"),
-            Err(UiucParseError::Columns { line: 2, expected: 4, found: 3 })
-        );
+        assert_eq!(parse_uiuc_table("J CT CP eta\n0.1 0.09 0.05\n"), Err(UiucParseError::Columns { line: 2, expected: 4, found: 3 }));
         let e = parse_uiuc_table("J CT CP eta\n0.1 0.09 0.05 0.2\n0.2 x 0.05 0.3\n").unwrap_err();
         assert_eq!(e, UiucParseError::Number { line: 3, text: "x".into() });
         assert_eq!(e.to_string(), "line 3: `x` is not a number");

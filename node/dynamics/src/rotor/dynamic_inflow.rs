@@ -5,7 +5,7 @@
 //! *Vertica* 5(1), 1981, pp. 21–34, in the form of Peters & HaQuang, "Dynamic inflow for
 //! practical applications", *JAHS* 33(4), 1988 (wake-skew function X = tan(χ/2)):
 //!
-//! [M]·λ̇ + [V][L̃]⁻¹·λ = C   (time in rotor revolutions t̄ = Ωt),
+//! \[M\]·λ̇ + \[V\]\[L̃\]⁻¹·λ = C   (time in rotor revolutions t̄ = Ωt),
 //!
 //! with the inflow field λ(r, ψ) = λ₀ + λ_s (r/R) sin ψ + λ_c (r/R) cos ψ (ψ from the
 //! downstream side of the disc, in the sense of rotation: the code's ψ, see [`super::bemt`]).

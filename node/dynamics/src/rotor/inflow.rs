@@ -129,13 +129,7 @@ pub fn induced_velocity(v_h: f64, vx: f64, vz: f64) -> f64 {
 /// negative thrust the problem is mirrored about the disc plane: v(−T, Vz) = −v(T, −Vz), so
 /// the result is negative (wake toward rotor −z).
 #[inline]
-pub fn induced_velocity_for_thrust(
-    thrust_n: f64,
-    density_kg_m3: f64,
-    disc_area_m2: f64,
-    vx: f64,
-    vz: f64,
-) -> f64 {
+pub fn induced_velocity_for_thrust(thrust_n: f64, density_kg_m3: f64, disc_area_m2: f64, vx: f64, vz: f64) -> f64 {
     // 1/v_h = √(2ρA/|T|) and v_h = |T|/(2ρA) · (1/v_h): one division and one square root on
     // the critical path instead of two divisions and a square root.
     let t = thrust_n.abs();
@@ -209,8 +203,7 @@ fn fast_root_lanes<const N: usize>(x2: WideN<N>, z: WideN<N>) -> Option<WideN<N>
     let zero = WideN::<N>::ZERO;
     let one = sp(1.0);
     let z2 = z * z;
-    let region = (z.simd_ge(zero) | (z2.simd_lt(sp(8.0) * x2) & z2.simd_le(sp(4.0) + x2)))
-        & (x2 + z2).simd_le(sp(FAR_FIELD * FAR_FIELD));
+    let region = (z.simd_ge(zero) | (z2.simd_lt(sp(8.0) * x2) & z2.simd_le(sp(4.0) + x2))) & (x2 + z2).simd_le(sp(FAR_FIELD * FAR_FIELD));
     if !region.all() {
         return None;
     }
@@ -257,7 +250,7 @@ fn fast_root_lanes<const N: usize>(x2: WideN<N>, z: WideN<N>) -> Option<WideN<N>
 /// Normalised induced velocity λ = v/v_h at normalised edgewise speed `x` = Vx/v_h (sign
 /// ignored) and axial speed `d` = Vz/v_h positive downwards (descent). See the module doc.
 ///
-/// Hot path (inlined): hover, climb and forward flight with a unique root ([`fast_root`]);
+/// Hot path (inlined): hover, climb and forward flight with a unique root (`fast_root`);
 /// everything else (vortex-ring bridge, windmill, far field, NaN) goes to the general
 /// solver, out of line.
 #[inline]
@@ -740,9 +733,7 @@ mod tests {
         let lb = normalized_induced_velocity(0.0, 2.1);
         assert!((la - 2.0).abs() < 1e-12);
         assert!((lb - (1.05 - (1.05_f64 * 1.05 - 1.0).sqrt())).abs() < 1e-12);
-        let peak = (0..=600)
-            .map(|i| normalized_induced_velocity(0.0, 1.5 + 0.001 * i as f64))
-            .fold(0.0, f64::max);
+        let peak = (0..=600).map(|i| normalized_induced_velocity(0.0, 1.5 + 0.001 * i as f64)).fold(0.0, f64::max);
         assert!(peak > 2.0 && peak < 2.05, "{peak}");
     }
 

@@ -47,11 +47,8 @@ use crate::loads::{ElementFlow, Wrench};
 use crate::problems::Problems;
 use crate::wide_n::WideN;
 
-pub use coefficient::{
-    parse_uiuc_static, parse_uiuc_table, CoefficientModel, CoefficientTable, UiucColumns,
-    UiucParseError,
-};
 pub use bemt::{BemtInflow, BemtModel, BladeSection};
+pub use coefficient::{parse_uiuc_static, parse_uiuc_table, CoefficientModel, CoefficientTable, UiucColumns, UiucParseError};
 pub use performance::{PerformanceModel, Pitch};
 
 /// Sense of rotation seen from the side the thrust points to (from above for a lifting rotor,
@@ -160,14 +157,8 @@ pub struct RotorOutput {
 
 impl RotorOutput {
     /// No loads at rest.
-    pub const ZERO: RotorOutput = RotorOutput {
-        wrench: Wrench::ZERO,
-        thrust_n: 0.0,
-        torque_nm: 0.0,
-        power_w: 0.0,
-        induced_velocity_m_s: 0.0,
-        speed_rad_s: 0.0,
-    };
+    pub const ZERO: RotorOutput =
+        RotorOutput { wrench: Wrench::ZERO, thrust_n: 0.0, torque_nm: 0.0, power_w: 0.0, induced_velocity_m_s: 0.0, speed_rad_s: 0.0 };
 }
 
 /// Scalar result of a model, before it is turned into a wrench.
@@ -235,22 +226,14 @@ impl Rotor {
 
     /// Folds constants for [`PreparedRotor::evaluate`]. Call on a validated rotor.
     pub fn prepare(&self) -> PreparedRotor {
-        let disc = Disc {
-            radius_m: self.radius_m,
-            area_m2: std::f64::consts::PI * self.radius_m * self.radius_m,
-        };
+        let disc = Disc { radius_m: self.radius_m, area_m2: std::f64::consts::PI * self.radius_m * self.radius_m };
         let model = match &self.model {
             RotorModel::Coefficients(m) => PreparedModel::Coefficients(m.prepare()),
             RotorModel::CoefficientTable(m) => PreparedModel::Table(m.prepare(disc)),
             RotorModel::Performance(m) => PreparedModel::Performance(m.prepare(self, disc)),
             RotorModel::Bemt(m) => PreparedModel::Bemt(m.prepare(self, disc)),
         };
-        PreparedRotor {
-            disc,
-            spin_sign: self.spin.sign(),
-            spin_inertia_kg_m2: self.spin_inertia_kg_m2,
-            model,
-        }
+        PreparedRotor { disc, spin_sign: self.spin.sign(), spin_inertia_kg_m2: self.spin_inertia_kg_m2, model }
     }
 }
 
@@ -375,10 +358,7 @@ impl PreparedRotor {
     /// Thrust along −z and reaction torque +s·Q along z: the wrench of an axial model.
     #[inline]
     fn axial(&self, a: AxialLoads) -> (AxialLoads, Wrench) {
-        let w = Wrench {
-            force: DVec3::new(0.0, 0.0, -a.thrust_n),
-            moment: DVec3::new(0.0, 0.0, self.spin_sign * a.torque_nm),
-        };
+        let w = Wrench { force: DVec3::new(0.0, 0.0, -a.thrust_n), moment: DVec3::new(0.0, 0.0, self.spin_sign * a.torque_nm) };
         (a, w)
     }
 

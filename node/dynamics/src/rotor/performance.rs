@@ -98,46 +98,28 @@ impl PerformanceModel {
         p.positive(&format!("{key}.czm_max"), self.czm_max);
         p.non_negative(&format!("{key}.cxp"), self.cxp);
         p.within(&format!("{key}.kappa"), self.kappa, 0.5, 5.0);
-        if p.finite(&format!("{key}.tip_loss"), self.tip_loss)
-            && !(self.tip_loss > 0.0 && self.tip_loss <= 1.0)
-        {
-            p.push(
-                format!("{key}.tip_loss"),
-                format!("must be within (0, 1], got {}", self.tip_loss),
-            );
+        if p.finite(&format!("{key}.tip_loss"), self.tip_loss) && !(self.tip_loss > 0.0 && self.tip_loss <= 1.0) {
+            p.push(format!("{key}.tip_loss"), format!("must be within (0, 1], got {}", self.tip_loss));
         }
         p.finite(&format!("{key}.czm_per_collective_rad"), self.czm_per_collective_rad);
         if czm_ok && self.czm_max.is_finite() && self.czm.abs() > self.czm_max {
-            p.push(
-                format!("{key}.czm"),
-                format!("|czm| = {} exceeds czm_max = {}", self.czm.abs(), self.czm_max),
-            );
+            p.push(format!("{key}.czm"), format!("|czm| = {} exceeds czm_max = {}", self.czm.abs(), self.czm_max));
         }
         match self.pitch {
             Pitch::Fixed => {
                 if czm_ok && self.czm <= 0.0 {
-                    p.push(
-                        format!("{key}.czm"),
-                        format!("must be > 0 for a fixed-pitch rotor, got {}", self.czm),
-                    );
+                    p.push(format!("{key}.czm"), format!("must be > 0 for a fixed-pitch rotor, got {}", self.czm));
                 }
             }
             Pitch::Variable => match self.tip_speed_m_s {
                 Some(v) => p.positive(&format!("{key}.tip_speed_m_s"), v),
-                None => p.push(
-                    format!("{key}.tip_speed_m_s"),
-                    "is required for a variable-pitch rotor (nominal tip speed, m/s)",
-                ),
+                None => p.push(format!("{key}.tip_speed_m_s"), "is required for a variable-pitch rotor (nominal tip speed, m/s)"),
             },
         }
         if rotor.radius_m > 0.0 && self.chord_m > 0.0 {
-            let solidity =
-                f64::from(rotor.blades) * self.chord_m / (std::f64::consts::PI * rotor.radius_m);
+            let solidity = f64::from(rotor.blades) * self.chord_m / (std::f64::consts::PI * rotor.radius_m);
             if solidity >= 1.0 {
-                p.push(
-                    format!("{key}.chord_m"),
-                    format!("gives a solidity bc/(πR) = {solidity:.3} ≥ 1"),
-                );
+                p.push(format!("{key}.chord_m"), format!("gives a solidity bc/(πR) = {solidity:.3} ≥ 1"));
             }
         }
     }
@@ -195,12 +177,7 @@ impl PreparedPerformance {
     }
 
     #[inline]
-    pub(crate) fn evaluate(
-        &self,
-        disc: &Disc,
-        flow: &ElementFlow,
-        op: &RotorOperating,
-    ) -> AxialLoads {
+    pub(crate) fn evaluate(&self, disc: &Disc, flow: &ElementFlow, op: &RotorOperating) -> AxialLoads {
         let rho = flow.air.density;
         let vz = flow.velocity.z;
         // Edgewise speed squared: the hot path needs no square root.
@@ -224,8 +201,7 @@ impl PreparedPerformance {
             let vtip = op.speed_rad_s * disc.radius_m;
             let czm = match self.pitch {
                 Pitch::Fixed => self.czm,
-                Pitch::Variable => (self.czm + self.czm_per_collective_rad * op.collective_rad)
-                    .clamp(-self.czm_max, self.czm_max),
+                Pitch::Variable => (self.czm + self.czm_per_collective_rad * op.collective_rad).clamp(-self.czm_max, self.czm_max),
             };
             (vtip, czm)
         };
@@ -259,8 +235,19 @@ impl PreparedPerformance {
     /// equals NaN).
     pub(crate) fn same_as(&self, other: &PreparedPerformance) -> bool {
         let bits = |p: &PreparedPerformance| {
-            [p.k_thrust, p.k_profile, p.czm, p.czm_max, p.kappa, p.tip_speed_m_s, p.czm_per_collective_rad, p.inv_radius, p.vh_per_tip_speed, p.tip_speed_per_vh]
-                .map(f64::to_bits)
+            [
+                p.k_thrust,
+                p.k_profile,
+                p.czm,
+                p.czm_max,
+                p.kappa,
+                p.tip_speed_m_s,
+                p.czm_per_collective_rad,
+                p.inv_radius,
+                p.vh_per_tip_speed,
+                p.tip_speed_per_vh,
+            ]
+            .map(f64::to_bits)
         };
         self.pitch == other.pitch && bits(self) == bits(other)
     }

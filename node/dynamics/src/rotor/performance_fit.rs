@@ -80,7 +80,11 @@ fn flow(velocity: DVec3, density: f64) -> ElementFlow {
 
 /// Reference points from any rotor model (typically BEMT) at the given hub velocities and
 /// speeds (speed control, zero collective and cyclic), sea-level viscosity at `density`.
-pub fn reference_points(reference: &Rotor, conditions: &[(DVec3, f64)], density: f64) -> Result<Vec<PerformancePoint>, PerformanceFitError> {
+pub fn reference_points(
+    reference: &Rotor,
+    conditions: &[(DVec3, f64)],
+    density: f64,
+) -> Result<Vec<PerformancePoint>, PerformanceFitError> {
     let prepared = reference.prepare();
     conditions
         .iter()
@@ -117,7 +121,10 @@ pub fn fit_performance(start: &Rotor, points: &[PerformancePoint]) -> Result<Per
     for (index, p) in points.iter().enumerate() {
         let ok = p.velocity.is_finite() && p.density > 0.0 && p.speed_rad_s > 0.0 && p.thrust_n > 0.0 && p.power_w > 0.0;
         if !ok || !p.density.is_finite() || !p.speed_rad_s.is_finite() || !p.thrust_n.is_finite() || !p.power_w.is_finite() {
-            return Err(PerformanceFitError::Point { index, why: format!("{p:?}: needs finite velocity and positive density, speed, thrust and power") });
+            return Err(PerformanceFitError::Point {
+                index,
+                why: format!("{p:?}: needs finite velocity and positive density, speed, thrust and power"),
+            });
         }
     }
     let fixed = m0.pitch == Pitch::Fixed;

@@ -56,8 +56,7 @@ fn coefficient_rotor(spin: Spin) -> Rotor {
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/uiuc_propellers/");
 
 fn read_data(name: &str) -> String {
-    std::fs::read_to_string(format!("{DATA}{name}"))
-        .unwrap_or_else(|e| panic!("cannot read {DATA}{name}: {e}"))
+    std::fs::read_to_string(format!("{DATA}{name}")).unwrap_or_else(|e| panic!("cannot read {DATA}{name}: {e}"))
 }
 
 /// APC 10x7E: static point at 5011 rpm (J = 0) followed by the pg0814 sweep at 5001 rpm.
@@ -88,16 +87,10 @@ fn reaction_torque_and_angular_momentum_signs() {
     // Ccw: ω_r = +Ω along the thrust (−z); the air torque on the blades, transmitted to the
     // airframe, is +Q along rotor z. Cw mirrors it. Thrust is along −z for both.
     let hover = flow(DVec3::ZERO);
-    for rotor in [
-        performance_rotor(Pitch::Fixed, Spin::Ccw),
-        coefficient_rotor(Spin::Ccw),
-        apc_rotor(Spin::Ccw),
-    ] {
+    for rotor in [performance_rotor(Pitch::Fixed, Spin::Ccw), coefficient_rotor(Spin::Ccw), apc_rotor(Spin::Ccw)] {
         let omega = rpm_to_rad_s(if rotor.radius_m > 1.0 { 850.0 } else { 5000.0 });
         let ccw = rotor.prepare().evaluate(&hover, &RotorOperating::at_speed(omega));
-        let cw = Rotor { spin: Spin::Cw, ..rotor.clone() }
-            .prepare()
-            .evaluate(&hover, &RotorOperating::at_speed(omega));
+        let cw = Rotor { spin: Spin::Cw, ..rotor.clone() }.prepare().evaluate(&hover, &RotorOperating::at_speed(omega));
         assert!(ccw.thrust_n > 0.0 && ccw.torque_nm > 0.0 && ccw.power_w > 0.0);
         assert_eq!(ccw.wrench.force, DVec3::new(0.0, 0.0, -ccw.thrust_n));
         assert_eq!(ccw.wrench.moment, DVec3::new(0.0, 0.0, ccw.torque_nm));
@@ -225,11 +218,7 @@ fn thrust_control_round_trips() {
     }
     let p2 = r2.prepare();
     let omega = 180.0 / rotor.radius_m;
-    let op = |c: f64| RotorOperating {
-        speed_rad_s: omega,
-        collective_rad: c,
-        ..RotorOperating::at_speed(0.0)
-    };
+    let op = |c: f64| RotorOperating { speed_rad_s: omega, collective_rad: c, ..RotorOperating::at_speed(0.0) };
     let t0 = p2.evaluate(&air, &op(0.0)).thrust_n;
     let t1 = p2.evaluate(&air, &op(0.04)).thrust_n;
     let tc = p2.evaluate(&air, &op(1.0)).thrust_n;
@@ -263,9 +252,7 @@ fn coefficient_model_laws_and_thrust_control() {
         m.reference_density_kg_m3 = Some(1.225 / 2.0);
     }
     let dense = r2.prepare().evaluate(&flow(DVec3::ZERO), &RotorOperating::at_speed(omega));
-    assert!(
-        rel(dense.thrust_n, 2.0 * out.thrust_n * AirState::sea_level().density / 1.225) < 1e-15
-    );
+    assert!(rel(dense.thrust_n, 2.0 * out.thrust_n * AirState::sea_level().density / 1.225) < 1e-15);
 }
 
 #[test]
@@ -288,19 +275,11 @@ fn uiuc_apc_10x7_table_reproduces_the_data_in_newtons_and_watts() {
         let out = p.evaluate(&flow(DVec3::new(0.0, 0.0, -v)), &RotorOperating::at_speed(omega));
         let t = table.ct[i] * rho * n * n * d.powi(4);
         let pw = table.cp[i] * rho * n.powi(3) * d.powi(5);
-        assert!(
-            (out.thrust_n - t).abs() < 1e-12 * t_scale,
-            "J={}: {} vs {t}",
-            table.j[i],
-            out.thrust_n
-        );
+        assert!((out.thrust_n - t).abs() < 1e-12 * t_scale, "J={}: {} vs {t}", table.j[i], out.thrust_n);
         assert!((out.power_w - pw).abs() < 1e-12 * p_scale, "J={}", table.j[i]);
         assert!((out.torque_nm - pw / omega).abs() < 1e-12 * p_scale / omega);
         if i == 0 || i == 6 {
-            eprintln!(
-                "APC 10x7E 5001 rpm J={:.3}: V = {v:.2} m/s, T = {:.4} N, P = {:.3} W",
-                table.j[i], out.thrust_n, out.power_w
-            );
+            eprintln!("APC 10x7E 5001 rpm J={:.3}: V = {v:.2} m/s, T = {:.4} N, P = {:.3} W", table.j[i], out.thrust_n, out.power_w);
         }
     }
     // Static thrust by hand: CT 0.1071, ρ 1.225, n 83.35 rev/s, D 0.254 m → 3.794 N;
@@ -325,8 +304,7 @@ fn uiuc_files_parse_with_consistent_efficiency_column() {
     // README check: |J·CT/CP − η| ≤ 0.003 where CT > 0.005 — confirms the column order.
     let text = read_data("apce_10x7_pg0814_5001.txt");
     let (j, ct, cp) = parse_uiuc_table(&text).unwrap();
-    let eta: Vec<f64> =
-        text.lines().skip(1).filter_map(|l| l.split_whitespace().nth(3)?.parse().ok()).collect();
+    let eta: Vec<f64> = text.lines().skip(1).filter_map(|l| l.split_whitespace().nth(3)?.parse().ok()).collect();
     for i in 0..j.len() {
         if ct[i] > 0.005 {
             assert!((j[i] * ct[i] / cp[i] - eta[i]).abs() <= 0.003, "row {i}");
@@ -363,10 +341,7 @@ fn nan_inputs_never_panic() {
     let nan_flows = [
         flow(DVec3::new(f64::NAN, 0.0, 0.0)),
         flow(DVec3::new(0.0, 0.0, f64::NAN)),
-        ElementFlow {
-            air: AirState { density: f64::NAN, ..AirState::sea_level() },
-            ..flow(DVec3::ZERO)
-        },
+        ElementFlow { air: AirState { density: f64::NAN, ..AirState::sea_level() }, ..flow(DVec3::ZERO) },
         flow(DVec3::new(f64::INFINITY, 0.0, f64::NEG_INFINITY)),
     ];
     let ops = [
@@ -486,10 +461,7 @@ fn validation_names_the_keys() {
     let mut p = Problems::default();
     t.validate("rotors[0]", &mut p);
     let keys: Vec<&str> = p.list.iter().map(|x| x.key.as_str()).collect();
-    assert!(
-        keys.contains(&"rotors[0].model.j[3]") && keys.contains(&"rotors[0].model.cp"),
-        "{keys:?}"
-    );
+    assert!(keys.contains(&"rotors[0].model.j[3]") && keys.contains(&"rotors[0].model.cp"), "{keys:?}");
     let mut ok = Problems::default();
     performance_rotor(Pitch::Fixed, Spin::Cw).validate("r", &mut ok);
     coefficient_rotor(Spin::Cw).validate("r", &mut ok);

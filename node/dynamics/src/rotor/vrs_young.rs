@@ -68,13 +68,17 @@ impl Default for YoungVrs {
 impl YoungVrs {
     pub fn validate(&self, key: &str, p: &mut Problems) {
         let mut finite = true;
-        for (k, v) in [("kappa", self.kappa), ("slope", self.slope), ("vz_peak", self.vz_peak), ("vz_end", self.vz_end), ("vx_m", self.vx_m)] {
+        for (k, v) in
+            [("kappa", self.kappa), ("slope", self.slope), ("vz_peak", self.vz_peak), ("vz_end", self.vz_end), ("vx_m", self.vx_m)]
+        {
             finite &= p.finite(&format!("{key}.{k}"), v);
         }
         p.positive(&format!("{key}.kappa"), self.kappa);
         p.positive(&format!("{key}.slope"), self.slope);
         p.positive(&format!("{key}.vx_m"), self.vx_m);
-        if finite && !(self.vz_peak <= -4.0 * FILLET && self.vz_end <= -2.0 && self.vz_end >= -10.0 && self.vz_peak - self.vz_end >= 4.0 * FILLET) {
+        if finite
+            && !(self.vz_peak <= -4.0 * FILLET && self.vz_end <= -2.0 && self.vz_end >= -10.0 && self.vz_peak - self.vz_end >= 4.0 * FILLET)
+        {
             p.push(
                 key,
                 format!("needs −0.2 ≥ vz_peak ≥ vz_end + 0.2 and −2 ≥ vz_end ≥ −10 (the windmill branch starts at −2), got vz_peak {}, vz_end {}", self.vz_peak, self.vz_end),

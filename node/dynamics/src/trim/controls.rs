@@ -43,9 +43,7 @@ pub(crate) fn control_map(ac: &Aircraft, options: &TrimOptions) -> Result<Contro
     let n_eff = ac.effectors.len();
     let mut base: Vec<f64> = match &options.reference {
         Some(r) if r.len() != n_eff => {
-            return Err(TrimError::Invalid {
-                what: format!("reference has {} values, the aircraft has {n_eff} effectors", r.len()),
-            })
+            return Err(TrimError::Invalid { what: format!("reference has {} values, the aircraft has {n_eff} effectors", r.len()) })
         }
         Some(r) => {
             if let Some(i) = r.iter().position(|v| !v.is_finite()) {
@@ -96,9 +94,7 @@ pub(crate) fn control_map(ac: &Aircraft, options: &TrimOptions) -> Result<Contro
                     let mut col = vec![0.0; n_eff];
                     for (eff_name, gain) in gains {
                         let Some(i) = ac.effector_index(eff_name) else {
-                            return Err(TrimError::Invalid {
-                                what: format!("mixer {mode}.{control} names unknown effector `{eff_name}`"),
-                            });
+                            return Err(TrimError::Invalid { what: format!("mixer {mode}.{control} names unknown effector `{eff_name}`") });
                         };
                         if !fixed[i] {
                             col[i] += ac.effectors[i].to_si(*gain);

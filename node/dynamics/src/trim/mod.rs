@@ -54,7 +54,7 @@ use crate::dynamics::Environment;
 use crate::model::Aircraft;
 use crate::rotor::RotorOutput;
 
-pub use problem::{HOVER_SPEED_M_S, ATTITUDE_SCALE_RAD};
+pub use problem::{ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
 pub use solver::MAX_STEP;
 
 /// A steady flight condition. Angles in rad, positive climb up, positive turn to the right.
@@ -196,12 +196,7 @@ fn limits_text(names: &[String]) -> String {
 }
 
 /// Trims the aircraft at `condition`.
-pub fn trim(
-    ac: &Aircraft,
-    condition: &FlightCondition,
-    env: &Environment,
-    options: &TrimOptions,
-) -> Result<TrimResult, TrimError> {
+pub fn trim(ac: &Aircraft, condition: &FlightCondition, env: &Environment, options: &TrimOptions) -> Result<TrimResult, TrimError> {
     let mut p = problem::Problem::new(ac, condition, env, options)?;
     let z0 = p.initial_guess(None);
     match solver::solve(&mut p, z0, options) {
@@ -255,9 +250,7 @@ pub fn trim_sweep(
         let fresh = trim(ac, &condition, env, options);
         let continued = previous.as_ref().map(|prev| trim_from(ac, &condition, env, options, prev));
         let result = match (fresh, continued) {
-            (Ok(a), Some(Ok(b))) => {
-                Ok(if criterion(ac, options, &b) < criterion(ac, options, &a) { b } else { a })
-            }
+            (Ok(a), Some(Ok(b))) => Ok(if criterion(ac, options, &b) < criterion(ac, options, &a) { b } else { a }),
             (Err(_), Some(Ok(b))) => Ok(b),
             (fresh, _) => fresh,
         };

@@ -91,12 +91,7 @@ pub(crate) struct Problem<'a> {
 }
 
 impl<'a> Problem<'a> {
-    pub fn new(
-        ac: &'a Aircraft,
-        condition: &FlightCondition,
-        env: &'a Environment,
-        options: &TrimOptions,
-    ) -> Result<Self, TrimError> {
+    pub fn new(ac: &'a Aircraft, condition: &FlightCondition, env: &'a Environment, options: &TrimOptions) -> Result<Self, TrimError> {
         let c = condition;
         validate_condition(c)?;
         if options.tolerance.is_nan() || options.tolerance <= 0.0 {
@@ -105,17 +100,12 @@ impl<'a> Problem<'a> {
         let ControlMap { base, range, map, names } = control_map(ac, options)?;
         let n_eff = ac.effectors.len();
         let n_controls = map.ncols();
-        let bounded: Vec<usize> =
-            (0..n_eff).filter(|&i| (0..n_controls).any(|k| map[(i, k)] != 0.0)).collect();
+        let bounded: Vec<usize> = (0..n_eff).filter(|&i| (0..n_controls).any(|k| map[(i, k)] != 0.0)).collect();
 
-        let floor_effectors: Vec<usize> = bounded
-            .iter()
-            .copied()
-            .filter(|&i| ac.effectors[i].kind == EffectorKind::RotorSpeed && ac.effectors[i].min == 0.0)
-            .collect();
-        let simple = matches!(options.controls, TrimControls::AllEffectors).then(|| {
-            (0..n_controls).map(|k| (0..n_eff).find(|&i| map[(i, k)] != 0.0).unwrap_or(0)).collect()
-        });
+        let floor_effectors: Vec<usize> =
+            bounded.iter().copied().filter(|&i| ac.effectors[i].kind == EffectorKind::RotorSpeed && ac.effectors[i].min == 0.0).collect();
+        let simple = matches!(options.controls, TrimControls::AllEffectors)
+            .then(|| (0..n_controls).map(|k| (0..n_eff).find(|&i| map[(i, k)] != 0.0).unwrap_or(0)).collect());
         let mut unknown_names = names;
         let mut n = n_controls;
         let mut take = |name: &str, on: bool| {
@@ -147,7 +137,13 @@ impl<'a> Problem<'a> {
             vertical,
             n_controls,
             n_unknowns: n,
-            n_eq: if vertical { 8 } else if has_alpha { 7 } else { 6 },
+            n_eq: if vertical {
+                8
+            } else if has_alpha {
+                7
+            } else {
+                6
+            },
             base,
             map,
             bounded,
@@ -272,13 +268,7 @@ impl<'a> Problem<'a> {
     fn describe_non_finite(&self, k: usize, z: &[f64], att: [f64; 3]) -> String {
         let mut u = vec![0.0; self.base.len()];
         self.effectors_into(z, &mut u);
-        let effs: Vec<String> = self
-            .ac
-            .effectors
-            .iter()
-            .zip(&u)
-            .map(|(e, v)| format!("{}={:.6}", e.name, e.from_si(*v)))
-            .collect();
+        let effs: Vec<String> = self.ac.effectors.iter().zip(&u).map(|(e, v)| format!("{}={:.6}", e.name, e.from_si(*v))).collect();
         format!(
             "{} at airspeed {} m/s, roll {:.4} rad, pitch {:.4} rad, alpha {:.4} rad, effectors [{}]",
             RESIDUAL_NAMES[k],

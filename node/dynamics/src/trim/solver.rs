@@ -207,9 +207,19 @@ fn jacobian(p: &mut Problem, z: &[f64], w: &mut Workspace) -> Result<(), TrimErr
             (FD_STEP, FD_STEP)
         };
         w.z_trial[j] = z[j] + up;
-        let rp = if up > 0.0 { p.residual(&w.z_trial, &mut w.fp) } else { w.fp.copy_from_slice(&w.f); Ok(()) };
+        let rp = if up > 0.0 {
+            p.residual(&w.z_trial, &mut w.fp)
+        } else {
+            w.fp.copy_from_slice(&w.f);
+            Ok(())
+        };
         w.z_trial[j] = z[j] - down;
-        let rm = if down > 0.0 { p.residual(&w.z_trial, &mut w.fm) } else { w.fm.copy_from_slice(&w.f); Ok(()) };
+        let rm = if down > 0.0 {
+            p.residual(&w.z_trial, &mut w.fm)
+        } else {
+            w.fm.copy_from_slice(&w.f);
+            Ok(())
+        };
         w.z_trial[j] = z[j];
         if let Err(TrimError::NonFinite { what }) = rp.and(rm) {
             return Err(TrimError::NonFinite { what: format!("{what} (perturbing {})", p.unknown_names[j]) });

@@ -371,7 +371,10 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
         }
     }
     if failsafe_n > 0 {
-        notes.push(format!("{failsafe_n} steps had no usable recorded command: failsafe `{}` applied", format!("{:?}", setup.failsafe).to_lowercase()));
+        notes.push(format!(
+            "{failsafe_n} steps had no usable recorded command: failsafe `{}` applied",
+            format!("{:?}", setup.failsafe).to_lowercase()
+        ));
     }
     Ok(Run {
         points,

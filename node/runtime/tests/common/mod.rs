@@ -15,8 +15,8 @@ use std::time::{Duration, Instant};
 
 use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig, ZenohConfig};
 use vtol_messages::{
-    new_epoch, topics, topics::publisher_id, AircraftState, EffectorCommand, Health, Loads, Session, SimCommand,
-    SimControl, Stamper, TrimPoint,
+    new_epoch, topics, topics::publisher_id, AircraftState, EffectorCommand, Health, Loads, Session, SimCommand, SimControl, Stamper,
+    TrimPoint,
 };
 use vtol_node::{NodeConfig, StopReason, Summary};
 
@@ -90,14 +90,7 @@ impl NodeHandle {
             let stop = Arc::new(AtomicBool::new(false));
             let s2 = stop.clone();
             let thread = std::thread::spawn(move || vtol_node::run_until(c, &s2));
-            return NodeHandle {
-                transport: transport.into(),
-                session: session.into(),
-                endpoint,
-                child: None,
-                thread: Some(thread),
-                stop,
-            };
+            return NodeHandle { transport: transport.into(), session: session.into(), endpoint, child: None, thread: Some(thread), stop };
         }
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_vtol-node"));
         cmd.arg("--aircraft").arg(quadrotor()).args(["--session", session, "--transport", transport]);
@@ -349,12 +342,7 @@ impl Client {
 
     /// Lockstep from the state of `from`: for each step, `command(step, &state)`, send it and
     /// take the next state. Returns the states of steps from..=from+n.
-    pub fn lockstep(
-        &mut self,
-        from: u64,
-        n: u64,
-        mut command: impl FnMut(u64, &AircraftState) -> Vec<f64>,
-    ) -> Vec<AircraftState> {
+    pub fn lockstep(&mut self, from: u64, n: u64, mut command: impl FnMut(u64, &AircraftState) -> Vec<f64>) -> Vec<AircraftState> {
         let mut out = Vec::with_capacity(n as usize + 1);
         let mut s = self.state_of(from);
         out.push(s);
@@ -439,7 +427,6 @@ pub fn bits_eq(a: &AircraftState, b: &AircraftState) -> bool {
     use vtol_messages::Field;
     comparable(a).bits_eq(&comparable(b))
 }
-
 
 /// A number field of the node's one-line JSON summary.
 pub fn json_u64(summary: &str, key: &str) -> u64 {
