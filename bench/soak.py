@@ -103,7 +103,7 @@ def main():
     ap.add_argument("--warmup-s", type=float, default=30.0, help="samples before this are left out of the growth fit")
     ap.add_argument("--transport", default=None, help="iceoryx2 (the session file's default) or zenoh")
     ap.add_argument("--base-port", type=int, default=None, help="zenoh: first port of the session's mesh")
-    ap.add_argument("--out", default=None, help="output directory (default runs/soak-<name>)")
+    ap.add_argument("--output-dir", "--out", dest="out", default=None, help="output directory (default runs/soak-<name>)")
     ap.add_argument("--vtol", default=str(ROOT / "target/release/vtol"))
     ap.add_argument("--probe", default=str(ROOT / "target/release/examples/soak_probe"))
     a = ap.parse_args()

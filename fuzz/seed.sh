@@ -28,7 +28,11 @@ TOML
 for f in "$root"/recordings/*.mcap; do
   head -c 65536 "$f" > "corpus/mcap/$(basename "$f" .mcap)-head.mcap"
 done
-python3 - "$root"/recordings/default.mcap <<'PY'
+# The stock MCAP reader (the `mcap` Python package): from tests/run's virtual environment if
+# it exists, else PYTHON or python3.
+python=${PYTHON:-python3}
+[ -z "${PYTHON:-}" ] && [ -x "$root/target/test-python/bin/python" ] && python=$root/target/test-python/bin/python
+"$python" - "$root"/recordings/default.mcap <<'PY'
 import struct, sys
 from mcap.reader import make_reader
 seen = {}

@@ -40,3 +40,13 @@ pub fn load(args: &AircraftArgs, mode: ActuatorMode) -> Result<Aircraft> {
 pub fn short_hash(ac: &Aircraft) -> String {
     ac.hash.hex()[..16].to_string()
 }
+
+/// A command's JSON report: the aircraft's name, hash and file, then the command's own keys
+/// (one shape for every command that reads an aircraft).
+pub fn json_report(ac: &Aircraft, args: &AircraftArgs, body: serde_json::Value) -> serde_json::Value {
+    let mut out = serde_json::json!({ "aircraft": ac.name, "hash": ac.hash.hex(), "file": args.aircraft.display().to_string() });
+    if let (Some(out), serde_json::Value::Object(body)) = (out.as_object_mut(), body) {
+        out.extend(body);
+    }
+    out
+}

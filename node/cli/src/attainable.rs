@@ -10,7 +10,7 @@ use vtol_dynamics::analysis::attainable::{attainable, axis_index, default_effect
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
-use crate::aircraft::{load, short_hash, AircraftArgs};
+use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::format::{num, Table};
 use crate::plot::Series;
 use crate::trim::ConditionArgs;
@@ -78,11 +78,13 @@ pub fn run(args: &Args) -> Result<()> {
             .collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "effectors": a.names,
+            serde_json::to_string_pretty(&json_report(
+                &ac,
+                &args.aircraft,
+                json!({"airspeed_m_s": args.speed, "effectors": a.names,
             "vertex_count": a.vertices.len(), "time_s": secs, "axes": axes_json, "projection": {"x": AXES[i], "y": AXES[j], "zonogon": poly},
             "generators": a.generators, "centre": a.centre, "vertices": a.vertices})
-            )?
+            ))?
         );
     } else {
         println!(

@@ -8,7 +8,7 @@ use vtol_dynamics::analysis::optimal_trim::OptimalTrimOptions;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 
-use crate::aircraft::{load, short_hash, AircraftArgs};
+use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::format::{fixed, Table};
 use crate::optimal::CriterionArg;
 use crate::trim::ConditionArgs;
@@ -59,11 +59,13 @@ pub fn run(args: &Args) -> Result<()> {
         let n = &a.nominal;
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed, "engines_out": args.engines_out,
+            serde_json::to_string_pretty(&json_report(
+                &ac,
+                &args.aircraft,
+                json!({"airspeed_m_s": args.speed, "engines_out": args.engines_out,
             "nominal": {"max_thrust_n": n.max_thrust_n, "max_torque_nm": n.max_torque_nm, "max_power_w": n.max_power_w, "total_power_w": n.optimum.trim.total_power_w},
             "cases": cases, "time_s": secs})
-            )?
+            ))?
         );
         return Ok(());
     }

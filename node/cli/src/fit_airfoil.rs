@@ -17,6 +17,7 @@ use serde_json::json;
 use vtol_dynamics::aero::airfoil_fit::{fit_airfoil, parse_cactus_table, parse_foam_polar};
 use vtol_dynamics::aero::AnalyticAirfoil;
 
+use crate::output::OutputDir;
 use crate::plot::{line_plot, Series};
 
 #[derive(clap::Args, Debug)]
@@ -27,15 +28,19 @@ pub struct Args {
     /// Reynolds number of the block to fit in a CACTUS multi-Reynolds table (default: the first).
     #[arg(long)]
     pub reynolds: Option<f64>,
-    /// Parameters and fit summary (TOML); default `<POLAR_FILE stem>.airfoil.toml` in the current directory.
-    #[arg(long, value_name = "FILE.toml")]
-    pub out: Option<PathBuf>,
-    /// Per-point residuals (CSV); default `<POLAR_FILE stem>.residuals.csv` in the current directory.
+    /// Parameters and fit summary (TOML); default `airfoil.toml` in the output directory.
+    #[arg(long, short, alias = "out", value_name = "FILE.toml")]
+    pub output: Option<PathBuf>,
+    /// Per-point residuals (CSV); default `residuals.csv` in the output directory.
     #[arg(long, value_name = "FILE.csv")]
     pub residuals: Option<PathBuf>,
-    /// PNG of data against model; default `<POLAR_FILE stem>.fit.png` in the current directory.
+    /// PNG of data against model; default `fit.png` in the output directory.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Where the files not named above go (default `runs/fit-airfoil/<POLAR_FILE stem>`; not
+    /// beside the polar, since reference data is often read-only).
+    #[command(flatten)]
+    pub output_dir: OutputDir,
     /// Print the parameters and the RMS errors of CL and CD as JSON (files still written).
     #[arg(long)]
     pub json: bool,
@@ -90,12 +95,6 @@ fn read_polar(path: &Path, reynolds: Option<f64>) -> Result<Vec<[f64; 4]>> {
     Ok(rows)
 }
 
-fn default_path(polar: &Path, suffix: &str) -> PathBuf {
-    let stem = polar.file_stem().map_or_else(|| "polar".into(), |s| s.to_string_lossy().into_owned());
-    // In the current directory, not beside the polar: reference data is often read-only.
-    PathBuf::from(format!("{stem}{suffix}"))
-}
-
 pub fn run(args: &Args) -> Result<()> {
     let rows = read_polar(&args.polar, args.reynolds)?;
     let name = args.polar.display().to_string();
@@ -103,7 +102,8 @@ pub fn run(args: &Args) -> Result<()> {
     let model = fit.airfoil.prepare();
     let params = named(&fit.airfoil);
 
-    let out = args.out.clone().unwrap_or_else(|| default_path(&args.polar, ".airfoil.toml"));
+    let file = |explicit: &Option<PathBuf>, name: &str| args.output_dir.file(explicit.as_deref(), "fit-airfoil", &args.polar, name);
+    let out = file(&args.output, "airfoil.toml")?;
     let mut toml = format!("# 13-parameter analytic airfoil fitted by `vtol fit-airfoil` to {name}\n");
     let _ = writeln!(toml, "[airfoil]");
     for (k, v) in params {
@@ -116,7 +116,7 @@ pub fn run(args: &Args) -> Result<()> {
     );
     std::fs::write(&out, toml).with_context(|| format!("cannot write {}", out.display()))?;
 
-    let csv_path = args.residuals.clone().unwrap_or_else(|| default_path(&args.polar, ".residuals.csv"));
+    let csv_path = file(&args.residuals, "residuals.csv")?;
     let mut csv = String::from("alpha_deg,cl,cl_model,cl_residual,cd,cd_model,cd_residual\n");
     let mut series = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for r in &rows {
@@ -135,7 +135,7 @@ pub fn run(args: &Args) -> Result<()> {
         series[1].push((a, m.cl));
         series[3].push((a, m.cd));
     }
-    let png = args.plot.clone().unwrap_or_else(|| default_path(&args.polar, ".fit.png"));
+    let png = file(&args.plot, "fit.png")?;
     let [cl_data, cl_model, cd_data, cd_model] = series;
     line_plot(
         &png,

@@ -6,7 +6,7 @@ use vtol_dynamics::linearize::linearize;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::modes::modes;
 
-use crate::aircraft::{load, short_hash, AircraftArgs};
+use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::format::{num, Table};
 use crate::trim::{trim_json, ConditionArgs};
 
@@ -63,12 +63,16 @@ pub fn run(args: &Args) -> Result<()> {
                 })
             })
             .collect();
-        let out = json!({
-            "aircraft": ac.name, "hash": ac.hash.hex(), "speed_m_s": args.speed,
-            "trim": trim_json(&ac, &t),
-            "state_names": lm.state_names, "input_names": lm.input_names,
-            "a": rows(lm.a.nrows(), lm.a.ncols(), |i, j| lm.a[(i, j)]), "b": rows(lm.b.nrows(), lm.b.ncols(), |i, j| lm.b[(i, j)]), "modes": m,
-        });
+        let out = json_report(
+            &ac,
+            &args.aircraft,
+            json!({
+                "airspeed_m_s": args.speed,
+                "trim": trim_json(&ac, &t),
+                "state_names": lm.state_names, "input_names": lm.input_names,
+                "a": rows(lm.a.nrows(), lm.a.ncols(), |i, j| lm.a[(i, j)]), "b": rows(lm.b.nrows(), lm.b.ncols(), |i, j| lm.b[(i, j)]), "modes": m,
+            }),
+        );
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }

@@ -16,6 +16,7 @@ mod format;
 mod linearize;
 mod node;
 mod optimal;
+mod output;
 mod plot;
 mod recording;
 mod replay;

@@ -8,7 +8,7 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::{trim, TrimControls, TrimOptions};
 
-use crate::aircraft::{load, short_hash};
+use crate::aircraft::{json_report, load, short_hash};
 use crate::format::{fixed, parse_speeds, speed, Table};
 use crate::plot;
 
@@ -65,7 +65,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         MethodArg::Sqp => Method::Sqp,
     };
     let opts = OptimalTrimOptions { criterion: criterion.criterion(), method, ..Default::default() };
-    let mut header = vec!["speed_m_s".to_string()];
+    let mut header = vec!["airspeed_m_s".to_string()];
     header.extend(strats.iter().map(|(n, _)| format!("{n}_kw")));
     header.extend(["optimal_kw".into(), "optimal_pitch_deg".into(), "criterion".into(), "ms".into()]);
     let mut table = Table::new(header);
@@ -111,7 +111,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
             }
         }
         table.row(row);
-        let mut p = json!({"speed_m_s": s, "strategies": strategy_json, "time_ms": ms});
+        let mut p = json!({"airspeed_m_s": s, "strategies": strategy_json, "time_ms": ms});
         p["optimal"] = match &o {
             Ok(o) => {
                 let mut v = crate::trim::trim_json(&ac, &o.trim);
@@ -125,12 +125,13 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         };
         points.push(p);
     }
-    let plot_path = if args.no_plot {
+    let plot_path = if !args.wants_plot(speeds.len()) {
         None
     } else {
+        let path = args.plot_path("optimal_power.png")?;
         let title = format!("{}: power vs speed by trim strategy", ac.name);
-        match plot::line_plot(&args.plot, &title, "airspeed (m/s)", "power (kW)", &curves) {
-            Ok(()) => Some(args.plot.clone()),
+        match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &curves) {
+            Ok(()) => Some(path),
             Err(e) => {
                 eprintln!("warning: the plot was not written: {e:#}");
                 None
@@ -138,8 +139,12 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         }
     };
     if args.json {
-        let out: Value = json!({"aircraft": ac.name, "hash": ac.hash.hex(), "criterion": criterion.criterion().name(),
-            "method": format!("{method:?}").to_lowercase(), "points": points, "plot": plot_path.as_ref().map(|p| p.display().to_string())});
+        let out: Value = json_report(
+            &ac,
+            &args.aircraft,
+            json!({"criterion": criterion.criterion().name(),
+            "method": format!("{method:?}").to_lowercase(), "points": points, "plot": plot_path.as_ref().map(|p| p.display().to_string())}),
+        );
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(

@@ -41,8 +41,8 @@ pub struct Args {
     /// Pacing instead of the file's.
     #[arg(long, value_enum)]
     pub pacing: Option<Pacing>,
-    /// Simulated duration instead of the file's, s.
-    #[arg(long)]
+    /// Simulated duration instead of the file's, s (`--duration-s` is accepted too).
+    #[arg(long = "duration", alias = "duration-s", value_name = "S")]
     pub duration_s: Option<f64>,
     /// CPU placement instead of the file's.
     #[arg(long, value_enum)]
@@ -57,6 +57,10 @@ pub struct Args {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the summary as JSON (what `summary.json` holds) instead of the table; implies
+    /// `--quiet`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The summary written to `summary.json`.
@@ -141,7 +145,7 @@ fn apply_overrides(session: &mut Session, a: &Args) -> Result<()> {
     }
     if let Some(d) = a.duration_s {
         if !(d.is_finite() && d > 0.0) {
-            bail!("--duration-s {d} must be positive");
+            bail!("--duration {d} must be positive");
         }
         f.duration_s = d;
     }
@@ -310,6 +314,13 @@ fn start_threads(threads: &mut Threads, session: &Session, names: &[&'static str
     Ok(())
 }
 
+/// A status line: on stdout, or on stderr under `--json`, whose stdout is the summary alone.
+macro_rules! status {
+    ($a:expr, $($t:tt)*) => {
+        if $a.json { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
+
 pub fn run(a: &Args) -> Result<()> {
     let mut session = Session::load(&a.session)?;
     apply_overrides(&mut session, a)?;
@@ -337,7 +348,8 @@ pub fn run(a: &Args) -> Result<()> {
         Placement::OneCore => Some(f.cpu.core.min(supervisor::available_cores().saturating_sub(1))),
         Placement::Unpinned => None,
     };
-    println!(
+    status!(
+        a,
         "vtol run: session {} ({}), {} over {}, {} pacing, dt {} s, {} s; processes {}; {}",
         f.name,
         session.path.display(),
@@ -352,7 +364,7 @@ pub fn run(a: &Args) -> Result<()> {
             None => "unpinned".into(),
         }
     );
-    println!("vtol run: operator credentials (SimControl from other tools): {}", operator.display());
+    status!(a, "vtol run: operator credentials (SimControl from other tools): {}", operator.display());
     // The monitor joins first so that it hears every process's first Health.
     let (ml, mc) = endpoints(&session, count - 1, count);
     let mctx = launch::context(&session, "monitor", &ml, &mc)?;
@@ -460,7 +472,7 @@ pub fn run(a: &Args) -> Result<()> {
             };
             if let Err(e) = wait_for(&mut mon, phase, &mut dead) {
                 for ev in s.poll() {
-                    println!("{ev:?}");
+                    status!(a, "{ev:?}");
                 }
                 s.stop_all(Duration::from_secs(3));
                 return Err(e);
@@ -525,7 +537,7 @@ pub fn run(a: &Args) -> Result<()> {
         };
         reasons.insert(0, format!("the session did not run to its end (simulated {:.3} s of {} s; {why})", mon.sim_time(), f.duration_s));
     }
-    summarize(&session, &mut mon, completed, wall0.elapsed(), events_log, restarts, reports, reasons, &out, core)
+    summarize(a, &session, &mut mon, completed, wall0.elapsed(), events_log, restarts, reports, reasons, &out, core)
 }
 
 /// What the processes said at exit: per process, what it published; the node's state digest.
@@ -578,7 +590,7 @@ fn supervise(
     let f = &session.file;
     let say = |quiet: bool, line: &str| {
         if !quiet {
-            println!("{line}");
+            status!(a, "{line}");
         }
     };
     let pid_dir = out.join("pids");
@@ -615,7 +627,7 @@ fn supervise(
                         )
                     }
                 };
-                println!("{line}");
+                status!(a, "{line}");
                 events.push(line);
             }
         }
@@ -642,7 +654,7 @@ fn supervise(
             }
             let unheard = if missing.is_empty() { "none".to_string() } else { missing.join(", ") };
             let line = format!("the node ended its run during start-up (not heard from yet: {unheard})");
-            println!("{line}");
+            status!(a, "{line}");
             events.push(line);
             ended_early = true;
             break;
@@ -663,7 +675,7 @@ fn supervise(
         }
     }
     if !ended_early {
-        println!("all processes connected");
+        status!(a, "all processes connected");
     }
     let max_wall = if f.supervision.max_wall_s > 0.0 {
         f.supervision.max_wall_s
@@ -704,7 +716,7 @@ fn supervise(
         if let Some(why) = recorder_gone(sup.as_deref(), threads, mon.sim_time()) {
             // The recording is a result of the session: one that ends early is not hidden
             // behind a completed run (docs/sessions.md).
-            println!("vtol run: {why}; stopping the session");
+            status!(a, "vtol run: {why}; stopping the session");
             reasons.push(why);
             return Ok(false);
         }
@@ -726,7 +738,7 @@ fn supervise(
             next_progress += Duration::from_secs_f64(f.supervision.progress_s);
             let states: Vec<String> = mon.processes().values().map(|p| format!("{} {}", p.name, p.state)).collect();
             say(
-                a.quiet,
+                a.quiet || a.json,
                 &format!(
                     "[{:7.2} s / {:.1} s] real-time factor {:6.2} | {}",
                     mon.sim_time(),
@@ -738,12 +750,12 @@ fn supervise(
         }
         if stop.load(Ordering::Relaxed) {
             events.push("stopped by a signal".into());
-            println!("vtol run: stopped by a signal; stopping every process");
+            status!(a, "vtol run: stopped by a signal; stopping every process");
             return Ok(false);
         }
         if Instant::now() >= run_deadline {
             events.push(format!("stopped after the wall-clock limit of {max_wall:.0} s"));
-            println!("vtol run: wall-clock limit of {max_wall:.0} s reached; stopping");
+            status!(a, "vtol run: wall-clock limit of {max_wall:.0} s reached; stopping");
             return Ok(false);
         }
     }
@@ -765,6 +777,7 @@ fn recorder_gone(sup: Option<&Supervisor>, threads: Option<&Threads>, sim_s: f64
 
 #[allow(clippy::too_many_arguments)]
 fn summarize(
+    a: &Args,
     session: &Session,
     mon: &mut Monitor,
     completed: bool,
@@ -844,10 +857,14 @@ fn summarize(
         launcher_peak_rss_kb: peak_rss_kb(),
         recording: session.process("recorder").filter(|p| p.enabled).map(|_| recording_path(session, out).display().to_string()),
     };
-    print_summary(&summary);
     let json = serde_json::to_string_pretty(&summary)?;
+    if a.json {
+        println!("{json}");
+    } else {
+        print_summary(&summary);
+    }
     std::fs::write(out.join("summary.json"), json).with_context(|| format!("cannot write {}/summary.json", out.display()))?;
-    println!("wrote {}/summary.json", out.display());
+    status!(a, "wrote {}/summary.json", out.display());
     if !reasons.is_empty() {
         bail!("session {} failed: {}", f.name, reasons.join("; "));
     }

@@ -12,7 +12,8 @@ use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::simulate::{parse_effector_table, InputProfile, Sample, SimulationSpec, Simulator};
 use vtol_dynamics::state::{RigidBody, ACTUATORS};
 
-use crate::aircraft::{load, short_hash, AircraftArgs};
+use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::output::OutputDir;
 use crate::trim::ConditionArgs;
 
 #[derive(clap::Args, Debug)]
@@ -41,9 +42,12 @@ pub struct Args {
     /// interpolated linearly; effectors not in it keep their trim value.
     #[arg(long, value_name = "FILE.csv")]
     pub table: Option<PathBuf>,
-    /// CSV history to write (default history.csv; with --steps, none unless given).
+    /// CSV history to write (default `history.csv` in the output directory; with --steps,
+    /// none unless given).
     #[arg(long, short, value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub output_dir: OutputDir,
     /// Record every K-th step in the CSV (the last step is always recorded).
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub every: usize,
@@ -178,9 +182,8 @@ pub fn run(args: &Args) -> Result<()> {
     }
 
     let output = match (&args.output, args.n_steps) {
-        (Some(p), _) => Some(p.clone()),
-        (None, None) => Some(PathBuf::from("history.csv")),
         (None, Some(_)) => None,
+        (explicit, _) => Some(args.output_dir.file(explicit.as_deref(), "simulate", &args.aircraft.aircraft, "history.csv")?),
     };
 
     let mut sim = Simulator::new(&ac, &env, &spec)?;
@@ -207,17 +210,21 @@ pub fn run(args: &Args) -> Result<()> {
     let rb = last.rigid_body();
     let [roll, pitch, yaw] = rb.euler();
     if args.json {
-        let out = json!({
-            "aircraft": ac.name, "hash": ac.hash.hex(), "start": start,
-            "dt_s": args.dt, "steps": spec.steps, "end_time_s": last.time_s,
-            "output": output.as_ref().map(|p| p.display().to_string()), "rows": samples.len(),
-            "wall_time_s": wall, "time_per_step_us": per_step_us, "recording": record,
-            "final": {
-                "position_ned_m": rb.position_ned.to_array(), "velocity_ned_m_s": rb.velocity_ned().to_array(),
-                "roll_deg": roll.to_degrees(), "pitch_deg": pitch.to_degrees(), "yaw_deg": yaw.to_degrees(),
-                "rates_rad_s": rb.rates_body.to_array(),
-            },
-        });
+        let out = json_report(
+            &ac,
+            &args.aircraft,
+            json!({
+                "start": start,
+                "dt_s": args.dt, "steps": spec.steps, "end_time_s": last.time_s,
+                "output": output.as_ref().map(|p| p.display().to_string()), "rows": samples.len(),
+                "wall_time_s": wall, "time_per_step_us": per_step_us, "recording": record,
+                "final": {
+                    "position_ned_m": rb.position_ned.to_array(), "velocity_ned_m_s": rb.velocity_ned().to_array(),
+                    "roll_deg": roll.to_degrees(), "pitch_deg": pitch.to_degrees(), "yaw_deg": yaw.to_degrees(),
+                    "rates_rad_s": rb.rates_body.to_array(),
+                },
+            }),
+        );
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }

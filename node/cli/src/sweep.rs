@@ -8,7 +8,7 @@ use serde_json::json;
 use vtol_dynamics::analysis::sweep::{parse_range, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
-use crate::aircraft::{load, overrides, AircraftArgs};
+use crate::aircraft::{json_report, load, overrides, AircraftArgs};
 use crate::format::{num, Table};
 use crate::plot::{self, Series};
 use crate::trim::ConditionArgs;
@@ -63,7 +63,11 @@ pub fn run(args: &Args) -> Result<()> {
         }).collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(&json!({"aircraft": ac.name, "parameter": param, "speed_m_s": args.speed, "points": out}))?
+            serde_json::to_string_pretty(&json_report(
+                &ac,
+                &args.aircraft,
+                json!({"parameter": param, "airspeed_m_s": args.speed, "points": out})
+            ))?
         );
     } else {
         println!("{} swept over {param} at {} m/s ({} values)", ac.name, args.speed, values.len());

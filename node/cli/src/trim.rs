@@ -8,8 +8,9 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::trim::{trim, trim_from, trim_sweep, FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
 
-use crate::aircraft::{load, short_hash, AircraftArgs};
+use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::format::{effector_value, fixed, parse_speeds, speed, Table};
+use crate::output::OutputDir;
 use crate::plot;
 
 /// The flight condition and trim controls, shared by `trim`, `linearize` and `simulate`.
@@ -131,12 +132,15 @@ pub struct Args {
     pub speed: String,
     #[command(flatten)]
     pub condition: ConditionArgs,
-    /// Where to write the PNG of power versus speed.
-    #[arg(long, value_name = "FILE.png", default_value = "trim_power.png")]
-    pub plot: PathBuf,
+    /// Where to write the PNG of power versus speed (default `power.png` in the output
+    /// directory when more than one speed is trimmed; a single speed is plotted only here).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
     /// Do not write the plot.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "plot")]
     pub no_plot: bool,
+    #[command(flatten)]
+    pub output: OutputDir,
     /// Machine-readable output.
     #[arg(long)]
     pub json: bool,
@@ -149,6 +153,18 @@ pub struct Args {
     pub method: crate::optimal::MethodArg,
 }
 
+impl Args {
+    /// A plot of power against speed needs more than one speed, unless the user asks for it.
+    pub fn wants_plot(&self, speeds: usize) -> bool {
+        !self.no_plot && (self.plot.is_some() || speeds > 1)
+    }
+
+    /// `--plot`, or `name` in the output directory (`runs/trim/<aircraft>` by default).
+    pub fn plot_path(&self, name: &str) -> Result<PathBuf> {
+        self.output.file(self.plot.as_deref(), "trim", &self.aircraft.aircraft, name)
+    }
+}
+
 pub fn run(args: &Args) -> Result<()> {
     if let Some(c) = args.optimal {
         return crate::optimal::run(args, c);
@@ -158,9 +174,10 @@ pub fn run(args: &Args) -> Result<()> {
     let env = args.condition.environment()?;
     let results = args.condition.sweep(&ac, &speeds, &env);
 
-    let plot_path = if args.no_plot {
+    let plot_path = if !args.wants_plot(speeds.len()) {
         None
     } else {
+        let path = args.plot_path("power.png")?;
         let points: Vec<(f64, f64)> =
             speeds.iter().zip(&results).filter_map(|(s, r)| r.as_ref().ok().map(|r| (*s, r.total_power_w / 1000.0))).collect();
         if points.is_empty() {
@@ -169,8 +186,8 @@ pub fn run(args: &Args) -> Result<()> {
         } else {
             let title = format!("{}: trimmed power", ac.name);
             let series = [plot::Series { name: "total rotor power".into(), points }];
-            match plot::line_plot(&args.plot, &title, "airspeed (m/s)", "power (kW)", &series) {
-                Ok(()) => Some(args.plot.clone()),
+            match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &series) {
+                Ok(()) => Some(path),
                 Err(e) => {
                     eprintln!("warning: the plot was not written: {e:#}");
                     None
@@ -181,12 +198,16 @@ pub fn run(args: &Args) -> Result<()> {
 
     if args.json {
         let points: Vec<Value> = speeds.iter().zip(&results).map(|(s, r)| point_json(&ac, *s, r)).collect();
-        let out = json!({
-            "aircraft": ac.name, "hash": ac.hash.hex(), "file": args.aircraft.aircraft.display().to_string(),
-            "controls": format!("{:?}", args.condition.controls).to_lowercase(),
-            "points": points,
-            "plot": plot_path.as_ref().map(|p| p.display().to_string()),
-        });
+        let out = json_report(
+            &ac,
+            &args.aircraft,
+            json!({
+
+                "controls": format!("{:?}", args.condition.controls).to_lowercase(),
+                "points": points,
+                "plot": plot_path.as_ref().map(|p| p.display().to_string()),
+            }),
+        );
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!("{} (hash {}), {}", ac.name, short_hash(&ac), describe(&args.condition, &ac));
@@ -229,7 +250,7 @@ pub fn effector_columns(ac: &Aircraft) -> Vec<String> {
 }
 
 fn table(ac: &Aircraft, speeds: &[f64], results: &[Result<TrimResult, String>]) -> String {
-    let mut header = vec!["speed_m_s".to_string(), "pitch_deg".into(), "roll_deg".into()];
+    let mut header = vec!["airspeed_m_s".to_string(), "pitch_deg".into(), "roll_deg".into()];
     header.extend(effector_columns(ac));
     header.extend(["power_kw".to_string(), "residual".into()]);
     let mut t = Table::new(header);
@@ -284,11 +305,7 @@ pub fn trim_json(ac: &Aircraft, r: &TrimResult) -> Value {
 
 fn point_json(ac: &Aircraft, speed: f64, r: &Result<TrimResult, String>) -> Value {
     match r {
-        Ok(r) => {
-            let mut v = trim_json(ac, r);
-            v["speed_m_s"] = json!(speed);
-            v
-        }
-        Err(e) => json!({ "speed_m_s": speed, "trimmed": false, "error": e }),
+        Ok(r) => trim_json(ac, r),
+        Err(e) => json!({ "airspeed_m_s": speed, "trimmed": false, "error": e }),
     }
 }

@@ -267,6 +267,29 @@ fn set_overrides_change_the_hash_and_bad_ones_say_why() {
     assert!(run.stdout.contains("quadrotor.toml:") && run.stdout.contains("mass.mass_kg: must be > 0"), "{}", run.all());
 }
 
+/// One JSON shape: every command that reads an aircraft names it, its content hash and its
+/// file, and says `airspeed_m_s` (never `speed_m_s`) for the speed it ran at.
+#[test]
+fn every_aircraft_command_reports_aircraft_hash_and_file() {
+    let quad = aircraft("quadrotor.toml");
+    let commands: [&[&str]; 6] = [
+        &["linearize", &quad, "--speed", "0"],
+        &["simulate", &quad, "--steps", "10"],
+        &["sweep", &quad, "--set", "mass.mass_kg=1:1.2:0.1", "--speed", "0"],
+        &["failures", &quad, "--engines-out", "1", "--speed", "0"],
+        &["attainable", &quad, "--axes", "roll,yaw", "--speed", "0"],
+        &["trim", &quad, "--speed", "0", "--optimal", "power", "--no-plot"],
+    ];
+    for args in commands {
+        let run = vtol(&[args, &["--json"]].concat()).ok();
+        let json = run.json();
+        assert_eq!(json["aircraft"], "quadrotor", "{args:?}");
+        assert_eq!(json["file"], quad.as_str(), "{args:?}");
+        assert_eq!(json["hash"].as_str().map(str::len), Some(64), "{args:?}");
+        assert!(!run.stdout.contains("\"speed_m_s\""), "{args:?}: {}", run.stdout);
+    }
+}
+
 #[test]
 fn schema_is_committed_and_up_to_date() {
     let run = vtol(&["schema"]).ok();
@@ -295,7 +318,8 @@ fn trim_json_residuals_table_and_plot() {
     assert_eq!(points.len(), 3);
     for (p, speed) in points.iter().zip([0.0, 5.0, 10.0]) {
         assert_eq!(p["trimmed"], true, "{p}");
-        assert_eq!(p["speed_m_s"], speed);
+        assert_eq!(p["airspeed_m_s"], speed);
+        assert!(p.get("speed_m_s").is_none(), "one name for the airspeed: {p}");
         let r = p["residual_norm"].as_f64().unwrap();
         assert!(r < 1e-8, "residual {r} at {speed} m/s");
         assert!(p["residual"].as_array().unwrap().iter().all(|x| x.as_f64().unwrap().abs() < 1e-8));
@@ -307,17 +331,31 @@ fn trim_json_residuals_table_and_plot() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(run.stderr.contains("power.png"), "says where the plot went: {}", run.stderr);
 
-    // The table, with units in the header; the default plot lands in the working directory.
+    // The report names the aircraft, its hash and its file, as every command's does.
+    assert_eq!(json["aircraft"], "quadrotor");
+    assert_eq!(json["file"], quad.as_str());
+    assert_eq!(json["hash"].as_str().unwrap().len(), 64);
+
+    // The table, with units in the header; the default plot goes under runs/, never into the
+    // working directory itself.
     let run = vtol_in(&dir.0, &["trim", &quad, "--speed", "0,5"]).ok();
     let header = run.stdout.lines().nth(1).unwrap();
     let cols: Vec<&str> = header.split_whitespace().collect();
     assert_eq!(
         cols,
-        ["speed_m_s", "pitch_deg", "roll_deg", "motor_1_rpm", "motor_2_rpm", "motor_3_rpm", "motor_4_rpm", "power_kw", "residual"]
+        ["airspeed_m_s", "pitch_deg", "roll_deg", "motor_1_rpm", "motor_2_rpm", "motor_3_rpm", "motor_4_rpm", "power_kw", "residual"]
     );
     assert_eq!(run.stdout.lines().count(), 4, "{}", run.stdout);
-    assert!(dir.path("trim_power.png").is_file());
-    assert!(run.stderr.contains("trim_power.png"));
+    let default_plot = dir.path("runs/trim/quadrotor/power.png");
+    assert!(default_plot.is_file(), "the sweep's plot under runs/trim/<aircraft>/");
+    assert!(run.stderr.contains("runs/trim/quadrotor/power.png"), "{}", run.stderr);
+    let before = std::fs::read(&default_plot).unwrap();
+    // One speed draws no plot unless asked for, so it does not overwrite the sweep's.
+    vtol_in(&dir.0, &["trim", &quad, "--speed", "3"]).ok();
+    assert_eq!(std::fs::read(&default_plot).unwrap(), before, "a single-speed trim leaves the sweep plot alone");
+    let stray: Vec<_> =
+        std::fs::read_dir(&dir.0).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n != "runs" && n != "power.png").collect();
+    assert!(stray.is_empty(), "nothing but the named plot and runs/ in the working directory: {stray:?}");
 
     // An untrimmable speed is shown with its reason, and the exit code says so.
     let run = vtol(&["trim", &quad, "--speed", "0,10", "--climb-rate", "5", "--no-plot"]).failed();

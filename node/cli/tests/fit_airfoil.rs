@@ -20,8 +20,8 @@ fn scratch(test: &str) -> PathBuf {
 fn fit_airfoil_json_files_and_errors() {
     let dir = scratch("fit-airfoil");
     let polar = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/airfoils/NACA0012_2e6.dat");
-    // The polar in a data folder of its own; outputs go to the current directory (reference
-    // data folders are often read-only).
+    // The polar in a data folder of its own; outputs go under runs/fit-airfoil/<polar stem>
+    // (reference data folders are often read-only), never into the working directory itself.
     std::fs::create_dir_all(dir.join("data")).unwrap();
     let copy = dir.join("data").join("naca0012.dat");
     std::fs::copy(&polar, &copy).expect("the shared NACA 0012 polar");
@@ -38,14 +38,25 @@ fn fit_airfoil_json_files_and_errors() {
     assert!(rms_cl <= 0.08 && rms_cd <= 0.06, "{rms_cl} {rms_cd}");
     // Lift slope of a NACA 0012 at Re 2e6: 5.5-7 per rad.
     assert!((5.5..7.0).contains(&p["lift_slope_per_rad"].as_f64().unwrap()));
-    // The three files, in the current directory by default.
-    let toml_text = std::fs::read_to_string(dir.join("naca0012.airfoil.toml")).unwrap();
+    // The three files, under runs/ by default.
+    let runs = dir.join("runs/fit-airfoil/naca0012");
+    let toml_text = std::fs::read_to_string(runs.join("airfoil.toml")).unwrap();
     assert!(toml_text.contains("[airfoil]") && toml_text.contains("rms_cl = "));
-    let csv = std::fs::read_to_string(dir.join("naca0012.residuals.csv")).unwrap();
+    let csv = std::fs::read_to_string(runs.join("residuals.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + j["points"].as_u64().unwrap() as usize);
-    let png = std::fs::read(dir.join("naca0012.fit.png")).unwrap();
+    let png = std::fs::read(runs.join("fit.png")).unwrap();
     assert!(png.starts_with(&[0x89, b'P', b'N', b'G']));
-    assert!(!dir.join("data").join("naca0012.airfoil.toml").exists(), "nothing written beside the polar");
+    let written: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(written.len(), 2, "only data/ and runs/ in the working directory: {written:?}");
+    assert_eq!(std::fs::read_dir(dir.join("data")).unwrap().count(), 1, "nothing written beside the polar");
+    // --output-dir puts them elsewhere; --output (or its old name --out) names one file.
+    let elsewhere = dir.join("elsewhere");
+    let named = dir.join("named.toml");
+    let args = ["fit-airfoil", copy.to_str().unwrap(), "--output-dir", elsewhere.to_str().unwrap(), "--out", named.to_str().unwrap()];
+    let out = Command::new(VTOL).args(args).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(named.is_file() && elsewhere.join("residuals.csv").is_file() && elsewhere.join("fit.png").is_file());
+    assert!(!elsewhere.join("airfoil.toml").exists(), "the named file is not also written to the directory");
 
     let bad = dir.join("empty.txt");
     std::fs::write(&bad, "no numbers here\n").unwrap();

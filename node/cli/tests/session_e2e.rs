@@ -171,7 +171,7 @@ fn rotor_failure_under_trc_stays_within_two_metres() {
 #[test]
 fn killed_allocation_triggers_the_node_failsafe_and_the_restart_resumes_the_loop() {
     let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let (child, out) = spawn_session("sessions/default.toml", "kill", &["--duration-s", "120"]);
+    let (child, out) = spawn_session("sessions/default.toml", "kill", &["--duration", "120"]);
     // Kill the allocation once the loop runs: its pid file appears at start, and the node's
     // first states follow within seconds.
     let pid_file = out.join("pids/allocation");
@@ -567,12 +567,19 @@ fn a_failing_band_fails_the_session_and_a_very_short_run_is_reported_as_it_ran()
     );
 
     let out = dir.join("short");
-    let short =
-        spawn_named(&root().join("sessions/default.toml"), &format!("{name}-short"), &out, &["--pacing", "free", "--duration-s", "0.01"]);
+    let short = spawn_named(
+        &root().join("sessions/default.toml"),
+        &format!("{name}-short"),
+        &out,
+        &["--pacing", "free", "--duration", "0.01", "--json"],
+    );
     let (ok, stdout, stderr) = wait_bounded(short, Duration::from_secs(120), &out);
     let r = Run { ok, stdout, stderr, summary: None, out: out.clone() };
     assert!(!r.stderr.contains("stopped during start-up"), "{}", describe(&r));
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).unwrap();
+    // --json: stdout is the summary alone (status lines go to stderr), the same as the file.
+    let printed: Value = serde_json::from_str(&r.stdout).unwrap_or_else(|e| panic!("stdout is not one JSON value ({e})\n{}", describe(&r)));
+    assert_eq!(printed, s);
     assert_eq!(s["completed"], true, "{}", describe(&r));
     assert_eq!(s["steps_expected"], 10);
     for n in [name.clone(), format!("{name}-short")] {

@@ -23,8 +23,8 @@ pub struct NodeArgs {
     /// Parameter override of the aircraft file, PATH=VALUE (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Session name: topics under `vtol/<session>/`.
-    #[arg(long)]
+    /// Session name: topics under `vtol/<session>/` (`--session` is accepted too).
+    #[arg(long = "session-name", alias = "session", value_name = "NAME")]
     pub session: Option<String>,
     /// Publisher name of this node.
     #[arg(long)]
