@@ -6,7 +6,7 @@ use anyhow::{bail, Result};
 use serde_json::{json, Value};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::trim::{trim, trim_from, trim_sweep, FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
+use vtol_dynamics::trim::{trim_sweep_by, FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::format::{effector_value, fixed, parse_speeds, speed, Table};
@@ -59,28 +59,18 @@ impl ConditionArgs {
     }
 
     /// The condition at airspeed `speed`, or why there is none.
-    pub fn condition(&self, ac: &Aircraft, speed: f64) -> Result<FlightCondition, String> {
-        let climb_angle_rad = match (self.climb_rate, self.climb_angle_deg) {
-            (Some(rate), _) => {
-                if rate.abs() > speed {
-                    return Err(format!("a climb rate of {rate} m/s needs an airspeed of at least {} m/s", rate.abs()));
-                }
-                if speed > 0.0 {
-                    (rate / speed).asin()
-                } else {
-                    0.0
-                }
-            }
-            (None, Some(deg)) => deg.to_radians(),
-            (None, None) => 0.0,
-        };
-        Ok(FlightCondition {
+    pub fn condition(&self, ac: &Aircraft, speed: f64) -> Result<FlightCondition, TrimError> {
+        let at_angle = FlightCondition {
             airspeed_m_s: speed,
-            climb_angle_rad,
+            climb_angle_rad: self.climb_angle_deg.map_or(0.0, f64::to_radians),
             sideslip_rad: self.sideslip_deg.to_radians(),
             turn_rate_rad_s: self.turn_rate_deg_s.to_radians(),
             altitude_m: self.altitude.unwrap_or(ac.description.envelope.altitude_m),
-        })
+        };
+        match self.climb_rate {
+            Some(rate) => at_angle.at_speed_climbing(speed, rate),
+            None => Ok(at_angle),
+        }
     }
 
     pub fn options(&self) -> TrimOptions {
@@ -93,33 +83,11 @@ impl ConditionArgs {
         TrimOptions { controls, ..TrimOptions::default() }
     }
 
-    /// Trims at every speed, by continuation from the previous converged point.
+    /// Trims at every speed, by the engine's sweep (each speed fresh and continued from the
+    /// previous one); at a constant climb rate the climb angle follows the speed.
     pub fn sweep(&self, ac: &Aircraft, speeds: &[f64], env: &Environment) -> Vec<Result<TrimResult, String>> {
-        let options = self.options();
-        if self.climb_rate.is_none() {
-            // The climb angle is the same at every speed: the engine's sweep does it all.
-            let base = match self.condition(ac, 0.0) {
-                Ok(c) => c,
-                Err(e) => return speeds.iter().map(|_| Err(e.clone())).collect(),
-            };
-            return trim_sweep(ac, speeds, &base, env, &options).into_iter().map(|r| r.map_err(|e| e.to_string())).collect();
-        }
-        let mut previous: Option<TrimResult> = None;
-        speeds
-            .iter()
-            .map(|&speed| {
-                let condition = self.condition(ac, speed)?;
-                let first = |e: TrimError| e.to_string();
-                let result = match &previous {
-                    Some(p) => trim_from(ac, &condition, env, &options, p).or_else(|_| trim(ac, &condition, env, &options)).map_err(first),
-                    None => trim(ac, &condition, env, &options).map_err(first),
-                };
-                if let Ok(r) = &result {
-                    previous = Some(r.clone());
-                }
-                result
-            })
-            .collect()
+        let results = trim_sweep_by(ac, speeds, |speed| self.condition(ac, speed), env, &self.options());
+        results.into_iter().map(|r| r.map_err(|e| e.to_string())).collect()
     }
 }
 

@@ -15,7 +15,7 @@ use vtol_dynamics::description;
 use vtol_dynamics::dynamics::{rigid_derivative, Environment};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
-use vtol_dynamics::trim::{trim, trim_sweep, FlightCondition, TrimControls, TrimError, TrimOptions};
+use vtol_dynamics::trim::{trim, trim_sweep, trim_sweep_by, FlightCondition, TrimControls, TrimError, TrimOptions};
 
 fn aircraft_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft")
@@ -401,4 +401,28 @@ fn every_vtol_example_trims_in_vertical_climb_and_descent() {
             assert!(power[0] > power[1] && power[1] > power[2], "{file}: climb, hover, descent powers {power:?}");
         }
     }
+}
+
+/// A sweep at a constant climb rate: the climb angle follows the speed (γ = asin(rate / V),
+/// vertical at V = rate), a speed below the rate is refused with its reason and does not
+/// stop the continuation; each trimmed point climbs at exactly the rate (1e-9 m/s: the
+/// trim residual tolerance is far below it).
+#[test]
+fn a_sweep_at_constant_climb_rate_follows_the_climb_angle_and_refuses_too_slow_speeds() {
+    let ac = quadrotor();
+    let env = Environment::default();
+    let rate = 3.0;
+    let base = FlightCondition::level(0.0);
+    let speeds = [0.0, 2.0, 3.0, 10.0];
+    let results = trim_sweep_by(&ac, &speeds, |v| base.at_speed_climbing(v, rate), &env, &TrimOptions::default());
+    assert!(matches!(&results[1], Err(TrimError::NoSteadyFlight { what }) if what.contains("at least 3 m/s")), "{:?}", results[1]);
+    assert!(matches!(&results[0], Err(TrimError::NoSteadyFlight { .. })), "a hover cannot climb at 3 m/s");
+    for (r, v) in results.iter().zip(speeds).skip(2) {
+        let r = r.as_ref().unwrap_or_else(|e| panic!("V={v}: {e}"));
+        let climb = -RigidBody::read(&r.state).velocity_ned().z;
+        assert!((climb - rate).abs() < 1e-9, "V={v}: climbs at {climb} m/s");
+    }
+    assert!((base.at_speed_climbing(3.0, 3.0).unwrap().climb_angle_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert_eq!(base.at_speed_climbing(0.0, 0.0).unwrap().climb_angle_rad, 0.0, "a hover is level");
+    assert!(base.at_speed_climbing(f64::NAN, 1.0).is_err());
 }

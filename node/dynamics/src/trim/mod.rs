@@ -91,6 +91,22 @@ impl FlightCondition {
         Self { airspeed_m_s: speed, ..*self }
     }
 
+    /// The same condition at airspeed `speed` climbing at `climb_rate_m_s` (γ = asin(rate /
+    /// speed)), as a sweep at a constant climb rate needs it: unlike
+    /// [`FlightCondition::with_climb_rate`] a rate above the airspeed is refused, since no
+    /// flight path of that airspeed has that rate (a hover, speed and rate 0, is level).
+    pub fn at_speed_climbing(&self, speed: f64, climb_rate_m_s: f64) -> Result<Self, TrimError> {
+        if !(speed.is_finite() && climb_rate_m_s.is_finite()) {
+            return Err(TrimError::NonFinite { what: format!("airspeed {speed} m/s or climb rate {climb_rate_m_s} m/s") });
+        }
+        if climb_rate_m_s.abs() > speed {
+            let what = format!("a climb rate of {climb_rate_m_s} m/s needs an airspeed of at least {} m/s", climb_rate_m_s.abs());
+            return Err(TrimError::NoSteadyFlight { what });
+        }
+        let climb_angle_rad = if speed > 0.0 { (climb_rate_m_s / speed).asin() } else { 0.0 };
+        Ok(Self { airspeed_m_s: speed, climb_angle_rad, ..*self })
+    }
+
     /// Climb rate, m/s.
     pub fn climb_rate_m_s(&self) -> f64 {
         self.airspeed_m_s * self.climb_angle_rad.sin()
@@ -185,6 +201,9 @@ pub enum TrimError {
     UnknownMixer { mode: String, known: String },
     #[error("invalid trim input: {what}")]
     Invalid { what: String },
+    /// The condition itself has no steady flight (e.g. a climb rate above the airspeed).
+    #[error("{what}")]
+    NoSteadyFlight { what: String },
 }
 
 fn limits_text(names: &[String]) -> String {
@@ -243,10 +262,30 @@ pub fn trim_sweep(
     env: &Environment,
     options: &TrimOptions,
 ) -> Vec<Result<TrimResult, TrimError>> {
+    trim_sweep_by(ac, speeds, |speed| Ok(base.at_speed(speed)), env, options)
+}
+
+/// [`trim_sweep`] with the condition at each speed given by `condition_at` (e.g. a constant
+/// climb rate, [`FlightCondition::at_speed_climbing`], whose climb angle changes with the
+/// speed); a speed whose condition is refused gets that error and does not break the
+/// continuation of the others.
+pub fn trim_sweep_by(
+    ac: &Aircraft,
+    speeds: &[f64],
+    condition_at: impl Fn(f64) -> Result<FlightCondition, TrimError>,
+    env: &Environment,
+    options: &TrimOptions,
+) -> Vec<Result<TrimResult, TrimError>> {
     let mut out: Vec<Result<TrimResult, TrimError>> = Vec::with_capacity(speeds.len());
     let mut previous: Option<TrimResult> = None;
     for &speed in speeds {
-        let condition = base.at_speed(speed);
+        let condition = match condition_at(speed) {
+            Ok(c) => c,
+            Err(e) => {
+                out.push(Err(e));
+                continue;
+            }
+        };
         let fresh = trim(ac, &condition, env, options);
         let continued = previous.as_ref().map(|prev| trim_from(ac, &condition, env, options, prev));
         let result = match (fresh, continued) {
