@@ -7,32 +7,21 @@
 //!
 //! Starts whole sessions: run under the machine-wide e2e lock (see the README).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+mod common;
 #[path = "../../../tests/support/python.rs"]
 mod python;
 #[path = "robustness/rng.rs"]
 mod rng;
+use common::{root, runs_in_session, VTOL};
 use rng::Rng;
 
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
 const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// Whether a process of this session still runs (not a zombie, and its command line names
-/// the session: a pid reused by another program does not count).
-fn runs(pid: u32, session: &str) -> bool {
-    let alive = std::fs::read_to_string(format!("/proc/{pid}/stat"))
-        .is_ok_and(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')));
-    alive && std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(session))
-}
 
 fn pid_of(out: &Path, name: &str) -> Option<u32> {
     std::fs::read_to_string(out.join("pids").join(name)).ok().and_then(|p| p.trim().parse().ok())
@@ -106,7 +95,7 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
             break;
         }
         note(&out, &mut seen);
-        if let Some(pid) = pid_of(&out, name).filter(|&p| runs(p, &session)) {
+        if let Some(pid) = pid_of(&out, name).filter(|&p| runs_in_session(p, &session)) {
             if kill9(pid) {
                 kills.push((name.to_string(), pid));
             }
@@ -124,7 +113,7 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
             std::thread::sleep(Duration::from_secs(8));
             let _ = child.kill();
             for (_, p) in &seen {
-                if runs(*p, &session) {
+                if runs_in_session(*p, &session) {
                     kill9(*p);
                 }
             }
@@ -188,10 +177,10 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
 
     // Nothing left: no process, no iceoryx2 node or service of the session.
     let limit = Instant::now() + Duration::from_secs(10);
-    while seen.iter().any(|(_, p)| runs(*p, &session)) && Instant::now() < limit {
+    while seen.iter().any(|(_, p)| runs_in_session(*p, &session)) && Instant::now() < limit {
         std::thread::sleep(Duration::from_millis(100));
     }
-    let left: Vec<_> = seen.iter().filter(|(_, p)| runs(*p, &session)).cloned().collect();
+    let left: Vec<_> = seen.iter().filter(|(_, p)| runs_in_session(*p, &session)).cloned().collect();
     for (_, p) in &left {
         kill9(*p);
     }

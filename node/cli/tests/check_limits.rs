@@ -1,20 +1,15 @@
 //! `vtol check` applies the node's limits: a file it says ok to, a session runs. It prints
 //! warnings for legal but suspicious values, and refuses a FIFO instead of blocking on it.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("valid-check-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{aircraft, Scratch, VTOL};
 
 fn quadrotor() -> String {
-    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../aircraft/quadrotor.toml")).unwrap()
+    std::fs::read_to_string(aircraft("quadrotor.toml")).unwrap()
 }
 
 fn check(path: &std::path::Path) -> (Option<i32>, String) {
@@ -24,7 +19,8 @@ fn check(path: &std::path::Path) -> (Option<i32>, String) {
 
 #[test]
 fn check_refuses_what_the_messages_cannot_carry_and_prints_warnings() {
-    let dir = scratch("capacity");
+    let scratch = Scratch::new("check-capacity");
+    let dir = &scratch.0;
     let mut text = quadrotor();
     for i in 0..70 {
         text.push_str(&format!("\n[elements.ballast_{i}]\ntype = \"hinge\"\nposition_m = [0.0, 0.0, 0.0]\nmass_kg = 0.001\n"));
@@ -42,12 +38,12 @@ fn check_refuses_what_the_messages_cannot_carry_and_prints_warnings() {
     assert_eq!(code, Some(0), "{out}");
     assert!(out.contains("warning: ") && out.contains("effector `spare` drives nothing"), "{out}");
     assert!(out.contains(": ok ("), "{out}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn check_refuses_a_fifo_at_once() {
-    let dir = scratch("fifo");
+    let scratch = Scratch::new("check-fifo");
+    let dir = &scratch.0;
     let fifo = dir.join("aircraft.toml");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
     let mut child = Command::new(VTOL)
@@ -73,5 +69,4 @@ fn check_refuses_a_fifo_at_once() {
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert_eq!(status.code(), Some(1), "{text}");
     assert!(text.contains("not a regular file (a FIFO)"), "{text}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

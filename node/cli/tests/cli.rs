@@ -1,87 +1,13 @@
 //! End-to-end tests of the `vtol` binary: every command run as a process, on the example
 //! aircraft and on malformed files written here.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
 use serde_json::Value;
-
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
-
-fn aircraft_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft")
-}
-
-fn aircraft(name: &str) -> String {
-    aircraft_dir().join(name).display().to_string()
-}
-
-/// A unique scratch folder under the system temp dir, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("vtol-cli-{test}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.path(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-impl Run {
-    fn all(&self) -> String {
-        format!("{}{}", self.stdout, self.stderr)
-    }
-
-    fn ok(self) -> Self {
-        assert_eq!(self.code, 0, "expected success:\n{}", self.all());
-        self
-    }
-
-    fn failed(self) -> Self {
-        assert_ne!(self.code, 0, "expected a failure:\n{}", self.all());
-        self
-    }
-
-    fn json(&self) -> Value {
-        serde_json::from_str(&self.stdout).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", self.stdout))
-    }
-}
-
-fn vtol_in(dir: &Path, args: &[&str]) -> Run {
-    let out: Output = Command::new(VTOL).args(args).current_dir(dir).output().expect("run vtol");
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn vtol(args: &[&str]) -> Run {
-    vtol_in(&std::env::temp_dir(), args)
-}
 
 fn example_files() -> Vec<String> {
     let mut files: Vec<String> = std::fs::read_dir(aircraft_dir())

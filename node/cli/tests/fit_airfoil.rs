@@ -4,21 +4,17 @@
 //! CD ≤ 0.06; the library test `airfoil_fit` measures 0.039 and 0.036 on this table);
 //! a file with no polar rows is a clean error naming the file.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vtol-cli-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{Scratch, VTOL};
 
 #[test]
 fn fit_airfoil_json_files_and_errors() {
-    let dir = scratch("fit-airfoil");
+    let scratch = Scratch::new("fit-airfoil");
+    let dir = scratch.0.clone();
     let polar = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/airfoils/NACA0012_2e6.dat");
     // The polar in a data folder of its own; outputs go under runs/fit-airfoil/<polar stem>
     // (reference data folders are often read-only), never into the working directory itself.
@@ -64,5 +60,4 @@ fn fit_airfoil_json_files_and_errors() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("empty.txt") && err.contains("no rows"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

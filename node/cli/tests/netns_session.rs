@@ -9,13 +9,15 @@
 //! Needs root (network namespaces); without it the test says why and returns. By hand, with
 //! more figures: `bench/netns.sh`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use common::{root, VTOL};
 use serde_json::Value;
 
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
 /// Both ends of the veth pair (a /30 of its own; nothing is routed off it).
 const NODE_ADDR: &str = "10.77.0.1";
 const BRIDGES_ADDR: &str = "10.77.0.2";
@@ -23,10 +25,6 @@ const BRIDGES_ADDR: &str = "10.77.0.2";
 const PORTS: [u16; 4] = [22100, 22200, 22300, 22400];
 const LOCKSTEP_S: f64 = 2.0;
 const REALTIME_S: f64 = 2.0;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("repository root")
-}
 
 fn ip(args: &[&str]) -> Result<Output, String> {
     let o = Command::new("ip").args(args).output().map_err(|e| format!("cannot run `ip`: {e}"))?;

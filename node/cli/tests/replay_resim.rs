@@ -5,12 +5,15 @@
 //! step k (trim values, a step change of one rotor at step 300) and schedules a SimControl
 //! SetWind at step 150 (the node acknowledges it; resim must apply it at that step).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use common::{output_text as text, root, vtol_output as vtol};
 use vtol_bridges::launch;
 use vtol_bridges::recorder;
 use vtol_bridges::session::Session as SessionFile;
@@ -18,27 +21,11 @@ use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{new_epoch, AircraftState, EffectorCommand, Health, Session, SimCommand, SimControl, Stamper, TrimPoint};
 
-fn repo_root() -> PathBuf {
-    let mut d = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    while !d.join("aircraft/quadrotor.toml").exists() {
-        assert!(d.pop(), "repository root not found");
-    }
-    d
-}
-
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vtol-replay-resim-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
     d
-}
-
-fn vtol(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vtol")).args(args).output().expect("run vtol")
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
 /// Steps of the test recording (0.6 s at 1 ms).
@@ -50,7 +37,7 @@ const KICK_STEP: u64 = 300;
 
 /// Records a lockstep session of the quadrotor to `dir/rec.mcap` under session `name`.
 fn record(dir: &Path, name: &str) -> PathBuf {
-    let aircraft = repo_root().join("aircraft/quadrotor.toml");
+    let aircraft = root().join("aircraft/quadrotor.toml");
     std::fs::write(dir.join("pilot.toml"), "# unused: the test is the pilot and the actuators\n").unwrap();
     let session_path = dir.join("session.toml");
     std::fs::write(
@@ -191,7 +178,7 @@ fn resim_of_a_lockstep_recording_is_bit_identical_and_a_perturbed_aircraft_diver
     // Verification with a perturbed aircraft file (no --set): it does not reproduce, names
     // the step and field, and exits non-zero.
     let heavier = dir.join("heavier.toml");
-    let text_ac = std::fs::read_to_string(repo_root().join("aircraft/quadrotor.toml")).unwrap();
+    let text_ac = std::fs::read_to_string(root().join("aircraft/quadrotor.toml")).unwrap();
     assert!(text_ac.contains("mass_kg = 1.16\n"));
     std::fs::write(&heavier, text_ac.replacen("mass_kg = 1.16\n", "mass_kg = 1.1716\n", 1)).unwrap();
     let bad = vtol(&["resim", file, "--aircraft", heavier.to_str().unwrap()]);
@@ -589,7 +576,7 @@ fn replay_paced_by_simulated_time_and_telling_the_wait_for_subscribers() {
 /// purpose regenerates them and says why.
 #[test]
 fn reference_recordings_resimulate_bit_identically() {
-    let dir = repo_root().join("recordings");
+    let dir = root().join("recordings");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "mcap")).collect())
         .unwrap_or_default();
@@ -615,7 +602,7 @@ fn reference_recordings_resimulate_bit_identically() {
 /// run here: this checks the layout against the file, not the rendering.)
 #[test]
 fn foxglove_layout_refers_to_channels_and_fields_of_the_default_recording() {
-    let root = repo_root();
+    let root = root();
     let layout = std::fs::read_to_string(root.join("recordings/foxglove_layout.json")).unwrap();
     let _: serde_json::Value = serde_json::from_str(&layout).expect("the layout is JSON");
     let buf = std::fs::read(root.join("recordings/default.mcap")).unwrap();

@@ -4,19 +4,17 @@
 //! Sessions of this file run one at a time (a mutex): they pin their processes to one core
 //! and a realtime session must not share it with a lockstep one.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+use common::{root, runs, VTOL};
 use serde_json::Value;
 
-const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn out_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vtol-e2e-{}-{name}", std::process::id()));
@@ -362,12 +360,6 @@ fn a_process_gone_for_good_while_the_simulation_stands_still_stops_the_session()
     }
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// Whether a process runs (a zombie, dead but not reaped by its new parent, does not).
-fn runs(pid: &str) -> bool {
-    std::fs::read_to_string(format!("/proc/{pid}/stat"))
-        .is_ok_and(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')))
 }
 
 /// A launcher killed with SIGKILL cannot stop its processes: each notices that its parent

@@ -1,0 +1,127 @@
+//! What the `vtol` binary's tests share: the binary, the repository's folders, scratch
+//! directories that clean up after themselves, running the binary and reading its result,
+//! and whether a process still runs. Each test file takes what it needs (`mod common;`).
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+/// The `vtol` binary under test.
+pub const VTOL: &str = env!("CARGO_BIN_EXE_vtol");
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("repository root")
+}
+
+/// The example aircraft folder.
+pub fn aircraft_dir() -> PathBuf {
+    root().join("aircraft")
+}
+
+/// The path of an example aircraft, as an argument.
+pub fn aircraft(name: &str) -> String {
+    aircraft_dir().join(name).display().to_string()
+}
+
+/// A scratch folder of this test and process under the system temp dir, empty at the
+/// start, removed on drop.
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    pub fn new(test: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("vtol-cli-{test}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
+        Self(dir)
+    }
+
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path(name);
+        std::fs::write(&p, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", p.display()));
+        p
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The result of one run of the binary.
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+impl Run {
+    pub fn all(&self) -> String {
+        format!("{}{}", self.stdout, self.stderr)
+    }
+
+    pub fn ok(self) -> Self {
+        assert_eq!(self.code, 0, "expected success:\n{}", self.all());
+        self
+    }
+
+    pub fn failed(self) -> Self {
+        assert_ne!(self.code, 0, "expected a failure:\n{}", self.all());
+        self
+    }
+
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.stdout).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", self.stdout))
+    }
+}
+
+impl From<Output> for Run {
+    fn from(out: Output) -> Self {
+        Run {
+            code: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+}
+
+/// Runs the binary in `dir` to its end.
+pub fn vtol_in(dir: &Path, args: &[&str]) -> Run {
+    Command::new(VTOL).args(args).current_dir(dir).output().expect("run vtol").into()
+}
+
+/// Runs the binary in the system temp dir (files it writes by default land there).
+pub fn vtol(args: &[&str]) -> Run {
+    vtol_in(&std::env::temp_dir(), args)
+}
+
+/// Whether process `pid` runs: not a zombie (dead, not yet reaped by its new parent).
+pub fn runs(pid: &str) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .is_ok_and(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')))
+}
+
+/// Whether process `pid` of this session runs: [`runs`], and its command line names the
+/// session (a pid reused by another program does not count).
+pub fn runs_in_session(pid: u32, session: &str) -> bool {
+    runs(&pid.to_string()) && std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(session))
+}
+
+/// Runs the binary in the working directory of the test, for tests that read the process's
+/// own exit status and bytes.
+pub fn vtol_output(args: &[&str]) -> Output {
+    Command::new(VTOL).args(args).output().expect("run vtol")
+}
+
+/// stdout then stderr of a finished process, as text (for assertion messages).
+pub fn output_text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
