@@ -1,0 +1,278 @@
+//! The lockstep session against its floor (BENCHMARKS.md, "Lockstep ring"): the default
+//! session's loop (node + pilot + FCS + allocation + actuators, five processes, five hops
+//! per step, all on one core over iceoryx2) beside rings of the same five processes and
+//! hops that do nothing but pass one message on:
+//!
+//! - `raw`: iceoryx2 directly, one publish-subscribe and one event service per hop, each
+//!   process blocked in its listener until its message comes (DESIGN.md, Transports);
+//! - `bus`: the same ring through `vtol-bus` (iceoryx2 transport, open bus): our message
+//!   validation, stamping and wait on top of the raw ring;
+//! - `session`: `vtol run sessions/default.toml`, its node's own loop rate (steps over the
+//!   node's wall time, from its result file: start-up and the designs are not counted).
+//!
+//! Rounds of the three alternate so that the load of the shared machine falls on all alike;
+//! the ratios are what to read.
+//!
+//! ```text
+//! cargo build --workspace --release --locked
+//! target/release/examples/ring_bench [ROUNDS=3] [STEPS=20000]
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use iceoryx2::prelude::*;
+use vtol_bus::{self as bus, TransportConfig};
+use vtol_messages::topics::{publisher_id, Topic};
+use vtol_messages::{new_epoch, AircraftState, Session, Stamper};
+
+/// Processes and hops of the default session's lockstep step.
+const HOPS: usize = 5;
+/// Steps before the timed ones (page faults, first wake-ups).
+const WARMUP: u64 = 500;
+/// The step number that tells every hop to stop.
+const STOP: u64 = u64::MAX;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sibling(name: &str) -> PathBuf {
+    let me = std::env::current_exe().expect("current exe");
+    me.parent().and_then(Path::parent).expect("target/release").join(name)
+}
+
+fn pin(core: usize) {
+    if let Err(e) = vtol_node::supervisor::pin(std::process::id(), core) {
+        eprintln!("ring_bench: cannot pin to core {core}: {e}");
+    }
+}
+
+/// One hop of a raw iceoryx2 ring: waits for the message on `ring/<i-1>`, sends it on
+/// `ring/<i>`. Hop 0 starts the ring, times `steps` round trips and prints steps/s.
+fn raw_hop(ring: &str, i: usize, steps: u64) -> Result<(), Box<dyn std::error::Error>> {
+    // iceoryx2's built-in defaults, as the bus uses them (no search for config files).
+    let config = Config::default();
+    let node = NodeBuilder::new().config(&config).signal_handling_mode(SignalHandlingMode::Disabled).create::<ipc::Service>()?;
+    let name = |k: usize| ServiceName::new(&format!("{ring}/{k}"));
+    let input = name((i + HOPS - 1) % HOPS)?;
+    let output = name(i)?;
+    let in_ps = node.service_builder(&input).publish_subscribe::<AircraftState>().open_or_create()?;
+    let out_ps = node.service_builder(&output).publish_subscribe::<AircraftState>().open_or_create()?;
+    let listener = node.service_builder(&input).event().open_or_create()?.listener_builder().create()?;
+    let subscriber = in_ps.subscriber_builder().create()?;
+    let publisher = out_ps.publisher_builder().create()?;
+    let notifier = node.service_builder(&output).event().open_or_create()?.notifier_builder().create()?;
+    // A message sent before the next hop subscribed would be lost: wait for it.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while out_ps.dynamic_config().number_of_subscribers() == 0 {
+        if Instant::now() > deadline {
+            return Err(format!("hop {i}: nobody subscribed to {ring}/{i} within 20 s").into());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let send = |step: u64| -> Result<(), Box<dyn std::error::Error>> {
+        let mut m = AircraftState::default();
+        m.header.step = step;
+        publisher.loan_uninit()?.write_payload(m).send()?;
+        notifier.notify()?;
+        Ok(())
+    };
+    let receive = || -> Result<u64, Box<dyn std::error::Error>> {
+        loop {
+            if let Some(s) = subscriber.receive()? {
+                return Ok(s.payload().header.step);
+            }
+            listener.timed_wait(|_| {}, Duration::from_secs(20))?;
+        }
+    };
+    if i == 0 {
+        let mut t0 = Instant::now();
+        for k in 0..WARMUP + steps {
+            if k == WARMUP {
+                t0 = Instant::now();
+            }
+            send(k)?;
+            let back = receive()?;
+            if back != k {
+                return Err(format!("hop 0: step {k} came back as {back}").into());
+            }
+        }
+        let rate = steps as f64 / t0.elapsed().as_secs_f64();
+        send(STOP)?;
+        println!("{rate:.0}");
+    } else {
+        loop {
+            let step = receive()?;
+            send(step)?;
+            if step == STOP {
+                break;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One hop of the ring through `vtol-bus`: the same as [`raw_hop`] with our ports (each
+/// message stamped by its publisher and validated by its subscriber).
+fn bus_hop(ring: &str, i: usize, steps: u64) -> Result<(), Box<dyn std::error::Error>> {
+    let session = Session::new(ring)?;
+    let process = format!("hop{i}");
+    let transport = TransportConfig::Iceoryx2(bus::Iceoryx2Config::default());
+    let b = bus::connect(&transport, &session, &process)?;
+    let topic = |k: usize| Topic::<AircraftState>::custom(&session, &format!("ring/{k}"));
+    let subscriber = b.subscriber(&topic((i + HOPS - 1) % HOPS)?)?;
+    let publisher = b.publisher(&topic(i)?)?;
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !publisher.has_subscribers() {
+        if Instant::now() > deadline {
+            return Err(format!("hop {i}: nobody subscribed within 20 s").into());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let mut stamper = Stamper::new(session.id(), publisher_id(&process), new_epoch(), 0);
+    let mut m = AircraftState::default();
+    m.quaternion = [1.0, 0.0, 0.0, 0.0];
+    let mut send = |step: u64| -> Result<(), Box<dyn std::error::Error>> {
+        stamper.stamp(&mut m, step, 0.0);
+        publisher.publish(&m)?;
+        Ok(())
+    };
+    let receive = || -> Result<u64, Box<dyn std::error::Error>> {
+        match subscriber.wait_next_until(Instant::now() + Duration::from_secs(20))? {
+            Some(s) => Ok(s.header.step),
+            None => Err(format!("hop {i}: nothing came within 20 s").into()),
+        }
+    };
+    if i == 0 {
+        let mut t0 = Instant::now();
+        for k in 0..WARMUP + steps {
+            if k == WARMUP {
+                t0 = Instant::now();
+            }
+            send(k)?;
+            let back = receive()?;
+            if back != k {
+                return Err(format!("hop 0: step {k} came back as {back}").into());
+            }
+        }
+        let rate = steps as f64 / t0.elapsed().as_secs_f64();
+        send(STOP)?;
+        println!("{rate:.0}");
+    } else {
+        loop {
+            let step = receive()?;
+            send(step)?;
+            if step == STOP {
+                break;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A ring of [`HOPS`] processes of this example, each pinned to `core`: steps/s of hop 0.
+fn ring(layer: &str, steps: u64, core: usize, round: usize) -> Result<f64, String> {
+    let name = format!("ring-bench-{layer}-{}-{round}", std::process::id());
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    // The others first, so that hop 0 finds them subscribed.
+    let mut others = Vec::new();
+    for i in (1..HOPS).rev() {
+        let child = Command::new(&exe)
+            .args(["--hop", layer, &name, &i.to_string(), &steps.to_string(), &core.to_string()])
+            .stdout(Stdio::null())
+            .spawn()
+            .map_err(|e| format!("cannot start hop {i}: {e}"))?;
+        others.push(child);
+    }
+    let first = Command::new(&exe)
+        .args(["--hop", layer, &name, "0", &steps.to_string(), &core.to_string()])
+        .output()
+        .map_err(|e| format!("cannot start hop 0: {e}"))?;
+    for mut c in others {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while c.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let _ = c.kill();
+        let _ = c.wait();
+    }
+    let text = String::from_utf8_lossy(&first.stdout);
+    text.trim().parse().map_err(|_| format!("{layer} ring: {}{}", text, String::from_utf8_lossy(&first.stderr)))
+}
+
+/// The default session in lockstep (all on its file's core, 0) for `steps` steps: the
+/// node's own steps/s.
+fn session(steps: u64, round: usize) -> Result<f64, String> {
+    let name = format!("ring-bench-session-{}-{round}", std::process::id());
+    let out = std::env::temp_dir().join(&name);
+    let duration = format!("{}", steps as f64 * 1e-3);
+    let run = Command::new(sibling("vtol"))
+        .arg("run")
+        .arg(repo().join("sessions/default.toml"))
+        .args(["--session-name", &name, "--duration", &duration, "--pacing", "lockstep", "--cpu", "one_core", "--quiet", "--output-dir"])
+        .arg(&out)
+        .output()
+        .map_err(|e| format!("cannot run vtol: {e}"))?;
+    let result = std::fs::read_to_string(out.join("results/node.json"));
+    let _ = std::fs::remove_dir_all(&out);
+    if !run.status.success() {
+        return Err(format!("vtol run failed: {}{}", String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr)));
+    }
+    let v: serde_json::Value = serde_json::from_str(&result.map_err(|e| format!("no node result: {e}"))?).map_err(|e| e.to_string())?;
+    let steps = v["node"]["steps"].as_f64().ok_or("no node.steps in the node's result")?;
+    // The node's report: "... after N steps (S s simulated, W s wall) ...".
+    let report = v["report"].as_str().unwrap_or_default();
+    let wall = report.split(" s wall").next().and_then(|head| head.rsplit(' ').next()).and_then(|w| w.parse::<f64>().ok());
+    Ok(steps / wall.ok_or(format!("no wall time in the node's report: {report}"))?)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--hop") {
+        let [_, layer, ring, i, steps, core] = &args[..] else {
+            eprintln!("usage: ring_bench --hop raw|bus RING INDEX STEPS CORE");
+            std::process::exit(2);
+        };
+        let (i, steps, core) = (i.parse().unwrap_or(0), steps.parse().unwrap_or(1), core.parse().unwrap_or(0));
+        pin(core);
+        let r = if layer == "raw" { raw_hop(ring, i, steps) } else { bus_hop(ring, i, steps) };
+        if let Err(e) = r {
+            eprintln!("ring_bench hop {i} ({layer}): {e}");
+            std::process::exit(1);
+        }
+        return;
+    }
+    let number = |k: usize, default: u64| args.get(k).and_then(|a| a.parse().ok()).unwrap_or(default);
+    // The default session's placement: every process on core 0.
+    let (rounds, steps, core) = (number(0, 3) as usize, number(1, 20_000), 0);
+    println!("{HOPS} processes, {HOPS} hops per step, all on core {core}; {steps} steps per run, {rounds} rounds");
+    println!("| round | raw iceoryx2 ring, steps/s | vtol-bus ring, steps/s | session loop, steps/s | session / raw | session / bus |");
+    println!("|---|---|---|---|---|---|");
+    let (mut raw, mut via_bus, mut sess) = (Vec::new(), Vec::new(), Vec::new());
+    for round in 0..rounds {
+        let r = ring("raw", steps, core, round);
+        let b = ring("bus", steps, core, round);
+        let s = session(steps, round);
+        match (r, b, s) {
+            (Ok(r), Ok(b), Ok(s)) => {
+                println!("| {} | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", round + 1, s / r, s / b);
+                raw.push(r);
+                via_bus.push(b);
+                sess.push(s);
+            }
+            (r, b, s) => eprintln!("round {}: raw {r:?}, bus {b:?}, session {s:?}", round + 1),
+        }
+    }
+    if !raw.is_empty() {
+        let (r, b, s) = (median(raw), median(via_bus), median(sess));
+        println!("| median | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", s / r, s / b);
+    }
+    let _ = vtol_bus::cleanup_dead_iceoryx2_nodes();
+}
