@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use vtol_bus::{self as bus, Bus, TransportConfig};
-use vtol_dynamics::description::{self, LoadedDescription, Override};
-use vtol_dynamics::model::{ActuatorMode, Aircraft};
+use vtol_control::LoadedAircraft;
+use vtol_dynamics::model::ActuatorMode;
 use vtol_messages::{Pacing, Session};
 
 use crate::BridgeError;
@@ -30,17 +30,6 @@ pub struct BridgeContext {
     pub dt_s: f64,
 }
 
-/// The aircraft as a bridge sees it: the parsed file (for its hash and mixers) and the built
-/// model with external actuators (the node's configuration in a session).
-pub struct LoadedAircraft {
-    /// Parsed, normalised description.
-    pub description: LoadedDescription,
-    /// The model, actuators external.
-    pub aircraft: Aircraft,
-    /// `AircraftHash::short()`: what every aircraft-specific header carries.
-    pub hash: u64,
-}
-
 impl BridgeContext {
     /// Connects this process to the session's bus.
     pub fn connect(&self) -> Result<Bus, BridgeError> {
@@ -55,14 +44,10 @@ impl BridgeContext {
     }
 }
 
-/// Reads, parses and builds an aircraft file with overrides.
+/// Reads an aircraft file (the contract's guarded reader: regular files of bounded size
+/// only), then parses and builds it with overrides ([`vtol_control::parse_aircraft`]).
 pub fn load_aircraft(path: &Path, set: &[String], mode: ActuatorMode) -> Result<LoadedAircraft, BridgeError> {
     let name = path.display().to_string();
-    let aircraft_err = |why: String| BridgeError::Aircraft { path: name.clone(), why };
-    let text = vtol_messages::files::read_text(path).map_err(|e| aircraft_err(e.to_string()))?;
-    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
-    let loaded = description::parse(&text, &name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;
-    let aircraft = Aircraft::build(&loaded, mode).map_err(|e| aircraft_err(e.to_string()))?;
-    let hash = loaded.hash.short();
-    Ok(LoadedAircraft { description: loaded, aircraft, hash })
+    let text = vtol_messages::files::read_text(path).map_err(|e| BridgeError::Aircraft { path: name.clone(), why: e.to_string() })?;
+    Ok(vtol_control::parse_aircraft(&text, &name, set, mode)?)
 }

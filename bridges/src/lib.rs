@@ -9,9 +9,9 @@
 //!                        +------------ AircraftState, TrimPoint ---- node <-------+--+ EffectorCommand
 //! ```
 //!
-//! Each bridge is a pure core (unit-tested without a bus) and a loop around it
-//! ([`pilot::run`], [`fcs::run`], [`allocation::run`], [`actuators::run`]) that runs the
-//! same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
+//! Each bridge is a pure core of `vtol-control` (unit-tested there, without a bus) and a
+//! loop around it ([`pilot::run`], [`fcs::run`], [`allocation::run`], [`actuators::run`])
+//! that runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
 //! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
 //! publishes its output stamped with step k, so a session is deterministic whatever the
 //! transport and the machine load. [`session`] is the session file that configures them all.
@@ -23,19 +23,18 @@
 
 pub mod actuators;
 pub mod allocation;
-pub mod closed_loop;
 pub mod context;
+pub mod convert;
 pub mod fcs;
 pub mod io;
 pub mod launch;
-pub mod laws;
 pub mod monitor;
 pub mod pilot;
 pub mod recorder;
 pub mod session;
 pub mod testing;
 
-pub use context::{BridgeContext, LoadedAircraft};
+pub use context::BridgeContext;
 
 /// `:line`, or nothing for a problem not tied to a line (never "line 0").
 fn at_line(line: usize) -> String {
@@ -116,6 +115,12 @@ pub enum BridgeError {
         /// Why.
         why: String,
     },
+    /// A bus-free core of `vtol-control` refused its aircraft, script or design point.
+    #[error(transparent)]
+    Control(#[from] vtol_control::ControlError),
+    /// The actuator bank refused the trim point's or a demand's values.
+    #[error("actuators: {0}")]
+    Actuators(#[from] vtol_control::actuators::ActuatorError),
     /// The SIGINT/SIGTERM handler could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(String),

@@ -11,9 +11,9 @@ use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{AircraftState, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
 
 use crate::io::{Input, InputCounters};
-use crate::laws::{Axis, CommandScaling, Law, LawSelection};
 use crate::session::SessionFile;
 use crate::{BridgeContext, BridgeError};
+use vtol_control::laws::{Axis, CommandScaling, Law, LawSelection};
 
 /// One aircraft state with the pilot's commands in force at its step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]

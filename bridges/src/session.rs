@@ -34,11 +34,11 @@ use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
 
-use crate::actuators::ActuatorOptions;
-use crate::allocation::AllocationOptions;
-use crate::fcs::FcsOptions;
-use crate::pilot::PilotOptions;
 use crate::BridgeError;
+use vtol_control::actuators::ActuatorOptions;
+use vtol_control::allocation::AllocationOptions;
+use vtol_control::fcs::FcsOptions;
+use vtol_control::pilot::PilotOptions;
 
 /// The flight condition the node trims at and the session starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -466,7 +466,7 @@ impl Session {
             // 0: no limit.
             range("supervision", "max_wall_s", &limits::TIMEOUT_S, s.max_wall_s)?;
         }
-        if file.pilot.input == crate::pilot::PilotSource::Script && file.pilot.script.is_none() {
+        if file.pilot.input == vtol_control::pilot::PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
         file.apply_recording_defaults();

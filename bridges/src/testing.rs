@@ -10,10 +10,14 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
+use vtol_control::MeasuredState;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
+use vtol_messages::TrimPoint;
 
-use crate::context::{BridgeContext, LoadedAircraft};
+use vtol_control::LoadedAircraft;
+
+use crate::context::BridgeContext;
 use crate::session::{Session, SessionFile};
 
 /// A bridge's context in a test session, and the test's own bus.
@@ -60,6 +64,23 @@ impl LoopFixture {
         let (ctx, file, flag) = (self.ctx.clone(), self.session.file.clone(), stop.clone());
         (stop, std::thread::spawn(move || run(&ctx, &file, &flag)))
     }
+}
+
+/// The `TrimPoint` the node would announce for a trim (state and effector values; header
+/// and requested condition left at zero).
+pub fn trim_point(t: &TrimResult) -> TrimPoint {
+    let s = MeasuredState::from_state(&t.state);
+    let mut m = TrimPoint::default();
+    m.converged = 1;
+    m.position_ned = s.position_ned;
+    m.velocity_body = s.velocity_body;
+    m.quaternion = s.quaternion;
+    m.body_rates = s.body_rates;
+    m.velocity_ned = s.velocity_ned;
+    m.euler = s.euler;
+    m.effector_count = t.effectors.len() as u32;
+    m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
+    m
 }
 
 /// `s` seconds from now.

@@ -8,9 +8,10 @@
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-use vtol_bridges::actuators::{run, ActuatorBank};
+use vtol_bridges::actuators::run;
 use vtol_bridges::io::{Input, InputCounters, Output};
 use vtol_bridges::testing::{until, LoopFixture};
+use vtol_control::actuators::ActuatorBank;
 use vtol_messages::{
     topics, EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, Health, ProcessState, RejectReason, SimCommand, SimControl,
     TrimPoint,
@@ -71,7 +72,7 @@ fn lockstep_loop_steps_the_bank_applies_failures_and_acks() {
         let cmd = command_in.wait_next_until(until(10.0), &mut c).unwrap().expect("EffectorCommand");
         assert_eq!(cmd.header.step, k);
         if k == 2 {
-            bank.set_health(0, EffectorHealth::Failed, Some(0.0)).unwrap();
+            bank.set_health(0, vtol_control::EffectorHealth::Failed, Some(0.0)).unwrap();
         }
         let want = bank.step(&demand_of(k), dt).unwrap();
         // The same code on the same inputs: bit-identical.

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vtol_bridges::context::load_aircraft;
-use vtol_bridges::pilot::script::PilotScript;
 use vtol_bridges::session::Session;
+use vtol_control::pilot::script::PilotScript;
 use vtol_dynamics::limits::MAX_STEPS;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::mutate::{mutate, SplitMix64};

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use vtol_bridges::io::{Input, InputCounters, Output};
-use vtol_bridges::pilot::{run, PilotScript};
+use vtol_bridges::pilot::{run, script_for_session};
 use vtol_bridges::session::Session;
 use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
 use vtol_messages::{topics, AircraftState, PilotInput, SimCommand, SimControl};
@@ -44,7 +44,7 @@ fn lockstep_loop_publishes_script_values_and_events() {
     let session = session_in(&dir, "pilot-loop-test", "[pilot]\nscript = \"script.toml\"\n");
     let ctx = vtol_bridges::launch::context(&session, "pilot", &[], &[]).unwrap();
     let loaded = ctx.load_aircraft().unwrap();
-    let script = PilotScript::for_session(&session.file, &loaded.aircraft).unwrap();
+    let script = script_for_session(&session.file, &loaded.aircraft).unwrap();
     let hash = loaded.hash;
     let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
     let s = &ctx.session;

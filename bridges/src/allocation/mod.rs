@@ -2,8 +2,8 @@
 //! file's mixers or a weighted pseudo-inverse of the control-effectiveness matrix with
 //! saturation handling; failed effectors (from `EffectorStatus`) are excluded.
 //!
-//! [`Allocator`] is the pure core (see [`allocator`] for the method and its sources);
-//! [`run`] is the bus loop around it:
+//! [`Allocator`] is the pure core of `vtol-control` (see [`vtol_control::allocation::allocator`]
+//! for the method and its sources); [`run`] is the bus loop around it:
 //! * `TrimPoint` (aircraft/trim): the first one builds the allocator (B by central
 //!   differences at the trim, a few ms); a later one (a reset) rebuilds it if the state or
 //!   the effectors changed, and restarts the step count at its step.
@@ -22,108 +22,17 @@
 //! * `Health` at 10 Hz: Starting until the first trim point, then Running; Stopping at
 //!   the end. `step_duration_max` is the longest `allocate` call.
 
-pub mod allocator;
-
-use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use serde::Deserialize;
+use vtol_control::allocation::{AllocationOptions, Allocator, EffectorState};
 use vtol_dynamics::model::Aircraft;
-use vtol_dynamics::state::RIGID_STATES;
 use vtol_messages::topics;
 use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, Message, MessageKind, Pacing, ProcessState, TrimPoint};
 
-pub use allocator::{AllocationInfo, Allocator, EffectorState, DEFAULT_AXIS_PRIORITY};
-
+use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::BridgeError;
-
-/// How demands become effector values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AllocationMethod {
-    /// Weighted pseudo-inverse of the effectiveness matrix with redistribution of
-    /// saturated effectors.
-    #[default]
-    PseudoInverse,
-    /// The aircraft file's pilot-control mixers (`[mixers.<mixer_mode>]`).
-    Mixer,
-}
-
-/// `[allocation]` of a session file.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct AllocationOptions {
-    /// `pseudo_inverse` (default) or `mixer`.
-    pub method: AllocationMethod,
-    /// Mixer mode of the aircraft file for `method = "mixer"` (default `hover`).
-    pub mixer_mode: String,
-    /// Per-effector weight multipliers (name → factor > 0) on the default weight
-    /// 1/range² (in Ω² for rotor speeds): 2 makes an effector twice as dear to move.
-    pub effector_weight: BTreeMap<String, f64>,
-    /// Priorities of (Fx, Fy, Fz, L, M, N) when a demand is unattainable, each axis in
-    /// units of its full authority (default 0.01, 0.01, 1, 1, 1, 1: attitude and height
-    /// before translation). A `ControlDemand` with non-zero `axis_weight` overrides them.
-    pub axis_priority: [f64; 6],
-    /// Allocate rotor speeds in Ω² (default true; see [`allocator`]).
-    pub rotor_speed_squared: bool,
-    /// Lockstep: longest wall-clock wait for the `EffectorStatus` of step k−1 before
-    /// allocating step k, s (default 0.5); then the latest status is used and the wait counted.
-    pub status_wait_s: f64,
-}
-
-impl Default for AllocationOptions {
-    fn default() -> Self {
-        AllocationOptions {
-            method: AllocationMethod::PseudoInverse,
-            mixer_mode: "hover".into(),
-            effector_weight: BTreeMap::new(),
-            axis_priority: DEFAULT_AXIS_PRIORITY,
-            rotor_speed_squared: true,
-            status_wait_s: 0.5,
-        }
-    }
-}
-
-impl AllocationOptions {
-    /// Checks what needs no aircraft (priorities, wait, weights' values); the error names
-    /// the key. The session file calls it at load time.
-    pub fn check(&self) -> Result<(), (&'static str, String)> {
-        for (name, w) in &self.effector_weight {
-            if !(w.is_finite() && *w > 0.0) {
-                return Err(("effector_weight", format!("{name} = {w}: must be finite and > 0")));
-            }
-        }
-        if self.axis_priority.iter().any(|p| !(p.is_finite() && *p >= 0.0)) || self.axis_priority.iter().all(|p| *p == 0.0) {
-            return Err(("axis_priority", format!("{:?}: finite, >= 0, not all 0", self.axis_priority)));
-        }
-        if !(self.status_wait_s.is_finite() && (0.0..=60.0).contains(&self.status_wait_s)) {
-            return Err(("status_wait_s", format!("{} must be 0 to 60 s", self.status_wait_s)));
-        }
-        if self.mixer_mode.is_empty() {
-            return Err(("mixer_mode", "must name a mixer mode of the aircraft file".into()));
-        }
-        Ok(())
-    }
-
-    /// [`AllocationOptions::check`] and the checks against the aircraft (weights name
-    /// existing effectors; the mixer mode exists when the method is `mixer`).
-    pub fn validate(&self, ac: &Aircraft) -> Result<(), BridgeError> {
-        let bad = |why: String| BridgeError::Design { what: "allocation options".into(), why };
-        self.check().map_err(|(key, why)| bad(format!("{key}: {why}")))?;
-        for name in self.effector_weight.keys() {
-            if ac.effector_index(name).is_none() {
-                return Err(bad(format!("effector_weight: no effector `{name}`")));
-            }
-        }
-        if self.method == AllocationMethod::Mixer && !ac.description.mixers.contains_key(&self.mixer_mode) {
-            let known: Vec<&str> = ac.description.mixers.keys().map(String::as_str).collect();
-            return Err(bad(format!("mixer_mode `{}` is not in the aircraft file (it has: {})", self.mixer_mode, known.join(", "))));
-        }
-        Ok(())
-    }
-}
 
 /// What the allocation bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -170,25 +79,17 @@ impl std::fmt::Display for AllocationReport {
     }
 }
 
-/// The 13 rigid-body states of a trim point (`vtol_dynamics::state` layout).
-pub fn trim_state(tp: &TrimPoint) -> [f64; RIGID_STATES] {
-    let mut x = [0.0; RIGID_STATES];
-    x[0..3].copy_from_slice(&tp.position_ned);
-    x[3..6].copy_from_slice(&tp.velocity_body);
-    x[6..10].copy_from_slice(&tp.quaternion);
-    x[10..13].copy_from_slice(&tp.body_rates);
-    x
-}
-
 /// An allocator for the trim point `tp` of aircraft `ac`.
 pub fn allocator_for_trim(ac: &Aircraft, tp: &TrimPoint, options: &AllocationOptions) -> Result<Allocator, BridgeError> {
-    let n = (tp.effector_count as usize).min(tp.effector_value.len());
-    Allocator::new(ac, &trim_state(tp), &tp.effector_value[..n], options)
+    let tr = convert::trim_reference(tp);
+    Ok(Allocator::new(ac, &tr.rigid_state(), &tr.effectors, options)?)
 }
 
 /// True when two trim points describe the same state and effectors (a re-announcement).
 fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
-    trim_state(a) == trim_state(b) && a.effector_count == b.effector_count && a.effector_value == b.effector_value
+    convert::trim_reference(a).rigid_state() == convert::trim_reference(b).rigid_state()
+        && a.effector_count == b.effector_count
+        && a.effector_value == b.effector_value
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
@@ -356,7 +257,7 @@ fn take_status(
 }
 
 fn apply_status(s: &EffectorStatus, states: &mut [EffectorState], status_step: &mut Option<u64>) {
-    EffectorState::fill_from_status(s, states);
+    convert::effector_states(s, states);
     // A restarted actuators bridge may count from a lower step: take its step as it is.
     *status_step = Some(s.header.step);
 }
@@ -368,36 +269,8 @@ pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::
 mod tests {
     use super::*;
     use crate::testing::{until, LoopFixture};
-    use vtol_dynamics::state::RigidBody;
+    use vtol_control::allocation::AllocationOptions;
     use vtol_messages::{EffectorHealth, Health};
-
-    fn trim_message(t: &vtol_dynamics::trim::TrimResult) -> TrimPoint {
-        let rb = RigidBody::read(&t.state);
-        let mut m = TrimPoint::default();
-        m.converged = 1;
-        m.position_ned = rb.position_ned.to_array();
-        m.velocity_body = rb.velocity_body.to_array();
-        let q = rb.attitude;
-        m.quaternion = [q.w, q.x, q.y, q.z];
-        m.body_rates = rb.rates_body.to_array();
-        m.effector_count = t.effectors.len() as u32;
-        m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
-        m
-    }
-
-    #[test]
-    fn options_check_names_the_key() {
-        let mut o = AllocationOptions::default();
-        assert!(o.check().is_ok());
-        o.axis_priority = [0.0; 6];
-        assert_eq!(o.check().unwrap_err().0, "axis_priority");
-        o = AllocationOptions::default();
-        o.status_wait_s = f64::NAN;
-        assert_eq!(o.check().unwrap_err().0, "status_wait_s");
-        let parsed: AllocationOptions = toml::from_str("method = \"mixer\"\nmixer_mode = \"hover\"\n").unwrap();
-        assert_eq!(parsed.method, AllocationMethod::Mixer);
-        assert!(toml::from_str::<AllocationOptions>("methd = \"mixer\"").is_err());
-    }
 
     /// The bus loop over the in-process transport, lockstep: trim point, demands of steps
     /// 0..3, the wait for the status of step k−1, its timeout, a stale demand.
@@ -416,9 +289,9 @@ mod tests {
         // The bridge's first Health: its inputs exist.
         let h = health_in.wait_next_until(until(30.0), &mut c).unwrap().expect("allocation health");
         assert_eq!(h.state, ProcessState::Starting.code());
-        trim_pub.publish(&mut trim_message(t), 0, 0.0).unwrap();
+        trim_pub.publish(&mut crate::testing::trim_point(t), 0, 0.0).unwrap();
 
-        let mut alloc = allocator_for_trim(ac, &trim_message(t), &AllocationOptions::default()).unwrap();
+        let mut alloc = allocator_for_trim(ac, &crate::testing::trim_point(t), &AllocationOptions::default()).unwrap();
         let w0 = alloc.trim_wrench();
         let mut demand = |k: u64, dfz: f64| {
             let mut m = ControlDemand::default();

@@ -1,4 +1,4 @@
-//! The FCS bridge's bus loop around [`Fcs`]: TrimPoint (the design point; a new one after a
+//! The FCS bridge's bus loop around [`Fcs`] (`vtol-control`): TrimPoint (the design point; a new one after a
 //! reset rebuilds the design), AircraftState (the primary input) and PilotInput in;
 //! ControlDemand out, stamped with the state's step.
 //!
@@ -13,8 +13,10 @@ use std::time::{Duration, Instant};
 
 use vtol_messages::{topics, AircraftState, ControlDemand, Message, Pacing, PilotInput, ProcessState, TrimPoint};
 
-use super::core::Fcs;
+use vtol_control::fcs::Fcs;
+
 use super::FcsReport;
+use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::session::SessionFile;
 use crate::{BridgeContext, BridgeError};
@@ -69,7 +71,7 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
         while !stop.load(Ordering::Relaxed) {
             if let Some(tp) = trim_in.latest(&mut counters)? {
                 if trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                    fcs = Some(Fcs::from_trim_point(ac, &tp, &session.fcs, ctx.dt_s)?);
+                    fcs = Some(Fcs::from_trim(ac, &convert::trim_reference(&tp), &session.fcs, ctx.dt_s)?);
                     report.designs += 1;
                     if trim.is_some() {
                         // A reset: the node restarts from the trim point's step.
@@ -131,7 +133,7 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
             pending = None;
             let dt = last_state_time.map_or(ctx.dt_s, |t| st.header.time - t);
             let t0 = Instant::now();
-            let w = f.step(&st, &last_pilot, dt);
+            let w = f.step(&convert::measured_state(&st), &convert::pilot_values(&last_pilot), dt);
             let mut m = ControlDemand::default();
             m.force_body = w.force_body;
             m.moment_body = w.moment_body;

@@ -8,8 +8,8 @@
 
 use gilrs::{Axis as PadAxis, Button, EventType, Gilrs};
 
-use crate::pilot::PilotValues;
 use crate::BridgeError;
+use vtol_control::PilotValues;
 
 /// Stick values with |v| below this are centred (controllers rarely rest at exactly 0).
 pub const DEADBAND: f64 = 0.05;

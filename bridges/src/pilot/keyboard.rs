@@ -12,9 +12,9 @@ use std::time::Duration;
 
 use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-use crate::laws::Axis;
-use crate::pilot::PilotValues;
 use crate::BridgeError;
+use vtol_control::laws::Axis;
+use vtol_control::PilotValues;
 
 /// Stick travel per key press (or auto-repeat).
 pub const NUDGE: f64 = 0.25;

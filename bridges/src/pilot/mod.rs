@@ -2,44 +2,23 @@
 //! keyboard input (realtime only) and a game controller (feature `gamepad`).
 //! Publishes `PilotInput` stamped with the step.
 
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::Deserialize;
+use vtol_control::laws::{CommandScaling, LawSelection};
+use vtol_control::pilot::script::{self, EventSchedule, PilotScript};
+use vtol_control::pilot::PilotSource;
+use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
+use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::BridgeError;
 
 #[cfg(feature = "gamepad")]
 pub mod gamepad;
 pub mod keyboard;
-pub mod script;
-
-pub use script::{EventSchedule, PilotScript, PilotValues, ScriptEvent, ScriptUnits};
-
-/// Where the pilot's inputs come from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PilotSource {
-    /// A pilot script (TOML): deterministic.
-    #[default]
-    Script,
-    /// The terminal keyboard (realtime pacing only).
-    Keyboard,
-    /// A game controller (feature `gamepad`).
-    Gamepad,
-}
-
-/// `[pilot]` of a session file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PilotOptions {
-    /// Input source.
-    pub input: PilotSource,
-    /// The pilot script (relative to the session file); required for `script`.
-    pub script: Option<std::path::PathBuf>,
-}
 
 /// What the pilot bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -111,7 +90,7 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
     }
     let mut source = match session.pilot.input {
         PilotSource::Script => {
-            let script = PilotScript::for_session(session, &loaded.aircraft)?;
+            let script = script_for_session(session, &loaded.aircraft)?;
             let schedule = script.schedule(dt);
             Source::Script(Box::new(script), schedule)
         }
@@ -192,7 +171,7 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
                         Source::Gamepad(pad) => pad.poll(),
                     };
                     let mut m = PilotInput::default();
-                    values.write(&mut m);
+                    convert::write_pilot_input(&values, &mut m);
                     pilot_out.publish(&mut m, k, t)?;
                     if let Source::Script(_, schedule) = &mut source {
                         for due in schedule.due(k) {
@@ -208,7 +187,7 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
                                 );
                                 report.late_events += 1;
                             }
-                            let mut c = due.event.to_sim_control(due.apply_at_step);
+                            let mut c = convert::sim_control(&due.event, due.apply_at_step);
                             control_out.publish(&mut c, k, t)?;
                             report.events += 1;
                         }
@@ -232,4 +211,23 @@ pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, st
     drop(source);
     finished?;
     Ok(report)
+}
+
+/// Reads and checks the script of a session: its `[pilot] script`, with the session's laws
+/// and scaling and the aircraft's effector names.
+pub fn script_for_session(session: &crate::session::SessionFile, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+    let path = session.pilot.script.as_deref().ok_or_else(|| BridgeError::File {
+        path: "session".into(),
+        line: 0,
+        why: "[pilot] script is required for a scripted pilot".into(),
+    })?;
+    load_script(path, &session.fcs.laws, &session.fcs.scaling, aircraft)
+}
+
+/// Reads (the contract's guarded reader) and checks a pilot script
+/// ([`PilotScript::parse`]): every problem is reported as `file:line: reason`.
+pub fn load_script(path: &Path, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+    let text =
+        vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+    Ok(PilotScript::parse(&text, path, laws, scaling, aircraft)?)
 }

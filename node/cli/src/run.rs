@@ -13,13 +13,13 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::launch::{self, BRIDGES};
-use vtol_bridges::laws::{Axis, CommandScaling};
 use vtol_bridges::monitor::{self, CommandReport, FailureReport, Monitor, ProcessHealth};
 use vtol_bridges::session::{check_base_port, Placement, Session};
 use vtol_bus::launcher::ProcessPlan;
 use vtol_bus::launcher::ProcessResult;
 use vtol_bus::mesh_endpoints_on;
 use vtol_bus::TransportKind;
+use vtol_control::laws::{Axis, CommandScaling};
 use vtol_messages::Pacing;
 use vtol_node::supervisor::{self, Event, ProcessSpec, Supervisor};
 
@@ -266,8 +266,8 @@ fn endpoints(session: &Session, index: usize, count: usize) -> (Vec<String>, Vec
 fn check_files(session: &Session) -> Result<()> {
     let ctx = launch::context(session, "check", &[], &[])?;
     let aircraft = ctx.load_aircraft()?;
-    if session.file.pilot.input == vtol_bridges::pilot::PilotSource::Script {
-        vtol_bridges::pilot::script::PilotScript::for_session(&session.file, &aircraft.aircraft)?;
+    if session.file.pilot.input == vtol_control::pilot::PilotSource::Script {
+        vtol_bridges::pilot::script_for_session(&session.file, &aircraft.aircraft)?;
     }
     Ok(())
 }

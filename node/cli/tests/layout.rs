@@ -5,16 +5,17 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 
 /// Our crates and which of ours each may depend on (normal and dev dependencies alike: a
-/// test that links a crate drags its build in too). `vtol-bridges` still holds the bus-free
-/// control cores that DESIGN.md puts into a `vtol-control` crate (= `vtol-dynamics`), hence
-/// its engine dependency.
+/// test that links a crate drags its build in too). `vtol-bridges` still reads the engine's
+/// types directly (the aircraft model the cores are built from, the session file's limits,
+/// the recorder's description check), hence its engine dependency beside `vtol-control`.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("vtol-dynamics", &[]),
+    ("vtol-control", &["vtol-dynamics"]),
     ("vtol-messages", &[]),
     ("vtol-bus", &["vtol-messages"]),
-    ("vtol-node", &["vtol-dynamics", "vtol-messages", "vtol-bus"]),
-    ("vtol-bridges", &["vtol-dynamics", "vtol-messages", "vtol-bus"]),
-    ("vtol-cli", &["vtol-dynamics", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges"]),
+    ("vtol-node", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus"]),
+    ("vtol-bridges", &["vtol-control", "vtol-dynamics", "vtol-messages", "vtol-bus"]),
+    ("vtol-cli", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges"]),
 ];
 
 #[test]

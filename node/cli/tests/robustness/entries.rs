@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use vtol_bridges::pilot::script::PilotScript;
 use vtol_bridges::recorder::file;
 use vtol_bridges::session::Session;
+use vtol_control::pilot::script::PilotScript;
 use vtol_dynamics::description;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_messages::types::*;

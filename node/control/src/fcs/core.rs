@@ -3,13 +3,13 @@
 use glam::{DQuat, DVec3};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::Aircraft;
-use vtol_dynamics::state::RigidBody;
-use vtol_messages::{AircraftState, PilotInput, TrimPoint};
+use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
-use super::design::{AngleLoop, Design, RateLoop, VelocityLoop};
+use super::design::Design;
 use super::FcsOptions;
 use crate::laws::{Axis, Law};
-use crate::BridgeError;
+use crate::pilot::PilotValues;
+use crate::{ControlError, MeasuredState, TrimReference};
 
 /// Stick deflections smaller than this count as centred (ACVH's velocity capture), in
 /// stick units (1 % of full travel).
@@ -42,24 +42,7 @@ pub struct References {
     pub ground_speed: [f64; 2],
 }
 
-/// Command models (explicit model following): the response each loop is asked to follow,
-/// so that a step of the stick asks for no more than the channel can give. Without them a
-/// 10° roll step or a 15°/s yaw step saturates the moments and the integrators overshoot.
-/// Attitude: second order, natural frequency [`ATTITUDE_MODEL_RAD_S`], critically damped
-/// (5° → within 1° in 1.2 s unsaturated); rates (SAS, ATT, RCHH), climb rate (VRC): first
-/// order [`RATE_MODEL_TAU_S`] (to 2/15 of a step in 1.0 s); ground speed (TRC):
-/// [`VELOCITY_MODEL_TAU_S`]. The model's acceleration is limited to a share of the channel's
-/// authority ([`MODEL_AUTHORITY`]), leaving the rest to the feedback.
-pub const ATTITUDE_MODEL_RAD_S: f64 = 2.5;
-/// First-order rate command models, s.
-pub const RATE_MODEL_TAU_S: f64 = 0.5;
-/// First-order ground-speed command model, s.
-pub const VELOCITY_MODEL_TAU_S: f64 = 1.0;
-/// Share of the channel authority the command models may use (roll, pitch, yaw, heave).
-/// Yaw is authority-limited on the Lift+Cruise in hover (about 0.14 rad/s²): a 15°/s
-/// step within ±2°/s in 3 s needs 13°/s in about 2.5 s, i.e. 0.09 rad/s², so its model may
-/// use 80 %; the others keep half for the feedback.
-pub const MODEL_AUTHORITY: [f64; 4] = [0.5, 0.5, 0.8, 0.5];
+pub use super::loops::{ATTITUDE_MODEL_RAD_S, MODEL_AUTHORITY, RATE_MODEL_TAU_S, VELOCITY_MODEL_TAU_S};
 
 /// A second-order (angle) or first-order (rate) command model state.
 #[derive(Clone, Copy, Debug, Default)]
@@ -156,39 +139,12 @@ fn integrate(z: &mut f64, k_z: f64, error: f64, dt: f64, saturated: bool, raw: f
     }
 }
 
-impl AngleLoop {
-    /// ν and whether it saturated, from [∫e, e, ė] and the lag state, with the rate
-    /// feedforward ë_ref − damping·ė_ref (the command model's acceleration, and what holds
-    /// a commanded rate against the damping).
-    fn control(&self, z: f64, e: f64, de: f64, lag: f64, rate_ref: f64, acc_ref: f64) -> (f64, f64, bool) {
-        let raw = -(self.k[0] * z + self.k[1] * e + self.k[2] * de + self.k[3] * lag) + acc_ref - self.damping * rate_ref;
-        let nu = raw.clamp(-self.nu_max, self.nu_max);
-        (nu, raw, nu != raw)
-    }
-}
-
-impl RateLoop {
-    fn control(&self, z: f64, de: f64, lag: f64, rate_ref: f64, acc_ref: f64) -> (f64, f64, bool) {
-        let raw = -(self.k[0] * z + self.k[1] * de + self.k[2] * lag) + acc_ref - self.damping * rate_ref;
-        let nu = raw.clamp(-self.nu_max, self.nu_max);
-        (nu, raw, nu != raw)
-    }
-}
-
-impl VelocityLoop {
-    fn command(&self, x: [f64; 8]) -> (f64, f64, bool) {
-        let raw = -(0..8).map(|i| self.k[i] * x[i]).sum::<f64>();
-        let c = raw.clamp(-self.tilt_max, self.tilt_max);
-        (c, raw, c != raw)
-    }
-}
-
 impl Fcs {
     /// The FCS at the trim point `x0` (full state of `ac`: rigid body and, with external
     /// actuators, the element states) and `u0` (effector values), stepping at `dt`.
-    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], options: &FcsOptions, dt: f64) -> Result<Fcs, BridgeError> {
-        options.laws.check().map_err(|(axis, why)| BridgeError::Design { what: format!("fcs laws ({axis})"), why })?;
-        options.scaling.check().map_err(|(k, why)| BridgeError::Design { what: format!("fcs scaling ({k})"), why })?;
+    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], options: &FcsOptions, dt: f64) -> Result<Fcs, ControlError> {
+        options.laws.check().map_err(|(axis, why)| ControlError::Design { what: format!("fcs laws ({axis})"), why })?;
+        options.scaling.check().map_err(|(k, why)| ControlError::Design { what: format!("fcs scaling ({k})"), why })?;
         let tilt_max = options.scaling.attitude_deg.to_radians();
         let design = Design::new(ac, x0, u0, &Environment::default(), dt, tilt_max)?;
         Ok(Fcs {
@@ -206,17 +162,17 @@ impl Fcs {
         })
     }
 
-    /// The FCS at the node's `TrimPoint` (element states, if any, at their steady values).
-    pub fn from_trim_point(ac: &Aircraft, tp: &TrimPoint, options: &FcsOptions, dt: f64) -> Result<Fcs, BridgeError> {
-        let n = tp.effector_count as usize;
+    /// The FCS at the node's trim point (element states, if any, at their steady values).
+    pub fn from_trim(ac: &Aircraft, tr: &TrimReference, options: &FcsOptions, dt: f64) -> Result<Fcs, ControlError> {
+        let n = tr.effectors.len();
         if n != ac.n_effectors() {
-            return Err(BridgeError::Design {
+            return Err(ControlError::Design {
                 what: "fcs trim point".into(),
                 why: format!("{n} effector values, the aircraft has {}", ac.n_effectors()),
             });
         }
-        let u0 = tp.effector_value[..n].to_vec();
-        let x0 = trim_state(ac, tp, &u0);
+        let u0 = tr.effectors.clone();
+        let x0 = trim_state(ac, tr, &u0);
         Fcs::new(ac, &x0, &u0, options, dt)
     }
 
@@ -230,7 +186,7 @@ impl Fcs {
         &self.last
     }
 
-    fn command(&self, axis: Axis, pilot: &PilotInput) -> f64 {
+    fn command(&self, axis: Axis, pilot: &PilotValues) -> f64 {
         let law = self.options.laws.of(axis);
         let stick = match axis {
             Axis::Pitch => pilot.pitch,
@@ -248,7 +204,7 @@ impl Fcs {
         self.options.scaling.stick_to_command(axis, law, stick)
     }
 
-    fn stick_centred(axis: Axis, pilot: &PilotInput) -> bool {
+    fn stick_centred(axis: Axis, pilot: &PilotValues) -> bool {
         let s = match axis {
             Axis::Pitch => pilot.pitch,
             Axis::Roll => pilot.roll,
@@ -260,7 +216,7 @@ impl Fcs {
     /// One step: the total aero + propulsive wrench demand (trim wrench plus the control
     /// increment) for the measured `state` and the pilot's `pilot` input, `dt` after the
     /// previous step.
-    pub fn step(&mut self, state: &AircraftState, pilot: &PilotInput, dt: f64) -> WrenchDemand {
+    pub fn step(&mut self, state: &MeasuredState, pilot: &PilotValues, dt: f64) -> WrenchDemand {
         let dt = if dt > 0.0 && dt.is_finite() { dt } else { self.design.dt };
         let q = DQuat::from_xyzw(state.quaternion[1], state.quaternion[2], state.quaternion[3], state.quaternion[0]).normalize();
         let rb = RigidBody {
@@ -426,13 +382,10 @@ impl Fcs {
     }
 }
 
-/// The full state of `ac` at a `TrimPoint` (element states at their steady values).
-pub fn trim_state(ac: &Aircraft, tp: &TrimPoint, u0: &[f64]) -> Vec<f64> {
+/// The full state of `ac` at a trim point (element states at their steady values).
+pub fn trim_state(ac: &Aircraft, tr: &TrimReference, u0: &[f64]) -> Vec<f64> {
     let mut x0 = vec![0.0; ac.n_states()];
-    x0[0..3].copy_from_slice(&tp.position_ned);
-    x0[3..6].copy_from_slice(&tp.velocity_body);
-    x0[6..10].copy_from_slice(&tp.quaternion);
-    x0[10..13].copy_from_slice(&tp.body_rates);
+    x0[..RIGID_STATES].copy_from_slice(&tr.rigid_state());
     if ac.actuator_mode == vtol_dynamics::model::ActuatorMode::Internal {
         let n = ac.n_effectors();
         x0[13..13 + n].copy_from_slice(u0);

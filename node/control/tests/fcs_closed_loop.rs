@@ -1,12 +1,12 @@
-//! The FCS in a closed loop without the bus (`vtol_bridges::closed_loop`): FCS core →
+//! The FCS in a closed loop without the bus (`vtol_control::closed_loop`): FCS core →
 //! allocation → engine with internal actuators, RK4 at dt = 1 ms, on the 17-effector
 //! Lift+Cruise in hover at 50 m (the default session, sessions/default.toml).
 
-use std::path::PathBuf;
-
-use vtol_bridges::closed_loop::{centred_pilot, ClosedLoop, Sample};
-use vtol_bridges::fcs::FcsOptions;
-use vtol_bridges::laws::{Axis, Law, LawSelection};
+use vtol_control::closed_loop::{ClosedLoop, Sample};
+use vtol_control::fcs::FcsOptions;
+use vtol_control::laws::{Axis, Law, LawSelection};
+use vtol_control::{parse_aircraft, PilotValues};
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
 /// Prints a trace every 0.25 s when FCS_TRACE is set (debugging aid).
 fn trace(samples: &[Sample]) {
@@ -22,12 +22,18 @@ fn trace(samples: &[Sample]) {
     }
 }
 
-use vtol_messages::PilotInput;
-
 const DT: f64 = 1e-3;
 
-fn lift_cruise() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../aircraft/lift_cruise.toml")
+/// The Lift+Cruise with external actuators (the model the FCS sees in a session).
+fn lift_cruise() -> Aircraft {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../aircraft/lift_cruise.toml");
+    let text = std::fs::read_to_string(path).expect("aircraft file");
+    parse_aircraft(&text, path, &[], ActuatorMode::External).expect("aircraft").aircraft
+}
+
+/// Centred sticks, the lever at its centre.
+fn centred_pilot() -> PilotValues {
+    PilotValues::default()
 }
 
 fn hover(laws: LawSelection) -> (ClosedLoop, FcsOptions) {
@@ -37,7 +43,7 @@ fn hover(laws: LawSelection) -> (ClosedLoop, FcsOptions) {
 }
 
 /// A pilot input giving the commands (SI) of each axis under `options`' laws.
-fn pilot_for(options: &FcsOptions, pitch: f64, roll: f64, yaw: f64, vertical: f64) -> PilotInput {
+fn pilot_for(options: &FcsOptions, pitch: f64, roll: f64, yaw: f64, vertical: f64) -> PilotValues {
     let s = options.scaling;
     let l = options.laws;
     let mut p = centred_pilot();
@@ -160,7 +166,7 @@ fn trc_holds_position_after_a_velocity_perturbation() {
         // Engaged in the trimmed hover for 1 s, then the perturbation.
         cl.run(1000, |_| centred_pilot());
         cl.perturb_velocity(dv);
-        let p0 = cl.state_message().position_ned;
+        let p0 = cl.measured().position_ned;
         let samples = cl.run(10_000, |_| centred_pilot());
         trace(&samples);
         let dist = |s: &Sample| ((s.position_ned[0] - p0[0]).powi(2) + (s.position_ned[1] - p0[1]).powi(2)).sqrt();

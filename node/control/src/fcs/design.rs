@@ -7,8 +7,9 @@ use vtol_dynamics::dynamics::{evaluate, Diagnostics, Environment};
 use vtol_dynamics::linearize::linearize;
 use vtol_dynamics::model::Aircraft;
 
+use super::loops::{AngleLoop, RateLoop, VelocityLoop};
 use super::lqr::{bryson, dlqr, zoh};
-use crate::BridgeError;
+use crate::ControlError;
 
 /// Wrench channels, in [`Design::effectiveness`] row order.
 pub const CHANNELS: [&str; 6] = ["Fx", "Fy", "Fz", "L", "M", "N"];
@@ -77,56 +78,6 @@ pub const VELOCITY_WEIGHTS: VelocityWeights = VelocityWeights { position: 1.0, v
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
-/// An angle-type loop: states [∫e, e, ė, a] (a: the lagged acceleration increment),
-/// control ν (commanded acceleration increment, rad/s² or m/s²), ν = −k·x.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AngleLoop {
-    /// Gains on [∫e, e, ė, a].
-    pub k: [f64; 4],
-    /// Stiffness ∂ë/∂e of the axis at fixed effectors (from A), 1/s².
-    pub stiffness: f64,
-    /// Damping ∂ë/∂ė (from A), 1/s.
-    pub damping: f64,
-    /// First-order lag of the channel, s.
-    pub tau_s: f64,
-    /// Discrete lag factor 1 − exp(−dt/τ): a ← a + α(ν − a) is the exact ZOH lag.
-    pub alpha: f64,
-    /// Largest |ν|, the saturation the anti-windup sees.
-    pub nu_max: f64,
-    /// Closed-loop spectral radius of the design model.
-    pub rho: f64,
-}
-
-/// A rate loop (SAS): states [∫ė, ė, a], ν = −k·x.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RateLoop {
-    /// Gains on [∫ė, ė, a].
-    pub k: [f64; 3],
-    /// Damping ∂ė'/∂ė (from A), 1/s.
-    pub damping: f64,
-    /// Lag of the channel, s.
-    pub tau_s: f64,
-    /// 1 − exp(−dt/τ).
-    pub alpha: f64,
-    /// Largest |ν|.
-    pub nu_max: f64,
-    /// Closed-loop spectral radius.
-    pub rho: f64,
-}
-
-/// A TRC velocity loop around the closed attitude loop and its command model: states
-/// [∫e_v, ∫e_θ, e_v, θ − θ₀, q, a, x_m − θ₀, v_m] (∫e_θ and a are the attitude loop's,
-/// x_m, v_m its command model's), control: the model's target c = −k·x (rad from trim).
-#[derive(Clone, Debug, PartialEq)]
-pub struct VelocityLoop {
-    /// Gains.
-    pub k: [f64; 8],
-    /// Largest attitude command, rad.
-    pub tilt_max: f64,
-    /// Closed-loop spectral radius (velocity and attitude loops together).
-    pub rho: f64,
-}
-
 /// Every loop of the FCS at one trim point and step.
 #[derive(Clone, Debug)]
 pub struct Design {
@@ -173,8 +124,8 @@ const Q: usize = 10;
 const R: usize = 11;
 const ZD: usize = 2;
 
-fn design_err(what: &str, why: impl Into<String>) -> BridgeError {
-    BridgeError::Design { what: format!("fcs {what}"), why: why.into() }
+fn design_err(what: &str, why: impl Into<String>) -> ControlError {
+    ControlError::Design { what: format!("fcs {what}"), why: why.into() }
 }
 
 /// The first-order lag and the authority of a channel: the slowest effector that counts for
@@ -227,7 +178,7 @@ fn angle_loop(
     nu_authority: f64,
     w: &AngleWeights,
     dt: f64,
-) -> Result<AngleLoop, BridgeError> {
+) -> Result<AngleLoop, ControlError> {
     if !(nu_authority > 0.0 && nu_authority.is_finite()) {
         return Err(design_err(what, "no control authority at the trim point"));
     }
@@ -248,7 +199,7 @@ fn angle_loop(
     })
 }
 
-fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeights, dt: f64) -> Result<RateLoop, BridgeError> {
+fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeights, dt: f64) -> Result<RateLoop, ControlError> {
     if !(nu_authority > 0.0 && nu_authority.is_finite()) {
         return Err(design_err(what, "no control authority at the trim point"));
     }
@@ -271,8 +222,8 @@ fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeig
 /// The velocity loop of one horizontal axis around the closed attitude loop `inner` and
 /// its command model. Continuous plant [v, θ, q, a]: v' = X_v v + X_θ θ,
 /// q' = M_v v + M_θ θ + M_q q + a, a' = (ν − a)/τ (ZOH at dt). The attitude command model
-/// (state x_m, v_m; input c, the velocity loop's control) is stepped as in
-/// [`super::core`]: a_m = ω²(c − x_m) − 2ω v_m, v_m ← v_m + dt·a_m, x_m ← x_m + dt·v_m
+/// (state x_m, v_m; input c, the velocity loop's control) is stepped as the FCS core
+/// steps it: a_m = ω²(c − x_m) − 2ω v_m, v_m ← v_m + dt·a_m, x_m ← x_m + dt·v_m
 /// (its acceleration limit is left out: linear design). The attitude loop
 /// ν = −k·[z_θ, θ − x_m, q − v_m, a] + a_m − M_q v_m with z_θ ← z_θ + dt(θ − x_m) is
 /// closed, z_v ← z_v + dt·v added; LQR on c. State X = [z_v, z_θ, v, θ, q, a, x_m, v_m].
@@ -287,7 +238,7 @@ fn velocity_loop(
     tilt_max: f64,
     w: &VelocityWeights,
     dt: f64,
-) -> Result<VelocityLoop, BridgeError> {
+) -> Result<VelocityLoop, ControlError> {
     if x_theta.abs() < 1e-6 {
         return Err(design_err(what, "attitude does not move the ground speed (∂v'/∂θ = 0)"));
     }
@@ -357,7 +308,7 @@ fn velocity_loop(
 impl Design {
     /// Designs every loop at the trim point (x0: full state of `ac`, u0: effector values)
     /// for the step `dt`; `tilt_max` bounds TRC's attitude commands.
-    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], env: &Environment, dt: f64, tilt_max: f64) -> Result<Design, BridgeError> {
+    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], env: &Environment, dt: f64, tilt_max: f64) -> Result<Design, ControlError> {
         if x0.len() != ac.n_states() || u0.len() != ac.n_effectors() {
             return Err(design_err(
                 "trim point",
@@ -426,7 +377,7 @@ impl Design {
             a[(U, EY)],
             a[(Q, U)],
             &pitch,
-            super::core::ATTITUDE_MODEL_RAD_S,
+            super::loops::ATTITUDE_MODEL_RAD_S,
             tilt_max,
             &VELOCITY_WEIGHTS,
             dt,
@@ -437,7 +388,7 @@ impl Design {
             a[(V, EX)],
             a[(P, V)],
             &roll,
-            super::core::ATTITUDE_MODEL_RAD_S,
+            super::loops::ATTITUDE_MODEL_RAD_S,
             tilt_max,
             &VELOCITY_WEIGHTS,
             dt,

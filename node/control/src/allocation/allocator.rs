@@ -57,10 +57,9 @@ use vtol_dynamics::description::{EffectorKind, MIXER_MODES};
 use vtol_dynamics::dynamics::{rigid_derivative, Diagnostics, Environment};
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::RIGID_STATES;
-use vtol_messages::{EffectorHealth, EffectorStatus};
 
 use super::{AllocationMethod, AllocationOptions};
-use crate::BridgeError;
+use crate::{ControlError, EffectorHealth};
 
 /// Relative size of the finite-difference step in each allocation variable's range.
 /// Central differences: truncation O(h²) ~ 1e-8 of the curvature term, round-off
@@ -73,7 +72,7 @@ const AXIS_TOL: f64 = 1e-9;
 /// Default axis priorities of (Fx, Fy, Fz, L, M, N) for unattainable demands.
 pub const DEFAULT_AXIS_PRIORITY: [f64; 6] = [0.01, 0.01, 1.0, 1.0, 1.0, 1.0];
 
-/// Health and value of one effector, as `EffectorStatus` reports them.
+/// Health and value of one effector, as the actuators report them (`EffectorStatus`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EffectorState {
     /// Healthy, failed or stuck.
@@ -89,18 +88,6 @@ impl EffectorState {
     /// True when the effector no longer follows its demand (failed or stuck).
     pub fn is_out(&self) -> bool {
         matches!(self.health, EffectorHealth::Failed | EffectorHealth::Stuck)
-    }
-
-    /// Fills `out` (one entry per effector) from a status message; entries beyond the
-    /// message's count, or with an unknown code, are healthy.
-    pub fn fill_from_status(status: &EffectorStatus, out: &mut [EffectorState]) {
-        let count = (status.effector_count as usize).min(status.value.len());
-        for (i, s) in out.iter_mut().enumerate() {
-            *s = match status.health_of(i) {
-                Some(h) if i < count => EffectorState { health: h, value: status.value[i] },
-                _ => EffectorState::HEALTHY,
-            };
-        }
     }
 }
 
@@ -171,8 +158,8 @@ pub struct Allocator {
     info: AllocationInfo,
 }
 
-fn design(why: impl Into<String>) -> BridgeError {
-    BridgeError::Design { what: "allocation".into(), why: why.into() }
+fn design(why: impl Into<String>) -> ControlError {
+    ControlError::Design { what: "allocation".into(), why: why.into() }
 }
 
 /// v of effector value u: Ω|Ω| for squared variables (monotonic, Ω² for Ω ≥ 0).
@@ -282,7 +269,7 @@ impl Allocator {
     /// An allocator about the trim point: `x0` the trimmed state (the full state vector of
     /// `vtol_dynamics::state`, or at least its 13 rigid-body entries), `u0` the trimmed
     /// effector values (SI, aircraft order).
-    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], options: &AllocationOptions) -> Result<Allocator, BridgeError> {
+    pub fn new(ac: &Aircraft, x0: &[f64], u0: &[f64], options: &AllocationOptions) -> Result<Allocator, ControlError> {
         Self::with_environment(ac, x0, u0, options, &Environment::default())
     }
 
@@ -293,7 +280,7 @@ impl Allocator {
         u0: &[f64],
         options: &AllocationOptions,
         env: &Environment,
-    ) -> Result<Allocator, BridgeError> {
+    ) -> Result<Allocator, ControlError> {
         let m = ac.n_effectors();
         if x0.len() < RIGID_STATES {
             return Err(design(format!("trim state has {} entries, at least {RIGID_STATES} needed", x0.len())));
@@ -671,7 +658,7 @@ fn solve_weighted(cols: &[[f64; 6]], w_inv: &[f64], free: &[bool], q: &[f64; 6],
 }
 
 /// The SI mixer table of `mode`.
-fn mixer_table(ac: &Aircraft, mode: &str) -> Result<MixerTable, BridgeError> {
+fn mixer_table(ac: &Aircraft, mode: &str) -> Result<MixerTable, ControlError> {
     let mixers = &ac.description.mixers;
     let Some(table) = mixers.get(mode) else {
         let known: Vec<&str> = mixers.keys().map(String::as_str).collect();
@@ -703,8 +690,7 @@ mod tests {
     use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
 
     fn load(file: &str) -> Aircraft {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft").join(file);
-        crate::context::load_aircraft(&path, &[], ActuatorMode::External).expect("aircraft").aircraft
+        crate::aircraft::example(file, ActuatorMode::External).aircraft
     }
 
     fn hover(ac: &Aircraft) -> TrimResult {

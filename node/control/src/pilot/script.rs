@@ -79,11 +79,9 @@ use serde::Deserialize;
 use toml::Spanned;
 use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
-use vtol_messages::{EffectorHealth, SimCommand, SimControl};
 
 use crate::laws::{Axis, CommandScaling, LawSelection};
-use crate::session::line_of_offset;
-use crate::BridgeError;
+use crate::{line_of_offset, ControlError};
 
 /// Tolerance on segment start times, s (module doc).
 pub const TIME_TOLERANCE_S: f64 = 1e-9;
@@ -264,33 +262,10 @@ impl ScriptEvent {
     pub fn step(&self, dt_s: f64) -> u64 {
         (self.at_s / dt_s).round().max(0.0) as u64
     }
-
-    /// The `SimControl` that carries it, applied at `apply_at_step` (header unstamped).
-    pub fn to_sim_control(&self, apply_at_step: u64) -> SimControl {
-        let mut m = SimControl::default();
-        m.apply_at_step = apply_at_step;
-        match self.action {
-            EventAction::Fail { effector, value } | EventAction::Stuck { effector, value } => {
-                m.command = SimCommand::InjectFailure.code();
-                m.effector_index = effector as u32;
-                let h = if matches!(self.action, EventAction::Fail { .. }) { EffectorHealth::Failed } else { EffectorHealth::Stuck };
-                m.failure = h.code() as u32;
-                m.failure_value = value;
-            }
-            EventAction::Clear { effector } => {
-                m.command = SimCommand::ClearFailure.code();
-                m.effector_index = effector as u32;
-            }
-            EventAction::Wind { wind_ned } => {
-                m.command = SimCommand::SetWind.code();
-                m.wind_ned = wind_ned;
-            }
-        }
-        m
-    }
 }
 
-/// Pilot controls at one instant: the values of a `PilotInput`.
+/// Pilot controls at one instant (the values a `PilotInput` carries): what a script, the
+/// keyboard or a game controller gives and what the FCS reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PilotValues {
     /// Lateral stick, −1..1.
@@ -313,19 +288,6 @@ impl Default for PilotValues {
     /// Centred sticks, lever at its centre (0.5: zero climb rate under VRC).
     fn default() -> Self {
         PilotValues { roll: 0.0, pitch: 0.0, yaw: 0.0, throttle: 0.5, transition: 0.0, buttons: 0, mode: 0 }
-    }
-}
-
-impl PilotValues {
-    /// Writes them into a `PilotInput` (clamped to the message's ranges).
-    pub fn write(&self, m: &mut vtol_messages::PilotInput) {
-        m.roll = self.roll.clamp(-1.0, 1.0);
-        m.pitch = self.pitch.clamp(-1.0, 1.0);
-        m.yaw = self.yaw.clamp(-1.0, 1.0);
-        m.throttle = self.throttle.clamp(0.0, 1.0);
-        m.transition = self.transition.clamp(0.0, 1.0);
-        m.buttons = self.buttons;
-        m.mode = self.mode;
     }
 }
 
@@ -401,14 +363,14 @@ struct Where<'a> {
 }
 
 impl Where<'_> {
-    fn at(&self, span: Range<usize>, why: impl Into<String>) -> BridgeError {
+    fn at(&self, span: Range<usize>, why: impl Into<String>) -> ControlError {
         // Messages quote the file's values: a 10 MB string must not come back whole.
         let why = vtol_dynamics::limits::shorten_quoted_values(&why.into());
-        BridgeError::File { path: self.path.to_string(), line: line_of_offset(self.text, span.start), why }
+        ControlError::File { path: self.path.to_string(), line: line_of_offset(self.text, span.start), why }
     }
 
     /// A required field: its value, or an error at `owner`'s line.
-    fn need(&self, f: &Option<Spanned<f64>>, name: &str, owner: &Spanned<String>, ctx: &str) -> Result<Spanned<f64>, BridgeError> {
+    fn need(&self, f: &Option<Spanned<f64>>, name: &str, owner: &Spanned<String>, ctx: &str) -> Result<Spanned<f64>, ControlError> {
         let v = f.clone().ok_or_else(|| self.at(owner.span(), format!("{ctx}: missing field `{name}`")))?;
         if !v.get_ref().is_finite() {
             return Err(self.at(v.span(), format!("{ctx}: {name} = {} must be finite", v.get_ref())));
@@ -416,7 +378,7 @@ impl Where<'_> {
         Ok(v)
     }
 
-    fn finite(&self, v: &Spanned<f64>, what: &str) -> Result<f64, BridgeError> {
+    fn finite(&self, v: &Spanned<f64>, what: &str) -> Result<f64, ControlError> {
         if !v.get_ref().is_finite() {
             return Err(self.at(v.span(), format!("{what} = {} must be finite", v.get_ref())));
         }
@@ -425,33 +387,15 @@ impl Where<'_> {
 }
 
 impl PilotScript {
-    /// Reads and checks the script of a session: its `[pilot] script`, with the session's
-    /// laws and scaling and the aircraft's effector names.
-    pub fn for_session(session: &crate::session::SessionFile, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-        let path = session.pilot.script.as_deref().ok_or_else(|| BridgeError::File {
-            path: "session".into(),
-            line: 0,
-            why: "[pilot] script is required for a scripted pilot".into(),
-        })?;
-        PilotScript::load(path, &session.fcs.laws, &session.fcs.scaling, aircraft)
-    }
-
-    /// Reads and checks a pilot script (module doc): every problem is reported as
-    /// `file:line: reason`.
-    pub fn load(path: &Path, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-        let text =
-            vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
-        PilotScript::parse(&text, path, laws, scaling, aircraft)
-    }
-
-    /// [`PilotScript::load`] from text (`path` names it in errors).
+    /// Checks a pilot script (module doc) from its text (`path` names it in errors):
+    /// every problem is reported as `file:line: reason`.
     pub fn parse(
         text: &str,
         path: &Path,
         laws: &LawSelection,
         scaling: &CommandScaling,
         aircraft: &Aircraft,
-    ) -> Result<PilotScript, BridgeError> {
+    ) -> Result<PilotScript, ControlError> {
         let name = path.display().to_string();
         let w = Where { path: &name, text };
         let raw: RawScript = vtol_dynamics::toml_located::from_str(text).map_err(|e| {
@@ -459,7 +403,7 @@ impl PilotScript {
             if e.message.starts_with("unknown field") {
                 why = format!("{why} (an axis is one of pitch, roll, yaw, vertical, transition)");
             }
-            BridgeError::File { path: name.clone(), line: e.line(text).unwrap_or(0), why }
+            ControlError::File { path: name.clone(), line: e.line(text).unwrap_or(0), why }
         })?;
         let units = match &raw.units {
             None => ScriptUnits::Command,
@@ -557,7 +501,7 @@ fn profile(
     centre: f64,
     stick: &dyn Fn(f64) -> f64,
     (lo, hi): (f64, f64),
-) -> Result<Profile, BridgeError> {
+) -> Result<Profile, ControlError> {
     let mut segs: Vec<(Segment, Range<usize>)> = Vec::new();
     for s in raw {
         let r = s.get_ref();
@@ -644,7 +588,7 @@ fn profile(
     Ok(Profile { centre, segments: segs.into_iter().map(|(s, _)| s).collect() })
 }
 
-fn switches(w: &Where, raw: &[Spanned<RawSwitch>], what: &str) -> Result<Vec<(f64, u32)>, BridgeError> {
+fn switches(w: &Where, raw: &[Spanned<RawSwitch>], what: &str) -> Result<Vec<(f64, u32)>, ControlError> {
     let mut out = Vec::new();
     for s in raw {
         let at = w.finite(&s.get_ref().at_s, &format!("{what} at_s"))?;
@@ -657,7 +601,7 @@ fn switches(w: &Where, raw: &[Spanned<RawSwitch>], what: &str) -> Result<Vec<(f6
     Ok(out)
 }
 
-fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<ScriptEvent, BridgeError> {
+fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<ScriptEvent, ControlError> {
     let r = ev.get_ref();
     let at_s = w.finite(&r.at_s, "event at_s")?;
     if at_s < 0.0 {
@@ -665,14 +609,14 @@ fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<Scrip
     }
     let line = line_of_offset(w.text, r.action.span().start);
     let action = r.action.get_ref().as_str();
-    let effector = |what: &str| -> Result<usize, BridgeError> {
+    let effector = |what: &str| -> Result<usize, ControlError> {
         let name = r.effector.as_ref().ok_or_else(|| w.at(r.action.span(), format!("event {what}: missing field `effector`")))?;
         aircraft.effectors.iter().position(|e| &e.name == name.get_ref()).ok_or_else(|| {
             let names: Vec<&str> = aircraft.effectors.iter().map(|e| e.name.as_str()).collect();
             w.at(name.span(), format!("event {what}: unknown effector `{}` (the aircraft has: {})", name.get_ref(), names.join(", ")))
         })
     };
-    let value_si = |i: usize, what: &str, default: Option<f64>| -> Result<f64, BridgeError> {
+    let value_si = |i: usize, what: &str, default: Option<f64>| -> Result<f64, ControlError> {
         let e = &aircraft.effectors[i];
         match &r.value {
             None => {
@@ -799,11 +743,10 @@ mod tests {
     use vtol_dynamics::model::ActuatorMode;
 
     fn aircraft() -> Aircraft {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../aircraft/lift_cruise.toml");
-        crate::context::load_aircraft(Path::new(path), &[], ActuatorMode::External).unwrap().aircraft
+        crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft
     }
 
-    fn parse(text: &str) -> Result<PilotScript, BridgeError> {
+    fn parse(text: &str) -> Result<PilotScript, ControlError> {
         PilotScript::parse(text, Path::new("p.toml"), &LawSelection::default(), &CommandScaling::default(), &aircraft())
     }
 
@@ -850,7 +793,7 @@ mod tests {
 
     #[test]
     fn command_units_go_through_the_session_laws() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../sessions/default_pilot.toml")).unwrap();
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sessions/default_pilot.toml")).unwrap();
         let s = parse(&text).unwrap();
         // −5° pitch under ACAH with 20° authority: a quarter push.
         assert!((s.input_at(1.0).pitch + 0.25).abs() < 1e-12);
@@ -872,14 +815,11 @@ mod tests {
 
     #[test]
     fn events_carry_effector_index_and_si_value() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../sessions/rotor_failure_pilot.toml")).unwrap();
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../sessions/rotor_failure_pilot.toml")).unwrap();
         let s = parse(&text).unwrap();
         assert_eq!(s.events.len(), 1);
         assert_eq!(s.events[0].action, EventAction::Fail { effector: 2, value: 0.0 });
         assert_eq!(s.input_at(7.0), PilotValues::default());
-        let m = s.events[0].to_sim_control(5000);
-        assert_eq!(m.command(), Some(SimCommand::InjectFailure));
-        assert_eq!((m.effector_index, m.failure, m.apply_at_step), (2, 1, 5000));
         // Stuck in rpm → rad/s; wind.
         let s = parse(
             "[[event]]\nat_s = 1.0\naction = \"stuck\"\neffector = \"lift_1\"\nvalue = 600.0\n\
@@ -890,7 +830,7 @@ mod tests {
         assert_eq!(s.events[0].action, EventAction::Wind { wind_ned: [1.0, 2.0, 0.0] });
         let EventAction::Stuck { effector: 0, value } = s.events[1].action else { panic!("{:?}", s.events[1]) };
         assert!((value - 600.0 * std::f64::consts::PI / 30.0).abs() < 1e-9);
-        assert_eq!(s.events[2].to_sim_control(1).command(), Some(SimCommand::ClearFailure));
+        assert_eq!(s.events[2].action, EventAction::Clear { effector: 0 });
     }
 
     #[test]
