@@ -55,3 +55,18 @@ fn aircraft_files_with_mutated_values_build_or_are_refused_clearly() {
     // Both outcomes occur: the mutations reach the checks, and not only the syntax.
     assert!(refused > 100 && built > 10, "refused {refused}, built {built}");
 }
+
+/// A file on which toml_edit's own parser panics (found by the `aircraft` fuzz target,
+/// minimized by libFuzzer; kept as bytes, read as the fuzz entry reads them) is refused as a
+/// syntax error of that file, with no panic.
+#[test]
+fn a_file_the_toml_parser_itself_panics_on_is_a_syntax_error() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/toml_edit_panic.bin");
+    let bytes = std::fs::read(&path).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    let parsed = std::panic::catch_unwind(|| description::parse(&text, "crash.toml", &[]).map(|_| ()));
+    let err = parsed.expect("no panic").expect_err("not an aircraft");
+    let message = err.to_string();
+    assert!(message.contains("crash.toml"), "{message}");
+    assert!(matches!(err, description::DescriptionError::Syntax { .. }), "{message}");
+}

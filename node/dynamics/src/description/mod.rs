@@ -4,6 +4,7 @@
 //! [`parse`] takes the file's text (this crate does no I/O) and a name for messages, and
 //! returns the description or every problem found, each located by line and key path.
 
+pub(crate) mod guard;
 mod hash;
 mod overrides;
 mod parse;

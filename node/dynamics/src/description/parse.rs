@@ -32,7 +32,13 @@ const MOUNT_KEYS: [&str; 6] = ["parent", "position_m", "orientation_deg", "link"
 /// Parses and validates an aircraft file. `source_name` (usually the path) prefixes every
 /// message; `overrides` are applied first, and the hash is of the overridden content.
 pub fn parse(text: &str, source_name: &str, overrides: &[Override]) -> Result<LoadedDescription, DescriptionError> {
-    let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+    let parsed = super::guard::parse_without_panics(|| text.parse::<DocumentMut>()).map_err(|panic| DescriptionError::Syntax {
+        source_name: source_name.to_string(),
+        line: 1,
+        column: 1,
+        message: format!("the TOML parser could not read this file ({panic}); check its syntax"),
+    })?;
+    let mut doc = parsed.map_err(|e: toml_edit::TomlError| {
         let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         DescriptionError::Syntax { source_name: source_name.to_string(), line, column, message: e.message().trim().to_string() }
     })?;
@@ -278,7 +284,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 /// The line of the deepest key of `key` found in the text (none for the root).
 fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    let doc = toml_edit::Document::parse(text.to_string()).ok()?;
+    let doc = super::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok()?.ok()?;
     span_of(doc.as_table(), key).map(|offset| line_col(text, offset).0)
 }
 
@@ -288,7 +294,7 @@ fn locate(text: &str, problems: Problems) -> Vec<LocatedProblem> {
 }
 
 fn locate_list(text: &str, list: Vec<crate::problems::Problem>) -> Vec<LocatedProblem> {
-    let doc = toml_edit::Document::parse(text.to_string()).ok();
+    let doc = super::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok().and_then(Result::ok);
     list.into_iter()
         .map(|pr| {
             let line = doc.as_ref().and_then(|d| span_of(d.as_table(), &pr.key)).map(|offset| line_col(text, offset).0);
