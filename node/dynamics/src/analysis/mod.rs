@@ -5,6 +5,7 @@
 
 pub mod attainable;
 pub mod failures;
+mod linear;
 pub mod optimal_trim;
 mod space;
 mod sqp;

@@ -9,6 +9,7 @@
 use glam::{DMat3, DVec3};
 use nalgebra::DMatrix;
 
+use super::linear::Limit;
 use crate::dynamics::{rigid_derivative, Diagnostics, Environment};
 use crate::loads::Wrench;
 use crate::model::{ActuatorMode, Aircraft, ElementModel, Link};
@@ -20,14 +21,6 @@ use crate::trim::{
 
 /// Effector values within this fraction of their range from a limit count as at it.
 const AT_LIMIT: f64 = 1e-9;
-
-/// One linear limit `lo ≤ row·z ≤ hi` (scaled units).
-#[derive(Clone, Debug)]
-pub(crate) struct Limit {
-    pub row: Vec<f64>,
-    pub lo: f64,
-    pub hi: f64,
-}
 
 /// The coordinates z and the evaluation of F(z) with the rotor outputs.
 pub(crate) struct TrimSpace<'a> {

@@ -1,6 +1,7 @@
-//! The reference optimiser of [`super::optimal_trim`]: a trust-region SQP (Nocedal &
-//! Wright, *Numerical Optimization*, 2nd ed., §18.5: Sℓ₁QP) whose quadratic subproblems are
-//! solved by the Clarabel interior-point solver (a maintained pure-Rust crate).
+//! A trust-region SQP (Nocedal & Wright, *Numerical Optimization*, 2nd ed., §18.5: Sℓ₁QP)
+//! whose quadratic subproblems are solved by the Clarabel interior-point solver (a
+//! maintained pure-Rust crate): the reference optimiser of the optimal trim, which supplies
+//! the problem ([`Problem`]: values and derivatives, the limits, the final restoration).
 //!
 //! Problem: min Σ_k w_k·t_k over (z, t) s.t. c_{k,i}(z)/s_k ≤ t_k (the epigraph of each
 //! maximum; the power term has one component), F(z) = 0, l ≤ G·z ≤ u.
@@ -18,83 +19,44 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;
 
-use super::optimal_trim::{components, correction, norm, Local, LocalResult};
+use super::linear::{correction, norm, ratio_test, Limit};
 
-/// Components c_{k,i}/s_k of every term and their gradients (FD, the same evaluations as J).
-struct Linearization {
-    f: Vec<f64>,
-    jac: DMatrix<f64>,
+/// F, the scaled components c_{k,i}/s_k of every term and their derivatives at one point.
+pub(crate) struct Linearization {
+    pub f: Vec<f64>,
+    /// ∂F/∂z (m × n).
+    pub jac: DMatrix<f64>,
     /// Per term: values and gradient rows.
-    comps: Vec<(Vec<f64>, Vec<Vec<f64>>)>,
+    pub comps: Vec<(Vec<f64>, Vec<Vec<f64>>)>,
 }
 
-fn linearize(local: &mut Local, z: &[f64]) -> Option<Linearization> {
-    let n = z.len();
-    let m = local.space.n_eq;
-    let nt = local.terms.list.len();
-    let mut buf = Vec::new();
-    let mut read = |local: &mut Local, z: &[f64]| -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
-        local.eval(z, f64::INFINITY)?;
-        let mut cs = Vec::with_capacity(nt);
-        for &(q, _, s) in &local.terms.list {
-            components(q, &local.rotors, &mut buf);
-            cs.push(buf.iter().map(|v| v / s).collect());
-        }
-        Some((local.f.clone(), cs))
-    };
-    let (f0, c0) = read(local, z)?;
-    let rotors_center = local.rotors.clone();
-    let mut jac = DMatrix::zeros(m, n);
-    let mut grads: Vec<Vec<Vec<f64>>> = c0.iter().map(|c| vec![vec![0.0; n]; c.len()]).collect();
-    let mut zt = z.to_vec();
-    let values = local.limit_values(z);
-    for j in 0..n {
-        let (up, down) = local.fd_steps(&values, j);
-        local.rotors.copy_from_slice(&rotors_center);
-        if local.space.is_local(j) {
-            // Effector-local column (space.rs): F moves by its elements' wrench change.
-            let (wp, cp) = local.partial_components(&mut zt, z, j, up)?;
-            let (wm, cm) = local.partial_components(&mut zt, z, j, -down)?;
-            let df = local.space.wrench_to_f(wp.force - wm.force, wp.moment - wm.moment);
-            for i in 0..m {
-                jac[(i, j)] = if i < 6 { df[i] / (up + down) } else { 0.0 };
-            }
-            for k in 0..nt {
-                for i in 0..c0[k].len() {
-                    grads[k][i][j] = (cp[k][i] - cm[k][i]) / (up + down);
-                }
-            }
-            continue;
-        }
-        local.rotors.copy_from_slice(&rotors_center);
-        let (fp, cp) = if up > 0.0 {
-            zt[j] = z[j] + up;
-            read(local, &zt)?
-        } else {
-            (f0.clone(), c0.clone())
-        };
-        let (fm, cm) = if down > 0.0 {
-            zt[j] = z[j] - down;
-            read(local, &zt)?
-        } else {
-            (f0.clone(), c0.clone())
-        };
-        zt[j] = z[j];
-        for i in 0..m {
-            jac[(i, j)] = (fp[i] - fm[i]) / (up + down);
-        }
-        for k in 0..nt {
-            for i in 0..c0[k].len() {
-                grads[k][i][j] = (cp[k][i] - cm[k][i]) / (up + down);
-            }
-        }
-    }
-    Some(Linearization { f: f0, jac, comps: c0.into_iter().zip(grads).collect() })
+/// What the SQP minimises: Σ_k w_k·max_i c_{k,i}(z) subject to F(z) = 0 and the linear
+/// limits (module doc).
+pub(crate) trait Problem {
+    /// F and the components with their derivatives at z; None where they are not finite.
+    fn linearize(&mut self, z: &[f64]) -> Option<Linearization>;
+    /// The weight w_k of term k.
+    fn weight(&self, k: usize) -> f64;
+    /// The limits `lo ≤ row·z ≤ hi`.
+    fn limits(&self) -> &[Limit];
+    /// Largest violation of any limit at z (≤ 0 when feasible).
+    fn violation(&self, z: &[f64]) -> f64;
+    /// Active limits at z: (limit index, +1 lower / −1 upper).
+    fn active(&self, z: &[f64]) -> Vec<(usize, f64)>;
+    /// Brings z back to |F| ≤ p (at most `iterations` Newton corrections); the residual
+    /// norm reached, None if F cannot be evaluated.
+    fn restore(&mut self, z: &mut [f64], p: f64, iterations: usize) -> Option<f64>;
 }
 
-fn merit(local: &Local, lin: &Linearization, rho: f64) -> f64 {
+/// The point the SQP ends on and its iterations.
+pub(crate) struct Solution {
+    pub z: Vec<f64>,
+    pub iterations: usize,
+}
+
+fn merit<P: Problem>(problem: &P, lin: &Linearization, rho: f64) -> f64 {
     let obj: f64 =
-        local.terms.list.iter().zip(&lin.comps).map(|((_, w, _), (c, _))| w * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum();
+        lin.comps.iter().enumerate().map(|(k, (c, _))| problem.weight(k) * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum();
     obj + rho * lin.f.iter().map(|v| v.abs()).sum::<f64>()
 }
 
@@ -108,7 +70,7 @@ struct QpSolution {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn subproblem(local: &Local, lin: &Linearization, z: &[f64], h: &DMatrix<f64>, delta: f64, rho: f64) -> Option<QpSolution> {
+fn subproblem<P: Problem>(problem: &P, lin: &Linearization, z: &[f64], h: &DMatrix<f64>, delta: f64, rho: f64) -> Option<QpSolution> {
     let n = z.len();
     let m = lin.f.len();
     let nt = lin.comps.len();
@@ -127,8 +89,8 @@ fn subproblem(local: &Local, lin: &Linearization, z: &[f64], h: &DMatrix<f64>, d
     }
     let p = CscMatrix::new_from_triplets(nx, nx, pi, pj, pv);
     let mut q = vec![0.0; nx];
-    for (k, &(_, w, _)) in local.terms.list.iter().enumerate() {
-        q[n + k] = w;
+    for k in 0..nt {
+        q[n + k] = problem.weight(k);
     }
     for r in 0..2 * m {
         q[n + nt + r] = rho;
@@ -167,7 +129,7 @@ fn subproblem(local: &Local, lin: &Linearization, z: &[f64], h: &DMatrix<f64>, d
     }
     let n_comp = row - n_eq;
     // Limits.
-    for l in &local.space.limits {
+    for l in problem.limits() {
         let v: f64 = l.row.iter().zip(z).map(|(a, b)| a * b).sum();
         for j in 0..n {
             push(&mut ai, &mut aj, &mut av, row, j, l.row[j]);
@@ -216,7 +178,7 @@ fn subproblem(local: &Local, lin: &Linearization, z: &[f64], h: &DMatrix<f64>, d
     }
     for (k, (c, _)) in lin.comps.iter().enumerate() {
         let t = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        model += local.terms.list[k].1 * (t + x[n + k]);
+        model += problem.weight(k) * (t + x[n + k]);
     }
     model += rho * x[n + nt..].iter().map(|v| v.abs()).sum::<f64>();
     Some(QpSolution { d, model, lambda_eq: sol.z[..n_eq].to_vec(), mu: sol.z[n_eq..n_eq + n_comp].to_vec() })
@@ -242,20 +204,20 @@ fn lagrangian_gradient(lin: &Linearization, lambda: &[f64], mu: &[f64], n: usize
     g
 }
 
-/// `second_order`: try a second-order correction of rejected steps (the kernel method's
-/// minimax polish uses it; the reference optimiser [`super::optimal_trim::Method::Sqp`] runs
-/// without, as it always has).
-pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, second_order: bool) -> Option<LocalResult> {
+/// Minimises `problem` from z0, then restores |F| ≤ p. `second_order`: try a second-order
+/// correction of rejected steps (the optimal trim's kernel method uses it for its minimax
+/// polish; its reference optimiser runs without).
+pub(crate) fn sqp<P: Problem>(problem: &mut P, z0: &[f64], p: f64, max_iterations: usize, second_order: bool) -> Option<Solution> {
     let n = z0.len();
     let mut z = z0.to_vec();
     let mut h = DMatrix::<f64>::identity(n, n);
     let mut delta = 0.1;
     let mut rho = 10.0;
-    let mut lin = linearize(local, &z)?;
+    let mut lin = problem.linearize(&z)?;
     let mut iterations = 0;
     for _ in 0..max_iterations {
         iterations += 1;
-        let Some(qp) = subproblem(local, &lin, &z, &h, delta, rho) else {
+        let Some(qp) = subproblem(&*problem, &lin, &z, &h, delta, rho) else {
             delta *= 0.25;
             if delta < 1e-10 {
                 break;
@@ -267,7 +229,7 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, 
             rho = 2.0 * lam_max.max(rho);
             continue;
         }
-        let m0 = merit(local, &lin, rho);
+        let m0 = merit(&*problem, &lin, rho);
         let pred = m0 - qp.model;
         let dmax = qp.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if dmax <= 1e-10 || pred <= 1e-13 * m0.abs().max(1e-12) {
@@ -277,7 +239,7 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, 
         // step back onto them exactly (a fraction 1 − 1e-8 of the way at most).
         // Limits on one unknown are clamped; general rows (mixers) scale the step back.
         let mut zn: Vec<f64> = z.iter().zip(&qp.d).map(|(a, b)| a + b).collect();
-        for l in &local.space.limits {
+        for l in problem.limits() {
             let nz: Vec<usize> = (0..n).filter(|&j| l.row[j] != 0.0).collect();
             if nz.len() == 1 {
                 let j = nz[0];
@@ -287,31 +249,31 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, 
         }
         let d1: Vec<f64> = zn.iter().zip(&z).map(|(a, b)| a - b).collect();
         let slack = |v: f64| if v.abs() < 1e-9 { 0.0 } else { v };
-        let tau = if local.space.violation(&zn) <= 1e-12 {
+        let tau = if problem.violation(&zn) <= 1e-12 {
             1.0
         } else {
-            super::optimal_trim::ratio_test(&local.space.limits, &z, &d1.iter().map(|v| slack(*v)).collect::<Vec<_>>()).min(1.0)
+            ratio_test(problem.limits(), &z, &d1.iter().map(|v| slack(*v)).collect::<Vec<_>>()).min(1.0)
         };
         let step: Vec<f64> = d1.iter().map(|v| v * tau).collect();
         let pred = pred * tau;
         let zn: Vec<f64> = z.iter().zip(&step).map(|(a, b)| a + b).collect();
-        let Some(lin_n) = (local.space.violation(&zn) <= 1e-9).then(|| linearize(local, &zn)).flatten() else {
+        let Some(lin_n) = (problem.violation(&zn) <= 1e-9).then(|| problem.linearize(&zn)).flatten() else {
             delta = 0.25 * dmax;
             continue;
         };
-        let ared = m0 - merit(local, &lin_n, rho);
+        let ared = m0 - merit(&*problem, &lin_n, rho);
         let mut ratio = ared / pred;
         let (mut zn, mut lin_n, mut step) = (zn, lin_n, step);
         if ratio < 0.1 && second_order {
             // Second-order correction (Nocedal & Wright §18.3, the Maratos effect): the
             // step's own residual, removed by a minimum-norm correction with the current
             // J and active limits, then the same acceptance test.
-            let c = correction(&lin.jac, &local.space.limits, &local.active(&z), n);
+            let c = correction(&lin.jac, problem.limits(), &problem.active(&z), n);
             let dz = &c * nalgebra::DVector::from_column_slice(&lin_n.f);
             let zs: Vec<f64> = zn.iter().zip(dz.iter()).map(|(a, b)| a - b).collect();
-            if local.space.violation(&zs) <= 1e-9 {
-                if let Some(lin_s) = linearize(local, &zs) {
-                    let r = (m0 - merit(local, &lin_s, rho)) / pred;
+            if problem.violation(&zs) <= 1e-9 {
+                if let Some(lin_s) = problem.linearize(&zs) {
+                    let r = (m0 - merit(&*problem, &lin_s, rho)) / pred;
                     if r >= 0.1 {
                         step = zs.iter().zip(&z).map(|(a, b)| a - b).collect();
                         (zn, lin_n, ratio) = (zs, lin_s, r);
@@ -350,9 +312,9 @@ pub(crate) fn sqp(local: &mut Local, z0: &[f64], p: f64, max_iterations: usize, 
             break;
         }
     }
-    local.restore(&mut z, p.min(1e-9), 6)?;
+    problem.restore(&mut z, p.min(1e-9), 6)?;
     if std::env::var_os("VTOL_DEBUG_OPTIMAL").is_some() {
         eprintln!("sqp: {iterations} it, delta {delta:.1e}, rho {rho:.1e}, |F| {:.1e}", norm(&lin.f));
     }
-    Some(LocalResult { z, iterations })
+    Some(Solution { z, iterations })
 }
