@@ -4,6 +4,7 @@
 //! [`parse`] takes the file's text (this crate does no I/O) and a name for messages, and
 //! returns the description or every problem found, each located by line and key path.
 
+mod error;
 mod hash;
 mod overrides;
 mod parse;
@@ -11,71 +12,10 @@ mod schema;
 mod types;
 mod validate;
 
+pub use error::{DescriptionError, LocatedProblem};
 pub use hash::AircraftHash;
 pub use overrides::Override;
-pub use parse::parse;
+pub use parse::{parse, LoadedDescription};
 pub use schema::json_schema;
 pub use types::*;
 pub use validate::unit_scale;
-
-/// A problem located in the file.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct LocatedProblem {
-    /// 1-based line, when the key could be found in the text.
-    pub line: Option<usize>,
-    pub key: String,
-    pub message: String,
-}
-
-/// Why a description could not be loaded.
-#[derive(Debug, thiserror::Error)]
-pub enum DescriptionError {
-    #[error("{source_name}:{line}:{column}: TOML syntax error: {message}")]
-    Syntax { source_name: String, line: usize, column: usize, message: String },
-    #[error("{}", format_problems(.source_name, .problems))]
-    Invalid { source_name: String, problems: Vec<LocatedProblem> },
-    #[error("--set {spec}: {why}")]
-    Override { spec: String, why: String },
-}
-
-fn format_problems(source_name: &str, problems: &[LocatedProblem]) -> String {
-    let mut out = format!("{source_name}: {} problem(s) in the aircraft description", problems.len());
-    for p in problems {
-        out.push_str(&format!("\n  {}", p.describe(source_name)));
-    }
-    out
-}
-
-impl LocatedProblem {
-    /// `file:line: key: message`.
-    pub fn describe(&self, source_name: &str) -> String {
-        let place = match self.line {
-            Some(l) => format!("{source_name}:{l}"),
-            None => source_name.to_string(),
-        };
-        let key = if self.key.is_empty() { String::new() } else { format!("{}: ", self.key) };
-        format!("{place}: {key}{}", self.message)
-    }
-}
-
-impl DescriptionError {
-    /// The located problems (empty for syntax and override errors).
-    pub fn problems(&self) -> &[LocatedProblem] {
-        match self {
-            DescriptionError::Invalid { problems, .. } => problems,
-            _ => &[],
-        }
-    }
-}
-
-/// A parsed, validated description with its identity.
-#[derive(Clone, Debug)]
-pub struct LoadedDescription {
-    pub description: AircraftDescription,
-    /// Hash of the normalised content after overrides.
-    pub hash: AircraftHash,
-    /// The file text after overrides (what was actually parsed).
-    pub text: String,
-    /// Legal but suspicious values, located like problems (`vtol check` prints them).
-    pub warnings: Vec<LocatedProblem>,
-}

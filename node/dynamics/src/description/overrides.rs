@@ -9,7 +9,7 @@
 
 use toml_edit::{DocumentMut, Item, Value};
 
-use super::DescriptionError;
+use super::error::DescriptionError;
 
 /// One `PATH=VALUE` override.
 #[derive(Clone, Debug, PartialEq)]

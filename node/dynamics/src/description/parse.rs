@@ -5,11 +5,25 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 use toml_edit::DocumentMut;
 
+use super::error::{DescriptionError, LocatedProblem};
+use super::hash::AircraftHash;
 use super::overrides::{self, Override};
 use super::types::*;
-use super::{validate, AircraftHash, DescriptionError, LoadedDescription, LocatedProblem};
+use super::validate;
 use crate::problems::Problems;
 use crate::toml_located;
+
+/// A parsed, validated description with its identity.
+#[derive(Clone, Debug)]
+pub struct LoadedDescription {
+    pub description: AircraftDescription,
+    /// Hash of the normalised content after overrides.
+    pub hash: AircraftHash,
+    /// The file text after overrides (what was actually parsed).
+    pub text: String,
+    /// Legal but suspicious values, located like problems (`vtol check` prints them).
+    pub warnings: Vec<LocatedProblem>,
+}
 
 /// The top level of the file; elements are read one by one (their type picks the schema).
 #[derive(Deserialize)]

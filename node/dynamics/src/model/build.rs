@@ -4,8 +4,10 @@ use std::collections::HashMap;
 
 use glam::{DMat3, DVec3};
 
-use super::kinematics::euler_321;
-use super::*;
+use super::aircraft::{ActuatorMode, Aircraft};
+use super::element::{Actuator, Effector, Element, ElementModel, Link, RotorBinding};
+use super::plan;
+use super::pose::{euler_321, Pose};
 use crate::description::{ActuatorDesc, ElementKind, InertiaDesc, LinkDesc, LoadedDescription, BODY};
 
 /// Why a validated description still cannot be built (combined properties).
@@ -186,12 +188,12 @@ impl Aircraft {
             inertia,
             inertia_inv: inertia.inverse(),
             cg_datum_m: cg,
-            actuator_lanes: super::plan::actuator_lanes(&effectors),
+            actuator_lanes: plan::actuator_lanes(&effectors),
             effectors,
             rotors,
             actuator_mode,
             n_element_states,
-            kernels: super::plan::plan(&elements),
+            kernels: plan::plan(&elements),
             elements,
         })
     }

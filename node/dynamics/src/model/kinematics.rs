@@ -1,30 +1,10 @@
 //! Element frames: where each element is and how it is turned, given the effector values.
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DVec3};
 
-use super::{Aircraft, Element, Link};
-
-/// An element frame in body axes: `rotation` maps element axes to body axes, `position` is
-/// the element origin relative to the CG.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    pub rotation: DMat3,
-    pub position: DVec3,
-}
-
-impl Pose {
-    pub const BODY: Pose = Pose { rotation: DMat3::IDENTITY, position: DVec3::ZERO };
-
-    /// The child frame at `offset`, turned by `rotation` (both in this frame's axes).
-    pub fn then(&self, offset: DVec3, rotation: DMat3) -> Pose {
-        Pose { rotation: self.rotation * rotation, position: self.position + self.rotation * offset }
-    }
-}
-
-/// Rotation from element to parent axes for roll, pitch, yaw (3-2-1) in radians.
-pub fn euler_321(roll: f64, pitch: f64, yaw: f64) -> DQuat {
-    DQuat::from_euler(glam::EulerRot::ZYX, yaw, pitch, roll)
-}
+use super::aircraft::Aircraft;
+use super::element::{Element, Link};
+use super::pose::Pose;
 
 impl Element {
     /// Offset and rotation relative to the parent, with the link moved by the effectors.

@@ -9,7 +9,8 @@
 use glam::DVec3;
 use wide::f64x4;
 
-use super::{Element, ElementModel};
+use super::element::{Effector, Element, ElementModel};
+use super::pose::Pose;
 use crate::aero::{AirframeDrag, ControlSurface, PreparedWing};
 use crate::rotor::coefficient::PreparedCoefficients;
 use crate::rotor::PreparedRotor;
@@ -50,7 +51,7 @@ impl LanePoses {
     /// Poses of `elements[index[j]]` (lane j; lanes past `index.len()` repeat lane 0).
     fn new(elements: &[Element], index: &[usize]) -> Self {
         let pose = |j: usize| &elements[index[if j < index.len() { j } else { 0 }]].static_pose;
-        let column = |f: &dyn Fn(&super::Pose) -> DVec3| -> [f64x4; 3] {
+        let column = |f: &dyn Fn(&Pose) -> DVec3| -> [f64x4; 3] {
             let v: [DVec3; 4] = [f(pose(0)), f(pose(1)), f(pose(2)), f(pose(3))];
             [
                 f64x4::from([v[0].x, v[1].x, v[2].x, v[3].x]),
@@ -279,11 +280,11 @@ pub(crate) struct ActuatorLanes {
 
 /// [`ActuatorLanes`] of `effectors[4k..4k + 4]` for every whole group of four (the rest run
 /// in scalar code).
-pub(crate) fn actuator_lanes(effectors: &[super::Effector]) -> Vec<ActuatorLanes> {
+pub(crate) fn actuator_lanes(effectors: &[Effector]) -> Vec<ActuatorLanes> {
     effectors
         .chunks_exact(4)
         .map(|e| {
-            let lane = |f: &dyn Fn(&super::Effector) -> f64| f64x4::from([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
+            let lane = |f: &dyn Fn(&Effector) -> f64| f64x4::from([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
             ActuatorLanes {
                 min: lane(&|e| e.min),
                 max: lane(&|e| e.max),

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use super::{FlightCondition, TrimControls, TrimError, TrimOptions};
+use super::types::{FlightCondition, TrimControls, TrimError, TrimOptions};
 use crate::model::Aircraft;
 
 /// Effector map of a trim's controls.

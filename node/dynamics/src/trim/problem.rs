@@ -6,7 +6,7 @@ use glam::{DMat3, DVec3};
 use nalgebra::DMatrix;
 
 use super::controls::{control_map, validate_condition, ControlMap};
-use super::{FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
+use super::types::{FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
 use crate::description::EffectorKind;
 use crate::dynamics::{rigid_derivative, steady_element_states, Diagnostics, Environment};
 use crate::model::{ActuatorMode, Aircraft};

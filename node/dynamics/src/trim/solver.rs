@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector, SVD};
 
 use super::problem::Problem;
-use super::{TrimError, TrimOptions, TrimResult};
+use super::types::{TrimError, TrimOptions, TrimResult};
 
 /// Largest change of any scaled unknown in one iteration (half an effector range, or
 /// 0.5 rad of attitude): keeps Newton from leaping across the envelope on a bad start.

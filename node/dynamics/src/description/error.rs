@@ -1,0 +1,51 @@
+//! Why a description could not be loaded, each problem located by line and key path.
+
+/// A problem located in the file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LocatedProblem {
+    /// 1-based line, when the key could be found in the text.
+    pub line: Option<usize>,
+    pub key: String,
+    pub message: String,
+}
+
+/// Why a description could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum DescriptionError {
+    #[error("{source_name}:{line}:{column}: TOML syntax error: {message}")]
+    Syntax { source_name: String, line: usize, column: usize, message: String },
+    #[error("{}", format_problems(.source_name, .problems))]
+    Invalid { source_name: String, problems: Vec<LocatedProblem> },
+    #[error("--set {spec}: {why}")]
+    Override { spec: String, why: String },
+}
+
+fn format_problems(source_name: &str, problems: &[LocatedProblem]) -> String {
+    let mut out = format!("{source_name}: {} problem(s) in the aircraft description", problems.len());
+    for p in problems {
+        out.push_str(&format!("\n  {}", p.describe(source_name)));
+    }
+    out
+}
+
+impl LocatedProblem {
+    /// `file:line: key: message`.
+    pub fn describe(&self, source_name: &str) -> String {
+        let place = match self.line {
+            Some(l) => format!("{source_name}:{l}"),
+            None => source_name.to_string(),
+        };
+        let key = if self.key.is_empty() { String::new() } else { format!("{}: ", self.key) };
+        format!("{place}: {key}{}", self.message)
+    }
+}
+
+impl DescriptionError {
+    /// The located problems (empty for syntax and override errors).
+    pub fn problems(&self) -> &[LocatedProblem] {
+        match self {
+            DescriptionError::Invalid { problems, .. } => problems,
+            _ => &[],
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! The built aircraft: its elements in order, combined mass properties, the effector table
+//! and the element loop prepared from them.
+
+use glam::{DMat3, DVec3};
+
+use super::element::{Effector, Element, ElementModel};
+use super::plan;
+use crate::description::{AircraftDescription, AircraftHash};
+
+/// Where effector dynamics run (DESIGN.md: "never both at once").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ActuatorMode {
+    /// The engine integrates each effector's actuator model; inputs are commands.
+    #[default]
+    Internal,
+    /// Inputs are the achieved effector values (an actuator bridge runs the dynamics).
+    External,
+}
+
+/// The built aircraft: everything `f(x, u)` needs, immutable during a run.
+#[derive(Clone, Debug)]
+pub struct Aircraft {
+    pub name: String,
+    pub hash: AircraftHash,
+    pub description: AircraftDescription,
+    pub mass_kg: f64,
+    /// 1/m (1/kg): f multiplies the force by it.
+    pub inv_mass_per_kg: f64,
+    /// About the CG, body axes.
+    pub inertia: DMat3,
+    pub inertia_inv: DMat3,
+    /// CG in the file's datum frame (FRD), m.
+    pub cg_datum_m: DVec3,
+    pub effectors: Vec<Effector>,
+    /// Parents before children.
+    pub elements: Vec<Element>,
+    /// Element index of each rotor, in element order.
+    pub rotors: Vec<usize>,
+    pub actuator_mode: ActuatorMode,
+    /// Total internal states of the element models (sum of [`Element::states`] lengths).
+    pub n_element_states: usize,
+    /// The RK4 element loop prepared from `elements` at build time ([`plan`]): like
+    /// [`Element::static_pose`], derived data, so an aircraft whose elements are edited
+    /// after [`Aircraft::build`] must be built again.
+    pub(crate) kernels: Vec<plan::Kernel>,
+    /// The effectors' limits and actuator constants four at a time (derived from
+    /// `effectors` at build time, like `kernels`).
+    pub(crate) actuator_lanes: Vec<plan::ActuatorLanes>,
+}
+
+impl Aircraft {
+    /// Number of effectors (the length of every input vector).
+    pub fn n_effectors(&self) -> usize {
+        self.effectors.len()
+    }
+
+    /// Length of the state vector: rigid body, actuators, element states.
+    pub fn n_states(&self) -> usize {
+        crate::state::RIGID_STATES + self.n_actuator_states() + self.n_element_states
+    }
+
+    /// Index in the state vector of the first element state (after the actuator states).
+    pub fn element_state_start(&self) -> usize {
+        crate::state::RIGID_STATES + self.n_actuator_states()
+    }
+
+    /// Names of the element states, `<element>.<state>` (e.g. `main_rotor.v0`), in order.
+    pub fn element_state_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.n_element_states);
+        for e in &self.elements {
+            if let ElementModel::Rotor(b) = &e.model {
+                names.extend(b.rotor.state_names().iter().map(|n| format!("{}.{n}", e.name)));
+            }
+        }
+        names
+    }
+
+    /// Actuator states: one per effector when actuators run internally.
+    pub fn n_actuator_states(&self) -> usize {
+        match self.actuator_mode {
+            ActuatorMode::Internal => self.effectors.len(),
+            ActuatorMode::External => 0,
+        }
+    }
+
+    /// Element index of the rotor named `name`.
+    pub fn rotor_names(&self) -> impl Iterator<Item = &str> {
+        self.rotors.iter().map(|&i| self.elements[i].name.as_str())
+    }
+
+    /// Index of the effector named `name`.
+    pub fn effector_index(&self, name: &str) -> Option<usize> {
+        self.effectors.iter().position(|e| e.name == name)
+    }
+
+    /// The same aircraft with the other actuator mode.
+    pub fn with_actuator_mode(&self, mode: ActuatorMode) -> Aircraft {
+        Aircraft { actuator_mode: mode, ..self.clone() }
+    }
+}

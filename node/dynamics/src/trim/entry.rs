@@ -1,0 +1,95 @@
+//! The trim's entry points: one condition from the default start or from a previous
+//! solution, a speed sweep with continuation, and the over-actuated criterion that ranks
+//! solutions (module doc of `trim`).
+
+use super::problem::{self, Problem};
+use super::solver;
+use super::types::{FlightCondition, TrimError, TrimOptions, TrimResult};
+use crate::dynamics::Environment;
+use crate::model::Aircraft;
+
+/// Trims the aircraft at `condition`.
+pub fn trim(ac: &Aircraft, condition: &FlightCondition, env: &Environment, options: &TrimOptions) -> Result<TrimResult, TrimError> {
+    let mut p = Problem::new(ac, condition, env, options)?;
+    let z0 = p.initial_guess(None);
+    match solver::solve(&mut p, z0, options) {
+        // The path-aligned start (nose along the flight path) suits an airplane; a VTOL in
+        // steep or vertical flight trims nearly level, far from it (90° of pitch away in a
+        // vertical climb). Before giving up, start level; the first error is the one reported.
+        Err(e) if p.has_alpha && options.free_pitch && condition.climb_angle_rad != 0.0 => {
+            let z1 = p.level_guess();
+            solver::solve(&mut p, z1, options).map_err(|_| e)
+        }
+        r => r,
+    }
+}
+
+/// [`trim`] starting from a previous solution (e.g. a neighbouring speed). The reference
+/// (what the over-actuated solution is nearest to) is still `options.reference` or the
+/// file's: only the starting point changes.
+pub fn trim_from(
+    ac: &Aircraft,
+    condition: &FlightCondition,
+    env: &Environment,
+    options: &TrimOptions,
+    start: &TrimResult,
+) -> Result<TrimResult, TrimError> {
+    let mut p = Problem::new(ac, condition, env, options)?;
+    let z0 = p.initial_guess(Some(start));
+    solver::solve(&mut p, z0, options)
+}
+
+/// Trims at each speed of `speeds` (other parameters from `base`). Each speed is trimmed
+/// from the default start, exactly as [`trim`] would, and also from the previous speed's
+/// solution (continuation); where both converge, the one the over-actuated criterion
+/// prefers (smaller [`criterion`]) is kept. The reference is not moved along: every point
+/// is a trim near the same reference. Taking the better of the two starts avoids both
+/// failure modes of a single start: the fresh start can land on a distant local solution
+/// (e.g. lift rotors used for propulsion), continuation alone is path-dependent (a rotor
+/// switched off at one speed has no thrust derivative and stays off at the next).
+/// To reference each speed to the previous one instead, call [`trim`] in a loop with
+/// `options.reference = Some(previous.effectors)`.
+pub fn trim_sweep(
+    ac: &Aircraft,
+    speeds: &[f64],
+    base: &FlightCondition,
+    env: &Environment,
+    options: &TrimOptions,
+) -> Vec<Result<TrimResult, TrimError>> {
+    let mut out: Vec<Result<TrimResult, TrimError>> = Vec::with_capacity(speeds.len());
+    let mut previous: Option<TrimResult> = None;
+    for &speed in speeds {
+        let condition = base.at_speed(speed);
+        let fresh = trim(ac, &condition, env, options);
+        let continued = previous.as_ref().map(|prev| trim_from(ac, &condition, env, options, prev));
+        let result = match (fresh, continued) {
+            (Ok(a), Some(Ok(b))) => Ok(if criterion(ac, options, &b) < criterion(ac, options, &a) { b } else { a }),
+            (Err(_), Some(Ok(b))) => Ok(b),
+            (fresh, _) => fresh,
+        };
+        if let Ok(r) = &result {
+            previous = Some(r.clone());
+        }
+        out.push(result);
+    }
+    out
+}
+
+/// The over-actuated trim criterion of a solution, in effector space: the squared distance
+/// of each effector from its reference in units of its range, plus the squared roll and
+/// pitch deviations from the coordinated, path-aligned attitude in units of
+/// [`problem::ATTITUDE_SCALE_RAD`] (the weights the solver uses; with mixer controls it is
+/// the effector-space image of the mixer criterion, which ranks solutions the same way).
+pub fn criterion(ac: &Aircraft, options: &TrimOptions, t: &TrimResult) -> f64 {
+    let reference = |i: usize| options.reference.as_ref().map_or(ac.effectors[i].reference, |r| r[i]);
+    let effectors: f64 = ac
+        .effectors
+        .iter()
+        .enumerate()
+        .map(|(i, e)| ((t.effectors[i] - reference(i)) / (e.max - e.min).max(f64::MIN_POSITIVE)).powi(2))
+        .sum();
+    let c = &t.condition;
+    let roll_ref = (c.airspeed_m_s * c.turn_rate_rad_s / crate::atmosphere::G0).atan();
+    let s = problem::ATTITUDE_SCALE_RAD;
+    effectors + ((t.roll_rad - roll_ref) / s).powi(2) + ((t.pitch_rad - problem::pitch_reference(c)) / s).powi(2)
+}

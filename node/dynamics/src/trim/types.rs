@@ -1,0 +1,142 @@
+//! What a trim takes (the flight condition, the controls it may move, its options), what
+//! it gives and why it fails.
+
+use crate::rotor::RotorOutput;
+
+/// A steady flight condition. Angles in rad, positive climb up, positive turn to the right.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightCondition {
+    /// Speed relative to the air, m/s (the total, including any climb component).
+    pub airspeed_m_s: f64,
+    /// Flight-path angle relative to the air mass, rad (positive climbing).
+    pub climb_angle_rad: f64,
+    pub sideslip_rad: f64,
+    /// Rate of change of heading, rad/s (positive turning right).
+    pub turn_rate_rad_s: f64,
+    /// Geopotential altitude, m (sets the air density; the state's z is −altitude).
+    pub altitude_m: f64,
+}
+
+impl FlightCondition {
+    /// Straight and level flight at `speed` m/s, sea level.
+    pub fn level(speed: f64) -> Self {
+        Self { airspeed_m_s: speed, climb_angle_rad: 0.0, sideslip_rad: 0.0, turn_rate_rad_s: 0.0, altitude_m: 0.0 }
+    }
+
+    /// Straight flight at airspeed `speed` m/s climbing at `climb_rate_m_s` (negative:
+    /// descent): γ = asin(rate/speed). A vertical climb is `with_climb_rate(5.0, 5.0)`.
+    /// At zero airspeed the climb angle is 0 (a hover); rates above the speed are clamped
+    /// to a vertical path.
+    pub fn with_climb_rate(speed: f64, climb_rate_m_s: f64) -> Self {
+        let gamma = if speed > 0.0 { (climb_rate_m_s / speed).clamp(-1.0, 1.0).asin() } else { 0.0 };
+        Self { climb_angle_rad: gamma, ..Self::level(speed) }
+    }
+
+    /// The same condition at another airspeed (climb angle, sideslip, turn rate kept).
+    pub fn at_speed(&self, speed: f64) -> Self {
+        Self { airspeed_m_s: speed, ..*self }
+    }
+
+    /// Climb rate, m/s.
+    pub fn climb_rate_m_s(&self) -> f64 {
+        self.airspeed_m_s * self.climb_angle_rad.sin()
+    }
+}
+
+/// Which controls the trim may move.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum TrimControls {
+    /// Every effector, each normalized by its range.
+    #[default]
+    AllEffectors,
+    /// The pilot controls of these mixer modes of the file (e.g. `["hover"]`,
+    /// `["airplane"]`, or both); effectors outside them stay at their reference.
+    Mixers(Vec<String>),
+}
+
+/// How to trim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrimOptions {
+    pub controls: TrimControls,
+    /// Pitch is a trim unknown (else held at 0).
+    pub free_pitch: bool,
+    /// Roll is a trim unknown (else held at 0).
+    pub free_roll: bool,
+    /// Effectors held at a value: (index, SI value).
+    pub fixed_effectors: Vec<(usize, f64)>,
+    /// Reference effector values (SI, every effector), e.g. the previous speed's trim;
+    /// default: each [`crate::model::Effector::reference`].
+    pub reference: Option<Vec<f64>>,
+    /// Convergence: norm of the six accelerations (m/s², rad/s²), and of the climb-angle
+    /// equation (in the same units).
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for TrimOptions {
+    fn default() -> Self {
+        Self {
+            controls: TrimControls::AllEffectors,
+            free_pitch: true,
+            free_roll: true,
+            fixed_effectors: Vec::new(),
+            reference: None,
+            tolerance: 1e-10,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// A trimmed flight condition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrimResult {
+    pub condition: FlightCondition,
+    /// Full state vector for the aircraft's actuator mode (actuators at the trimmed values).
+    pub state: Vec<f64>,
+    /// Effector values, SI.
+    pub effectors: Vec<f64>,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    /// Angle of attack (0 in hover).
+    pub alpha_rad: f64,
+    /// [u̇, v̇, ẇ, ṗ, q̇, ṙ] at the solution (m/s², rad/s²).
+    pub residual: [f64; 6],
+    pub residual_norm: f64,
+    pub iterations: usize,
+    /// Indices of effectors at a limit.
+    pub at_limits: Vec<usize>,
+    /// Per rotor ([`Aircraft::rotors`](crate::model::Aircraft::rotors) order).
+    pub rotors: Vec<RotorOutput>,
+    /// Sum of the rotor shaft powers, W.
+    pub total_power_w: f64,
+}
+
+/// Why a trim failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    #[error("trim did not converge: residual {residual_norm:.3e} after {iterations} iterations, largest in {unbalanced}{}", limits_text(.at_limits))]
+    NotConverged {
+        residual_norm: f64,
+        iterations: usize,
+        /// The equation left with the largest residual and its value, e.g. "yaw (ṙ = 6.7 rad/s²)":
+        /// what the effectors cannot balance.
+        unbalanced: String,
+        at_limits: Vec<String>,
+    },
+    #[error("no controls to trim with (every effector fixed or no mixer control)")]
+    NoControls,
+    #[error("non-finite {what}")]
+    NonFinite { what: String },
+    #[error("mixer mode `{mode}` is not in the aircraft file (it has: {known})")]
+    UnknownMixer { mode: String, known: String },
+    #[error("invalid trim input: {what}")]
+    Invalid { what: String },
+}
+
+fn limits_text(names: &[String]) -> String {
+    if names.is_empty() {
+        String::new()
+    } else {
+        format!("; effectors at limits: {}", names.join(", "))
+    }
+}
