@@ -11,7 +11,8 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::{inflow, AxialLoads, Disc, RotorOperating};
+use super::common::{AxialLoads, Disc, RotorOperating};
+use super::inflow;
 use crate::loads::ElementFlow;
 use crate::problems::Problems;
 

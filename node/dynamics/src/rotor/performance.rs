@@ -43,7 +43,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{inflow, AxialLoads, Disc, Rotor, RotorOperating};
+use super::common::{AxialLoads, Disc, RotorOperating};
+use super::inflow;
 use crate::loads::ElementFlow;
 use crate::problems::Problems;
 use crate::wide_n::WideN;
@@ -59,7 +60,7 @@ pub enum Pitch {
 }
 
 /// Parameters of the paper's Rotor Performance Model (radius and blade count come from the
-/// [`Rotor`]).
+/// [`Rotor`](super::Rotor)).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PerformanceModel {
@@ -92,7 +93,9 @@ pub struct PerformanceModel {
 }
 
 impl PerformanceModel {
-    pub fn validate(&self, key: &str, rotor: &Rotor, p: &mut Problems) {
+    /// Collects every problem of this model under `key`; the solidity check needs the
+    /// rotor's `blades` and `radius_m`.
+    pub fn validate(&self, key: &str, blades: u32, radius_m: f64, p: &mut Problems) {
         p.positive(&format!("{key}.chord_m"), self.chord_m);
         let czm_ok = p.finite(&format!("{key}.czm"), self.czm);
         p.positive(&format!("{key}.czm_max"), self.czm_max);
@@ -116,16 +119,16 @@ impl PerformanceModel {
                 None => p.push(format!("{key}.tip_speed_m_s"), "is required for a variable-pitch rotor (nominal tip speed, m/s)"),
             },
         }
-        if rotor.radius_m > 0.0 && self.chord_m > 0.0 {
-            let solidity = f64::from(rotor.blades) * self.chord_m / (std::f64::consts::PI * rotor.radius_m);
+        if radius_m > 0.0 && self.chord_m > 0.0 {
+            let solidity = f64::from(blades) * self.chord_m / (std::f64::consts::PI * radius_m);
             if solidity >= 1.0 {
                 p.push(format!("{key}.chord_m"), format!("gives a solidity bc/(πR) = {solidity:.3} ≥ 1"));
             }
         }
     }
 
-    pub(crate) fn prepare(&self, rotor: &Rotor, disc: Disc) -> PreparedPerformance {
-        let bcr = f64::from(rotor.blades) * self.chord_m * disc.radius_m;
+    pub(crate) fn prepare(&self, blades: u32, disc: Disc) -> PreparedPerformance {
+        let bcr = f64::from(blades) * self.chord_m * disc.radius_m;
         let k_thrust = bcr * self.tip_loss.powi(3) / 6.0;
         PreparedPerformance {
             k_thrust,

@@ -7,6 +7,7 @@ use super::inflow::{self, momentum_climb};
 use super::*;
 use crate::atmosphere::AirState;
 use crate::loads::ElementFlow;
+use crate::problems::Problems;
 use crate::units::rpm_to_rad_s;
 
 fn flow(velocity: DVec3) -> ElementFlow {
