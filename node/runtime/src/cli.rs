@@ -8,7 +8,7 @@ use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
 
 use crate::config::NodeConfig;
-use crate::NodeError;
+use crate::error::NodeError;
 
 /// Flags of the fixed-step VTOL flight-dynamics node: trims, then steps at a fixed dt, applying the
 /// effector commands it receives and publishing state, loads and health on the bus.
@@ -135,13 +135,13 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     if let Some(v) = &a.actuators {
         c.actuators = match v.parse() {
             Ok(p) => p,
-            Err(e) => return Err(NodeError::Config(format!("--actuators: {e}"))),
+            Err(e) => return Err(NodeError::invalid(format!("--actuators: {e}"))),
         };
     }
     if let Some(v) = a.failsafe {
         c.failsafe = v;
     }
-    let flag = |r: &limits::Range, name: &str, v: f64| r.check(name, v).map_err(|e| NodeError::Config(e.to_string()));
+    let flag = |r: &limits::Range, name: &str, v: f64| r.check(name, v).map_err(NodeError::from);
     if let Some(v) = a.dt {
         c.dt_s = flag(&limits::DT_S, "--dt", v)?;
     }
@@ -173,7 +173,7 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
         c.steps = v;
     }
     if let Some(v) = a.max_wall {
-        c.max_wall_s = limits::TIMEOUT_S.check_or_zero("--max-wall", v).map_err(|e| NodeError::Config(e.to_string()))?;
+        c.max_wall_s = limits::TIMEOUT_S.check_or_zero("--max-wall", v)?;
     }
     if a.no_physics {
         c.physics = false;

@@ -9,9 +9,9 @@ use vtol_dynamics::limits::{self, OutOfRange};
 
 use vtol_bus::TransportKind;
 
+use crate::error::{ConfigError, NodeError};
 use crate::gate::Failsafe;
 use crate::pacing::Pacing;
-use crate::NodeError;
 
 /// Where actuator dynamics run (DESIGN.md: engine or actuators bridge, never both).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
@@ -183,9 +183,9 @@ impl NodeConfig {
     /// Reads a TOML configuration file; relative aircraft paths are taken relative to it.
     pub fn from_file(path: &std::path::Path) -> Result<Self, NodeError> {
         let text = vtol_messages::files::read_text(path).map_err(|source| NodeError::Io { path: path.display().to_string(), source })?;
-        let mut c: NodeConfig = vtol_dynamics::toml_located::from_str(&text).map_err(|e| {
-            let at = e.line(&text).map(|l| format!(":{l}")).unwrap_or_default();
-            NodeError::Config(format!("{}{at}: {}", path.display(), e.describe()))
+        let mut c: NodeConfig = vtol_dynamics::toml_located::from_str(&text).map_err(|problem| {
+            let at = problem.line(&text).map(|l| format!(":{l}")).unwrap_or_default();
+            NodeError::ConfigFile { place: format!("{}{at}", path.display()), problem }
         })?;
         if c.aircraft.is_relative() && !c.aircraft.as_os_str().is_empty() {
             if let Some(dir) = path.parent() {
@@ -193,32 +193,29 @@ impl NodeConfig {
             }
         }
         // A bad value is reported with the file it came from.
-        c.validate_values().map_err(|e| match e {
-            NodeError::Config(what) => NodeError::Config(format!("{}: {what}", path.display())),
-            other => other,
-        })?;
+        c.validate_values().map_err(|source| NodeError::Config { file: Some(path.to_path_buf()), source })?;
         Ok(c)
     }
 
     /// Writes the configuration as a TOML file that [`NodeConfig::from_file`] reads back
     /// (a launcher's plan for its node); paths are written as they are, so give them absolute.
     pub fn write_file(&self, path: &std::path::Path) -> Result<(), NodeError> {
-        let text = toml::to_string(self).map_err(|e| NodeError::Config(format!("{}: {e}", path.display())))?;
-        std::fs::write(path, text).map_err(|source| NodeError::Io { path: path.display().to_string(), source })
+        let text = toml::to_string(self).map_err(|source| NodeError::ConfigText { path: path.to_path_buf(), source })?;
+        std::fs::write(path, text).map_err(|source| NodeError::Write { path: path.display().to_string(), source })
     }
 
     /// Checks values that serde cannot.
     pub fn validate(&self) -> Result<(), NodeError> {
         if self.aircraft.as_os_str().is_empty() {
-            return Err(NodeError::Config("no aircraft file given".into()));
+            return Err(NodeError::invalid("no aircraft file given"));
         }
-        self.validate_values()
+        self.validate_values().map_err(|source| NodeError::Config { file: None, source })
     }
 
     /// [`NodeConfig::validate`] but for the aircraft file, which flags may still give.
-    fn validate_values(&self) -> Result<(), NodeError> {
-        let bad = |s: String| Err(NodeError::Config(s));
-        let range = |r: Result<f64, OutOfRange>| r.map(drop).map_err(|e| NodeError::Config(e.to_string()));
+    fn validate_values(&self) -> Result<(), ConfigError> {
+        let bad = |s: String| Err(ConfigError::Invalid(s));
+        let range = |r: Result<f64, OutOfRange>| r.map(drop).map_err(ConfigError::Range);
         range(limits::DT_S.check("dt_s", self.dt_s))?;
         if self.state_every == 0 {
             return bad("state_every must be at least 1".into());

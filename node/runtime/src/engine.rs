@@ -11,7 +11,7 @@ use vtol_dynamics::simulate::MAX_DT_OVER_TAU;
 use vtol_dynamics::state::{RigidBody, ACTUATORS, RIGID_STATES};
 use vtol_dynamics::trim::{self, FlightCondition, TrimOptions, TrimResult};
 
-use crate::NodeError;
+use crate::error::{CapacityError, NodeError};
 
 /// Health of one effector as the node applies it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -69,10 +69,10 @@ pub fn load_aircraft(
         .iter()
         .map(|s| Override::parse(s))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
-    let loaded = description::parse(text, source_name, &overrides)
-        .map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
-    let ac = Aircraft::build(&loaded, mode).map_err(|e| NodeError::Aircraft { path: source_name.into(), why: e.to_string() })?;
+        .map_err(|source| NodeError::Description { path: source_name.into(), source })?;
+    let loaded =
+        description::parse(text, source_name, &overrides).map_err(|source| NodeError::Description { path: source_name.into(), source })?;
+    let ac = Aircraft::build(&loaded, mode).map_err(|source| NodeError::Build { path: source_name.into(), source })?;
     Ok((loaded, ac))
 }
 
@@ -109,12 +109,12 @@ pub struct Engine {
 impl Engine {
     pub fn new(ac: Aircraft, env: Environment, dt: f64, initial: &Initial) -> Result<Engine, NodeError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(NodeError::Config(format!("dt {dt} s must be a positive finite number")));
+            return Err(NodeError::invalid(format!("dt {dt} s must be a positive finite number")));
         }
         if ac.actuator_mode == ActuatorMode::Internal {
             for e in &ac.effectors {
                 if dt > MAX_DT_OVER_TAU * e.actuator.time_constant_s {
-                    return Err(NodeError::Config(format!(
+                    return Err(NodeError::invalid(format!(
                         "dt {dt} s is too large for the actuator of `{}` (τ = {} s; dt ≤ {MAX_DT_OVER_TAU}·τ)",
                         e.name, e.actuator.time_constant_s
                     )));
@@ -155,13 +155,12 @@ impl Engine {
     pub fn reset(&mut self, initial: &Initial) -> Result<(), NodeError> {
         let tp = match initial {
             Initial::Trim(fc) => {
-                let r: TrimResult =
-                    trim::trim(&self.ac, fc, &self.env, &TrimOptions::default()).map_err(|e| NodeError::Trim(e.to_string()))?;
+                let r: TrimResult = trim::trim(&self.ac, fc, &self.env, &TrimOptions::default()).map_err(NodeError::Trim)?;
                 TrimPointData { condition: Some(*fc), state: r.state, effectors: r.effectors, residual_norm: r.residual_norm }
             }
             Initial::State { rigid, effectors } => {
                 if effectors.len() != self.ac.n_effectors() {
-                    return Err(NodeError::Config(format!(
+                    return Err(NodeError::invalid(format!(
                         "the initial state gives {} effector values, the aircraft has {}",
                         effectors.len(),
                         self.ac.n_effectors()
@@ -176,7 +175,7 @@ impl Engine {
             }
         };
         if tp.state.iter().chain(&tp.effectors).any(|v| !v.is_finite()) {
-            return Err(NodeError::Trim("the initial state is not finite".into()));
+            return Err(NodeError::NonFiniteInitialState);
         }
         self.x.copy_from_slice(&tp.state);
         self.applied.copy_from_slice(&tp.effectors);
@@ -219,7 +218,7 @@ impl Engine {
     /// `None`: a failed rotor at its idle value, anything else where it is now).
     pub fn set_health(&mut self, i: usize, h: EffectorHealth, value: Option<f64>) -> Result<(), NodeError> {
         if i >= self.health.len() {
-            return Err(NodeError::Config(format!("effector index {i} out of range")));
+            return Err(NodeError::invalid(format!("effector index {i} out of range")));
         }
         let e = &self.ac.effectors[i];
         self.frozen[i] = match (value, h, e.kind) {
@@ -282,15 +281,10 @@ impl Engine {
 
 /// Whether the aircraft fits the fixed-size messages (effectors, rotors, elements); else
 /// why not. The node refuses such a file, so `vtol check` does too.
-pub fn check_capacity(ac: &Aircraft) -> Result<(), String> {
+pub fn check_capacity(ac: &Aircraft) -> Result<(), CapacityError> {
     use vtol_messages::{MAX_EFFECTORS, MAX_ELEMENTS, MAX_ROTORS};
     if ac.n_effectors() > MAX_EFFECTORS || ac.rotors.len() > MAX_ROTORS || ac.elements.len() > MAX_ELEMENTS {
-        return Err(format!(
-            "the aircraft has {} effectors, {} rotors, {} elements; the messages carry at most {MAX_EFFECTORS}, {MAX_ROTORS}, {MAX_ELEMENTS}",
-            ac.n_effectors(),
-            ac.rotors.len(),
-            ac.elements.len()
-        ));
+        return Err(CapacityError { effectors: ac.n_effectors(), rotors: ac.rotors.len(), elements: ac.elements.len() });
     }
     Ok(())
 }

@@ -25,10 +25,10 @@ use vtol_messages::{
 use crate::config::{Actuators, NodeConfig};
 use crate::control::{action_of, apply_to_engine, Action, Applied, ControlQueue, Request, RunState};
 use crate::engine::{idle_values, load_aircraft, EffectorHealth, Engine, Initial};
+use crate::error::NodeError;
 use crate::gate::{CommandGate, Expect, Offer, RejectCounts};
 use crate::pacing::{LatenessHistogram, Pacing, RealtimePacer, Tick};
 use crate::summary::{StopReason, Summary};
-use crate::NodeError;
 
 /// Period of the TrimPoint re-announcement once a controller is connected, s.
 pub const TRIM_ANNOUNCE_S: f64 = 1.0;
@@ -186,7 +186,7 @@ impl Node {
             Actuators::External => ActuatorMode::External,
         };
         let (loaded, ac) = load_aircraft(&text, &path, &cfg.set, mode)?;
-        crate::engine::check_capacity(&ac).map_err(NodeError::Config)?;
+        crate::engine::check_capacity(&ac).map_err(|source| NodeError::Capacity { path: path.clone(), source })?;
         let hash = loaded.hash.short();
         let initial = initial_of(&cfg);
         let engine = Engine::new(ac, Environment::default(), cfg.dt_s, &initial)?;
@@ -201,16 +201,22 @@ impl Node {
             cfg.failsafe,
             period(cfg.command_timeout_s),
         );
-        let t = |e| NodeError::Transport(format!("{e}"));
+        let port = |topic: &str| {
+            let topic = topic.to_string();
+            move |source| NodeError::Port { topic, source }
+        };
+        let (state, trim, loads) = (topics::aircraft_state(session), topics::trim_point(session), topics::loads(session));
+        let (health, status, ack) = (topics::health(session), topics::effector_status(session), topics::sim_control_ack(session));
+        let (command, control) = (topics::effector_command(session), topics::sim_control(session));
         let ports = Ports {
-            state: bus.publisher(&topics::aircraft_state(session)).map_err(t)?,
-            trim: bus.publisher(&topics::trim_point(session)).map_err(t)?,
-            loads: bus.publisher(&topics::loads(session)).map_err(t)?,
-            health: bus.publisher(&topics::health(session)).map_err(t)?,
-            status: bus.publisher(&topics::effector_status(session)).map_err(t)?,
-            ack: bus.publisher(&topics::sim_control_ack(session)).map_err(t)?,
-            command: bus.subscriber(&topics::effector_command(session)).map_err(t)?,
-            control: bus.subscriber(&topics::sim_control(session)).map_err(t)?,
+            state: bus.publisher(&state).map_err(port(state.name()))?,
+            trim: bus.publisher(&trim).map_err(port(trim.name()))?,
+            loads: bus.publisher(&loads).map_err(port(loads.name()))?,
+            health: bus.publisher(&health).map_err(port(health.name()))?,
+            status: bus.publisher(&status).map_err(port(status.name()))?,
+            ack: bus.publisher(&ack).map_err(port(ack.name()))?,
+            command: bus.subscriber(&command).map_err(port(command.name()))?,
+            control: bus.subscriber(&control).map_err(port(control.name()))?,
         };
         let me = publisher_id(&cfg.name);
         let epoch = new_epoch();
@@ -224,7 +230,7 @@ impl Node {
             ack: stamper(0),
         };
         let pacing = cfg.pacing;
-        let dt = pacer_period(cfg.dt_s, cfg.realtime_factor).map_err(|e| NodeError::Config(e.to_string()))?;
+        let dt = pacer_period(cfg.dt_s, cfg.realtime_factor)?;
         let max_catch_up = cfg.max_catch_up;
         Ok(Node {
             engine,
@@ -275,7 +281,7 @@ impl Node {
 
     fn publish_state(&mut self) -> Result<(), NodeError> {
         self.fill_state();
-        self.ports.state.publish(&self.last_state).map_err(|e| NodeError::Transport(e.to_string()))?;
+        self.ports.state.publish(&self.last_state).map_err(publish("AircraftState"))?;
         self.states_published += 1;
         self.last_state.fold_digest(&mut self.state_digest);
         Ok(())
@@ -306,7 +312,7 @@ impl Node {
         m.total_moment_body = d.total.moment.to_array();
         m.total_power = d.total_power();
         self.st.loads.stamp(&mut m, e.step, e.time_s());
-        self.ports.loads.publish(&m).map_err(|e| NodeError::Transport(e.to_string()))
+        self.ports.loads.publish(&m).map_err(publish("Loads"))
     }
 
     fn publish_trim(&mut self, reason: TrimReason, source: Option<&SimControl>, heading: f64) -> Result<(), NodeError> {
@@ -343,7 +349,7 @@ impl Node {
         m.effector_value[..tp.effectors.len()].copy_from_slice(&tp.effectors);
         self.st.trim.stamp(&mut m, e.step, e.time_s());
         self.last_trim = m;
-        self.ports.trim.publish(&m).map_err(|e| NodeError::Transport(e.to_string()))
+        self.ports.trim.publish(&m).map_err(publish("TrimPoint"))
     }
 
     fn publish_status(&mut self) -> Result<(), NodeError> {
@@ -360,7 +366,7 @@ impl Node {
             m.value[i] = v;
         }
         self.st.status.stamp(&mut m, e.step, e.time_s());
-        self.ports.status.publish(&m).map_err(|e| NodeError::Transport(e.to_string()))
+        self.ports.status.publish(&m).map_err(publish("EffectorStatus"))
     }
 
     fn health_message(&mut self, state: ProcessState) -> Health {
@@ -402,14 +408,14 @@ impl Node {
 
     fn publish_health(&mut self, state: ProcessState) -> Result<(), NodeError> {
         let m = self.health_message(state);
-        self.ports.health.publish(&m).map_err(|e| NodeError::Transport(e.to_string()))
+        self.ports.health.publish(&m).map_err(publish("Health"))
     }
 
     fn periodic(&mut self) -> Result<(), NodeError> {
         let now = self.now();
         if now >= self.next_trim_announce {
             // No history on the bus: late joiners need the TrimPoint (same bytes again).
-            self.ports.trim.publish(&self.last_trim).map_err(|e| NodeError::Transport(e.to_string()))?;
+            self.ports.trim.publish(&self.last_trim).map_err(publish("TrimPoint"))?;
             let period = if self.gate.accepted == 0 { self.cfg.announce_s } else { TRIM_ANNOUNCE_S };
             self.next_trim_announce = now + self::period(period);
         }
@@ -430,8 +436,7 @@ impl Node {
     fn announce(&mut self) -> Result<(), NodeError> {
         let now = self.now();
         if now >= self.next_announce {
-            let t = |e: vtol_bus::PublishError| NodeError::Transport(e.to_string());
-            self.ports.state.publish(&self.last_state).map_err(t)?;
+            self.ports.state.publish(&self.last_state).map_err(publish("AircraftState"))?;
             self.next_announce = now + period(self.cfg.announce_s);
         }
         Ok(())
@@ -474,7 +479,7 @@ impl Node {
         self.receive_errors += 1;
         self.consecutive_errors += 1;
         if self.consecutive_errors > 1000 {
-            return Err(NodeError::Transport(e.to_string()));
+            return Err(NodeError::Receive { message: "EffectorCommand or SimControl", count: self.consecutive_errors, source: e });
         }
         std::thread::sleep(Duration::from_micros(200));
         Ok(())
@@ -524,7 +529,7 @@ impl Node {
         m.apply_at_step = effective_step;
         self.st.ack.stamp(&mut m, self.engine.step, self.engine.time_s());
         self.acks += 1;
-        self.ports.ack.publish(&m).map_err(|e| NodeError::Transport(e.to_string()))
+        self.ports.ack.publish(&m).map_err(publish("SimControl acknowledgement"))
     }
 
     fn receive_control(&mut self, c: SimControl) -> Result<(), NodeError> {
@@ -797,6 +802,11 @@ pub fn state_message(e: &Engine) -> AircraftState {
 
 /// The pacer period for a step and a realtime speed factor, both range-checked first (their
 /// ratio then lies within [1 ns, 100 s]).
+/// The error of a failed publication of `message`.
+fn publish(message: &'static str) -> impl Fn(bus::PublishError) -> NodeError {
+    move |source| NodeError::Publish { message, source }
+}
+
 fn pacer_period(dt_s: f64, factor: f64) -> Result<Duration, OutOfRange> {
     let dt = limits::DT_S.check("dt_s", dt_s)?;
     let factor = limits::REALTIME_FACTOR.check("realtime_factor", factor)?;
@@ -813,9 +823,10 @@ fn period(s: f64) -> Duration {
 /// (tests, the in-process transport, the launcher); [`crate::run`] adds signal handling.
 pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeError> {
     config.validate()?;
-    let session = Session::new(&config.session).map_err(|e| NodeError::Config(e.to_string()))?;
+    let session = Session::new(&config.session).map_err(|source| NodeError::Session { name: config.session.clone(), source })?;
     let transport = transport_config(&config.bus)?;
-    let bus = bus::connect(&transport, &session, &config.name).map_err(|e| NodeError::Transport(e.to_string()))?;
+    let bus =
+        bus::connect(&transport, &session, &config.name).map_err(|source| NodeError::Connect { process: config.name.clone(), source: Box::new(source) })?;
     let mut node = Node::build(config, &bus, &session)?;
     let reason = if node.engine.trim_point.condition.is_some() { TrimReason::Startup } else { TrimReason::GivenState };
     node.publish_trim(reason, None, 0.0)?;

@@ -55,7 +55,7 @@ pub enum SupervisorError {
         source: std::io::Error,
     },
     /// The core could not be set.
-    #[error("cannot pin {name} (pid {pid}) to core {core}: {why}")]
+    #[error("cannot pin {name} (pid {pid}) to core {core}: {source}")]
     Affinity {
         /// Process name.
         name: String,
@@ -64,7 +64,7 @@ pub enum SupervisorError {
         /// Core.
         core: usize,
         /// Why.
-        why: String,
+        source: nix::Error,
     },
 }
 
@@ -136,16 +136,16 @@ fn spawn(spec: &ProcessSpec) -> Result<Child, SupervisorError> {
         source,
     })?;
     if let Some(core) = spec.cpu {
-        pin(child.id(), core).map_err(|why| SupervisorError::Affinity { name: spec.name.clone(), pid: child.id(), core, why })?;
+        pin(child.id(), core).map_err(|source| SupervisorError::Affinity { name: spec.name.clone(), pid: child.id(), core, source })?;
     }
     Ok(child)
 }
 
 /// Pins process `pid` (all threads created after this; the main thread now) to `core`.
-pub fn pin(pid: u32, core: usize) -> Result<(), String> {
+pub fn pin(pid: u32, core: usize) -> Result<(), nix::Error> {
     let mut set = CpuSet::new();
-    set.set(core).map_err(|e| e.to_string())?;
-    sched_setaffinity(Pid::from_raw(pid as i32), &set).map_err(|e| e.to_string())
+    set.set(core)?;
+    sched_setaffinity(Pid::from_raw(pid as i32), &set)
 }
 
 /// Number of cores this process may run on.

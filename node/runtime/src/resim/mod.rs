@@ -32,11 +32,12 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 use vtol_messages::{topics, AircraftState, EffectorCommand, Message, MessageKind, SimCommand, SimControl, TrimPoint};
 
 use crate::config::InitialCondition;
+use crate::config::NodeConfig;
 use crate::control::{action_of, apply_to_engine, Action, Applied};
 use crate::engine::{idle_values, load_aircraft, Engine, Initial};
+use crate::error::NodeError;
 use crate::gate::{check_command, Expect, Failsafe};
 use crate::node::{initial_of, state_message};
-use crate::{NodeConfig, NodeError};
 
 pub use compare::{Comparison, Divergence, FieldDeviation, FIELDS};
 
@@ -44,12 +45,12 @@ pub use compare::{Comparison, Divergence, FieldDeviation, FIELDS};
 #[derive(Debug, thiserror::Error)]
 pub enum ResimError {
     /// A recorded payload does not decode as its channel's type.
-    #[error("recorded {topic} does not decode: {why}")]
+    #[error("recorded {topic} does not decode: {source}")]
     Decode {
         /// Topic suffix.
         topic: String,
         /// Why.
-        why: String,
+        source: vtol_messages::DecodeError,
     },
     /// Nothing to compare.
     #[error("no AircraftState recorded")]
@@ -84,7 +85,7 @@ impl RecordedMessage {
     /// `Ok(None)` for a channel the re-simulation does not use.
     pub fn decode(suffix: &str, kind: MessageKind, cdr: &[u8]) -> Result<Option<Self>, ResimError> {
         fn de<M: Message>(suffix: &str, cdr: &[u8]) -> Result<M, ResimError> {
-            M::decode_cdr(cdr).map_err(|e| ResimError::Decode { topic: suffix.to_string(), why: e.to_string() })
+            M::decode_cdr(cdr).map_err(|source| ResimError::Decode { topic: suffix.to_string(), source })
         }
         Ok(Some(match kind {
             MessageKind::AircraftState => RecordedMessage::State(de(suffix, cdr)?),
