@@ -160,11 +160,7 @@ impl Engine {
             }
             Initial::State { rigid, effectors } => {
                 if effectors.len() != self.ac.n_effectors() {
-                    return Err(NodeError::invalid(format!(
-                        "the initial state gives {} effector values, the aircraft has {}",
-                        effectors.len(),
-                        self.ac.n_effectors()
-                    )));
+                    return Err(NodeError::InitialEffectors { given: effectors.len(), expected: self.ac.n_effectors() });
                 }
                 let mut x = vec![0.0; self.ac.n_states()];
                 rigid.write(&mut x);
@@ -218,7 +214,7 @@ impl Engine {
     /// `None`: a failed rotor at its idle value, anything else where it is now).
     pub fn set_health(&mut self, i: usize, h: EffectorHealth, value: Option<f64>) -> Result<(), NodeError> {
         if i >= self.health.len() {
-            return Err(NodeError::invalid(format!("effector index {i} out of range")));
+            return Err(NodeError::EffectorIndex { index: i, count: self.health.len() });
         }
         let e = &self.ac.effectors[i];
         self.frozen[i] = match (value, h, e.kind) {

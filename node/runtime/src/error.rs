@@ -40,6 +40,10 @@ pub enum NodeError {
     Trim(#[source] TrimError),
     #[error("trim at the initial condition failed: the initial state is not finite")]
     NonFiniteInitialState,
+    #[error("configuration: the initial state gives {given} effector values, the aircraft has {expected}")]
+    InitialEffectors { given: usize, expected: usize },
+    #[error("effector index {index} out of range (the aircraft has {count} effectors)")]
+    EffectorIndex { index: usize, count: usize },
     #[error("the state diverged at step {step} (state index {index} became non-finite)")]
     Diverged { step: u64, index: usize },
     #[error("transport: cannot connect as `{process}`: {source}")]
