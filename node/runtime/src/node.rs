@@ -825,8 +825,8 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     config.validate()?;
     let session = Session::new(&config.session).map_err(|source| NodeError::Session { name: config.session.clone(), source })?;
     let transport = transport_config(&config.bus)?;
-    let bus =
-        bus::connect(&transport, &session, &config.name).map_err(|source| NodeError::Connect { process: config.name.clone(), source: Box::new(source) })?;
+    let bus = bus::connect(&transport, &session, &config.name)
+        .map_err(|source| NodeError::Connect { process: config.name.clone(), source: Box::new(source) })?;
     let mut node = Node::build(config, &bus, &session)?;
     let reason = if node.engine.trim_point.condition.is_some() { TrimReason::Startup } else { TrimReason::GivenState };
     node.publish_trim(reason, None, 0.0)?;
