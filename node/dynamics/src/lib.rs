@@ -7,6 +7,9 @@
 //!
 //! Conventions: SI units and radians inside; NED earth axes, FRD body axes; scalar-first
 //! quaternions in files and outputs.
+//!
+//! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read);
+//! [`prelude`] brings in what using it needs.
 
 pub mod aero;
 pub mod analysis;
@@ -25,8 +28,35 @@ pub mod mutate;
 pub mod problems;
 pub mod rotor;
 pub mod simulate;
+#[warn(missing_docs)]
+pub mod simulation;
 pub mod state;
 pub mod toml_located;
 pub mod trim;
 pub mod units;
 mod wide_n;
+
+/// What an embedder of the engine needs: the [`simulation::Simulation`] front door, its
+/// error and views, the aircraft and its effectors, flight conditions and trim, and the
+/// load types the views return.
+///
+/// ```
+/// use vtol_dynamics::prelude::*;
+///
+/// let text = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../aircraft/quadrotor.toml"));
+/// let sim = Simulation::from_toml(text, "quadrotor.toml", &parse_overrides(&["envelope.cruise_speed_m_s=9"])?, 0.004)?;
+/// assert_eq!(sim.aircraft().description.envelope.cruise_speed_m_s, 9.0);
+/// # Ok::<(), SimulationError>(())
+/// ```
+pub mod prelude {
+    pub use crate::description::Override;
+    pub use crate::dynamics::{Diagnostics, Environment};
+    pub use crate::loads::Wrench;
+    pub use crate::model::{ActuatorMode, Aircraft, Effector};
+    pub use crate::rotor::RotorOutput;
+    pub use crate::simulation::{
+        idle_values, load_aircraft, parse_overrides, Accelerations, AirData, EffectorHealth, EffectorId, Simulation, SimulationError, StartPoint,
+    };
+    pub use crate::state::RigidBody;
+    pub use crate::trim::{FlightCondition, TrimControls, TrimOptions, TrimResult};
+}
