@@ -13,7 +13,10 @@ fn main() -> Result<(), SimulationError> {
         let [n, e, d] = sim.position_ned();
         let [roll, pitch, yaw] = sim.euler().map(f64::to_degrees);
         let thrust = sim.rotor_load(0)?.thrust_n;
-        println!("t {:.1} s  NED {n:.2} {e:.2} {d:.2} m  roll {roll:.1} pitch {pitch:.1} yaw {yaw:.1} deg  rotor 1 {thrust:.2} N", sim.time_s());
+        println!(
+            "t {:.1} s  NED {n:.2} {e:.2} {d:.2} m  roll {roll:.1} pitch {pitch:.1} yaw {yaw:.1} deg  rotor 1 {thrust:.2} N",
+            sim.time_s()
+        );
     }
     Ok(())
 }

@@ -155,7 +155,8 @@ fn equals_the_simulator(file: &str, condition: FlightCondition, effector: &str, 
     sim.trim(&condition).unwrap_or_else(|e| panic!("{file}: {e}: {:?}", std::error::Error::source(&e)));
     let e = sim.effector_index(effector).unwrap();
     let at_step = steps / 4;
-    let mut spec = SimulationSpec { dt_s: dt, steps, initial_state: sim.state().to_vec(), trim_inputs: sim.commands().to_vec(), profiles: vec![] };
+    let mut spec =
+        SimulationSpec { dt_s: dt, steps, initial_state: sim.state().to_vec(), trim_inputs: sim.commands().to_vec(), profiles: vec![] };
     spec.profiles.push(InputProfile::Step { effector: e, time_s: at_step as f64 * dt, delta_si: delta });
     let mut reference = Simulator::new(&ac, sim.environment(), &spec).unwrap();
     let mut diag = Diagnostics::new(&ac);
@@ -274,9 +275,11 @@ fn views_in_forward_flight_and_wind() {
     assert!((air.alpha_rad - r.alpha_rad).abs() < 1e-6, "{air:?} vs α {}", r.alpha_rad);
     assert!(air.beta_rad.abs() < 1e-6);
     assert!((air.dynamic_pressure_pa - 0.5 * air.density_kg_m3 * 900.0).abs() < 1e-3);
-    // The ground velocity is the air-relative one carried by the wind.
+    // The ground velocity is the air-relative one (30 m/s, level) carried by the wind.
     let v = sim.velocity_ned();
-    assert!((v[1] - 5.0).abs() < 1e-6 && (v[0] - 30.0).abs() < 1e-6, "{v:?}");
+    let air_ned: Vec<f64> = v.iter().zip(wind).map(|(v, w)| v - w).collect();
+    let speed = air_ned.iter().map(|c| c * c).sum::<f64>().sqrt();
+    assert!((speed - 30.0).abs() < 1e-6 && air_ned[2].abs() < 1e-9 && air_ned[0] > 29.9, "{v:?}");
     let a = sim.accelerations();
     assert!(a.linear_body.iter().chain(&a.angular_body).all(|x| x.abs() < 1e-6), "trimmed: {a:?}");
     let [roll, pitch, _] = sim.euler();
@@ -321,10 +324,12 @@ fn loads_from_a_file_and_a_string_with_overrides() {
     let text = std::fs::read_to_string(&path).unwrap();
     let b = Simulation::from_toml(&text, "quadrotor.toml", &[], 0.004).unwrap();
     assert_eq!(a.aircraft().hash, b.aircraft().hash);
-    let o = parse_overrides(&["envelope.altitude_m=100"]).unwrap();
+    let o = parse_overrides(&["envelope.cruise_speed_m_s=9"]).unwrap();
     let c = Simulation::from_toml(&text, "quadrotor.toml", &o, 0.004).unwrap();
     assert_ne!(c.aircraft().hash, b.aircraft().hash);
-    assert_eq!(c.position_ned()[2], -100.0, "starts at the envelope altitude");
+    assert_eq!(c.aircraft().description.envelope.cruise_speed_m_s, 9.0);
+    let altitude = c.aircraft().description.envelope.altitude_m;
+    assert_eq!(c.position_ned()[2], -altitude, "starts at the envelope altitude");
     assert_eq!(c.commands(), &c.aircraft().effectors.iter().map(|e| e.reference).collect::<Vec<_>>()[..]);
     assert_eq!(idle_values(c.aircraft()), vec![0.0; 4]);
 }

@@ -174,7 +174,12 @@ impl Simulation {
             let index = ACTUATORS + i;
             return Err(SimulationError::NonFiniteTrim { index, name: state_name(&self.ac, index), value });
         }
-        self.start = StartPoint { condition: Some(*condition), state: r.state.clone(), effectors: r.effectors.clone(), residual_norm: r.residual_norm };
+        self.start = StartPoint {
+            condition: Some(*condition),
+            state: r.state.clone(),
+            effectors: r.effectors.clone(),
+            residual_norm: r.residual_norm,
+        };
         self.go_to_start();
         Ok(self.trim.insert(r))
     }
