@@ -54,7 +54,7 @@ impl Simulation {
     }
 
     /// Name of every entry of the state vector: `north_m` … `r_rad_s`, then the actuator
-    /// states (`actuator `<effector>``) and element states (`<element>.<state>`).
+    /// states (``actuator `<effector>` ``) and element states (`<element>.<state>`).
     pub fn state_names(&self) -> Vec<String> {
         (0..self.x.len()).map(|i| state_name(&self.ac, i)).collect()
     }
