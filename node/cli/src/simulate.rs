@@ -7,9 +7,10 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use vtol_dynamics::dynamics::{Diagnostics, Environment};
+use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::simulate::{parse_effector_table, InputProfile, Sample, SimulationSpec, Simulator};
+use vtol_dynamics::simulate::{parse_effector_table, InputProfile, Sample, SimulationSpec};
+use vtol_dynamics::simulation::Simulation;
 use vtol_dynamics::state::{RigidBody, ACTUATORS};
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
@@ -186,32 +187,38 @@ pub fn run(args: &Args) -> Result<()> {
         (explicit, _) => Some(args.output_dir.file(explicit.as_deref(), "simulate", &args.aircraft.aircraft, "history.csv")?),
     };
 
-    let mut sim = Simulator::new(&ac, &env, &spec)?;
-    let mut diag = Diagnostics::new(&ac);
+    // The engine's front door steps it; the profiles give the command of each step.
+    let mut sim = Simulation::new(ac, args.dt)?;
+    sim.set_environment(env)?;
+    sim.set_state(&spec.initial_state, &spec.trim_inputs)?;
+    let mut u = vec![0.0; spec.trim_inputs.len()];
     let mut samples = Vec::new();
     let record = output.is_some();
     if record {
-        samples.push(sim.sample(&mut diag));
+        samples.push(sample(&mut sim, &spec, &mut u));
     }
     let t0 = Instant::now();
     for k in 1..=spec.steps {
+        spec.inputs_at(sim.time_s(), &mut u);
+        sim.set_commands(&u)?;
         sim.step()?;
         if record && (k % args.every == 0 || k == spec.steps) {
-            samples.push(sim.sample(&mut diag));
+            samples.push(sample(&mut sim, &spec, &mut u));
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let last = sim.sample(&mut diag);
+    let last = sample(&mut sim, &spec, &mut u);
+    let ac = sim.aircraft();
 
     if let Some(path) = &output {
-        write_csv(path, &ac, &samples)?;
+        write_csv(path, ac, &samples)?;
     }
     let per_step_us = if spec.steps > 0 { wall / spec.steps as f64 * 1e6 } else { 0.0 };
     let rb = last.rigid_body();
     let [roll, pitch, yaw] = rb.euler();
     if args.json {
         let out = json_report(
-            &ac,
+            ac,
             &args.aircraft,
             json!({
                 "start": start,
@@ -228,7 +235,7 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!("{} (hash {}), {start}", ac.name, short_hash(&ac));
+    println!("{} (hash {}), {start}", ac.name, short_hash(ac));
     let p = rb.position_ned;
     let v = rb.velocity_ned();
     println!(
@@ -259,6 +266,23 @@ pub fn run(args: &Args) -> Result<()> {
         println!("wrote {} rows to {}", samples.len(), path.display());
     }
     Ok(())
+}
+
+/// The instant `sim` is at, with the commanded inputs of its time (`u` is scratch); the
+/// rotor loads are evaluated with the commands that led to it (with the engine running the
+/// actuators they depend on the actuator states only).
+fn sample(sim: &mut Simulation, spec: &SimulationSpec, u: &mut [f64]) -> Sample {
+    let time_s = sim.time_s();
+    spec.inputs_at(time_s, u);
+    let (rotor_thrust_n, rotor_power_w) = sim.rotor_loads().iter().map(|r| (r.thrust_n, r.power_w)).unzip();
+    Sample {
+        time_s,
+        state: sim.state().to_vec(),
+        inputs: u.to_vec(),
+        effectors: sim.effector_states().to_vec(),
+        rotor_thrust_n,
+        rotor_power_w,
+    }
 }
 
 /// The CSV header: rigid body, achieved effectors in their file units, rotor thrust and power.

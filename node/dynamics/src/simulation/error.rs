@@ -42,8 +42,9 @@ pub enum SimulationError {
     },
     /// The time step does not resolve the fastest actuator the engine integrates.
     #[error(
-        "the time step {dt_s} s is too large for the actuator of effector `{effector}` (time constant {tau_s} s): RK4 needs dt ≤ {max} · τ",
-        max = MAX_DT_OVER_TAU
+        "the time step {dt_s} s is too large for the actuator of effector `{effector}` (time constant {tau_s} s): RK4 needs dt ≤ {max} · τ = {limit_s} s",
+        max = MAX_DT_OVER_TAU,
+        limit_s = MAX_DT_OVER_TAU * tau_s
     )]
     StepTooLarge {
         /// The step asked for, s.
