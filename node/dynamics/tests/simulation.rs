@@ -446,3 +446,23 @@ fn divergence_is_an_error_and_keeps_the_last_finite_state() {
 fn the_test_quad_is_valid() {
     description::parse(QUAD, "quad.toml", &[]).unwrap();
 }
+
+/// A simulation owns everything it steps: it moves to another thread and many can be
+/// stepped side by side (a batch of instances with the interpreter's lock released).
+#[test]
+fn a_simulation_is_send_and_sync_and_clones_independently() {
+    fn owned<T: Send + Sync + Clone + 'static>() {}
+    owned::<Simulation>();
+    let mut a = Simulation::new(example("quadrotor.toml", ActuatorMode::Internal), 0.004).unwrap();
+    a.trim(&FlightCondition::level(0.0)).unwrap();
+    let mut b = a.clone();
+    b.set_command("motor_2", b.commands()[1] + 10.0).unwrap();
+    let handle = std::thread::spawn(move || {
+        b.step_n(100).unwrap();
+        b
+    });
+    a.step_n(100).unwrap();
+    let b = handle.join().unwrap();
+    assert_ne!(a.state(), b.state());
+    assert_eq!(a.steps_done(), b.steps_done());
+}
