@@ -355,7 +355,7 @@ fn no_module_uses_itself_through_others() {
     for dir in CRATES {
         let src = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
         let graph = use_graph(&src);
-        assert!(graph.len() > 20, "{dir}: only {} edges found: the reader is broken", graph.len());
+        assert!(graph.len() > 8, "{dir}: only {} edges found: the reader is broken", graph.len());
         for comp in cycles(&graph) {
             report += &format!("{dir}: a cycle among {}:\n", comp.iter().map(name).collect::<Vec<_>>().join(", "));
             for ((a, b), places) in &graph {

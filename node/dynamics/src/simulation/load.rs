@@ -1,7 +1,7 @@
 //! Loading an aircraft from its description text with `--set`-style overrides: the one
 //! loader that the node, the bridges and the command line can share.
 
-use super::SimulationError;
+use super::error::SimulationError;
 use crate::description::{self, LoadedDescription, Override};
 use crate::model::{ActuatorMode, Aircraft};
 

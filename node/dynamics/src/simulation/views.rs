@@ -5,7 +5,8 @@
 
 use glam::DVec3;
 
-use super::{Simulation, SimulationError};
+use super::error::SimulationError;
+use super::stepper::Simulation;
 use crate::dynamics::Diagnostics;
 use crate::loads::Wrench;
 use crate::rotor::RotorOutput;
