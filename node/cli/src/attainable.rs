@@ -11,9 +11,9 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
 use crate::plot::Series;
-use crate::trim::ConditionArgs;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

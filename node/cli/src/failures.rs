@@ -9,9 +9,9 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::condition::ConditionArgs;
 use crate::format::{fixed, Table};
-use crate::optimal::CriterionArg;
-use crate::trim::ConditionArgs;
+use crate::trim::CriterionArg;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -7,8 +7,9 @@ use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::modes::modes;
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
-use crate::trim::{trim_json, ConditionArgs};
+use crate::trim::trim_json;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -10,6 +10,7 @@ mod aircraft;
 mod attainable;
 mod bridge;
 mod check;
+mod condition;
 mod failures;
 mod fit_airfoil;
 mod format;
@@ -80,7 +81,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(a) => check::run(&a),
         Command::Schema(a) => schema::run(&a),
-        Command::Trim(a) => trim::run(&a),
+        Command::Trim(a) => match a.optimal {
+            Some(criterion) => optimal::run(&a, criterion),
+            None => trim::run(&a),
+        },
         Command::Failures(a) => failures::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Attainable(a) => attainable::run(&a),

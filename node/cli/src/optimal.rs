@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Result};
 use serde_json::{json, Value};
-use vtol_dynamics::analysis::optimal_trim::{optimal_trim, Criterion, Method, OptimalTrimOptions};
+use vtol_dynamics::analysis::optimal_trim::{optimal_trim, Method, OptimalTrimOptions};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::{trim, TrimControls, TrimOptions};
@@ -11,29 +11,7 @@ use vtol_dynamics::trim::{trim, TrimControls, TrimOptions};
 use crate::aircraft::{json_report, load, short_hash};
 use crate::format::{fixed, parse_speeds, speed, Table};
 use crate::plot;
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CriterionArg {
-    Power,
-    MaxThrust,
-    MaxTorque,
-}
-
-impl CriterionArg {
-    pub fn criterion(self) -> Criterion {
-        match self {
-            CriterionArg::Power => Criterion::Power,
-            CriterionArg::MaxThrust => Criterion::MaxThrust,
-            CriterionArg::MaxTorque => Criterion::MaxTorque,
-        }
-    }
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MethodArg {
-    Kernel,
-    Sqp,
-}
+use crate::trim::{CriterionArg, MethodArg};
 
 /// The fixed strategies of Figure 15 that the file's mixers allow.
 fn strategies(modes: &[String]) -> Vec<(String, TrimOptions)> {

@@ -14,8 +14,8 @@ use vtol_dynamics::simulation::Simulation;
 use vtol_dynamics::state::{RigidBody, ACTUATORS};
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::condition::ConditionArgs;
 use crate::output::OutputDir;
-use crate::trim::ConditionArgs;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -9,9 +9,9 @@ use vtol_dynamics::analysis::sweep::{parse_range, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
 use crate::aircraft::{json_report, load, overrides, AircraftArgs};
+use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
 use crate::plot::{self, Series};
-use crate::trim::ConditionArgs;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

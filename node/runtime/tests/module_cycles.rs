@@ -11,7 +11,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The crates checked, by source directory (relative to this crate's manifest).
-const CRATES: &[&str] = &["../dynamics/src", "../runtime/src"];
+const CRATES: &[&str] = &["../dynamics/src", "../runtime/src", "../cli/src"];
 
 type ModPath = Vec<String>;
 
