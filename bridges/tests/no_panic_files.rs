@@ -95,3 +95,20 @@ fn pilot_scripts_with_mutated_values_load_or_are_refused_clearly() {
     }
     assert!(ok > 20 && refused > 50, "ok {ok}, refused {refused}");
 }
+
+/// A damaged file of nothing but a header (found by the `mcap` fuzz target): its repair has
+/// no message and writes a chunk smaller than a chunk's own header; that file must scan to
+/// its end and be complete (the scanner bounded each record by the chunk's uncompressed size
+/// alone, and refused it).
+#[test]
+fn the_repair_of_a_file_with_nothing_recoverable_scans_to_its_end() {
+    use vtol_bridges::recorder::file;
+    let input = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/repair_of_a_header_only_file.mcap")).unwrap();
+    let out = std::env::temp_dir().join(format!("vtol-repair-header-only-{}.mcap", std::process::id()));
+    let report = file::repair(&input, &out).expect("a repair with nothing to recover still writes a file");
+    let repaired = std::fs::read(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    let end = file::scan(&repaired, &mut |_| Ok(())).expect("the repaired file is MCAP");
+    assert!(end.data_end && end.stopped_by.is_none(), "{end:?} ({report:?})");
+    assert!(file::is_complete(&repaired));
+}

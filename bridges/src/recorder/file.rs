@@ -147,7 +147,11 @@ fn chunk_records(header: &records::ChunkHeader, data: &[u8]) -> Result<Vec<Recor
             .with_skip_start_magic(true)
             .with_skip_end_magic(true)
             .with_validate_chunk_crcs(true)
-            .with_record_length_limit(header.uncompressed_size as usize),
+            // The limit bounds the chunk's own header too (40 bytes and the compression's
+            // name): a chunk holding less than that uncompressed is still a chunk. Both
+            // bounds are small: the declared size is checked by `implausible_chunk`, the
+            // stream is data in hand.
+            .with_record_length_limit((header.uncompressed_size as usize).max(stream.len())),
     );
     let (mut rest, mut out) = (&stream[..], Vec::new());
     while let Some(event) = reader.next_event() {
