@@ -17,6 +17,7 @@ use vtol_control::laws::{Axis, CommandScaling, Law, LawSelection};
 
 /// One aircraft state with the pilot's commands in force at its step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+
 pub struct Sample {
     /// Simulation time, s.
     pub t: f64,
@@ -488,6 +489,9 @@ pub struct ProcessHealth {
     pub failsafes_seen: Vec<String>,
 }
 
+/// The longest sleep of [`Monitor::poll`] after a batch of states.
+const MAX_BATCH_SLEEP: Duration = Duration::from_millis(5);
+
 /// The monitor's bus side.
 pub struct Monitor {
     state: Input<AircraftState>,
@@ -507,6 +511,10 @@ pub struct Monitor {
     pub failures: Vec<(usize, u64)>,
     started: Option<Instant>,
     dt_s: f64,
+    /// Depth of the monitor's receive queues (the session's).
+    queue_depth: usize,
+    /// How long [`Monitor::poll`] sleeps after a batch of states (adapted to the rate).
+    batch_sleep: Duration,
     /// Declared last: the ports above are dropped before the connection.
     _bus: vtol_bus::Bus,
 }
@@ -539,6 +547,12 @@ impl Monitor {
             failures: Vec::new(),
             started: None,
             dt_s: ctx.dt_s,
+            queue_depth: match &ctx.transport {
+                vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,
+                vtol_bus::TransportConfig::Zenoh(c) => c.queue_depth,
+                vtol_bus::TransportConfig::InProcess(c) => c.queue_depth,
+            },
+            batch_sleep: MAX_BATCH_SLEEP / 4,
             _bus: bus,
         })
     }
@@ -567,16 +581,39 @@ impl Monitor {
             let c = self.command_of(&p);
             self.samples.pilot(p.header.step, c);
         }
-        let deadline = Instant::now() + wait;
-        let mut first = true;
-        loop {
-            let got =
-                if first { self.state.wait_next_until(deadline, &mut self.counters)? } else { self.state.try_next(&mut self.counters)? };
-            first = false;
-            let Some(s) = got else { break };
-            self.on_state(&s);
+        // States in batches: what is queued, then a short sleep, instead of a wake-up per
+        // state. On the lockstep loop's core the monitor's wake-up per step was one more
+        // process woken per step (about 14 % of that core's time at 10k steps/s). The sleep
+        // adapts so that a batch stays under a quarter of the receive queue: a full queue
+        // would drop states the summary's stream hash counts.
+        let mut drained = self.drain_states()?;
+        if drained == 0 {
+            // Nothing queued: wait for the first state, then take what came with it.
+            match self.state.wait_next_until(Instant::now() + wait, &mut self.counters)? {
+                Some(s) => {
+                    self.on_state(&s);
+                    drained = 1 + self.drain_states()?;
+                }
+                None => return Ok(()),
+            }
         }
+        if drained * 4 > self.queue_depth {
+            self.batch_sleep /= 2;
+        } else if drained * 16 < self.queue_depth {
+            self.batch_sleep = (self.batch_sleep * 2).clamp(Duration::from_micros(100), MAX_BATCH_SLEEP);
+        }
+        std::thread::sleep(self.batch_sleep.min(wait));
         Ok(())
+    }
+
+    /// Takes every queued state; how many there were.
+    fn drain_states(&mut self) -> Result<usize, BridgeError> {
+        let mut n = 0;
+        while let Some(s) = self.state.try_next(&mut self.counters)? {
+            self.on_state(&s);
+            n += 1;
+        }
+        Ok(n)
     }
 
     fn on_health(&mut self, h: &Health) {

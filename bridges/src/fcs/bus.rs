@@ -87,6 +87,19 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
                 pilots.insert(p.header.step, p);
                 wait_for_pilot = lockstep && pilot_expected;
             }
+            // Lockstep: the pilot answers the same state as this process, so its input for
+            // the next step comes after that state. Waiting for it first wakes this process
+            // once per step (the state is queued by then) instead of twice, on the loop's
+            // one core. Bounded by the health period (at most io::MAX_WAIT) and counting no
+            // timeout: a pilot that does not answer is found by the wait below, once the
+            // state of its step came.
+            if let (true, None, Some(l)) = (wait_for_pilot, pending, last_step) {
+                if !pilots.contains_key(&(l + 1)) {
+                    if let Some(p) = pilot_in.wait_next_until(io::next_deadline(&health), &mut counters)? {
+                        pilots.insert(p.header.step, p);
+                    }
+                }
+            }
             if pending.is_none() {
                 let next = state_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
                 if let Some(st) = next {
