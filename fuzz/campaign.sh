@@ -32,7 +32,8 @@ for t in "${targets[@]}"; do
     -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=10 -print_final_stats=1 "${dict[@]}" >"$log" 2>&1 || true
   wall=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')
-  cpu=$(awk '{printf "%.0f", $1 + $2}' "logs/$t.time" 2>/dev/null || echo '?')
+  # The last line: /usr/bin/time puts "Command exited with non-zero status" first on a crash.
+  cpu=$(tail -n 1 "logs/$t.time" 2>/dev/null | awk '{printf "%.0f", $1 + $2}' || echo '?')
   corpus=$(find "corpus/$t" -type f | wc -l)
   crashes=$(find "artifacts/$t" -type f 2>/dev/null | wc -l)
   printf '%-14s %8s %12s %8s %8s %s\n' "$t" "$wall" "$execs" "$cpu" "$corpus" "$crashes"

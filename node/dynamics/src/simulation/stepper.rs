@@ -41,7 +41,7 @@ pub(super) struct Evaluation {
 }
 
 /// One aircraft in flight: the aircraft, environment, state, clock, held commands and
-/// effector health, stepped by a fixed `dt`. See the [module documentation](self).
+/// effector health, stepped by a fixed `dt`. See the [module documentation](crate::simulation).
 #[derive(Clone, Debug)]
 pub struct Simulation {
     pub(super) ac: Aircraft,
