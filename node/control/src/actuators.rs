@@ -39,7 +39,7 @@ use serde::Deserialize;
 use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
-use crate::EffectorHealth;
+use crate::state::EffectorHealth;
 
 /// `[actuators]` of a session file.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

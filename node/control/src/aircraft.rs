@@ -5,7 +5,7 @@
 use vtol_dynamics::description::{self, LoadedDescription, Override};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
-use crate::ControlError;
+use crate::error::ControlError;
 
 /// A parsed and built aircraft description.
 pub struct LoadedAircraft {

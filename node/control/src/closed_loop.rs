@@ -17,7 +17,9 @@ use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
 use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
-use crate::{ControlError, MeasuredState, PilotValues};
+use crate::error::ControlError;
+use crate::pilot::PilotValues;
+use crate::state::MeasuredState;
 
 /// One step of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]

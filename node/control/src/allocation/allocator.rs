@@ -58,8 +58,10 @@ use vtol_dynamics::dynamics::{rigid_derivative, Diagnostics, Environment};
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::RIGID_STATES;
 
-use super::{AllocationMethod, AllocationOptions};
-use crate::{ControlError, EffectorHealth};
+pub use super::options::DEFAULT_AXIS_PRIORITY;
+use super::options::{AllocationMethod, AllocationOptions};
+use crate::error::ControlError;
+use crate::state::EffectorHealth;
 
 /// Relative size of the finite-difference step in each allocation variable's range.
 /// Central differences: truncation O(h²) ~ 1e-8 of the curvature term, round-off
@@ -69,8 +71,6 @@ const FD_STEP: f64 = 1e-4;
 const PINV_TOL: f64 = 1e-10;
 /// Axes whose authority is below this fraction of the largest are uncontrollable.
 const AXIS_TOL: f64 = 1e-9;
-/// Default axis priorities of (Fx, Fy, Fz, L, M, N) for unattainable demands.
-pub const DEFAULT_AXIS_PRIORITY: [f64; 6] = [0.01, 0.01, 1.0, 1.0, 1.0, 1.0];
 
 /// Health and value of one effector, as the actuators report them (`EffectorStatus`).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,10 +6,11 @@ use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
-use super::FcsOptions;
+use super::options::FcsOptions;
 use crate::laws::{Axis, Law};
+use crate::error::ControlError;
 use crate::pilot::PilotValues;
-use crate::{ControlError, MeasuredState, TrimReference};
+use crate::state::{MeasuredState, TrimReference};
 
 /// Stick deflections smaller than this count as centred (ACVH's velocity capture), in
 /// stick units (1 % of full travel).

@@ -9,7 +9,7 @@ use vtol_dynamics::model::Aircraft;
 
 use super::loops::{AngleLoop, RateLoop, VelocityLoop};
 use super::lqr::{bryson, dlqr, zoh};
-use crate::ControlError;
+use crate::error::ControlError;
 
 /// Wrench channels, in [`Design::effectiveness`] row order.
 pub const CHANNELS: [&str; 6] = ["Fx", "Fy", "Fz", "L", "M", "N"];

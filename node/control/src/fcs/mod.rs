@@ -56,23 +56,11 @@
 //! Verified in `node/control/tests/fcs_closed_loop.rs` (FCS → `allocation::Allocator` →
 //! engine with internal actuators, RK4 at 1 ms; [`crate::closed_loop`]).
 
-use serde::Deserialize;
-
 pub mod core;
 pub mod design;
 pub mod loops;
 pub mod lqr;
+mod options;
 
 pub use self::core::{Fcs, References, WrenchDemand};
-
-use crate::laws::{CommandScaling, LawSelection};
-
-/// `[fcs]` of a session file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FcsOptions {
-    /// The law of each axis.
-    pub laws: LawSelection,
-    /// Full-stick authorities.
-    pub scaling: CommandScaling,
-}
+pub use options::FcsOptions;

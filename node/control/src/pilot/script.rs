@@ -81,7 +81,7 @@ use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
 use crate::laws::{Axis, CommandScaling, LawSelection};
-use crate::{line_of_offset, ControlError};
+use crate::error::{line_of_offset, ControlError};
 
 /// Tolerance on segment start times, s (module doc).
 pub const TIME_TOLERANCE_S: f64 = 1e-9;

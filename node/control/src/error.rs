@@ -1,0 +1,67 @@
+//! Why a controller could not be built or a file it reads was refused, and where in that
+//! file (the 1-based line of a byte offset).
+
+/// `:line`, or nothing for a problem not tied to a line (never "line 0").
+fn at_line(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
+}
+
+/// Why a controller could not be built or a file it reads was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// The aircraft description (or an override of it) could not be parsed.
+    #[error("aircraft file {path}: {source}")]
+    Description {
+        /// File.
+        path: String,
+        /// The parser's report.
+        #[source]
+        source: vtol_dynamics::description::DescriptionError,
+    },
+    /// The parsed aircraft description could not be built into a model.
+    #[error("aircraft file {path}: {source}")]
+    Build {
+        /// File.
+        path: String,
+        /// Why the model could not be built.
+        #[source]
+        source: vtol_dynamics::model::BuildError,
+    },
+    /// The trim point a bus-free loop starts from could not be found.
+    #[error("{what}: {source}")]
+    Trim {
+        /// Which trim (e.g. "closed-loop trim").
+        what: &'static str,
+        /// Why the trim failed.
+        #[source]
+        source: vtol_dynamics::trim::TrimError,
+    },
+    /// A pilot script is malformed: file, line and reason.
+    #[error("{path}{}: {why}", at_line(*line))]
+    File {
+        /// File.
+        path: String,
+        /// 1-based line (0 when the problem is not tied to a line).
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// The model at the trim point is unusable for this controller (e.g. an uncontrollable
+    /// axis, a singular effectiveness matrix).
+    #[error("{what}: {why}")]
+    Design {
+        /// Which design (e.g. "fcs pitch axis").
+        what: String,
+        /// Why.
+        why: String,
+    },
+}
+
+/// The 1-based line of byte `offset` in `text`.
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
