@@ -18,7 +18,7 @@ use vtol_messages::{
 
 use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// What the actuators bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -182,7 +182,7 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 /// update, and acknowledged on `control/ack`. A demand value outside its effector's range is
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
-pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
+pub fn run(ctx: &crate::context::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
     let _ = session;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;

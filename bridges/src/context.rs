@@ -9,7 +9,7 @@ use vtol_control::LoadedAircraft;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_messages::{Pacing, Session};
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// One bridge's place in a session.
 #[derive(Clone, Debug)]

@@ -16,7 +16,7 @@ use vtol_bus::{Bus, Publisher, Subscriber};
 use vtol_messages::topics::{self, publisher_id, Topic};
 use vtol_messages::{new_epoch, Health, Message, Pacing, ProcessState, RejectReason, SequenceGate, Session, Stamper, MAX_INPUTS};
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// Counters of one process's inputs, reported in `Health`.
 #[derive(Clone, Debug, Default)]

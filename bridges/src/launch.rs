@@ -14,7 +14,8 @@ use vtol_bus::TransportKind;
 use vtol_messages::Pacing;
 
 use crate::session::Session;
-use crate::{BridgeContext, BridgeError};
+use crate::context::BridgeContext;
+use crate::error::BridgeError;
 
 /// The bridges, in the order the launcher gives them zenoh ports (after the node).
 pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];

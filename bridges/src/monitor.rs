@@ -12,7 +12,8 @@ use vtol_messages::{AircraftState, EffectorHealth, EffectorStatus, Health, Pilot
 
 use crate::io::{Input, InputCounters};
 use crate::session::SessionFile;
-use crate::{BridgeContext, BridgeError};
+use crate::context::BridgeContext;
+use crate::error::BridgeError;
 use vtol_control::laws::{Axis, CommandScaling, Law, LawSelection};
 
 /// One aircraft state with the pilot's commands in force at its step.

@@ -32,7 +32,7 @@ use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, Message, Mess
 
 use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// What the allocation bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -93,7 +93,7 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
-pub fn run(ctx: &crate::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
+pub fn run(ctx: &crate::context::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
     let options = &session.allocation;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;

@@ -15,11 +15,12 @@ use vtol_messages::{topics, AircraftState, ControlDemand, Message, Pacing, Pilot
 
 use vtol_control::fcs::Fcs;
 
-use super::FcsReport;
+use super::report::FcsReport;
 use crate::convert;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::session::SessionFile;
-use crate::{BridgeContext, BridgeError};
+use crate::context::BridgeContext;
+use crate::error::BridgeError;
 
 /// Longest wait for the pilot input of a step in lockstep, wall clock.
 pub const PILOT_WAIT: Duration = Duration::from_millis(500);

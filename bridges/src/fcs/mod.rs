@@ -8,54 +8,17 @@
 //! latest pilot).
 
 pub mod bus;
+mod report;
 
-/// What the fcs bridge did, printed when it stops.
-#[derive(Clone, Debug, Default)]
-pub struct FcsReport {
-    /// Steps handled (ControlDemand published).
-    pub steps: u64,
-    /// Designs made (one per distinct TrimPoint: start-up, resets).
-    pub designs: u64,
-    /// Lockstep steps flown on the previous pilot input because the pilot stayed silent
-    /// more than [`PILOT_WAIT`].
-    pub pilot_timeouts: u64,
-    /// States for a step already handled (skipped).
-    pub stale: u64,
-    /// Jumps forward to a later step than expected.
-    pub resyncs: u64,
-    /// Steps in which a control increment was at its limit.
-    pub saturated_steps: u64,
-    /// Refused input messages.
-    pub rejected: u64,
-    /// Longest `Fcs::step`, s.
-    pub step_max_s: f64,
-}
-
-impl std::fmt::Display for FcsReport {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "fcs: {} steps, {} designs, {} pilot timeouts, {} stale, {} resyncs, {} saturated steps, {} rejected, step max {:.1} us",
-            self.steps,
-            self.designs,
-            self.pilot_timeouts,
-            self.stale,
-            self.resyncs,
-            self.saturated_steps,
-            self.rejected,
-            self.step_max_s * 1e6
-        )
-    }
-}
-
+pub use report::FcsReport;
 pub use self::bus::PILOT_WAIT;
 
 /// Runs the fcs bridge of a session until `stop` is set ([`bus::run`]).
 pub fn run(
-    ctx: &crate::BridgeContext,
+    ctx: &crate::context::BridgeContext,
     session: &crate::session::SessionFile,
     stop: &std::sync::atomic::AtomicBool,
-) -> Result<FcsReport, crate::BridgeError> {
+) -> Result<FcsReport, crate::error::BridgeError> {
     bus::run(ctx, session, stop)
 }
 

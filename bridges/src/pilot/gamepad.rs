@@ -8,7 +8,7 @@
 
 use gilrs::{Axis as PadAxis, Button, EventType, Gilrs};
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 use vtol_control::PilotValues;
 
 /// Stick values with |v| below this are centred (controllers rarely rest at exactly 0).

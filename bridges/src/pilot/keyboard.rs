@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 use vtol_control::laws::Axis;
 use vtol_control::PilotValues;
 

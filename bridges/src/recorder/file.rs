@@ -14,7 +14,7 @@ use mcap::records::{self, Record};
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader as SansIoReader, LinearReaderOptions};
 use serde::Serialize;
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// One record of interest met by [`scan`].
 pub enum Item<'a> {

@@ -66,7 +66,8 @@ pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADA
 
 use crate::io::HealthReporter;
 use crate::session::Session;
-use crate::{BridgeContext, BridgeError};
+use crate::context::BridgeContext;
+use crate::error::BridgeError;
 
 /// Longest single wait of the drain loop: every other subscriber is drained at least this
 /// often, and a stop request is noticed within it.

@@ -18,7 +18,7 @@ use vtol_messages::{topics, MessageKind};
 
 use super::file::{self, Item};
 use super::writer::KIND_KEY;
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// One bus channel of the file.
 #[derive(Clone, Debug)]

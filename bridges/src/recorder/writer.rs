@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use vtol_messages::schema::ROS_PACKAGE;
 use vtol_messages::MessageKind;
 
-use crate::BridgeError;
+use crate::error::BridgeError;
 
 /// MCAP profile of our files: ROS 2 message definitions, CDR payloads (the MCAP registry's
 /// `ros2` profile).

@@ -1,0 +1,91 @@
+//! Why a bridge could not start or had to stop.
+
+/// `:line`, or nothing for a problem not tied to a line (never "line 0").
+fn at_line(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
+}
+
+/// Why a bridge could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum BridgeError {
+    /// The aircraft file could not be read, parsed or built.
+    #[error("aircraft file {path}: {why}")]
+    Aircraft {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// A session or pilot file is malformed: file, line and reason.
+    #[error("{path}{}: {why}", at_line(*line))]
+    File {
+        /// File.
+        path: String,
+        /// 1-based line (0 when the problem is not tied to a line).
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// A file could not be read.
+    #[error("cannot read {path}: {why}")]
+    Io {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// A file could not be written (a recording).
+    #[error("cannot write {path}: {why}")]
+    Write {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// The bus could not be joined or a port created.
+    #[error("{process}: transport: {why}")]
+    Transport {
+        /// Process.
+        process: String,
+        /// Why.
+        why: String,
+    },
+    /// Publishing failed.
+    #[error("cannot publish on {topic}: {why}")]
+    Publish {
+        /// Topic.
+        topic: String,
+        /// Why.
+        why: String,
+    },
+    /// Receiving failed (not a refused message: those are counted, not errors).
+    #[error("cannot receive on {topic}: {why}")]
+    Receive {
+        /// Topic.
+        topic: String,
+        /// Why.
+        why: String,
+    },
+    /// The model at the trim point is unusable for this bridge (e.g. an uncontrollable
+    /// axis, a singular effectiveness matrix).
+    #[error("{what}: {why}")]
+    Design {
+        /// Which design (e.g. "fcs pitch axis").
+        what: String,
+        /// Why.
+        why: String,
+    },
+    /// A bus-free core of `vtol-control` refused its aircraft, script or design point.
+    #[error(transparent)]
+    Control(#[from] vtol_control::ControlError),
+    /// The actuator bank refused the trim point's or a demand's values.
+    #[error("actuators: {0}")]
+    Actuators(#[from] vtol_control::actuators::ActuatorError),
+    /// The SIGINT/SIGTERM handler could not be installed.
+    #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
+    Signal(String),
+}
