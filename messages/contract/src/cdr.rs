@@ -62,11 +62,11 @@ pub enum DecodeError {
 
 impl DecodeError {
     /// The reason a node counts this decode failure under in `Health`.
-    pub fn reject_reason(&self) -> crate::RejectReason {
+    pub fn reject_reason(&self) -> crate::reject::RejectReason {
         match self {
-            DecodeError::WrongVersion { .. } => crate::RejectReason::WrongVersion,
-            DecodeError::WrongType { .. } => crate::RejectReason::WrongType,
-            _ => crate::RejectReason::Malformed,
+            DecodeError::WrongVersion { .. } => crate::reject::RejectReason::WrongVersion,
+            DecodeError::WrongType { .. } => crate::reject::RejectReason::WrongType,
+            _ => crate::reject::RejectReason::Malformed,
         }
     }
 }

@@ -45,6 +45,8 @@ pub mod files;
 pub mod header;
 mod message;
 pub mod modes;
+mod package;
+mod reject;
 pub mod schema;
 pub mod topics;
 pub mod types;
@@ -55,41 +57,17 @@ pub use header::{
     fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, MAX_EPOCH_AHEAD_NS, MAX_SEQUENCE_RATE_HZ, SEQUENCE_GATE_CAPACITY,
     SEQUENCE_JUMP_SLACK,
 };
-pub use message::{Message, MessageKind, RejectReason, ZeroCopy};
+pub use header::layout::FORMAT_VERSION;
+pub use message::{Message, MessageKind, ZeroCopy};
 pub use modes::{Failsafe, TransportKind};
+pub use package::{msg_files, write_msg_files};
+pub use reject::RejectReason;
 pub use schema::{Field, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
-
-/// Version of the message contract, in every header. Bump on any layout or meaning change.
-pub const FORMAT_VERSION: u32 = 1;
 
 #[doc(hidden)]
 pub mod __private {
     #[cfg(feature = "zero-copy")]
     pub use iceoryx2::prelude::ZeroCopySend;
-}
-
-/// The `.msg` files of every type (`MessageHeader.msg` and the ten messages): (file name,
-/// text). Field types refer to `vtol_msgs/MessageHeader`, as in a ROS 2 package `vtol_msgs`.
-pub fn msg_files() -> Vec<(String, String)> {
-    let mut files = vec![("MessageHeader.msg".to_string(), <MessageHeader as MsgDefinition>::msg_text())];
-    for kind in MessageKind::ALL {
-        files.push((format!("{}.msg", kind.ros_name()), kind.msg_text()));
-    }
-    files
-}
-
-/// Writes [`msg_files`] into `dir/msg/` (created if needed), the layout of a ROS 2 package;
-/// returns the paths written.
-pub fn write_msg_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
-    let msg_dir = dir.join("msg");
-    std::fs::create_dir_all(&msg_dir)?;
-    let mut written = Vec::new();
-    for (name, text) in msg_files() {
-        let path = msg_dir.join(name);
-        std::fs::write(&path, text)?;
-        written.push(path);
-    }
-    Ok(written)
 }

@@ -3,7 +3,7 @@
 //! [`Failsafe`], the node's policy when valid commands stop arriving. Files use serde, flags
 //! clap's `ValueEnum`; `FromStr` (the same names) serves anything else that holds a name.
 
-use crate::{FailsafeMode, Pacing};
+use crate::types::{FailsafeMode, Pacing};
 
 /// The transport of a bus: the one definition, for session and node files (serde:
 /// `iceoryx2`, `zenoh`, `in_process`) and flags (clap: `inprocess`); both spellings, and

@@ -192,3 +192,7 @@ macro_rules! bus_struct {
         }
     };
 }
+
+/// [`bus_struct!`](crate::bus_struct) by a path of this module, for the declarations of the
+/// crate (the header, the messages).
+pub(crate) use bus_struct;

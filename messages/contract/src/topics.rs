@@ -6,7 +6,7 @@ use std::marker::PhantomData;
 
 use crate::header::fnv1a64;
 use crate::types::*;
-use crate::Message;
+use crate::message::Message;
 
 /// Root of every topic.
 pub const ROOT: &str = "vtol";
@@ -105,7 +105,7 @@ macro_rules! topics {
             }
         )*
         /// Every standard topic suffix with its message kind (for recorders and tools).
-        pub const ALL: &[(&str, crate::MessageKind)] = &[
+        pub const ALL: &[(&str, crate::message::MessageKind)] = &[
             $( ($suffix, <$ty as Message>::KIND), )*
         ];
     };

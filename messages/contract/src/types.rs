@@ -10,8 +10,9 @@
 
 #[cfg(feature = "zero-copy")]
 use crate::__private::ZeroCopySend;
-use crate::header::MessageHeader;
-use crate::{bus_struct, RejectReason};
+use crate::header::layout::MessageHeader;
+use crate::reject::RejectReason;
+use crate::schema::bus_struct;
 
 /// Capacity of every effector array (aircraft file `[[effectors]]`).
 pub const MAX_EFFECTORS: usize = 64;
@@ -23,6 +24,8 @@ pub const MAX_ELEMENTS: usize = 64;
 pub const MAX_INPUTS: usize = 16;
 /// Capacity of the rejection-count array of [`Health`] (indexed by [`RejectReason`]).
 pub const MAX_REJECT_REASONS: usize = 16;
+
+const _: () = assert!(RejectReason::COUNT <= MAX_REJECT_REASONS);
 /// Number of auxiliary channels of [`PilotInput`].
 pub const PILOT_AUX_CHANNELS: usize = 8;
 

@@ -1,58 +1,11 @@
-//! The header every bus message starts with, and the helpers that fill and check it.
+//! The receiver's side of the header: its origin (session, aircraft) and the sequence of
+//! each publisher ([`SequenceGate`]).
 
 use std::collections::HashMap;
 
-#[cfg(feature = "zero-copy")]
-use crate::__private::ZeroCopySend;
-use crate::{bus_struct, Message, MessageKind, RejectReason, FORMAT_VERSION};
-
-bus_struct! {
-    /// Common header of every bus message (64 bytes). Identifies the session, the publishing
-    /// process and its run (epoch), orders its messages (sequence) and ties them to the
-    /// simulation step and the aircraft they belong to.
-    pub struct MessageHeader {
-        /// Version of the message contract, `vtol_messages::FORMAT_VERSION`; others are rejected.
-        pub format_version: u32,
-        /// Type id of the message (`vtol_messages::MessageKind`), guards against a wrong topic.
-        pub type_id: u32,
-        /// Session id: FNV-1a 64 hash of the session name (`vtol/<session>/...`).
-        pub session_id: u64,
-        /// Publisher id: FNV-1a 64 hash of the publishing process name (e.g. "node", "fcs").
-        pub publisher_id: u64,
-        /// Publisher epoch: new each time the publishing process starts (ns since the Unix
-        /// epoch at start-up), so a restarted publisher is accepted from sequence 0 again.
-        pub publisher_epoch: u64,
-        /// Sequence number of this message within (publisher, epoch, topic), from 0.
-        pub sequence: u64,
-        /// Simulation step this message belongs to.
-        pub step: u64,
-        /// Simulation time of that step, s.
-        pub time: f64,
-        /// Aircraft hash (`AircraftHash::short()` of the aircraft file); 0 = not aircraft-specific.
-        pub aircraft_hash: u64,
-    }
-}
-
-/// 64-bit FNV-1a hash: session and publisher ids from their names (stable across builds,
-/// languages and machines; a Python client computes it in three lines).
-pub const fn fnv1a64(text: &str) -> u64 {
-    let bytes = text.as_bytes();
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut i = 0;
-    while i < bytes.len() {
-        hash ^= bytes[i] as u64;
-        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
-        i += 1;
-    }
-    hash
-}
-
-/// A fresh publisher epoch: nanoseconds since the Unix epoch now (monotone across restarts
-/// unless the wall clock steps back), never 0.
-pub fn new_epoch() -> u64 {
-    let ns = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(1);
-    ns.max(1)
-}
+use super::layout::{new_epoch, MessageHeader};
+use crate::message::MessageKind;
+use crate::reject::RejectReason;
 
 impl MessageHeader {
     /// Checks session and aircraft: a foreign session id is always rejected; the aircraft hash
@@ -66,50 +19,6 @@ impl MessageHeader {
             return Err(RejectReason::ForeignAircraft);
         }
         Ok(())
-    }
-}
-
-/// Fills the header of every message one publisher sends on one topic: ids, epoch, and the
-/// next sequence number.
-#[derive(Debug, Clone)]
-pub struct Stamper {
-    /// Session id written into every header.
-    pub session_id: u64,
-    /// Publisher id written into every header.
-    pub publisher_id: u64,
-    /// Epoch written into every header.
-    pub publisher_epoch: u64,
-    /// Aircraft hash written into every header (0 if not aircraft-specific).
-    pub aircraft_hash: u64,
-    next_sequence: u64,
-}
-
-impl Stamper {
-    /// A stamper whose first message gets sequence 0.
-    pub fn new(session_id: u64, publisher_id: u64, publisher_epoch: u64, aircraft_hash: u64) -> Self {
-        Stamper { session_id, publisher_id, publisher_epoch, aircraft_hash, next_sequence: 0 }
-    }
-
-    /// Sequence number the next stamped message will get.
-    pub fn next_sequence(&self) -> u64 {
-        self.next_sequence
-    }
-
-    /// Writes the full header of `msg` for `step` at simulation time `time` (s) and advances
-    /// the sequence number.
-    pub fn stamp<M: Message>(&mut self, msg: &mut M, step: u64, time: f64) {
-        *msg.header_mut() = MessageHeader {
-            format_version: FORMAT_VERSION,
-            type_id: M::KIND as u32,
-            session_id: self.session_id,
-            publisher_id: self.publisher_id,
-            publisher_epoch: self.publisher_epoch,
-            sequence: self.next_sequence,
-            step,
-            time,
-            aircraft_hash: self.aircraft_hash,
-        };
-        self.next_sequence += 1;
     }
 }
 
