@@ -10,10 +10,13 @@ use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 
-use super::{ConnectError, InProcessConfig, PortError, Received, TransportKind};
-use crate::auth::Tag;
 use vtol_messages::topics::{Session, Topic};
-use vtol_messages::Message;
+use vtol_messages::{Message, TransportKind};
+
+use crate::auth::Tag;
+use crate::config::InProcessConfig;
+use crate::error::{ConnectError, PortError};
+use crate::received::Received;
 
 type Registry = Mutex<HashMap<String, Weak<Hub>>>;
 

@@ -14,19 +14,22 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 
-use super::{ConnectError, Iceoryx2Config, PortError, PublishError, ReceiveError, Received, TransportKind};
-use crate::auth::Tag;
 use vtol_messages::topics::{Session, Topic};
-use vtol_messages::Message;
+use vtol_messages::{Message, TransportKind};
+
+use crate::auth::Tag;
+use crate::config::Iceoryx2Config;
+use crate::error::{ConnectError, PortError, PublishError, ReceiveError, TransportSource};
+use crate::received::Received;
 
 /// Thread-safe flavour, so that ports are `Send` (a mutex per call, uncontended: ~20 ns).
 type Svc = ipc_threadsafe::Service;
 
-fn boxed<E: std::fmt::Debug>(e: E) -> super::TransportSource {
+fn boxed<E: std::fmt::Debug>(e: E) -> TransportSource {
     format!("{e:?}").into()
 }
 
-fn service_name(topic: &str) -> Result<ServiceName, super::TransportSource> {
+fn service_name(topic: &str) -> Result<ServiceName, TransportSource> {
     ServiceName::new(topic).map_err(boxed)
 }
 
@@ -106,7 +109,7 @@ impl IoxBus {
             }
         }
         let node_name = format!("vtol/{}/{}", session.name(), process);
-        let err = |e: super::TransportSource| ConnectError::Iceoryx2 { node: node_name.clone(), source: e };
+        let err = |e: TransportSource| ConnectError::Iceoryx2 { node: node_name.clone(), source: e };
         let name = NodeName::new(&node_name).map_err(|e| err(boxed(e)))?;
         // Signals stay with the application (the node handles SIGINT/SIGTERM and drops the bus).
         let loaded;

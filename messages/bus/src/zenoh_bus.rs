@@ -17,10 +17,13 @@ use std::time::Instant;
 use crossbeam_channel::{Receiver, TrySendError};
 use zenoh::Wait;
 
-use super::{ConnectError, PortError, PublishError, ReceiveError, Received, TransportKind, ZenohConfig};
-use crate::auth::{Signer, Tag};
 use vtol_messages::topics::Topic;
-use vtol_messages::Message;
+use vtol_messages::{Message, TransportKind};
+
+use crate::auth::{Signer, Tag};
+use crate::config::ZenohConfig;
+use crate::error::{ConnectError, PortError, PublishError, ReceiveError};
+use crate::received::Received;
 
 /// First port of [`mesh_endpoints`] when a launcher has no better idea.
 pub const ZENOH_DEFAULT_BASE_PORT: u16 = 7450;
