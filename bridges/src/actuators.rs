@@ -16,9 +16,10 @@ use vtol_messages::{
     SimControl, TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
 };
 
+use crate::context::BridgeContext;
 use crate::convert;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::error::BridgeError;
+use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 
 /// What the actuators bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -182,7 +183,7 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 /// update, and acknowledged on `control/ack`. A demand value outside its effector's range is
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
-pub fn run(ctx: &crate::context::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
+pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
     let _ = session;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;

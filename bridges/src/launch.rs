@@ -13,9 +13,9 @@ use vtol_bus::launcher::{ProcessPlan, ProcessResult};
 use vtol_bus::TransportKind;
 use vtol_messages::Pacing;
 
-use crate::session::Session;
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
+use crate::session::Session;
 
 /// The bridges, in the order the launcher gives them zenoh ports (after the node).
 pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];

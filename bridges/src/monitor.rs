@@ -10,10 +10,10 @@ use serde::Serialize;
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{AircraftState, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
 
-use crate::io::{Input, InputCounters};
-use crate::session::SessionFile;
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
+use crate::io::{Input, InputCounters};
+use crate::session::SessionFile;
 use vtol_control::laws::{Axis, CommandScaling, Law, LawSelection};
 
 /// One aircraft state with the pilot's commands in force at its step.

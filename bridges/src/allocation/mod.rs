@@ -30,9 +30,10 @@ use vtol_dynamics::model::Aircraft;
 use vtol_messages::topics;
 use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, Message, MessageKind, Pacing, ProcessState, TrimPoint};
 
+use crate::context::BridgeContext;
 use crate::convert;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::error::BridgeError;
+use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 
 /// What the allocation bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -93,7 +94,7 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
-pub fn run(ctx: &crate::context::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
+pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
     let options = &session.allocation;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;

@@ -16,11 +16,11 @@ use vtol_messages::{topics, AircraftState, ControlDemand, Message, Pacing, Pilot
 use vtol_control::fcs::Fcs;
 
 use super::report::FcsReport;
+use crate::context::BridgeContext;
 use crate::convert;
+use crate::error::BridgeError;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::session::SessionFile;
-use crate::context::BridgeContext;
-use crate::error::BridgeError;
 
 /// Longest wait for the pilot input of a step in lockstep, wall clock.
 pub const PILOT_WAIT: Duration = Duration::from_millis(500);

@@ -10,8 +10,8 @@
 pub mod bus;
 mod report;
 
-pub use report::FcsReport;
 pub use self::bus::PILOT_WAIT;
+pub use report::FcsReport;
 
 /// Runs the fcs bridge of a session until `stop` is set ([`bus::run`]).
 pub fn run(

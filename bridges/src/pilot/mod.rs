@@ -12,9 +12,10 @@ use vtol_control::pilot::PilotSource;
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
+use crate::context::BridgeContext;
 use crate::convert;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 use crate::error::BridgeError;
+use crate::io::{self, HealthReporter, Input, InputCounters, Output};
 
 #[cfg(feature = "gamepad")]
 pub mod gamepad;
@@ -70,7 +71,7 @@ fn refuse(why: &str) -> BridgeError {
 /// at least [`script::EVENT_LEAD_STEPS`] before its step; a late one is warned about on
 /// stderr and applied later). Keyboard and controller need realtime pacing (a human
 /// cannot keep a lockstep deterministic); the keyboard needs a terminal on stdin.
-pub fn run(ctx: &crate::context::BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
+pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let dt = ctx.dt_s;
     let interactive = session.pilot.input != PilotSource::Script;

@@ -64,10 +64,10 @@ use vtol_messages::*;
 pub use counts::{Counts, StreamCounts};
 pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADATA};
 
-use crate::io::HealthReporter;
-use crate::session::Session;
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
+use crate::io::HealthReporter;
+use crate::session::Session;
 
 /// Longest single wait of the drain loop: every other subscriber is drained at least this
 /// often, and a stop request is noticed within it.

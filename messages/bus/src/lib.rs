@@ -40,7 +40,7 @@ pub mod launcher;
 mod received;
 mod zenoh_bus;
 
-pub use config::{InProcessConfig, Iceoryx2Config, TransportConfig, ZenohConfig, DEFAULT_QUEUE_DEPTH};
+pub use config::{Iceoryx2Config, InProcessConfig, TransportConfig, ZenohConfig, DEFAULT_QUEUE_DEPTH};
 pub use connection::{connect, connect_with_credentials, Bus, Publisher, Subscriber};
 pub use error::{ConnectError, PortError, PublishError, ReceiveError, TransportSource};
 pub use iox::{cleanup_dead_iceoryx2_nodes, iceoryx2_nodes_with_prefix, iceoryx2_services_with_prefix};

@@ -53,11 +53,11 @@ pub mod types;
 
 pub use cdr::DecodeError;
 pub use digest::Digest;
+pub use header::layout::FORMAT_VERSION;
 pub use header::{
     fnv1a64, new_epoch, MessageHeader, SequenceGate, Stamper, MAX_EPOCH_AHEAD_NS, MAX_SEQUENCE_RATE_HZ, SEQUENCE_GATE_CAPACITY,
     SEQUENCE_JUMP_SLACK,
 };
-pub use header::layout::FORMAT_VERSION;
 pub use message::{Message, MessageKind, ZeroCopy};
 pub use modes::{Failsafe, TransportKind};
 pub use package::{msg_files, write_msg_files};

@@ -2,8 +2,8 @@
 
 use crate::cdr::{CdrReader, CdrWriter, DecodeError};
 use crate::header::layout::{MessageHeader, FORMAT_VERSION};
-use crate::schema::{Field, MsgDefinition};
 use crate::reject::RejectReason;
+use crate::schema::{Field, MsgDefinition};
 use crate::types::*;
 
 macro_rules! kinds {

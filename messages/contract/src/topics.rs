@@ -5,8 +5,8 @@
 use std::marker::PhantomData;
 
 use crate::header::fnv1a64;
-use crate::types::*;
 use crate::message::Message;
+use crate::types::*;
 
 /// Root of every topic.
 pub const ROOT: &str = "vtol";

@@ -16,8 +16,8 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
-use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
 use crate::error::ControlError;
+use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
 use crate::pilot::PilotValues;
 use crate::state::MeasuredState;
 

@@ -11,14 +11,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The crates checked, by source directory (relative to this crate's manifest).
-const CRATES: &[&str] = &[
-    "../dynamics/src",
-    "../runtime/src",
-    "../control/src",
-    "../../bridges/src",
-    "../../messages/contract/src",
-    "../../messages/bus/src",
-];
+const CRATES: &[&str] =
+    &["../dynamics/src", "../runtime/src", "../control/src", "../../bridges/src", "../../messages/contract/src", "../../messages/bus/src"];
 
 type ModPath = Vec<String>;
 

@@ -7,8 +7,8 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
 use super::options::FcsOptions;
-use crate::laws::{Axis, Law};
 use crate::error::ControlError;
+use crate::laws::{Axis, Law};
 use crate::pilot::PilotValues;
 use crate::state::{MeasuredState, TrimReference};
 

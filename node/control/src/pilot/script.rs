@@ -80,8 +80,8 @@ use toml::Spanned;
 use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
-use crate::laws::{Axis, CommandScaling, LawSelection};
 use crate::error::{line_of_offset, ControlError};
+use crate::laws::{Axis, CommandScaling, LawSelection};
 
 /// Tolerance on segment start times, s (module doc).
 pub const TIME_TOLERANCE_S: f64 = 1e-9;
