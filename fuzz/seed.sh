@@ -54,5 +54,4 @@ for i, (topic, msgs) in enumerate(sorted(seen.items())):
 open("corpus/bus_receive/stream.bin", "wb").write(stream)
 print(f"seeded {sum(map(len, seen.values()))} messages of {len(seen)} channels")
 PY
-ls corpus/* | head -100 >/dev/null
 echo "corpus: $(find corpus -type f | wc -l) files"

@@ -13,8 +13,9 @@ use vtol_bus::launcher::{ProcessPlan, ProcessResult};
 use vtol_bus::TransportKind;
 use vtol_messages::Pacing;
 
+use crate::context::BridgeContext;
+use crate::error::BridgeError;
 use crate::session::Session;
-use crate::{BridgeContext, BridgeError};
 
 /// The bridges, in the order the launcher gives them zenoh ports (after the node).
 pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];

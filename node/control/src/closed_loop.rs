@@ -16,8 +16,10 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
+use crate::error::ControlError;
 use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
-use crate::{ControlError, MeasuredState, PilotValues};
+use crate::pilot::PilotValues;
+use crate::state::MeasuredState;
 
 /// One step of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -10,8 +10,17 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// The crates checked, by source directory (relative to this crate's manifest).
-const CRATES: &[&str] = &["../dynamics/src", "../runtime/src", "../cli/src"];
+/// The crates checked (every crate of the workspace), by source directory, relative to this
+/// crate's manifest.
+const CRATES: &[&str] = &[
+    "../dynamics/src",
+    "../runtime/src",
+    "../control/src",
+    "../cli/src",
+    "../../bridges/src",
+    "../../messages/contract/src",
+    "../../messages/bus/src",
+];
 
 type ModPath = Vec<String>;
 
