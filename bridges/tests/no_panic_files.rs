@@ -112,3 +112,24 @@ fn the_repair_of_a_file_with_nothing_recoverable_scans_to_its_end() {
     assert!(end.data_end && end.stopped_by.is_none(), "{end:?} ({report:?})");
     assert!(file::is_complete(&repaired));
 }
+
+/// A file with an attachment record shorter than its own header (found by the `mcap` fuzz
+/// target; mcap's record parser panicked on it): every reader of recordings refuses it with
+/// an error or a scan that stops there, without a panic.
+#[test]
+fn an_attachment_shorter_than_its_header_stops_the_scan_without_a_panic() {
+    use vtol_bridges::recorder::file;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/attachment_shorter_than_its_header.mcap");
+    let input = std::fs::read(path).unwrap();
+    let all = std::panic::catch_unwind(|| {
+        let end = file::scan(&input, &mut |_| Ok(()));
+        let _ = file::is_complete(&input);
+        let _ = file::summarize(&input);
+        let out = std::env::temp_dir().join(format!("vtol-short-attachment-{}.mcap", std::process::id()));
+        let _ = file::repair(&input, &out);
+        let _ = std::fs::remove_file(&out);
+        end
+    });
+    let end = all.expect("no panic").expect("an MCAP file");
+    assert!(end.stopped_by.is_some(), "the damaged record stops the scan: {end:?}");
+}

@@ -13,6 +13,7 @@ use mcap::read::{LinearReader, Options};
 use mcap::records::{self, Record};
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader as SansIoReader, LinearReaderOptions};
 use serde::Serialize;
+use vtol_dynamics::guard::parse_without_panics;
 
 use crate::error::BridgeError;
 
@@ -62,10 +63,19 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> BridgeError {
 /// every schema, channel, message, metadata and attachment record, in file order, until the
 /// DataEnd record or the first record that cannot be read.
 pub fn scan(buf: &[u8], visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeError>) -> Result<ScanEnd, BridgeError> {
-    let reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
+    let mut reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
         .map_err(|e| BridgeError::Io { path: "recording".into(), why: format!("not an MCAP file: {e}") })?;
     let mut end = ScanEnd::default();
-    for record in reader {
+    loop {
+        // mcap's record parser asserts on some damaged records (vtol_dynamics::guard).
+        let record = match parse_without_panics(|| reader.next()) {
+            Ok(Some(r)) => r,
+            Ok(None) => break,
+            Err(panic) => {
+                end.stopped_by = Some(format!("a record the MCAP parser could not read ({panic})"));
+                break;
+            }
+        };
         let record = match record {
             Ok(r) => r,
             Err(e) => {
@@ -163,7 +173,13 @@ fn chunk_records(header: &records::ChunkHeader, data: &[u8]) -> Result<Vec<Recor
                 rest = &rest[n..];
             }
             LinearReadEvent::Record { opcode: records::op::DATA_END, .. } => return Ok(out),
-            LinearReadEvent::Record { opcode, data } => out.push(mcap::parse_record(opcode, data)?.into_owned()),
+            LinearReadEvent::Record { opcode, data } => {
+                // A record shorter than its own fields (mcap's parser asserts on some): what
+                // mcap calls a chunk ending in the middle of a record.
+                let record = parse_without_panics(|| mcap::parse_record(opcode, data).map(Record::into_owned))
+                    .map_err(|_| mcap::McapError::UnexpectedEoc)??;
+                out.push(record);
+            }
         }
     }
     Err(mcap::McapError::UnexpectedEof)
@@ -188,7 +204,7 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, BridgeError> {
 /// True if the file ends with a footer and its summary section can be read: a stock indexed
 /// reader opens it.
 pub fn is_complete(buf: &[u8]) -> bool {
-    matches!(mcap::Summary::read(buf), Ok(Some(s)) if !s.chunk_indexes.is_empty() || s.stats.as_ref().is_some_and(|st| st.message_count == 0))
+    matches!(parse_without_panics(|| mcap::Summary::read(buf)), Ok(Ok(Some(s))) if !s.chunk_indexes.is_empty() || s.stats.as_ref().is_some_and(|st| st.message_count == 0))
 }
 
 /// One channel of a recording.
@@ -385,7 +401,7 @@ pub fn repair(input: &[u8], output: &Path) -> Result<RepairReport, BridgeError> 
 
 fn header_profile(buf: &[u8]) -> Option<String> {
     let mut reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into()).ok()?;
-    match reader.next()? {
+    match parse_without_panics(|| reader.next()).ok()?? {
         Ok(Record::Header(h)) => Some(h.profile),
         _ => None,
     }

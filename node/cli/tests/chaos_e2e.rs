@@ -45,7 +45,10 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
     let text = text
         .replace("\"../aircraft/", &format!("\"{}/../aircraft/", sessions.display()))
         .replace("\"default_pilot.toml\"", &format!("\"{}/default_pilot.toml\"", sessions.display()))
-        .replace("duration_s = 30.0", "duration_s = 20.0");
+        // Long enough in simulated time for the schedule below on a fast loop (one core
+        // runs it at about 14,000 steps/s here: 60 s of it in about 4 s of wall clock, with
+        // the restarts' stalls on top).
+        .replace("duration_s = 30.0", "duration_s = 60.0");
     let text = format!("{text}\n[supervision]\nmax_restarts = {}\n", KILLS + 2);
     let file = dir.join("chaos.toml");
     std::fs::write(&file, text).unwrap();
@@ -82,14 +85,14 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
     }
     note(&out, &mut seen);
     let node_pid = pid_of(&out, "node");
-    std::thread::sleep(Duration::from_millis(1500));
+    std::thread::sleep(Duration::from_millis(300));
 
-    // The schedule: a bridge and a pause (0.3 to 2.3 s) per kill, from a fixed seed.
+    // The schedule: a bridge and a pause (0.2 to 1 s) per kill, from a fixed seed.
     let mut rng = Rng(0xC4A0_5EED);
     let mut kills: Vec<(String, u32)> = Vec::new();
     for _ in 0..KILLS {
         let name = BRIDGES[(rng.next() % BRIDGES.len() as u64) as usize];
-        let pause = Duration::from_millis(300 + rng.next() % 2000);
+        let pause = Duration::from_millis(200 + rng.next() % 800);
         std::thread::sleep(pause);
         if child.try_wait().unwrap().is_some() {
             break;

@@ -16,6 +16,7 @@ pub mod analysis;
 pub mod atmosphere;
 pub mod description;
 pub mod dynamics;
+pub mod guard;
 pub mod integrate;
 pub mod lanes;
 pub mod limits;

@@ -60,7 +60,7 @@ pub const EXTREME_FLOATS: [f64; 20] = [
 /// The text of `text` with `count` leaf values replaced; `next` gives random numbers.
 /// Returns the text unchanged if it is not TOML.
 pub fn mutate(text: &str, count: usize, next: &mut dyn FnMut() -> u64) -> String {
-    let parsed = crate::description::guard::parse_without_panics(|| text.parse::<DocumentMut>());
+    let parsed = crate::guard::parse_without_panics(|| text.parse::<DocumentMut>());
     let Ok(Ok(mut doc)) = parsed else { return text.to_string() };
     let mut leaves = Vec::new();
     collect(doc.as_item(), &mut Vec::new(), &mut leaves);

@@ -5,7 +5,6 @@
 //! returns the description or every problem found, each located by line and key path.
 
 mod error;
-pub(crate) mod guard;
 mod hash;
 mod overrides;
 mod parse;

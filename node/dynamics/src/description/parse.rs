@@ -46,7 +46,7 @@ const MOUNT_KEYS: [&str; 6] = ["parent", "position_m", "orientation_deg", "link"
 /// Parses and validates an aircraft file. `source_name` (usually the path) prefixes every
 /// message; `overrides` are applied first, and the hash is of the overridden content.
 pub fn parse(text: &str, source_name: &str, overrides: &[Override]) -> Result<LoadedDescription, DescriptionError> {
-    let parsed = super::guard::parse_without_panics(|| text.parse::<DocumentMut>()).map_err(|panic| DescriptionError::Syntax {
+    let parsed = crate::guard::parse_without_panics(|| text.parse::<DocumentMut>()).map_err(|panic| DescriptionError::Syntax {
         source_name: source_name.to_string(),
         line: 1,
         column: 1,
@@ -298,7 +298,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 /// The line of the deepest key of `key` found in the text (none for the root).
 fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    let doc = super::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok()?.ok()?;
+    let doc = crate::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok()?.ok()?;
     span_of(doc.as_table(), key).map(|offset| line_col(text, offset).0)
 }
 
@@ -308,7 +308,7 @@ fn locate(text: &str, problems: Problems) -> Vec<LocatedProblem> {
 }
 
 fn locate_list(text: &str, list: Vec<crate::problems::Problem>) -> Vec<LocatedProblem> {
-    let doc = super::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok().and_then(Result::ok);
+    let doc = crate::guard::parse_without_panics(|| toml_edit::Document::parse(text.to_string())).ok().and_then(Result::ok);
     list.into_iter()
         .map(|pr| {
             let line = doc.as_ref().and_then(|d| span_of(d.as_table(), &pr.key)).map(|offset| line_col(text, offset).0);

@@ -1,7 +1,8 @@
-//! toml_edit's parser behind a guard. toml_edit 0.23 asserts on some malformed input that
-//! it should reject (`parser/document.rs`, "setting a key should set a prefix"; found by the
-//! `aircraft` fuzz target in `fuzz/`). A library that reads users' files answers such a file
-//! with an error, so every toml_edit parse runs under `catch_unwind`, with the panic's
+//! Third-party parsers behind a guard. Some assert on malformed input that they should
+//! reject, found by the fuzz targets in `fuzz/`: toml_edit 0.23 ("setting a key should set a
+//! prefix", `parser/document.rs`, on aircraft files) and mcap 0.26 (an attachment record
+//! shorter than its own header, `read.rs`, on recordings). A reader of users' files answers
+//! such a file with an error, so those parses run under `catch_unwind`, with the panic's
 //! message kept off stderr (the user gets the error, not a panic report).
 
 use std::cell::Cell;
@@ -29,7 +30,7 @@ fn install_hook() {
 }
 
 /// Runs the parse `f`; a panic inside it becomes `Err` with the panic's message.
-pub(crate) fn parse_without_panics<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+pub fn parse_without_panics<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     install_hook();
     let was = GUARDED.with(|g| g.replace(true));
     let result = panic::catch_unwind(AssertUnwindSafe(f));
