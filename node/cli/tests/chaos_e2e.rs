@@ -22,6 +22,8 @@ use common::{root, runs_in_session, VTOL};
 use rng::Rng;
 
 const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
+/// Simulated duration of the session, s.
+const DURATION_S: f64 = 60.0;
 
 fn pid_of(out: &Path, name: &str) -> Option<u32> {
     std::fs::read_to_string(out.join("pids").join(name)).ok().and_then(|p| p.trim().parse().ok())
@@ -48,7 +50,7 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
         // Long enough in simulated time for the schedule below on a fast loop (one core
         // runs it at about 14,000 steps/s here: 60 s of it in about 4 s of wall clock, with
         // the restarts' stalls on top).
-        .replace("duration_s = 30.0", "duration_s = 60.0");
+        .replace("duration_s = 30.0", &format!("duration_s = {DURATION_S:.1}"));
     let text = format!("{text}\n[supervision]\nmax_restarts = {}\n", KILLS + 2);
     let file = dir.join("chaos.toml");
     std::fs::write(&file, text).unwrap();
@@ -144,7 +146,7 @@ fn random_bridge_kills_during_a_lockstep_session_never_crash_the_node_and_the_re
     if o.status.success() {
         let s = summary.as_ref().unwrap_or_else(|| panic!("exit 0 without summary.json\n{say}"));
         assert_eq!(s["completed"], true, "{say}");
-        assert!((s["sim_time_s"].as_f64().unwrap() - 20.0).abs() < 0.01, "{}\n{say}", s["sim_time_s"]);
+        assert!((s["sim_time_s"].as_f64().unwrap() - DURATION_S).abs() < 0.01, "{}\n{say}", s["sim_time_s"]);
         let restarts: u64 = s["restarts"].as_array().unwrap().iter().map(|r| r[1].as_u64().unwrap()).sum();
         // A kill during the last instants may end with the session, before its restart.
         assert!(restarts + 1 >= kills.len() as u64 && restarts <= kills.len() as u64, "restarts {restarts}\n{say}");
