@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use vtol_dynamics::description::{self, LoadedDescription, Override};
+use vtol_dynamics::description::{self, DescriptionError, LoadedDescription, Override};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
 /// The aircraft file and its overrides, shared by every command that takes one.
@@ -20,13 +20,21 @@ pub struct AircraftArgs {
 
 /// Parses `--set` values.
 pub fn overrides(set: &[String]) -> Result<Vec<Override>> {
-    set.iter().map(|s| Override::parse(s).map_err(anyhow::Error::from)).collect()
+    set.iter().map(|s| Override::parse(s).map_err(with_flag)).collect()
+}
+
+/// The engine's error, an override's named by the flag that gave it.
+fn with_flag(e: DescriptionError) -> anyhow::Error {
+    match e {
+        DescriptionError::Override { spec, why } => anyhow::anyhow!("--set {spec}: {why}"),
+        e => e.into(),
+    }
 }
 
 /// Reads, parses and validates a file (errors name file:line: key).
 pub fn load_description(path: &Path, overrides: &[Override]) -> Result<LoadedDescription> {
     let text = vtol_messages::files::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(description::parse(&text, &path.display().to_string(), overrides)?)
+    description::parse(&text, &path.display().to_string(), overrides).map_err(with_flag)
 }
 
 /// Loads and builds the aircraft.

@@ -16,7 +16,9 @@ pub enum DescriptionError {
     Syntax { source_name: String, line: usize, column: usize, message: String },
     #[error("{}", format_problems(.source_name, .problems))]
     Invalid { source_name: String, problems: Vec<LocatedProblem> },
-    #[error("--set {spec}: {why}")]
+    /// A `PATH=VALUE` override that is malformed or names no numeric field (the command
+    /// line calls them `--set`, a session file `set`).
+    #[error("override {spec}: {why}")]
     Override { spec: String, why: String },
 }
 
