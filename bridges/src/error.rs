@@ -1,13 +1,6 @@
 //! Why a bridge could not start or had to stop.
 
-/// `:line`, or nothing for a problem not tied to a line (never "line 0").
-fn at_line(line: usize) -> String {
-    if line == 0 {
-        String::new()
-    } else {
-        format!(":{line}")
-    }
-}
+use vtol_control::at_line;
 
 /// Why a bridge could not start or had to stop.
 #[derive(Debug, thiserror::Error)]

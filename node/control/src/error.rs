@@ -2,7 +2,7 @@
 //! file (the 1-based line of a byte offset).
 
 /// `:line`, or nothing for a problem not tied to a line (never "line 0").
-fn at_line(line: usize) -> String {
+pub fn at_line(line: usize) -> String {
     if line == 0 {
         String::new()
     } else {

@@ -24,6 +24,6 @@ pub mod pilot;
 pub mod state;
 
 pub use aircraft::{parse_aircraft, LoadedAircraft};
-pub use error::{line_of_offset, ControlError};
+pub use error::{at_line, line_of_offset, ControlError};
 pub use pilot::PilotValues;
 pub use state::{EffectorHealth, MeasuredState, TrimReference};

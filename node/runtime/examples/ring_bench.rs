@@ -72,14 +72,14 @@ fn raw_hop(ring: &str, i: usize, steps: u64) -> Result<(), Box<dyn std::error::E
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    let send = |step: u64| -> Result<(), Box<dyn std::error::Error>> {
+    let send = |step: u64| -> Hop<()> {
         let mut m = AircraftState::default();
         m.header.step = step;
         publisher.loan_uninit()?.write_payload(m).send()?;
         notifier.notify()?;
         Ok(())
     };
-    let receive = || -> Result<u64, Box<dyn std::error::Error>> {
+    let receive = || -> Hop<u64> {
         loop {
             if let Some(s) = subscriber.receive()? {
                 return Ok(s.payload().header.step);
@@ -87,31 +87,7 @@ fn raw_hop(ring: &str, i: usize, steps: u64) -> Result<(), Box<dyn std::error::E
             listener.timed_wait(|_| {}, Duration::from_secs(20))?;
         }
     };
-    if i == 0 {
-        let mut t0 = Instant::now();
-        for k in 0..WARMUP + steps {
-            if k == WARMUP {
-                t0 = Instant::now();
-            }
-            send(k)?;
-            let back = receive()?;
-            if back != k {
-                return Err(format!("hop 0: step {k} came back as {back}").into());
-            }
-        }
-        let rate = steps as f64 / t0.elapsed().as_secs_f64();
-        send(STOP)?;
-        println!("{rate:.0}");
-    } else {
-        loop {
-            let step = receive()?;
-            send(step)?;
-            if step == STOP {
-                break;
-            }
-        }
-    }
-    Ok(())
+    pass_on(i, steps, send, receive)
 }
 
 /// One hop of the ring through `vtol-bus`: the same as [`raw_hop`] with our ports (each
@@ -134,17 +110,26 @@ fn bus_hop(ring: &str, i: usize, steps: u64) -> Result<(), Box<dyn std::error::E
     let mut stamper = Stamper::new(session.id(), publisher_id(&process), new_epoch(), 0);
     let mut m = AircraftState::default();
     m.quaternion = [1.0, 0.0, 0.0, 0.0];
-    let mut send = |step: u64| -> Result<(), Box<dyn std::error::Error>> {
+    let send = |step: u64| -> Hop<()> {
         stamper.stamp(&mut m, step, 0.0);
         publisher.publish(&m)?;
         Ok(())
     };
-    let receive = || -> Result<u64, Box<dyn std::error::Error>> {
+    let receive = || -> Hop<u64> {
         match subscriber.wait_next_until(Instant::now() + Duration::from_secs(20))? {
             Some(s) => Ok(s.header.step),
             None => Err(format!("hop {i}: nothing came within 20 s").into()),
         }
     };
+    pass_on(i, steps, send, receive)
+}
+
+type Hop<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// What every hop does, whatever carries the message: hop 0 starts the ring, times `steps`
+/// round trips after a warm-up, prints steps/s and sends the stop; the others pass each
+/// step on until the stop.
+fn pass_on(i: usize, steps: u64, mut send: impl FnMut(u64) -> Hop<()>, receive: impl Fn() -> Hop<u64>) -> Hop<()> {
     if i == 0 {
         let mut t0 = Instant::now();
         for k in 0..WARMUP + steps {
