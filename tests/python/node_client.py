@@ -67,7 +67,7 @@ def zenoh_session(endpoint):
 def load_types(store, schema_dir, name):
     """Registers `vtol_msgs/msg/<name>` and its dependencies, from either the MCAP ros2msg
     text (dependencies appended after `===` lines) or plain `.msg` files (one per type, as
-    `cargo run -p vtol-messages --example write_msg_files -- DIR` writes into DIR/msg/)."""
+    `vtol schema --msg DIR` writes into DIR/msg/)."""
     text = open(f"{schema_dir}/{name}.msg").read()
     chunks = text.split(SEPARATOR)
     types = {}

@@ -1,4 +1,5 @@
-//! `vtol schema`: the JSON schema of the aircraft file format.
+//! `vtol schema`: the JSON schema of the aircraft file format, or (`--msg DIR`) the ROS 2
+//! `.msg` files of the bus messages for stock decoders and other-language clients.
 
 use std::path::PathBuf;
 
@@ -12,6 +13,10 @@ pub struct Args {
     /// Accepted for uniformity: the schema is JSON already.
     #[arg(long)]
     pub json: bool,
+    /// Write the `.msg` files of every bus message into `DIR/msg/` (a `vtol_msgs` package
+    /// layout, what `rosbags` and `mcap-ros2-support` read) instead.
+    #[arg(long, value_name = "DIR", conflicts_with = "output")]
+    pub msg: Option<PathBuf>,
 }
 
 /// The schema as pretty JSON with a final newline (the form committed as aircraft/schema.json).
@@ -22,6 +27,13 @@ pub fn text() -> String {
 }
 
 pub fn run(args: &Args) -> Result<()> {
+    if let Some(dir) = &args.msg {
+        let paths = vtol_messages::write_msg_files(dir).with_context(|| format!("cannot write the .msg files into {}", dir.display()))?;
+        for p in paths {
+            println!("{}", p.display());
+        }
+        return Ok(());
+    }
     let s = text();
     match &args.output {
         Some(path) => {

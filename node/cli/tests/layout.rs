@@ -53,3 +53,44 @@ fn the_contract_depends_on_no_transport() {
         }
     }
 }
+
+/// Each dependency as `cargo tree` resolves it for `args`: `name version` to its feature sets
+/// (a crate built for the host and for the target may appear twice).
+fn resolved_features(args: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["tree", "--offline", "--locked", "--prefix", "none", "--format", "{p}|{f}"])
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo tree runs");
+    assert!(out.status.success(), "cargo tree {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let mut map: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines().filter(|l| !l.ends_with("(*)")) {
+        if let Some((package, features)) = line.split_once('|') {
+            let name_version = package.split_whitespace().take(2).collect::<Vec<_>>().join(" ");
+            map.entry(name_version).or_default().insert(features.trim().to_string());
+        }
+    }
+    map
+}
+
+/// The README's commands share one build: `cargo run --release --bin vtol` after the test
+/// command (`cargo test --workspace`, which adds the dev-dependencies' features) finds every
+/// dependency it needs already built, with the same features. A dev-dependency that turns
+/// on a feature of a shared crate (criterion does, deep under zenoh) would otherwise make
+/// cargo compile that crate and everything above it again.
+#[test]
+fn the_vtol_command_needs_no_dependency_built_with_other_features_than_the_tests() {
+    let run = resolved_features(&["-p", "vtol-cli", "-e", "normal,build"]);
+    let test = resolved_features(&["--workspace", "-e", "normal,build,dev"]);
+    let differ: Vec<String> = run
+        .iter()
+        .filter(|(package, _)| !package.starts_with("vtol-"))
+        .filter_map(|(package, features)| {
+            let in_tests = test.get(package)?;
+            (!features.is_subset(in_tests)).then(|| format!("{package}: run {features:?}, tests {in_tests:?}"))
+        })
+        .collect();
+    assert!(differ.is_empty(), "`cargo run --bin vtol` would rebuild these with other features than the tests:\n{}", differ.join("\n"));
+}
