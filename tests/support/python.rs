@@ -5,7 +5,8 @@
 //! the exact command that installs it, instead of a Python traceback deep in a client.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Child, Command, Output};
+use std::time::{Duration, Instant};
 
 /// The command that sets up every Python client of the suite.
 pub const PYTHON_SETUP: &str = "tests/run (or: python3 -m pip install -r tests/python/requirements.txt)";
@@ -34,4 +35,20 @@ pub fn python_with(modules: &[&str]) -> Command {
         String::from_utf8_lossy(&out.stderr)
     );
     Command::new(python)
+}
+
+/// Waits for a client started with piped output to finish within `timeout`, else kills it and
+/// panics naming `what`: a hung client must not hang the suite.
+#[allow(dead_code)]
+pub fn finish_within(mut child: Child, timeout: Duration, what: &str) -> Output {
+    let deadline = Instant::now() + timeout;
+    while child.try_wait().expect("the client's status can be read").is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what} did not finish within {} s", timeout.as_secs());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("the client's output can be read")
 }

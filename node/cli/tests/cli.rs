@@ -482,25 +482,30 @@ fn hot_day_needs_more_rotor_speed_and_linearize_can_keep_the_actuators() {
     assert!((lin["a"][12][12].as_f64().unwrap() + 25.0).abs() < 1e-6);
 }
 
-#[test]
-fn node_subcommand_runs_the_node_in_process() {
-    let quad = aircraft("quadrotor.toml");
-    let session = format!("cli-node-{}", std::process::id());
-    let run = vtol(&[
+/// `vtol node` on the in-process bus, free-running for `steps` steps, with its JSON summary.
+fn node_in_process(aircraft: &str, session: &str, steps: u32) -> Run {
+    vtol(&[
         "node",
         "--aircraft",
-        &quad,
+        aircraft,
         "--session",
-        &session,
+        session,
         "--transport",
         "inprocess",
         "--pacing",
         "free",
         "--steps",
-        "200",
+        &steps.to_string(),
         "--json",
     ])
-    .ok();
+    .ok()
+}
+
+#[test]
+fn node_subcommand_runs_the_node_in_process() {
+    let quad = aircraft("quadrotor.toml");
+    let session = format!("cli-node-{}", std::process::id());
+    let run = node_in_process(&quad, &session, 200);
     let summary = run.json();
     assert_eq!(summary["steps"], 200, "{}", run.stdout);
     assert_eq!(summary["states_published"], 201, "the trim state and one per step");
@@ -522,21 +527,7 @@ fn node_runs_an_aircraft_with_dynamic_inflow_states() {
     assert!(text.contains("inflow = \"johnson_vrs\""));
     let file = dir.write("heli_pp.toml", &text.replace("inflow = \"johnson_vrs\"", "inflow = \"pitt_peters\""));
     let session = format!("cli-node-pp-{}", std::process::id());
-    let run = vtol(&[
-        "node",
-        "--aircraft",
-        &file.display().to_string(),
-        "--session",
-        &session,
-        "--transport",
-        "inprocess",
-        "--pacing",
-        "free",
-        "--steps",
-        "100",
-        "--json",
-    ])
-    .ok();
+    let run = node_in_process(&file.display().to_string(), &session, 100);
     let summary = run.json();
     assert_eq!(summary["steps"], 100, "{}", run.stdout);
     // Trimmed hover, inflow states at their steady values: 0.1 s without commands stays put.

@@ -18,23 +18,14 @@ use vtol_bus::auth::{SessionKeys, CREDENTIALS_ENV};
 use vtol_messages::{MessageKind, ProcessState, RejectReason, Session, FORMAT_VERSION};
 
 fn python(script: &str, args: &[String]) -> Output {
-    let mut child = python::python_with(&["zenoh", "rosbags"])
+    let child = python::python_with(&["zenoh", "rosbags"])
         .arg(repo_root().join("tests/python").join(script))
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("the Python client starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while child.try_wait().unwrap().is_none() {
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{script} did not finish within 60 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().unwrap();
+    let out = python::finish_within(child, Duration::from_secs(60), script);
     assert!(out.status.success(), "{script} failed: {}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     out
 }

@@ -7,7 +7,7 @@ mod common;
 #[path = "../../../tests/support/python.rs"]
 mod python;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use common::*;
 use vtol_messages::{MessageKind, FORMAT_VERSION};
@@ -23,7 +23,7 @@ fn python_eclipse_zenoh_client_decodes_state_and_sends_simcontrol() {
         std::fs::write(dir.join(format!("{}.msg", kind.ros_name())), kind.mcap_schema_text()).unwrap();
     }
     let script = repo_root().join("tests/python/node_client.py");
-    let mut child = python
+    let child = python
         .arg(&script)
         .args(["--endpoint", node.endpoint.as_deref().unwrap(), "--session", &session])
         .arg("--schemas")
@@ -33,16 +33,7 @@ fn python_eclipse_zenoh_client_decodes_state_and_sends_simcontrol() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("the Python client starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while child.try_wait().unwrap().is_none() {
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("the Python client did not finish within 60 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().unwrap();
+    let out = python::finish_within(child, Duration::from_secs(60), "the Python client");
     let _ = std::fs::remove_dir_all(&dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "python client failed: {}\n{}", stdout, String::from_utf8_lossy(&out.stderr));
