@@ -1,0 +1,69 @@
+//! The engine's errors as Python exceptions: a bad description is a `vtol.AircraftError`
+//! (its message locates each problem by file:line: key), a refused input a `ValueError`,
+//! `KeyError` or `IndexError`, a failed trim a `vtol.TrimError`, a diverged step a
+//! `vtol.DivergedError`. Nothing the engine refuses reaches Python as a panic.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyIndexError, PyKeyError, PyValueError};
+use pyo3::PyErr;
+use vtol_dynamics::prelude::SimulationError;
+
+create_exception!(vtol, VtolError, PyException, "Base class of the errors the engine raises.");
+create_exception!(
+    vtol,
+    AircraftError,
+    VtolError,
+    "The aircraft file cannot be read, is not a valid description (each problem located as file:line: key), or does not build."
+);
+create_exception!(vtol, TrimError, VtolError, "No trim at the requested flight condition.");
+create_exception!(vtol, DivergedError, VtolError, "A step produced a non-finite state; the simulation keeps the state before it.");
+
+/// `e` and its chain of sources, `: `-separated (the located problems of a description
+/// are in its source's message).
+pub fn chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        source = s.source();
+    }
+    out
+}
+
+/// The Python exception of a front-door error.
+pub fn to_py(e: SimulationError) -> PyErr {
+    to_py_in(e, "")
+}
+
+/// [`to_py`] with `prefix` before the message (e.g. which instance of a batch).
+pub fn to_py_in(e: SimulationError, prefix: &str) -> PyErr {
+    let message = format!("{prefix}{}", chain(&e));
+    match e {
+        SimulationError::Read { .. } | SimulationError::Description(_) | SimulationError::Build { .. } => AircraftError::new_err(message),
+        SimulationError::UnknownEffector { .. } => PyKeyError::new_err(message),
+        SimulationError::EffectorIndex { .. } | SimulationError::Index { .. } => PyIndexError::new_err(message),
+        SimulationError::Trim(_) | SimulationError::NonFiniteTrim { .. } => TrimError::new_err(message),
+        SimulationError::Diverged { .. } => DivergedError::new_err(message),
+        SimulationError::BadStep { .. }
+        | SimulationError::StepTooLarge { .. }
+        | SimulationError::Length { .. }
+        | SimulationError::NonFiniteCommand { .. }
+        | SimulationError::NonFiniteState { .. }
+        | SimulationError::Quaternion { .. }
+        | SimulationError::NonFiniteEnvironment { .. }
+        | SimulationError::OutOfLimits { .. } => PyValueError::new_err(message),
+    }
+}
+
+/// `Result<T, SimulationError>` into a `PyResult<T>`.
+pub trait IntoPy<T> {
+    /// The error as its Python exception.
+    fn py(self) -> pyo3::PyResult<T>;
+}
+
+impl<T> IntoPy<T> for Result<T, SimulationError> {
+    fn py(self) -> pyo3::PyResult<T> {
+        self.map_err(to_py)
+    }
+}

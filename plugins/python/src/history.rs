@@ -1,0 +1,220 @@
+//! `vtol.simulate`: the open-loop response from a trim point (or rest) with effector steps
+//! and ramps, as `vtol simulate` computes it, returned as arrays of the history. Its
+//! `table` holds the columns of the command's CSV, computed the same way, so the two are
+//! equal bit for bit.
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use vtol_dynamics::prelude::{Aircraft, Environment, RigidBody, Simulation};
+use vtol_dynamics::simulate::{InputProfile, SimulationSpec};
+use vtol_dynamics::state::ACTUATORS;
+
+use crate::aircraft::{PyAircraft, TrimPoint};
+use crate::arrays::{array1, array2, vector};
+use crate::condition::Condition;
+use crate::errors::IntoPy;
+
+/// One recorded instant.
+struct Row {
+    time_s: f64,
+    state: Vec<f64>,
+    inputs: Vec<f64>,
+    effectors: Vec<f64>,
+    thrust: Vec<f64>,
+    power: Vec<f64>,
+}
+
+fn record(sim: &mut Simulation, spec: &SimulationSpec, u: &mut [f64]) -> Row {
+    let time_s = sim.time_s();
+    spec.inputs_at(time_s, u);
+    let (thrust, power) = sim.rotor_loads().iter().map(|r| (r.thrust_n, r.power_w)).unzip();
+    Row { time_s, state: sim.state().to_vec(), inputs: u.to_vec(), effectors: sim.effector_states().to_vec(), thrust, power }
+}
+
+/// The names of `vtol simulate`'s CSV columns.
+fn columns(ac: &Aircraft) -> Vec<String> {
+    let mut h: Vec<String> = [
+        "time_s",
+        "north_m",
+        "east_m",
+        "down_m",
+        "vn_m_s",
+        "ve_m_s",
+        "vd_m_s",
+        "qw",
+        "qx",
+        "qy",
+        "qz",
+        "roll_deg",
+        "pitch_deg",
+        "yaw_deg",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
+    ]
+    .map(String::from)
+    .to_vec();
+    h.extend(ac.effectors.iter().map(|e| format!("{}_{}", e.name, e.unit)));
+    for r in ac.rotor_names() {
+        h.push(format!("{r}_thrust_n"));
+        h.push(format!("{r}_power_w"));
+    }
+    h
+}
+
+/// One CSV row's values, as `vtol simulate` writes them.
+fn table_row(ac: &Aircraft, s: &Row) -> Vec<f64> {
+    let rb = RigidBody::read(&s.state);
+    let v = rb.velocity_ned();
+    let [roll, pitch, yaw] = rb.euler();
+    let mut f = vec![s.time_s];
+    f.extend(rb.position_ned.to_array());
+    f.extend(v.to_array());
+    f.extend_from_slice(&s.state[6..10]);
+    f.extend([roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]);
+    f.extend(rb.rates_body.to_array());
+    f.extend(ac.effectors.iter().zip(&s.effectors).map(|(e, v)| e.from_si(*v)));
+    for (t, p) in s.thrust.iter().zip(&s.power) {
+        f.extend([*t, *p]);
+    }
+    f
+}
+
+fn profile(ac: &Aircraft, name: &str, delta_file_units: f64) -> PyResult<(usize, f64)> {
+    let i = ac.effector_index(name).ok_or_else(|| {
+        let names: Vec<&str> = ac.effectors.iter().map(|e| e.name.as_str()).collect();
+        pyo3::exceptions::PyKeyError::new_err(format!("no effector `{name}` (the aircraft has: {})", names.join(", ")))
+    })?;
+    if !delta_file_units.is_finite() {
+        return Err(PyValueError::new_err(format!("the change of `{name}` must be finite, got {delta_file_units}")));
+    }
+    Ok((i, ac.effectors[i].to_si(delta_file_units)))
+}
+
+/// Simulates `aircraft` for `duration` s (or exactly `n_steps` steps) of `dt`, from the trim
+/// at `speed` (or at rest, effectors at their references, when `speed` is None), with
+/// effector `steps` `[(effector, delta, time_s)]` and `ramps` `[(effector, delta, t0, t1)]`
+/// (deltas in the effector's file unit), in a steady `wind_ned`, recording every `every`-th
+/// step (and the last). Returns a dict of arrays: `time_s`, `state`, `inputs`, `effectors`,
+/// `rotor_thrust_n`, `rotor_power_w`, `columns` and `table` (the CSV of `vtol simulate`),
+/// and `trim` (the `TrimPoint` started from, or None).
+#[pyfunction]
+#[pyo3(signature = (aircraft, duration = 10.0, dt = 0.004, *, speed = None, steps = None, ramps = None, wind_ned = None, every = 1, n_steps = None, climb_rate = None, climb_angle_deg = None, sideslip_deg = 0.0, turn_rate_deg_s = 0.0, altitude = None, controls = "all", isa_offset_k = 0.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    aircraft: &PyAircraft,
+    duration: f64,
+    dt: f64,
+    speed: Option<f64>,
+    steps: Option<Vec<(String, f64, f64)>>,
+    ramps: Option<Vec<(String, f64, f64, f64)>>,
+    wind_ned: Option<&Bound<'py, PyAny>>,
+    every: usize,
+    n_steps: Option<usize>,
+    climb_rate: Option<f64>,
+    climb_angle_deg: Option<f64>,
+    sideslip_deg: f64,
+    turn_rate_deg_s: f64,
+    altitude: Option<f64>,
+    controls: &str,
+    isa_offset_k: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = Condition { climb_rate, climb_angle_deg, sideslip_deg, turn_rate_deg_s, altitude, controls: controls.into(), isa_offset_k };
+    let ac = &aircraft.internal;
+    let still_air = c.environment()?;
+    let wind = match wind_ned {
+        Some(w) => {
+            let w = vector(w, "wind_ned", 3)?;
+            glam_vec([w[0], w[1], w[2]])
+        }
+        None => glam_vec([0.0; 3]),
+    };
+    let env = Environment { wind_ned: wind, ..still_air };
+    if every == 0 {
+        return Err(PyValueError::new_err("every must be at least 1"));
+    }
+    let (mut x0, u0, trim) = match speed {
+        Some(speed) => {
+            let t = c.trim_one(&aircraft.external, speed, &still_air)?;
+            let mut x = t.state[..ACTUATORS].to_vec();
+            let mut rb = RigidBody::read(&x);
+            rb.velocity_body += rb.attitude.inverse() * wind;
+            rb.write(&mut x);
+            let u = t.effectors.clone();
+            (x, u, Some(TrimPoint::new(&aircraft.external, t)))
+        }
+        None => {
+            let mut x = vec![0.0; ACTUATORS];
+            let mut rb = RigidBody::at_rest();
+            rb.position_ned.z = -altitude.unwrap_or(ac.description.envelope.altitude_m);
+            rb.write(&mut x);
+            (x, ac.effectors.iter().map(|e| e.reference).collect(), None)
+        }
+    };
+    x0.extend_from_slice(&u0);
+    let duration = match n_steps {
+        Some(n) => n as f64 * dt,
+        None => duration,
+    };
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(PyValueError::new_err(format!("duration {duration}: must be a finite time ≥ 0")));
+    }
+    let mut spec = SimulationSpec::for_duration(dt, duration, x0, u0);
+    if let Some(n) = n_steps {
+        spec.steps = n;
+    }
+    for (name, delta, time_s) in steps.unwrap_or_default() {
+        let (effector, delta_si) = profile(ac, &name, delta)?;
+        if !time_s.is_finite() {
+            return Err(PyValueError::new_err("a step's time must be finite"));
+        }
+        spec.profiles.push(InputProfile::Step { effector, time_s, delta_si });
+    }
+    for (name, delta, start_s, end_s) in ramps.unwrap_or_default() {
+        let (effector, delta_si) = profile(ac, &name, delta)?;
+        if !(start_s.is_finite() && end_s.is_finite() && end_s >= start_s) {
+            return Err(PyValueError::new_err(format!("the ramp of `{name}` must have finite times with t1 ≥ t0, got {start_s}..{end_s}")));
+        }
+        spec.profiles.push(InputProfile::Ramp { effector, start_s, end_s, delta_si });
+    }
+
+    let mut sim = Simulation::new(ac.clone(), dt).py()?;
+    sim.set_environment(env).py()?;
+    sim.set_state(&spec.initial_state, &spec.trim_inputs).py()?;
+    let mut u = vec![0.0; spec.trim_inputs.len()];
+    let mut rows = vec![record(&mut sim, &spec, &mut u)];
+    for k in 1..=spec.steps {
+        spec.inputs_at(sim.time_s(), &mut u);
+        sim.set_commands(&u).py()?;
+        sim.step().py()?;
+        if k % every == 0 || k == spec.steps {
+            rows.push(record(&mut sim, &spec, &mut u));
+        }
+    }
+
+    let ac = sim.aircraft();
+    let k = rows.len();
+    let d = PyDict::new(py);
+    let grid = |f: &dyn Fn(&Row) -> &[f64]| {
+        let cols = f(&rows[0]).len();
+        array2(py, k, cols, |i, j| f(&rows[i])[j])
+    };
+    d.set_item("time_s", array1(py, &rows.iter().map(|r| r.time_s).collect::<Vec<_>>()))?;
+    d.set_item("state", grid(&|r| &r.state))?;
+    d.set_item("inputs", grid(&|r| &r.inputs))?;
+    d.set_item("effectors", grid(&|r| &r.effectors))?;
+    d.set_item("rotor_thrust_n", grid(&|r| &r.thrust))?;
+    d.set_item("rotor_power_w", grid(&|r| &r.power))?;
+    let names = columns(ac);
+    let table: Vec<Vec<f64>> = rows.iter().map(|r| table_row(ac, r)).collect();
+    d.set_item("table", array2(py, k, names.len(), |i, j| table[i][j]))?;
+    d.set_item("columns", names)?;
+    d.set_item("trim", trim.map(|t| Py::new(py, t)).transpose()?)?;
+    Ok(d)
+}
+
+fn glam_vec(v: [f64; 3]) -> glam::DVec3 {
+    glam::DVec3::from_array(v)
+}
