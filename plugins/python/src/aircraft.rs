@@ -222,7 +222,7 @@ impl PyAircraft {
             modes: ms
                 .into_iter()
                 .map(|m| Mode {
-                    eigenvalue: [m.eigenvalue_re, m.eigenvalue_im],
+                    eigenvalue: (m.eigenvalue_re, m.eigenvalue_im),
                     natural_frequency_rad_s: m.natural_frequency_rad_s,
                     damping_ratio: m.damping_ratio,
                     period_s: m.period_s,
@@ -390,7 +390,7 @@ impl TrimPoint {
 #[pyclass(module = "vtol._vtol", frozen, get_all)]
 pub struct Mode {
     /// (real, imaginary) part of the eigenvalue, 1/s.
-    eigenvalue: [f64; 2],
+    eigenvalue: (f64, f64),
     natural_frequency_rad_s: f64,
     damping_ratio: f64,
     period_s: Option<f64>,
@@ -404,7 +404,7 @@ pub struct Mode {
 #[pymethods]
 impl Mode {
     fn __repr__(&self) -> String {
-        format!("Mode({:?}, {} {:+}i)", self.label, self.eigenvalue[0], self.eigenvalue[1])
+        format!("Mode({:?}, {} {:+}i)", self.label, self.eigenvalue.0, self.eigenvalue.1)
     }
 }
 

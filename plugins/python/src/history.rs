@@ -15,6 +15,10 @@ use crate::arrays::{array1, array2, vector};
 use crate::condition::Condition;
 use crate::errors::IntoPy;
 
+/// Most rows of history one call records (each holds the state, commands, effector
+/// states and rotor outputs: a few hundred bytes, so at most a few GB).
+const MAX_ROWS: usize = 10_000_000;
+
 /// One recorded instant.
 struct Row {
     time_s: f64,
@@ -164,6 +168,12 @@ pub fn simulate<'py>(
     let mut spec = SimulationSpec::for_duration(dt, duration, x0, u0);
     if let Some(n) = n_steps {
         spec.steps = n;
+    }
+    if spec.steps / every > MAX_ROWS {
+        return Err(PyValueError::new_err(format!(
+            "{} steps recorded every {every} would make more than {MAX_ROWS} rows of history: record less often (every=) or simulate less",
+            spec.steps
+        )));
     }
     for (name, delta, time_s) in steps.unwrap_or_default() {
         let (effector, delta_si) = profile(ac, &name, delta)?;
