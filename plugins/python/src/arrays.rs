@@ -6,13 +6,21 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntyp
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
+/// A shape as Python prints it: `(4,)`, `(8, 4)`.
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
+
 /// A 1-D float64 vector of `len` entries named `what`, from a numpy array or a sequence of
 /// numbers, into `out` (cleared first).
 pub fn vector_into(value: &Bound<'_, PyAny>, what: &str, len: usize, out: &mut Vec<f64>) -> PyResult<()> {
     out.clear();
     if let Ok(a) = value.cast::<PyArrayDyn<f64>>() {
         if a.shape() != [len] {
-            return Err(PyValueError::new_err(format!("{what} must have shape ({len},), got {:?}", a.shape())));
+            return Err(PyValueError::new_err(format!("{what} must have shape ({len},), got {}", shape_text(a.shape()))));
         }
         let r = a.readonly();
         match r.as_slice() {
@@ -48,7 +56,7 @@ pub fn matrix(value: &Bound<'_, PyAny>, what: &str, rows: usize, cols: usize) ->
         .cast::<PyArrayDyn<f64>>()
         .map_err(|_| PyTypeError::new_err(format!("{what} must be a float64 array of shape ({rows}, {cols})")))?;
     if a.shape() != [rows, cols] {
-        return Err(PyValueError::new_err(format!("{what} must have shape ({rows}, {cols}), got {:?}", a.shape())));
+        return Err(PyValueError::new_err(format!("{what} must have shape ({rows}, {cols}), got {}", shape_text(a.shape()))));
     }
     let r = a.readonly();
     Ok(match r.as_slice() {
@@ -64,7 +72,7 @@ pub fn out_array<'py>(value: &Bound<'py, PyAny>, what: &str, shape: &[usize]) ->
     let a =
         value.cast::<PyArrayDyn<f64>>().map_err(|_| PyTypeError::new_err(format!("{what} must be a float64 array of shape {expected}")))?;
     if a.shape() != shape {
-        return Err(PyValueError::new_err(format!("{what} must have shape {expected}, got {:?}", a.shape())));
+        return Err(PyValueError::new_err(format!("{what} must have shape {expected}, got {}", shape_text(a.shape()))));
     }
     if !a.is_c_contiguous() {
         return Err(PyValueError::new_err(format!("{what} must be C-contiguous")));
@@ -74,7 +82,7 @@ pub fn out_array<'py>(value: &Bound<'py, PyAny>, what: &str, shape: &[usize]) ->
 
 fn shape_error(what: &str, value: &Bound<'_, PyAny>, shape: &[usize]) -> PyErr {
     let got = value.getattr("shape").map(|s| s.to_string()).unwrap_or_else(|_| "?".into());
-    PyValueError::new_err(format!("{what} must have shape {shape:?}, got {got}"))
+    PyValueError::new_err(format!("{what} must have shape {}, got {got}", shape_text(shape)))
 }
 
 /// A vector as a new numpy array.

@@ -5,7 +5,9 @@
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyIndexError, PyKeyError, PyValueError};
-use pyo3::PyErr;
+use pyo3::types::PyAnyMethods;
+use pyo3::{PyErr, Python};
+use vtol_dynamics::description::DescriptionError;
 use vtol_dynamics::prelude::SimulationError;
 
 create_exception!(vtol, VtolError, PyException, "Base class of the errors the engine raises.");
@@ -13,7 +15,7 @@ create_exception!(
     vtol,
     AircraftError,
     VtolError,
-    "The aircraft file cannot be read, is not a valid description (each problem located as file:line: key), or does not build."
+    "The aircraft file cannot be read, is not a valid description (each problem located as file:line: key in the message, and as (line, key, message) in `problems`), or does not build."
 );
 create_exception!(vtol, TrimError, VtolError, "No trim at the requested flight condition.");
 create_exception!(vtol, DivergedError, VtolError, "A step produced a non-finite state; the simulation keeps the state before it.");
@@ -40,7 +42,8 @@ pub fn to_py(e: SimulationError) -> PyErr {
 pub fn to_py_in(e: SimulationError, prefix: &str) -> PyErr {
     let message = format!("{prefix}{}", chain(&e));
     match e {
-        SimulationError::Read { .. } | SimulationError::Description(_) | SimulationError::Build { .. } => AircraftError::new_err(message),
+        SimulationError::Description(d) => with_problems(AircraftError::new_err(message), &d),
+        SimulationError::Read { .. } | SimulationError::Build { .. } => AircraftError::new_err(message),
         SimulationError::UnknownEffector { .. } => PyKeyError::new_err(message),
         SimulationError::EffectorIndex { .. } | SimulationError::Index { .. } => PyIndexError::new_err(message),
         SimulationError::Trim(_) | SimulationError::NonFiniteTrim { .. } => TrimError::new_err(message),
@@ -54,6 +57,22 @@ pub fn to_py_in(e: SimulationError, prefix: &str) -> PyErr {
         | SimulationError::NonFiniteEnvironment { .. }
         | SimulationError::OutOfLimits { .. } => PyValueError::new_err(message),
     }
+}
+
+/// The located problems of an invalid description as the exception's `problems`: a list
+/// of `(line, key, message)` (line None when the key was not found in the text; a syntax
+/// error is one problem at its line with an empty key).
+fn with_problems(err: PyErr, d: &DescriptionError) -> PyErr {
+    let problems: Vec<(Option<usize>, String, String)> = match d {
+        DescriptionError::Syntax { line, message, .. } => vec![(Some(*line), String::new(), message.clone())],
+        _ => d.problems().iter().map(|p| (p.line, p.key.clone(), p.message.clone())).collect(),
+    };
+    Python::attach(|py| {
+        // Setting an attribute on a fresh exception instance does not fail; if it did, the
+        // message still carries every problem.
+        let _ = err.value(py).setattr("problems", problems);
+    });
+    err
 }
 
 /// `Result<T, SimulationError>` into a `PyResult<T>`.

@@ -21,6 +21,7 @@ def test_bad_file_raises_aircraft_error_with_file_line_key(tmp_path):
         vtol.Aircraft.load(bad)
     assert f"{bad}:{k + 1}: mass.mass_kg" in str(e.value) or f"{bad}:{k + 1}:" in str(e.value), str(e.value)
     assert isinstance(e.value, vtol.VtolError)
+    assert (k + 1, "mass.mass_kg") in [(line, key) for line, key, _ in e.value.problems], e.value.problems
 
 
 def test_syntax_error_and_missing_file(tmp_path):
@@ -105,3 +106,14 @@ print("alive", n)
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "alive" in out.stdout
+
+
+def test_other_dtypes_and_sequences_are_converted(quadrotor):
+    sim = vtol.Simulation(quadrotor)
+    sim.trim(0.0)
+    u = sim.commands
+    sim.step(u.astype(np.float32))
+    sim.step(list(u))
+    sim.step(u[::-1][::-1].copy())
+    with pytest.raises(ValueError, match=r"must have shape \(4,\), got \(2, 2\)"):
+        sim.step(np.zeros((2, 2), dtype=np.int64))

@@ -18,6 +18,9 @@ class VtolError(Exception):
 class AircraftError(VtolError):
     """The aircraft file cannot be read, is not valid (each problem located as file:line: key), or does not build."""
 
+    problems: List[Tuple[Optional[int], str, str]]
+    """(line, key, message) of each problem of an invalid description (absent for a read or build error)."""
+
 class TrimError(VtolError):
     """No trim at the requested flight condition."""
 
