@@ -15,7 +15,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("vtol-bus", &["vtol-messages"]),
     ("vtol-node", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus"]),
     ("vtol-bridges", &["vtol-control", "vtol-dynamics", "vtol-messages", "vtol-bus"]),
-    ("vtol-cli", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges"]),
+    ("vtol-capi", &["vtol-dynamics"]),
+    ("vtol-cli", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges", "vtol-capi"]),
 ];
 
 #[test]
