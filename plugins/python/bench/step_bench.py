@@ -12,7 +12,10 @@
 
 Each figure is the median over `--rounds` rounds (the machine is shared; the minimum is
 printed beside it). CPU time of the process (time.process_time) is used, so time spent
-descheduled by other load does not count; the batch releases the GIL but runs on one thread.
+descheduled by other load does not count. The batch releases the GIL and splits its
+instances over the machine's cores: its CPU time sums over its threads (the work per
+aircraft-step), and its wall time (`*_wall_us`, time.perf_counter) is what a study waits,
+about the CPU time over the number of idle cores.
 """
 
 import argparse
@@ -29,14 +32,14 @@ ROOT = Path(__file__).resolve().parents[3]
 QUAD = ROOT / "aircraft" / "quadrotor.toml"
 
 
-def timed(f, count):
-    t0 = time.process_time()
+def timed(f, count, clock=time.process_time):
+    t0 = clock()
     f()
-    return (time.process_time() - t0) / count
+    return (clock() - t0) / count
 
 
-def rounds(f, count, n):
-    xs = [timed(f, count) for _ in range(n)]
+def rounds(f, count, n, clock=time.process_time):
+    xs = [timed(f, count, clock) for _ in range(n)]
     return statistics.median(xs), min(xs)
 
 
@@ -99,6 +102,7 @@ def ours(n_rounds):
 
     out["batch_1024_per_aircraft_step_us"] = rounds(batch_calls, k * n, n_rounds)
     out["batch_1024_held_n200_per_aircraft_step_us"] = rounds(batch_inside, k * n, n_rounds)
+    out["batch_1024_per_aircraft_step_wall_us"] = rounds(batch_calls, k * n, n_rounds, time.perf_counter)
     return {key: (v[0] * 1e6, v[1] * 1e6) for key, v in out.items()}
 
 

@@ -14,6 +14,41 @@ use crate::condition::Condition;
 use crate::errors::{to_py_in, IntoPy};
 use crate::simulation::start_from_trim;
 
+/// Instances a thread takes at the least: below it, starting a thread costs more than the
+/// steps it takes over (a thread start is some 10 µs, a quadrotor step about 0.3 µs).
+const INSTANCES_PER_THREAD: usize = 128;
+
+/// Steps every instance `n` times (instance i with `commands[i]` when given), the instances
+/// split in contiguous chunks over the machine's cores. Instances share nothing, so each
+/// steps bit for bit as alone. Returns the first (lowest-index) failure.
+fn step_all(sims: &mut [Simulation], commands: Option<&[f64]>, m: usize, n: u64) -> Option<(usize, SimulationError)> {
+    let step_chunk = |offset: usize, chunk: &mut [Simulation]| {
+        let mut first = None;
+        for (k, sim) in chunk.iter_mut().enumerate() {
+            let i = offset + k;
+            let r = match commands {
+                Some(c) => sim.set_commands(&c[i * m..(i + 1) * m]).and_then(|()| sim.step_n(n)),
+                None => sim.step_n(n),
+            };
+            if let (Err(e), None) = (r, &first) {
+                first = Some((i, e));
+            }
+        }
+        first
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let threads = cores.min(sims.len() / INSTANCES_PER_THREAD).max(1);
+    if threads == 1 {
+        return step_chunk(0, sims);
+    }
+    let size = sims.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = sims.chunks_mut(size).enumerate().map(|(c, chunk)| scope.spawn(move || step_chunk(c * size, chunk))).collect();
+        // A panic in a step is a bug: re-raised here, where pyo3 turns it into a Python exception.
+        handles.into_iter().filter_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).min_by_key(|(i, _)| *i)
+    })
+}
+
 /// `n` instances of `aircraft` stepped by `dt` seconds together.
 #[pyclass(module = "vtol._vtol", name = "SimulationBatch")]
 pub struct PyBatch {
@@ -98,8 +133,9 @@ impl PyBatch {
 
     /// Steps every instance `n` times, instance i with commands `u[i]` (shape
     /// `(n_instances, n_effectors)`, SI; `None` keeps the held commands), with the GIL
-    /// released. With `out` (shape `(n_instances, n_states)`) the new states are written
-    /// into it. An error names the first instance that failed; the others are stepped.
+    /// released and the instances spread over the machine's cores. With `out` (shape
+    /// `(n_instances, n_states)`) the new states are written into it. An error names the
+    /// first instance that failed; the others are stepped.
     #[pyo3(signature = (u = None, n = 1, out = None))]
     fn step(&mut self, py: Python<'_>, u: Option<&Bound<'_, PyAny>>, n: u64, out: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let count = self.sims.len();
@@ -113,19 +149,7 @@ impl PyBatch {
         };
         let out = out.map(|o| out_array(o, "out", &[count, self.n_states])).transpose()?;
         let sims = &mut self.sims;
-        let first_error: Option<(usize, SimulationError)> = py.detach(|| {
-            let mut first = None;
-            for (i, sim) in sims.iter_mut().enumerate() {
-                let r = match commands {
-                    Some(c) => sim.set_commands(&c[i * m..(i + 1) * m]).and_then(|()| sim.step_n(n)),
-                    None => sim.step_n(n),
-                };
-                if let (Err(e), None) = (r, &first) {
-                    first = Some((i, e));
-                }
-            }
-            first
-        });
+        let first_error = py.detach(|| step_all(sims, commands, m, n));
         if let Some(out) = out {
             let mut w = out.readwrite();
             let dst = w.as_slice_mut().map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -30,6 +30,22 @@ def test_batch_of_64_equals_64_single_runs(quadrotor):
     assert batch.time_s == singles[0].time_s
 
 
+def test_a_batch_large_enough_to_be_split_over_threads_equals_single_runs(quadrotor):
+    # 300 instances: more than one thread's share (128) on a machine of two or more cores.
+    n, m = 300, len(quadrotor.effectors)
+    rng = np.random.default_rng(11)
+    batch = vtol.SimulationBatch(quadrotor, n, dt=0.004)
+    trim = batch.trim(0.0)
+    u = trim.effectors + rng.normal(0.0, 30.0, size=(n, m))
+    out = np.empty((n, quadrotor.n_states))
+    batch.step(u, n=10, out=out)
+    for i in range(n):
+        s = vtol.Simulation(quadrotor, dt=0.004)
+        s.trim(0.0)
+        s.step(u[i], n=10)
+        assert np.array_equal(out[i], s.state), i
+
+
 def test_batch_set_states_and_reset(quadrotor):
     batch = vtol.SimulationBatch(quadrotor, 3)
     batch.trim(0.0)
