@@ -13,6 +13,7 @@ mod check;
 mod condition;
 mod failures;
 mod fit_airfoil;
+mod fmu;
 mod format;
 mod linearize;
 mod node;
@@ -74,6 +75,8 @@ enum Command {
     Replay(replay::Args),
     /// Fit the 13-parameter analytic airfoil to a polar file (parameters, residuals, PNG).
     FitAirfoil(fit_airfoil::Args),
+    /// Write an FMI 3.0 co-simulation FMU of an aircraft (for Simulink, OpenModelica, FMPy, ...).
+    Fmu(fmu::Args),
 }
 
 fn main() -> ExitCode {
@@ -92,6 +95,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(&a),
         Command::Node(a) => node::run(&a),
         Command::FitAirfoil(a) => fit_airfoil::run(&a),
+        Command::Fmu(a) => fmu::run(&a),
         Command::Recording(a) => recording::run(&a),
         Command::Resim(a) => resim::run(&a),
         Command::Replay(a) => replay::run(&a),

@@ -10,9 +10,10 @@ use std::process::Command;
 
 use common::{aircraft, root, vtol, Scratch};
 
-/// The directory of the `vtol` binary, where cargo also puts libvtol_capi.so.
+/// Where cargo put libvtol_capi.so: `deps/` beside the `vtol` binary (a test build puts the
+/// shared library of a dependency there; `cargo build` copies it up beside the binary).
 fn library_dir() -> PathBuf {
-    Path::new(env!("CARGO_BIN_EXE_vtol")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_BIN_EXE_vtol")).parent().unwrap().join("deps")
 }
 
 /// Compiles hover.c into `dir`, or fails with what to install.
@@ -20,7 +21,7 @@ fn compile_hover(dir: &Scratch) -> PathBuf {
     let lib = library_dir();
     assert!(
         lib.join("libvtol_capi.so").exists(),
-        "{} is missing: build the workspace (cargo build --workspace --release)",
+        "{} is missing: the test build of vtol-cli builds vtol-capi, its dev-dependency",
         lib.join("libvtol_capi.so").display()
     );
     let exe = dir.path("hover");
