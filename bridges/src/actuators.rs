@@ -6,20 +6,21 @@
 //! Failures (failed, stuck, cleared) behave as [`vtol_control::actuators`] describes; they
 //! are applied at the boundary of their `apply_at_step`.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use vtol_control::actuators::ActuatorBank;
 use vtol_messages::topics;
 use vtol_messages::{
-    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, Pacing, ProcessState, RejectReason, SimCommand,
+    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, ProcessState, RejectReason, SimCommand,
     SimControl, TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
 };
 
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
+use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
+use crate::io::{Input, Output, Published};
 
 /// What the actuators bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -47,6 +48,8 @@ pub struct ActuatorsReport {
     pub failures_late: u64,
     /// Messages refused at the inputs.
     pub rejected: u64,
+    /// What it published, by topic (Health included).
+    pub published: Published,
 }
 
 impl std::fmt::Display for ActuatorsReport {
@@ -176,6 +179,121 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
         || a.effector_value != b.effector_value
 }
 
+/// The actuator bank on the shared loop.
+struct ActuatorsBridge<'a> {
+    ac: &'a vtol_dynamics::model::Aircraft,
+    dt: f64,
+    trim_in: Input<TrimPoint>,
+    demand_in: Input<EffectorDemand>,
+    control_in: Input<SimControl>,
+    command_out: Output<EffectorCommand>,
+    status_out: Output<EffectorStatus>,
+    ack_out: Output<SimControl>,
+    bank: Option<ActuatorBank>,
+    trim: Option<TrimPoint>,
+    queue: FailureQueue,
+    report: ActuatorsReport,
+}
+
+impl Bridge for ActuatorsBridge<'_> {
+    type Primary = EffectorDemand;
+    const INPUTS: &'static [MessageKind] = &INPUT_KINDS;
+
+    fn ports(&self) -> Vec<&dyn Port> {
+        vec![&self.trim_in, &self.demand_in, &self.control_in]
+    }
+
+    fn primary(&mut self) -> &mut Input<EffectorDemand> {
+        &mut self.demand_in
+    }
+
+    fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
+        if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
+            if self.trim.as_ref().is_none_or(|t| new_trim(t, &tp)) {
+                let values = &tp.effector_value[..(tp.effector_count as usize).min(MAX_EFFECTORS)];
+                match self.bank.as_mut() {
+                    None => self.bank = Some(ActuatorBank::new(self.ac, values)?),
+                    // A reset: restart from the new trim values, failures kept (as the node
+                    // keeps its own across a reset).
+                    Some(b) => {
+                        b.set_values(values)?;
+                        turn.restart_at(tp.header.step);
+                    }
+                }
+                self.report.trims += 1;
+                self.trim = Some(tp);
+                turn.health.set_state(ProcessState::Running);
+            }
+        }
+        while let Some(c) = self.control_in.try_next(&mut turn.counters)? {
+            if !matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure)) {
+                continue; // for the node
+            }
+            if !self.queue.push(c) {
+                self.report.failures_refused += 1;
+                let at = turn.last_step.unwrap_or(0);
+                let mut a = ack_of(&c, at, Err(RejectReason::CountAboveCapacity));
+                self.ack_out.publish(&mut a, at, turn.last_time)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn ready(&self) -> bool {
+        self.bank.is_some()
+    }
+
+    fn step(&mut self, d: EffectorDemand, turn: &mut Turn) -> Result<bool, BridgeError> {
+        let Some(b) = self.bank.as_mut() else { return Ok(false) };
+        let (k, time, n) = (d.header.step, d.header.time, self.ac.n_effectors());
+        let report = &mut self.report;
+        if d.effector_count as usize != n {
+            report.refused_demands += 1;
+            turn.counters.rejected[RejectReason::CountAboveCapacity as usize] += 1;
+            return Ok(false);
+        }
+        for c in self.queue.due(k) {
+            let late = c.apply_at_step != APPLY_NEXT_STEP && c.apply_at_step < k;
+            let r = apply_failure(b, &c);
+            match r {
+                Ok(()) => report.failures_applied += 1,
+                Err(_) => report.failures_refused += 1,
+            }
+            report.failures_late += u64::from(late && r.is_ok());
+            let mut a = ack_of(&c, k, r);
+            self.ack_out.publish(&mut a, k, time)?;
+        }
+        let values = d.values();
+        let clamped = b.out_of_limits(values);
+        if clamped > 0 {
+            report.clamped_demands += 1;
+            report.clamped_values += clamped as u64;
+            turn.counters.rejected[RejectReason::OutOfLimits as usize] += 1;
+        }
+        let t0 = Instant::now();
+        let achieved = b.step(values, self.dt)?;
+        let mut cmd = EffectorCommand::default();
+        cmd.effector_count = n as u32;
+        cmd.value[..n].copy_from_slice(achieved);
+        turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(t0.elapsed().as_secs_f64());
+        report.steps += 1;
+        turn.last_time = time;
+        // The status first: the command wakes the node (one core: what is published after
+        // it waits for the rest of the ring's turn), the status waits in its queue for the
+        // allocation's next step.
+        let mut st = status_of(b);
+        self.status_out.publish(&mut st, k, time)?;
+        self.command_out.publish(&mut cmd, k, time)?;
+        Ok(true)
+    }
+
+    fn count_published(&self, published: &mut Published) {
+        self.command_out.count_into(published);
+        self.status_out.count_into(published);
+        self.ack_out.count_into(published);
+    }
+}
+
 /// Runs the actuators bridge of a session until `stop` is set (module doc; the session's
 /// lockstep protocol in DESIGN.md): EffectorDemand k → one `dt` of the actuator models →
 /// EffectorCommand k and EffectorStatus k. Failure commands (`SimControl` InjectFailure /
@@ -184,135 +302,38 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
 pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
+    // The bank's models come from the aircraft file: no options of its own in the session.
     let _ = session;
+    run_with(ctx, stop)
+}
+
+/// [`run`] with the context only (the actuator models are the aircraft file's).
+pub fn run_with(ctx: &BridgeContext, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
-    let ac = &loaded.aircraft;
-    let n = ac.n_effectors();
     let hash = loaded.hash;
-    let dt = ctx.dt_s;
     let bus = ctx.connect()?;
     let s = &ctx.session;
-    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(s), hash)?;
-    let mut demand_in: Input<EffectorDemand> = Input::new(&bus, &topics::effector_demand(s), hash)?;
-    let mut control_in: Input<SimControl> = Input::new(&bus, &topics::sim_control(s), hash)?;
-    let mut command_out: Output<EffectorCommand> = Output::new(&bus, &topics::effector_command(s), hash)?;
-    let mut status_out: Output<EffectorStatus> = Output::new(&bus, &topics::effector_status(s), hash)?;
-    let mut ack_out: Output<SimControl> = Output::new(&bus, &topics::sim_control_ack(s), hash)?;
-    let mut health = HealthReporter::new(&bus, ctx.pacing, &INPUT_KINDS)?;
-    let lockstep = ctx.pacing == Pacing::Lockstep;
-
-    let mut counters = InputCounters::default();
-    let mut report = ActuatorsReport::default();
-    let mut bank: Option<ActuatorBank> = None;
-    let mut trim: Option<TrimPoint> = None;
-    let mut queue = FailureQueue::default();
-    let mut last_step: Option<u64> = None;
-    let mut last_time = 0.0;
-    let mut pending: Option<EffectorDemand> = None;
-
-    let result = (|| -> Result<(), BridgeError> {
-        while !stop.load(Ordering::Relaxed) {
-            if let Some(tp) = trim_in.latest(&mut counters)? {
-                if trim.as_ref().is_none_or(|t| new_trim(t, &tp)) {
-                    let values = &tp.effector_value[..(tp.effector_count as usize).min(MAX_EFFECTORS)];
-                    match bank.as_mut() {
-                        None => bank = Some(ActuatorBank::new(ac, values)?),
-                        // A reset: restart from the new trim values, failures kept (as the node
-                        // keeps its own across a reset).
-                        Some(b) => {
-                            b.set_values(values)?;
-                            last_step = tp.header.step.checked_sub(1);
-                            pending = None;
-                        }
-                    }
-                    report.trims += 1;
-                    trim = Some(tp);
-                    health.set_state(ProcessState::Running);
-                }
-            }
-            while let Some(c) = control_in.try_next(&mut counters)? {
-                if !matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure)) {
-                    continue; // for the node
-                }
-                if !queue.push(c) {
-                    report.failures_refused += 1;
-                    let mut a = ack_of(&c, last_step.unwrap_or(0), Err(RejectReason::CountAboveCapacity));
-                    ack_out.publish(&mut a, last_step.unwrap_or(0), last_time)?;
-                }
-            }
-            if pending.is_none() {
-                let next = demand_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
-                if let Some(d) = next {
-                    let k = d.header.step;
-                    match last_step {
-                        Some(l) if k <= l => report.stale += 1,
-                        Some(l) if k > l + 1 => {
-                            report.resyncs += 1;
-                            pending = Some(d);
-                        }
-                        _ => pending = Some(d),
-                    }
-                }
-            }
-            let (Some(d), Some(b)) = (pending, bank.as_mut()) else {
-                // No demand, or no trim point yet (the demand waits for it).
-                health.tick_inputs(
-                    &counters,
-                    &[trim_in.last_at, demand_in.last_at, control_in.last_at],
-                    last_step.unwrap_or(0),
-                    last_time,
-                )?;
-                if pending.is_some() {
-                    std::thread::sleep(std::time::Duration::from_millis(1));
-                }
-                continue;
-            };
-            pending = None;
-            let k = d.header.step;
-            let time = d.header.time;
-            if d.effector_count as usize != n {
-                report.refused_demands += 1;
-                counters.rejected[RejectReason::CountAboveCapacity as usize] += 1;
-                continue;
-            }
-            for c in queue.due(k) {
-                let late = c.apply_at_step != APPLY_NEXT_STEP && c.apply_at_step < k;
-                let r = apply_failure(b, &c);
-                match r {
-                    Ok(()) => report.failures_applied += 1,
-                    Err(_) => report.failures_refused += 1,
-                }
-                report.failures_late += u64::from(late && r.is_ok());
-                let mut a = ack_of(&c, k, r);
-                ack_out.publish(&mut a, k, time)?;
-            }
-            let values = d.values();
-            let clamped = b.out_of_limits(values);
-            if clamped > 0 {
-                report.clamped_demands += 1;
-                report.clamped_values += clamped as u64;
-                counters.rejected[RejectReason::OutOfLimits as usize] += 1;
-            }
-            let t0 = Instant::now();
-            let achieved = b.step(values, dt)?;
-            let mut cmd = EffectorCommand::default();
-            cmd.effector_count = n as u32;
-            cmd.value[..n].copy_from_slice(achieved);
-            health.health.step_duration_max = health.health.step_duration_max.max(t0.elapsed().as_secs_f64());
-            command_out.publish(&mut cmd, k, time)?;
-            let mut st = status_of(b);
-            status_out.publish(&mut st, k, time)?;
-            report.steps += 1;
-            last_step = Some(k);
-            last_time = time;
-            health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, control_in.last_at], last_step.unwrap_or(0), last_time)?;
-        }
-        Ok(())
-    })();
-    report.rejected = counters.rejected_total();
-    let dropped = trim_in.dropped() + demand_in.dropped() + control_in.dropped();
-    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_time);
-    finished?;
+    let mut bridge = ActuatorsBridge {
+        ac: &loaded.aircraft,
+        dt: ctx.dt_s,
+        trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
+        demand_in: Input::new(&bus, &topics::effector_demand(s), hash)?,
+        control_in: Input::new(&bus, &topics::sim_control(s), hash)?,
+        command_out: Output::new(&bus, &topics::effector_command(s), hash)?,
+        status_out: Output::new(&bus, &topics::effector_status(s), hash)?,
+        ack_out: Output::new(&bus, &topics::sim_control_ack(s), hash)?,
+        bank: None,
+        trim: None,
+        queue: FailureQueue::default(),
+        report: ActuatorsReport::default(),
+    };
+    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Starting };
+    let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
+    let mut report = bridge.report;
+    report.stale = end.stale;
+    report.resyncs = end.resyncs;
+    report.rejected = end.rejected;
+    report.published = end.published;
     Ok(report)
 }
 

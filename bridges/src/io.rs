@@ -9,7 +9,6 @@
 //! the process's `Health.rejected`; nothing is dropped silently.
 
 use std::collections::BTreeMap;
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use vtol_bus::{Bus, Publisher, Subscriber};
@@ -160,34 +159,18 @@ impl<M: Message> Input<M> {
     }
 }
 
-/// What this process published, by (topic, process name): every [`Output`] adds its count
-/// when it is dropped (so, at the end of a bridge's run, everything it published). A bridge
-/// reports it in its result ([`crate::launch::run_bridge`]) so that the launcher, and a
-/// test, can compare a recording with what was published.
-static PUBLISHED: Mutex<BTreeMap<(String, String), u64>> = Mutex::new(BTreeMap::new());
-
-/// The messages published so far by the finished [`Output`]s of `process` in this process,
-/// by topic.
-pub fn published_by(process: &str) -> BTreeMap<String, u64> {
-    // A poisoned lock still holds valid counts (a panic cannot interrupt an addition).
-    let ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
-    ledger.iter().filter(|((_, p), _)| p == process).map(|((t, _), n)| (t.clone(), *n)).collect()
-}
+/// What a process published, by topic: each [`Output`] counts its own sends and adds them
+/// here at the end of a run ([`Output::count_into`]); the bridge loop returns it for the
+/// process's result (`ProcessResult::published`), so that the launcher, and a test, can
+/// compare a recording with what was published.
+pub type Published = BTreeMap<String, u64>;
 
 /// A publisher with its own [`Stamper`] (ids, epoch, sequence).
 pub struct Output<M: Message> {
     publisher: Publisher<M>,
     stamper: Stamper,
-    process: String,
     /// Messages published.
     pub published: u64,
-}
-
-impl<M: Message> Drop for Output<M> {
-    fn drop(&mut self) {
-        let mut ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
-        *ledger.entry((self.publisher.topic().to_string(), self.process.clone())).or_default() += self.published;
-    }
 }
 
 impl<M: Message> Output<M> {
@@ -196,7 +179,7 @@ impl<M: Message> Output<M> {
         let publisher =
             bus.publisher(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
         let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
-        Ok(Output { publisher, stamper, process: bus.process().to_string(), published: 0 })
+        Ok(Output { publisher, stamper, published: 0 })
     }
 
     /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.
@@ -205,6 +188,16 @@ impl<M: Message> Output<M> {
         self.publisher.publish(msg).map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
         self.published += 1;
         Ok(())
+    }
+
+    /// The topic name.
+    pub fn topic(&self) -> &str {
+        self.publisher.topic()
+    }
+
+    /// Adds this output's count to `published`.
+    pub fn count_into(&self, published: &mut Published) {
+        *published.entry(self.topic().to_string()).or_default() += self.published;
     }
 
     /// True if a subscriber is connected.
@@ -300,6 +293,16 @@ impl HealthReporter {
         self.out.publish(&mut h, step, time_s)?;
         self.next = Instant::now() + self.period;
         Ok(())
+    }
+
+    /// True when the 10 Hz period is due.
+    pub fn is_due(&self) -> bool {
+        Instant::now() >= self.next
+    }
+
+    /// Adds the Health messages sent to `published`.
+    pub fn count_into(&self, published: &mut Published) {
+        self.out.count_into(published);
     }
 
     /// Time until the next report is due (bounds a bridge's waits).

@@ -162,7 +162,8 @@ pub fn run_process(bridge: &str, args: &BridgeArgs) -> Result<String, BridgeErro
             Err(e) => ProcessResult {
                 process: plan.process.clone(),
                 report: e.to_string(),
-                published: crate::io::published_by(&plan.process),
+                // A failed process's counts are not used (the launcher reads them from the
+                // processes that ended well).
                 ..Default::default()
             },
         };
@@ -178,15 +179,15 @@ pub fn run_process(bridge: &str, args: &BridgeArgs) -> Result<String, BridgeErro
 pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &AtomicBool) -> Result<ProcessResult, BridgeError> {
     let file = &session.file;
     let mut incomplete = Vec::new();
-    let report = match bridge {
-        "pilot" => crate::pilot::run(ctx, file, stop)?.to_string(),
-        "fcs" => crate::fcs::run(ctx, file, stop)?.to_string(),
-        "allocation" => crate::allocation::run(ctx, file, stop)?.to_string(),
-        "actuators" => crate::actuators::run(ctx, file, stop)?.to_string(),
+    let (report, published) = match bridge {
+        "pilot" => crate::pilot::run(ctx, file, stop).map(|r| (r.to_string(), r.published))?,
+        "fcs" => crate::fcs::run(ctx, file, stop).map(|r| (r.to_string(), r.published))?,
+        "allocation" => crate::allocation::run(ctx, file, stop).map(|r| (r.to_string(), r.published))?,
+        "actuators" => crate::actuators::run(ctx, file, stop).map(|r| (r.to_string(), r.published))?,
         "recorder" => {
             let r = crate::recorder::run(ctx, session, stop)?;
             incomplete.clone_from(&r.incomplete);
-            r.to_string()
+            (r.to_string(), r.published)
         }
         other => {
             return Err(BridgeError::File {
@@ -196,14 +197,7 @@ pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &A
             })
         }
     };
-    Ok(ProcessResult {
-        process: ctx.process.clone(),
-        ok: true,
-        report,
-        published: crate::io::published_by(&ctx.process),
-        node: None,
-        incomplete,
-    })
+    Ok(ProcessResult { process: ctx.process.clone(), ok: true, report, published, node: None, incomplete })
 }
 
 /// The process-wide stop flag set by SIGINT/SIGTERM, or by the launcher's death

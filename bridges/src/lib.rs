@@ -23,6 +23,7 @@
 
 pub mod actuators;
 pub mod allocation;
+pub mod bridge_loop;
 pub mod context;
 pub mod convert;
 mod error;

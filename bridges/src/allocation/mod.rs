@@ -22,18 +22,19 @@
 //! * `Health` at 10 Hz: Starting until the first trim point, then Running; Stopping at
 //!   the end. `step_duration_max` is the longest `allocate` call.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use vtol_control::allocation::{AllocationOptions, Allocator, EffectorState};
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::topics;
-use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, Message, MessageKind, Pacing, ProcessState, TrimPoint};
+use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, MessageKind, ProcessState, TrimPoint};
 
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
+use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
+use crate::io::{Input, InputCounters, Output, Published};
 
 /// What the allocation bridge did, printed when it stops.
 #[derive(Clone, Debug, Default)]
@@ -58,6 +59,8 @@ pub struct AllocationReport {
     pub allocate_max_s: f64,
     /// Input messages refused (all reasons).
     pub rejected: u64,
+    /// What it published, by topic (Health included).
+    pub published: Published,
 }
 
 impl std::fmt::Display for AllocationReport {
@@ -93,174 +96,175 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
         && a.effector_value == b.effector_value
 }
 
+/// The actuators' status: which effectors are failed or stuck, and the allocation's
+/// lockstep companion (the status of the last step this bridge published).
+struct StatusInput {
+    input: Input<EffectorStatus>,
+    states: Vec<EffectorState>,
+    /// Step of the last status taken.
+    status_step: Option<u64>,
+    /// Step of the last EffectorDemand published (the status to wait for).
+    last_published: Option<u64>,
+}
+
+impl StatusInput {
+    fn apply(&mut self, s: &EffectorStatus) {
+        convert::effector_states(s, &mut self.states);
+        // A restarted actuators bridge may count from a lower step: take its step as it is.
+        self.status_step = Some(s.header.step);
+    }
+}
+
+impl Companion for StatusInput {
+    /// Takes the latest queued status (older ones are superseded).
+    fn drain(&mut self, counters: &mut InputCounters) -> Result<bool, BridgeError> {
+        let got = self.input.latest(counters)?;
+        Ok(got.map(|s| self.apply(&s)).is_some())
+    }
+
+    fn wait(&mut self, deadline: Instant, counters: &mut InputCounters) -> Result<bool, BridgeError> {
+        let got = self.input.wait_next_until(deadline, counters)?;
+        Ok(got.map(|s| self.apply(&s)).is_some())
+    }
+
+    fn has(&self, _k: u64) -> bool {
+        // The status that follows our last EffectorDemand (of step k-1, or of the last step
+        // handled before a resync).
+        self.last_published.is_none_or(|p| self.status_step.is_some_and(|s| s >= p))
+    }
+}
+
+/// The allocation on the shared loop.
+struct AllocationBridge<'a> {
+    ac: &'a Aircraft,
+    options: &'a AllocationOptions,
+    trim_in: Input<TrimPoint>,
+    demand_in: Input<ControlDemand>,
+    status: StatusInput,
+    out: Output<EffectorDemand>,
+    allocator: Option<Allocator>,
+    trim: Option<TrimPoint>,
+    report: AllocationReport,
+}
+
+impl Bridge for AllocationBridge<'_> {
+    type Primary = ControlDemand;
+    const INPUTS: &'static [MessageKind] = &INPUT_KINDS;
+
+    fn ports(&self) -> Vec<&dyn Port> {
+        vec![&self.trim_in, &self.demand_in, &self.status.input]
+    }
+
+    fn primary(&mut self) -> &mut Input<ControlDemand> {
+        &mut self.demand_in
+    }
+
+    fn companion(&mut self) -> Option<&mut dyn Companion> {
+        Some(&mut self.status)
+    }
+
+    fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
+        // Trim points: (re)build on a new one.
+        if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
+            // Re-announcements are identical bytes (skipped by `Input`): an accepted
+            // trim point is the start-up one or a reset.
+            if self.trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
+                self.allocator = Some(allocator_for_trim(self.ac, &tp, self.options)?);
+                self.report.trims += 1;
+            }
+            if self.trim.is_some() {
+                // A reset: the node restarts from the trim point's step.
+                turn.restart_at(tp.header.step);
+                self.status.last_published = None;
+            }
+            self.trim = Some(tp);
+            turn.health.set_state(ProcessState::Running);
+        }
+        Ok(())
+    }
+
+    fn ready(&self) -> bool {
+        self.allocator.is_some()
+    }
+
+    fn step(&mut self, d: ControlDemand, turn: &mut Turn) -> Result<bool, BridgeError> {
+        let Some(alloc) = self.allocator.as_mut() else { return Ok(false) };
+        let k = d.header.step;
+        alloc.set_axis_priority(d.axis_weight);
+        let t0 = Instant::now();
+        let values = alloc.allocate(d.force_body, d.moment_body, &self.status.states);
+        let mut msg = EffectorDemand::default();
+        msg.effector_count = values.len() as u32;
+        msg.value[..values.len()].copy_from_slice(values);
+        let elapsed = t0.elapsed().as_secs_f64();
+        let info = *alloc.info();
+        let report = &mut self.report;
+        report.steps += 1;
+        report.allocate_max_s = report.allocate_max_s.max(elapsed);
+        report.saturated_steps += u64::from(info.saturated > 0);
+        report.degraded_steps += u64::from(info.excluded > 0);
+        report.fallbacks += u64::from(info.fallback);
+        turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
+        self.status.last_published = Some(k);
+        turn.last_time = d.header.time;
+        self.out.publish(&mut msg, k, d.header.time)?;
+        Ok(true)
+    }
+
+    fn count_published(&self, published: &mut Published) {
+        self.out.count_into(published);
+    }
+}
+
 /// Runs the allocation bridge of a session until `stop` is set.
 pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
-    let options = &session.allocation;
+    let (options, actuators_expected) = (&session.allocation, session.processes.actuators.enabled);
+    run_with(ctx, options, actuators_expected, stop)
+}
+
+/// [`run`] with the allocation's options; `actuators_expected`: an actuators bridge takes
+/// part (it publishes the status of every step, which lockstep then waits for).
+pub fn run_with(
+    ctx: &BridgeContext,
+    options: &AllocationOptions,
+    actuators_expected: bool,
+    stop: &AtomicBool,
+) -> Result<AllocationReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
     options.validate(ac)?;
     let bus = ctx.connect()?;
     let hash = loaded.hash;
-    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(&ctx.session), hash)?;
-    let mut demand_in: Input<ControlDemand> = Input::new(&bus, &topics::control_demand(&ctx.session), hash)?;
-    let mut status_in: Input<EffectorStatus> = Input::new(&bus, &topics::effector_status(&ctx.session), hash)?;
-    let mut out: Output<EffectorDemand> = Output::new(&bus, &topics::effector_demand(&ctx.session), hash)?;
-    let mut health = HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, ControlDemand::KIND, EffectorStatus::KIND])?;
-    let lockstep = ctx.pacing == Pacing::Lockstep;
-    // In lockstep with an actuators bridge, the status of step k-1 is published every step.
-    let actuators_publish = lockstep && session.processes.actuators.enabled;
-    let status_wait = Duration::from_secs_f64(options.status_wait_s);
-
-    let mut counters = InputCounters::default();
-    let mut report = AllocationReport::default();
-    let mut allocator: Option<Allocator> = None;
-    let mut trim: Option<TrimPoint> = None;
-    let mut states = vec![EffectorState::HEALTHY; ac.n_effectors()];
-    let mut status_step: Option<u64> = None;
-    // Waiting for status is suspended after a timeout until a status arrives again.
-    let mut expect_status = actuators_publish;
-    let mut last_step: Option<u64> = None;
-    // Step of the last EffectorDemand published (the status to wait for).
-    let mut last_published: Option<u64> = None;
-    let mut pending: Option<ControlDemand> = None;
-    let mut last_time = 0.0;
-
-    let result = (|| -> Result<(), BridgeError> {
-        while !stop.load(Ordering::Relaxed) {
-            // Trim points: (re)build on a new one.
-            if let Some(tp) = trim_in.latest(&mut counters)? {
-                // Re-announcements are identical bytes (skipped by `Input`): an accepted
-                // trim point is the start-up one or a reset.
-                if trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                    allocator = Some(allocator_for_trim(ac, &tp, options)?);
-                    report.trims += 1;
-                }
-                if trim.is_some() {
-                    // A reset: the node restarts from the trim point's step.
-                    last_step = tp.header.step.checked_sub(1);
-                    last_published = None;
-                    pending = None;
-                }
-                trim = Some(tp);
-                health.set_state(ProcessState::Running);
-            }
-            take_status(&mut status_in, &mut counters, &mut states, &mut status_step, &mut expect_status, actuators_publish)?;
-
-            // The primary input.
-            if pending.is_none() {
-                let next = demand_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
-                if let Some(d) = next {
-                    let k = d.header.step;
-                    match last_step {
-                        Some(l) if k <= l => report.stale += 1,
-                        Some(l) if k > l + 1 => {
-                            report.resyncs += 1;
-                            pending = Some(d);
-                        }
-                        _ => pending = Some(d),
-                    }
-                }
-            }
-            let Some(d) = pending else {
-                health.tick_inputs(
-                    &counters,
-                    &[trim_in.last_at, demand_in.last_at, status_in.last_at],
-                    last_step.unwrap_or(0),
-                    last_time,
-                )?;
-                continue;
-            };
-            let Some(alloc) = allocator.as_mut() else {
-                // No trim point yet: keep the demand and wait for one.
-                health.tick_inputs(
-                    &counters,
-                    &[trim_in.last_at, demand_in.last_at, status_in.last_at],
-                    last_step.unwrap_or(0),
-                    last_time,
-                )?;
-                if !lockstep {
-                    pending = None;
-                }
-                std::thread::sleep(Duration::from_millis(1));
-                continue;
-            };
-            let k = d.header.step;
-            // Lockstep: first the status that follows our last EffectorDemand (of step k-1,
-            // or of the last step handled before a resync), bounded wait.
-            let behind = |status_step: Option<u64>| last_published.is_some_and(|p| status_step.is_none_or(|s| s < p));
-            if expect_status && behind(status_step) {
-                let started = Instant::now();
-                let mut timed_out = false;
-                while behind(status_step) && !stop.load(Ordering::Relaxed) {
-                    let waited = started.elapsed();
-                    if waited >= status_wait {
-                        timed_out = true;
-                        break;
-                    }
-                    let deadline = io::next_deadline(&health).min(Instant::now() + (status_wait - waited));
-                    if let Some(s) = status_in.wait_next_until(deadline, &mut counters)? {
-                        apply_status(&s, &mut states, &mut status_step);
-                    }
-                    health.tick(last_step.unwrap_or(0), last_time)?;
-                }
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-                if timed_out {
-                    report.status_timeouts += 1;
-                    expect_status = false;
-                }
-            }
-            pending = None;
-            alloc.set_axis_priority(d.axis_weight);
-            let t0 = Instant::now();
-            let values = alloc.allocate(d.force_body, d.moment_body, &states);
-            let mut msg = EffectorDemand::default();
-            msg.effector_count = values.len() as u32;
-            msg.value[..values.len()].copy_from_slice(values);
-            let elapsed = t0.elapsed().as_secs_f64();
-            let info = *alloc.info();
-            out.publish(&mut msg, k, d.header.time)?;
-            report.steps += 1;
-            report.allocate_max_s = report.allocate_max_s.max(elapsed);
-            report.saturated_steps += u64::from(info.saturated > 0);
-            report.degraded_steps += u64::from(info.excluded > 0);
-            report.fallbacks += u64::from(info.fallback);
-            health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
-            last_step = Some(k);
-            last_published = Some(k);
-            last_time = d.header.time;
-            health.tick_inputs(&counters, &[trim_in.last_at, demand_in.last_at, status_in.last_at], last_step.unwrap_or(0), last_time)?;
-        }
-        Ok(())
-    })();
-    report.rejected = counters.rejected_total();
-    let dropped = trim_in.dropped() + demand_in.dropped() + status_in.dropped();
-    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_time);
-    finished?;
+    let s = &ctx.session;
+    let mut bridge = AllocationBridge {
+        ac,
+        options,
+        trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
+        demand_in: Input::new(&bus, &topics::control_demand(s), hash)?,
+        status: StatusInput {
+            input: Input::new(&bus, &topics::effector_status(s), hash)?,
+            states: vec![EffectorState::HEALTHY; ac.n_effectors()],
+            status_step: None,
+            last_published: None,
+        },
+        out: Output::new(&bus, &topics::effector_demand(s), hash)?,
+        allocator: None,
+        trim: None,
+        report: AllocationReport::default(),
+    };
+    // The status of step k-1 comes before the demand of step k (actuators, node, pilot and
+    // FCS answer in between): the demand is waited for first.
+    let companion =
+        CompanionWait { expected: actuators_expected, bound: Duration::from_secs_f64(options.status_wait_s), answers_primary: false };
+    let options = LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting };
+    let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
+    let mut report = bridge.report;
+    report.stale = end.stale;
+    report.resyncs = end.resyncs;
+    report.status_timeouts = end.companion_timeouts;
+    report.rejected = end.rejected;
+    report.published = end.published;
     Ok(report)
-}
-
-/// Reads every queued status (keeps the latest).
-fn take_status(
-    status_in: &mut Input<EffectorStatus>,
-    counters: &mut InputCounters,
-    states: &mut [EffectorState],
-    status_step: &mut Option<u64>,
-    expect_status: &mut bool,
-    actuators_publish: bool,
-) -> Result<(), BridgeError> {
-    if let Some(s) = status_in.latest(counters)? {
-        apply_status(&s, states, status_step);
-        *expect_status = actuators_publish;
-    }
-    Ok(())
-}
-
-fn apply_status(s: &EffectorStatus, states: &mut [EffectorState], status_step: &mut Option<u64>) {
-    convert::effector_states(s, states);
-    // A restarted actuators bridge may count from a lower step: take its step as it is.
-    *status_step = Some(s.header.step);
 }
 
 /// Message kinds this bridge reads (for tools).
@@ -270,6 +274,7 @@ pub const INPUT_KINDS: [MessageKind; 3] = [MessageKind::TrimPoint, MessageKind::
 mod tests {
     use super::*;
     use crate::testing::{until, LoopFixture};
+    use std::sync::atomic::Ordering;
     use vtol_control::allocation::AllocationOptions;
     use vtol_messages::{EffectorHealth, Health};
 

@@ -8,18 +8,19 @@
 //! free: each new state with the latest pilot input.
 
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use vtol_messages::{topics, AircraftState, ControlDemand, Message, Pacing, PilotInput, ProcessState, TrimPoint};
+use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, TrimPoint};
 
-use vtol_control::fcs::Fcs;
+use vtol_control::fcs::{Fcs, FcsOptions};
 
 use super::report::FcsReport;
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
+use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
+use crate::io::{Input, InputCounters, Output, Published};
 use crate::session::SessionFile;
 
 /// Longest wait for the pilot input of a step in lockstep, wall clock.
@@ -41,132 +42,152 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
         && a.position_ned == b.position_ned
 }
 
+/// The pilot's inputs by step: the FCS's lockstep companion (the pilot answers the state).
+struct PilotInputs {
+    input: Input<PilotInput>,
+    by_step: BTreeMap<u64, PilotInput>,
+}
+
+impl Companion for PilotInputs {
+    fn drain(&mut self, counters: &mut InputCounters) -> Result<bool, BridgeError> {
+        let mut any = false;
+        while let Some(p) = self.input.try_next(counters)? {
+            self.by_step.insert(p.header.step, p);
+            any = true;
+        }
+        Ok(any)
+    }
+
+    fn wait(&mut self, deadline: Instant, counters: &mut InputCounters) -> Result<bool, BridgeError> {
+        let got = self.input.wait_next_until(deadline, counters)?;
+        Ok(got.map(|p| self.by_step.insert(p.header.step, p)).is_some())
+    }
+
+    fn has(&self, k: u64) -> bool {
+        self.by_step.contains_key(&k)
+    }
+}
+
+/// The FCS on the shared loop.
+struct FcsBridge<'a> {
+    ac: &'a vtol_dynamics::model::Aircraft,
+    options: &'a FcsOptions,
+    dt_s: f64,
+    trim_in: Input<TrimPoint>,
+    state_in: Input<AircraftState>,
+    pilots: PilotInputs,
+    out: Output<ControlDemand>,
+    fcs: Option<Fcs>,
+    trim: Option<TrimPoint>,
+    last_pilot: PilotInput,
+    last_state_time: Option<f64>,
+    report: FcsReport,
+}
+
+impl Bridge for FcsBridge<'_> {
+    type Primary = AircraftState;
+    const INPUTS: &'static [MessageKind] = &[TrimPoint::KIND, AircraftState::KIND, PilotInput::KIND];
+
+    fn ports(&self) -> Vec<&dyn Port> {
+        vec![&self.trim_in, &self.state_in, &self.pilots.input]
+    }
+
+    fn primary(&mut self) -> &mut Input<AircraftState> {
+        &mut self.state_in
+    }
+
+    fn companion(&mut self) -> Option<&mut dyn Companion> {
+        Some(&mut self.pilots)
+    }
+
+    fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
+        if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
+            if self.trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
+                self.fcs = Some(Fcs::from_trim(self.ac, &convert::trim_reference(&tp), self.options, self.dt_s)?);
+                self.report.designs += 1;
+                if self.trim.is_some() {
+                    // A reset: the node restarts from the trim point's step.
+                    turn.restart_at(tp.header.step);
+                    self.last_state_time = None;
+                }
+            }
+            self.trim = Some(tp);
+            turn.health.set_state(ProcessState::Running);
+        }
+        Ok(())
+    }
+
+    fn ready(&self) -> bool {
+        self.fcs.is_some()
+    }
+
+    fn step(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
+        let Some(f) = self.fcs.as_mut() else { return Ok(false) };
+        let k = st.header.step;
+        let pilots = &mut self.pilots.by_step;
+        if let Some((_, p)) = pilots.range(..=k).next_back() {
+            self.last_pilot = *p;
+        }
+        *pilots = pilots.split_off(&k);
+        let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
+        let t0 = Instant::now();
+        let w = f.step(&convert::measured_state(&st), &convert::pilot_values(&self.last_pilot), dt);
+        let mut m = ControlDemand::default();
+        m.force_body = w.force_body;
+        m.moment_body = w.moment_body;
+        let elapsed = t0.elapsed().as_secs_f64();
+        turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
+        self.report.step_max_s = self.report.step_max_s.max(elapsed);
+        self.report.saturated_steps = f.saturated_steps;
+        self.report.steps += 1;
+        turn.last_time = st.header.time;
+        self.last_state_time = Some(st.header.time);
+        self.out.publish(&mut m, k, st.header.time)?;
+        Ok(true)
+    }
+
+    fn count_published(&self, published: &mut Published) {
+        self.out.count_into(published);
+    }
+}
+
 /// Runs the FCS bridge until `stop` is set.
 pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
+    let (options, pilot_expected) = (&session.fcs, session.processes.pilot.enabled);
+    run_with(ctx, options, pilot_expected, stop)
+}
+
+/// [`run`] with the FCS's options; `pilot_expected`: a pilot bridge takes part (lockstep
+/// then waits for its input of each step).
+pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
-    let ac = &loaded.aircraft;
     let hash = loaded.hash;
     let bus = ctx.connect()?;
     let s = &ctx.session;
-    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(s), hash)?;
-    let mut state_in: Input<AircraftState> = Input::new(&bus, &topics::aircraft_state(s), hash)?;
-    let mut pilot_in: Input<PilotInput> = Input::new(&bus, &topics::pilot_input(s), hash)?;
-    let mut out: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash)?;
-    let mut health = HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, AircraftState::KIND, PilotInput::KIND])?;
-    let lockstep = ctx.pacing == Pacing::Lockstep;
-    let pilot_expected = session.processes.pilot.enabled;
-
-    let mut counters = InputCounters::default();
-    let mut report = FcsReport::default();
-    let mut fcs: Option<Fcs> = None;
-    let mut trim: Option<TrimPoint> = None;
-    let mut pilots: BTreeMap<u64, PilotInput> = BTreeMap::new();
-    let mut last_pilot = centred();
-    let mut wait_for_pilot = lockstep && pilot_expected;
-    let mut pending: Option<AircraftState> = None;
-    let mut last_step: Option<u64> = None;
-    let mut last_time = 0.0;
-    let mut last_state_time: Option<f64> = None;
-
-    let result = (|| -> Result<(), BridgeError> {
-        while !stop.load(Ordering::Relaxed) {
-            if let Some(tp) = trim_in.latest(&mut counters)? {
-                if trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                    fcs = Some(Fcs::from_trim(ac, &convert::trim_reference(&tp), &session.fcs, ctx.dt_s)?);
-                    report.designs += 1;
-                    if trim.is_some() {
-                        // A reset: the node restarts from the trim point's step.
-                        last_step = tp.header.step.checked_sub(1);
-                        pending = None;
-                        last_state_time = None;
-                    }
-                }
-                trim = Some(tp);
-                health.set_state(ProcessState::Running);
-            }
-            while let Some(p) = pilot_in.try_next(&mut counters)? {
-                pilots.insert(p.header.step, p);
-                wait_for_pilot = lockstep && pilot_expected;
-            }
-            // Lockstep: the pilot answers the same state as this process, so its input for
-            // the next step comes after that state. Waiting for it first wakes this process
-            // once per step (the state is queued by then) instead of twice, on the loop's
-            // one core. Bounded by the health period (at most io::MAX_WAIT) and counting no
-            // timeout: a pilot that does not answer is found by the wait below, once the
-            // state of its step came.
-            if let (true, None, Some(l)) = (wait_for_pilot, pending, last_step) {
-                if !pilots.contains_key(&(l + 1)) {
-                    if let Some(p) = pilot_in.wait_next_until(io::next_deadline(&health), &mut counters)? {
-                        pilots.insert(p.header.step, p);
-                    }
-                }
-            }
-            if pending.is_none() {
-                let next = state_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
-                if let Some(st) = next {
-                    match last_step {
-                        Some(l) if st.header.step <= l => report.stale += 1,
-                        Some(l) if st.header.step > l + 1 => {
-                            report.resyncs += 1;
-                            pending = Some(st);
-                        }
-                        _ => pending = Some(st),
-                    }
-                }
-            }
-            let ages = [trim_in.last_at, state_in.last_at, pilot_in.last_at];
-            let (Some(st), Some(f)) = (pending, fcs.as_mut()) else {
-                health.tick_inputs(&counters, &ages, last_step.unwrap_or(0), last_time)?;
-                continue;
-            };
-            let k = st.header.step;
-            // Lockstep: the pilot input of this step (bounded wait).
-            if wait_for_pilot && !pilots.contains_key(&k) {
-                let started = Instant::now();
-                while !pilots.contains_key(&k) && !stop.load(Ordering::Relaxed) {
-                    let waited = started.elapsed();
-                    if waited >= PILOT_WAIT {
-                        report.pilot_timeouts += 1;
-                        wait_for_pilot = false;
-                        break;
-                    }
-                    let deadline = io::next_deadline(&health).min(Instant::now() + (PILOT_WAIT - waited));
-                    if let Some(p) = pilot_in.wait_next_until(deadline, &mut counters)? {
-                        pilots.insert(p.header.step, p);
-                    }
-                    health.tick_inputs(&counters, &ages, last_step.unwrap_or(0), last_time)?;
-                }
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-            }
-            if let Some((_, p)) = pilots.range(..=k).next_back() {
-                last_pilot = *p;
-            }
-            pilots = pilots.split_off(&k);
-            pending = None;
-            let dt = last_state_time.map_or(ctx.dt_s, |t| st.header.time - t);
-            let t0 = Instant::now();
-            let w = f.step(&convert::measured_state(&st), &convert::pilot_values(&last_pilot), dt);
-            let mut m = ControlDemand::default();
-            m.force_body = w.force_body;
-            m.moment_body = w.moment_body;
-            out.publish(&mut m, k, st.header.time)?;
-            let elapsed = t0.elapsed().as_secs_f64();
-            health.health.step_duration_max = health.health.step_duration_max.max(elapsed);
-            report.step_max_s = report.step_max_s.max(elapsed);
-            report.saturated_steps = f.saturated_steps;
-            report.steps += 1;
-            last_step = Some(k);
-            last_time = st.header.time;
-            last_state_time = Some(st.header.time);
-            health.tick_inputs(&counters, &ages, k, last_time)?;
-        }
-        Ok(())
-    })();
-    report.rejected = counters.rejected_total();
-    let dropped = trim_in.dropped() + state_in.dropped() + pilot_in.dropped();
-    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_time);
-    finished?;
+    let mut bridge = FcsBridge {
+        ac: &loaded.aircraft,
+        options,
+        dt_s: ctx.dt_s,
+        trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
+        state_in: Input::new(&bus, &topics::aircraft_state(s), hash)?,
+        pilots: PilotInputs { input: Input::new(&bus, &topics::pilot_input(s), hash)?, by_step: BTreeMap::new() },
+        out: Output::new(&bus, &topics::control_demand(s), hash)?,
+        fcs: None,
+        trim: None,
+        last_pilot: centred(),
+        last_state_time: None,
+        report: FcsReport::default(),
+    };
+    // Lockstep: the pilot answers the same state as this process, so its input of a step
+    // comes after that state: waited for first (one wake-up per step).
+    let companion = CompanionWait { expected: pilot_expected, bound: PILOT_WAIT, answers_primary: true };
+    let options = LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting };
+    let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
+    let mut report = bridge.report;
+    report.stale = end.stale;
+    report.resyncs = end.resyncs;
+    report.pilot_timeouts = end.companion_timeouts;
+    report.rejected = end.rejected;
+    report.published = end.published;
     Ok(report)
 }

@@ -20,6 +20,8 @@ pub struct FcsReport {
     pub rejected: u64,
     /// Longest `Fcs::step`, s.
     pub step_max_s: f64,
+    /// What it published, by topic (Health included).
+    pub published: crate::io::Published,
 }
 
 impl std::fmt::Display for FcsReport {

@@ -3,19 +3,20 @@
 //! Publishes `PilotInput` stamped with the step.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use vtol_control::laws::{CommandScaling, LawSelection};
 use vtol_control::pilot::script::{self, EventSchedule, PilotScript};
-use vtol_control::pilot::PilotSource;
+use vtol_control::pilot::{PilotOptions, PilotSource};
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::io::{self, HealthReporter, Input, InputCounters, Output};
+use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
+use crate::io::{Input, Output, Published};
 
 #[cfg(feature = "gamepad")]
 pub mod gamepad;
@@ -38,6 +39,8 @@ pub struct PilotReport {
     pub late_events: u64,
     /// Messages refused at the inputs.
     pub rejected: u64,
+    /// What it published, by topic (Health included).
+    pub published: Published,
 }
 
 impl std::fmt::Display for PilotReport {
@@ -65,6 +68,110 @@ fn refuse(why: &str) -> BridgeError {
     BridgeError::Design { what: "pilot".into(), why: why.into() }
 }
 
+/// The pilot's bridge: its inputs, outputs and source on the shared loop.
+struct PilotBridge {
+    state_in: Input<AircraftState>,
+    trim_in: Input<TrimPoint>,
+    pilot_out: Output<PilotInput>,
+    control_out: Output<SimControl>,
+    source: Source,
+    dt: f64,
+    trim: Option<TrimPoint>,
+    report: PilotReport,
+    quit: bool,
+}
+
+impl Bridge for PilotBridge {
+    type Primary = AircraftState;
+    const INPUTS: &'static [MessageKind] = &INPUT_KINDS;
+
+    fn ports(&self) -> Vec<&dyn Port> {
+        vec![&self.state_in, &self.trim_in]
+    }
+
+    fn primary(&mut self) -> &mut Input<AircraftState> {
+        &mut self.state_in
+    }
+
+    fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
+        if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
+            let new = self.trim.as_ref().is_some_and(|t| {
+                t.header.step != tp.header.step
+                    || t.source_publisher_id != tp.source_publisher_id
+                    || t.source_sequence != tp.source_sequence
+                    || t.reason != tp.reason
+            });
+            if new {
+                // A reset: the node restarts at the trim point's step.
+                self.report.resets += 1;
+                turn.restart_at(tp.header.step);
+                if let Source::Script(_, schedule) = &mut self.source {
+                    schedule.rewind_from(tp.header.step);
+                }
+            }
+            self.trim = Some(tp);
+        }
+        if let Source::Keyboard(term, pilot, t0) = &mut self.source {
+            let now = t0.elapsed().as_secs_f64();
+            for a in term.poll()? {
+                if a == keyboard::KeyAction::Quit {
+                    self.quit = true;
+                }
+                pilot.apply(a, now);
+            }
+            pilot.advance(now);
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
+        let (k, dt) = (st.header.step, self.dt);
+        let t = k as f64 * dt;
+        let values = match &mut self.source {
+            Source::Script(script, _) => script.input_at(t),
+            Source::Keyboard(_, pilot, _) => pilot.values(),
+            #[cfg(feature = "gamepad")]
+            Source::Gamepad(pad) => pad.poll(),
+        };
+        let mut m = PilotInput::default();
+        convert::write_pilot_input(&values, &mut m);
+        // The events first: the pilot input wakes the FCS (one core: what is published
+        // after it waits for the FCS's turn).
+        if let Source::Script(_, schedule) = &mut self.source {
+            for due in schedule.due(k) {
+                if due.late {
+                    eprintln!(
+                        "pilot: warning: event of line {} (at {} s, step {}) published at step {}, less than {} steps ahead: applied at step {} instead",
+                        due.event.line,
+                        due.event.at_s,
+                        due.event.step(dt),
+                        k,
+                        script::EVENT_LEAD_STEPS,
+                        due.apply_at_step
+                    );
+                    self.report.late_events += 1;
+                }
+                let mut c = convert::sim_control(&due.event, due.apply_at_step);
+                self.control_out.publish(&mut c, k, t)?;
+                self.report.events += 1;
+            }
+        }
+        self.report.steps += 1;
+        turn.last_time = t;
+        self.pilot_out.publish(&mut m, k, t)?;
+        Ok(true)
+    }
+
+    fn quit(&self) -> bool {
+        self.quit
+    }
+
+    fn count_published(&self, published: &mut Published) {
+        self.pilot_out.count_into(published);
+        self.control_out.count_into(published);
+    }
+}
+
 /// Runs the pilot bridge of a session until `stop` is set: on each new AircraftState of
 /// step k, publishes PilotInput stamped k (the script's values at k·dt, or the keyboard's or
 /// controller's present values) and the scripted events due ([`EventSchedule`]: SimControl
@@ -72,13 +179,25 @@ fn refuse(why: &str) -> BridgeError {
 /// stderr and applied later). Keyboard and controller need realtime pacing (a human
 /// cannot keep a lockstep deterministic); the keyboard needs a terminal on stdin.
 pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
+    let (options, laws, scaling) = (&session.pilot, &session.fcs.laws, &session.fcs.scaling);
+    run_with(ctx, options, laws, scaling, stop)
+}
+
+/// [`run`] with the pilot's options (and the FCS laws and scaling its script is read with).
+pub fn run_with(
+    ctx: &BridgeContext,
+    options: &PilotOptions,
+    laws: &LawSelection,
+    scaling: &CommandScaling,
+    stop: &AtomicBool,
+) -> Result<PilotReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let dt = ctx.dt_s;
-    let interactive = session.pilot.input != PilotSource::Script;
+    let interactive = options.input != PilotSource::Script;
     if interactive && ctx.pacing != Pacing::Realtime {
         return Err(refuse(&format!(
             "input = \"{}\" needs pacing = \"realtime\" (this session is {}): interactive input cannot be lockstep or free-running",
-            match session.pilot.input {
+            match options.input {
                 PilotSource::Keyboard => "keyboard",
                 _ => "gamepad",
             },
@@ -89,9 +208,9 @@ pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &At
             }
         )));
     }
-    let mut source = match session.pilot.input {
+    let source = match options.input {
         PilotSource::Script => {
-            let script = script_for_session(session, &loaded.aircraft)?;
+            let script = script_of(options, laws, scaling, &loaded.aircraft)?;
             let schedule = script.schedule(dt);
             Source::Script(Box::new(script), schedule)
         }
@@ -106,123 +225,43 @@ pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &At
     let hash = loaded.hash;
     let bus = ctx.connect()?;
     let s = &ctx.session;
-    let mut state_in: Input<AircraftState> = Input::new(&bus, &topics::aircraft_state(s), hash)?;
-    let mut trim_in: Input<TrimPoint> = Input::new(&bus, &topics::trim_point(s), hash)?;
-    let mut pilot_out: Output<PilotInput> = Output::new(&bus, &topics::pilot_input(s), hash)?;
-    let mut control_out: Output<SimControl> = Output::new(&bus, &topics::sim_control(s), hash)?;
-    let mut health = HealthReporter::new(&bus, ctx.pacing, &INPUT_KINDS)?;
-    health.set_state(ProcessState::Running);
-    let lockstep = ctx.pacing == Pacing::Lockstep;
-
-    let mut counters = InputCounters::default();
-    let mut report = PilotReport::default();
-    let mut trim: Option<TrimPoint> = None;
-    let mut last_step: Option<u64> = None;
-    let mut quit = false;
-
-    let result = (|| -> Result<(), BridgeError> {
-        while !stop.load(Ordering::Relaxed) && !quit {
-            if let Some(tp) = trim_in.latest(&mut counters)? {
-                let new = trim.as_ref().is_some_and(|t| {
-                    t.header.step != tp.header.step
-                        || t.source_publisher_id != tp.source_publisher_id
-                        || t.source_sequence != tp.source_sequence
-                        || t.reason != tp.reason
-                });
-                if new {
-                    // A reset: the node restarts at the trim point's step.
-                    report.resets += 1;
-                    last_step = tp.header.step.checked_sub(1);
-                    if let Source::Script(_, schedule) = &mut source {
-                        schedule.rewind_from(tp.header.step);
-                    }
-                }
-                trim = Some(tp);
-            }
-            if let Source::Keyboard(term, pilot, t0) = &mut source {
-                let now = t0.elapsed().as_secs_f64();
-                for a in term.poll()? {
-                    if a == keyboard::KeyAction::Quit {
-                        quit = true;
-                    }
-                    pilot.apply(a, now);
-                }
-                pilot.advance(now);
-            }
-            let next = state_in.next_primary(lockstep, io::next_deadline(&health), &mut counters)?;
-            if let Some(st) = next {
-                let k = st.header.step;
-                let handle = match last_step {
-                    Some(l) if k <= l => {
-                        report.stale += 1;
-                        false
-                    }
-                    Some(l) if k > l + 1 => {
-                        report.resyncs += 1;
-                        true
-                    }
-                    _ => true,
-                };
-                if handle {
-                    let t = k as f64 * dt;
-                    let values = match &mut source {
-                        Source::Script(script, _) => script.input_at(t),
-                        Source::Keyboard(_, pilot, _) => pilot.values(),
-                        #[cfg(feature = "gamepad")]
-                        Source::Gamepad(pad) => pad.poll(),
-                    };
-                    let mut m = PilotInput::default();
-                    convert::write_pilot_input(&values, &mut m);
-                    pilot_out.publish(&mut m, k, t)?;
-                    if let Source::Script(_, schedule) = &mut source {
-                        for due in schedule.due(k) {
-                            if due.late {
-                                eprintln!(
-                                    "pilot: warning: event of line {} (at {} s, step {}) published at step {}, less than {} steps ahead: applied at step {} instead",
-                                    due.event.line,
-                                    due.event.at_s,
-                                    due.event.step(dt),
-                                    k,
-                                    script::EVENT_LEAD_STEPS,
-                                    due.apply_at_step
-                                );
-                                report.late_events += 1;
-                            }
-                            let mut c = convert::sim_control(&due.event, due.apply_at_step);
-                            control_out.publish(&mut c, k, t)?;
-                            report.events += 1;
-                        }
-                    }
-                    report.steps += 1;
-                    last_step = Some(k);
-                }
-            }
-            health.update_counters(&counters);
-            let now = Instant::now();
-            for (i, at) in [state_in.last_at, trim_in.last_at].iter().enumerate() {
-                health.health.input_age[i] = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-            }
-            health.tick(last_step.unwrap_or(0), last_step.unwrap_or(0) as f64 * dt)?;
-        }
-        Ok(())
-    })();
-    report.rejected = counters.rejected_total();
-    let dropped = state_in.dropped() + trim_in.dropped();
-    let finished = health.finish(result, &counters, dropped, last_step.unwrap_or(0), last_step.unwrap_or(0) as f64 * dt);
-    drop(source);
-    finished?;
+    let mut bridge = PilotBridge {
+        state_in: Input::new(&bus, &topics::aircraft_state(s), hash)?,
+        trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
+        pilot_out: Output::new(&bus, &topics::pilot_input(s), hash)?,
+        control_out: Output::new(&bus, &topics::sim_control(s), hash)?,
+        source,
+        dt,
+        trim: None,
+        report: PilotReport::default(),
+        quit: false,
+    };
+    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Running };
+    let end = bridge_loop::run(&mut bridge, &bus, options, stop);
+    let mut report = bridge.report;
+    drop(bridge.source);
+    let end = end?;
+    report.stale = end.stale;
+    report.resyncs = end.resyncs;
+    report.rejected = end.rejected;
+    report.published = end.published;
     Ok(report)
 }
 
 /// Reads and checks the script of a session: its `[pilot] script`, with the session's laws
 /// and scaling and the aircraft's effector names.
 pub fn script_for_session(session: &crate::session::SessionFile, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-    let path = session.pilot.script.as_deref().ok_or_else(|| BridgeError::File {
+    script_of(&session.pilot, &session.fcs.laws, &session.fcs.scaling, aircraft)
+}
+
+/// The script of a scripted pilot's options (its `script`, required).
+fn script_of(options: &PilotOptions, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+    let path = options.script.as_deref().ok_or_else(|| BridgeError::File {
         path: "session".into(),
         line: 0,
         why: "[pilot] script is required for a scripted pilot".into(),
     })?;
-    load_script(path, &session.fcs.laws, &session.fcs.scaling, aircraft)
+    load_script(path, laws, scaling, aircraft)
 }
 
 /// Reads (the contract's guarded reader) and checks a pilot script

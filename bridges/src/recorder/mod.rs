@@ -52,7 +52,7 @@ pub mod writer;
 use std::any::Any;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
@@ -66,7 +66,8 @@ pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADA
 
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
-use crate::io::HealthReporter;
+use crate::bridge_loop;
+use crate::io::{HealthReporter, Published};
 use crate::session::Session;
 
 /// Longest single wait of the drain loop: every other subscriber is drained at least this
@@ -112,6 +113,8 @@ pub struct RecorderReport {
     pub wall_s: f64,
     /// Why the file does not hold the whole session (empty: it does).
     pub incomplete: Vec<String>,
+    /// What it published, by topic (its Health).
+    pub published: Published,
 }
 
 impl std::fmt::Display for RecorderReport {
@@ -456,7 +459,9 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     health.publish_now(0, 0.0)?;
     let max = opts.queue_depth.max(1);
     let result = (|| -> Result<(), BridgeError> {
-        while !stop.load(Ordering::SeqCst) && !sink.writer_gone {
+        // The shared loop's stop, with a turn of its own: the session's clock (the states)
+        // waited for, then every topic drained.
+        bridge_loop::until_stopped(stop, || {
             let deadline = Instant::now() + WAIT.min(health.due_in()).max(Duration::from_micros(100));
             taps[primary].wait(&mut sink, deadline)?;
             for t in taps.iter_mut() {
@@ -464,7 +469,8 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
             }
             update_health(&mut health, &sink, &taps);
             health.tick(sink.last_step, sink.last_time)?;
-        }
+            Ok(!sink.writer_gone)
+        })?;
         // Whatever is still queued, and what publishers still running send: until the
         // node's end is in and nothing more comes, or nothing has come for `QUIET`, at most
         // `LINGER`.
@@ -516,7 +522,10 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     result?;
     let path = recording_path(session);
     let file_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    let mut published = Published::new();
+    health.count_into(&mut published);
     Ok(RecorderReport {
+        published,
         path,
         counts,
         messages_written: written.0,
