@@ -132,11 +132,13 @@ impl Turn {
         io::next_deadline(&self.health)
     }
 
-    /// Publishes Health if due (its counters and the inputs' ages computed then only).
-    fn tick(&mut self, ports: &[&dyn Port]) -> Result<(), BridgeError> {
+    /// Publishes Health if due: the counters and the inputs' ages are computed then only,
+    /// not at every step.
+    fn tick<B: Bridge>(&mut self, bridge: &B) -> Result<(), BridgeError> {
         if !self.health.is_due() {
             return Ok(());
         }
+        let ports = bridge.ports();
         self.health.update_counters(&self.counters);
         let now = Instant::now();
         for (age, p) in self.health.health.input_age.iter_mut().zip(ports.iter().take(MAX_INPUTS)) {
@@ -223,13 +225,13 @@ pub fn run<B: Bridge>(bridge: &mut B, bus: &Bus, options: LoopOptions, stop: &At
             }
             turn.held = held.as_ref().map(|m| m.header().step);
             let Some(k) = turn.held else {
-                turn.tick(&bridge.ports())?;
+                turn.tick(&*bridge)?;
                 continue;
             };
             if !bridge.ready() {
                 // No design yet: lockstep keeps the primary for it, the others take the
                 // newest later.
-                turn.tick(&bridge.ports())?;
+                turn.tick(&*bridge)?;
                 if !lockstep {
                     held = None;
                 }
@@ -261,7 +263,7 @@ pub fn run<B: Bridge>(bridge: &mut B, bus: &Bus, options: LoopOptions, stop: &At
             if bridge.step(m, &mut turn)? {
                 turn.last_step = Some(k);
             }
-            turn.tick(&bridge.ports())?;
+            turn.tick(&*bridge)?;
         }
         Ok(())
     })();

@@ -281,10 +281,9 @@ impl Node {
 
     fn publish_state(&mut self) -> Result<(), NodeError> {
         self.fill_state();
-        self.ports.state.publish(&self.last_state).map_err(publish("AircraftState"))?;
-        self.states_published += 1;
         self.last_state.fold_digest(&mut self.state_digest);
-        Ok(())
+        self.states_published += 1;
+        self.ports.state.publish(&self.last_state).map_err(publish("AircraftState"))
     }
 
     fn publish_loads(&mut self) -> Result<(), NodeError> {
@@ -647,17 +646,19 @@ impl Node {
         self.run.stepped();
         self.ready_step = None;
         let k = self.engine.step;
+        // The state last: in lockstep it wakes the pilot and the FCS, and on the loop's one
+        // core whatever this process does after it waits for the rest of the ring's turn.
+        if self.cfg.loads_every > 0 && k.is_multiple_of(self.cfg.loads_every) {
+            self.publish_loads()?;
+        }
+        self.lateness_last = lateness;
+        self.hist.record(lateness);
         if k.is_multiple_of(self.cfg.state_every) {
             self.publish_state()?;
         } else {
             self.fill_state();
         }
-        if self.cfg.loads_every > 0 && k.is_multiple_of(self.cfg.loads_every) {
-            self.publish_loads()?;
-        }
         self.step_duration_max = self.step_duration_max.max(t0.elapsed());
-        self.lateness_last = lateness;
-        self.hist.record(lateness);
         Ok(())
     }
 
