@@ -12,14 +12,14 @@ use std::time::Instant;
 use vtol_control::actuators::ActuatorBank;
 use vtol_messages::topics;
 use vtol_messages::{
-    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, ProcessState, RejectReason, SimCommand,
-    SimControl, TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
+    EffectorCommand, EffectorDemand, EffectorHealth, EffectorStatus, MessageKind, ProcessState, RejectReason, SimCommand, SimControl,
+    TrimPoint, APPLY_NEXT_STEP, MAX_EFFECTORS,
 };
 
+use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
 use crate::io::{Input, Output, Published};
 
 /// What the actuators bridge did, printed when it stops.

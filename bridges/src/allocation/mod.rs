@@ -30,10 +30,10 @@ use vtol_dynamics::model::Aircraft;
 use vtol_messages::topics;
 use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, MessageKind, ProcessState, TrimPoint};
 
+use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
 use crate::io::{Input, InputCounters, Output, Published};
 
 /// What the allocation bridge did, printed when it stops.

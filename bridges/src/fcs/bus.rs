@@ -16,10 +16,10 @@ use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, 
 use vtol_control::fcs::{Fcs, FcsOptions};
 
 use super::report::FcsReport;
+use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
 use crate::io::{Input, InputCounters, Output, Published};
 use crate::session::SessionFile;
 

@@ -12,10 +12,10 @@ use vtol_control::pilot::{PilotOptions, PilotSource};
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
+use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
-use crate::bridge_loop::{self, Bridge, LoopOptions, Port, Turn};
 use crate::io::{Input, Output, Published};
 
 #[cfg(feature = "gamepad")]
@@ -255,7 +255,12 @@ pub fn script_for_session(session: &crate::session::SessionFile, aircraft: &Airc
 }
 
 /// The script of a scripted pilot's options (its `script`, required).
-fn script_of(options: &PilotOptions, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+fn script_of(
+    options: &PilotOptions,
+    laws: &LawSelection,
+    scaling: &CommandScaling,
+    aircraft: &Aircraft,
+) -> Result<PilotScript, BridgeError> {
     let path = options.script.as_deref().ok_or_else(|| BridgeError::File {
         path: "session".into(),
         line: 0,

@@ -64,9 +64,9 @@ use vtol_messages::*;
 pub use counts::{Counts, StreamCounts};
 pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADATA};
 
+use crate::bridge_loop;
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
-use crate::bridge_loop;
 use crate::io::{HealthReporter, Published};
 use crate::session::Session;
 
