@@ -34,7 +34,7 @@ impl BridgeContext {
     /// Connects this process to the session's bus.
     pub fn connect(&self) -> Result<Bus, BridgeError> {
         bus::connect(&self.transport, &self.session, &self.process)
-            .map_err(|e| BridgeError::Transport { process: self.process.clone(), why: e.to_string() })
+            .map_err(|e| BridgeError::Connect { process: self.process.clone(), source: Box::new(e) })
     }
 
     /// Reads, parses and builds the aircraft file (actuators external: in a session the

@@ -39,29 +39,50 @@ pub enum BridgeError {
         /// Why.
         why: String,
     },
-    /// The bus could not be joined or a port created.
-    #[error("{process}: transport: {why}")]
-    Transport {
+    /// The bus could not be joined.
+    #[error("{process}: transport: {source}")]
+    Connect {
         /// Process.
         process: String,
         /// Why.
-        why: String,
+        #[source]
+        source: Box<vtol_bus::ConnectError>,
+    },
+    /// A port (publisher, subscriber) could not be created.
+    #[error("{process}: transport: {source}")]
+    Port {
+        /// Process.
+        process: String,
+        /// Why.
+        #[source]
+        source: vtol_bus::PortError,
+    },
+    /// A topic name is refused.
+    #[error("{process}: transport: {source}")]
+    Topic {
+        /// Process.
+        process: String,
+        /// Why.
+        #[source]
+        source: vtol_messages::topics::NameError,
     },
     /// Publishing failed.
-    #[error("cannot publish on {topic}: {why}")]
+    #[error("cannot publish on {topic}: {source}")]
     Publish {
         /// Topic.
         topic: String,
         /// Why.
-        why: String,
+        #[source]
+        source: vtol_bus::PublishError,
     },
     /// Receiving failed (not a refused message: those are counted, not errors).
-    #[error("cannot receive on {topic}: {why}")]
+    #[error("cannot receive on {topic}: {source}")]
     Receive {
         /// Topic.
         topic: String,
         /// Why.
-        why: String,
+        #[source]
+        source: vtol_bus::ReceiveError,
     },
     /// The model at the trim point is unusable for this bridge (e.g. an uncontrollable
     /// axis, a singular effectiveness matrix).

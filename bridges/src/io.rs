@@ -55,7 +55,7 @@ impl<M: Message> Input<M> {
     /// Subscribes to `topic`; messages must carry `session`'s id and `aircraft_hash` (0 is
     /// also accepted for kinds that are not aircraft-specific).
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let sub = bus.subscriber(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+        let sub = bus.subscriber(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
         Ok(Input { sub, gate: SequenceGate::new(), session_id: bus.session().id(), aircraft_hash, last_step: None, last_at: None })
     }
 
@@ -102,7 +102,7 @@ impl<M: Message> Input<M> {
                     counters.rejected[reason as usize] += 1;
                     Ok(Some(Err(reason)))
                 }
-                None => Err(BridgeError::Receive { topic: self.sub.topic().to_string(), why: e.to_string() }),
+                None => Err(BridgeError::Receive { topic: self.sub.topic().to_string(), source: e }),
             },
         }
     }
@@ -176,8 +176,7 @@ pub struct Output<M: Message> {
 impl<M: Message> Output<M> {
     /// A publisher on `topic` for process `bus.process()` with a fresh epoch.
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let publisher =
-            bus.publisher(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+        let publisher = bus.publisher(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
         let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
         Ok(Output { publisher, stamper, published: 0 })
     }
@@ -185,7 +184,7 @@ impl<M: Message> Output<M> {
     /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.
     pub fn publish(&mut self, msg: &mut M, step: u64, time_s: f64) -> Result<(), BridgeError> {
         self.stamper.stamp(msg, step, time_s);
-        self.publisher.publish(msg).map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
+        self.publisher.publish(msg).map_err(|source| BridgeError::Publish { topic: self.publisher.topic().to_string(), source })?;
         self.published += 1;
         Ok(())
     }
@@ -249,23 +248,6 @@ impl HealthReporter {
             self.publish_now(step, time_s)?;
         }
         Ok(())
-    }
-
-    /// Copies the counters and the age of each input's last message (in `inputs` order,
-    /// as given to [`HealthReporter::new`]), then publishes if the period is due.
-    pub fn tick_inputs(
-        &mut self,
-        counters: &InputCounters,
-        last_at: &[Option<Instant>],
-        step: u64,
-        time_s: f64,
-    ) -> Result<(), BridgeError> {
-        self.update_counters(counters);
-        let now = Instant::now();
-        for (age, at) in self.health.input_age.iter_mut().zip(last_at) {
-            *age = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-        }
-        self.tick(step, time_s)
     }
 
     /// The end of a bridge's run: the final counters (`dropped`: lost to full queues over

@@ -10,8 +10,9 @@
 //! ```
 //!
 //! Each bridge is a pure core of `vtol-control` (unit-tested there, without a bus) and a
-//! loop around it ([`pilot::run`], [`fcs::run`], [`allocation::run`], [`actuators::run`])
-//! that runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
+//! thin step on the one shared loop ([`bridge_loop`]: inputs, stale/resync, lockstep waits,
+//! Health, stop), started by [`pilot::run`], [`fcs::run`], [`allocation::run`],
+//! [`actuators::run`]; it runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
 //! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
 //! publishes its output stamped with step k, so a session is deterministic whatever the
 //! transport and the machine load. [`session`] is the session file that configures them all.

@@ -283,7 +283,7 @@ impl<M: Message + 'static> TypedTap<M> {
                 *sink.counts.undecodable.entry(self.topic.clone()).or_insert(0) += 1;
                 Ok(Some(false))
             }
-            Err(e) => Err(BridgeError::Receive { topic: self.topic.clone(), why: e.to_string() }),
+            Err(e) => Err(BridgeError::Receive { topic: self.topic.clone(), source: e }),
         }
     }
 }
@@ -317,9 +317,9 @@ impl<M: Message + 'static> Tap for TypedTap<M> {
 }
 
 fn tap<M: Message + 'static>(bus: &Bus, suffix: &str, channel: u16) -> Result<Box<dyn Tap>, BridgeError> {
-    let topic = Topic::<M>::custom(bus.session(), suffix)
-        .map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
-    let sub = bus.subscriber(&topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+    let topic =
+        Topic::<M>::custom(bus.session(), suffix).map_err(|source| BridgeError::Topic { process: bus.process().to_string(), source })?;
+    let sub = bus.subscriber(&topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
     Ok(Box::new(TypedTap { sub, channel, topic: topic.name().to_string() }))
 }
 
@@ -407,7 +407,7 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
     }
 
     let bus = vtol_bus::connect(&with_queue_depth(&ctx.transport, opts.queue_depth), &ctx.session, &ctx.process)
-        .map_err(|e| BridgeError::Transport { process: ctx.process.clone(), why: e.to_string() })?;
+        .map_err(|e| BridgeError::Connect { process: ctx.process.clone(), source: Box::new(e) })?;
     let mut taps: Vec<Box<dyn Tap>> = Vec::new();
     let mut primary = 0;
     for &(suffix, kind) in topics::ALL {
