@@ -9,7 +9,6 @@
 //! the process's `Health.rejected`; nothing is dropped silently.
 
 use std::collections::BTreeMap;
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use vtol_bus::{Bus, Publisher, Subscriber};
@@ -56,7 +55,7 @@ impl<M: Message> Input<M> {
     /// Subscribes to `topic`; messages must carry `session`'s id and `aircraft_hash` (0 is
     /// also accepted for kinds that are not aircraft-specific).
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let sub = bus.subscriber(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+        let sub = bus.subscriber(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
         Ok(Input { sub, gate: SequenceGate::new(), session_id: bus.session().id(), aircraft_hash, last_step: None, last_at: None })
     }
 
@@ -103,7 +102,7 @@ impl<M: Message> Input<M> {
                     counters.rejected[reason as usize] += 1;
                     Ok(Some(Err(reason)))
                 }
-                None => Err(BridgeError::Receive { topic: self.sub.topic().to_string(), why: e.to_string() }),
+                None => Err(BridgeError::Receive { topic: self.sub.topic().to_string(), source: e }),
             },
         }
     }
@@ -160,51 +159,44 @@ impl<M: Message> Input<M> {
     }
 }
 
-/// What this process published, by (topic, process name): every [`Output`] adds its count
-/// when it is dropped (so, at the end of a bridge's run, everything it published). A bridge
-/// reports it in its result ([`crate::launch::run_bridge`]) so that the launcher, and a
-/// test, can compare a recording with what was published.
-static PUBLISHED: Mutex<BTreeMap<(String, String), u64>> = Mutex::new(BTreeMap::new());
-
-/// The messages published so far by the finished [`Output`]s of `process` in this process,
-/// by topic.
-pub fn published_by(process: &str) -> BTreeMap<String, u64> {
-    // A poisoned lock still holds valid counts (a panic cannot interrupt an addition).
-    let ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
-    ledger.iter().filter(|((_, p), _)| p == process).map(|((t, _), n)| (t.clone(), *n)).collect()
-}
+/// What a process published, by topic: each [`Output`] counts its own sends and adds them
+/// here at the end of a run ([`Output::count_into`]); the bridge loop returns it for the
+/// process's result (`ProcessResult::published`), so that the launcher, and a test, can
+/// compare a recording with what was published.
+pub type Published = BTreeMap<String, u64>;
 
 /// A publisher with its own [`Stamper`] (ids, epoch, sequence).
 pub struct Output<M: Message> {
     publisher: Publisher<M>,
     stamper: Stamper,
-    process: String,
     /// Messages published.
     pub published: u64,
-}
-
-impl<M: Message> Drop for Output<M> {
-    fn drop(&mut self) {
-        let mut ledger = PUBLISHED.lock().unwrap_or_else(|e| e.into_inner());
-        *ledger.entry((self.publisher.topic().to_string(), self.process.clone())).or_default() += self.published;
-    }
 }
 
 impl<M: Message> Output<M> {
     /// A publisher on `topic` for process `bus.process()` with a fresh epoch.
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
-        let publisher =
-            bus.publisher(topic).map_err(|e| BridgeError::Transport { process: bus.process().to_string(), why: e.to_string() })?;
+        let publisher = bus.publisher(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
         let stamper = Stamper::new(bus.session().id(), publisher_id(bus.process()), new_epoch(), aircraft_hash);
-        Ok(Output { publisher, stamper, process: bus.process().to_string(), published: 0 })
+        Ok(Output { publisher, stamper, published: 0 })
     }
 
     /// Stamps `msg` for `step` at simulation time `time_s` and publishes it.
     pub fn publish(&mut self, msg: &mut M, step: u64, time_s: f64) -> Result<(), BridgeError> {
         self.stamper.stamp(msg, step, time_s);
-        self.publisher.publish(msg).map_err(|e| BridgeError::Publish { topic: self.publisher.topic().to_string(), why: e.to_string() })?;
+        self.publisher.publish(msg).map_err(|source| BridgeError::Publish { topic: self.publisher.topic().to_string(), source })?;
         self.published += 1;
         Ok(())
+    }
+
+    /// The topic name.
+    pub fn topic(&self) -> &str {
+        self.publisher.topic()
+    }
+
+    /// Adds this output's count to `published`.
+    pub fn count_into(&self, published: &mut Published) {
+        *published.entry(self.topic().to_string()).or_default() += self.published;
     }
 
     /// True if a subscriber is connected.
@@ -258,23 +250,6 @@ impl HealthReporter {
         Ok(())
     }
 
-    /// Copies the counters and the age of each input's last message (in `inputs` order,
-    /// as given to [`HealthReporter::new`]), then publishes if the period is due.
-    pub fn tick_inputs(
-        &mut self,
-        counters: &InputCounters,
-        last_at: &[Option<Instant>],
-        step: u64,
-        time_s: f64,
-    ) -> Result<(), BridgeError> {
-        self.update_counters(counters);
-        let now = Instant::now();
-        for (age, at) in self.health.input_age.iter_mut().zip(last_at) {
-            *age = at.map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
-        }
-        self.tick(step, time_s)
-    }
-
     /// The end of a bridge's run: the final counters (`dropped`: lost to full queues over
     /// all inputs), state Stopping (or Error if the run failed), one last Health at once.
     /// Returns the run's error first, else the final Health's.
@@ -300,6 +275,16 @@ impl HealthReporter {
         self.out.publish(&mut h, step, time_s)?;
         self.next = Instant::now() + self.period;
         Ok(())
+    }
+
+    /// True when the 10 Hz period is due.
+    pub fn is_due(&self) -> bool {
+        Instant::now() >= self.next
+    }
+
+    /// Adds the Health messages sent to `published`.
+    pub fn count_into(&self, published: &mut Published) {
+        self.out.count_into(published);
     }
 
     /// Time until the next report is due (bounds a bridge's waits).
