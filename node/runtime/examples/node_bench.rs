@@ -229,7 +229,7 @@ fn trim_values() -> Vec<f64> {
         &vtol_node::engine::Initial::Trim(vtol_dynamics::trim::FlightCondition::level(0.0)),
     )
     .unwrap();
-    e.trim_point.effectors.clone()
+    e.trim_point().effectors.clone()
 }
 
 fn median(v: &mut [u64]) -> f64 {

@@ -121,8 +121,7 @@ pub enum Applied {
 pub fn apply_to_engine(engine: &mut Engine, a: &Action) -> Result<Applied, RejectReason> {
     Ok(match a {
         Action::Wind(w) => {
-            engine.env.wind_ned = (*w).into();
-            engine.refresh();
+            engine.set_wind_ned(*w).map_err(|_| RejectReason::OutOfLimits)?;
             Applied::Wind
         }
         Action::Failure(i, h, v) => {
@@ -133,8 +132,8 @@ pub fn apply_to_engine(engine: &mut Engine, a: &Action) -> Result<Applied, Rejec
             if engine.reset(&Initial::Trim(*condition)).is_err() {
                 return Err(RejectReason::InvalidValue);
             }
-            if *heading_rad != 0.0 {
-                engine.rotate_heading(*heading_rad);
+            if *heading_rad != 0.0 && engine.rotate_heading(*heading_rad).is_err() {
+                return Err(RejectReason::InvalidValue);
             }
             Applied::Reset { condition: *condition, heading_rad: *heading_rad }
         }

@@ -1,29 +1,22 @@
-//! The node's physics, pure: the aircraft, its state, the integrator, the environment and
-//! the injected effector failures. One [`Engine::step`] integrates one fixed `dt` with the
-//! command held (zero-order hold) and refreshes the outputs of the new state.
+//! The node's physics: a [`Simulation`] (the engine's one stepper: aircraft, state,
+//! integrator, environment, held commands and effector failures) and the outputs of its
+//! current state as the node publishes them. One [`Engine::step`] integrates one fixed `dt`
+//! with the command held (zero-order hold) and refreshes the outputs of the new state. What
+//! is the node's own stays here: the echo mode of the I/O benchmark
+//! ([`Engine::step_without_physics`]) and the capacity of the fixed-size messages
+//! ([`check_capacity`]).
 
 use glam::DVec3;
-use vtol_dynamics::description::{self, EffectorKind, LoadedDescription, Override};
-use vtol_dynamics::dynamics::{evaluate, Diagnostics, Environment};
-use vtol_dynamics::integrate::Rk4;
+use vtol_dynamics::description::LoadedDescription;
+use vtol_dynamics::dynamics::{Diagnostics, Environment};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::simulate::MAX_DT_OVER_TAU;
-use vtol_dynamics::state::{RigidBody, ACTUATORS, RIGID_STATES};
-use vtol_dynamics::trim::{self, FlightCondition, TrimOptions, TrimResult};
+use vtol_dynamics::simulation::{self, Simulation, SimulationError, StartPoint};
+use vtol_dynamics::state::{RigidBody, OMEGA, VEL};
+use vtol_dynamics::trim::FlightCondition;
+
+pub use vtol_dynamics::simulation::{idle_values, EffectorHealth};
 
 use crate::error::{CapacityError, NodeError};
-
-/// Health of one effector as the node applies it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum EffectorHealth {
-    #[default]
-    Healthy,
-    /// Gives nothing: rotor speed and thrust go to their minimum (and zero when in range),
-    /// other effectors stay where they were (no actuator force).
-    Failed,
-    /// Frozen at the value it had when the failure was applied.
-    Stuck,
-}
 
 /// Where a run starts.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,15 +25,6 @@ pub enum Initial {
     Trim(FlightCondition),
     /// A given rigid-body state and effector values (SI), no trim.
     State { rigid: RigidBody, effectors: Vec<f64> },
-}
-
-/// A trim point: the state and effector values the node started from or reset to.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrimPointData {
-    pub condition: Option<FlightCondition>,
-    pub state: Vec<f64>,
-    pub effectors: Vec<f64>,
-    pub residual_norm: f64,
 }
 
 /// Outputs of the current state, evaluated with the command that led to it.
@@ -58,220 +42,199 @@ pub struct Outputs {
     pub effectors: Vec<f64>,
 }
 
-/// Loads the aircraft file text and builds it.
+/// Loads the aircraft file text with `--set`-style `overrides` and builds it: the front
+/// door's loader, its errors placed in the node's terms.
 pub fn load_aircraft(
     text: &str,
     source_name: &str,
     overrides: &[String],
     mode: ActuatorMode,
 ) -> Result<(LoadedDescription, Aircraft), NodeError> {
-    let overrides = overrides
-        .iter()
-        .map(|s| Override::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|source| NodeError::Description { path: source_name.into(), source })?;
-    let loaded =
-        description::parse(text, source_name, &overrides).map_err(|source| NodeError::Description { path: source_name.into(), source })?;
-    let ac = Aircraft::build(&loaded, mode).map_err(|source| NodeError::Build { path: source_name.into(), source })?;
-    Ok((loaded, ac))
-}
-
-/// Idle value of each effector: rotor speed and thrust at their minimum (0 when 0 is in
-/// range), others at their trim reference.
-pub fn idle_values(ac: &Aircraft) -> Vec<f64> {
-    ac.effectors
-        .iter()
-        .map(|e| match e.kind {
-            EffectorKind::RotorSpeed | EffectorKind::Thrust => e.clamp(0.0),
-            _ => e.reference,
-        })
-        .collect()
+    simulation::parse_overrides(overrides).and_then(|overrides| simulation::load_aircraft(text, source_name, &overrides, mode)).map_err(
+        |e| match e {
+            SimulationError::Build { source, .. } => NodeError::Build { path: source_name.into(), source },
+            SimulationError::Description(source) => NodeError::Description { path: source_name.into(), source },
+            other => NodeError::Simulation(Box::new(other)),
+        },
+    )
 }
 
 /// The physics of one node.
 pub struct Engine {
-    pub ac: Aircraft,
-    pub env: Environment,
-    pub dt: f64,
-    x: Vec<f64>,
-    rk4: Rk4,
-    dx: Vec<f64>,
-    /// The command actually integrated (after failures), SI.
-    applied: Vec<f64>,
-    pub health: Vec<EffectorHealth>,
-    /// Value a stuck or failed effector is held at.
-    frozen: Vec<f64>,
-    pub step: u64,
+    sim: Simulation,
     pub outputs: Outputs,
-    pub trim_point: TrimPointData,
 }
 
 impl Engine {
+    /// The engine of `ac` in `env` with step `dt` s, started at `initial`.
     pub fn new(ac: Aircraft, env: Environment, dt: f64, initial: &Initial) -> Result<Engine, NodeError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(NodeError::invalid(format!("dt {dt} s must be a positive finite number")));
-        }
-        if ac.actuator_mode == ActuatorMode::Internal {
-            for e in &ac.effectors {
-                if dt > MAX_DT_OVER_TAU * e.actuator.time_constant_s {
-                    return Err(NodeError::invalid(format!(
-                        "dt {dt} s is too large for the actuator of `{}` (τ = {} s; dt ≤ {MAX_DT_OVER_TAU}·τ)",
-                        e.name, e.actuator.time_constant_s
-                    )));
-                }
-            }
-        }
         let n_eff = ac.n_effectors();
-        let diag = Diagnostics::new(&ac);
         let outputs = Outputs {
             rigid: RigidBody::at_rest(),
             euler: [0.0; 3],
             velocity_ned: DVec3::ZERO,
             accel_body: DVec3::ZERO,
             angular_accel_body: DVec3::ZERO,
-            diag,
+            diag: Diagnostics::new(&ac),
             effectors: vec![0.0; n_eff],
         };
-        let mut engine = Engine {
-            rk4: Rk4::for_aircraft(&ac),
-            dx: vec![0.0; ac.n_states()],
-            x: vec![0.0; ac.n_states()],
-            applied: vec![0.0; n_eff],
-            health: vec![EffectorHealth::Healthy; n_eff],
-            frozen: vec![0.0; n_eff],
-            step: 0,
-            outputs,
-            trim_point: TrimPointData { condition: None, state: vec![], effectors: vec![], residual_norm: 0.0 },
-            ac,
-            env,
-            dt,
-        };
+        let mut sim = Simulation::new(ac, dt).map_err(engine_error)?;
+        sim.set_environment(env).map_err(engine_error)?;
+        let mut engine = Engine { sim, outputs };
         engine.reset(initial)?;
         Ok(engine)
     }
 
     /// Trims (or takes the given state) and makes it the current state; the step counter
-    /// is kept so that steps stay monotonic over a session.
+    /// and the effectors' health are kept so that steps stay monotonic over a session.
     pub fn reset(&mut self, initial: &Initial) -> Result<(), NodeError> {
-        let tp = match initial {
+        match initial {
             Initial::Trim(fc) => {
-                let r: TrimResult = trim::trim(&self.ac, fc, &self.env, &TrimOptions::default()).map_err(NodeError::Trim)?;
-                TrimPointData { condition: Some(*fc), state: r.state, effectors: r.effectors, residual_norm: r.residual_norm }
+                self.sim.trim(fc).map_err(engine_error)?;
             }
             Initial::State { rigid, effectors } => {
-                if effectors.len() != self.ac.n_effectors() {
-                    return Err(NodeError::InitialEffectors { given: effectors.len(), expected: self.ac.n_effectors() });
+                let expected = self.sim.aircraft().n_effectors();
+                if effectors.len() != expected {
+                    return Err(NodeError::InitialEffectors { given: effectors.len(), expected });
                 }
-                let mut x = vec![0.0; self.ac.n_states()];
-                rigid.write(&mut x);
-                if self.ac.actuator_mode == ActuatorMode::Internal {
-                    x[ACTUATORS..ACTUATORS + effectors.len()].copy_from_slice(effectors);
-                }
-                TrimPointData { condition: None, state: x, effectors: effectors.clone(), residual_norm: f64::NAN }
+                self.sim.set_rigid_state(rigid, effectors).map_err(|e| match e {
+                    SimulationError::NonFiniteState { .. } | SimulationError::NonFiniteCommand { .. } => NodeError::NonFiniteInitialState,
+                    other => engine_error(other),
+                })?;
             }
-        };
-        if tp.state.iter().chain(&tp.effectors).any(|v| !v.is_finite()) {
-            return Err(NodeError::NonFiniteInitialState);
         }
-        self.x.copy_from_slice(&tp.state);
-        self.applied.copy_from_slice(&tp.effectors);
-        self.trim_point = tp;
         self.refresh();
         Ok(())
     }
 
     /// Turns the current state (and the trim point) by `heading` rad about the earth
     /// vertical: the trim is computed at heading 0, any heading is the same trim.
-    pub fn rotate_heading(&mut self, heading: f64) {
-        let yaw = glam::DQuat::from_rotation_z(heading);
-        for x in [&mut self.x, &mut self.trim_point.state] {
-            let mut rb = RigidBody::read(x);
-            rb.attitude = (yaw * rb.attitude).normalize();
-            rb.position_ned = yaw * rb.position_ned;
-            rb.write(x);
-        }
+    pub fn rotate_heading(&mut self, heading: f64) -> Result<(), NodeError> {
+        self.sim.rotate_heading(heading).map_err(engine_error)?;
         self.refresh();
+        Ok(())
     }
 
+    /// The simulation stepped (read-only: the node changes it through the engine).
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The aircraft.
+    pub fn aircraft(&self) -> &Aircraft {
+        self.sim.aircraft()
+    }
+
+    /// The fixed step, s.
+    pub fn dt(&self) -> f64 {
+        self.sim.dt()
+    }
+
+    /// The step the state belongs to (monotonic over a session, kept over a reset).
+    pub fn steps_done(&self) -> u64 {
+        self.sim.steps_done()
+    }
+
+    /// Continues from step `step` (a re-simulation joining a recording late).
+    pub fn set_steps_done(&mut self, step: u64) {
+        self.sim.set_steps_done(step);
+    }
+
+    /// The steady wind, NED, m/s.
+    pub fn wind_ned(&self) -> DVec3 {
+        self.sim.environment().wind_ned
+    }
+
+    /// Sets the steady wind (NED, m/s) from the next step on and refreshes the outputs of
+    /// the current state with it.
+    pub fn set_wind_ned(&mut self, wind_ned: [f64; 3]) -> Result<(), NodeError> {
+        self.sim.set_wind_ned(wind_ned).map_err(engine_error)?;
+        self.refresh();
+        Ok(())
+    }
+
+    /// The trim point (or given state) the node started from or reset to.
+    pub fn trim_point(&self) -> &StartPoint {
+        self.sim.start_point()
+    }
+
+    /// The full state vector.
     pub fn state(&self) -> &[f64] {
-        &self.x
+        self.sim.state()
     }
 
+    /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        self.step as f64 * self.dt
+        self.sim.time_s()
     }
 
     /// Achieved effector values (SI): actuator states (internal) or the applied command.
     pub fn achieved(&self) -> &[f64] {
-        match self.ac.actuator_mode {
-            // Only the actuator block: element states (dynamic inflow) follow it.
-            ActuatorMode::Internal => &self.x[ACTUATORS..ACTUATORS + self.ac.n_effectors()],
-            ActuatorMode::External => &self.applied,
-        }
+        self.sim.effector_states()
     }
 
-    /// Sets the health of effector `i`. A failed or stuck effector is held at `value` (SI;
-    /// `None`: a failed rotor at its idle value, anything else where it is now).
+    /// Health of every effector.
+    pub fn health(&self) -> &[EffectorHealth] {
+        self.sim.effector_health()
+    }
+
+    /// Sets the health of effector `i`. A failed or stuck effector is held at `value` (SI,
+    /// within its limits; `None`: a failed rotor at its idle value, anything else where it
+    /// is now).
     pub fn set_health(&mut self, i: usize, h: EffectorHealth, value: Option<f64>) -> Result<(), NodeError> {
-        if i >= self.health.len() {
-            return Err(NodeError::EffectorIndex { index: i, count: self.health.len() });
-        }
-        let e = &self.ac.effectors[i];
-        self.frozen[i] = match (value, h, e.kind) {
-            (Some(v), _, _) => v,
-            (None, EffectorHealth::Failed, EffectorKind::RotorSpeed | EffectorKind::Thrust) => e.clamp(0.0),
-            _ => self.achieved()[i],
-        };
-        self.health[i] = h;
-        Ok(())
+        self.sim.fail_effector(i, h, value).map_err(|e| match e {
+            SimulationError::EffectorIndex { index, count } => NodeError::EffectorIndex { index, count },
+            other => engine_error(other),
+        })
     }
 
     /// The value a failed or stuck effector is held at.
     pub fn frozen_value(&self, i: usize) -> f64 {
-        self.frozen[i]
-    }
-
-    /// The command after failures.
-    fn apply_failures(&mut self, command: &[f64]) {
-        for (((a, h), &c), &f) in self.applied.iter_mut().zip(&self.health).zip(command).zip(&self.frozen) {
-            *a = match h {
-                EffectorHealth::Healthy => c,
-                _ => f,
-            };
-        }
+        self.sim.held_values()[i]
     }
 
     /// Integrates one step with `command` (SI, effector order) held.
     pub fn step(&mut self, command: &[f64]) -> Result<(), NodeError> {
-        self.apply_failures(command);
-        self.rk4.step(&self.ac, &mut self.x, &self.applied, &self.env, self.dt);
-        self.step += 1;
-        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
-            return Err(NodeError::Diverged { step: self.step, index: i });
-        }
+        self.sim.set_commands(command).map_err(engine_error)?;
+        self.sim.step().map_err(engine_error)?;
         self.refresh();
         Ok(())
     }
 
     /// Advances the step counter without physics (the I/O benchmark's echo mode).
     pub fn step_without_physics(&mut self) {
-        self.step += 1;
+        self.sim.set_steps_done(self.sim.steps_done() + 1);
     }
 
     /// Recomputes the outputs at the current state with the applied command.
     pub fn refresh(&mut self) {
         let o = &mut self.outputs;
-        evaluate(&self.ac, &self.x, &self.applied, &self.env, &mut self.dx, &mut o.diag);
-        o.rigid = RigidBody::read(&self.x);
+        let sim = &mut self.sim;
+        let d = sim.diagnostics();
+        o.diag.elements.copy_from_slice(&d.elements);
+        o.diag.rotors.copy_from_slice(&d.rotors);
+        o.diag.total = d.total;
+        o.diag.air = d.air;
+        o.diag.airspeed_body = d.airspeed_body;
+        o.diag.specific_force = d.specific_force;
+        let dx = sim.state_derivative();
+        o.accel_body = DVec3::new(dx[VEL], dx[VEL + 1], dx[VEL + 2]);
+        o.angular_accel_body = DVec3::new(dx[OMEGA], dx[OMEGA + 1], dx[OMEGA + 2]);
+        o.rigid = sim.rigid_body();
         o.euler = o.rigid.euler();
         o.velocity_ned = o.rigid.velocity_ned();
-        o.accel_body = DVec3::new(self.dx[3], self.dx[4], self.dx[5]);
-        o.angular_accel_body = DVec3::new(self.dx[10], self.dx[11], self.dx[12]);
-        let n = self.ac.n_effectors();
-        match self.ac.actuator_mode {
-            ActuatorMode::Internal => o.effectors.copy_from_slice(&self.x[RIGID_STATES..RIGID_STATES + n]),
-            ActuatorMode::External => o.effectors.copy_from_slice(&self.applied),
-        }
+        o.effectors.copy_from_slice(sim.effector_states());
+    }
+}
+
+/// A refusal of the simulation in the node's terms: the trim and a divergence keep their
+/// own variants (their messages are what the node has always said), the rest is carried.
+fn engine_error(e: SimulationError) -> NodeError {
+    match e {
+        SimulationError::Trim(source) => NodeError::Trim(source),
+        SimulationError::NonFiniteTrim { .. } => NodeError::NonFiniteInitialState,
+        SimulationError::Diverged { step, index, .. } => NodeError::Diverged { step, index },
+        other => NodeError::Simulation(Box::new(other)),
     }
 }
 
@@ -298,14 +261,14 @@ mod tests {
     fn trimmed_hover_stays_put() {
         for mode in [ActuatorMode::Internal, ActuatorMode::External] {
             let mut e = Engine::new(quad(mode), Environment::default(), 1e-3, &Initial::Trim(FlightCondition::level(0.0))).unwrap();
-            let u = e.trim_point.effectors.clone();
+            let u = e.trim_point().effectors.clone();
             let p0 = e.outputs.rigid.position_ned;
             for _ in 0..10_000 {
                 e.step(&u).unwrap();
             }
             let drift = (e.outputs.rigid.position_ned - p0).length();
             assert!(drift < 1e-3, "{mode:?}: drift {drift} m");
-            assert_eq!(e.step, 10_000);
+            assert_eq!(e.steps_done(), 10_000);
         }
     }
 
@@ -313,7 +276,7 @@ mod tests {
     fn stuck_and_failed_effectors() {
         let mut e =
             Engine::new(quad(ActuatorMode::External), Environment::default(), 1e-3, &Initial::Trim(FlightCondition::level(0.0))).unwrap();
-        let trim = e.trim_point.effectors.clone();
+        let trim = e.trim_point().effectors.clone();
         e.set_health(0, EffectorHealth::Failed, None).unwrap();
         e.set_health(1, EffectorHealth::Stuck, None).unwrap();
         let mut u = trim.clone();

@@ -10,6 +10,7 @@ use vtol_bus::{ConnectError, PortError, PublishError, ReceiveError};
 use vtol_dynamics::description::DescriptionError;
 use vtol_dynamics::limits::OutOfRange;
 use vtol_dynamics::model::BuildError;
+use vtol_dynamics::simulation::SimulationError;
 use vtol_dynamics::toml_located::TomlProblem;
 use vtol_dynamics::trim::TrimError;
 use vtol_messages::topics::NameError;
@@ -46,6 +47,9 @@ pub enum NodeError {
     EffectorIndex { index: usize, count: usize },
     #[error("the state diverged at step {step} (state index {index} became non-finite)")]
     Diverged { step: u64, index: usize },
+    /// The engine's simulation refused a value or a step (its error says which).
+    #[error(transparent)]
+    Simulation(Box<SimulationError>),
     #[error("transport: cannot connect as `{process}`: {source}")]
     Connect { process: String, source: Box<ConnectError> },
     #[error("transport: cannot open topic {topic}: {source}")]

@@ -190,14 +190,14 @@ impl Node {
         let hash = loaded.hash.short();
         let initial = initial_of(&cfg);
         let engine = Engine::new(ac, Environment::default(), cfg.dt_s, &initial)?;
-        let min: Vec<f64> = engine.ac.effectors.iter().map(|e| e.min).collect();
-        let max: Vec<f64> = engine.ac.effectors.iter().map(|e| e.max).collect();
+        let min: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.min).collect();
+        let max: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.max).collect();
         let gate = CommandGate::new(
             Expect { session_id: session.id(), aircraft_hash: hash },
             min,
             max,
-            engine.trim_point.effectors.clone(),
-            idle_values(&engine.ac),
+            engine.trim_point().effectors.clone(),
+            idle_values(&engine.aircraft()),
             cfg.failsafe,
             period(cfg.command_timeout_s),
         );
@@ -275,7 +275,7 @@ impl Node {
 
     fn fill_state(&mut self) {
         let mut m = state_message(&self.engine);
-        self.st.state.stamp(&mut m, self.engine.step, self.engine.time_s());
+        self.st.state.stamp(&mut m, self.engine.steps_done(), self.engine.time_s());
         self.last_state = m;
     }
 
@@ -311,13 +311,13 @@ impl Node {
         m.total_force_body = d.total.force.to_array();
         m.total_moment_body = d.total.moment.to_array();
         m.total_power = d.total_power();
-        self.st.loads.stamp(&mut m, e.step, e.time_s());
+        self.st.loads.stamp(&mut m, e.steps_done(), e.time_s());
         self.ports.loads.publish(&m).map_err(publish("Loads"))
     }
 
     fn publish_trim(&mut self, reason: TrimReason, source: Option<&SimControl>, heading: f64) -> Result<(), NodeError> {
         let e = &self.engine;
-        let tp = &e.trim_point;
+        let tp = e.trim_point();
         let rb = RigidBody::read(&tp.state);
         let mut m = TrimPoint::default();
         m.reason = reason.code();
@@ -347,7 +347,7 @@ impl Node {
         m.power = e.outputs.diag.total_power();
         m.effector_count = tp.effectors.len() as u32;
         m.effector_value[..tp.effectors.len()].copy_from_slice(&tp.effectors);
-        self.st.trim.stamp(&mut m, e.step, e.time_s());
+        self.st.trim.stamp(&mut m, e.steps_done(), e.time_s());
         self.last_trim = m;
         self.ports.trim.publish(&m).map_err(publish("TrimPoint"))
     }
@@ -355,8 +355,8 @@ impl Node {
     fn publish_status(&mut self) -> Result<(), NodeError> {
         let e = &self.engine;
         let mut m = EffectorStatus::default();
-        m.effector_count = e.health.len() as u32;
-        for (i, h) in e.health.iter().enumerate() {
+        m.effector_count = e.health().len() as u32;
+        for (i, h) in e.health().iter().enumerate() {
             let (code, v) = match h {
                 EffectorHealth::Healthy => (vtol_messages::EffectorHealth::Healthy, 0.0),
                 EffectorHealth::Failed => (vtol_messages::EffectorHealth::Failed, e.frozen_value(i)),
@@ -365,7 +365,7 @@ impl Node {
             m.health[i] = code.code();
             m.value[i] = v;
         }
-        self.st.status.stamp(&mut m, e.step, e.time_s());
+        self.st.status.stamp(&mut m, e.steps_done(), e.time_s());
         self.ports.status.publish(&m).map_err(publish("EffectorStatus"))
     }
 
@@ -376,7 +376,7 @@ impl Node {
         m.failsafe = if self.gate.in_failsafe() { self.cfg.failsafe.mode() } else { FailsafeMode::None }.code();
         m.pacing = self.run.pacing.code();
         m.input_count = 2;
-        m.step = self.engine.step;
+        m.step = self.engine.steps_done();
         m.overruns = self.pacer.counters.overruns;
         m.skipped_steps = self.pacer.counters.skipped;
         m.received = self.gate.received + self.control_received;
@@ -392,7 +392,7 @@ impl Node {
         for r in RejectReason::ALL {
             m.rejected[r as usize] = self.gate.rejected.get(r) + self.control_rejected.get(r);
         }
-        self.st.health.stamp(&mut m, self.engine.step, self.engine.time_s());
+        self.st.health.stamp(&mut m, self.engine.steps_done(), self.engine.time_s());
         m
     }
 
@@ -445,7 +445,7 @@ impl Node {
     // ---- messages in --------------------------------------------------------------------
 
     fn expected_step(&self) -> Option<u64> {
-        (self.run.pacing == Pacing::Lockstep).then_some(self.engine.step)
+        (self.run.pacing == Pacing::Lockstep).then_some(self.engine.steps_done())
     }
 
     fn offer_command(&mut self, r: Result<Option<EffectorCommand>, bus::ReceiveError>) -> Result<bool, NodeError> {
@@ -527,7 +527,7 @@ impl Node {
             Err(r) => r as u32 + 1,
         };
         m.apply_at_step = effective_step;
-        self.st.ack.stamp(&mut m, self.engine.step, self.engine.time_s());
+        self.st.ack.stamp(&mut m, self.engine.steps_done(), self.engine.time_s());
         self.acks += 1;
         self.ports.ack.publish(&m).map_err(publish("SimControl acknowledgement"))
     }
@@ -537,7 +537,7 @@ impl Node {
         let valid =
             c.validate().and_then(|()| c.header.check_origin(MessageKind::SimControl, self.session_id, self.gate.expect.aircraft_hash));
         let failure = matches!(c.command(), Some(SimCommand::InjectFailure | SimCommand::ClearFailure));
-        if valid.is_ok() && failure && self.engine.ac.actuator_mode == ActuatorMode::External {
+        if valid.is_ok() && failure && self.engine.aircraft().actuator_mode == ActuatorMode::External {
             // DESIGN.md: failures are applied (and acknowledged) by whoever runs the
             // actuators, here the actuators bridge: not this node's to accept or refuse.
             self.controls_for_actuators += 1;
@@ -555,7 +555,7 @@ impl Node {
                 self.control_rejected.add(reason);
                 // Only a message from this session gets an answer.
                 if c.header.session_id == self.session_id {
-                    let step = self.engine.step;
+                    let step = self.engine.steps_done();
                     self.ack(&c, step, Err(reason))?;
                 }
             }
@@ -566,7 +566,7 @@ impl Node {
                 let req = Request { id: c.header.sequence, publisher: c.header.publisher_id, at_step, action };
                 if !self.queue.push(req) {
                     self.control_rejected.add(RejectReason::CountAboveCapacity);
-                    let step = self.engine.step;
+                    let step = self.engine.steps_done();
                     self.ack(&c, step, Err(RejectReason::CountAboveCapacity))?;
                 } else {
                     self.pending_sources.push(c);
@@ -577,12 +577,12 @@ impl Node {
     }
 
     fn control_action(&self, c: &SimControl) -> Result<Action, RejectReason> {
-        action_of(c, &self.engine.ac.effectors)
+        action_of(c, &self.engine.aircraft().effectors)
     }
 
     /// Applies the requests due at the current step boundary.
     fn apply_due(&mut self) -> Result<(), NodeError> {
-        let k = self.engine.step;
+        let k = self.engine.steps_done();
         if self.queue.next_step().is_none_or(|s| s > k) {
             return Ok(());
         }
@@ -612,7 +612,7 @@ impl Node {
             if let Action::SetPacing(_) = a {
                 if let Some(s) = src {
                     if s.pacing == Pacing::Realtime as u32 {
-                        let p = pacer_period(self.engine.dt, s.realtime_factor).map_err(|_| RejectReason::OutOfLimits)?;
+                        let p = pacer_period(self.engine.dt(), s.realtime_factor).map_err(|_| RejectReason::OutOfLimits)?;
                         self.pacer.set_period(p, now);
                     }
                 }
@@ -622,7 +622,7 @@ impl Node {
         match apply_to_engine(&mut self.engine, a)? {
             Applied::Failure => self.publish_status().map_err(|_| RejectReason::InvalidValue)?,
             Applied::Reset { condition, heading_rad } => {
-                self.gate.retrim(self.engine.trim_point.effectors.clone(), now);
+                self.gate.retrim(self.engine.trim_point().effectors.clone(), now);
                 self.initial = Initial::Trim(condition);
                 self.publish_trim(TrimReason::Reset, src, heading_rad).map_err(|_| RejectReason::InvalidValue)?;
                 self.publish_state().map_err(|_| RejectReason::InvalidValue)?;
@@ -646,7 +646,7 @@ impl Node {
         }
         self.run.stepped();
         self.ready_step = None;
-        let k = self.engine.step;
+        let k = self.engine.steps_done();
         if k.is_multiple_of(self.cfg.state_every) {
             self.publish_state()?;
         } else {
@@ -665,7 +665,7 @@ impl Node {
         if stop.load(Ordering::Relaxed) {
             return Some(StopReason::Signal);
         }
-        if self.cfg.steps > 0 && self.engine.step >= self.cfg.steps {
+        if self.cfg.steps > 0 && self.engine.steps_done() >= self.cfg.steps {
             return Some(StopReason::Steps);
         }
         if self.cfg.max_wall_s > 0.0 && self.now().as_secs_f64() >= self.cfg.max_wall_s {
@@ -738,7 +738,7 @@ impl Node {
     }
 
     fn lockstep_once(&mut self) -> Result<(), NodeError> {
-        let k = self.engine.step;
+        let k = self.engine.steps_done();
         // Take whatever is queued first (cheap), so a burst does not cost a wait each.
         self.drain_commands()?;
         let now = self.now();
@@ -790,7 +790,7 @@ pub fn state_message(e: &Engine) -> AircraftState {
     m.acceleration_ned = a_ned.to_array();
     m.angular_acceleration_body = o.angular_accel_body.to_array();
     m.specific_force_body = o.diag.specific_force.to_array();
-    m.wind_ned = e.env.wind_ned.to_array();
+    m.wind_ned = e.wind_ned().to_array();
     let va = o.diag.airspeed_body;
     let v = va.length();
     m.airspeed = v;
@@ -828,10 +828,10 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     let bus = bus::connect(&transport, &session, &config.name)
         .map_err(|source| NodeError::Connect { process: config.name.clone(), source: Box::new(source) })?;
     let mut node = Node::build(config, &bus, &session)?;
-    let reason = if node.engine.trim_point.condition.is_some() { TrimReason::Startup } else { TrimReason::GivenState };
+    let reason = if node.engine.trim_point().condition.is_some() { TrimReason::Startup } else { TrimReason::GivenState };
     node.publish_trim(reason, None, 0.0)?;
     node.publish_state()?;
-    if node.engine.ac.actuator_mode == ActuatorMode::Internal {
+    if node.engine.aircraft().actuator_mode == ActuatorMode::Internal {
         node.publish_status()?;
     }
     node.next_announce = node.now() + period(node.cfg.announce_s);
@@ -851,7 +851,7 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
     Ok(Summary {
         transport: bus.transport().to_string(),
         stop: reason,
-        steps: node.engine.step,
+        steps: node.engine.steps_done(),
         sim_time_s: node.engine.time_s(),
         wall_s: node.now().as_secs_f64(),
         states_published: node.states_published,

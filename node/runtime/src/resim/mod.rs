@@ -243,14 +243,14 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
     };
     let mut notes = Vec::new();
     // The failsafe's trim is the node's current trim point (the initial one, then a reset's).
-    let mut trim = engine.trim_point.effectors.clone();
-    let idle = idle_values(&engine.ac);
+    let mut trim = engine.trim_point().effectors.clone();
+    let idle = idle_values(&engine.aircraft());
     let mut skip_first = false;
     if first_step != 0 {
         // The recorder joined late: start from the first recorded state, whose rigid-body
         // values are the node's state vector bit for bit (nothing else is in it when the
         // aircraft has no element states), with the command of the step before it applied.
-        if engine.ac.n_states() != engine.ac.n_actuator_states() + RIGID_STATES {
+        if engine.aircraft().n_states() != engine.aircraft().n_actuator_states() + RIGID_STATES {
             return Err(ResimError::LateStart(first_step));
         }
         let s = &first[0];
@@ -261,7 +261,7 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
             attitude: glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]),
             rates_body: s.body_rates.into(),
         };
-        let n = engine.ac.n_effectors();
+        let n = engine.aircraft().n_effectors();
         let before = streams.commands.get(&(first_step - 1)).and_then(|v| v.first()).map(|c| c.value[..n].to_vec());
         notes.push(format!(
             "the recording starts at step {first_step} (the recorder joined late): started from that recorded state{}",
@@ -271,9 +271,8 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
         skip_first = before.is_none();
         let effectors = before.unwrap_or_else(|| trim.clone());
         engine.reset(&Initial::State { rigid, effectors })?;
-        engine.env.wind_ned = s.wind_ned.into();
-        engine.refresh();
-        engine.step = first_step;
+        engine.set_wind_ned(s.wind_ned)?;
+        engine.set_steps_done(first_step);
     }
     let node_id = first[0].header.publisher_id;
     let expect = Expect { session_id: first[0].header.session_id, aircraft_hash: first[0].header.aircraft_hash };
@@ -303,9 +302,9 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
         }
     }
 
-    let min: Vec<f64> = engine.ac.effectors.iter().map(|e| e.min).collect();
-    let max: Vec<f64> = engine.ac.effectors.iter().map(|e| e.max).collect();
-    let n_eff = engine.ac.n_effectors();
+    let min: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.min).collect();
+    let max: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.max).collect();
+    let n_eff = engine.aircraft().n_effectors();
     let mut points = Vec::with_capacity(streams.states.len() + 1);
     let mut controls_applied = Vec::new();
     let mut held: Vec<f64> = engine.achieved().to_vec();
@@ -322,13 +321,13 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
         while next < due.len() && due[next].0 <= k {
             let request = due[next].1;
             next += 1;
-            let applied = action_of(request, &engine.ac.effectors).and_then(|a| apply_to_engine(&mut engine, &a).map(|d| (a, d)));
+            let applied = action_of(request, &engine.aircraft().effectors).and_then(|a| apply_to_engine(&mut engine, &a).map(|d| (a, d)));
             match applied {
                 Ok((a, what)) => {
                     if let Applied::Reset { .. } = what {
                         reset = true;
                         // The gate's retrim: the held command and the failsafe's trim.
-                        trim.clone_from(&engine.trim_point.effectors);
+                        trim.clone_from(&engine.trim_point().effectors);
                         held.clone_from(&trim);
                     }
                     if let Some(d) = describe(&a) {
@@ -380,7 +379,7 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
     Ok(Run {
         points,
         first_step,
-        steps: engine.step - first_step,
+        steps: engine.steps_done() - first_step,
         commands_applied: applied_n,
         commands_rejected: rejected_n,
         failsafe_steps: failsafe_n,
@@ -430,7 +429,7 @@ mod tests {
         let mut ack_stamper = Stamper::new(session.id(), publisher_id("node"), epoch, 0);
         let mut actuators = Stamper::new(session.id(), publisher_id("actuators"), epoch, hash);
         let mut pilot = Stamper::new(session.id(), publisher_id("pilot"), epoch, 0);
-        let trim = engine.trim_point.effectors.clone();
+        let trim = engine.trim_point().effectors.clone();
         let mut out = Streams::default();
         let mut wind = SimControl::default();
         wind.command = SimCommand::SetWind.code();
@@ -446,7 +445,7 @@ mod tests {
                 break;
             }
             if k == WIND_STEP {
-                let action = action_of(&wind, &engine.ac.effectors).unwrap();
+                let action = action_of(&wind, &engine.aircraft().effectors).unwrap();
                 apply_to_engine(&mut engine, &action).unwrap();
                 let mut a = SimControl::default();
                 a.command = SimCommand::Acknowledge.code();
