@@ -1,7 +1,7 @@
 //! A bus-free closed loop for tests and batch runs: the FCS core ([`crate::fcs::Fcs`]), an
 //! allocation, and the engine with its actuators inside (`ActuatorMode::Internal`: the same
-//! first-order models with rate and range limits the actuators bridge runs), integrated by
-//! RK4 at the FCS step. One [`ClosedLoop::advance`] is one lockstep step of a session:
+//! first-order models with rate and range limits the actuators bridge runs), stepped by the
+//! engine's one stepper, [`vtol_dynamics::simulation::Simulation`], at the FCS step. One [`ClosedLoop::advance`] is one lockstep step of a session:
 //! state k → pilot values k → wrench demand k → effector commands k → state k+1.
 //!
 //! The allocation is the allocation bridge's core, [`crate::allocation::Allocator`]
@@ -9,11 +9,11 @@
 //! same trim point, every effector healthy unless a test says otherwise.
 
 use glam::DVec3;
-use vtol_dynamics::dynamics::{state_derivative, Environment};
-use vtol_dynamics::integrate::Rk4;
+use vtol_dynamics::dynamics::state_derivative;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::state::{RigidBody, RIGID_STATES};
-use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
+use vtol_dynamics::simulation::{Simulation, SimulationError};
+use vtol_dynamics::state::{RigidBody, OMEGA, RIGID_STATES};
+use vtol_dynamics::trim::FlightCondition;
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
 use crate::error::ControlError;
@@ -42,24 +42,15 @@ pub struct Sample {
 
 /// FCS + allocation + engine (internal actuators), see the module doc.
 pub struct ClosedLoop {
-    /// The engine's aircraft (internal actuators).
-    pub ac: Aircraft,
-    /// Atmosphere and wind.
-    pub env: Environment,
-    /// The engine's full state.
-    pub x: Vec<f64>,
+    /// The engine: aircraft (internal actuators), environment, state and clock.
+    pub sim: Simulation,
     /// The FCS.
     pub fcs: Fcs,
     /// The allocation.
     pub alloc: Allocator,
     /// Health of each effector as the allocation sees it.
     pub health: Vec<EffectorState>,
-    rk4: Rk4,
     dx: Vec<f64>,
-    /// Steps done.
-    pub step: u64,
-    /// Step, s.
-    pub dt: f64,
 }
 
 impl ClosedLoop {
@@ -68,65 +59,87 @@ impl ClosedLoop {
     /// step `dt`.
     pub fn hover(external: &Aircraft, altitude_m: f64, options: &FcsOptions, dt: f64) -> Result<ClosedLoop, ControlError> {
         let ac = external.with_actuator_mode(ActuatorMode::Internal);
-        let env = Environment::default();
+        let n_states = ac.n_states();
+        let mut sim = Simulation::new(ac, dt).map_err(engine("closed-loop engine"))?;
         let fc = FlightCondition { altitude_m, ..FlightCondition::level(0.0) };
-        let t = trim::trim(&ac, &fc, &env, &TrimOptions::default())
-            .map_err(|source| ControlError::Trim { what: "closed-loop trim", source })?;
+        let t = sim
+            .trim(&fc)
+            .map_err(|e| match e {
+                SimulationError::Trim(source) => ControlError::Trim { what: "closed-loop trim", source },
+                other => engine("closed-loop trim")(other),
+            })?
+            .clone();
         // The FCS sees the external-actuator model: rigid body, then element states.
+        let internal = sim.aircraft();
         let mut x0 = vec![0.0; external.n_states()];
         x0[..RIGID_STATES].copy_from_slice(&t.state[..RIGID_STATES]);
         let n_el = external.n_element_states;
         if n_el > 0 {
-            x0[external.element_state_start()..].copy_from_slice(&t.state[ac.element_state_start()..ac.element_state_start() + n_el]);
+            let from = internal.element_state_start();
+            x0[external.element_state_start()..].copy_from_slice(&t.state[from..from + n_el]);
         }
         let fcs = Fcs::new(external, &x0, &t.effectors, options, dt)?;
         let alloc = Allocator::new(external, &x0, &t.effectors, &AllocationOptions::default())?;
-        let health = vec![EffectorState::HEALTHY; ac.n_effectors()];
-        Ok(ClosedLoop { rk4: Rk4::for_aircraft(&ac), dx: vec![0.0; ac.n_states()], x: t.state, ac, env, fcs, alloc, health, step: 0, dt })
+        let health = vec![EffectorState::HEALTHY; internal.n_effectors()];
+        Ok(ClosedLoop { dx: vec![0.0; n_states], sim, fcs, alloc, health })
     }
 
     /// Adds `dv` (NED, m/s) to the current velocity (a gust-like perturbation).
-    pub fn perturb_velocity(&mut self, dv_ned: [f64; 3]) {
-        let mut rb = RigidBody::read(&self.x);
+    pub fn perturb_velocity(&mut self, dv_ned: [f64; 3]) -> Result<(), ControlError> {
+        let mut x = self.sim.state().to_vec();
+        let mut rb = RigidBody::read(&x);
         rb.velocity_body += rb.attitude.inverse() * DVec3::from(dv_ned);
-        rb.write(&mut self.x);
+        rb.write(&mut x);
+        let commands = self.sim.commands().to_vec();
+        self.sim.set_state(&x, &commands).map_err(engine("closed-loop perturbation"))
     }
 
-    /// The measured state the node would publish for the current state (`AircraftState`).
+    /// The measured state the node would publish for the current state (`AircraftState`),
+    /// its angular acceleration evaluated at the achieved effector values (the node of a
+    /// session runs external actuators: it sees no actuator rates).
     pub fn measured(&mut self) -> MeasuredState {
-        let mut m = MeasuredState::from_state(&self.x);
-        let u: Vec<f64> = self.x[RIGID_STATES..RIGID_STATES + self.ac.n_effectors()].to_vec();
-        state_derivative(&self.ac, &self.x, &u, &self.env, &mut self.dx);
-        m.angular_acceleration_body = [self.dx[10], self.dx[11], self.dx[12]];
+        let (ac, x) = (self.sim.aircraft(), self.sim.state());
+        let mut m = MeasuredState::from_state(x);
+        let achieved = &x[RIGID_STATES..RIGID_STATES + ac.n_effectors()];
+        state_derivative(ac, x, achieved, self.sim.environment(), &mut self.dx);
+        m.angular_acceleration_body = [self.dx[OMEGA], self.dx[OMEGA + 1], self.dx[OMEGA + 2]];
         m
     }
 
-    /// One step with the pilot's input; returns the sample of the state the FCS saw.
-    pub fn advance(&mut self, pilot: &PilotValues) -> Sample {
+    /// One step with the pilot's input; returns the sample of the state the FCS saw, or
+    /// why the engine refused the allocation's commands or diverged.
+    pub fn advance(&mut self, pilot: &PilotValues) -> Result<Sample, ControlError> {
+        let t = self.sim.time_s();
         let s = self.measured();
-        let demand = self.fcs.step(&s, pilot, self.dt);
-        let u = self.alloc.allocate(demand.force_body, demand.moment_body, &self.health).to_vec();
-        self.rk4.step(&self.ac, &mut self.x, &u, &self.env, self.dt);
-        let sample = Sample {
-            t: self.step as f64 * self.dt,
+        let dt = self.sim.dt();
+        let demand = self.fcs.step(&s, pilot, dt);
+        let u = self.alloc.allocate(demand.force_body, demand.moment_body, &self.health);
+        self.sim.set_commands(u).map_err(engine("closed-loop commands"))?;
+        self.sim.step().map_err(engine("closed-loop step"))?;
+        Ok(Sample {
+            t,
             euler: s.euler,
             rates: s.body_rates,
             position_ned: s.position_ned,
             velocity_ned: s.velocity_ned,
             refs: *self.fcs.references(),
             demand,
-        };
-        self.step += 1;
-        sample
+        })
     }
 
-    /// `steps` steps, the pilot a function of the simulation time.
-    pub fn run(&mut self, steps: u64, mut pilot: impl FnMut(f64) -> PilotValues) -> Vec<Sample> {
+    /// `steps` steps, the pilot a function of the simulation time; stops at the first
+    /// refusal of the engine.
+    pub fn run(&mut self, steps: u64, mut pilot: impl FnMut(f64) -> PilotValues) -> Result<Vec<Sample>, ControlError> {
         (0..steps)
             .map(|_| {
-                let p = pilot(self.step as f64 * self.dt);
+                let p = pilot(self.sim.time_s());
                 self.advance(&p)
             })
             .collect()
     }
+}
+
+/// A refusal of the engine while doing `what`.
+fn engine(what: &'static str) -> impl Fn(SimulationError) -> ControlError {
+    move |source| ControlError::Engine { what, source: Box::new(source) }
 }

@@ -40,6 +40,15 @@ pub enum ControlError {
         #[source]
         source: vtol_dynamics::trim::TrimError,
     },
+    /// The engine's simulation refused a value or a step of a bus-free loop.
+    #[error("{what}: {source}")]
+    Engine {
+        /// Which part of the loop (e.g. "closed-loop step").
+        what: &'static str,
+        /// What the simulation refused.
+        #[source]
+        source: Box<vtol_dynamics::simulation::SimulationError>,
+    },
     /// A pilot script is malformed: file, line and reason.
     #[error("{path}{}: {why}", at_line(*line))]
     File {

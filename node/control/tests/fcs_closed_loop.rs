@@ -97,10 +97,12 @@ fn default_session_bands() {
         (26.0, 0.0, 0.0, 0.0, 0.0),
     ];
     let command_at = |t: f64| *schedule.iter().rev().find(|c| c.0 <= t + 1e-9).unwrap();
-    let samples: Vec<Sample> = cl.run(30_000, |t| {
-        let c = command_at(t);
-        pilot_for(&options, c.1, c.2, c.3, c.4)
-    });
+    let samples: Vec<Sample> = cl
+        .run(30_000, |t| {
+            let c = command_at(t);
+            pilot_for(&options, c.1, c.2, c.3, c.4)
+        })
+        .expect("the closed loop runs");
     trace(&samples);
     let names = ["pitch (deg)", "roll (deg)", "yaw rate (deg/s)", "climb rate (m/s)"];
     let bands = [1.0, 1.0, 2.0, 0.2];
@@ -164,10 +166,10 @@ fn trc_holds_position_after_a_velocity_perturbation() {
     for dv in [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0]] {
         let (mut cl, _) = hover(laws(Law::Trc, Law::Trc, Law::Rchh));
         // Engaged in the trimmed hover for 1 s, then the perturbation.
-        cl.run(1000, |_| centred_pilot());
-        cl.perturb_velocity(dv);
+        cl.run(1000, |_| centred_pilot()).expect("the closed loop runs");
+        cl.perturb_velocity(dv).unwrap();
         let p0 = cl.measured().position_ned;
-        let samples = cl.run(10_000, |_| centred_pilot());
+        let samples = cl.run(10_000, |_| centred_pilot()).expect("the closed loop runs");
         trace(&samples);
         let dist = |s: &Sample| ((s.position_ned[0] - p0[0]).powi(2) + (s.position_ned[1] - p0[1]).powi(2)).sqrt();
         let max_dev = samples.iter().map(dist).fold(0.0, f64::max);
@@ -207,7 +209,7 @@ fn trc_holds_position_after_a_velocity_perturbation() {
 fn acvh_holds_the_speed_at_release() {
     let (mut cl, options) = hover(laws(Law::Acvh, Law::Acvh, Law::Rchh));
     let push = pilot_for(&options, deg(-5.0), 0.0, 0.0, 0.0);
-    let samples = cl.run(10_000, |t| if (1.0..3.0).contains(&t) { push } else { centred_pilot() });
+    let samples = cl.run(10_000, |t| if (1.0..3.0).contains(&t) { push } else { centred_pilot() }).expect("the closed loop runs");
     let at = |t: f64| samples.iter().find(|s| s.t >= t - 1e-9).unwrap();
     let pitch_before = at(2.9).euler[1].to_degrees();
     let v_release = at(3.0).velocity_ned[0];
@@ -231,7 +233,7 @@ fn acvh_holds_the_speed_at_release() {
 fn att_holds_the_attitude_after_release() {
     let (mut cl, options) = hover(laws(Law::Acah, Law::Att, Law::Rchh));
     let rate = pilot_for(&options, 0.0, deg(10.0), 0.0, 0.0);
-    let samples = cl.run(8_000, |t| if (1.0..2.0).contains(&t) { rate } else { centred_pilot() });
+    let samples = cl.run(8_000, |t| if (1.0..2.0).contains(&t) { rate } else { centred_pilot() }).expect("the closed loop runs");
     let held = samples.iter().find(|s| s.t >= 4.0).unwrap().euler[0].to_degrees();
     let drift = samples.iter().filter(|s| s.t >= 4.0).map(|s| (s.euler[0].to_degrees() - held).abs()).fold(0.0, f64::max);
     println!("ATT: roll held at {held:.3} deg, drift over 4 s {drift:.4} deg");
@@ -249,15 +251,17 @@ fn sas_tracks_the_commanded_rate() {
     let (mut cl, options) = hover(laws(Law::Sas, Law::Acah, Law::Sas));
     let q_cmd = pilot_for(&options, deg(3.0), 0.0, 0.0, 0.0);
     let r_cmd = pilot_for(&options, 0.0, 0.0, deg(10.0), 0.0);
-    let samples = cl.run(12_000, |t| {
-        if (1.0..4.0).contains(&t) {
-            q_cmd
-        } else if (6.0..10.0).contains(&t) {
-            r_cmd
-        } else {
-            centred_pilot()
-        }
-    });
+    let samples = cl
+        .run(12_000, |t| {
+            if (1.0..4.0).contains(&t) {
+                q_cmd
+            } else if (6.0..10.0).contains(&t) {
+                r_cmd
+            } else {
+                centred_pilot()
+            }
+        })
+        .expect("the closed loop runs");
     let q_err = samples.iter().filter(|s| (2.5..4.0).contains(&s.t)).map(|s| (s.rates[1].to_degrees() - 3.0).abs()).fold(0.0, f64::max);
     let r_err = samples.iter().filter(|s| (8.5..10.0).contains(&s.t)).map(|s| (s.rates[2].to_degrees() - 10.0).abs()).fold(0.0, f64::max);
     let q_after = samples.iter().filter(|s| (5.5..6.0).contains(&s.t)).map(|s| s.rates[1].to_degrees().abs()).fold(0.0, f64::max);
