@@ -104,16 +104,6 @@ pub fn speed(x: f64) -> String {
     format!("{x}")
 }
 
-/// Shortest round-trip spelling, scientific for very small or large magnitudes (CSV).
-pub fn exact(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-4..1e15).contains(&a) || !x.is_finite() {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
 /// Speeds from `a:b:step` (inclusive of b), a single value, or a comma list.
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>> {
     let number = |s: &str| -> Result<f64> {
@@ -179,9 +169,6 @@ mod tests {
         assert_eq!(fixed(-0.0001, 3), "0.000");
         assert_eq!(fixed(-0.01, 2), "-0.01");
         assert_eq!(effector_value("rpm", 5189.73), "5189.7");
-        assert_eq!(exact(-2.5e-17), "-2.5e-17");
-        assert_eq!(exact(5189.735616384519), "5189.735616384519");
-        assert_eq!(exact(0.0).parse::<f64>().unwrap(), 0.0);
     }
 
     #[test]

@@ -28,7 +28,6 @@ pub mod modes;
 pub mod mutate;
 pub mod problems;
 pub mod rotor;
-pub mod simulate;
 #[warn(missing_docs)]
 pub mod simulation;
 pub mod state;

@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
+use super::stepper::MAX_DT_OVER_TAU;
 use crate::description::DescriptionError;
 use crate::model::BuildError;
-use crate::simulate::MAX_DT_OVER_TAU;
 use crate::trim::TrimError;
 
 /// Why a [`super::Simulation`] could not be built, refused an input, or stopped.
@@ -140,6 +140,17 @@ pub enum SimulationError {
         /// Upper limit (SI).
         max: f64,
     },
+    /// An input profile of an open-loop run is not valid.
+    #[error("input profile {index}: {why}")]
+    Profile {
+        /// Its index in the schedule (0 also for the base inputs).
+        index: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// A history recorded every 0 steps.
+    #[error("record_every must be at least 1")]
+    RecordEvery,
     /// The trim at the requested flight condition failed.
     #[error("cannot trim")]
     Trim(#[source] TrimError),

@@ -30,12 +30,18 @@
 mod commands;
 mod error;
 mod health;
+mod history;
+mod inputs;
 mod load;
 mod stepper;
+mod table;
 mod views;
 
 pub use error::SimulationError;
 pub use health::{idle_values, EffectorHealth, EffectorId};
+pub use history::{csv_header, exact, History, Sample};
+pub use inputs::{InputProfile, InputSchedule, ProfileSpecError};
 pub use load::{load_aircraft, parse_overrides};
-pub use stepper::{Simulation, StartPoint, QUATERNION_TOLERANCE};
-pub use views::{Accelerations, AirData};
+pub use stepper::{fastest_actuator, Simulation, StartPoint, MAX_DT_OVER_TAU, QUATERNION_TOLERANCE};
+pub use table::{parse_effector_table, EffectorTable, TableError};
+pub use views::{state_name, Accelerations, AirData};
