@@ -55,8 +55,8 @@ pub mod prelude {
     pub use crate::model::{ActuatorMode, Aircraft, Effector};
     pub use crate::rotor::RotorOutput;
     pub use crate::simulation::{
-        idle_values, load_aircraft, parse_overrides, Accelerations, AirData, EffectorHealth, EffectorId, Simulation, SimulationError,
-        StartPoint,
+        idle_values, load_aircraft, parse_overrides, Accelerations, AirData, EffectorHealth, EffectorId, History, InputProfile,
+        InputSchedule, Sample, Simulation, SimulationError, StartPoint,
     };
     pub use crate::state::RigidBody;
     pub use crate::trim::{FlightCondition, TrimControls, TrimOptions, TrimResult};

@@ -1,103 +1,37 @@
-//! Open-loop simulation: exactness of RK4 on free fall, hover equilibrium, input profiles,
-//! the guards (actuator step limit, divergence) and the effector-table parser.
+//! The open-loop history run of `Simulation` (what `vtol simulate` records): exactness of
+//! RK4 on free fall, hover equilibrium, input profiles, the guards (actuator step limit,
+//! divergence) and the effector-table parser.
 
-use vtol_dynamics::description::{self, Override};
+mod common;
+
+use common::{at_rest, quad_with, KT, MASS};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::simulate::{parse_effector_table, simulate, InputProfile, SimulationError, SimulationSpec, Simulator};
-use vtol_dynamics::state::{RigidBody, ACTUATORS};
-
-/// A drag-free quadrotor with constant-coefficient rotors (T = k_T Ω²), X layout.
-const QUAD: &str = r#"
-[aircraft]
-name = "test quad"
-
-[mass]
-mass_kg = 2.0
-cg_m = [0.0, 0.0, 0.0]
-inertia_kg_m2 = { ixx = 0.02, iyy = 0.02, izz = 0.035 }
-
-[[effectors]]
-name = "rotor_1"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_2"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_3"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_4"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[elements.rotor_1]
-type = "rotor"
-position_m = [0.2, 0.2, 0.0]
-speed_effector = "rotor_1"
-rotor = { radius_m = 0.12, blades = 2, spin = "ccw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_2]
-type = "rotor"
-position_m = [-0.2, -0.2, 0.0]
-speed_effector = "rotor_2"
-rotor = { radius_m = 0.12, blades = 2, spin = "ccw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_3]
-type = "rotor"
-position_m = [0.2, -0.2, 0.0]
-speed_effector = "rotor_3"
-rotor = { radius_m = 0.12, blades = 2, spin = "cw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_4]
-type = "rotor"
-position_m = [-0.2, 0.2, 0.0]
-speed_effector = "rotor_4"
-rotor = { radius_m = 0.12, blades = 2, spin = "cw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[envelope]
-cruise_speed_m_s = 10.0
-"#;
-
-const KT: f64 = 1.0e-5;
-const MASS: f64 = 2.0;
+use vtol_dynamics::simulation::{parse_effector_table, InputProfile, InputSchedule, Sample, Simulation, SimulationError};
 
 fn quad(mode: ActuatorMode, overrides: &[&str]) -> Aircraft {
-    let o: Vec<Override> = overrides.iter().map(|s| Override::parse(s).unwrap()).collect();
-    let loaded = description::parse(QUAD, "quad.toml", &o).unwrap_or_else(|e| panic!("{e}"));
-    Aircraft::build(&loaded, mode).unwrap()
-}
-
-/// State at rest, level, with the actuator states at `effectors`.
-fn at_rest(ac: &Aircraft, effectors: &[f64]) -> Vec<f64> {
-    let mut x = vec![0.0; ac.n_states()];
-    RigidBody::at_rest().write(&mut x);
-    if ac.actuator_mode == ActuatorMode::Internal {
-        x[ACTUATORS..].copy_from_slice(effectors);
-    }
-    x
+    quad_with(mode, overrides)
 }
 
 fn env() -> Environment {
     Environment::default()
+}
+
+/// An open-loop run of `duration_s` (whole steps of `dt`) from the state `x0` with `base`
+/// changed by `profiles`, recorded every `every` steps.
+fn simulate(
+    ac: &Aircraft,
+    dt: f64,
+    duration_s: f64,
+    x0: &[f64],
+    base: &[f64],
+    profiles: &[InputProfile],
+    every: usize,
+) -> Result<Vec<Sample>, SimulationError> {
+    let mut sim = Simulation::new(ac.clone(), dt)?;
+    sim.set_state(x0, base)?;
+    let schedule = InputSchedule { base_si: base.to_vec(), profiles: profiles.to_vec() };
+    Ok(sim.run_history((duration_s / dt).round() as usize, &schedule, Some(every))?.samples)
 }
 
 #[test]
@@ -106,9 +40,7 @@ fn free_fall_is_exact() {
         let ac = quad(mode, &[]);
         let u = vec![0.0; 4];
         let dt = 0.01;
-        let spec = SimulationSpec::for_duration(dt, 3.0, at_rest(&ac, &u), u);
-        assert_eq!(spec.steps, 300);
-        let samples = simulate(&ac, &env(), &spec, 10).unwrap();
+        let samples = simulate(&ac, dt, 3.0, &at_rest(&ac, &u), &u, &[], 10).unwrap();
         assert_eq!(samples.len(), 31);
         let g = env().gravity;
         for s in &samples[1..] {
@@ -129,8 +61,8 @@ fn hover_stays_put_and_a_rotor_step_pitches_and_climbs() {
     let ac = quad(ActuatorMode::Internal, &[]);
     let omega = (MASS * env().gravity / (4.0 * KT)).sqrt();
     let u = vec![omega; 4];
-    let spec = SimulationSpec::for_duration(0.004, 5.0, at_rest(&ac, &u), u.clone());
-    let samples = simulate(&ac, &env(), &spec, 250).unwrap();
+    let x0 = at_rest(&ac, &u);
+    let samples = simulate(&ac, 0.004, 5.0, &x0, &u, &[], 250).unwrap();
     let end = samples.last().unwrap();
     let drift = end.rigid_body().position_ned.length();
     assert!(drift < 1e-9, "hover drift {drift} m over 5 s");
@@ -139,10 +71,8 @@ fn hover_stays_put_and_a_rotor_step_pitches_and_climbs() {
     assert!(end.rotor_power_w.iter().all(|&p| p > 0.0));
 
     // Every rotor speeds up at t = 1 s: the aircraft climbs (−z) without turning.
-    let mut spec = spec;
-    spec.steps = 375; // 1.5 s
-    spec.profiles = (0..4).map(|e| InputProfile::Step { effector: e, time_s: 1.0, delta_si: 20.0 }).collect();
-    let samples = simulate(&ac, &env(), &spec, 25).unwrap();
+    let profiles: Vec<InputProfile> = (0..4).map(|e| InputProfile::Step { effector: e, time_s: 1.0, delta_si: 20.0 }).collect();
+    let samples = simulate(&ac, 0.004, 1.5, &x0, &u, &profiles, 25).unwrap();
     let before = samples.iter().find(|s| (s.time_s - 1.0).abs() < 1e-9).unwrap();
     assert!(before.rigid_body().position_ned.length() < 1e-9, "nothing happens before the step");
     assert_eq!(before.inputs[0], omega + 20.0, "the step is applied at its time");
@@ -154,8 +84,8 @@ fn hover_stays_put_and_a_rotor_step_pitches_and_climbs() {
     assert!((end.effectors[0] - (omega + 20.0)).abs() < 1e-2, "actuator converged: {}", end.effectors[0]);
 
     // The front rotors (1 and 3) speed up: nose up.
-    spec.profiles = [0, 2].map(|e| InputProfile::Step { effector: e, time_s: 1.0, delta_si: 20.0 }).to_vec();
-    let end = simulate(&ac, &env(), &spec, 25).unwrap().pop().unwrap();
+    let profiles = [0, 2].map(|e| InputProfile::Step { effector: e, time_s: 1.0, delta_si: 20.0 });
+    let end = simulate(&ac, 0.004, 1.5, &x0, &u, &profiles, 25).unwrap().pop().unwrap();
     let rb = end.rigid_body();
     let [roll, pitch, _] = rb.euler();
     assert!(pitch > 0.01 && rb.rates_body.y > 0.0, "nose up: pitch {pitch}, q {}", rb.rates_body.y);
@@ -164,9 +94,8 @@ fn hover_stays_put_and_a_rotor_step_pitches_and_climbs() {
 
 #[test]
 fn profiles_combine() {
-    let ac = quad(ActuatorMode::External, &[]);
     let base = vec![100.0, 200.0, 300.0, 400.0];
-    let mut spec = SimulationSpec::for_duration(0.01, 1.0, at_rest(&ac, &base), base.clone());
+    let mut spec = InputSchedule::hold(base);
     spec.profiles = vec![
         InputProfile::Hold,
         InputProfile::Ramp { effector: 1, start_s: 1.0, end_s: 2.0, delta_si: 10.0 },
@@ -175,7 +104,7 @@ fn profiles_combine() {
     ];
     let mut u = vec![0.0; 4];
     let mut at = |t: f64| {
-        spec.inputs_at(t, &mut u);
+        spec.at(t, 0.01, &mut u);
         u.clone()
     };
     assert_eq!(at(0.5), vec![25.0, 200.0, 300.0, 400.0]);
@@ -189,16 +118,14 @@ fn step_too_large_for_an_actuator_names_it() {
     let ac = quad(ActuatorMode::Internal, &["effectors[3].actuator.time_constant_s=0.02"]);
     let u = vec![0.0; 4];
     // rotor_4 now has τ = 0.02 s: the limit is 0.05 s.
-    let ok = SimulationSpec::for_duration(0.05, 0.1, at_rest(&ac, &u), u.clone());
-    assert!(simulate(&ac, &env(), &ok, 1).is_ok());
-    let spec = SimulationSpec::for_duration(0.051, 0.1, at_rest(&ac, &u), u.clone());
-    let err = simulate(&ac, &env(), &spec, 1).unwrap_err();
+    let x0 = at_rest(&ac, &u);
+    assert!(simulate(&ac, 0.05, 0.1, &x0, &u, &[], 1).is_ok());
+    let err = simulate(&ac, 0.051, 0.1, &x0, &u, &[], 1).unwrap_err();
     assert!(matches!(&err, SimulationError::StepTooLarge { effector, .. } if effector == "rotor_4"), "{err}");
     assert!(err.to_string().contains("rotor_4"), "{err}");
     // External actuators: the engine integrates no actuator, any dt goes.
     let ext = quad(ActuatorMode::External, &[]);
-    let spec = SimulationSpec::for_duration(0.1, 0.2, at_rest(&ext, &u), u.clone());
-    assert!(simulate(&ext, &env(), &spec, 1).is_ok());
+    assert!(simulate(&ext, 0.1, 0.2, &at_rest(&ext, &u), &u, &[], 1).is_ok());
 }
 
 #[test]
@@ -206,24 +133,31 @@ fn bad_specs_are_refused() {
     let ac = quad(ActuatorMode::Internal, &[]);
     let u = vec![0.0; 4];
     let x = at_rest(&ac, &u);
-    let run = |spec: &SimulationSpec| simulate(&ac, &env(), spec, 1).unwrap_err().to_string();
-    let mut spec = SimulationSpec::for_duration(0.0, 1.0, x.clone(), u.clone());
-    assert!(run(&spec).contains("time step"));
-    spec.dt_s = 0.01;
-    spec.initial_state.pop();
-    assert!(run(&spec).contains("initial state has 16 entries, the aircraft needs 17"), "{}", run(&spec));
-    spec.initial_state = x.clone();
-    spec.initial_state[4] = f64::NAN;
-    assert!(run(&spec).contains("v_m_s"), "{}", run(&spec));
-    spec.initial_state = x.clone();
-    spec.profiles = vec![InputProfile::Step { effector: 9, time_s: 0.0, delta_si: 1.0 }];
-    assert!(run(&spec).contains("out of range"));
-    spec.profiles = vec![InputProfile::Ramp { effector: 0, start_s: 2.0, end_s: 1.0, delta_si: 1.0 }];
-    assert!(run(&spec).contains("before it starts"));
-    spec.profiles = vec![InputProfile::Table { times_s: vec![0.0, 0.0], values_si: vec![u.clone(), u.clone()] }];
-    assert!(run(&spec).contains("increase"));
-    spec.profiles.clear();
-    assert!(matches!(simulate(&ac, &env(), &spec, 0), Err(SimulationError::RecordEvery)));
+    let run = |dt: f64, x: &[f64], profiles: &[InputProfile]| simulate(&ac, dt, 1.0, x, &u, profiles, 1).unwrap_err().to_string();
+    assert!(run(0.0, &x, &[]).contains("time step"));
+    let r = run(0.01, &x[..16], &[]);
+    assert!(r.contains("state has 16 entries, the aircraft needs 17"), "{r}");
+    let mut bad = x.clone();
+    bad[4] = f64::NAN;
+    let r = run(0.01, &bad, &[]);
+    assert!(r.contains("v_m_s"), "{r}");
+    assert!(run(0.01, &x, &[InputProfile::Step { effector: 9, time_s: 0.0, delta_si: 1.0 }]).contains("out of range"));
+    assert!(run(0.01, &x, &[InputProfile::Ramp { effector: 0, start_s: 2.0, end_s: 1.0, delta_si: 1.0 }]).contains("before it starts"));
+    let table = InputProfile::Table { times_s: vec![0.0, 0.0], values_si: vec![u.clone(), u.clone()] };
+    assert!(run(0.01, &x, &[table]).contains("increase"));
+    let mut sim = Simulation::new(ac.clone(), 0.01).unwrap();
+    assert!(matches!(sim.run_history(10, &InputSchedule::hold(u.clone()), Some(0)), Err(SimulationError::RecordEvery)));
+    let r = sim.run_history(10, &InputSchedule::hold(vec![0.0; 3]), None).unwrap_err().to_string();
+    assert!(r.contains("base inputs has 3 entries"), "{r}");
+    // The `--step` and `--ramp` forms.
+    assert_eq!(
+        InputProfile::parse_step(&ac, "rotor_2=60@0.5").unwrap(),
+        InputProfile::Step { effector: 1, time_s: 0.5, delta_si: ac.effectors[1].to_si(60.0) }
+    );
+    assert!(InputProfile::parse_step(&ac, "rotor_9=1@1").unwrap_err().to_string().contains("rotor_1, rotor_2"));
+    assert!(InputProfile::parse_step(&ac, "rotor_1=1").unwrap_err().to_string().contains("EFFECTOR=DELTA@TIME"));
+    assert!(InputProfile::parse_ramp(&ac, "rotor_1=1@2..1").unwrap_err().to_string().contains("before it starts"));
+    assert!(InputProfile::parse_ramp(&ac, "rotor_1=x@1..2").unwrap_err().to_string().contains("delta (rpm) `x`"));
 }
 
 #[test]
@@ -232,20 +166,17 @@ fn divergence_stops_with_the_step_and_state() {
     let u = vec![0.0; 4];
     let mut x = at_rest(&ac, &u);
     x[3] = 2.5e307; // north grows by 2.5e307 m a step and overflows on step 8
-    let spec = SimulationSpec::for_duration(1.0, 10.0, x, u);
-    let err = simulate(&ac, &env(), &spec, 1).unwrap_err();
+    let err = simulate(&ac, 1.0, 10.0, &x, &u, &[], 1).unwrap_err();
     match &err {
-        SimulationError::NonFinite { step, index, name, .. } => {
+        SimulationError::Diverged { step, index, name, .. } => {
             assert_eq!((*step, *index, name.as_str()), (8, 0, "north_m"), "{err}");
         }
         other => panic!("{other}"),
     }
-    // The simulator keeps the last finite state.
-    let mut sim = Simulator::new(&ac, &env(), &spec).unwrap();
-    for _ in 0..7 {
-        sim.step().unwrap();
-    }
-    assert!(sim.step().is_err());
+    // The simulation keeps the last finite state.
+    let mut sim = Simulation::new(ac, 1.0).unwrap();
+    sim.set_state(&x, &u).unwrap();
+    assert!(sim.run_history(10, &InputSchedule::hold(u), None).is_err());
     assert_eq!(sim.steps_done(), 7);
     assert!(sim.state().iter().all(|v| v.is_finite()));
 }

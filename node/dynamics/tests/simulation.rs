@@ -1,98 +1,13 @@
 //! The `Simulation` front door: analytic checks (free fall, trimmed hover), bit-for-bit
-//! equality with the open-loop `Simulator` and with the node's step (failures applied, then
+//! equality of its open-loop history run with RK4 written out, and with the node's step (failures applied, then
 //! one RK4 step), failures and reset, the views, and every refused input.
 
-use vtol_dynamics::description::{self, Override};
+mod common;
+
+use common::{aircraft_path, example, quad, KT, MASS, QUAD};
+use vtol_dynamics::description;
 use vtol_dynamics::integrate::Rk4;
 use vtol_dynamics::prelude::*;
-use vtol_dynamics::simulate::{InputProfile, SimulationSpec, Simulator};
-
-/// A drag-free quadrotor with constant-coefficient rotors (T = k_T Ω²), X layout: no
-/// aerodynamics but the rotors'.
-const QUAD: &str = r#"
-[aircraft]
-name = "test quad"
-
-[mass]
-mass_kg = 2.0
-cg_m = [0.0, 0.0, 0.0]
-inertia_kg_m2 = { ixx = 0.02, iyy = 0.02, izz = 0.035 }
-
-[[effectors]]
-name = "rotor_1"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_2"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_3"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[[effectors]]
-name = "rotor_4"
-kind = "rotor_speed"
-unit = "rpm"
-min = 0.0
-max = 12000.0
-actuator = { model = "first_order", time_constant_s = 0.05 }
-
-[elements.rotor_1]
-type = "rotor"
-position_m = [0.2, 0.2, 0.0]
-speed_effector = "rotor_1"
-rotor = { radius_m = 0.12, blades = 2, spin = "ccw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_2]
-type = "rotor"
-position_m = [-0.2, -0.2, 0.0]
-speed_effector = "rotor_2"
-rotor = { radius_m = 0.12, blades = 2, spin = "ccw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_3]
-type = "rotor"
-position_m = [0.2, -0.2, 0.0]
-speed_effector = "rotor_3"
-rotor = { radius_m = 0.12, blades = 2, spin = "cw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[elements.rotor_4]
-type = "rotor"
-position_m = [-0.2, 0.2, 0.0]
-speed_effector = "rotor_4"
-rotor = { radius_m = 0.12, blades = 2, spin = "cw", model = { type = "coefficients", kt_n_s2_per_rad2 = 1.0e-5, kq_n_m_s2_per_rad2 = 1.0e-7 } }
-
-[envelope]
-cruise_speed_m_s = 10.0
-"#;
-
-const KT: f64 = 1.0e-5;
-const MASS: f64 = 2.0;
-
-fn aircraft_path(name: &str) -> String {
-    format!("{}/../../aircraft/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn quad(mode: ActuatorMode) -> Aircraft {
-    load_aircraft(QUAD, "quad.toml", &[], mode).unwrap().1
-}
-
-fn example(name: &str, mode: ActuatorMode) -> Aircraft {
-    let text = std::fs::read_to_string(aircraft_path(name)).unwrap();
-    load_aircraft(&text, name, &[], mode).unwrap().1
-}
 
 /// Every rotor failed (off) while commanded to hover, no aerodynamics: the aircraft falls
 /// freely. RK4 integrates z = g t²/2 exactly (a quadratic) up to round-off; 1e-9 relative
@@ -146,48 +61,55 @@ fn trimmed_hover_stays_put() {
     }
 }
 
-/// The Simulation and the open-loop Simulator started from the same trim and fed the same
-/// commands (a step of one effector) give the same states, bit for bit, at every step.
-fn equals_the_simulator(file: &str, condition: FlightCondition, effector: &str, delta: f64, steps: usize) {
+/// The history run from a trim with a step of one effector (an [`InputSchedule`]), and the
+/// same commands given one step at a time, equal RK4 written out (the commands of each
+/// step held over it) bit for bit at every step; the recorded loads of the last instant
+/// (the CSV's rotor thrust and power) are those of the front door's views.
+fn equals_rk4_written_out(file: &str, condition: FlightCondition, effector: &str, delta: f64, steps: usize) {
     let ac = example(file, ActuatorMode::Internal);
     let dt = 0.004;
     let mut sim = Simulation::new(ac.clone(), dt).unwrap();
     sim.trim(&condition).unwrap_or_else(|e| panic!("{file}: {e}: {:?}", std::error::Error::source(&e)));
     let e = sim.effector_index(effector).unwrap();
     let at_step = steps / 4;
-    let mut spec =
-        SimulationSpec { dt_s: dt, steps, initial_state: sim.state().to_vec(), trim_inputs: sim.commands().to_vec(), profiles: vec![] };
-    spec.profiles.push(InputProfile::Step { effector: e, time_s: at_step as f64 * dt, delta_si: delta });
-    let mut reference = Simulator::new(&ac, sim.environment(), &spec).unwrap();
-    let mut diag = Diagnostics::new(&ac);
-    let trim = sim.commands()[e];
+    let (x0, trim) = (sim.state().to_vec(), sim.commands().to_vec());
+    let mut schedule = InputSchedule::hold(trim.clone());
+    schedule.profiles.push(InputProfile::Step { effector: e, time_s: at_step as f64 * dt, delta_si: delta });
+    let mut by_history = sim.clone();
+    let history = by_history.run_history(steps, &schedule, Some(1)).unwrap();
+    assert_eq!(history.samples.len(), steps + 1);
+    let (mut x, mut rk4, env) = (x0, Rk4::for_aircraft(&ac), *sim.environment());
+    let mut u = trim.clone();
     for k in 0..steps {
         if k == at_step {
-            sim.set_command(effector, trim + delta).unwrap();
+            sim.set_command(effector, trim[e] + delta).unwrap();
+            u[e] = trim[e] + delta;
         }
+        assert!(history.samples[k].inputs == u, "{file}: step {}: the commands differ", k + 1);
         sim.step().unwrap();
-        reference.step().unwrap();
-        assert!(sim.state() == reference.state(), "{file}: step {}: the states differ", k + 1);
-        assert_eq!(sim.time_s(), reference.time_s());
+        rk4.step(&ac, &mut x, &u, &env, dt);
+        assert!(sim.state() == &x[..], "{file}: step {}: the states differ", k + 1);
+        let sample = &history.samples[k + 1];
+        assert!(sample.state == x, "{file}: step {}: the history differs", k + 1);
+        assert_eq!(sim.time_s(), sample.time_s);
     }
-    // The recorded loads of the last instant: the CSV's rotor thrust and power.
-    let sample = reference.sample(&mut diag);
     let thrust: Vec<f64> = sim.rotor_loads().iter().map(|r| r.thrust_n).collect();
     let power: Vec<f64> = sim.rotor_loads().iter().map(|r| r.power_w).collect();
-    assert_eq!((thrust, power), (sample.rotor_thrust_n, sample.rotor_power_w), "{file}");
-    assert_eq!(sim.effector_states(), &sample.effectors[..], "{file}");
+    assert_eq!((&thrust, &power), (&history.last.rotor_thrust_n, &history.last.rotor_power_w), "{file}");
+    assert_eq!(sim.effector_states(), &history.last.effectors[..], "{file}");
+    assert_eq!(&history.last, history.samples.last().unwrap());
 }
 
 #[test]
-fn quadrotor_equals_the_simulator_bit_for_bit() {
-    equals_the_simulator("quadrotor.toml", FlightCondition::level(0.0), "motor_1", 40.0, 1000);
-    equals_the_simulator("quadrotor.toml", FlightCondition::level(5.0), "motor_3", -30.0, 500);
+fn quadrotor_history_equals_rk4_bit_for_bit() {
+    equals_rk4_written_out("quadrotor.toml", FlightCondition::level(0.0), "motor_1", 40.0, 1000);
+    equals_rk4_written_out("quadrotor.toml", FlightCondition::level(5.0), "motor_3", -30.0, 500);
 }
 
 #[test]
-fn lift_cruise_equals_the_simulator_bit_for_bit() {
-    equals_the_simulator("lift_cruise.toml", FlightCondition::level(0.0), "lift_1", 20.0, 500);
-    equals_the_simulator("lift_cruise.toml", FlightCondition::level(30.0), "pusher", 30.0, 500);
+fn lift_cruise_history_equals_rk4_bit_for_bit() {
+    equals_rk4_written_out("lift_cruise.toml", FlightCondition::level(0.0), "lift_1", 20.0, 500);
+    equals_rk4_written_out("lift_cruise.toml", FlightCondition::level(30.0), "pusher", 30.0, 500);
 }
 
 /// The node's step, written out: failures replace the command by the held value, then one
