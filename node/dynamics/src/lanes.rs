@@ -299,8 +299,12 @@ macro_rules! simd_lanes {
     };
 }
 
+// Four lanes: checked by the tests below against the scalar functions; the engine's
+// kernels use eight.
+#[cfg(test)]
 simd_lanes!(x4, f64x4, u64x4);
 simd_lanes!(x8, f64x8, u64x8);
+#[cfg(test)]
 pub use x4::{acos01 as acos01_x4, exp as exp_x4, ln as ln_x4, prandtl as prandtl_x4};
 
 #[cfg(test)]

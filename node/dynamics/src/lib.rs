@@ -11,29 +11,41 @@
 //! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read);
 //! [`prelude`] brings in what using it needs.
 
+// What a user of the engine needs: the front door, the aircraft and its description, the
+// models, the analyses.
 pub mod aero;
 pub mod analysis;
 pub mod atmosphere;
 pub mod description;
 pub mod dynamics;
-pub mod guard;
 pub mod integrate;
-pub mod lanes;
 pub mod limits;
 pub mod linearize;
 pub mod loads;
-pub mod lsq;
 pub mod model;
 pub mod modes;
-pub mod mutate;
-pub mod problems;
 pub mod rotor;
 #[warn(missing_docs)]
 pub mod simulation;
 pub mod state;
-pub mod toml_located;
 pub mod trim;
 pub mod units;
+
+// Internals. Private: the SIMD lanes of the hot loops and the problem lists of the
+// description checks. Hidden but reachable, because other crates of the workspace build on
+// them: the panic guard of untrusted parsers, the located TOML reader of every file format,
+// the least-squares solver (model fits and their validation) and the file mutator of the
+// no-panic tests.
+#[doc(hidden)]
+pub mod guard;
+mod lanes;
+#[doc(hidden)]
+pub mod lsq;
+#[doc(hidden)]
+pub mod mutate;
+mod problems;
+#[doc(hidden)]
+pub mod toml_located;
 mod wide_n;
 
 /// What an embedder of the engine needs: the [`simulation::Simulation`] front door, its

@@ -1,6 +1,6 @@
 //! The prepared BEMT rotor and one pass of the element loop over it: the SIMD kernel
 //! (eight elements per block, `wide::f64x8`; exp, ln, acos and Prandtl's factor by
-//! [`crate::lanes`]), with the blade loads summed into rotor-axis forces and moments.
+//! `lanes`), with the blade loads summed into rotor-axis forces and moments.
 
 use std::f64::consts::PI;
 

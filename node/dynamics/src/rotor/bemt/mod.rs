@@ -68,7 +68,7 @@
 //! The element loop runs on 8 lanes (`wide::f64x8`: two AVX registers whose independent
 //! halves interleave, hiding the latency of the loop's long dependency chains), elements
 //! padded with zero weight and stored eight by eight (`Block`). Its transcendental functions are those of
-//! [`crate::lanes`] (exp, ln, acos and Prandtl's factor without `wide`'s special-case
+//! `lanes` (exp, ln, acos and Prandtl's factor without `wide`'s special-case
 //! handling; each tested against the standard library to 1e−15), the blade pitch goes
 //! through sin/cos of the twist (once) and of the collective and cyclic (once per azimuth),
 //! and the slopes are computed only on the passes whose Newton step reads them. None of
