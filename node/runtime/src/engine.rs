@@ -24,19 +24,29 @@ pub enum Initial {
     /// Trim at a flight condition.
     Trim(FlightCondition),
     /// A given rigid-body state and effector values (SI), no trim.
-    State { rigid: RigidBody, effectors: Vec<f64> },
+    State {
+        /// Position, velocity, attitude and rates.
+        rigid: RigidBody,
+        /// Every effector's value (SI, effector order): the actuator states and the
+        /// commands held.
+        effectors: Vec<f64>,
+    },
 }
 
 /// Outputs of the current state, evaluated with the command that led to it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outputs {
+    /// The rigid-body state.
     pub rigid: RigidBody,
+    /// Roll, pitch, yaw (3-2-1), rad.
     pub euler: [f64; 3],
+    /// Velocity of the CG relative to the earth, NED, m/s.
     pub velocity_ned: DVec3,
     /// Body-axis linear acceleration u̇, v̇, ẇ (m/s²).
     pub accel_body: DVec3,
     /// Body angular acceleration ṗ, q̇, ṙ (rad/s²).
     pub angular_accel_body: DVec3,
+    /// Loads, air data and specific force of the evaluation.
     pub diag: Diagnostics,
     /// Achieved effector values (SI).
     pub effectors: Vec<f64>,
@@ -59,9 +69,10 @@ pub fn load_aircraft(
     )
 }
 
-/// The physics of one node.
+/// The physics of one node: its simulation and the outputs of the current state.
 pub struct Engine {
     sim: Simulation,
+    /// The outputs of the current state, refreshed after every change of it.
     pub outputs: Outputs,
 }
 

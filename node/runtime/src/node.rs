@@ -197,7 +197,7 @@ impl Node {
             min,
             max,
             engine.trim_point().effectors.clone(),
-            idle_values(&engine.aircraft()),
+            idle_values(engine.aircraft()),
             cfg.failsafe,
             period(cfg.command_timeout_s),
         );

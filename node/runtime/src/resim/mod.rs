@@ -244,7 +244,7 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
     let mut notes = Vec::new();
     // The failsafe's trim is the node's current trim point (the initial one, then a reset's).
     let mut trim = engine.trim_point().effectors.clone();
-    let idle = idle_values(&engine.aircraft());
+    let idle = idle_values(engine.aircraft());
     let mut skip_first = false;
     if first_step != 0 {
         // The recorder joined late: start from the first recorded state, whose rigid-body
