@@ -46,8 +46,7 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let ac = load(&args.aircraft, mode)?;
     let env = args.condition.environment()?;
-    let Some(result) = args.condition.sweep(&ac, &[args.speed], &env).pop() else { bail!("no trim") };
-    let t = result.map_err(|e| anyhow::anyhow!("cannot trim at {} m/s: {e}", args.speed))?;
+    let t = args.condition.trim_at(&ac, args.speed, &env)?;
     let lm = linearize(&ac, &t.state, &t.effectors, &env);
     let ms = modes(&lm);
 

@@ -85,33 +85,22 @@ pub fn run(args: &Args) -> Result<()> {
         bail!("--every must be at least 1");
     }
     // The start: the trim point (in still air, then carried by the wind), or rest.
-    let trimmed = match args.speed {
-        Some(speed) => {
-            let external = ac.with_actuator_mode(ActuatorMode::External);
-            let Some(r) = args.condition.sweep(&external, &[speed], &still_air).pop() else { bail!("no trim") };
-            Some(r.map_err(|e| anyhow::anyhow!("cannot trim at {speed} m/s: {e}"))?)
-        }
-        None => None,
-    };
-    let start = match &trimmed {
-        Some(t) => format!(
-            "trimmed at {} m/s (pitch {:.3} deg, roll {:.3} deg, residual {:.1e})",
-            args.speed.unwrap_or_default(),
+    let external = ac.with_actuator_mode(ActuatorMode::External);
+    let trimmed = args.speed.map(|speed| args.condition.trim_at(&external, speed, &still_air)).transpose()?;
+    let start = match (&trimmed, args.speed) {
+        (Some(t), Some(speed)) => format!(
+            "trimmed at {speed} m/s (pitch {:.3} deg, roll {:.3} deg, residual {:.1e})",
             t.pitch_rad.to_degrees(),
             t.roll_rad.to_degrees(),
             t.residual_norm
         ),
-        None => "at rest, effectors at their trim references (not trimmed)".to_string(),
+        _ => "at rest, effectors at their trim references (not trimmed)".to_string(),
     };
     let duration = args.n_steps.map_or(args.duration, |n| n as f64 * args.dt);
     if !(duration.is_finite() && duration >= 0.0) {
         bail!("--duration {duration}: must be a finite time ≥ 0");
     }
-    let steps = match args.n_steps {
-        Some(n) => n,
-        None if args.dt > 0.0 && duration > 0.0 => (duration / args.dt).round() as usize,
-        None => 0,
-    };
+    let steps = args.n_steps.unwrap_or_else(|| Simulation::steps_in(duration, args.dt));
     let base = trimmed.as_ref().map_or_else(|| ac.effectors.iter().map(|e| e.reference).collect(), |t| t.effectors.clone());
     let mut schedule = InputSchedule::hold(base.clone());
     if let Some(path) = &args.table {

@@ -61,6 +61,16 @@ impl Simulation {
         self.set_rigid_state(&rb, &trim.effectors)
     }
 
+    /// Whole steps of `dt_s` in `duration_s`, rounded to the nearest (0 for a duration or
+    /// step that is not positive and finite).
+    pub fn steps_in(duration_s: f64, dt_s: f64) -> usize {
+        if dt_s > 0.0 && duration_s.is_finite() && duration_s > 0.0 {
+            (duration_s / dt_s).round() as usize
+        } else {
+            0
+        }
+    }
+
     /// Starts at rest, level, at `altitude_m`, every effector at its trim reference (not
     /// trimmed).
     pub fn start_at_rest(&mut self, altitude_m: f64) -> Result<(), SimulationError> {
