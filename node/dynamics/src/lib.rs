@@ -8,8 +8,11 @@
 //! Conventions: SI units and radians inside; NED earth axes, FRD body axes; scalar-first
 //! quaternions in files and outputs.
 //!
-//! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read);
-//! [`prelude`] brings in what using it needs.
+//! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read, run
+//! an open-loop history); [`prelude`] brings in what using it needs. The other public
+//! modules are the aircraft ([`description`], [`model`]), the models ([`aero`], [`rotor`],
+//! [`atmosphere`], [`dynamics`], [`loads`], [`state`], [`integrate`]) and the analyses
+//! ([`trim`], [`linearize`], [`modes`], [`analysis`]); the rest is internal.
 
 // What a user of the engine needs: the front door, the aircraft and its description, the
 // models, the analyses.

@@ -10,6 +10,11 @@
 //! non-finite commands or states, unknown effectors, a bad `dt` and a diverged step are
 //! [`SimulationError`]s, never panics.
 //!
+//! Every stepper of the workspace is this one: the node's engine, the bus-free closed loop
+//! of vtol-control, and the open-loop response of `vtol simulate`
+//! ([`Simulation::run_history`] with an [`InputSchedule`] of steps, ramps and effector
+//! tables, recorded as [`Sample`]s and written as CSV text by [`History::to_csv`]).
+//!
 //! ```
 //! use vtol_dynamics::prelude::*;
 //!
