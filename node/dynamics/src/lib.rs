@@ -8,33 +8,47 @@
 //! Conventions: SI units and radians inside; NED earth axes, FRD body axes; scalar-first
 //! quaternions in files and outputs.
 //!
-//! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read);
-//! [`prelude`] brings in what using it needs.
+//! The front door for embedders is [`simulation::Simulation`] (load, trim, step, read, run
+//! an open-loop history); [`prelude`] brings in what using it needs. The other public
+//! modules are the aircraft ([`description`], [`model`]), the models ([`aero`], [`rotor`],
+//! [`atmosphere`], [`dynamics`], [`loads`], [`state`], [`integrate`]) and the analyses
+//! ([`trim`], [`linearize`], [`modes`], [`analysis`]); the rest is internal.
 
+// What a user of the engine needs: the front door, the aircraft and its description, the
+// models, the analyses.
 pub mod aero;
 pub mod analysis;
 pub mod atmosphere;
 pub mod description;
 pub mod dynamics;
-pub mod guard;
 pub mod integrate;
-pub mod lanes;
 pub mod limits;
 pub mod linearize;
 pub mod loads;
-pub mod lsq;
 pub mod model;
 pub mod modes;
-pub mod mutate;
-pub mod problems;
 pub mod rotor;
-pub mod simulate;
 #[warn(missing_docs)]
 pub mod simulation;
 pub mod state;
-pub mod toml_located;
 pub mod trim;
 pub mod units;
+
+// Internals. Private: the SIMD lanes of the hot loops and the problem lists of the
+// description checks. Hidden but reachable, because other crates of the workspace build on
+// them: the panic guard of untrusted parsers, the located TOML reader of every file format,
+// the least-squares solver (model fits and their validation) and the file mutator of the
+// no-panic tests.
+#[doc(hidden)]
+pub mod guard;
+mod lanes;
+#[doc(hidden)]
+pub mod lsq;
+#[doc(hidden)]
+pub mod mutate;
+mod problems;
+#[doc(hidden)]
+pub mod toml_located;
 mod wide_n;
 
 /// What an embedder of the engine needs: the [`simulation::Simulation`] front door, its
@@ -56,8 +70,8 @@ pub mod prelude {
     pub use crate::model::{ActuatorMode, Aircraft, Effector};
     pub use crate::rotor::RotorOutput;
     pub use crate::simulation::{
-        idle_values, load_aircraft, parse_overrides, Accelerations, AirData, EffectorHealth, EffectorId, Simulation, SimulationError,
-        StartPoint,
+        idle_values, load_aircraft, parse_overrides, Accelerations, AirData, EffectorHealth, EffectorId, History, InputProfile,
+        InputSchedule, Sample, Simulation, SimulationError, StartPoint,
     };
     pub use crate::state::RigidBody;
     pub use crate::trim::{FlightCondition, TrimControls, TrimOptions, TrimResult};

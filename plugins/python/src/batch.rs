@@ -43,7 +43,8 @@ fn step_all(sims: &mut [Simulation], commands: Option<&[f64]>, m: usize, n: u64)
     }
     let size = sims.len().div_ceil(threads);
     std::thread::scope(|scope| {
-        let handles: Vec<_> = sims.chunks_mut(size).enumerate().map(|(c, chunk)| scope.spawn(move || step_chunk(c * size, chunk))).collect();
+        let handles: Vec<_> =
+            sims.chunks_mut(size).enumerate().map(|(c, chunk)| scope.spawn(move || step_chunk(c * size, chunk))).collect();
         // A panic in a step is a bug: re-raised here, where pyo3 turns it into a Python exception.
         handles.into_iter().filter_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).min_by_key(|(i, _)| *i)
     })

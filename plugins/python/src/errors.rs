@@ -55,7 +55,9 @@ pub fn to_py_in(e: SimulationError, prefix: &str) -> PyErr {
         | SimulationError::NonFiniteState { .. }
         | SimulationError::Quaternion { .. }
         | SimulationError::NonFiniteEnvironment { .. }
-        | SimulationError::OutOfLimits { .. } => PyValueError::new_err(message),
+        | SimulationError::OutOfLimits { .. }
+        | SimulationError::Profile { .. }
+        | SimulationError::RecordEvery => PyValueError::new_err(message),
     }
 }
 

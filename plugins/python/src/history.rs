@@ -6,9 +6,7 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vtol_dynamics::prelude::{Aircraft, Environment, RigidBody, Simulation};
-use vtol_dynamics::simulate::{InputProfile, SimulationSpec};
-use vtol_dynamics::state::ACTUATORS;
+use vtol_dynamics::prelude::{Aircraft, Environment, History, InputProfile, InputSchedule, RigidBody, Sample, Simulation};
 
 use crate::aircraft::{PyAircraft, TrimPoint};
 use crate::arrays::{array1, array2, vector};
@@ -18,23 +16,6 @@ use crate::errors::IntoPy;
 /// Most rows of history one call records (each holds the state, commands, effector
 /// states and rotor outputs: a few hundred bytes, so at most a few GB).
 const MAX_ROWS: usize = 10_000_000;
-
-/// One recorded instant.
-struct Row {
-    time_s: f64,
-    state: Vec<f64>,
-    inputs: Vec<f64>,
-    effectors: Vec<f64>,
-    thrust: Vec<f64>,
-    power: Vec<f64>,
-}
-
-fn record(sim: &mut Simulation, spec: &SimulationSpec, u: &mut [f64]) -> Row {
-    let time_s = sim.time_s();
-    spec.inputs_at(time_s, u);
-    let (thrust, power) = sim.rotor_loads().iter().map(|r| (r.thrust_n, r.power_w)).unzip();
-    Row { time_s, state: sim.state().to_vec(), inputs: u.to_vec(), effectors: sim.effector_states().to_vec(), thrust, power }
-}
 
 /// The names of `vtol simulate`'s CSV columns.
 fn columns(ac: &Aircraft) -> Vec<String> {
@@ -68,7 +49,7 @@ fn columns(ac: &Aircraft) -> Vec<String> {
 }
 
 /// One CSV row's values, as `vtol simulate` writes them.
-fn table_row(ac: &Aircraft, s: &Row) -> Vec<f64> {
+fn table_row(ac: &Aircraft, s: &Sample) -> Vec<f64> {
     let rb = RigidBody::read(&s.state);
     let v = rb.velocity_ned();
     let [roll, pitch, yaw] = rb.euler();
@@ -79,7 +60,7 @@ fn table_row(ac: &Aircraft, s: &Row) -> Vec<f64> {
     f.extend([roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]);
     f.extend(rb.rates_body.to_array());
     f.extend(ac.effectors.iter().zip(&s.effectors).map(|(e, v)| e.from_si(*v)));
-    for (t, p) in s.thrust.iter().zip(&s.power) {
+    for (t, p) in s.rotor_thrust_n.iter().zip(&s.rotor_power_w) {
         f.extend([*t, *p]);
     }
     f
@@ -139,75 +120,52 @@ pub fn simulate<'py>(
     if every == 0 {
         return Err(PyValueError::new_err("every must be at least 1"));
     }
-    let (mut x0, u0, trim) = match speed {
+    // The engine's front door runs it, as `vtol simulate` does: the start, the schedule, the
+    // recorded history (vtol_dynamics::simulation::history).
+    let mut sim = Simulation::new(ac.clone(), dt).py()?;
+    sim.set_environment(env).py()?;
+    let trim = match speed {
         Some(speed) => {
             let t = c.trim_one(&aircraft.external, speed, &still_air)?;
-            let mut x = t.state[..ACTUATORS].to_vec();
-            let mut rb = RigidBody::read(&x);
-            rb.velocity_body += rb.attitude.inverse() * wind;
-            rb.write(&mut x);
-            let u = t.effectors.clone();
-            (x, u, Some(TrimPoint::new(&aircraft.external, t)))
+            sim.start_from_still_air_trim(&t).py()?;
+            Some(TrimPoint::new(&aircraft.external, t))
         }
         None => {
-            let mut x = vec![0.0; ACTUATORS];
-            let mut rb = RigidBody::at_rest();
-            rb.position_ned.z = -altitude.unwrap_or(ac.description.envelope.altitude_m);
-            rb.write(&mut x);
-            (x, ac.effectors.iter().map(|e| e.reference).collect(), None)
+            sim.start_at_rest(altitude.unwrap_or(ac.description.envelope.altitude_m)).py()?;
+            None
         }
     };
-    x0.extend_from_slice(&u0);
-    let duration = match n_steps {
-        Some(n) => n as f64 * dt,
-        None => duration,
+    let steps_total = match n_steps {
+        Some(n) => n,
+        None if duration.is_finite() && duration >= 0.0 => Simulation::steps_in(duration, dt),
+        None => return Err(PyValueError::new_err(format!("duration {duration}: must be a finite time ≥ 0"))),
     };
-    if !(duration.is_finite() && duration >= 0.0) {
-        return Err(PyValueError::new_err(format!("duration {duration}: must be a finite time ≥ 0")));
-    }
-    let mut spec = SimulationSpec::for_duration(dt, duration, x0, u0);
-    if let Some(n) = n_steps {
-        spec.steps = n;
-    }
-    if spec.steps / every > MAX_ROWS {
+    if steps_total / every > MAX_ROWS {
         return Err(PyValueError::new_err(format!(
-            "{} steps recorded every {every} would make more than {MAX_ROWS} rows of history: record less often (every=) or simulate less",
-            spec.steps
+            "{steps_total} steps recorded every {every} would make more than {MAX_ROWS} rows of history: record less often (every=) or simulate less"
         )));
     }
+    let mut schedule = InputSchedule::hold(sim.commands().to_vec());
     for (name, delta, time_s) in steps.unwrap_or_default() {
         let (effector, delta_si) = profile(ac, &name, delta)?;
         if !time_s.is_finite() {
             return Err(PyValueError::new_err("a step's time must be finite"));
         }
-        spec.profiles.push(InputProfile::Step { effector, time_s, delta_si });
+        schedule.profiles.push(InputProfile::Step { effector, time_s, delta_si });
     }
     for (name, delta, start_s, end_s) in ramps.unwrap_or_default() {
         let (effector, delta_si) = profile(ac, &name, delta)?;
         if !(start_s.is_finite() && end_s.is_finite() && end_s >= start_s) {
             return Err(PyValueError::new_err(format!("the ramp of `{name}` must have finite times with t1 ≥ t0, got {start_s}..{end_s}")));
         }
-        spec.profiles.push(InputProfile::Ramp { effector, start_s, end_s, delta_si });
+        schedule.profiles.push(InputProfile::Ramp { effector, start_s, end_s, delta_si });
     }
-
-    let mut sim = Simulation::new(ac.clone(), dt).py()?;
-    sim.set_environment(env).py()?;
-    sim.set_state(&spec.initial_state, &spec.trim_inputs).py()?;
-    let mut u = vec![0.0; spec.trim_inputs.len()];
-    let mut rows = vec![record(&mut sim, &spec, &mut u)];
-    for k in 1..=spec.steps {
-        spec.inputs_at(sim.time_s(), &mut u);
-        sim.set_commands(&u).py()?;
-        sim.step().py()?;
-        if k % every == 0 || k == spec.steps {
-            rows.push(record(&mut sim, &spec, &mut u));
-        }
-    }
+    let History { samples: rows, .. } = sim.run_history(steps_total, &schedule, Some(every)).py()?;
 
     let ac = sim.aircraft();
     let k = rows.len();
     let d = PyDict::new(py);
-    let grid = |f: &dyn Fn(&Row) -> &[f64]| {
+    let grid = |f: &dyn Fn(&Sample) -> &[f64]| {
         let cols = f(&rows[0]).len();
         array2(py, k, cols, |i, j| f(&rows[i])[j])
     };
@@ -215,8 +173,8 @@ pub fn simulate<'py>(
     d.set_item("state", grid(&|r| &r.state))?;
     d.set_item("inputs", grid(&|r| &r.inputs))?;
     d.set_item("effectors", grid(&|r| &r.effectors))?;
-    d.set_item("rotor_thrust_n", grid(&|r| &r.thrust))?;
-    d.set_item("rotor_power_w", grid(&|r| &r.power))?;
+    d.set_item("rotor_thrust_n", grid(&|r| &r.rotor_thrust_n))?;
+    d.set_item("rotor_power_w", grid(&|r| &r.rotor_power_w))?;
     let names = columns(ac);
     let table: Vec<Vec<f64>> = rows.iter().map(|r| table_row(ac, r)).collect();
     d.set_item("table", array2(py, k, names.len(), |i, j| table[i][j]))?;
