@@ -183,8 +183,8 @@ fn new_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 /// update, and acknowledged on `control/ack`. A demand value outside its effector's range is
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
-    let _ = session;
+pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::ActuatorsPlan, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
+    let _ = plan;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
     let n = ac.n_effectors();

@@ -1,55 +1,33 @@
 //! How a bridge process is started: `vtol bridge NAME --plan FILE` (or the `vtol-bridge`
-//! binary). The launcher (`vtol run`) writes the plan ([`ProcessPlan`]: the session file, and
-//! the session name, transport endpoints and pacing it decided); the bridge reads everything
-//! else from the session file, and writes its [`ProcessResult`] where the plan says. By hand,
-//! `--session-file FILE` and the flags below do the same without a plan.
+//! binary). The launcher (`vtol_node::session`) writes the plan
+//! ([`ProcessPlan`]: the process's place in the session and its own options); the bridge
+//! reads nothing else (never the session file), and writes its [`ProcessResult`] where the
+//! plan says.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use vtol_bus::{self as bus, TransportConfig};
-
-use vtol_bus::launcher::{ProcessPlan, ProcessResult};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use vtol_bus::launcher::{PlanContext, ProcessPlan, ProcessResult, RecorderPlan};
 use vtol_bus::TransportKind;
-use vtol_messages::Pacing;
+use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
-use crate::session::Session;
 
-/// The bridges, in the order the launcher gives them zenoh ports (after the node).
-pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
+/// The bridges `vtol bridge` runs.
+pub const BRIDGES: [&str; 5] = ["pilot", "fcs", "allocation", "actuators", "recorder"];
 
 /// Flags of a bridge process.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BridgeArgs {
-    /// The plan the launcher wrote for this process (instead of the flags below).
-    #[arg(long, conflicts_with_all = ["session_file", "session_name", "transport", "listen", "connect", "pacing", "recording_path"])]
-    pub plan: Option<PathBuf>,
-    /// The session file.
-    #[arg(long, required_unless_present = "plan")]
-    pub session_file: Option<PathBuf>,
-    /// This process's name (default: the bridge's name).
+    /// The plan the launcher wrote for this process.
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// This process's name instead of the plan's.
     #[arg(long)]
     pub process: Option<String>,
-    /// Session name instead of the file's (sessions side by side never cross-talk).
-    #[arg(long)]
-    pub session_name: Option<String>,
-    /// Transport instead of the file's.
-    #[arg(long, value_enum)]
-    pub transport: Option<TransportKind>,
-    /// zenoh: endpoint to listen on (repeatable).
-    #[arg(long)]
-    pub listen: Vec<String>,
-    /// zenoh: endpoint to connect to (repeatable).
-    #[arg(long)]
-    pub connect: Vec<String>,
-    /// Pacing instead of the file's.
-    #[arg(long, value_enum)]
-    pub pacing: Option<Pacing>,
-    /// The recorder's MCAP file instead of the file's `[recording] path`.
-    #[arg(long)]
-    pub recording_path: Option<PathBuf>,
 }
 
 /// Parses a transport name (`replay`'s `--transport`).
@@ -57,143 +35,131 @@ pub fn transport_name(s: &str) -> Result<TransportKind, String> {
     s.parse()
 }
 
-/// The bus configuration of one process of `session`.
-pub fn transport_config(session: &Session, listen: &[String], connect: &[String]) -> TransportConfig {
-    let t = &session.file.transport;
-    match t.kind {
-        TransportKind::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
-            queue_depth: t.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH),
-            ..Default::default()
-        }),
-        TransportKind::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
-            listen: listen.to_vec(),
-            connect: connect.to_vec(),
-            config_file: t.zenoh_config.clone(),
-            queue_depth: t.queue_depth.unwrap_or(1024),
-        }),
-        TransportKind::InProcess => TransportConfig::InProcess(bus::InProcessConfig { queue_depth: t.queue_depth.unwrap_or(1024) }),
-    }
+/// The plan of one bridge, with its own options.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BridgePlan {
+    /// The pilot.
+    Pilot(ProcessPlan<PilotPlan>),
+    /// The flight control laws.
+    Fcs(ProcessPlan<FcsPlan>),
+    /// The control allocation.
+    Allocation(ProcessPlan<AllocationPlan>),
+    /// The actuator models.
+    Actuators(ProcessPlan<ActuatorsPlan>),
+    /// The MCAP recorder.
+    Recorder(ProcessPlan<RecorderPlan>),
 }
 
-/// The program and arguments that start process `name` of `session`: `program args`, run
-/// through its `[processes.NAME] wrap` command when it has one (another namespace, another
-/// machine). The launcher stops the wrapper's process: the wrapper must exec the command
-/// (`ip netns exec`) or end it when stopped (`ssh -tt` hangs up the remote process).
-pub fn command_line(session: &Session, name: &str, program: &Path, args: Vec<String>) -> (PathBuf, Vec<String>) {
-    let wrap = session.process(name).map(|p| p.wrap).unwrap_or_default();
-    match wrap.split_first() {
-        Some((first, rest)) => {
-            let mut a = rest.to_vec();
-            a.push(program.display().to_string());
-            a.extend(args);
-            (PathBuf::from(first), a)
+fn read_plan<O: Serialize + DeserializeOwned>(path: &Path) -> Result<ProcessPlan<O>, BridgeError> {
+    ProcessPlan::read(path).map_err(|e| BridgeError::File { path: path.display().to_string(), line: 0, why: e.to_string() })
+}
+
+impl BridgePlan {
+    /// Reads the plan file of bridge `bridge`.
+    pub fn read(bridge: &str, path: &Path) -> Result<BridgePlan, BridgeError> {
+        Ok(match bridge {
+            "pilot" => BridgePlan::Pilot(read_plan(path)?),
+            "fcs" => BridgePlan::Fcs(read_plan(path)?),
+            "allocation" => BridgePlan::Allocation(read_plan(path)?),
+            "actuators" => BridgePlan::Actuators(read_plan(path)?),
+            "recorder" => BridgePlan::Recorder(read_plan(path)?),
+            other => {
+                return Err(BridgeError::File {
+                    path: "command line".into(),
+                    line: 0,
+                    why: format!("unknown bridge `{other}` ({})", BRIDGES.join(", ")),
+                })
+            }
+        })
+    }
+
+    /// The process's name, its result file and its context.
+    fn parts(&self) -> (&str, Option<&Path>, &PlanContext) {
+        fn of<O>(p: &ProcessPlan<O>) -> (&str, Option<&Path>, &PlanContext) {
+            (&p.process, p.result.as_deref(), &p.context)
         }
-        None => (program.to_path_buf(), args),
+        match self {
+            BridgePlan::Pilot(p) => of(p),
+            BridgePlan::Fcs(p) => of(p),
+            BridgePlan::Allocation(p) => of(p),
+            BridgePlan::Actuators(p) => of(p),
+            BridgePlan::Recorder(p) => of(p),
+        }
+    }
+
+    /// Renames the process.
+    pub fn rename(&mut self, process: &str) {
+        let name = match self {
+            BridgePlan::Pilot(p) => &mut p.process,
+            BridgePlan::Fcs(p) => &mut p.process,
+            BridgePlan::Allocation(p) => &mut p.process,
+            BridgePlan::Actuators(p) => &mut p.process,
+            BridgePlan::Recorder(p) => &mut p.process,
+        };
+        *name = process.to_string();
+    }
+
+    /// This process's name.
+    pub fn process(&self) -> &str {
+        self.parts().0
     }
 }
 
-/// The context of a process of `session` named `process`.
-pub fn context(session: &Session, process: &str, listen: &[String], connect: &[String]) -> Result<BridgeContext, BridgeError> {
-    let name = vtol_messages::Session::new(&session.file.name).map_err(|e| BridgeError::File {
-        path: session.path.display().to_string(),
+/// The context of process `process` in a session.
+pub fn context(plan: &PlanContext, process: &str) -> Result<BridgeContext, BridgeError> {
+    let session = vtol_messages::Session::new(&plan.session).map_err(|e| BridgeError::File {
+        path: "plan".into(),
         line: 0,
-        why: e.to_string(),
+        why: format!("session name: {e}"),
     })?;
     Ok(BridgeContext {
-        transport: transport_config(session, listen, connect),
-        session: name,
+        transport: plan.transport_config(),
+        session,
         process: process.to_string(),
-        aircraft_path: session.file.aircraft.clone(),
-        aircraft_set: session.file.set.clone(),
-        pacing: session.file.pacing,
-        dt_s: session.file.dt_s,
+        aircraft_path: plan.aircraft.clone(),
+        aircraft_set: plan.set.clone(),
+        pacing: plan.pacing,
+        dt_s: plan.dt_s,
     })
 }
 
-impl BridgeArgs {
-    /// These flags, or the plan they name.
-    pub fn plan(&self, bridge: &str) -> Result<ProcessPlan, BridgeError> {
-        let process = self.process.clone().unwrap_or_else(|| bridge.to_string());
-        if let Some(path) = &self.plan {
-            let plan =
-                ProcessPlan::read(path).map_err(|e| BridgeError::File { path: path.display().to_string(), line: 0, why: e.to_string() })?;
-            return Ok(ProcessPlan { process, ..plan });
-        }
-        let path = self.session_file.clone().unwrap_or_default();
-        let session = Session::load(&path)?;
-        Ok(ProcessPlan {
-            process,
-            session_file: path,
-            session: self.session_name.clone().unwrap_or(session.file.name),
-            transport: self.transport.unwrap_or(session.file.transport.kind),
-            pacing: self.pacing.unwrap_or(session.file.pacing),
-            listen: self.listen.clone(),
-            connect: self.connect.clone(),
-            recording_path: self.recording_path.clone(),
-            result: None,
-        })
-    }
-}
-
-/// The session file with the plan's decisions applied, and the bridge's context.
-pub fn load(plan: &ProcessPlan) -> Result<(Session, BridgeContext), BridgeError> {
-    let mut session = Session::load(&plan.session_file)?;
-    session.file.name.clone_from(&plan.session);
-    session.file.transport.kind = plan.transport;
-    session.file.pacing = plan.pacing;
-    if let Some(p) = &plan.recording_path {
-        session.file.recording.path = Some(p.clone());
-    }
-    let ctx = context(&session, &plan.process, &plan.listen, &plan.connect)?;
-    Ok((session, ctx))
-}
-
-/// Runs bridge `bridge` as a process: its plan (or flags), its run until a signal, its
-/// result written where the plan says (its error too). Returns its report.
-pub fn run_process(bridge: &str, args: &BridgeArgs) -> Result<String, BridgeError> {
-    let plan = args.plan(bridge)?;
-    let outcome = signal_flag().and_then(|stop| {
-        let (session, ctx) = load(&plan)?;
-        run_bridge(bridge, &session, &ctx, &stop)
-    });
-    if let Some(path) = &plan.result {
+/// Runs the bridge of `plan` as a process: until a signal, its result written where the plan
+/// says (its error too). Returns its report.
+pub fn run_process(plan: &BridgePlan) -> Result<String, BridgeError> {
+    let (process, result, _) = plan.parts();
+    let outcome = signal_flag().and_then(|stop| run_bridge(plan, &stop));
+    if let Some(path) = result {
         let r = match &outcome {
             Ok(r) => r.clone(),
             Err(e) => ProcessResult {
-                process: plan.process.clone(),
+                process: process.to_string(),
                 report: e.to_string(),
-                published: crate::io::published_by(&plan.process),
+                published: crate::io::published_by(process),
                 ..Default::default()
             },
         };
         if let Err(e) = r.write(path) {
-            eprintln!("{bridge}: cannot write its result: {e}");
+            eprintln!("{process}: cannot write its result: {e}");
         }
     }
     outcome.map(|r| r.report)
 }
 
-/// Runs bridge `bridge` ("pilot", "fcs", "allocation", "actuators" or "recorder") until
-/// `stop` is set; returns its result (its report, what it published).
-pub fn run_bridge(bridge: &str, session: &Session, ctx: &BridgeContext, stop: &AtomicBool) -> Result<ProcessResult, BridgeError> {
-    let file = &session.file;
+/// Runs the bridge of `plan` until `stop` is set; returns its result (its report, what it
+/// published).
+pub fn run_bridge(plan: &BridgePlan, stop: &AtomicBool) -> Result<ProcessResult, BridgeError> {
+    let (process, _, context) = plan.parts();
+    let ctx = self::context(context, process)?;
     let mut incomplete = Vec::new();
-    let report = match bridge {
-        "pilot" => crate::pilot::run(ctx, file, stop)?.to_string(),
-        "fcs" => crate::fcs::run(ctx, file, stop)?.to_string(),
-        "allocation" => crate::allocation::run(ctx, file, stop)?.to_string(),
-        "actuators" => crate::actuators::run(ctx, file, stop)?.to_string(),
-        "recorder" => {
-            let r = crate::recorder::run(ctx, session, stop)?;
+    let report = match plan {
+        BridgePlan::Pilot(p) => crate::pilot::run(&ctx, &p.options, stop)?.to_string(),
+        BridgePlan::Fcs(p) => crate::fcs::run(&ctx, &p.options, stop)?.to_string(),
+        BridgePlan::Allocation(p) => crate::allocation::run(&ctx, &p.options, stop)?.to_string(),
+        BridgePlan::Actuators(p) => crate::actuators::run(&ctx, &p.options, stop)?.to_string(),
+        BridgePlan::Recorder(p) => {
+            let r = crate::recorder::run(&ctx, &p.options, stop)?;
             incomplete.clone_from(&r.incomplete);
             r.to_string()
-        }
-        other => {
-            return Err(BridgeError::File {
-                path: "command line".into(),
-                line: 0,
-                why: format!("unknown bridge `{other}` ({})", BRIDGES.join(", ")),
-            })
         }
     };
     Ok(ProcessResult {

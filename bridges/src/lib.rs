@@ -14,7 +14,8 @@
 //! that runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
 //! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
 //! publishes its output stamped with step k, so a session is deterministic whatever the
-//! transport and the machine load. [`session`] is the session file that configures them all.
+//! transport and the machine load. Each takes only its own options: a bridge process reads
+//! them from the ONE plan file its launcher (`vtol_node::session`) wrote ([`launch`]).
 
 #![warn(missing_docs)]
 // Bus messages are large fixed-size structs (arrays of 64): filling a default one field by
@@ -29,10 +30,8 @@ mod error;
 pub mod fcs;
 pub mod io;
 pub mod launch;
-pub mod monitor;
 pub mod pilot;
 pub mod recorder;
-pub mod session;
 pub mod testing;
 
 pub use context::BridgeContext;

@@ -1,16 +1,16 @@
-//! `vtol-bridge NAME --plan FILE` (or `--session-file FILE`): one bridge of an ESSENCE session as a process
-//! (the same as `vtol bridge NAME`).
+//! `vtol-bridge NAME --plan FILE`: one bridge of an ESSENCE session as a process, from the
+//! plan its launcher wrote (the same as `vtol bridge NAME --plan FILE`).
 
 use std::process::ExitCode;
 
 use clap::Parser;
-use vtol_bridges::launch::{run_process, BridgeArgs};
+use vtol_bridges::launch::{run_process, BridgeArgs, BridgePlan};
 
-/// Runs one bridge (pilot, fcs, allocation or actuators) of a session.
+/// Runs one bridge (pilot, fcs, allocation, actuators or recorder) of a session.
 #[derive(Parser, Debug)]
 #[command(name = "vtol-bridge", version, about)]
 struct Cli {
-    /// pilot, fcs, allocation or actuators.
+    /// pilot, fcs, allocation, actuators or recorder.
     bridge: String,
     #[command(flatten)]
     args: BridgeArgs,
@@ -18,7 +18,14 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run_process(&cli.bridge, &cli.args) {
+    let run = || {
+        let mut plan = BridgePlan::read(&cli.bridge, &cli.args.plan)?;
+        if let Some(p) = &cli.args.process {
+            plan.rename(p);
+        }
+        run_process(&plan)
+    };
+    match run() {
         Ok(report) => {
             println!("{report}");
             ExitCode::SUCCESS

@@ -13,17 +13,70 @@ use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
 use vtol_control::MeasuredState;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
-use vtol_messages::TrimPoint;
+use vtol_bus::launcher::PlanContext;
+use vtol_bus::TransportKind;
+use vtol_messages::{Pacing, TrimPoint};
 
 use vtol_control::LoadedAircraft;
 
+use serde::Deserialize;
+use vtol_control::actuators::ActuatorOptions;
+use vtol_control::allocation::AllocationOptions;
+use vtol_control::fcs::FcsOptions;
+use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
+use vtol_control::pilot::PilotOptions;
+
 use crate::context::BridgeContext;
-use crate::session::{Session, SessionFile};
+
+/// The bridges' own tables of a test session (`[pilot]`, `[fcs]`, `[allocation]`,
+/// `[actuators]`), as the launcher would put them in their plans.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct Tables {
+    /// `[pilot]`.
+    pub pilot: PilotOptions,
+    /// `[fcs]`.
+    pub fcs: FcsOptions,
+    /// `[allocation]`.
+    pub allocation: AllocationOptions,
+    /// `[actuators]`.
+    pub actuators: ActuatorOptions,
+}
+
+/// A bridge's own options, taken from a fixture's tables (every neighbour runs).
+pub trait FixturePlan: Clone + Send + 'static {
+    /// The plan of this bridge in `tables`.
+    fn from_tables(tables: &Tables) -> Self;
+}
+
+impl FixturePlan for PilotPlan {
+    fn from_tables(t: &Tables) -> Self {
+        PilotPlan { pilot: t.pilot.clone(), laws: t.fcs.laws, scaling: t.fcs.scaling }
+    }
+}
+
+impl FixturePlan for FcsPlan {
+    fn from_tables(t: &Tables) -> Self {
+        FcsPlan { fcs: t.fcs.clone(), pilot_enabled: true }
+    }
+}
+
+impl FixturePlan for AllocationPlan {
+    fn from_tables(t: &Tables) -> Self {
+        AllocationPlan { allocation: t.allocation.clone(), actuators_enabled: true }
+    }
+}
+
+impl FixturePlan for ActuatorsPlan {
+    fn from_tables(t: &Tables) -> Self {
+        ActuatorsPlan { actuators: t.actuators.clone() }
+    }
+}
 
 /// A bridge's context in a test session, and the test's own bus.
 pub struct LoopFixture {
-    /// The session (`aircraft/quadrotor.toml`, in-process, 1 s).
-    pub session: Session,
+    /// The bridges' tables of the session (`extra`).
+    pub tables: Tables,
     /// The context of the bridge under test.
     pub ctx: BridgeContext,
     /// Its aircraft (external actuators, as the bridge loads it).
@@ -35,22 +88,17 @@ pub struct LoopFixture {
 }
 
 impl LoopFixture {
-    /// The fixture for bridge `bridge` in session `name`; `extra` is appended to the session
-    /// file (e.g. `"[allocation]\nstatus_wait_s = 0.3\n"`).
+    /// The fixture for bridge `bridge` in session `name` (the quadrotor, lockstep, in-process);
+    /// `extra` holds the bridges' tables (e.g. `"[allocation]\nstatus_wait_s = 0.3\n"`).
     pub fn new(bridge: &str, name: &str, extra: &str) -> Self {
         let aircraft = Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/quadrotor.toml");
-        let text = format!(
-            "name = \"{name}\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n\
-             [pilot]\nscript = \"unused.toml\"\n{extra}",
-            aircraft.display().to_string()
-        );
-        let session = Session::parse(&text, &std::env::temp_dir().join(format!("{name}.toml"))).expect("test session");
-        let ctx = crate::launch::context(&session, bridge, &[], &[]).expect("bridge context");
+        let tables: Tables = toml::from_str(extra).expect("test tables");
+        let ctx = context(name, bridge, &aircraft, TransportKind::InProcess);
         let loaded = ctx.load_aircraft().expect("quadrotor");
         let hover =
             trim(&loaded.aircraft, &FlightCondition::level(0.0), &Environment::default(), &TrimOptions::default()).expect("hover trim");
         let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").expect("in-process bus");
-        LoopFixture { session, ctx, loaded, hover, bus }
+        LoopFixture { tables, ctx, loaded, hover, bus }
     }
 
     /// The aircraft hash every message of the session carries.
@@ -59,10 +107,10 @@ impl LoopFixture {
     }
 
     /// Runs the bridge's loop `run` on a thread until the returned flag is set.
-    pub fn spawn<R: Send + 'static>(&self, run: fn(&BridgeContext, &SessionFile, &AtomicBool) -> R) -> (Arc<AtomicBool>, JoinHandle<R>) {
+    pub fn spawn<P: FixturePlan, R: Send + 'static>(&self, run: fn(&BridgeContext, &P, &AtomicBool) -> R) -> (Arc<AtomicBool>, JoinHandle<R>) {
         let stop = Arc::new(AtomicBool::new(false));
-        let (ctx, file, flag) = (self.ctx.clone(), self.session.file.clone(), stop.clone());
-        (stop, std::thread::spawn(move || run(&ctx, &file, &flag)))
+        let (ctx, plan, flag) = (self.ctx.clone(), P::from_tables(&self.tables), stop.clone());
+        (stop, std::thread::spawn(move || run(&ctx, &plan, &flag)))
     }
 }
 
@@ -81,6 +129,28 @@ pub fn trim_point(t: &TrimResult) -> TrimPoint {
     m.effector_count = t.effectors.len() as u32;
     m.effector_value[..t.effectors.len()].copy_from_slice(&t.effectors);
     m
+}
+
+/// The context of process `process` in a lockstep test session `session` of `aircraft`
+/// (1 ms step) over `transport`, as a launcher's plan would give it.
+pub fn context(session: &str, process: &str, aircraft: &Path, transport: TransportKind) -> BridgeContext {
+    crate::launch::context(&plan_context(session, aircraft, transport), process).expect("bridge context")
+}
+
+/// The plan context of a lockstep test session `session` of `aircraft` (1 ms step).
+pub fn plan_context(session: &str, aircraft: &Path, transport: TransportKind) -> PlanContext {
+    PlanContext {
+        session: session.to_string(),
+        transport,
+        listen: Vec::new(),
+        connect: Vec::new(),
+        queue_depth: None,
+        zenoh_config: None,
+        pacing: Pacing::Lockstep,
+        dt_s: 1e-3,
+        aircraft: aircraft.to_path_buf(),
+        set: Vec::new(),
+    }
 }
 
 /// `s` seconds from now.

@@ -94,8 +94,8 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
-    let options = &session.allocation;
+pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::AllocationPlan, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
+    let options = &plan.allocation;
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
     options.validate(ac)?;
@@ -108,7 +108,7 @@ pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &At
     let mut health = HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, ControlDemand::KIND, EffectorStatus::KIND])?;
     let lockstep = ctx.pacing == Pacing::Lockstep;
     // In lockstep with an actuators bridge, the status of step k-1 is published every step.
-    let actuators_publish = lockstep && session.processes.actuators.enabled;
+    let actuators_publish = lockstep && plan.actuators_enabled;
     let status_wait = Duration::from_secs_f64(options.status_wait_s);
 
     let mut counters = InputCounters::default();

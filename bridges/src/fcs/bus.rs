@@ -14,13 +14,13 @@ use std::time::{Duration, Instant};
 use vtol_messages::{topics, AircraftState, ControlDemand, Message, Pacing, PilotInput, ProcessState, TrimPoint};
 
 use vtol_control::fcs::Fcs;
+use vtol_control::plan::FcsPlan;
 
 use super::report::FcsReport;
 use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
 use crate::io::{self, HealthReporter, Input, InputCounters, Output};
-use crate::session::SessionFile;
 
 /// Longest wait for the pilot input of a step in lockstep, wall clock.
 pub const PILOT_WAIT: Duration = Duration::from_millis(500);
@@ -42,7 +42,7 @@ fn same_trim(a: &TrimPoint, b: &TrimPoint) -> bool {
 }
 
 /// Runs the FCS bridge until `stop` is set.
-pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
+pub fn run(ctx: &BridgeContext, plan: &FcsPlan, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let ac = &loaded.aircraft;
     let hash = loaded.hash;
@@ -54,7 +54,7 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
     let mut out: Output<ControlDemand> = Output::new(&bus, &topics::control_demand(s), hash)?;
     let mut health = HealthReporter::new(&bus, ctx.pacing, &[TrimPoint::KIND, AircraftState::KIND, PilotInput::KIND])?;
     let lockstep = ctx.pacing == Pacing::Lockstep;
-    let pilot_expected = session.processes.pilot.enabled;
+    let pilot_expected = plan.pilot_enabled;
 
     let mut counters = InputCounters::default();
     let mut report = FcsReport::default();
@@ -72,7 +72,7 @@ pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Res
         while !stop.load(Ordering::Relaxed) {
             if let Some(tp) = trim_in.latest(&mut counters)? {
                 if trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                    fcs = Some(Fcs::from_trim(ac, &convert::trim_reference(&tp), &session.fcs, ctx.dt_s)?);
+                    fcs = Some(Fcs::from_trim(ac, &convert::trim_reference(&tp), &plan.fcs, ctx.dt_s)?);
                     report.designs += 1;
                     if trim.is_some() {
                         // A reset: the node restarts from the trim point's step.

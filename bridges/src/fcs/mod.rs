@@ -16,10 +16,10 @@ pub use report::FcsReport;
 /// Runs the fcs bridge of a session until `stop` is set ([`bus::run`]).
 pub fn run(
     ctx: &crate::context::BridgeContext,
-    session: &crate::session::SessionFile,
+    plan: &vtol_control::plan::FcsPlan,
     stop: &std::sync::atomic::AtomicBool,
 ) -> Result<FcsReport, crate::error::BridgeError> {
-    bus::run(ctx, session, stop)
+    bus::run(ctx, plan, stop)
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use std::time::Instant;
 use vtol_control::laws::{CommandScaling, LawSelection};
 use vtol_control::pilot::script::{self, EventSchedule, PilotScript};
 use vtol_control::pilot::PilotSource;
+use vtol_control::plan::PilotPlan;
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
@@ -71,14 +72,14 @@ fn refuse(why: &str) -> BridgeError {
 /// at least [`script::EVENT_LEAD_STEPS`] before its step; a late one is warned about on
 /// stderr and applied later). Keyboard and controller need realtime pacing (a human
 /// cannot keep a lockstep deterministic); the keyboard needs a terminal on stdin.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
+pub fn run(ctx: &BridgeContext, plan: &PilotPlan, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let dt = ctx.dt_s;
-    let interactive = session.pilot.input != PilotSource::Script;
+    let interactive = plan.pilot.input != PilotSource::Script;
     if interactive && ctx.pacing != Pacing::Realtime {
         return Err(refuse(&format!(
             "input = \"{}\" needs pacing = \"realtime\" (this session is {}): interactive input cannot be lockstep or free-running",
-            match session.pilot.input {
+            match plan.pilot.input {
                 PilotSource::Keyboard => "keyboard",
                 _ => "gamepad",
             },
@@ -89,9 +90,9 @@ pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &At
             }
         )));
     }
-    let mut source = match session.pilot.input {
+    let mut source = match plan.pilot.input {
         PilotSource::Script => {
-            let script = script_for_session(session, &loaded.aircraft)?;
+            let script = script_for_session(plan, &loaded.aircraft)?;
             let schedule = script.schedule(dt);
             Source::Script(Box::new(script), schedule)
         }
@@ -216,13 +217,13 @@ pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &At
 
 /// Reads and checks the script of a session: its `[pilot] script`, with the session's laws
 /// and scaling and the aircraft's effector names.
-pub fn script_for_session(session: &crate::session::SessionFile, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-    let path = session.pilot.script.as_deref().ok_or_else(|| BridgeError::File {
+pub fn script_for_session(plan: &PilotPlan, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+    let path = plan.pilot.script.as_deref().ok_or_else(|| BridgeError::File {
         path: "session".into(),
         line: 0,
         why: "[pilot] script is required for a scripted pilot".into(),
     })?;
-    load_script(path, &session.fcs.laws, &session.fcs.scaling, aircraft)
+    load_script(path, &plan.laws, &plan.scaling, aircraft)
 }
 
 /// Reads (the contract's guarded reader) and checks a pilot script

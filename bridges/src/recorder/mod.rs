@@ -40,7 +40,7 @@
 //! epoch) in [`Counts`]: messages, first sequence, gaps (sequence numbers never received),
 //! skipped re-announced duplicates. The counts are printed and stored as metadata `counts`.
 //!
-//! [`RecordingOptions::queue_depth`]: crate::session::RecordingOptions::queue_depth
+//! [`RecordingOptions::queue_depth`]: vtol_bus::launcher::RecordingOptions::queue_depth
 
 pub mod counts;
 pub mod file;
@@ -67,7 +67,7 @@ pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADA
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
 use crate::io::HealthReporter;
-use crate::session::Session;
+use vtol_bus::launcher::RecorderPlan;
 
 /// Longest single wait of the drain loop: every other subscriber is drained at least this
 /// often, and a stop request is noticed within it.
@@ -133,10 +133,10 @@ impl std::fmt::Display for RecorderReport {
     }
 }
 
-/// The recording file of a session: `[recording] path`, else `<session name>.mcap` in the
-/// current directory.
-pub fn recording_path(session: &Session) -> PathBuf {
-    session.file.recording.path.clone().unwrap_or_else(|| PathBuf::from(format!("{}.mcap", session.file.name)))
+/// The recording file of a session: its plan's `recording.path`, else `<session name>.mcap`
+/// in the current directory.
+pub fn recording_path(ctx: &BridgeContext, plan: &RecorderPlan) -> PathBuf {
+    plan.recording.path.clone().unwrap_or_else(|| PathBuf::from(format!("{}.mcap", ctx.session.name())))
 }
 
 fn now_ns() -> u64 {
@@ -336,25 +336,24 @@ fn tap_of_kind(bus: &Bus, suffix: &str, kind: MessageKind, channel: u16) -> Resu
 }
 
 /// The `session` metadata record.
-fn session_metadata(ctx: &BridgeContext, session: &Session, aircraft_text: &str, hash: &str, start_ns: u64) -> BTreeMap<String, String> {
+fn session_metadata(ctx: &BridgeContext, plan: &RecorderPlan, aircraft_text: &str, hash: &str, start_ns: u64) -> BTreeMap<String, String> {
     let dt_ns = (ctx.dt_s * 1e9).round() as u64;
-    let f = &session.file;
     BTreeMap::from([
         ("program".into(), "vtol recorder".into()),
         ("version".into(), env!("CARGO_PKG_VERSION").into()),
         ("format_version".into(), FORMAT_VERSION.to_string()),
         ("session_name".into(), ctx.session.name().to_string()),
-        ("session_file".into(), session.path.display().to_string()),
-        ("session_text".into(), session.text.clone()),
+        ("session_file".into(), plan.session_file.display().to_string()),
+        ("session_text".into(), plan.session_text.clone()),
         ("aircraft_file".into(), ctx.aircraft_path.display().to_string()),
         ("aircraft_text".into(), aircraft_text.to_string()),
         ("aircraft_hash".into(), hash.to_string()),
         ("aircraft_set".into(), ctx.aircraft_set.join(" ")),
         ("transport".into(), ctx.transport.kind().to_string()),
-        ("pacing".into(), f.pacing.name().to_string()),
+        ("pacing".into(), ctx.pacing.name().to_string()),
         ("dt_s".into(), format!("{:e}", ctx.dt_s)),
         ("dt_ns".into(), dt_ns.to_string()),
-        ("duration_s".into(), f.duration_s.to_string()),
+        ("duration_s".into(), plan.duration_s.to_string()),
         ("start_time_ns".into(), start_ns.to_string()),
         ("log_time".into(), "receive wall-clock time, ns since the Unix epoch, strictly increasing".into()),
         ("publish_time".into(), "simulation time of the message's step, header.step * dt_ns, ns".into()),
@@ -376,12 +375,12 @@ fn file_name(p: &Path) -> String {
     p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
 }
 
-/// Runs the recorder of `session` until `stop` is set; the file is then complete.
-pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<RecorderReport, BridgeError> {
-    let opts = &session.file.recording;
+/// Runs the recorder of a session until `stop` is set; the file is then complete.
+pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Result<RecorderReport, BridgeError> {
+    let opts = &plan.recording;
     let started = Instant::now();
     let start_ns = now_ns();
-    let path = recording_path(session);
+    let path = recording_path(ctx, plan);
 
     let aircraft_name = ctx.aircraft_path.display().to_string();
     let aircraft_err = |why: String| BridgeError::Aircraft { path: aircraft_name.clone(), why };
@@ -395,9 +394,9 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         &path,
         &WriterOptions { flush_every: Duration::from_secs_f64(opts.flush_s), zstd_level: opts.zstd_level, ..Default::default() },
     )?;
-    w.metadata(SESSION_METADATA, session_metadata(ctx, session, &aircraft_text, &hash, start_ns))?;
+    w.metadata(SESSION_METADATA, session_metadata(ctx, plan, &aircraft_text, &hash, start_ns))?;
     w.attach(&file_name(&ctx.aircraft_path), "application/toml", start_ns, aircraft_text.as_bytes())?;
-    if let Some(script) = &session.file.pilot.script {
+    if let Some(script) = &plan.pilot_script {
         if let Ok(text) = std::fs::read(script) {
             w.attach(&file_name(script), "application/toml", start_ns, &text)?;
         }
@@ -504,17 +503,17 @@ pub fn run(ctx: &BridgeContext, session: &Session, stop: &AtomicBool) -> Result<
         }
     }
     let counts = sink.counts.clone();
-    let incomplete = sink.incomplete(session.file.node.state_every);
+    let incomplete = sink.incomplete(plan.state_every);
     let completeness =
         BTreeMap::from([("complete".to_string(), incomplete.is_empty().to_string()), ("reasons".to_string(), incomplete.join("\n"))]);
     sink.send(ToWriter::Finish(counts.to_metadata(), completeness));
     drop(sink);
     let written = writer.join().map_err(|_| BridgeError::Write {
-        path: recording_path(session).display().to_string(),
+        path: recording_path(ctx, plan).display().to_string(),
         why: "the writer thread panicked".into(),
     })??;
     result?;
-    let path = recording_path(session);
+    let path = recording_path(ctx, plan);
     let file_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     Ok(RecorderReport {
         path,

@@ -9,7 +9,7 @@
 //! wakes its bus waits, the same path as a `kill`, which releases the bus resources.
 //!
 //! What passes between the launcher and each process is typed: the launcher writes each
-//! bridge's [`ProcessPlan`] into the session's output directory, and each process writes its
+//! process's [`ProcessPlan`] into the session's output directory, and each process writes its
 //! [`ProcessResult`] there at its end (the node's plan is its own configuration file).
 
 use std::collections::BTreeMap;
@@ -69,35 +69,124 @@ pub fn stop_when_launcher_is_gone(process: &str) {
     }
 }
 
-/// How the launcher configures one bridge process of a session: ONE file (TOML, written into
-/// the session's output directory, `plans/<process>.toml`) instead of a list of flags. The
-/// bridge reads its own tables from `session_file`; the plan says what the launcher decided
-/// over the file (name, transport, endpoints, pacing) and where the result goes.
+/// How the launcher configures one process of a session: ONE file (TOML, written into the
+/// session's output directory, `plans/<process>.toml`) instead of a list of flags. It holds
+/// everything the process needs: its place in the session ([`PlanContext`]) and its own
+/// options `O` (a bridge's `vtol_control::plan` type, the recorder's [`RecorderPlan`]); the
+/// process never reads the session file.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ProcessPlan {
+pub struct ProcessPlan<O> {
     /// The process's name (its publisher name, e.g. "fcs").
     pub process: String,
-    /// The session file.
-    pub session_file: PathBuf,
-    /// The session name (topics under `vtol/<session>/`), which may differ from the file's.
+    /// Where the process writes its [`ProcessResult`] at its end.
+    #[serde(default)]
+    pub result: Option<PathBuf>,
+    /// The session around it.
+    pub context: PlanContext,
+    /// Its own options.
+    pub options: O,
+}
+
+/// What every process of a session shares: the session's name, its transport and this
+/// process's endpoints on it, the pacing and step, and the aircraft (paths absolute).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanContext {
+    /// The session name (topics under `vtol/<session>/`).
     pub session: String,
     /// The transport.
     pub transport: TransportKind,
-    /// The pacing.
-    pub pacing: Pacing,
     /// zenoh: endpoints to listen on.
     #[serde(default)]
     pub listen: Vec<String>,
     /// zenoh: endpoints to connect to.
     #[serde(default)]
     pub connect: Vec<String>,
-    /// The recorder's MCAP file, instead of the file's `[recording] path`.
+    /// Receive-queue depth of every subscriber (none: the transport's default).
     #[serde(default)]
-    pub recording_path: Option<PathBuf>,
-    /// Where the process writes its [`ProcessResult`] at its end.
+    pub queue_depth: Option<usize>,
+    /// zenoh: the JSON5 configuration file every process loads.
     #[serde(default)]
-    pub result: Option<PathBuf>,
+    pub zenoh_config: Option<PathBuf>,
+    /// The pacing.
+    pub pacing: Pacing,
+    /// Fixed step of the node, s.
+    pub dt_s: f64,
+    /// The aircraft file the node flies.
+    pub aircraft: PathBuf,
+    /// Parameter overrides `PATH=VALUE` of the aircraft file.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+impl PlanContext {
+    /// The bus configuration of this process: its endpoints, the session's queue depth and
+    /// zenoh configuration file.
+    pub fn transport_config(&self) -> crate::TransportConfig {
+        use crate::{Iceoryx2Config, InProcessConfig, TransportConfig, ZenohConfig, DEFAULT_QUEUE_DEPTH};
+        match self.transport {
+            TransportKind::Iceoryx2 => {
+                TransportConfig::Iceoryx2(Iceoryx2Config { queue_depth: self.queue_depth.unwrap_or(DEFAULT_QUEUE_DEPTH), ..Default::default() })
+            }
+            TransportKind::Zenoh => TransportConfig::Zenoh(ZenohConfig {
+                listen: self.listen.clone(),
+                connect: self.connect.clone(),
+                config_file: self.zenoh_config.clone(),
+                queue_depth: self.queue_depth.unwrap_or(1024),
+            }),
+            TransportKind::InProcess => TransportConfig::InProcess(InProcessConfig { queue_depth: self.queue_depth.unwrap_or(1024) }),
+        }
+    }
+}
+
+/// `[recording]` of a session file: the MCAP recorder's options (docs/recording.md). Here,
+/// with the launch protocol, because the session file (`vtol-node`) and the recorder
+/// (`vtol-bridges`) both need the type and neither may depend on the other.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingOptions {
+    /// Record the session.
+    pub enabled: bool,
+    /// The MCAP file (relative to the session file; default `<output_dir>/<name>.mcap`).
+    pub path: Option<PathBuf>,
+    /// Longest time between two flushes (the current chunk closed and written out), s of
+    /// wall-clock time: what a killed recorder can lose at most.
+    pub flush_s: f64,
+    /// Foxglove pose channels: one pose every n-th AircraftState step (0: none).
+    pub pose_every: u64,
+    /// zstd level of the chunks (1 fastest; 0 = zstd's default, 3).
+    pub zstd_level: u32,
+    /// Receive-queue depth of the recorder's subscribers on zenoh and in-process (iceoryx2:
+    /// the session's `[transport] queue_depth`, a property of the service every process shares).
+    pub queue_depth: usize,
+}
+
+impl Default for RecordingOptions {
+    fn default() -> Self {
+        RecordingOptions { enabled: false, path: None, flush_s: 0.5, pose_every: 10, zstd_level: 1, queue_depth: 4096 }
+    }
+}
+
+/// The recorder's own options: what it records into and what it writes into the file's
+/// `session` metadata and attachments (the session file's path and text, for re-simulation;
+/// the pilot script), and what it checks the file against at its end.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecorderPlan {
+    /// `[recording]`; `path` is the MCAP file (none: `<session name>.mcap`).
+    pub recording: RecordingOptions,
+    /// The session file.
+    pub session_file: PathBuf,
+    /// Its text.
+    pub session_text: String,
+    /// The session's simulated duration, s.
+    pub duration_s: f64,
+    /// The pilot script, attached to the recording.
+    #[serde(default)]
+    pub pilot_script: Option<PathBuf>,
+    /// The node publishes AircraftState every n-th step: the gaps the recorder expects.
+    pub state_every: u64,
 }
 
 /// Why a plan or a result file could not be read or written.
@@ -121,7 +210,7 @@ pub enum PlanError {
     },
 }
 
-impl ProcessPlan {
+impl<O: serde::Serialize + serde::de::DeserializeOwned> ProcessPlan<O> {
     /// Writes the plan to `path` (TOML).
     pub fn write(&self, path: &Path) -> Result<(), PlanError> {
         let text = toml::to_string(self).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
@@ -129,7 +218,7 @@ impl ProcessPlan {
     }
 
     /// Reads a plan written by [`ProcessPlan::write`].
-    pub fn read(path: &Path) -> Result<ProcessPlan, PlanError> {
+    pub fn read(path: &Path) -> Result<ProcessPlan<O>, PlanError> {
         let text = vtol_messages::files::read_text(path)
             .map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })?;
         toml::from_str(&text).map_err(|e| PlanError::Format { path: path.display().to_string(), why: e.to_string() })
@@ -208,18 +297,24 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("ln-plan-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let plan = ProcessPlan {
-            process: "fcs".into(),
-            session_file: "/s/default.toml".into(),
-            session: "ln-x".into(),
-            transport: TransportKind::InProcess,
-            pacing: Pacing::Lockstep,
-            listen: vec!["tcp/127.0.0.1:8400".into()],
-            connect: Vec::new(),
-            recording_path: None,
-            result: Some(dir.join("fcs.json")),
+            process: "recorder".into(),
+            result: Some(dir.join("recorder.json")),
+            context: PlanContext {
+                session: "ln-x".into(),
+                transport: TransportKind::InProcess,
+                listen: vec!["tcp/127.0.0.1:8400".into()],
+                connect: Vec::new(),
+                queue_depth: Some(64),
+                zenoh_config: None,
+                pacing: Pacing::Lockstep,
+                dt_s: 1e-3,
+                aircraft: "/a/quadrotor.toml".into(),
+                set: vec!["mass.kg=2".into()],
+            },
+            options: RecorderPlan { session_text: "name = \"x\"\n".into(), state_every: 1, ..Default::default() },
         };
         plan.write(&dir.join("fcs.toml")).unwrap();
-        assert_eq!(ProcessPlan::read(&dir.join("fcs.toml")).unwrap(), plan);
+        assert_eq!(ProcessPlan::<RecorderPlan>::read(&dir.join("fcs.toml")).unwrap(), plan);
         assert!(ProcessResult::read(&dir.join("fcs.json")).unwrap().is_none());
         let r = ProcessResult {
             process: "node".into(),

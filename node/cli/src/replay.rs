@@ -77,7 +77,7 @@ pub struct Args {
 }
 
 fn transport(a: &Args) -> Result<TransportConfig> {
-    use vtol_bridges::session::TransportName;
+    use vtol_bus::TransportKind as TransportName;
     let depth = a.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH);
     Ok(match vtol_bridges::launch::transport_name(&a.transport).map_err(|e| anyhow!("--transport: {e}"))? {
         TransportName::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config { queue_depth: depth, ..Default::default() }),

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::recorder::reader::Recording;
-use vtol_bridges::session::Session;
+use vtol_node::session::Session;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_node::config::InitialCondition;
 use vtol_node::gate::Failsafe;

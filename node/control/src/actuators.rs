@@ -35,14 +35,14 @@
 //! - `Stuck`: frozen at the value at once (a jammed servo), whatever the demand.
 //! - `Healthy`: tracks the demand again from where it is.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
 use crate::state::EffectorHealth;
 
 /// `[actuators]` of a session file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorOptions {}
 

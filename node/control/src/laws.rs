@@ -19,10 +19,10 @@
 //! Command units: SI inside (rad, rad/s, m/s); degrees only in the named fields here and in
 //! pilot scripts.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// A control law (see the module doc).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Law {
     /// Attitude command, attitude hold.
@@ -57,7 +57,7 @@ impl Law {
 }
 
 /// A pilot axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
     /// Longitudinal stick.
@@ -95,7 +95,7 @@ impl Axis {
 }
 
 /// The law of each axis (`[fcs.laws]` of a session file).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LawSelection {
     /// Longitudinal axis.
@@ -147,7 +147,7 @@ impl LawSelection {
 }
 
 /// Full-stick authority of each command type (`[fcs.scaling]` of a session file).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CommandScaling {
     /// `acah`, `acvh`: attitude at full stick, deg.

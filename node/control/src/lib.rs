@@ -21,6 +21,7 @@ mod error;
 pub mod fcs;
 pub mod laws;
 pub mod pilot;
+pub mod plan;
 pub mod state;
 
 pub use aircraft::{parse_aircraft, LoadedAircraft};

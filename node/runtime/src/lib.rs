@@ -7,7 +7,8 @@
 //! the I/O: [`pacing`] (deadlines, catch-up and skips), [`gate`] (validation, command
 //! holding, failsafe), [`control`] (SimControl scheduling and actions), [`engine`]
 //! (physics); [`node`] is the loop around them and the only module that touches the bus;
-//! [`resim`] runs the same parts over a recorded session instead of the bus.
+//! [`resim`] runs the same parts over a recorded session instead of the bus; [`session`]
+//! launches and supervises a whole ESSENCE session (the node and its bridges).
 //!
 //! # The protocol, as a client sees it
 //! - At start the node publishes `TrimPoint` (step 0) and the `AircraftState` of step 0,
@@ -50,6 +51,7 @@ pub mod gate;
 pub mod node;
 pub mod pacing;
 pub mod resim;
+pub mod session;
 mod standalone;
 pub mod summary;
 pub mod supervisor;

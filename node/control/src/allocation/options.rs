@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use vtol_dynamics::model::Aircraft;
 
 use crate::error::ControlError;
@@ -12,7 +12,7 @@ use crate::error::ControlError;
 pub const DEFAULT_AXIS_PRIORITY: [f64; 6] = [0.01, 0.01, 1.0, 1.0, 1.0, 1.0];
 
 /// How demands become effector values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AllocationMethod {
     /// Weighted pseudo-inverse of the effectiveness matrix with redistribution of
@@ -24,7 +24,7 @@ pub enum AllocationMethod {
 }
 
 /// `[allocation]` of a session file.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AllocationOptions {
     /// `pseudo_inverse` (default) or `mixer`.

@@ -1,9 +1,9 @@
 //! `[pilot]` of a session file: where the pilot's inputs come from.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Where the pilot's inputs come from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PilotSource {
     /// A pilot script (TOML): deterministic.
@@ -16,7 +16,7 @@ pub enum PilotSource {
 }
 
 /// `[pilot]` of a session file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PilotOptions {
     /// Input source.

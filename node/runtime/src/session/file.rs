@@ -1,8 +1,8 @@
 //! The session file (TOML, `sessions/*.toml`): the aircraft, the initial flight condition,
 //! the transport, the pacing, the processes and their options, the pilot script, the
-//! recording and the CPU placement of one ESSENCE session. `vtol run` reads it, checks it
+//! recording and the CPU placement of one ESSENCE session. The launcher reads it, checks it
 //! (and the pilot script and the aircraft file it names) before any process starts, and
-//! every bridge reads its own section from it.
+//! hands each process what it needs in its plan ([`super::plan`]): no bridge reads it.
 //!
 //! ```toml
 //! name = "default"                      # topics under vtol/<name>/
@@ -30,15 +30,16 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+pub use vtol_bus::launcher::RecordingOptions;
 use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
 
-use crate::error::BridgeError;
+use super::SessionError;
 use vtol_control::actuators::ActuatorOptions;
 use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;
-use vtol_control::pilot::PilotOptions;
+use vtol_control::pilot::{PilotOptions, PilotSource};
 
 /// The flight condition the node trims at and the session starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -128,32 +129,6 @@ pub struct NodeOptions {
 impl Default for NodeOptions {
     fn default() -> Self {
         NodeOptions { failsafe: Failsafe::Trim, command_timeout_s: 0.5, state_every: 1, loads_every: 10 }
-    }
-}
-
-/// `[recording]`: the MCAP recorder (`recorder` module, docs/recording.md).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RecordingOptions {
-    /// Record the session.
-    pub enabled: bool,
-    /// The MCAP file (relative to the session file; default `<output_dir>/<name>.mcap`).
-    pub path: Option<PathBuf>,
-    /// Longest time between two flushes (the current chunk closed and written out), s of
-    /// wall-clock time: what a killed recorder can lose at most.
-    pub flush_s: f64,
-    /// Foxglove pose channels: one pose every n-th AircraftState step (0: none).
-    pub pose_every: u64,
-    /// zstd level of the chunks (1 fastest; 0 = zstd's default, 3).
-    pub zstd_level: u32,
-    /// Receive-queue depth of the recorder's subscribers on zenoh and in-process (iceoryx2:
-    /// the session's `[transport] queue_depth`, a property of the service every process shares).
-    pub queue_depth: usize,
-}
-
-impl Default for RecordingOptions {
-    fn default() -> Self {
-        RecordingOptions { enabled: false, path: None, flush_s: 0.5, pose_every: 10, zstd_level: 1, queue_depth: 4096 }
     }
 }
 
@@ -380,21 +355,21 @@ impl Session {
     /// Reads and checks a session file: TOML syntax and types (with the line of the
     /// problem), then values (positive durations, a valid name, laws allowed on their axes).
     /// Does not read the files it names: `vtol check` and `vtol run` do, before a process starts.
-    pub fn load(path: &Path) -> Result<Session, BridgeError> {
+    pub fn load(path: &Path) -> Result<Session, SessionError> {
         let text =
-            vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+            vtol_messages::files::read_text(path).map_err(|e| SessionError::Read { path: path.to_path_buf(), source: e })?;
         Session::parse(&text, path)
     }
 
     /// [`Session::load`] from text (`path` names it in errors and anchors relative paths).
-    pub fn parse(text: &str, path: &Path) -> Result<Session, BridgeError> {
+    pub fn parse(text: &str, path: &Path) -> Result<Session, SessionError> {
         let name = path.display().to_string();
-        let mut file: SessionFile = vtol_dynamics::toml_located::from_str(text).map_err(|e| BridgeError::File {
+        let mut file: SessionFile = vtol_dynamics::toml_located::from_str(text).map_err(|e| SessionError::File {
             path: name.clone(),
             line: e.line(text).unwrap_or(0),
             why: e.describe(),
         })?;
-        let err = |table: &str, key: &str, why: String| BridgeError::File {
+        let err = |table: &str, key: &str, why: String| SessionError::File {
             path: name.clone(),
             line: line_of_key(text, table, key),
             why: if table.is_empty() { format!("{key}: {why}") } else { format!("{table}.{key}: {why}") },
@@ -466,7 +441,7 @@ impl Session {
             // 0: no limit.
             range("supervision", "max_wall_s", &limits::TIMEOUT_S, s.max_wall_s)?;
         }
-        if file.pilot.input == vtol_control::pilot::PilotSource::Script && file.pilot.script.is_none() {
+        if file.pilot.input == PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
         file.apply_recording_defaults();

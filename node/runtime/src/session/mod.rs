@@ -1,0 +1,202 @@
+//! An ESSENCE session (the paper's section 8) as library code: the session file
+//! ([`file`]), the typed plan of what runs where ([`plan`]), starting and stopping the
+//! processes ([`launch`]), watching them ([`supervise`], [`monitor`]) and the summary
+//! ([`summary`]). [`run`] does all of it; `vtol run` parses its arguments, calls it and
+//! prints.
+//!
+//! Every process gets ONE plan file: a bridge never reads the session file. Bridges run
+//! as threads (in-process transport) through an injected [`launch::BridgeRunner`]: this
+//! crate may not depend on the bridges, nor they on it (DESIGN.md, Layout).
+
+mod error;
+pub mod file;
+pub mod launch;
+pub mod monitor;
+pub mod plan;
+pub mod summary;
+pub mod supervise;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+pub use error::SessionError;
+pub use file::{Placement, Session, SessionFile};
+pub use launch::{BoxError, BridgeRunner, Reporter};
+pub use plan::{SessionPlan, BRIDGES};
+pub use summary::RunSummary;
+
+use vtol_bus::TransportKind;
+use vtol_control::pilot::{PilotScript, PilotSource};
+use vtol_dynamics::model::ActuatorMode;
+use vtol_messages::Pacing;
+
+use self::monitor::{Monitor, MonitorView};
+
+/// What the launcher changes in a session file before it runs it (`vtol run`'s flags).
+#[derive(Clone, Debug, Default)]
+pub struct Overrides {
+    /// Session name (topics `vtol/<name>/`; sessions side by side).
+    pub name: Option<String>,
+    /// Transport.
+    pub transport: Option<TransportKind>,
+    /// zenoh: first loopback port of the session's full mesh.
+    pub base_port: Option<u16>,
+    /// Pacing.
+    pub pacing: Option<Pacing>,
+    /// Simulated duration, s.
+    pub duration_s: Option<f64>,
+    /// CPU placement.
+    pub cpu: Option<Placement>,
+    /// Record the session into this MCAP file (as `[recording] enabled = true` with this
+    /// `path` would).
+    pub record: Option<PathBuf>,
+}
+
+impl Session {
+    /// Applies `o`. The name must be a valid session name and the duration positive.
+    pub fn apply(&mut self, o: &Overrides) -> Result<(), SessionError> {
+        let f = &mut self.file;
+        if let Some(n) = &o.name {
+            vtol_messages::Session::new(n)?;
+            f.name.clone_from(n);
+        }
+        if let Some(t) = o.transport {
+            f.transport.kind = t;
+        }
+        if let Some(p) = o.base_port {
+            f.transport.base_port = p;
+        }
+        if let Some(p) = o.pacing {
+            f.pacing = p;
+        }
+        if let Some(d) = o.duration_s {
+            if !(d.is_finite() && d > 0.0) {
+                let path = self.path.display().to_string();
+                return Err(SessionError::File { path, line: 0, why: format!("duration {d} s must be positive") });
+            }
+            f.duration_s = d;
+        }
+        if let Some(c) = o.cpu {
+            f.cpu.placement = c;
+        }
+        if let Some(path) = &o.record {
+            f.recording.enabled = true;
+            f.recording.path = Some(path.clone());
+            f.apply_recording_defaults();
+        }
+        Ok(())
+    }
+
+    /// Reads the files the session names (the aircraft, the pilot script) and checks them,
+    /// before anything starts; returns the aircraft.
+    pub fn check_files(&self) -> Result<vtol_control::LoadedAircraft, SessionError> {
+        let f = &self.file;
+        let read = |p: &Path| vtol_messages::files::read_text(p).map_err(|source| SessionError::Read { path: p.to_path_buf(), source });
+        let name = f.aircraft.display().to_string();
+        let loaded = vtol_control::parse_aircraft(&read(&f.aircraft)?, &name, &f.set, ActuatorMode::External)?;
+        if f.pilot.input == PilotSource::Script {
+            if let Some(script) = &f.pilot.script {
+                PilotScript::parse(&read(script)?, script, &f.fcs.laws, &f.fcs.scaling, &loaded.aircraft)?;
+            }
+        }
+        Ok(loaded)
+    }
+}
+
+/// What [`run`] needs besides the session.
+pub struct Launcher {
+    /// Where logs, plans, results and `summary.json` go.
+    pub out: PathBuf,
+    /// The `vtol` executable that runs each child process (`vtol node`, `vtol bridge`).
+    pub program: PathBuf,
+    /// What runs a bridge as a thread (in-process transport).
+    pub runner: Arc<dyn BridgeRunner>,
+}
+
+/// A finished run: its summary, and the monitor that saw it (its samples, for a plot).
+pub struct Outcome {
+    /// The summary (`summary.json` is written by [`RunSummary::write`]).
+    pub summary: RunSummary,
+    /// The monitor.
+    pub monitor: Monitor,
+    /// The plan the session ran by.
+    pub plan: SessionPlan,
+}
+
+/// Runs `session`: checks its files, claims its name, issues its credentials, writes every
+/// process's plan, starts them (the monitor first), supervises them, stops them all, reads
+/// their results back and summarizes. An error means the session could not run; a run that
+/// ran but is not ok says why in its summary's `reasons`.
+pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Outcome, SessionError> {
+    let aircraft = session.check_files()?;
+    let plan = SessionPlan::new(session, &l.out, crate::supervisor::available_cores());
+    let f = &plan.session.file;
+    let out = &plan.out;
+    // The name is this session's until every process it starts has stopped: a second
+    // session under it would take this one's messages for its own.
+    let _claim = vtol_bus::claim::claim(&f.name, "vtol run", out)?;
+    // A result left by an earlier run in the same directory is not this run's.
+    let _ = std::fs::remove_dir_all(out.join("results"));
+    for dir in ["logs", "plans", "results"] {
+        let path = out.join(dir);
+        std::fs::create_dir_all(&path).map_err(|source| SessionError::Write { path, source })?;
+    }
+    let names = plan.names();
+    // Every process signs what it publishes and hears only whom the session allows
+    // (docs/security.md); the monitor is this process.
+    let members: Vec<&str> = names.iter().copied().chain(["monitor"]).collect();
+    let wire_session = vtol_messages::Session::new(&f.name)?;
+    let operator = vtol_bus::auth::issue_session_credentials(&wire_session, &out.join("credentials"), &members)?;
+    plan.write_plans()?;
+    rep.status(&format!(
+        "vtol run: session {} ({}), {} over {}, {} pacing, dt {} s, {} s; processes {}; {}",
+        f.name,
+        plan.session.path.display(),
+        f.aircraft.display(),
+        f.transport.kind.name(),
+        f.pacing.name(),
+        f.dt_s,
+        f.duration_s,
+        names.join(", "),
+        match plan.core {
+            Some(c) => format!("all on core {c} (a lockstep ring is ~4x faster on one core here)"),
+            None => "unpinned".into(),
+        }
+    ));
+    rep.status(&format!("vtol run: operator credentials (SimControl from other tools): {}", operator.display()));
+    // The monitor joins first so that it hears every process's first Health.
+    let context = plan.context(&plan.monitor.0, &plan.monitor.1);
+    let transport = context.transport_config();
+    if let Some(c) = plan.core {
+        // The monitor shares the loop's core too: it wakes on every state.
+        let _ = crate::supervisor::pin(std::process::id(), c);
+    }
+    let bus = vtol_bus::connect(&transport, &wire_session, "monitor").map_err(|e| SessionError::Connect(Box::new(e)))?;
+    let view = MonitorView {
+        aircraft_hash: aircraft.hash,
+        effector_names: aircraft.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
+        laws: f.fcs.laws,
+        scaling: f.fcs.scaling,
+        dt_s: f.dt_s,
+        queue_depth: match &transport {
+            vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,
+            vtol_bus::TransportConfig::Zenoh(c) => c.queue_depth,
+            vtol_bus::TransportConfig::InProcess(c) => c.queue_depth,
+        },
+    };
+    let mut mon = Monitor::new(bus, view, &names)?;
+    let wall0 = Instant::now();
+    let mut hosted = launch::start(&plan, &mut mon, &l.program, &l.runner, rep)?;
+    let mut watch = supervise::Watch::default();
+    let ran = supervise::supervise(&plan, &mut mon, &mut hosted, &mut watch, rep);
+    // Stop everything, whatever happened.
+    let (results, restarts) = launch::stop(&plan, hosted, &mut watch.events);
+    if f.transport.kind == TransportKind::Iceoryx2 {
+        vtol_bus::cleanup_dead_iceoryx2_nodes();
+    }
+    let ran = ran?;
+    let end = summary::RunEnd { ran, wall: wall0.elapsed(), events: watch.events, reasons: watch.reasons, restarts, results };
+    let summary = summary::summarize(&plan, &mut mon, end);
+    Ok(Outcome { summary, monitor: mon, plan })
+}

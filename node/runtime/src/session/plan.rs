@@ -1,0 +1,321 @@
+//! The typed plan of a session: what runs where. From a loaded session file (with the
+//! launcher's overrides applied) and an output directory it decides the processes and their
+//! order, the zenoh endpoints of each, whether they run as child processes or as threads of
+//! the launcher (in-process transport), their CPU placement, restart policy and wrapper
+//! command, and where each one's plan, result and log go; then it writes each process's
+//! ONE plan file ([`vtol_bus::launcher::ProcessPlan`], the node's [`NodeConfig`]).
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
+use vtol_bus::{mesh_endpoints_on, TransportKind};
+use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
+
+use super::file::{Placement, Session};
+use super::SessionError;
+use crate::config::{Actuators, BusConfig};
+use crate::NodeConfig;
+
+/// The bridges, in the order the launcher gives them zenoh ports (after the node).
+pub const BRIDGES: [&str; 4] = ["pilot", "fcs", "allocation", "actuators"];
+
+/// How the processes of a session run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Hosting {
+    /// Each its own child process (iceoryx2, zenoh).
+    Children,
+    /// Threads of the launcher (in-process transport: one process's channels).
+    Threads,
+}
+
+/// One process of the session.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedProcess {
+    /// Its name ("node", a bridge, "recorder").
+    pub name: &'static str,
+    /// zenoh: endpoints it listens on.
+    pub listen: Vec<String>,
+    /// zenoh: endpoints it connects to.
+    pub connect: Vec<String>,
+    /// Its plan file.
+    pub plan: PathBuf,
+    /// Where it writes its result.
+    pub result: PathBuf,
+    /// Its log (child processes).
+    pub log: PathBuf,
+    /// The core it is pinned to.
+    pub cpu: Option<usize>,
+    /// Restarted when it exits before the end (never the recorder: a new one would start a
+    /// new file).
+    pub restart: bool,
+    /// The command it runs through (`[processes.NAME] wrap`).
+    pub wrap: Vec<String>,
+}
+
+/// What runs where in one session.
+#[derive(Clone, Debug)]
+pub struct SessionPlan {
+    /// The session, overrides applied.
+    pub session: Session,
+    /// The output directory (absolute): logs, plans, results, credentials, summary.
+    pub out: PathBuf,
+    /// Children or threads.
+    pub hosting: Hosting,
+    /// The core every loop process (and the monitor) is pinned to, if one.
+    pub core: Option<usize>,
+    /// The processes in port order: node, bridges, recorder.
+    pub processes: Vec<PlannedProcess>,
+    /// zenoh: the launcher's monitor's endpoints (listen, connect); it takes the last port.
+    pub monitor: (Vec<String>, Vec<String>),
+    /// The MCAP file, when the session is recorded.
+    pub recording: Option<PathBuf>,
+}
+
+/// Absolute `p` (the plan file's directory is not the session file's).
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+impl SessionPlan {
+    /// The plan of `session` with its output under `out`; `cores` is how many cores the
+    /// machine has (`one_core` takes the configured core, at most the last one).
+    pub fn new(session: Session, out: &Path, cores: usize) -> SessionPlan {
+        let out = absolute(out);
+        let f = &session.file;
+        let mut names = vec!["node"];
+        names.extend(BRIDGES.iter().copied().filter(|b| session.process(b).is_some_and(|p| p.enabled)));
+        if session.process("recorder").is_some_and(|p| p.enabled) {
+            names.push("recorder");
+        }
+        let core = match f.cpu.placement {
+            Placement::OneCore => Some(f.cpu.core.min(cores.saturating_sub(1))),
+            Placement::Unpinned => None,
+        };
+        let hosts: Vec<String> = names.iter().chain(&["monitor"]).map(|n| session.listen_host(n)).collect();
+        let endpoints = |i: usize| {
+            if f.transport.kind == TransportKind::Zenoh {
+                mesh_endpoints_on(&hosts, f.transport.base_port, i)
+            } else {
+                (Vec::new(), Vec::new())
+            }
+        };
+        let processes = names
+            .iter()
+            .enumerate()
+            .map(|(i, &name)| {
+                let (listen, connect) = endpoints(i);
+                let opts = session.process(name).unwrap_or_default();
+                PlannedProcess {
+                    name,
+                    listen,
+                    connect,
+                    plan: out.join("plans").join(format!("{name}.toml")),
+                    result: out.join("results").join(format!("{name}.json")),
+                    log: out.join("logs").join(format!("{name}.log")),
+                    cpu: opts.cpu.or(core),
+                    restart: opts.restart && name != "recorder",
+                    wrap: opts.wrap,
+                }
+            })
+            .collect();
+        let recording = session
+            .process("recorder")
+            .filter(|p| p.enabled)
+            .map(|_| f.recording.path.clone().unwrap_or_else(|| out.join(format!("{}.mcap", f.name))));
+        let hosting = if f.transport.kind == TransportKind::InProcess { Hosting::Threads } else { Hosting::Children };
+        SessionPlan { monitor: endpoints(names.len()), session, out, hosting, core, processes, recording }
+    }
+
+    /// The names of the processes, in port order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.processes.iter().map(|p| p.name).collect()
+    }
+
+    /// Process `name`.
+    pub fn process(&self, name: &str) -> Option<&PlannedProcess> {
+        self.processes.iter().find(|p| p.name == name)
+    }
+
+    /// The start order: the recorder first, the bridges one at a time, the node last (see
+    /// [`super::launch`]).
+    pub fn phases(&self) -> Vec<Vec<&'static str>> {
+        let names = self.names();
+        std::iter::once(names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>())
+            .chain(names.iter().copied().filter(|n| *n != "recorder" && *n != "node").map(|n| vec![n]))
+            .chain(std::iter::once(vec!["node"]))
+            .filter(|p| !p.is_empty())
+            .collect()
+    }
+
+    /// The context every process of the session shares, with endpoints `listen`, `connect`.
+    pub fn context(&self, listen: &[String], connect: &[String]) -> PlanContext {
+        let f = &self.session.file;
+        PlanContext {
+            session: f.name.clone(),
+            transport: f.transport.kind,
+            listen: listen.to_vec(),
+            connect: connect.to_vec(),
+            queue_depth: f.transport.queue_depth,
+            zenoh_config: f.transport.zenoh_config.as_deref().map(absolute),
+            pacing: f.pacing,
+            dt_s: f.dt_s,
+            aircraft: absolute(&f.aircraft),
+            set: f.set.clone(),
+        }
+    }
+
+    /// The node's configuration: its plan, written for a process, handed over as it is to a
+    /// thread.
+    pub fn node_config(&self, p: &PlannedProcess) -> NodeConfig {
+        let f = &self.session.file;
+        let mut c = NodeConfig {
+            aircraft: absolute(&f.aircraft),
+            set: f.set.clone(),
+            session: f.name.clone(),
+            name: "node".into(),
+            pacing: f.pacing,
+            dt_s: f.dt_s,
+            realtime_factor: f.realtime_factor,
+            actuators: Actuators::External,
+            steps: self.session.steps(),
+            failsafe: f.node.failsafe,
+            command_timeout_s: f.node.command_timeout_s,
+            state_every: f.node.state_every,
+            loads_every: f.node.loads_every,
+            result: Some(p.result.clone()),
+            ..Default::default()
+        };
+        c.initial.airspeed_m_s = f.initial.airspeed_m_s;
+        c.initial.climb_rate_m_s = f.initial.climb_rate_m_s;
+        c.initial.altitude_m = f.initial.altitude_m;
+        c.bus = BusConfig {
+            transport: f.transport.kind,
+            listen: p.listen.clone(),
+            connect: p.connect.clone(),
+            zenoh_config: f.transport.zenoh_config.as_deref().map(absolute),
+            queue_depth: f.transport.queue_depth,
+            // The launcher always draws the session's credentials (docs/security.md).
+            open: false,
+        };
+        c
+    }
+
+    /// The pilot bridge's own options.
+    pub fn pilot_plan(&self) -> PilotPlan {
+        let f = &self.session.file;
+        PilotPlan { pilot: f.pilot.clone(), laws: f.fcs.laws, scaling: f.fcs.scaling }
+    }
+
+    /// The FCS bridge's own options.
+    pub fn fcs_plan(&self) -> FcsPlan {
+        FcsPlan { fcs: self.session.file.fcs.clone(), pilot_enabled: self.session.file.processes.pilot.enabled }
+    }
+
+    /// The allocation bridge's own options.
+    pub fn allocation_plan(&self) -> AllocationPlan {
+        AllocationPlan { allocation: self.session.file.allocation.clone(), actuators_enabled: self.session.file.processes.actuators.enabled }
+    }
+
+    /// The actuators bridge's own options.
+    pub fn actuators_plan(&self) -> ActuatorsPlan {
+        ActuatorsPlan { actuators: self.session.file.actuators.clone() }
+    }
+
+    /// The recorder's own options.
+    pub fn recorder_plan(&self) -> RecorderPlan {
+        let f = &self.session.file;
+        let mut recording = f.recording.clone();
+        recording.path = self.recording.clone();
+        RecorderPlan {
+            recording,
+            session_file: absolute(&self.session.path),
+            session_text: self.session.text.clone(),
+            duration_s: f.duration_s,
+            pilot_script: f.pilot.script.as_deref().map(absolute),
+            state_every: f.node.state_every,
+        }
+    }
+
+    /// Writes the plan file of every process.
+    pub fn write_plans(&self) -> Result<(), SessionError> {
+        for p in &self.processes {
+            self.write_plan(p)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the plan file of `p`.
+    pub fn write_plan(&self, p: &PlannedProcess) -> Result<(), SessionError> {
+        fn write<O: Serialize + serde::de::DeserializeOwned>(
+            s: &SessionPlan,
+            p: &PlannedProcess,
+            options: O,
+        ) -> Result<(), SessionError> {
+            let plan =
+                ProcessPlan { process: p.name.to_string(), result: Some(p.result.clone()), context: s.context(&p.listen, &p.connect), options };
+            Ok(plan.write(&p.plan)?)
+        }
+        match p.name {
+            "node" => Ok(self.node_config(p).write_file(&p.plan)?),
+            "pilot" => write(self, p, self.pilot_plan()),
+            "fcs" => write(self, p, self.fcs_plan()),
+            "allocation" => write(self, p, self.allocation_plan()),
+            "actuators" => write(self, p, self.actuators_plan()),
+            _ => write(self, p, self.recorder_plan()),
+        }
+    }
+
+    /// The program and arguments that start `p` from `program` (the `vtol` executable):
+    /// `vtol node --config PLAN --json` or `vtol bridge NAME --plan PLAN`, run through its
+    /// wrapper command when it has one (another namespace, another machine). The launcher
+    /// stops the wrapper's process: the wrapper must exec the command (`ip netns exec`) or
+    /// end it when stopped (`ssh -tt` hangs up the remote process).
+    pub fn command_line(&self, p: &PlannedProcess, program: &Path) -> (PathBuf, Vec<String>) {
+        let plan = p.plan.display().to_string();
+        // `--json`: the node's whole run summary (lateness, command age) in its log, for a
+        // reader of the log; the launcher reads only its result.
+        let args: Vec<String> = if p.name == "node" {
+            vec!["node".into(), "--config".into(), plan, "--json".into()]
+        } else {
+            vec!["bridge".into(), p.name.into(), "--plan".into(), plan]
+        };
+        match p.wrap.split_first() {
+            Some((first, rest)) => {
+                let mut a = rest.to_vec();
+                a.push(program.display().to_string());
+                a.extend(args);
+                (PathBuf::from(first), a)
+            }
+            None => (program.to_path_buf(), args),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_zenoh_session_gives_each_process_its_port_and_plan() {
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n\
+                    [transport]\nkind = \"zenoh\"\nbase_port = 7700\n[processes.fcs]\nrestart = true\n\
+                    [recording]\nenabled = true\n";
+        let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
+        let plan = SessionPlan::new(session, Path::new("/out"), 2);
+        assert_eq!(plan.names(), ["node", "pilot", "fcs", "allocation", "actuators", "recorder"]);
+        assert_eq!(plan.phases()[0], ["recorder"]);
+        assert_eq!(plan.phases().last().unwrap(), &["node"]);
+        assert_eq!(plan.hosting, Hosting::Children);
+        let fcs = plan.process("fcs").unwrap();
+        assert_eq!(fcs.listen, ["tcp/127.0.0.1:7702"]);
+        assert!(fcs.restart);
+        assert_eq!(plan.monitor.0, ["tcp/127.0.0.1:7706"]);
+        assert_eq!(plan.recording.as_deref(), Some(Path::new("/out/t.mcap")));
+        let (program, args) = plan.command_line(fcs, Path::new("/bin/vtol"));
+        assert_eq!(program, Path::new("/bin/vtol"));
+        assert_eq!(args, ["bridge", "fcs", "--plan", "/out/plans/fcs.toml"]);
+        assert!(plan.fcs_plan().pilot_enabled);
+        assert_eq!(plan.recorder_plan().pilot_script.as_deref(), Some(Path::new("/x/p.toml")));
+    }
+}
