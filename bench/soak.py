@@ -151,8 +151,8 @@ def main():
                 pids = pids_of(out / "run", launcher.pid)
                 if probe is None and "node" in pids:
                     # The node starts last: the session's bus exists by then.
-                    pcmd = [a.probe, a.session_file, "--session-name", a.session_name,
-                            "--every-s", str(a.every_s)]
+                    # Any process's plan names the session (its name, transport, aircraft).
+                    pcmd = [a.probe, str(out / "run" / "plans" / "pilot.toml"), "--every-s", str(a.every_s)]
                     if a.transport:
                         pcmd += ["--transport", a.transport]
                     if a.transport == "zenoh":

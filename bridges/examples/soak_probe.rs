@@ -4,7 +4,10 @@
 //! Health it received (a soak lasts hours) and stops by itself when `--for-s` is over or
 //! on SIGINT/SIGTERM.
 //!
-//!     cargo run --release --example soak_probe -- sessions/default.toml --session-name NAME
+//!     cargo run --release --example soak_probe -- runs/NAME/plans/pilot.toml
+//!
+//! The plan is any process's plan of the running session (`vtol run` writes them into its
+//! output directory): the probe takes the session's name, transport and aircraft from it.
 //!
 //! Columns: wall_s (since the probe started), step, sim_time_s, state, overruns,
 //! skipped_steps, lateness_last_s, lateness_max_s, step_duration_max_s, dropped,
@@ -17,18 +20,15 @@ use std::time::{Duration, Instant};
 use clap::Parser;
 use vtol_bridges::io::{Input, InputCounters};
 use vtol_bridges::launch;
-use vtol_bridges::session::Session;
+use vtol_bus::launcher::ProcessPlan;
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::types::Health;
 use vtol_messages::types::ProcessState;
 
 #[derive(Parser)]
 struct Args {
-    /// The session file the launcher runs.
-    session: PathBuf,
-    /// The session name given to `vtol run --session-name`.
-    #[arg(long)]
-    session_name: Option<String>,
+    /// A plan file of the running session (`<output dir>/plans/<process>.toml`).
+    plan: PathBuf,
     /// Transport instead of the file's (iceoryx2 or zenoh).
     #[arg(long)]
     transport: Option<String>,
@@ -57,14 +57,13 @@ fn run(a: &Args) -> Result<(), String> {
     if !(a.for_s.is_finite() && (0.0..=1e6).contains(&a.for_s)) {
         return Err(format!("--for-s {}: must be between 0 and 1e6", a.for_s));
     }
-    let mut session = Session::load(&a.session).map_err(|e| e.to_string())?;
-    if let Some(n) = &a.session_name {
-        session.file.name = n.clone();
-    }
+    let plan: ProcessPlan<toml::Value> = ProcessPlan::read(&a.plan).map_err(|e| e.to_string())?;
+    let mut context = plan.context;
     if let Some(t) = &a.transport {
-        session.file.transport.kind = launch::transport_name(t).map_err(|e| format!("--transport: {e}"))?;
+        context.transport = launch::transport_name(t).map_err(|e| format!("--transport: {e}"))?;
     }
-    let ctx = launch::context(&session, "soak_probe", &[], &a.connect).map_err(|e| e.to_string())?;
+    (context.listen, context.connect) = (Vec::new(), a.connect.clone());
+    let ctx = launch::context(&context, "soak_probe").map_err(|e| e.to_string())?;
     let aircraft = ctx.load_aircraft().map_err(|e| e.to_string())?;
     let bus = ctx.connect().map_err(|e| e.to_string())?;
     let mut health: Input<Health> = Input::new(&bus, &topics::health(bus.session()), aircraft.hash).map_err(|e| e.to_string())?;

@@ -9,12 +9,12 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use vtol_bus::launcher::PlanContext;
+use vtol_bus::TransportKind;
 use vtol_bus::{self as bus, Bus, InProcessConfig, TransportConfig};
 use vtol_control::MeasuredState;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::trim::{trim, FlightCondition, TrimOptions, TrimResult};
-use vtol_bus::launcher::PlanContext;
-use vtol_bus::TransportKind;
 use vtol_messages::{Pacing, TrimPoint};
 
 use vtol_control::LoadedAircraft;
@@ -23,8 +23,8 @@ use serde::Deserialize;
 use vtol_control::actuators::ActuatorOptions;
 use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;
-use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 use vtol_control::pilot::PilotOptions;
+use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
 use crate::context::BridgeContext;
 
@@ -107,7 +107,10 @@ impl LoopFixture {
     }
 
     /// Runs the bridge's loop `run` on a thread until the returned flag is set.
-    pub fn spawn<P: FixturePlan, R: Send + 'static>(&self, run: fn(&BridgeContext, &P, &AtomicBool) -> R) -> (Arc<AtomicBool>, JoinHandle<R>) {
+    pub fn spawn<P: FixturePlan, R: Send + 'static>(
+        &self,
+        run: fn(&BridgeContext, &P, &AtomicBool) -> R,
+    ) -> (Arc<AtomicBool>, JoinHandle<R>) {
         let stop = Arc::new(AtomicBool::new(false));
         let (ctx, plan, flag) = (self.ctx.clone(), P::from_tables(&self.tables), stop.clone());
         (stop, std::thread::spawn(move || run(&ctx, &plan, &flag)))

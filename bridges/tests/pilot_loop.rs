@@ -12,17 +12,17 @@ use std::time::{Duration, Instant};
 
 use vtol_bridges::io::{Input, InputCounters, Output};
 use vtol_bridges::pilot::{run, script_for_session};
-use vtol_bridges::session::Session;
-use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
+use vtol_bridges::BridgeContext;
+use vtol_bus::{self as bus, InProcessConfig, TransportConfig, TransportKind};
+use vtol_control::pilot::PilotOptions;
+use vtol_control::plan::PilotPlan;
 use vtol_messages::{topics, AircraftState, PilotInput, SimCommand, SimControl};
 
-fn session_in(dir: &Path, name: &str, extra: &str) -> Session {
+/// The pilot's context and plan in a lockstep in-process session of the Lift+Cruise.
+fn session_in(name: &str, pilot: PilotOptions) -> (BridgeContext, PilotPlan) {
     let aircraft = Path::new(env!("CARGO_MANIFEST_DIR")).join("../aircraft/lift_cruise.toml");
-    let text = format!(
-        "name = \"{name}\"\naircraft = {:?}\nduration_s = 1.0\n[transport]\nkind = \"in_process\"\n{extra}",
-        aircraft.display().to_string()
-    );
-    Session::parse(&text, &dir.join("session.toml")).unwrap()
+    let ctx = vtol_bridges::testing::context(name, "pilot", &aircraft, TransportKind::InProcess);
+    (ctx, PilotPlan { pilot, ..Default::default() })
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -41,10 +41,9 @@ fn lockstep_loop_publishes_script_values_and_events() {
          [[event]]\nat_s = 0.3\naction = \"fail\"\neffector = \"lift_3\"\n",
     )
     .unwrap();
-    let session = session_in(&dir, "pilot-loop-test", "[pilot]\nscript = \"script.toml\"\n");
-    let ctx = vtol_bridges::launch::context(&session, "pilot", &[], &[]).unwrap();
+    let (ctx, plan) = session_in("pilot-loop-test", PilotOptions { script: Some(dir.join("script.toml")), ..Default::default() });
     let loaded = ctx.load_aircraft().unwrap();
-    let script = script_for_session(&session.file, &loaded.aircraft).unwrap();
+    let script = script_for_session(&plan, &loaded.aircraft).unwrap();
     let hash = loaded.hash;
     let bus = bus::connect(&TransportConfig::InProcess(InProcessConfig::default()), &ctx.session, "test-node").unwrap();
     let s = &ctx.session;
@@ -54,8 +53,8 @@ fn lockstep_loop_publishes_script_values_and_events() {
 
     let stop = Arc::new(AtomicBool::new(false));
     let handle = {
-        let (ctx, file, stop) = (ctx.clone(), session.file.clone(), stop.clone());
-        std::thread::spawn(move || run(&ctx, &file, &stop))
+        let (ctx, plan, stop) = (ctx.clone(), plan.clone(), stop.clone());
+        std::thread::spawn(move || run(&ctx, &plan, &stop))
     };
     let until = |s: f64| Instant::now() + Duration::from_secs_f64(s);
     let mut c = InputCounters::default();
@@ -113,15 +112,14 @@ fn lockstep_loop_publishes_script_values_and_events() {
 #[test]
 fn keyboard_is_refused_under_lockstep_and_without_a_terminal() {
     let dir = temp_dir("pilot-keyboard");
-    let session = session_in(&dir, "pilot-keyboard-test", "[pilot]\ninput = \"keyboard\"\n");
-    let ctx = vtol_bridges::launch::context(&session, "pilot", &[], &[]).unwrap();
+    let (ctx, plan) = session_in("pilot-keyboard-test", PilotOptions { input: vtol_control::pilot::PilotSource::Keyboard, script: None });
     let stop = AtomicBool::new(false);
-    let e = run(&ctx, &session.file, &stop).unwrap_err().to_string();
+    let e = run(&ctx, &plan, &stop).unwrap_err().to_string();
     assert!(e.contains("realtime") && e.contains("lockstep"), "{e}");
     if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
         let mut rt = ctx.clone();
         rt.pacing = vtol_messages::Pacing::Realtime;
-        let e = run(&rt, &session.file, &stop).unwrap_err().to_string();
+        let e = run(&rt, &plan, &stop).unwrap_err().to_string();
         assert!(e.contains("not a terminal"), "{e}");
     }
     let _ = std::fs::remove_dir_all(&dir);

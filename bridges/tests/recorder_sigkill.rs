@@ -14,28 +14,27 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use recorder_common::*;
-use vtol_bridges::launch;
 use vtol_bridges::recorder::file;
-use vtol_bridges::session::Session;
 
 #[test]
 fn sigkilled_recorder_leaves_a_file_stock_readers_recover_and_repair_completes() {
     let dir = temp_dir("rec-sigkill");
     let name = format!("rec_sigkill_{}", std::process::id());
     let session_path = write_session(&dir, &name, "iceoryx2", "");
-    let session = Session::load(&session_path).unwrap();
+    let plan = recorder_plan(&session_path);
+    let plan_path = write_recorder_plan(&session_path);
     let log = std::fs::File::create(dir.join("recorder.log")).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_vtol-bridge"))
         .arg("recorder")
-        .arg("--session-file")
-        .arg(&session_path)
+        .arg("--plan")
+        .arg(&plan_path)
         .current_dir(&dir)
         .stdout(Stdio::from(log.try_clone().unwrap()))
         .stderr(Stdio::from(log))
         .spawn()
         .expect("vtol-bridge");
 
-    let bus = launch::context(&session, "testpub", &[], &[]).unwrap().connect().unwrap();
+    let bus = context_of(&plan, "testpub").connect().unwrap();
     let mut publisher = TestPublisher::new(&bus);
     let deadline = Instant::now() + Duration::from_secs(30);
     while !publisher.connected() {

@@ -21,9 +21,8 @@ use std::time::{Duration, Instant};
 
 use recorder_common::*;
 use vtol_bridges::io::Output;
-use vtol_bridges::launch;
 use vtol_bridges::recorder::{self, file};
-use vtol_bridges::session::Session;
+use vtol_bus::launcher::{ProcessPlan, RecorderPlan};
 use vtol_bus::Bus;
 use vtol_messages::*;
 
@@ -130,11 +129,8 @@ impl Full {
     }
 }
 
-fn health_buses(session: &Session) -> Vec<Bus> {
-    ["node", "pilot", "fcs", "allocation", "actuators"]
-        .iter()
-        .map(|p| launch::context(session, &format!("bench_{p}"), &[], &[]).unwrap().connect().unwrap())
-        .collect()
+fn health_buses(plan: &ProcessPlan<RecorderPlan>) -> Vec<Bus> {
+    ["node", "pilot", "fcs", "allocation", "actuators"].iter().map(|p| context_of(plan, &format!("bench_{p}")).connect().unwrap()).collect()
 }
 
 #[test]
@@ -145,13 +141,13 @@ fn recorder_throughput_in_process() {
         let dir = temp_dir(&format!("rec-bench-{level}"));
         let name = format!("rec_bench_{level}_{}", std::process::id());
         let path = write_session(&dir, &name, "in_process", &format!("queue_depth = 32768\nzstd_level = {level}\n"));
-        let session = Session::load(&path).unwrap();
-        let ctx = launch::context(&session, "recorder", &[], &[]).unwrap();
+        let plan = recorder_plan(&path);
+        let ctx = context_of(&plan, "recorder");
         let stop = AtomicBool::new(false);
         let (report, published, secs) = std::thread::scope(|scope| {
-            let rec = scope.spawn(|| recorder::run(&ctx, &session, &stop));
-            let bus = launch::context(&session, "bench", &[], &[]).unwrap().connect().unwrap();
-            let hb = health_buses(&session);
+            let rec = scope.spawn(|| recorder::run(&ctx, &plan.options, &stop));
+            let bus = context_of(&plan, "bench").connect().unwrap();
+            let hb = health_buses(&plan);
             let mut full = Full::new(&bus, &hb);
             let deadline = Instant::now() + Duration::from_secs(20);
             while !full.connected() {
@@ -208,17 +204,18 @@ fn iceoryx2_at_1khz(depth: Option<usize>) -> u64 {
     let line = depth.map(|d| format!("queue_depth = {d}\n")).unwrap_or_default();
     let text = std::fs::read_to_string(&path).unwrap().replace("queue_depth = 1024\n", &line);
     std::fs::write(&path, text).unwrap();
-    let session = Session::load(&path).unwrap();
+    let plan = recorder_plan(&path);
+    let plan_path = write_recorder_plan(&path);
     let log = std::fs::File::create(dir.join("recorder.log")).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_vtol-bridge"))
-        .args(["recorder", "--session-file"])
-        .arg(&path)
+        .args(["recorder", "--plan"])
+        .arg(&plan_path)
         .stdout(Stdio::from(log.try_clone().unwrap()))
         .stderr(Stdio::from(log))
         .spawn()
         .unwrap();
-    let bus = launch::context(&session, "bench", &[], &[]).unwrap().connect().unwrap();
-    let hb = health_buses(&session);
+    let bus = context_of(&plan, "bench").connect().unwrap();
+    let hb = health_buses(&plan);
     let mut full = Full::new(&bus, &hb);
     let deadline = Instant::now() + Duration::from_secs(30);
     while !full.connected() {

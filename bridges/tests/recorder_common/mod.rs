@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 use vtol_bridges::io::Output;
-use vtol_bus::Bus;
-use vtol_messages::{topics, AircraftState, EffectorCommand, EffectorStatus, Loads, Message, PilotInput};
+use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan, RecordingOptions};
+use vtol_bus::{Bus, TransportKind};
+use vtol_messages::{topics, AircraftState, EffectorCommand, EffectorStatus, Loads, Message, Pacing, PilotInput};
 
 #[path = "../../../tests/support/python.rs"]
 mod python;
@@ -51,6 +52,69 @@ pub fn write_session(dir: &Path, name: &str, transport: &str, extra: &str) -> Pa
     let path = dir.join("session.toml");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// The recorder's plan for the session file `session_path` written by [`write_session`]: what
+/// the launcher (`vtol_node::session`) would write for it.
+pub fn recorder_plan(session_path: &Path) -> ProcessPlan<RecorderPlan> {
+    /// The tables of the session file the recorder's plan takes.
+    #[derive(serde::Deserialize)]
+    struct Tables {
+        name: String,
+        duration_s: f64,
+        transport: Transport,
+        recording: RecordingOptions,
+    }
+    #[derive(serde::Deserialize)]
+    struct Transport {
+        kind: TransportKind,
+        queue_depth: Option<usize>,
+    }
+    let text = std::fs::read_to_string(session_path).unwrap();
+    let v: Tables = vtol_dynamics::toml_located::from_str(&text).unwrap();
+    let dir = session_path.parent().unwrap();
+    let transport = v.transport.kind;
+    let mut recording = v.recording;
+    recording.path = recording.path.map(|p| dir.join(p));
+    let queue_depth = v.transport.queue_depth;
+    // An iceoryx2 session that records gets the recorded queue depth (the session file's rule).
+    let queue_depth = queue_depth.or((transport == TransportKind::Iceoryx2).then_some(1024));
+    ProcessPlan {
+        process: "recorder".into(),
+        result: None,
+        context: PlanContext {
+            session: v.name,
+            transport,
+            listen: Vec::new(),
+            connect: Vec::new(),
+            queue_depth,
+            zenoh_config: None,
+            pacing: Pacing::Realtime,
+            dt_s: 1e-3,
+            aircraft: aircraft(),
+            set: Vec::new(),
+        },
+        options: RecorderPlan {
+            recording,
+            session_file: session_path.to_path_buf(),
+            session_text: text.clone(),
+            duration_s: v.duration_s,
+            pilot_script: Some(dir.join("pilot.toml")),
+            state_every: 1,
+        },
+    }
+}
+
+/// Writes the recorder's plan ([`recorder_plan`]) beside the session file; returns its path.
+pub fn write_recorder_plan(session_path: &Path) -> PathBuf {
+    let path = session_path.with_file_name("recorder-plan.toml");
+    recorder_plan(session_path).write(&path).unwrap();
+    path
+}
+
+/// The context of process `process` in the session of `plan`.
+pub fn context_of(plan: &ProcessPlan<RecorderPlan>, process: &str) -> vtol_bridges::BridgeContext {
+    vtol_bridges::launch::context(&plan.context, process).unwrap()
 }
 
 /// Floats as the hex of their little-endian bytes (as the Python script prints them).
@@ -273,15 +337,15 @@ pub fn check_python_channel(py: &Value, topic: &str, expected: &[Sent], all: boo
 pub fn record_in_process(dir: &Path, name: &str, steps: u64, extra: &str) -> (PathBuf, vtol_bridges::recorder::RecorderReport, Vec<Sent>) {
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::time::{Duration, Instant};
-    use vtol_bridges::{launch, recorder, session::Session};
+    use vtol_bridges::recorder;
 
     let session_path = write_session(dir, name, "in_process", extra);
-    let session = Session::load(&session_path).unwrap();
-    let ctx = launch::context(&session, "recorder", &[], &[]).unwrap();
+    let plan = recorder_plan(&session_path);
+    let ctx = context_of(&plan, "recorder");
     let stop = AtomicBool::new(false);
     let (report, sent) = std::thread::scope(|scope| {
-        let rec = scope.spawn(|| recorder::run(&ctx, &session, &stop));
-        let bus = launch::context(&session, "testpub", &[], &[]).unwrap().connect().unwrap();
+        let rec = scope.spawn(|| recorder::run(&ctx, &plan.options, &stop));
+        let bus = context_of(&plan, "testpub").connect().unwrap();
         let mut publisher = TestPublisher::new(&bus);
         let deadline = Instant::now() + Duration::from_secs(20);
         while !publisher.connected() {

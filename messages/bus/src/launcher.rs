@@ -126,9 +126,10 @@ impl PlanContext {
     pub fn transport_config(&self) -> crate::TransportConfig {
         use crate::{Iceoryx2Config, InProcessConfig, TransportConfig, ZenohConfig, DEFAULT_QUEUE_DEPTH};
         match self.transport {
-            TransportKind::Iceoryx2 => {
-                TransportConfig::Iceoryx2(Iceoryx2Config { queue_depth: self.queue_depth.unwrap_or(DEFAULT_QUEUE_DEPTH), ..Default::default() })
-            }
+            TransportKind::Iceoryx2 => TransportConfig::Iceoryx2(Iceoryx2Config {
+                queue_depth: self.queue_depth.unwrap_or(DEFAULT_QUEUE_DEPTH),
+                ..Default::default()
+            }),
             TransportKind::Zenoh => TransportConfig::Zenoh(ZenohConfig {
                 listen: self.listen.clone(),
                 connect: self.connect.clone(),

@@ -21,11 +21,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use vtol_bridges::recorder::reader::Recording;
-use vtol_node::session::Session;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_node::config::InitialCondition;
 use vtol_node::gate::Failsafe;
 use vtol_node::resim::{resimulate, Comparison, RecordedMessage, Run, Setup, Streams};
+use vtol_node::session::Session;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

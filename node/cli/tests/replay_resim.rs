@@ -16,10 +16,11 @@ use std::time::{Duration, Instant};
 use common::{output_text as text, root, vtol_output as vtol};
 use vtol_bridges::launch;
 use vtol_bridges::recorder;
-use vtol_bridges::session::Session as SessionFile;
 use vtol_bus::{self as bus, InProcessConfig, TransportConfig};
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{new_epoch, AircraftState, EffectorCommand, Health, Session, SimCommand, SimControl, Stamper, TrimPoint};
+use vtol_node::session::Session as SessionFile;
+use vtol_node::session::SessionPlan;
 
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vtol-replay-resim-{tag}-{}", std::process::id()));
@@ -66,8 +67,10 @@ fn record(dir: &Path, name: &str) -> PathBuf {
     let stop_recorder = Arc::new(AtomicBool::new(false));
     let recorder = {
         let stop = stop_recorder.clone();
-        let ctx = launch::context(&session_file, "recorder", &[], &[]).unwrap();
-        std::thread::spawn(move || recorder::run(&ctx, &session_file, &stop))
+        let plan = SessionPlan::new(session_file, dir, 1);
+        let ctx = launch::context(&plan.context(&[], &[]), "recorder").unwrap();
+        let options = plan.recorder_plan();
+        std::thread::spawn(move || recorder::run(&ctx, &options, &stop))
     };
     let deadline = Instant::now() + Duration::from_secs(30);
     let recorder_id = publisher_id("recorder");

@@ -10,12 +10,12 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use vtol_bridges::recorder::file;
-use vtol_bridges::session::Session;
 use vtol_control::pilot::script::PilotScript;
 use vtol_dynamics::description;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_messages::types::*;
 use vtol_messages::{Message, MessageHeader, MessageKind, SequenceGate};
+use vtol_node::session::Session;
 
 /// The repository root: the first directory above the crate's that holds the sessions
 /// (node/cli for the tests, fuzz/ for the cargo-fuzz targets).

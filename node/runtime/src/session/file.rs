@@ -356,8 +356,7 @@ impl Session {
     /// problem), then values (positive durations, a valid name, laws allowed on their axes).
     /// Does not read the files it names: `vtol check` and `vtol run` do, before a process starts.
     pub fn load(path: &Path) -> Result<Session, SessionError> {
-        let text =
-            vtol_messages::files::read_text(path).map_err(|e| SessionError::Read { path: path.to_path_buf(), source: e })?;
+        let text = vtol_messages::files::read_text(path).map_err(|e| SessionError::Read { path: path.to_path_buf(), source: e })?;
         Session::parse(&text, path)
     }
 

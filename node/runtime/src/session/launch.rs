@@ -119,12 +119,7 @@ pub fn signal_flag() -> Result<Arc<AtomicBool>, SessionError> {
 /// Waits until every process of `who` has reported Health. `dead()` names a process of the
 /// phase that stopped, so that a bridge failing at start (e.g. a recorder that cannot create
 /// its file) ends the wait at once with its error.
-fn wait_for(
-    plan: &SessionPlan,
-    mon: &mut Monitor,
-    who: &[&str],
-    dead: &mut dyn FnMut() -> Option<String>,
-) -> Result<(), SessionError> {
+fn wait_for(plan: &SessionPlan, mon: &mut Monitor, who: &[&str], dead: &mut dyn FnMut() -> Option<String>) -> Result<(), SessionError> {
     let timeout_s = plan.session.file.supervision.connect_timeout_s;
     let deadline = Instant::now() + Duration::from_secs_f64(timeout_s);
     loop {

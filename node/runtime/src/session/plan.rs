@@ -214,7 +214,10 @@ impl SessionPlan {
 
     /// The allocation bridge's own options.
     pub fn allocation_plan(&self) -> AllocationPlan {
-        AllocationPlan { allocation: self.session.file.allocation.clone(), actuators_enabled: self.session.file.processes.actuators.enabled }
+        AllocationPlan {
+            allocation: self.session.file.allocation.clone(),
+            actuators_enabled: self.session.file.processes.actuators.enabled,
+        }
     }
 
     /// The actuators bridge's own options.
@@ -247,13 +250,13 @@ impl SessionPlan {
 
     /// Writes the plan file of `p`.
     pub fn write_plan(&self, p: &PlannedProcess) -> Result<(), SessionError> {
-        fn write<O: Serialize + serde::de::DeserializeOwned>(
-            s: &SessionPlan,
-            p: &PlannedProcess,
-            options: O,
-        ) -> Result<(), SessionError> {
-            let plan =
-                ProcessPlan { process: p.name.to_string(), result: Some(p.result.clone()), context: s.context(&p.listen, &p.connect), options };
+        fn write<O: Serialize + serde::de::DeserializeOwned>(s: &SessionPlan, p: &PlannedProcess, options: O) -> Result<(), SessionError> {
+            let plan = ProcessPlan {
+                process: p.name.to_string(),
+                result: Some(p.result.clone()),
+                context: s.context(&p.listen, &p.connect),
+                options,
+            };
             Ok(plan.write(&p.plan)?)
         }
         match p.name {

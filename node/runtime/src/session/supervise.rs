@@ -77,7 +77,9 @@ fn handle_events(plan: &SessionPlan, hosted: &mut Hosted, watch: &mut Watch, rep
 /// would start a new file).
 fn recorder_gone(hosted: &Hosted, sim_s: f64) -> Option<String> {
     let how = match hosted {
-        Hosted::Children(s) if s.has("recorder") && !s.is_running("recorder") => s.last_status("recorder").unwrap_or_else(|| "exited".into()),
+        Hosted::Children(s) if s.has("recorder") && !s.is_running("recorder") => {
+            s.last_status("recorder").unwrap_or_else(|| "exited".into())
+        }
         Hosted::Threads(t) if t.finished("recorder") => "its thread ended".into(),
         _ => return None,
     };
@@ -86,7 +88,13 @@ fn recorder_gone(hosted: &Hosted, sim_s: f64) -> Option<String> {
 
 /// Waits for every process, then until the node has run every step (or stopped). Returns
 /// whether the session ran to its end.
-pub fn supervise(plan: &SessionPlan, mon: &mut Monitor, hosted: &mut Hosted, watch: &mut Watch, rep: &mut dyn Reporter) -> Result<bool, SessionError> {
+pub fn supervise(
+    plan: &SessionPlan,
+    mon: &mut Monitor,
+    hosted: &mut Hosted,
+    watch: &mut Watch,
+    rep: &mut dyn Reporter,
+) -> Result<bool, SessionError> {
     let f = &plan.session.file;
     let _ = std::fs::create_dir_all(plan.out.join("pids"));
     // Start-up: every process reports Health.

@@ -48,7 +48,11 @@ impl<M: Message> Input<M> {
     }
 
     /// `Some(Some(m))`: accepted; `Some(None)`: refused (counted); `None`: nothing queued.
-    fn take(&mut self, got: Result<Option<M>, vtol_bus::ReceiveError>, counters: &mut InputCounters) -> Result<Option<Option<M>>, SessionError> {
+    fn take(
+        &mut self,
+        got: Result<Option<M>, vtol_bus::ReceiveError>,
+        counters: &mut InputCounters,
+    ) -> Result<Option<Option<M>>, SessionError> {
         match got {
             Ok(None) => Ok(None),
             Ok(Some(msg)) => {

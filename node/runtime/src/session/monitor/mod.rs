@@ -300,4 +300,3 @@ impl Monitor {
         self.laws
     }
 }
-
