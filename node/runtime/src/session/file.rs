@@ -35,7 +35,7 @@ use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
 
-use super::SessionError;
+use super::error::SessionError;
 use vtol_control::actuators::ActuatorOptions;
 use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;

@@ -23,9 +23,9 @@ use std::time::{Duration, Instant};
 
 use vtol_bus::launcher::ProcessResult;
 
+use super::error::SessionError;
 use super::monitor::Monitor;
 use super::plan::{Hosting, SessionPlan};
-use super::SessionError;
 use crate::supervisor::{ProcessSpec, Supervisor};
 
 /// An error of a bridge run in a thread, whatever its type.

@@ -1,5 +1,5 @@
 //! An ESSENCE session (the paper's section 8) as library code: the session file
-//! ([`file`]), the typed plan of what runs where ([`plan`]), starting and stopping the
+//! ([`file`](mod@file)), the typed plan of what runs where ([`plan`]), starting and stopping the
 //! processes ([`launch`]), watching them ([`supervise`], [`monitor`]) and the summary
 //! ([`summary`]). [`run`] does all of it; `vtol run` parses its arguments, calls it and
 //! prints.

@@ -12,8 +12,8 @@ use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
+use super::error::SessionError;
 use super::file::{Placement, Session};
-use super::SessionError;
 use crate::config::{Actuators, BusConfig};
 use crate::NodeConfig;
 

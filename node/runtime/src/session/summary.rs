@@ -9,9 +9,9 @@ use std::time::Duration;
 use serde::Serialize;
 use vtol_bus::launcher::ProcessResult;
 
+use super::error::SessionError;
 use super::monitor::{CommandReport, FailureReport, Monitor, ProcessHealth, SETTLE_LIMIT_S};
 use super::plan::SessionPlan;
-use super::SessionError;
 
 /// The summary written to `summary.json`.
 #[derive(Clone, Debug, Serialize)]

@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 
 use vtol_messages::Pacing;
 
+use super::error::SessionError;
 use super::launch::{signal_flag, Hosted, Reporter};
 use super::monitor::Monitor;
 use super::plan::SessionPlan;
-use super::SessionError;
 use crate::supervisor::{Event, Supervisor};
 
 /// How long the simulation may stand still, with a process gone for good, before the

@@ -10,7 +10,7 @@ use vtol_bus::{Bus, Subscriber};
 use vtol_messages::topics::Topic;
 use vtol_messages::{Message, RejectReason, SequenceGate};
 
-use crate::session::SessionError;
+use crate::session::error::SessionError;
 
 /// Counters of the monitor's inputs.
 #[derive(Clone, Debug, Default)]

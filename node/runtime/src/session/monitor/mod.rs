@@ -18,7 +18,7 @@ use vtol_messages::{AircraftState, EffectorHealth, EffectorStatus, Health, Pilot
 use self::input::Input;
 pub use self::input::InputCounters;
 pub use self::tracking::*;
-use super::SessionError;
+use crate::session::error::SessionError;
 
 /// What the monitor knows of one process from its Health.
 #[derive(Clone, Debug, Serialize)]
