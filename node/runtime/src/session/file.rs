@@ -36,6 +36,7 @@ use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
 
 use super::error::SessionError;
+use super::lines::line_of_key;
 use vtol_control::actuators::ActuatorOptions;
 use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;
@@ -291,36 +292,6 @@ pub struct Session {
     pub text: String,
     /// Its content, relative paths resolved against the file's directory.
     pub file: SessionFile,
-}
-
-/// The 1-based line of byte `offset` in `text`.
-pub fn line_of_offset(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
-}
-
-/// The 1-based line where `key` is set inside table `table` ("" = top level; dotted tables
-/// and inline keys `table.key = ...` are recognised), 0 if not found. For errors found
-/// after deserialisation, which carry no span.
-pub fn line_of_key(text: &str, table: &str, key: &str) -> usize {
-    let mut current = String::new();
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if line.starts_with('[') {
-            current = line.trim_start_matches('[').trim_end_matches(']').trim().to_string();
-            if current == format!("{table}.{key}") || (table.is_empty() && current == key) {
-                return i + 1;
-            }
-            continue;
-        }
-        let Some((lhs, _)) = line.split_once('=') else { continue };
-        let lhs = lhs.trim().trim_matches('"');
-        let full = if current.is_empty() { lhs.to_string() } else { format!("{current}.{lhs}") };
-        let want = if table.is_empty() { key.to_string() } else { format!("{table}.{key}") };
-        if full == want || (full.starts_with(&want) && full[want.len()..].starts_with('.')) {
-            return i + 1;
-        }
-    }
-    0
 }
 
 /// Most ports of a zenoh session's mesh: its six processes and the monitor.

@@ -11,6 +11,7 @@
 mod error;
 pub mod file;
 pub mod launch;
+mod lines;
 pub mod monitor;
 pub mod plan;
 pub mod summary;
