@@ -301,9 +301,9 @@ impl Bridge for ActuatorsBridge<'_> {
 /// update, and acknowledged on `control/ack`. A demand value outside its effector's range is
 /// clamped and used, and counted (`OutOfLimits` in Health.rejected, `clamped_*` here): the
 /// allocation saturates on purpose at times, and refusing would stall the lockstep ring.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
-    // The bank's models come from the aircraft file: no options of its own in the session.
-    let _ = session;
+pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::ActuatorsPlan, stop: &AtomicBool) -> Result<ActuatorsReport, BridgeError> {
+    // The bank's models come from the aircraft file: the plan carries no options of its own.
+    let _ = plan;
     run_with(ctx, stop)
 }
 

@@ -217,9 +217,8 @@ impl Bridge for AllocationBridge<'_> {
 }
 
 /// Runs the allocation bridge of a session until `stop` is set.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
-    let (options, actuators_expected) = (&session.allocation, session.processes.actuators.enabled);
-    run_with(ctx, options, actuators_expected, stop)
+pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::AllocationPlan, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
+    run_with(ctx, &plan.allocation, plan.actuators_enabled, stop)
 }
 
 /// [`run`] with the allocation's options; `actuators_expected`: an actuators bridge takes

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, TrimPoint};
 
 use vtol_control::fcs::{Fcs, FcsOptions};
+use vtol_control::plan::FcsPlan;
 
 use super::report::FcsReport;
 use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
@@ -21,7 +22,6 @@ use crate::context::BridgeContext;
 use crate::convert;
 use crate::error::BridgeError;
 use crate::io::{Input, InputCounters, Output, Published};
-use crate::session::SessionFile;
 
 /// Longest wait for the pilot input of a step in lockstep, wall clock.
 pub const PILOT_WAIT: Duration = Duration::from_millis(500);
@@ -152,9 +152,8 @@ impl Bridge for FcsBridge<'_> {
 }
 
 /// Runs the FCS bridge until `stop` is set.
-pub fn run(ctx: &BridgeContext, session: &SessionFile, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
-    let (options, pilot_expected) = (&session.fcs, session.processes.pilot.enabled);
-    run_with(ctx, options, pilot_expected, stop)
+pub fn run(ctx: &BridgeContext, plan: &FcsPlan, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
+    run_with(ctx, &plan.fcs, plan.pilot_enabled, stop)
 }
 
 /// [`run`] with the FCS's options; `pilot_expected`: a pilot bridge takes part (lockstep

@@ -9,6 +9,7 @@ use std::time::Instant;
 use vtol_control::laws::{CommandScaling, LawSelection};
 use vtol_control::pilot::script::{self, EventSchedule, PilotScript};
 use vtol_control::pilot::{PilotOptions, PilotSource};
+use vtol_control::plan::PilotPlan;
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::{topics, AircraftState, MessageKind, Pacing, PilotInput, ProcessState, SimControl, TrimPoint};
 
@@ -178,9 +179,8 @@ impl Bridge for PilotBridge {
 /// at least [`script::EVENT_LEAD_STEPS`] before its step; a late one is warned about on
 /// stderr and applied later). Keyboard and controller need realtime pacing (a human
 /// cannot keep a lockstep deterministic); the keyboard needs a terminal on stdin.
-pub fn run(ctx: &BridgeContext, session: &crate::session::SessionFile, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
-    let (options, laws, scaling) = (&session.pilot, &session.fcs.laws, &session.fcs.scaling);
-    run_with(ctx, options, laws, scaling, stop)
+pub fn run(ctx: &BridgeContext, plan: &PilotPlan, stop: &AtomicBool) -> Result<PilotReport, BridgeError> {
+    run_with(ctx, &plan.pilot, &plan.laws, &plan.scaling, stop)
 }
 
 /// [`run`] with the pilot's options (and the FCS laws and scaling its script is read with).
@@ -250,8 +250,8 @@ pub fn run_with(
 
 /// Reads and checks the script of a session: its `[pilot] script`, with the session's laws
 /// and scaling and the aircraft's effector names.
-pub fn script_for_session(session: &crate::session::SessionFile, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-    script_of(&session.pilot, &session.fcs.laws, &session.fcs.scaling, aircraft)
+pub fn script_for_session(plan: &PilotPlan, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
+    script_of(&plan.pilot, &plan.laws, &plan.scaling, aircraft)
 }
 
 /// The script of a scripted pilot's options (its `script`, required).
