@@ -1,8 +1,9 @@
 //! FMI 3.0 co-simulation (the standard's section 4) on the same library: the functions an
-//! FMU's `binaries/x86_64-linux/vtol.so` exports. An instance is a [`Simulation`] trimmed
+//! FMU's `binaries/x86_64-linux/vtol.so` exports. An instance is a [`Simulation`](vtol_dynamics::simulation::Simulation) trimmed
 //! at the parameters on leaving initialization; each `fmi3DoStep` holds the inputs over
 //! a whole number of engine steps. The FMU itself (modelDescription.xml, resources) is
-//! written by `vtol fmu` from [`variables::variables`] and [`settings::Settings`].
+//! written by `vtol fmu` from [`variables`](crate::fmi3::variables::variables) and
+//! [`Settings`](crate::fmi3::settings::Settings).
 
 #![allow(non_snake_case)]
 
