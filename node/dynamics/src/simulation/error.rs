@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use super::stepper::MAX_DT_OVER_TAU;
+use super::step_rule::MAX_DT_OVER_TAU;
 use crate::description::DescriptionError;
 use crate::model::BuildError;
 use crate::trim::TrimError;

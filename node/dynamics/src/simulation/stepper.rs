@@ -6,7 +6,6 @@ use std::path::Path;
 use crate::description::Override;
 use crate::dynamics::{evaluate, Diagnostics, Environment};
 use crate::integrate::Rk4;
-use crate::model::Effector;
 use crate::model::{ActuatorMode, Aircraft};
 use crate::state::{RigidBody, ACTUATORS, QUAT};
 use crate::trim::{self, FlightCondition, TrimOptions, TrimResult};
@@ -14,12 +13,8 @@ use crate::trim::{self, FlightCondition, TrimOptions, TrimResult};
 use super::error::SimulationError;
 use super::health::{self, EffectorHealth};
 use super::load::load_aircraft;
-use super::views::state_name;
-
-/// Largest dt/τ accepted for a first-order actuator the engine integrates: RK4 on
-/// x' = −x/τ is stable for dt/τ < 2.785 (its real-axis stability limit); the margin keeps
-/// the response free of numerical ringing.
-pub const MAX_DT_OVER_TAU: f64 = 2.5;
+use super::state_names::state_name;
+use super::step_rule::{fastest_actuator, MAX_DT_OVER_TAU};
 
 /// Largest accepted distance from 1 of the norm of a given attitude quaternion: states from
 /// the integrator (renormalised every step) and from trim are unit to round-off.
@@ -355,9 +350,4 @@ fn check_dt(ac: &Aircraft, dt: f64) -> Result<(), SimulationError> {
         }
     }
     Ok(())
-}
-
-/// The effector whose actuator has the smallest time constant.
-pub fn fastest_actuator(effectors: &[Effector]) -> Option<&Effector> {
-    effectors.iter().min_by(|a, b| a.actuator.time_constant_s.total_cmp(&b.actuator.time_constant_s))
 }

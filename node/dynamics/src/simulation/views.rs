@@ -6,12 +6,12 @@
 use glam::DVec3;
 
 use super::error::SimulationError;
+use super::state_names::state_name;
 use super::stepper::Simulation;
 use crate::dynamics::Diagnostics;
 use crate::loads::Wrench;
-use crate::model::Aircraft;
 use crate::rotor::RotorOutput;
-use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
+use crate::state::{RigidBody, OMEGA, POS, QUAT, VEL};
 
 /// Accelerations at the current state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -190,20 +190,5 @@ impl Simulation {
     /// Sum of the rotor shaft powers, W.
     pub fn total_power_w(&mut self) -> f64 {
         self.evaluated().diag.total_power()
-    }
-}
-
-/// Name of state `i` of `ac` (for messages and tables): `north_m` … `r_rad_s`, then the
-/// actuator states (``actuator `<effector>` ``) and the element state names.
-pub fn state_name(ac: &Aircraft, i: usize) -> String {
-    const RIGID: [&str; RIGID_STATES] =
-        ["north_m", "east_m", "down_m", "u_m_s", "v_m_s", "w_m_s", "qw", "qx", "qy", "qz", "p_rad_s", "q_rad_s", "r_rad_s"];
-    let start = ac.element_state_start();
-    if i >= start && i < ac.n_states() {
-        return ac.element_state_names().get(i - start).cloned().unwrap_or_else(|| format!("state_{i}"));
-    }
-    match RIGID.get(i) {
-        Some(n) => (*n).to_string(),
-        None => ac.effectors.get(i - ACTUATORS).map_or_else(|| format!("state_{i}"), |e| format!("actuator `{}`", e.name)),
     }
 }
