@@ -161,3 +161,22 @@ fn refusals_are_fmi3_errors_that_the_logger_hears() {
     unsafe { fmi3FreeInstance(inst) };
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn the_engine_step_is_a_parameter_set_before_initialization() {
+    let (dir, token) = resources("dt");
+    let inst = instantiate("dt", &token, &dir);
+    assert!(!inst.is_null());
+    // SAFETY: one value reference and one value, a live instance.
+    unsafe {
+        assert_eq!(fmi3SetFloat64(inst, [4u32].as_ptr(), 1, [0.002].as_ptr(), 1), 0);
+        assert_eq!(fmi3SetFloat64(inst, [4u32].as_ptr(), 1, [-1.0].as_ptr(), 1), ERROR, "not positive");
+    }
+    initialize(inst);
+    assert_eq!(get(inst, &[4])[0], 0.002);
+    assert_eq!(do_step(inst, 0.0, 0.002), 0, "one engine step of 2 ms");
+    assert_eq!(do_step(inst, 0.002, 0.003), ERROR, "1.5 engine steps");
+    // SAFETY: the instance made here, freed once.
+    unsafe { fmi3FreeInstance(inst) };
+    std::fs::remove_dir_all(dir).unwrap();
+}

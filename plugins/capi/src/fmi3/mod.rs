@@ -86,6 +86,13 @@ impl Instance {
     /// set them before (the others at the trim's).
     fn trim(&mut self) -> Result<(), String> {
         let (speed, rate, altitude) = self.params();
+        if self.saved.sim.dt() != self.settings.engine_dt_s {
+            // The host set another engine step: the same aircraft, a simulation of that step
+            // (refused when it does not resolve the fastest actuator).
+            let sim =
+                Simulation::new(self.saved.sim.aircraft().clone(), self.settings.engine_dt_s).map_err(|e| crate::boundary::chain(&e))?;
+            self.saved.sim = sim;
+        }
         let s = &mut self.saved;
         s.sim.set_wind_ned(s.wind).map_err(|e| crate::boundary::chain(&e))?;
         let condition = FlightCondition { altitude_m: altitude, ..FlightCondition::with_climb_rate(speed, rate) };
@@ -407,6 +414,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
                 Quantity::TrimAirspeed => speed,
                 Quantity::TrimClimbRate => rate,
                 Quantity::TrimAltitude => altitude,
+                Quantity::EngineStep => inst.settings.engine_dt_s,
                 Quantity::Wind(k) => s.wind[k],
                 Quantity::Command(k) => s.inputs[k],
                 other => match variables::output(&mut s.sim, other) {
@@ -454,6 +462,8 @@ pub unsafe extern "C" fn fmi3SetFloat64(
                     Quantity::TrimAirspeed => inst.settings.trim_airspeed_m_s = v,
                     Quantity::TrimClimbRate => inst.settings.trim_climb_rate_m_s = v,
                     Quantity::TrimAltitude => inst.settings.trim_altitude_m = v,
+                    Quantity::EngineStep if v > 0.0 => inst.settings.engine_dt_s = v,
+                    Quantity::EngineStep => return inst.fail(&format!("engine_dt_s = {v}: must be positive")),
                     _ => return inst.fail(&format!("{} is fixed by the FMU", var.name)),
                 },
                 (Causality::Input, Quantity::Wind(k)) => inst.saved.wind[k] = v,

@@ -146,9 +146,26 @@ pub fn model_description(sim: &Simulation, settings: &Settings) -> (String, FmuR
         "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" canHandleVariableCommunicationStepSize=\"true\" fixedInternalStepSize=\"{:?}\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"false\" hasEventMode=\"false\" providesIntermediateUpdate=\"false\" canReturnEarlyAfterIntermediateUpdate=\"false\"/>",
         settings.engine_dt_s
     );
+    // The aircraft file's units (rpm, deg, ...) as display units of the SI ones: display =
+    // value / scale (FMI 3.0, 2.4.3: display = factor · value + offset).
+    let display = |i: usize| {
+        let e = &ac.effectors[i];
+        let si = vars.iter().find(|v| v.quantity == Quantity::Command(i)).map_or("", |v| v.unit);
+        (e.unit != si && e.scale.is_finite() && e.scale != 0.0).then(|| (si, e.unit.clone(), 1.0 / e.scale))
+    };
+    let mut display_units: Vec<(&str, String, f64)> = Vec::new();
+    for d in (0..ac.n_effectors()).filter_map(display) {
+        if !display_units.iter().any(|(si, name, _)| *si == d.0 && *name == d.1) {
+            display_units.push(d);
+        }
+    }
     x.push_str("  <UnitDefinitions>\n");
     for (name, exponents) in UNITS {
-        let _ = writeln!(x, "    <Unit name=\"{}\"><BaseUnit {exponents}/></Unit>", escape(name));
+        let _ = write!(x, "    <Unit name=\"{}\"><BaseUnit {exponents}/>", escape(name));
+        for (_, d, factor) in display_units.iter().filter(|(si, _, _)| *si == name) {
+            let _ = write!(x, "<DisplayUnit name=\"{}\" factor=\"{factor:?}\"/>", escape(d));
+        }
+        x.push_str("</Unit>\n");
     }
     x.push_str("  </UnitDefinitions>\n");
     let _ = writeln!(x, "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"{:?}\"/>", settings.engine_dt_s);
@@ -159,6 +176,7 @@ pub fn model_description(sim: &Simulation, settings: &Settings) -> (String, FmuR
             (Causality::Independent, _) => ("independent", "continuous", None),
             (Causality::Parameter, Quantity::TrimAirspeed) => ("parameter", "fixed", Some(settings.trim_airspeed_m_s)),
             (Causality::Parameter, Quantity::TrimClimbRate) => ("parameter", "fixed", Some(settings.trim_climb_rate_m_s)),
+            (Causality::Parameter, Quantity::EngineStep) => ("parameter", "fixed", Some(settings.engine_dt_s)),
             (Causality::Parameter, _) => ("parameter", "fixed", Some(settings.trim_altitude_m)),
             (Causality::Input, Quantity::Command(i)) => ("input", "continuous", Some(sim.commands()[i])),
             (Causality::Input, _) => ("input", "continuous", Some(0.0)),
@@ -171,9 +189,13 @@ pub fn model_description(sim: &Simulation, settings: &Settings) -> (String, FmuR
             Causality::Independent => {}
         }
         let start = start.map(|s| format!(" start=\"{s:?}\"")).unwrap_or_default();
+        let display_unit = match v.quantity {
+            Quantity::Command(i) => display(i).map(|(_, d, _)| format!(" displayUnit=\"{}\"", escape(&d))).unwrap_or_default(),
+            _ => String::new(),
+        };
         let _ = writeln!(
             x,
-            "    <Float64 name=\"{}\" valueReference=\"{}\" causality=\"{causality}\" variability=\"{variability}\" unit=\"{}\" description=\"{}\"{start}/>",
+            "    <Float64 name=\"{}\" valueReference=\"{}\" causality=\"{causality}\" variability=\"{variability}\" unit=\"{}\"{display_unit} description=\"{}\"{start}/>",
             escape(&v.name),
             v.value_reference,
             escape(v.unit),

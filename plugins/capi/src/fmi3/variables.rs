@@ -1,6 +1,6 @@
 //! The FMU's variables, in one table that both sides read: `vtol fmu` writes it into
 //! `modelDescription.xml`, the library maps value references through it at run time, so
-//! the two cannot disagree. Value references: 0 the time, 1-3 the parameters, 90-92 the
+//! the two cannot disagree. Value references: 0 the time, 1-4 the parameters, 90-92 the
 //! wind, 100 + i effector i's command, 1000 and up the outputs (rotor k at 2000 + 2k).
 
 use vtol_dynamics::description::EffectorKind;
@@ -30,6 +30,8 @@ pub enum Quantity {
     TrimClimbRate,
     /// Trim altitude, m.
     TrimAltitude,
+    /// The engine's fixed step, s.
+    EngineStep,
     /// Wind component (0 north, 1 east, 2 down), m/s.
     Wind(usize),
     /// Effector i's command, SI.
@@ -105,6 +107,14 @@ pub fn variables(sim: &Simulation) -> Vec<Variable> {
         v("trim_airspeed_m_s".into(), 1, Parameter, "m/s", TrimAirspeed, "airspeed of the trim the simulation starts from".into()),
         v("trim_climb_rate_m_s".into(), 2, Parameter, "m/s", TrimClimbRate, "climb rate of that trim".into()),
         v("trim_altitude_m".into(), 3, Parameter, "m", TrimAltitude, "altitude of that trim".into()),
+        v(
+            "engine_dt_s".into(),
+            4,
+            Parameter,
+            "s",
+            EngineStep,
+            "the engine's fixed step (RK4); each communication step is a whole multiple of it".into(),
+        ),
     ];
     for (k, axis) in ["north", "east", "down"].into_iter().enumerate() {
         out.push(v(format!("wind_{axis}_m_s"), 90 + k as u32, Input, "m/s", Wind(k), format!("steady wind, {axis} component (NED)")));
