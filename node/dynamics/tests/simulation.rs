@@ -57,7 +57,10 @@ fn trimmed_hover_stays_put() {
         let thrust: f64 = sim.rotor_loads().iter().map(|r| r.thrust_n).sum();
         assert!((thrust - weight).abs() < 1e-3 * weight, "{mode:?}: thrust {thrust} N, weight {weight} N");
         assert!(sim.total_power_w() > 0.0);
-        assert!(sim.air_data().airspeed_m_s < 1e-3);
+        let air = sim.air_data();
+        assert!(air.airspeed_m_s < 1e-3);
+        // The round-off airspeed of a hover has no direction: no -90° angle of attack.
+        assert_eq!((air.alpha_rad, air.beta_rad), (0.0, 0.0), "{mode:?}: {air:?}");
     }
 }
 

@@ -27,14 +27,18 @@ pub struct Accelerations {
     pub specific_force_body: [f64; 3],
 }
 
+/// Below this airspeed (m/s) the flow direction is round-off (a trimmed hover leaves some
+/// 1e-15 m/s): angle of attack and sideslip are reported as 0 rather than its arbitrary angle.
+pub const STILL_AIR_M_S: f64 = 1e-6;
+
 /// Air data at the CG.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AirData {
     /// Speed relative to the air mass, m/s.
     pub airspeed_m_s: f64,
-    /// Angle of attack atan2(w, u) of the air-relative velocity, rad (0 at zero airspeed).
+    /// Angle of attack atan2(w, u) of the air-relative velocity, rad (0 below [`STILL_AIR_M_S`]).
     pub alpha_rad: f64,
-    /// Sideslip asin(v / V), rad (0 at zero airspeed).
+    /// Sideslip asin(v / V), rad (0 below [`STILL_AIR_M_S`]).
     pub beta_rad: f64,
     /// Air-relative velocity in body axes, m/s.
     pub velocity_body: [f64; 3],
@@ -146,7 +150,8 @@ impl Simulation {
         let d = &self.evaluated().diag;
         let v = d.airspeed_body;
         let airspeed = v.length();
-        let (alpha, beta) = if airspeed > 0.0 { (v.z.atan2(v.x), (v.y / airspeed).clamp(-1.0, 1.0).asin()) } else { (0.0, 0.0) };
+        let (alpha, beta) =
+            if airspeed > STILL_AIR_M_S { (v.z.atan2(v.x), (v.y / airspeed).clamp(-1.0, 1.0).asin()) } else { (0.0, 0.0) };
         AirData {
             airspeed_m_s: airspeed,
             alpha_rad: alpha,
