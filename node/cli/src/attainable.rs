@@ -13,7 +13,7 @@ use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
-use crate::plot::Series;
+use vtol_plot::Series;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -126,7 +126,7 @@ pub fn run(args: &Args) -> Result<()> {
             },
         ];
         let title = format!("{}: attainable ({}, {}) at {} m/s", ac.name, AXES[i], AXES[j], args.speed);
-        crate::scatter::points_plot(png, &title, AXES[i], AXES[j], &series, 1)?;
+        vtol_plot::points_plot(png, &title, AXES[i], AXES[j], &series, 1)?;
         eprintln!("wrote {}", png.display());
     }
     Ok(())

@@ -18,7 +18,7 @@ use vtol_dynamics::aero::airfoil_fit::{fit_airfoil, parse_cactus_table, parse_fo
 use vtol_dynamics::aero::AnalyticAirfoil;
 
 use crate::output::OutputDir;
-use crate::plot::{line_plot, Series};
+use vtol_plot::{line_plot, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -19,12 +19,12 @@ mod linearize;
 mod node;
 mod optimal;
 mod output;
-mod plot;
+
 mod recording;
 mod replay;
 mod resim;
 mod run;
-mod scatter;
+
 mod schema;
 mod simulate;
 mod sweep;

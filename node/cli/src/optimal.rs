@@ -10,8 +10,8 @@ use vtol_dynamics::trim::{trim, TrimControls, TrimOptions};
 
 use crate::aircraft::{json_report, load, short_hash};
 use crate::format::{fixed, parse_speeds, speed, Table};
-use crate::plot;
 use crate::trim::{CriterionArg, MethodArg};
+use vtol_plot as plot;
 
 /// The fixed strategies of Figure 15 that the file's mixers allow.
 fn strategies(modes: &[String]) -> Vec<(String, TrimOptions)> {
@@ -111,7 +111,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &curves) {
             Ok(()) => Some(path),
             Err(e) => {
-                eprintln!("warning: the plot was not written: {e:#}");
+                eprintln!("warning: the plot was not written: {:#}", anyhow::Error::from(e));
                 None
             }
         }

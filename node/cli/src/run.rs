@@ -18,7 +18,7 @@ use vtol_node::session::file::check_base_port;
 use vtol_node::session::monitor::{self, Monitor};
 use vtol_node::session::{BoxError, BridgeRunner, Launcher, Overrides, Placement, Reporter, RunSummary, Session};
 
-use crate::plot::{panel_plot, Panel, Series};
+use vtol_plot::{panel_plot, Panel, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -234,5 +234,5 @@ fn plot_session(path: &Path, name: &str, mon: &Monitor) -> Result<()> {
             ],
         });
     }
-    panel_plot(path, &format!("{name}: commands and responses"), "time, s", &panels)
+    Ok(panel_plot(path, &format!("{name}: commands and responses"), "time, s", &panels)?)
 }

@@ -11,7 +11,7 @@ use vtol_dynamics::model::ActuatorMode;
 use crate::aircraft::{json_report, load, overrides, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
-use crate::plot::{self, Series};
+use vtol_plot::{self as plot, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -123,7 +123,7 @@ pub fn run(args: &Args) -> Result<()> {
                 })
             })
             .collect();
-        crate::scatter::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)?;
+        vtol_plot::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)?;
         eprintln!("wrote {}", png.display());
     }
     if let Some(png) = &args.power_plot {

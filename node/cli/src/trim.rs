@@ -12,7 +12,7 @@ use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::format::{effector_value, fixed, parse_speeds, speed, Table};
 use crate::output::OutputDir;
-use crate::plot;
+use vtol_plot as plot;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -103,7 +103,7 @@ pub fn run(args: &Args) -> Result<()> {
             match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &series) {
                 Ok(()) => Some(path),
                 Err(e) => {
-                    eprintln!("warning: the plot was not written: {e:#}");
+                    eprintln!("warning: the plot was not written: {:#}", anyhow::Error::from(e));
                     None
                 }
             }

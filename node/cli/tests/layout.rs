@@ -17,7 +17,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("vtol-bridges", &["vtol-control", "vtol-dynamics", "vtol-messages", "vtol-bus"]),
     ("vtol-capi", &["vtol-dynamics"]),
     ("vtol-python", &["vtol-dynamics"]),
-    ("vtol-cli", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges", "vtol-capi"]),
+    ("vtol-plot", &[]),
+    ("vtol-cli", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-node", "vtol-bridges", "vtol-capi", "vtol-plot"]),
 ];
 
 #[test]

@@ -6,13 +6,9 @@
 //! `docs/validation/` (the committed plots were made so:
 //! `VTOL_WRITE_DOCS=1 cargo test --workspace --release --test rotor_validation_plots`).
 
-#[allow(dead_code)]
-#[path = "../src/plot.rs"]
-mod plot;
-
 use std::path::PathBuf;
 
-use plot::{line_plot, Series};
+use vtol_plot::{line_plot, Series};
 #[path = "../../dynamics/tests/uiuc/mod.rs"]
 mod uiuc;
 

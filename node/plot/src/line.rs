@@ -8,8 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use anyhow::{anyhow, Result};
 use plotters::prelude::*;
+
+use crate::PlotError;
 
 /// Font family name the plots use once the TTF is registered.
 pub(crate) const FAMILY: &str = "sans-serif";
@@ -96,11 +97,11 @@ fn range(values: impl Iterator<Item = f64>, include_zero: bool) -> (f64, f64) {
 }
 
 /// Draws `series` as lines with markers into a 1000×650 PNG at `path`.
-pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<()> {
+pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), PlotError> {
     let text = font_available();
-    let err = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let err = |source| PlotError { path: path.to_path_buf(), source };
     let root = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    root.fill(&WHITE).map_err(err)?;
     let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), false);
     let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), true);
     let mut builder = ChartBuilder::on(&root);
@@ -110,7 +111,7 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
     } else {
         builder.x_label_area_size(5).y_label_area_size(5);
     }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?;
+    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
     {
         let mut mesh = chart.configure_mesh();
         if text {
@@ -118,15 +119,15 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
         } else {
             mesh.x_labels(0).y_labels(0);
         }
-        mesh.draw().map_err(|e| err(&e))?;
+        mesh.draw().map_err(err)?;
     }
     for (i, s) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(3))).map_err(|e| err(&e))?;
+        let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(3))).map_err(err)?;
         if text {
             line.label(s.name.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
         }
-        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|e| err(&e))?;
+        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
     }
     if text && !series.is_empty() {
         chart
@@ -136,9 +137,9 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
             .border_style(BLACK)
             .position(SeriesLabelPosition::LowerRight)
             .draw()
-            .map_err(|e| err(&e))?;
+            .map_err(err)?;
     }
-    root.present().map_err(|e| err(&e))?;
+    root.present().map_err(err)?;
     Ok(())
 }
 
@@ -151,13 +152,13 @@ pub struct Panel {
 
 /// Panels stacked vertically sharing the x axis (time histories, like the paper's
 /// Figure 25); lines only, no markers.
-pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
+pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), PlotError> {
     let text = font_available();
-    let err = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let err = |source| PlotError { path: path.to_path_buf(), source };
     let height = 60 + 260 * panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (1100, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = if text { root.titled(title, (FAMILY, 26)).map_err(|e| err(&e))? } else { root };
+    root.fill(&WHITE).map_err(err)?;
+    let root = if text { root.titled(title, (FAMILY, 26)).map_err(err)? } else { root };
     let areas = root.split_evenly((panels.len().max(1), 1));
     let (x0, x1) = range(panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))), false);
     for (panel, area) in panels.iter().zip(areas.iter()) {
@@ -169,7 +170,7 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
         } else {
             builder.x_label_area_size(5).y_label_area_size(5);
         }
-        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?;
+        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
         {
             let mut mesh = chart.configure_mesh();
             if text {
@@ -177,11 +178,11 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
             } else {
                 mesh.x_labels(0).y_labels(0);
             }
-            mesh.draw().map_err(|e| err(&e))?;
+            mesh.draw().map_err(err)?;
         }
         for (i, s) in panel.series.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
-            let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2))).map_err(|e| err(&e))?;
+            let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2))).map_err(err)?;
             if text {
                 line.label(s.name.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
             }
@@ -194,9 +195,9 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
                 .border_style(BLACK)
                 .position(SeriesLabelPosition::UpperRight)
                 .draw()
-                .map_err(|e| err(&e))?;
+                .map_err(err)?;
         }
     }
-    root.present().map_err(|e| err(&e))?;
+    root.present().map_err(err)?;
     Ok(())
 }

@@ -1,12 +1,12 @@
 //! Point and closed-polygon plots to PNG (root loci, attainable-set zonogons), with the font
-//! handling of [`crate::plot`].
+//! handling of [`crate::line`].
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 
-use crate::plot::{font_available, Series, FAMILY};
+use crate::line::{font_available, Series, FAMILY};
+use crate::PlotError;
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
@@ -21,11 +21,11 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Each series as markers; the first `closed` series also as closed outlines (polygons).
-pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], closed: usize) -> Result<()> {
+pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], closed: usize) -> Result<(), PlotError> {
     let text = font_available();
-    let err = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let err = |source| PlotError { path: path.to_path_buf(), source };
     let root = BitMapBackend::new(path, (1000, 750)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    root.fill(&WHITE).map_err(err)?;
     let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
     let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
     // An empty band on the right for the legend, so that it hides no point.
@@ -37,7 +37,7 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
     } else {
         builder.x_label_area_size(5).y_label_area_size(5);
     }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| err(&e))?;
+    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
     {
         let mut mesh = chart.configure_mesh();
         if text {
@@ -45,18 +45,18 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
         } else {
             mesh.x_labels(0).y_labels(0);
         }
-        mesh.draw().map_err(|e| err(&e))?;
+        mesh.draw().map_err(err)?;
     }
     for (i, s) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let marks = chart.draw_series(s.points.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map_err(|e| err(&e))?;
+        let marks = chart.draw_series(s.points.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map_err(err)?;
         if text {
             marks.label(s.name.as_str()).legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
         }
         if i < closed && s.points.len() > 1 {
             let mut ring = s.points.clone();
             ring.push(s.points[0]);
-            chart.draw_series(LineSeries::new(ring, color.stroke_width(2))).map_err(|e| err(&e))?;
+            chart.draw_series(LineSeries::new(ring, color.stroke_width(2))).map_err(err)?;
         }
     }
     if text && !series.is_empty() {
@@ -67,8 +67,8 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperRight)
             .draw()
-            .map_err(|e| err(&e))?;
+            .map_err(err)?;
     }
-    root.present().map_err(|e| err(&e))?;
+    root.present().map_err(err)?;
     Ok(())
 }

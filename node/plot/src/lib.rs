@@ -1,0 +1,27 @@
+//! `vtol-plot`: the PNG plots of the `vtol` command and of the validation report
+//! (docs/validation.md): line plots, stacked panels sharing an x axis, and point plots with
+//! closed polygons (root loci, attainable-set zonogons). Depends on plotters only.
+
+mod line;
+mod scatter;
+
+use std::path::PathBuf;
+
+use plotters::backend::{BitMapBackend, DrawingBackend};
+use plotters::drawing::DrawingAreaErrorKind;
+
+pub use line::{line_plot, panel_plot, Panel, Series};
+pub use scatter::points_plot;
+
+/// What plotters reports when drawing into, or writing, a PNG fails.
+pub type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
+
+/// A plot that could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}", path.display())]
+pub struct PlotError {
+    /// The PNG file.
+    pub path: PathBuf,
+    #[source]
+    pub source: DrawError,
+}
