@@ -19,12 +19,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use serde::Serialize;
 use vtol_bridges::recorder::reader::Recording;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_node::config::InitialCondition;
 use vtol_node::gate::Failsafe;
-use vtol_node::resim::{resimulate, Comparison, RecordedMessage, Run, Setup, Streams};
+use vtol_node::resim::report::{Recorded, Report};
+use vtol_node::resim::{resimulate, RecordedMessage, Setup, Streams};
 use vtol_node::session::Session;
 
 #[derive(clap::Args, Debug)]
@@ -49,103 +49,6 @@ pub struct Args {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
-}
-
-/// What `vtol resim` found.
-#[derive(Serialize)]
-struct Report<'a> {
-    file: String,
-    /// `verification` or `what-if`.
-    mode: &'static str,
-    aircraft: String,
-    overrides: Vec<String>,
-    set: &'a [String],
-    pacing: String,
-    recorded_version: String,
-    dt_s: f64,
-    #[serde(flatten)]
-    run: &'a Run,
-    states_compared: u64,
-    bit_identical: bool,
-    #[serde(flatten)]
-    comparison: &'a Comparison,
-    /// What-if: whether the baseline re-simulation reproduces the recording bit for bit.
-    baseline_reproduces: Option<bool>,
-    /// Verification: whether the verdict applies (lockstep, or a tolerance given).
-    checked: bool,
-    pass: bool,
-}
-
-impl std::fmt::Display for Report<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let r = self.run;
-        writeln!(f, "{}: {} pacing, dt {} s, recorded by version {}", self.file, self.pacing, self.dt_s, self.recorded_version)?;
-        let set = |v: &[String]| if v.is_empty() { String::new() } else { format!(" --set {}", v.join(" --set ")) };
-        writeln!(
-            f,
-            "aircraft: {}{} (hash {}, recorded {})",
-            self.aircraft,
-            set(&self.overrides),
-            r.aircraft_hash_resim,
-            r.aircraft_hash_recorded
-        )?;
-        writeln!(
-            f,
-            "steps: {} re-simulated, {} states compared, {} commands applied ({} rejected as the node would), {} failsafe steps",
-            r.steps, self.states_compared, r.commands_applied, r.commands_rejected, r.failsafe_steps
-        )?;
-        for c in &r.controls_applied {
-            writeln!(f, "control: {c}")?;
-        }
-        for n in r.notes.iter().chain(&r.diverged) {
-            writeln!(f, "note: {n}")?;
-        }
-        let c = self.comparison;
-        let what_if = self.baseline_reproduces.is_some();
-        if let Some(b) = self.baseline_reproduces {
-            let base = if b { "reproduces the recording bit for bit" } else { "does not reproduce the recording bit for bit" };
-            writeln!(f, "what-if:{} against the baseline re-simulation, which {base}", set(self.set))?;
-        }
-        let fin = c.final_step.map_or(String::new(), |s| format!("final |dev| (step {s})"));
-        writeln!(f, "{:<28} {:>14} {:>30} {:>8} {:>10} {:>22}", "field", "max |dev|", "worst at", "step", "steps !=", fin)?;
-        for d in &c.fields {
-            writeln!(
-                f,
-                "{:<28} {:>14.6e} {:>30} {:>8} {:>10} {:>22.6e}",
-                d.field, d.max_abs, d.worst_component, d.worst_step, d.steps_differing, d.final_abs
-            )?;
-        }
-        let (a, b) = if what_if { ("baseline", "what-if") } else { ("recorded", "recomputed") };
-        match (&c.first_difference, what_if) {
-            (None, false) => writeln!(f, "bit-identical: yes ({} states)", c.compared)?,
-            (None, true) => writeln!(f, "first divergence: none, the runs are bit-identical ({} states)", c.compared)?,
-            (Some(d), false) => writeln!(
-                f,
-                "bit-identical: no, first difference at step {} in {} ({a} {:e}, {b} {:e})",
-                d.step, d.field, d.recorded, d.recomputed
-            )?,
-            (Some(d), true) => {
-                writeln!(f, "first divergence: step {} in {} ({a} {:e}, {b} {:e})", d.step, d.field, d.recorded, d.recomputed)?
-            }
-        }
-        if let Some(t) = c.tolerance {
-            match &c.first_exceeding {
-                None => writeln!(f, "within tolerance {t:e}: yes")?,
-                Some(d) => writeln!(
-                    f,
-                    "within tolerance {t:e}: no, first exceeded at step {} in {} ({a} {:e}, {b} {:e})",
-                    d.step, d.field, d.recorded, d.recomputed
-                )?,
-            }
-        }
-        let verdict = match (what_if, self.checked, self.pass) {
-            (true, _, _) => "what-if reported (no verdict)",
-            (false, false, _) => "not checked (not a lockstep recording and no --tolerance)",
-            (false, true, true) => "reproduces",
-            (false, true, false) => "DOES NOT REPRODUCE",
-        };
-        write!(f, "verdict: {verdict}")
-    }
 }
 
 /// The recorded messages the re-simulation uses, decoded.
@@ -208,45 +111,21 @@ pub fn run(args: &Args) -> Result<()> {
     for r in std::iter::once(&mut baseline).chain(what_if.as_mut()) {
         r.notes.extend(file_notes.iter().cloned());
     }
-    let verification = baseline.verify(if what_if.is_some() { None } else { args.tolerance });
-    let comparison = match &what_if {
-        Some(w) => baseline.against(w, args.tolerance),
-        None => verification.clone(),
-    };
-    let checked = pacing == "lockstep" || args.tolerance.is_some();
-    let report = Report {
+    let recorded = Recorded {
         file: file.clone(),
-        mode: if what_if.is_some() { "what-if" } else { "verification" },
         aircraft: aircraft_name,
-        overrides: setup.overrides.iter().chain(&args.set).cloned().collect(),
-        set: &args.set,
         pacing,
         recorded_version: rec.session_meta("version").unwrap_or("?").to_string(),
         dt_s: sf.dt_s,
-        run: what_if.as_ref().unwrap_or(&baseline),
-        states_compared: comparison.compared,
-        bit_identical: comparison.identical(),
-        comparison: &comparison,
-        baseline_reproduces: what_if.as_ref().map(|_| verification.identical() && baseline.diverged.is_none()),
-        checked: what_if.is_none() && checked,
-        pass: comparison.within() && baseline.diverged.is_none(),
     };
+    let report = Report::new(&recorded, &setup.overrides, &args.set, &baseline, what_if.as_ref(), args.tolerance);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!("{report}");
     }
-    if report.checked && !report.pass {
-        match comparison.deciding() {
-            Some(d) => bail!(
-                "{file} does not reproduce: first divergence at step {} in {} (recorded {:e}, recomputed {:e})",
-                d.step,
-                d.field,
-                d.recorded,
-                d.recomputed
-            ),
-            None => bail!("{file} does not reproduce: {}", baseline.diverged.as_deref().unwrap_or("the re-simulation stopped")),
-        }
+    if let Some(why) = report.failure() {
+        bail!(why);
     }
     Ok(())
 }

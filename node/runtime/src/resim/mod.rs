@@ -22,6 +22,7 @@
 //! a failsafe step: the session's failsafe command is used and the step is counted.
 
 pub mod compare;
+pub mod report;
 
 use std::collections::BTreeMap;
 
