@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> Result<()> {
         let cases: Vec<_> = a.cases.iter().map(|k| match &k.outcome {
             Ok(r) => json!({"failed": k.failed_names, "trimmed": true, "max_thrust_n": r.max_thrust_n, "max_torque_nm": r.max_torque_nm, "max_power_w": r.max_power_w,
                 "thrust_ratio": r.thrust_ratio, "torque_ratio": r.torque_ratio, "power_ratio": r.power_ratio, "total_power_w": r.optimum.trim.total_power_w,
-                "pitch_deg": r.optimum.trim.pitch_rad.to_degrees(), "roll_deg": r.optimum.trim.roll_rad.to_degrees(), "trim": crate::trim::trim_json(&ac, &r.optimum.trim)}),
+                "pitch_deg": r.optimum.trim.pitch_rad.to_degrees(), "roll_deg": r.optimum.trim.roll_rad.to_degrees(), "trim": r.optimum.trim.report(&ac)}),
             Err(e) => json!({"failed": k.failed_names, "trimmed": false, "error": e}),
         }).collect();
         let n = &a.nominal;

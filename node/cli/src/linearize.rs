@@ -1,7 +1,7 @@
 //! `vtol linearize`: trim at one speed, linearize, list the eigenmodes.
 
 use anyhow::{bail, Result};
-use serde_json::{json, Value};
+use serde_json::json;
 use vtol_dynamics::linearize::linearize;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::modes::modes;
@@ -9,7 +9,6 @@ use vtol_dynamics::modes::modes;
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::format::{num, Table};
-use crate::trim::trim_json;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -51,26 +50,14 @@ pub fn run(args: &Args) -> Result<()> {
     let ms = modes(&lm);
 
     if args.json {
-        let m: Vec<Value> = ms
-            .iter()
-            .map(|m| {
-                json!({
-                    "eigenvalue_re": m.eigenvalue_re, "eigenvalue_im": m.eigenvalue_im,
-                    "natural_frequency_rad_s": m.natural_frequency_rad_s, "damping_ratio": m.damping_ratio,
-                    "period_s": m.period_s, "time_to_half_or_double_s": m.time_to_half_or_double_s,
-                    "label": m.label,
-                    "dominant_states": m.dominant_states.iter().map(|(n, w)| json!({"state": n, "weight": w})).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
         let out = json_report(
             &ac,
             &args.aircraft,
             json!({
                 "airspeed_m_s": args.speed,
-                "trim": trim_json(&ac, &t),
+                "trim": t.report(&ac),
                 "state_names": lm.state_names, "input_names": lm.input_names,
-                "a": rows(lm.a.nrows(), lm.a.ncols(), |i, j| lm.a[(i, j)]), "b": rows(lm.b.nrows(), lm.b.ncols(), |i, j| lm.b[(i, j)]), "modes": m,
+                "a": rows(lm.a.nrows(), lm.a.ncols(), |i, j| lm.a[(i, j)]), "b": rows(lm.b.nrows(), lm.b.ncols(), |i, j| lm.b[(i, j)]), "modes": ms,
             }),
         );
         println!("{}", serde_json::to_string_pretty(&out)?);

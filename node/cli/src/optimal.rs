@@ -92,7 +92,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         let mut p = json!({"airspeed_m_s": s, "strategies": strategy_json, "time_ms": ms});
         p["optimal"] = match &o {
             Ok(o) => {
-                let mut v = crate::trim::trim_json(&ac, &o.trim);
+                let mut v = json!(o.trim.report(&ac));
                 v["criterion_value"] = json!(o.value);
                 v["minimum_norm_value"] = json!(o.minimum_norm_value);
                 v["starts"] = json!(o.starts);

@@ -186,40 +186,9 @@ fn table(ac: &Aircraft, speeds: &[f64], results: &[Result<TrimResult, String>]) 
     t.render()
 }
 
-/// One trim point as JSON (also used by `linearize`).
-pub fn trim_json(ac: &Aircraft, r: &TrimResult) -> Value {
-    let effectors: Vec<Value> = ac
-        .effectors
-        .iter()
-        .enumerate()
-        .map(|(i, e)| {
-            json!({ "name": e.name, "unit": e.unit, "value": e.from_si(r.effectors[i]), "value_si": r.effectors[i],
-                    "at_limit": r.at_limits.contains(&i) })
-        })
-        .collect();
-    let rotors: Vec<Value> = ac
-        .rotor_names()
-        .zip(&r.rotors)
-        .map(|(n, o)| {
-            json!({ "name": n, "thrust_n": o.thrust_n, "power_w": o.power_w, "torque_nm": o.torque_nm,
-                    "speed_rpm": vtol_dynamics::units::rad_s_to_rpm(o.speed_rad_s) })
-        })
-        .collect();
-    let c = &r.condition;
-    json!({
-        "trimmed": true,
-        "airspeed_m_s": c.airspeed_m_s, "climb_angle_deg": c.climb_angle_rad.to_degrees(),
-        "sideslip_deg": c.sideslip_rad.to_degrees(), "turn_rate_deg_s": c.turn_rate_rad_s.to_degrees(),
-        "altitude_m": c.altitude_m,
-        "pitch_deg": r.pitch_rad.to_degrees(), "roll_deg": r.roll_rad.to_degrees(), "alpha_deg": r.alpha_rad.to_degrees(),
-        "effectors": effectors, "rotors": rotors, "total_power_w": r.total_power_w,
-        "residual": r.residual, "residual_norm": r.residual_norm, "iterations": r.iterations,
-    })
-}
-
 fn point_json(ac: &Aircraft, speed: f64, r: &Result<TrimResult, String>) -> Value {
     match r {
-        Ok(r) => trim_json(ac, r),
+        Ok(r) => json!(r.report(ac)),
         Err(e) => json!({ "airspeed_m_s": speed, "trimmed": false, "error": e }),
     }
 }

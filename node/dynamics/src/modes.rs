@@ -51,7 +51,7 @@ use nalgebra::{Complex, DMatrix, DVector, Schur, SVD};
 use crate::linearize::{LinearModel, RIGID_STATES_12};
 
 /// One eigenmode (one per complex pair).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Mode {
     pub eigenvalue_re: f64,
     /// ≥ 0 (the positive member of a complex pair).
@@ -66,8 +66,19 @@ pub struct Mode {
     pub time_to_half_or_double_s: Option<f64>,
     pub label: String,
     /// Largest participations (state name, share of the total, summing to ≤ 1), at least
-    /// 5 % each, largest first.
+    /// 5 % each, largest first. Serialized as `[{"state", "weight"}]`.
+    #[serde(serialize_with = "participations")]
     pub dominant_states: Vec<(String, f64)>,
+}
+
+/// `(state, weight)` pairs as `{"state": .., "weight": ..}` objects.
+fn participations<S: serde::Serializer>(pairs: &[(String, f64)], s: S) -> Result<S::Ok, S::Error> {
+    #[derive(serde::Serialize)]
+    struct Participation<'a> {
+        state: &'a str,
+        weight: f64,
+    }
+    s.collect_seq(pairs.iter().map(|(state, weight)| Participation { state, weight: *weight }))
 }
 
 impl Mode {

@@ -47,11 +47,13 @@
 mod controls;
 mod entry;
 mod problem;
+mod report;
 mod solver;
 mod types;
 
 pub(crate) use controls::{control_map, validate_condition, ControlMap};
 pub use entry::{criterion, trim, trim_from, trim_sweep, trim_sweep_by};
 pub use problem::{ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
+pub use report::{EffectorReport, RotorReport, TrimReport};
 pub use solver::MAX_STEP;
 pub use types::{FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};

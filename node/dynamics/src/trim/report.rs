@@ -1,0 +1,99 @@
+//! A trim point as its users read it: effectors named and in their file units, rotors named,
+//! angles in degrees (the JSON of the `vtol` analyses that show a trim).
+
+use serde::Serialize;
+
+use super::TrimResult;
+use crate::model::Aircraft;
+use crate::units::rad_s_to_rpm;
+
+/// A trimmed point, named and in file units; serializes as the analyses' `trim` object.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrimReport {
+    /// Always true (an untrimmable point has no report).
+    pub trimmed: bool,
+    pub airspeed_m_s: f64,
+    pub climb_angle_deg: f64,
+    pub sideslip_deg: f64,
+    pub turn_rate_deg_s: f64,
+    pub altitude_m: f64,
+    pub pitch_deg: f64,
+    pub roll_deg: f64,
+    pub alpha_deg: f64,
+    pub effectors: Vec<EffectorReport>,
+    pub rotors: Vec<RotorReport>,
+    pub total_power_w: f64,
+    /// [u̇, v̇, ẇ, ṗ, q̇, ṙ] at the solution (m/s², rad/s²).
+    pub residual: [f64; 6],
+    pub residual_norm: f64,
+    pub iterations: usize,
+}
+
+/// One effector's trimmed value.
+#[derive(Clone, Debug, Serialize)]
+pub struct EffectorReport {
+    pub name: String,
+    /// The unit of the aircraft file.
+    pub unit: String,
+    /// In `unit`.
+    pub value: f64,
+    pub value_si: f64,
+    pub at_limit: bool,
+}
+
+/// One rotor at the trim.
+#[derive(Clone, Debug, Serialize)]
+pub struct RotorReport {
+    pub name: String,
+    pub thrust_n: f64,
+    pub power_w: f64,
+    pub torque_nm: f64,
+    pub speed_rpm: f64,
+}
+
+impl TrimResult {
+    /// This trim of `ac`, named and in file units.
+    pub fn report(&self, ac: &Aircraft) -> TrimReport {
+        let effectors = ac
+            .effectors
+            .iter()
+            .enumerate()
+            .map(|(i, e)| EffectorReport {
+                name: e.name.clone(),
+                unit: e.unit.clone(),
+                value: e.from_si(self.effectors[i]),
+                value_si: self.effectors[i],
+                at_limit: self.at_limits.contains(&i),
+            })
+            .collect();
+        let rotors = ac
+            .rotor_names()
+            .zip(&self.rotors)
+            .map(|(n, o)| RotorReport {
+                name: n.to_string(),
+                thrust_n: o.thrust_n,
+                power_w: o.power_w,
+                torque_nm: o.torque_nm,
+                speed_rpm: rad_s_to_rpm(o.speed_rad_s),
+            })
+            .collect();
+        let c = &self.condition;
+        TrimReport {
+            trimmed: true,
+            airspeed_m_s: c.airspeed_m_s,
+            climb_angle_deg: c.climb_angle_rad.to_degrees(),
+            sideslip_deg: c.sideslip_rad.to_degrees(),
+            turn_rate_deg_s: c.turn_rate_rad_s.to_degrees(),
+            altitude_m: c.altitude_m,
+            pitch_deg: self.pitch_rad.to_degrees(),
+            roll_deg: self.roll_rad.to_degrees(),
+            alpha_deg: self.alpha_rad.to_degrees(),
+            effectors,
+            rotors,
+            total_power_w: self.total_power_w,
+            residual: self.residual,
+            residual_norm: self.residual_norm,
+            iterations: self.iterations,
+        }
+    }
+}
