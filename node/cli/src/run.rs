@@ -16,7 +16,7 @@ use vtol_control::laws::{Axis, CommandScaling};
 use vtol_messages::Pacing;
 use vtol_node::session::file::check_base_port;
 use vtol_node::session::monitor::{self, Monitor};
-use vtol_node::session::{BoxError, BridgeRunner, Launcher, Overrides, Placement, Reporter, RunSummary, Session};
+use vtol_node::session::{BoxError, BridgeRunner, Launcher, Overrides, Placement, Reporter, Session};
 
 use vtol_plot::{panel_plot, Panel, Series};
 
@@ -131,7 +131,8 @@ pub fn run(a: &Args) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(s)?);
     } else {
-        print_summary(s);
+        println!();
+        print!("{s}");
     }
     s.write(&out)?;
     lines.status(&format!("wrote {}/summary.json", out.display()));
@@ -139,80 +140,6 @@ pub fn run(a: &Args) -> Result<()> {
         bail!("session {} failed: {}", s.session, s.reasons.join("; "));
     }
     Ok(())
-}
-
-fn print_summary(s: &RunSummary) {
-    println!();
-    println!(
-        "session {}: {} ({} steps of {} s), {:.2} s simulated in {:.2} s wall: real-time factor {:.2}, {:.0} steps/s",
-        s.session,
-        if s.completed { "completed" } else { "INCOMPLETE" },
-        s.steps_expected,
-        s.dt_s,
-        s.sim_time_s,
-        s.wall_s,
-        s.realtime_factor,
-        s.steps_per_s
-    );
-    println!("tracking (band, settled within {} s of the command?):", monitor::SETTLE_LIMIT_S);
-    println!(
-        "  {:<9} {:<5} {:>7} {:>7} {:>9} {:>6} {:>10} {:>12} {:>12}",
-        "axis", "law", "from s", "to s", "command", "unit", "settled s", "steady err", "max err >3s"
-    );
-    for t in &s.tracking {
-        println!(
-            "  {:<9} {:<5} {:>7.2} {:>7.2} {:>9.3} {:>6} {:>10} {:>12.4} {:>12.4} {}",
-            t.axis,
-            t.law,
-            t.from_s,
-            t.to_s,
-            t.command,
-            t.unit,
-            t.settled_after_s.map_or("never".into(), |v| format!("{v:.3}")),
-            t.steady_state_error,
-            t.max_error_after_limit,
-            if t.pass { "ok" } else { "FAIL" }
-        );
-    }
-    for fr in &s.failures {
-        println!(
-            "failure of {} at {:.2} s: over the next {:.0} s the aircraft stayed within {:.3} m horizontally ({:.3} m in 3-D) of its position",
-            fr.effector, fr.at_s, fr.window_s, fr.max_horizontal_m, fr.max_distance_m
-        );
-    }
-    println!(
-        "node: deadline misses {}, skipped steps {}, largest lateness {:.3} ms; messages rejected: {}",
-        s.deadline_misses,
-        s.skipped_steps,
-        s.lateness_max_s * 1e3,
-        s.rejected_total
-    );
-    for p in &s.processes {
-        let rej: Vec<String> = p.rejected.iter().map(|(k, v)| format!("{k} {v}")).collect();
-        println!(
-            "  {:<10} last {:<9} states seen {:<30} epochs {}{}{}",
-            p.name,
-            p.state,
-            p.states_seen.join(","),
-            p.epochs,
-            if p.failsafes_seen.is_empty() { String::new() } else { format!(" failsafe {}", p.failsafes_seen.join(",")) },
-            if rej.is_empty() { String::new() } else { format!(" rejected: {}", rej.join(", ")) }
-        );
-    }
-    for (n, r) in &s.restarts {
-        if *r > 0 {
-            println!("  {n} restarted {r} time(s)");
-        }
-    }
-    if let Some(r) = &s.recording {
-        println!("recorded into {r} (vtol recording info {r})");
-    }
-    if let Some(kb) = s.launcher_peak_rss_kb {
-        println!("launcher peak memory {:.1} MB", kb as f64 / 1024.0);
-    }
-    for r in &s.reasons {
-        println!("NOT OK: {r}");
-    }
 }
 
 /// Commands against responses, one panel per axis (the paper's Figure 25).

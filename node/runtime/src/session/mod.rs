@@ -15,6 +15,7 @@ mod lines;
 pub mod monitor;
 pub mod plan;
 pub mod summary;
+mod summary_text;
 pub mod supervise;
 
 use std::path::{Path, PathBuf};
