@@ -12,10 +12,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use serde_json::json;
-use vtol_dynamics::aero::airfoil_fit::{fit_airfoil, parse_cactus_table, parse_foam_polar};
-use vtol_dynamics::aero::AnalyticAirfoil;
+use vtol_dynamics::aero::airfoil_fit::{fit_airfoil, parse_polar};
 
 use crate::output::OutputDir;
 use vtol_plot::{line_plot, Series};
@@ -46,53 +45,11 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The 13 parameters, in the paper's order, with their TOML keys.
-fn named(a: &AnalyticAirfoil) -> [(&'static str, f64); 13] {
-    [
-        ("cn1", a.cn1),
-        ("cn2", a.cn2),
-        ("cn3", a.cn3),
-        ("cn4", a.cn4),
-        ("relative_thickness", a.relative_thickness),
-        ("drag_at_90", a.drag_at_90),
-        ("friction_drag", a.friction_drag),
-        ("angle_of_attack_no_lift_deg", a.angle_of_attack_no_lift_deg),
-        ("lift_slope_per_rad", a.lift_slope_per_rad),
-        ("linear_lift_range_deg", a.linear_lift_range_deg),
-        ("drag_bucket_drop", a.drag_bucket_drop),
-        ("linear_range_flatness", a.linear_range_flatness),
-        ("linear_range_center_deg", a.linear_range_center_deg),
-    ]
-}
-
 /// Rows `[alpha_deg, cl, cd, cm]` from any of the supported formats.
 fn read_polar(path: &Path, reynolds: Option<f64>) -> Result<Vec<[f64; 4]>> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
-    if text.contains("Reynolds Number:") {
-        let re = match reynolds {
-            Some(r) => r,
-            None => text
-                .lines()
-                .find_map(|l| l.trim().strip_prefix("Reynolds Number:").and_then(|r| r.trim().parse::<f64>().ok()))
-                .with_context(|| format!("{name}: no readable `Reynolds Number:` block"))?,
-        };
-        return parse_cactus_table(&text, re).with_context(|| format!("{name}: Reynolds number {re}"));
-    }
-    if text.lines().any(|l| l.trim_start().starts_with('(')) {
-        return parse_foam_polar(&text).with_context(|| format!("{name}: OpenFOAM polar"));
-    }
-    let mut rows = Vec::new();
-    for line in text.lines() {
-        let v: Vec<f64> = line.split_whitespace().map_while(|x| x.parse::<f64>().ok()).collect();
-        if v.len() >= 3 && line.split_whitespace().count() >= 3 && v.iter().all(|x| x.is_finite()) {
-            rows.push([v[0], v[1], v[2], v.get(3).copied().unwrap_or(0.0)]);
-        }
-    }
-    if rows.is_empty() {
-        bail!("{name}: no rows `alpha cl cd` found (formats: OpenFOAM `(alpha cl cd)`, CACTUS table, whitespace columns)");
-    }
-    Ok(rows)
+    parse_polar(&text, reynolds).with_context(|| name)
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -100,7 +57,7 @@ pub fn run(args: &Args) -> Result<()> {
     let name = args.polar.display().to_string();
     let fit = fit_airfoil(&rows).with_context(|| format!("{name}: fit"))?;
     let model = fit.airfoil.prepare();
-    let params = named(&fit.airfoil);
+    let params = fit.airfoil.named_parameters();
 
     let file = |explicit: &Option<PathBuf>, name: &str| args.output_dir.file(explicit.as_deref(), "fit-airfoil", &args.polar, name);
     let out = file(&args.output, "airfoil.toml")?;

@@ -139,6 +139,70 @@ pub enum PolarFileError {
     BadRow { line: usize, text: String },
     #[error("the table has no data rows")]
     NoData,
+    #[error("no readable `Reynolds Number:` block")]
+    NoReynoldsBlock,
+    #[error("Reynolds number {reynolds}")]
+    Cactus {
+        reynolds: f64,
+        #[source]
+        source: Box<PolarFileError>,
+    },
+    #[error("OpenFOAM polar")]
+    Foam(#[source] Box<PolarFileError>),
+    #[error("no rows `alpha cl cd` found (formats: OpenFOAM `(alpha cl cd)`, CACTUS table, whitespace columns)")]
+    NoColumns,
+}
+
+/// Rows `[alpha_deg, cl, cd, cm]` of a polar file in any of the supported formats, detected:
+/// a CACTUS multi-Reynolds table (the block of `reynolds`, default the first), an
+/// OpenFOAM/turbinesFoam `(alpha cl cd [cm])` list, or whitespace columns `alpha cl cd [...]`
+/// (XFOIL-like; non-numeric lines skipped). Angles in degrees.
+pub fn parse_polar(text: &str, reynolds: Option<f64>) -> Result<Vec<[f64; 4]>, PolarFileError> {
+    if text.contains("Reynolds Number:") {
+        let re = match reynolds {
+            Some(r) => r,
+            None => text
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("Reynolds Number:").and_then(|r| r.trim().parse::<f64>().ok()))
+                .ok_or(PolarFileError::NoReynoldsBlock)?,
+        };
+        return parse_cactus_table(text, re).map_err(|e| PolarFileError::Cactus { reynolds: re, source: Box::new(e) });
+    }
+    if text.lines().any(|l| l.trim_start().starts_with('(')) {
+        return parse_foam_polar(text).map_err(|e| PolarFileError::Foam(Box::new(e)));
+    }
+    let mut rows = Vec::new();
+    for line in text.lines() {
+        let v: Vec<f64> = line.split_whitespace().map_while(|x| x.parse::<f64>().ok()).collect();
+        if v.len() >= 3 && line.split_whitespace().count() >= 3 && v.iter().all(|x| x.is_finite()) {
+            rows.push([v[0], v[1], v[2], v.get(3).copied().unwrap_or(0.0)]);
+        }
+    }
+    if rows.is_empty() {
+        return Err(PolarFileError::NoColumns);
+    }
+    Ok(rows)
+}
+
+impl AnalyticAirfoil {
+    /// The 13 parameters, in the paper's order (section 5.3), with their aircraft-file keys.
+    pub fn named_parameters(&self) -> [(&'static str, f64); 13] {
+        [
+            ("cn1", self.cn1),
+            ("cn2", self.cn2),
+            ("cn3", self.cn3),
+            ("cn4", self.cn4),
+            ("relative_thickness", self.relative_thickness),
+            ("drag_at_90", self.drag_at_90),
+            ("friction_drag", self.friction_drag),
+            ("angle_of_attack_no_lift_deg", self.angle_of_attack_no_lift_deg),
+            ("lift_slope_per_rad", self.lift_slope_per_rad),
+            ("linear_lift_range_deg", self.linear_lift_range_deg),
+            ("drag_bucket_drop", self.drag_bucket_drop),
+            ("linear_range_flatness", self.linear_range_flatness),
+            ("linear_range_center_deg", self.linear_range_center_deg),
+        ]
+    }
 }
 
 /// Rows `[alpha_deg, cl, cd, cm]` of the table of a CACTUS airfoil file (Sandia CACTUS
