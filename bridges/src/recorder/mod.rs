@@ -47,6 +47,7 @@ pub mod file;
 pub mod foxglove;
 pub mod reader;
 pub mod replay;
+mod summary_text;
 pub mod writer;
 
 use std::any::Any;
