@@ -1,6 +1,4 @@
-//! Text output: aligned tables, numbers, and the parsing of speed lists.
-
-use anyhow::{bail, Result};
+//! Text output: aligned tables and numbers.
 
 /// A right-aligned text table with a header row.
 pub struct Table {
@@ -104,61 +102,9 @@ pub fn speed(x: f64) -> String {
     format!("{x}")
 }
 
-/// Speeds from `a:b:step` (inclusive of b), a single value, or a comma list.
-pub fn parse_speeds(text: &str) -> Result<Vec<f64>> {
-    let number = |s: &str| -> Result<f64> {
-        let v: f64 = s.trim().parse().map_err(|_| anyhow::anyhow!("`{}` is not a number", s.trim()))?;
-        if !v.is_finite() {
-            bail!("{v} is not a finite speed");
-        }
-        if v < 0.0 {
-            bail!("speed {v} m/s is negative");
-        }
-        Ok(v)
-    };
-    let speeds = if text.contains(':') {
-        let parts: Vec<&str> = text.split(':').collect();
-        if parts.len() != 3 {
-            bail!("`{text}`: a range is START:END:STEP, e.g. 0:60:5");
-        }
-        let (a, b) = (number(parts[0])?, number(parts[1])?);
-        let step: f64 = parts[2].trim().parse().map_err(|_| anyhow::anyhow!("`{}` is not a number", parts[2].trim()))?;
-        if !(step.is_finite() && step > 0.0) {
-            bail!("`{text}`: the step must be > 0");
-        }
-        if b < a {
-            bail!("`{text}`: the end {b} is below the start {a}");
-        }
-        let n = ((b - a) / step + 1e-9).floor() as usize;
-        if n > 100_000 {
-            bail!("`{text}`: {n} speeds is too many");
-        }
-        (0..=n).map(|i| a + i as f64 * step).collect()
-    } else {
-        text.split(',').map(number).collect::<Result<Vec<f64>>>()?
-    };
-    if speeds.is_empty() {
-        bail!("no speed given");
-    }
-    Ok(speeds)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn speeds() {
-        assert_eq!(parse_speeds("0:10:5").unwrap(), vec![0.0, 5.0, 10.0]);
-        assert_eq!(parse_speeds("0:0.3:0.1").unwrap().len(), 4);
-        assert_eq!(parse_speeds("12").unwrap(), vec![12.0]);
-        assert_eq!(parse_speeds("1, 2,4").unwrap(), vec![1.0, 2.0, 4.0]);
-        assert!(parse_speeds("0:10").is_err());
-        assert!(parse_speeds("0:10:0").is_err());
-        assert!(parse_speeds("10:0:1").is_err());
-        assert!(parse_speeds("-1").is_err());
-        assert!(parse_speeds("a").is_err());
-    }
 
     #[test]
     fn numbers() {

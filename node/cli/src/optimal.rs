@@ -6,10 +6,10 @@ use serde_json::{json, Value};
 use vtol_dynamics::analysis::optimal_trim::{optimal_trim, Method, OptimalTrimOptions};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
-use vtol_dynamics::trim::{trim, TrimControls, TrimOptions};
+use vtol_dynamics::trim::{parse_speeds, trim, TrimControls, TrimOptions};
 
 use crate::aircraft::{json_report, load, short_hash};
-use crate::format::{fixed, parse_speeds, speed, Table};
+use crate::format::{fixed, speed, Table};
 use crate::trim::{CriterionArg, MethodArg};
 use vtol_plot as plot;
 

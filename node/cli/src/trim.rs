@@ -6,11 +6,11 @@ use anyhow::{bail, Result};
 use serde_json::{json, Value};
 use vtol_dynamics::analysis::optimal_trim::Criterion;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
-use vtol_dynamics::trim::TrimResult;
+use vtol_dynamics::trim::{parse_speeds, TrimResult};
 
 use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
-use crate::format::{effector_value, fixed, parse_speeds, speed, Table};
+use crate::format::{effector_value, fixed, speed, Table};
 use crate::output::OutputDir;
 use vtol_plot as plot;
 

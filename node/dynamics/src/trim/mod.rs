@@ -49,6 +49,7 @@ mod entry;
 mod problem;
 mod report;
 mod solver;
+mod speeds;
 mod types;
 
 pub(crate) use controls::{control_map, validate_condition, ControlMap};
@@ -56,4 +57,5 @@ pub use entry::{criterion, trim, trim_from, trim_sweep, trim_sweep_by};
 pub use problem::{ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
 pub use report::{EffectorReport, RotorReport, TrimReport};
 pub use solver::MAX_STEP;
+pub use speeds::{parse_speeds, SpeedsError, MAX_SPEEDS};
 pub use types::{FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
