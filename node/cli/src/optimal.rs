@@ -3,71 +3,42 @@
 
 use anyhow::{bail, Result};
 use serde_json::{json, Value};
-use vtol_dynamics::analysis::optimal_trim::{optimal_trim, Method, OptimalTrimOptions};
+use vtol_dynamics::analysis::optimal_trim::{fixed_strategies, optimal_trim, strategy_trims, Method, OptimalTrimOptions};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
-use vtol_dynamics::trim::{parse_speeds, trim, TrimControls, TrimOptions};
+use vtol_dynamics::trim::parse_speeds;
 
 use crate::aircraft::{json_report, load, short_hash};
 use crate::format::{fixed, speed, Table};
 use crate::trim::{CriterionArg, MethodArg};
 use vtol_plot as plot;
 
-/// The fixed strategies of Figure 15 that the file's mixers allow.
-fn strategies(modes: &[String]) -> Vec<(String, TrimOptions)> {
-    let m = |v: &[&String]| TrimControls::Mixers(v.iter().map(|s| s.to_string()).collect());
-    let mut out = Vec::new();
-    for mode in modes {
-        out.push((format!("{mode} mixers"), TrimOptions { controls: m(&[mode]), ..TrimOptions::default() }));
-    }
-    if modes.len() > 1 {
-        let all: Vec<&String> = modes.iter().collect();
-        out.push((format!("{} mixers", modes.join("+")), TrimOptions { controls: m(&all), ..TrimOptions::default() }));
-        out.push((
-            format!("{} mixers, pitch level", modes.join("+")),
-            TrimOptions { controls: m(&all), free_pitch: false, ..TrimOptions::default() },
-        ));
-    }
-    out.push(("all effectors (min-norm)".into(), TrimOptions::default()));
-    out
-}
-
 pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
     let ac = load(&args.aircraft, ActuatorMode::External)?;
     let speeds = parse_speeds(&args.speed)?;
     let env = Environment::default();
-    let modes: Vec<String> = ac.description.mixers.keys().cloned().collect();
-    let strats = strategies(&modes);
+    let strats = fixed_strategies(&ac);
     let method = match args.method {
         MethodArg::Kernel => Method::Kernel,
         MethodArg::Sqp => Method::Sqp,
     };
     let opts = OptimalTrimOptions { criterion: criterion.criterion(), method, ..Default::default() };
     let mut header = vec!["airspeed_m_s".to_string()];
-    header.extend(strats.iter().map(|(n, _)| format!("{n}_kw")));
+    header.extend(strats.iter().map(|s| format!("{}_kw", s.name)));
     header.extend(["optimal_kw".into(), "optimal_pitch_deg".into(), "criterion".into(), "ms".into()]);
     let mut table = Table::new(header);
-    let mut curves: Vec<plot::Series> = strats.iter().map(|(n, _)| plot::Series { name: n.clone(), points: Vec::new() }).collect();
+    let mut curves: Vec<plot::Series> = strats.iter().map(|s| plot::Series { name: s.name.clone(), points: Vec::new() }).collect();
     curves.push(plot::Series { name: format!("{} optimal", criterion.criterion().name()), points: Vec::new() });
     let mut points = Vec::new();
     let mut failed = Vec::new();
     for &s in &speeds {
         let c = args.condition.condition(&ac, s).map_err(|e| anyhow::anyhow!(e))?;
         let mut row = vec![speed(s)];
-        let mut strategy_json = Vec::new();
-        for (k, (name, o)) in strats.iter().enumerate() {
-            match trim(&ac, &c, &env, o) {
-                Ok(t) => {
-                    row.push(fixed(t.total_power_w / 1e3, 3));
-                    curves[k].points.push((s, t.total_power_w / 1e3));
-                    strategy_json.push(
-                        json!({"strategy": name, "trimmed": true, "total_power_w": t.total_power_w, "pitch_deg": t.pitch_rad.to_degrees()}),
-                    );
-                }
-                Err(e) => {
-                    row.push("-".into());
-                    strategy_json.push(json!({"strategy": name, "trimmed": false, "error": e.to_string()}));
-                }
+        let strategy_trims = strategy_trims(&ac, &c, &env, &strats);
+        for (k, t) in strategy_trims.iter().enumerate() {
+            row.push(t.total_power_w.map_or("-".into(), |p| fixed(p / 1e3, 3)));
+            if let Some(p) = t.total_power_w {
+                curves[k].points.push((s, p / 1e3));
             }
         }
         let t0 = std::time::Instant::now();
@@ -89,16 +60,9 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
             }
         }
         table.row(row);
-        let mut p = json!({"airspeed_m_s": s, "strategies": strategy_json, "time_ms": ms});
+        let mut p = json!({"airspeed_m_s": s, "strategies": strategy_trims, "time_ms": ms});
         p["optimal"] = match &o {
-            Ok(o) => {
-                let mut v = json!(o.trim.report(&ac));
-                v["criterion_value"] = json!(o.value);
-                v["minimum_norm_value"] = json!(o.minimum_norm_value);
-                v["starts"] = json!(o.starts);
-                v["evaluations"] = json!(o.evaluations);
-                v
-            }
+            Ok(o) => json!(o.report(&ac)),
             Err(e) => json!({"trimmed": false, "error": e.to_string()}),
         };
         points.push(p);

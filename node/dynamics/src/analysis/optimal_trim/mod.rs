@@ -71,7 +71,9 @@ mod kernel;
 mod local;
 mod options;
 mod solve;
+mod strategies;
 
 pub use criteria::Criterion;
 pub use options::{Method, OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 pub use solve::optimal_trim;
+pub use strategies::{fixed_strategies, strategy_trims, OptimalReport, Strategy, StrategyTrim};
