@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use serde_json::json;
-use vtol_dynamics::analysis::attainable::{attainable, axis_index, default_effectors, normalised, AttainableSet, AXES};
+use vtol_dynamics::analysis::attainable::{attainable, axis_index, default_effectors, AttainableSet, AXES};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
@@ -66,23 +66,16 @@ pub fn run(args: &Args) -> Result<()> {
         let bac = load(&AircraftArgs { aircraft: args.aircraft.aircraft.clone(), set }, ActuatorMode::External)?;
         compute(&bac, args, &env)?
     };
-    let norm = normalised(&a, &base);
+    let axes_report = a.axes_report(&base);
     let poly = a.zonogon(i, j);
-    let (zlo, zhi) = a.zonotope_bounds();
     if args.json {
-        let axes_json: Vec<_> = (0..6)
-            .map(|k| {
-                json!({"axis": AXES[k], "authority": a.authority[k], "normalised": norm[k],
-            "vertex_min": a.vertex_min[k], "vertex_max": a.vertex_max[k], "zonotope_min": zlo[k], "zonotope_max": zhi[k], "trim": a.a0[k]})
-            })
-            .collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&json_report(
                 &ac,
                 &args.aircraft,
                 json!({"airspeed_m_s": args.speed, "effectors": a.names,
-            "vertex_count": a.vertices.len(), "time_s": secs, "axes": axes_json, "projection": {"x": AXES[i], "y": AXES[j], "zonogon": poly},
+            "vertex_count": a.vertices.len(), "time_s": secs, "axes": axes_report, "projection": {"x": AXES[i], "y": AXES[j], "zonogon": poly},
             "generators": a.generators, "centre": a.centre, "vertices": a.vertices})
             ))?
         );
@@ -102,17 +95,10 @@ pub fn run(args: &Args) -> Result<()> {
                 .map(String::from)
                 .to_vec(),
         );
-        for k in 0..6 {
-            t.row(vec![
-                AXES[k].to_string(),
-                num(a.a0[k], 4),
-                num(a.vertex_min[k], 4),
-                num(a.vertex_max[k], 4),
-                num(zlo[k], 4),
-                num(zhi[k], 4),
-                num(a.authority[k], 4),
-                norm[k].map_or("-".into(), |v| num(v, 4)),
-            ]);
+        for x in &axes_report {
+            let n = x.normalised.map_or("-".into(), |v| num(v, 4));
+            let v = [x.trim, x.vertex_min, x.vertex_max, x.zonotope_min, x.zonotope_max, x.authority];
+            t.row([x.axis.to_string()].into_iter().chain(v.map(|v| num(v, 4))).chain([n]).collect());
         }
         print!("{}", t.render());
         println!("zonogon on ({}, {}): {} vertices", AXES[i], AXES[j], poly.len());

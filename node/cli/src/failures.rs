@@ -50,21 +50,13 @@ pub fn run(args: &Args) -> Result<()> {
     let a = failures(&ac, &c, &env, args.engines_out, &opts)?;
     let secs = t0.elapsed().as_secs_f64();
     if args.json {
-        let cases: Vec<_> = a.cases.iter().map(|k| match &k.outcome {
-            Ok(r) => json!({"failed": k.failed_names, "trimmed": true, "max_thrust_n": r.max_thrust_n, "max_torque_nm": r.max_torque_nm, "max_power_w": r.max_power_w,
-                "thrust_ratio": r.thrust_ratio, "torque_ratio": r.torque_ratio, "power_ratio": r.power_ratio, "total_power_w": r.optimum.trim.total_power_w,
-                "pitch_deg": r.optimum.trim.pitch_rad.to_degrees(), "roll_deg": r.optimum.trim.roll_rad.to_degrees(), "trim": r.optimum.trim.report(&ac)}),
-            Err(e) => json!({"failed": k.failed_names, "trimmed": false, "error": e}),
-        }).collect();
-        let n = &a.nominal;
         println!(
             "{}",
             serde_json::to_string_pretty(&json_report(
                 &ac,
                 &args.aircraft,
                 json!({"airspeed_m_s": args.speed, "engines_out": args.engines_out,
-            "nominal": {"max_thrust_n": n.max_thrust_n, "max_torque_nm": n.max_torque_nm, "max_power_w": n.max_power_w, "total_power_w": n.optimum.trim.total_power_w},
-            "cases": cases, "time_s": secs})
+            "nominal": a.nominal_report(), "cases": a.case_reports(&ac), "time_s": secs})
             ))?
         );
         return Ok(());

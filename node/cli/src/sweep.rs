@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use vtol_dynamics::analysis::sweep::{parse_range, sweep};
+use vtol_dynamics::analysis::sweep::{parse_range, reference_power, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
 use crate::aircraft::{json_report, load, overrides, AircraftArgs};
@@ -52,15 +52,9 @@ pub fn run(args: &Args) -> Result<()> {
     let env = args.condition.environment()?;
     let c = args.condition.condition(&ac, args.speed).map_err(|e| anyhow::anyhow!(e))?;
     let points = sweep(&text, &path.display().to_string(), &base, &param, &values, &c, &env, &args.condition.options())?;
-    let p0 = points.iter().find(|p| p.value == 0.0).or(points.first()).and_then(|p| p.outcome.as_ref().ok()).map(|s| s.total_power_w);
+    let p0 = reference_power(&points);
     if args.json {
-        let out: Vec<_> = points.iter().map(|p| match &p.outcome {
-            Ok(s) => json!({"value": p.value, "trimmed": true, "total_power_w": s.total_power_w, "power_ratio": p0.map(|p0| s.total_power_w / p0),
-                "pitch_deg": s.trim.pitch_rad.to_degrees(), "roll_deg": s.trim.roll_rad.to_degrees(), "eigenvalue_count": s.eigenvalue_count,
-                "modes": s.modes.iter().map(|m| json!({"eigenvalue_re": m.eigenvalue_re, "eigenvalue_im": m.eigenvalue_im, "label": m.label,
-                    "damping_ratio": m.damping_ratio, "natural_frequency_rad_s": m.natural_frequency_rad_s})).collect::<Vec<_>>()}),
-            Err(e) => json!({"value": p.value, "trimmed": false, "error": e}),
-        }).collect();
+        let out: Vec<_> = points.iter().map(|p| p.report(p0)).collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&json_report(

@@ -265,3 +265,39 @@ pub fn normalised(set: &AttainableSet, baseline: &AttainableSet) -> [Option<f64>
     let big = baseline.authority.iter().fold(0.0f64, |m, v| m.max(*v));
     std::array::from_fn(|k| (baseline.authority[k] > 1e-9 * big && big > 0.0).then(|| set.authority[k] / baseline.authority[k]))
 }
+
+/// One axis of an attainable set: the trim, the extremes of the nonlinear vertices and of the
+/// zonotope, the authority and its ratio to a baseline's (serializes as the `axes` entries
+/// of `vtol attainable --json`).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AxisReport {
+    pub axis: &'static str,
+    pub authority: f64,
+    /// The authority over the baseline's ([`normalised`]).
+    pub normalised: Option<f64>,
+    pub vertex_min: f64,
+    pub vertex_max: f64,
+    pub zonotope_min: f64,
+    pub zonotope_max: f64,
+    pub trim: f64,
+}
+
+impl AttainableSet {
+    /// The six axes ([`AXES`]), the authority normalised by `baseline`'s.
+    pub fn axes_report(&self, baseline: &AttainableSet) -> Vec<AxisReport> {
+        let norm = normalised(self, baseline);
+        let (zlo, zhi) = self.zonotope_bounds();
+        (0..6)
+            .map(|k| AxisReport {
+                axis: AXES[k],
+                authority: self.authority[k],
+                normalised: norm[k],
+                vertex_min: self.vertex_min[k],
+                vertex_max: self.vertex_max[k],
+                zonotope_min: zlo[k],
+                zonotope_max: zhi[k],
+                trim: self.a0[k],
+            })
+            .collect()
+    }
+}

@@ -13,11 +13,12 @@
 //! for rotor 2 out against 1.375 for rotor 1).
 
 use glam::DVec3;
+use serde::Serialize;
 
 use super::optimal_trim::{optimal_trim, OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 use crate::dynamics::Environment;
 use crate::model::{Aircraft, ElementModel};
-use crate::trim::{trim, FlightCondition};
+use crate::trim::{trim, FlightCondition, TrimReport};
 
 /// A rotor counts as lifting when its thrust axis points within this cosine of body up
 /// (45°); the pusher is not a candidate for the failure cases.
@@ -168,6 +169,77 @@ pub fn failures(
         (Ok(x), Ok(y)) => y.thrust_ratio.total_cmp(&x.thrust_ratio).then(a.failed.cmp(&b.failed)),
     });
     Ok(FailureAnalysis { nominal, candidates: lifting.iter().map(|l| l.0).collect(), cases })
+}
+
+/// The nominal (all engines operative) maxima, for the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct NominalReport {
+    pub max_thrust_n: f64,
+    pub max_torque_nm: f64,
+    pub max_power_w: f64,
+    pub total_power_w: f64,
+}
+
+/// One failure case, named and in file units.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseReport {
+    pub failed: Vec<String>,
+    pub trimmed: bool,
+    #[serde(flatten)]
+    pub result: Option<CaseResultReport>,
+    /// Why there is no redistribution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// The redistribution of a case: maxima, their ratios to the nominal ones, and the trim.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResultReport {
+    pub max_thrust_n: f64,
+    pub max_torque_nm: f64,
+    pub max_power_w: f64,
+    pub thrust_ratio: f64,
+    pub torque_ratio: f64,
+    pub power_ratio: f64,
+    pub total_power_w: f64,
+    pub pitch_deg: f64,
+    pub roll_deg: f64,
+    pub trim: TrimReport,
+}
+
+impl FailureAnalysis {
+    /// The nominal maxima, for the report.
+    pub fn nominal_report(&self) -> NominalReport {
+        let n = &self.nominal;
+        NominalReport {
+            max_thrust_n: n.max_thrust_n,
+            max_torque_nm: n.max_torque_nm,
+            max_power_w: n.max_power_w,
+            total_power_w: n.optimum.trim.total_power_w,
+        }
+    }
+
+    /// Every case of `ac`, worst first, named and in file units.
+    pub fn case_reports(&self, ac: &Aircraft) -> Vec<CaseReport> {
+        self.cases
+            .iter()
+            .map(|k| {
+                let result = k.outcome.as_ref().ok().map(|r| CaseResultReport {
+                    max_thrust_n: r.max_thrust_n,
+                    max_torque_nm: r.max_torque_nm,
+                    max_power_w: r.max_power_w,
+                    thrust_ratio: r.thrust_ratio,
+                    torque_ratio: r.torque_ratio,
+                    power_ratio: r.power_ratio,
+                    total_power_w: r.optimum.trim.total_power_w,
+                    pitch_deg: r.optimum.trim.pitch_rad.to_degrees(),
+                    roll_deg: r.optimum.trim.roll_rad.to_degrees(),
+                    trim: r.optimum.trim.report(ac),
+                });
+                CaseReport { failed: k.failed_names.clone(), trimmed: result.is_some(), result, error: k.outcome.as_ref().err().cloned() }
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]

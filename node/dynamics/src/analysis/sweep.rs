@@ -7,6 +7,8 @@
 //! A value that cannot be trimmed is a result (its point carries the reason); a value the
 //! file cannot take (bad path, invalid aircraft) is an error of the whole sweep.
 
+use serde::Serialize;
+
 use crate::description::{self, Override};
 use crate::dynamics::Environment;
 use crate::linearize::linearize;
@@ -139,6 +141,71 @@ pub fn sweep(
         out.push(SweepPoint { value, outcome: stability_point(&ac, condition, env, options) });
     }
     Ok(out)
+}
+
+/// The reference power of a sweep: the total power at the value 0 if it was swept and
+/// trimmed, else at the first value, W (the P/P_ref of the paper's Figure 18).
+pub fn reference_power(points: &[SweepPoint]) -> Option<f64> {
+    points.iter().find(|p| p.value == 0.0).or(points.first()).and_then(|p| p.outcome.as_ref().ok()).map(|s| s.total_power_w)
+}
+
+/// One eigenmode, as a sweep reports it.
+#[derive(Clone, Debug, Serialize)]
+pub struct ModeReport {
+    pub eigenvalue_re: f64,
+    pub eigenvalue_im: f64,
+    pub label: String,
+    pub damping_ratio: f64,
+    pub natural_frequency_rad_s: f64,
+}
+
+/// One value of a sweep; serializes as the `points` entries of `vtol sweep --json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepPointReport {
+    pub value: f64,
+    pub trimmed: bool,
+    #[serde(flatten)]
+    pub result: Option<StabilityReport>,
+    /// Why the value did not trim.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// The trimmed point of a sweep value.
+#[derive(Clone, Debug, Serialize)]
+pub struct StabilityReport {
+    pub total_power_w: f64,
+    /// Over [`reference_power`].
+    pub power_ratio: Option<f64>,
+    pub pitch_deg: f64,
+    pub roll_deg: f64,
+    pub eigenvalue_count: usize,
+    pub modes: Vec<ModeReport>,
+}
+
+impl SweepPoint {
+    /// This point, its power over `reference_w` ([`reference_power`]).
+    pub fn report(&self, reference_w: Option<f64>) -> SweepPointReport {
+        let result = self.outcome.as_ref().ok().map(|s| StabilityReport {
+            total_power_w: s.total_power_w,
+            power_ratio: reference_w.map(|p0| s.total_power_w / p0),
+            pitch_deg: s.trim.pitch_rad.to_degrees(),
+            roll_deg: s.trim.roll_rad.to_degrees(),
+            eigenvalue_count: s.eigenvalue_count,
+            modes: s
+                .modes
+                .iter()
+                .map(|m| ModeReport {
+                    eigenvalue_re: m.eigenvalue_re,
+                    eigenvalue_im: m.eigenvalue_im,
+                    label: m.label.clone(),
+                    damping_ratio: m.damping_ratio,
+                    natural_frequency_rad_s: m.natural_frequency_rad_s,
+                })
+                .collect(),
+        });
+        SweepPointReport { value: self.value, trimmed: result.is_some(), result, error: self.outcome.as_ref().err().cloned() }
+    }
 }
 
 #[cfg(test)]
