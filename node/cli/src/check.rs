@@ -78,9 +78,7 @@ pub fn run(args: &Args) -> Result<()> {
 
 fn problems_json(e: &anyhow::Error) -> Value {
     match e.downcast_ref::<DescriptionError>() {
-        Some(DescriptionError::Invalid { problems, .. }) => {
-            problems.iter().map(|p| json!({ "line": p.line, "key": p.key, "message": p.message })).collect()
-        }
+        Some(DescriptionError::Invalid { problems, .. }) => json!(problems),
         Some(DescriptionError::Syntax { line, column, message, .. }) => {
             json!([{ "line": line, "column": column, "key": "", "message": message }])
         }

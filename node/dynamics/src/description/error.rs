@@ -1,7 +1,7 @@
 //! Why a description could not be loaded, each problem located by line and key path.
 
 /// A problem located in the file.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct LocatedProblem {
     /// 1-based line, when the key could be found in the text.
     pub line: Option<usize>,
