@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::TrimResult;
+use super::types::TrimResult;
 use crate::model::Aircraft;
 use crate::units::rad_s_to_rpm;
 

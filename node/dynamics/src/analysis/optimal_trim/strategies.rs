@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::OptimalTrim;
+use super::options::OptimalTrim;
 use crate::dynamics::Environment;
 use crate::model::Aircraft;
 use crate::trim::{trim, FlightCondition, TrimControls, TrimOptions, TrimReport};
