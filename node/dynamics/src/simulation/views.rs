@@ -150,8 +150,7 @@ impl Simulation {
         let d = &self.evaluated().diag;
         let v = d.airspeed_body;
         let airspeed = v.length();
-        let (alpha, beta) =
-            if airspeed > STILL_AIR_M_S { (v.z.atan2(v.x), (v.y / airspeed).clamp(-1.0, 1.0).asin()) } else { (0.0, 0.0) };
+        let (alpha, beta) = if airspeed > STILL_AIR_M_S { (v.z.atan2(v.x), (v.y / airspeed).clamp(-1.0, 1.0).asin()) } else { (0.0, 0.0) };
         AirData {
             airspeed_m_s: airspeed,
             alpha_rad: alpha,
