@@ -54,6 +54,7 @@ pub struct Atmosphere {
 }
 
 impl Atmosphere {
+    /// An ISA atmosphere with the temperature offset from standard, K.
     pub fn new(temperature_offset_k: f64) -> Self {
         Self { temperature_offset_k }
     }

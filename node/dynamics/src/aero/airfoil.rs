@@ -84,7 +84,9 @@ pub const N_PARAMS: usize = 13;
 /// Lift and drag coefficients at one angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LiftDrag {
+    /// Lift coefficient.
     pub cl: f64,
+    /// Drag coefficient.
     pub cd: f64,
 }
 
@@ -175,6 +177,7 @@ impl AnalyticAirfoil {
         )
     }
 
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         let v = self.to_vector();
         let (lo, hi) = Self::bounds();

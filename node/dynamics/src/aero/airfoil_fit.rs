@@ -17,10 +17,18 @@ pub const CD_WEIGHT: f64 = 4.0 / 3.0;
 /// Why a fit failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AirfoilFitError {
+    /// Fewer polar rows than the 13 parameters of the fit; the row count.
     #[error("the polar has {0} rows; the 13-parameter fit needs at least 13")]
     TooFewPoints(usize),
+    /// A polar value is NaN or infinite.
     #[error("polar row {row}: {what} is not finite")]
-    NonFinite { row: usize, what: &'static str },
+    NonFinite {
+        /// Row index in the polar.
+        row: usize,
+        /// Which value (`alpha`, `cl` or `cd`).
+        what: &'static str,
+    },
+    /// The least-squares solver failed.
     #[error("least squares: {0}")]
     Lsq(#[from] LsqError),
 }
@@ -28,6 +36,7 @@ pub enum AirfoilFitError {
 /// A fitted airfoil and how well it matches.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirfoilFit {
+    /// The fitted 13-parameter analytic airfoil (paper, section on the airfoil model).
     pub airfoil: AnalyticAirfoil,
     /// RMS error of CL over the points.
     pub rms_cl: f64,
@@ -35,7 +44,9 @@ pub struct AirfoilFit {
     pub rms_cd: f64,
     /// Largest |error| of CL and of CD.
     pub max_cl: f64,
+    /// Largest drag-coefficient residual |Δcd| over the fitted rows.
     pub max_cd: f64,
+    /// Number of polar rows fitted.
     pub points: usize,
 }
 
@@ -133,10 +144,18 @@ fn initial_guess(rows: &[[f64; 4]]) -> AnalyticAirfoil {
 /// Why a polar file could not be read.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PolarFileError {
+    /// No table for the asked Reynolds number; the asked one and those found.
     #[error("no table with `Reynolds Number: {0}` in the file (found: {1})")]
     NoSuchReynolds(String, String),
+    /// A data line is not `alpha cl cd ...` numbers.
     #[error("line {line}: expected `alpha cl cd ...` numbers, got `{text}`")]
-    BadRow { line: usize, text: String },
+    BadRow {
+        /// Line number in the file (1-based).
+        line: usize,
+        /// The offending line.
+        text: String,
+    },
+    /// The table has no data rows.
     #[error("the table has no data rows")]
     NoData,
 }

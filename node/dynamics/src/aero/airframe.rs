@@ -25,9 +25,13 @@ use crate::problems::Problems;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum AirframeDrag {
+    /// Flat-plate drag from a reference area.
     FlatPlate(FlatPlate),
+    /// Drag quadratic in angle of attack and sideslip.
     Quadratic(QuadraticDrag),
+    /// Two-dimensional polar table (angle of attack only).
     Polar2d(Polar2d),
+    /// Three-dimensional polar table (angle of attack and sideslip).
     Polar3d(Polar3d),
 }
 

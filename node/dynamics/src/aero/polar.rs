@@ -135,8 +135,11 @@ pub struct TablePolar {
 /// Lift, drag and pitching moment coefficients (–) at one angle of attack.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Coefficients {
+    /// Lift coefficient.
     pub cl: f64,
+    /// Drag coefficient.
     pub cd: f64,
+    /// Pitching-moment coefficient.
     pub cm: f64,
 }
 
@@ -608,10 +611,27 @@ impl TablePolar {
 /// Why a polar text could not be read. Lines are numbered from 1.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PolarParseError {
+    /// A line has fewer columns than the asked one.
     #[error("line {line}: needs column {column} (0-based) but has only {found} columns")]
-    MissingColumn { line: usize, column: usize, found: usize },
+    MissingColumn {
+        /// Line number (1-based).
+        line: usize,
+        /// Asked column (0-based).
+        column: usize,
+        /// Columns on the line.
+        found: usize,
+    },
+    /// A column is not a finite number.
     #[error("line {line}: column {column} (0-based) is not a finite number: {value}")]
-    NotFinite { line: usize, column: usize, value: f64 },
+    NotFinite {
+        /// Line number (1-based).
+        line: usize,
+        /// Column (0-based).
+        column: usize,
+        /// The value read.
+        value: f64,
+    },
+    /// Every line was skipped as a header or comment.
     #[error("no data rows: every line was skipped as a header or comment")]
     NoData,
 }

@@ -26,18 +26,36 @@ pub const AXES: [&str; 6] = ["du", "dv", "dw", "dp", "dq", "dr"];
 /// Largest effector count of the vertex enumeration (2²⁰ evaluations).
 pub const MAX_EFFECTORS: usize = 20;
 
+/// Why an attainable moment set cannot be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AttainableError {
+    /// No effectors to span the set.
     #[error("attainable set: no effectors")]
     NoEffectors,
+    /// More effectors than the 2ⁿ vertex enumeration allows.
     #[error("attainable set: {n} effectors, at most {MAX_EFFECTORS} (2^n vertices)")]
-    TooMany { n: usize },
+    TooMany {
+        /// Effectors asked.
+        n: usize,
+    },
+    /// An effector index past the end of the effector table.
     #[error("attainable set: effector index {index} out of range ({count} effectors)")]
-    BadEffector { index: usize, count: usize },
+    BadEffector {
+        /// The index asked.
+        index: usize,
+        /// Effectors of the aircraft.
+        count: usize,
+    },
+    /// The trim state is shorter than the rigid-body states.
     #[error("attainable set: the trim state has {got} entries, at least {RIGID_STATES} needed")]
-    BadState { got: usize },
+    BadState {
+        /// Entries of the state.
+        got: usize,
+    },
+    /// An axis name that is not one of the six accelerations.
     #[error("attainable set: unknown axis `{0}` (axes: du, dv, dw, dp, dq, dr; or u, v, w, roll, pitch, yaw)")]
     UnknownAxis(String),
+    /// The accelerations at a vertex are NaN or infinite.
     #[error("attainable set: non-finite accelerations")]
     NonFinite,
 }
@@ -56,10 +74,12 @@ pub fn axis_index(name: &str) -> Result<usize, AttainableError> {
     }
 }
 
+/// The attainable set of body accelerations at a trim: vertices and its zonotope approximation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AttainableSet {
     /// Effector indices, in bit order of the vertex index (bit i set: effector i at max).
     pub effectors: Vec<usize>,
+    /// Effector names, in the order of `effectors`.
     pub names: Vec<String>,
     /// Accelerations at the trim.
     pub a0: [f64; 6],
@@ -67,16 +87,21 @@ pub struct AttainableSet {
     pub vertices: Vec<[f64; 6]>,
     /// Linearised effectiveness: one column ∂a/∂uᵢ (SI per SI) per effector.
     pub b: Vec<[f64; 6]>,
+    /// Effector values at the trim (SI).
     pub u0: Vec<f64>,
+    /// Lower effector limits (SI).
     pub min: Vec<f64>,
+    /// Upper effector limits (SI).
     pub max: Vec<f64>,
     /// Zonotope centre and generators.
     pub centre: [f64; 6],
+    /// Zonotope generators, one per effector: half the linearised span of its range.
     pub generators: Vec<[f64; 6]>,
     /// Largest |aₖ − a₀ₖ| over the vertices, per axis.
     pub authority: [f64; 6],
     /// Vertex extremes per axis.
     pub vertex_min: [f64; 6],
+    /// Largest vertex acceleration per axis.
     pub vertex_max: [f64; 6],
 }
 

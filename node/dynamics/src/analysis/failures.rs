@@ -26,10 +26,18 @@ pub const LIFTING_COSINE: f64 = std::f64::consts::FRAC_1_SQRT_2;
 /// Why the analysis could not run at all (a single untrimmable case is a result, not an error).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FailureError {
+    /// More failed rotors asked than rotors that can fail.
     #[error("failure analysis: {n} engines out of {available} lifting rotors with a speed effector")]
-    TooMany { n: usize, available: usize },
+    TooMany {
+        /// Failed rotors asked.
+        n: usize,
+        /// Lifting rotors with a speed effector.
+        available: usize,
+    },
+    /// The number of failed rotors asked (zero; at least one needed).
     #[error("failure analysis: {0} failed rotors asked; at least 1")]
     Zero(usize),
+    /// The all-engines-operative optimal trim failed.
     #[error("failure analysis: the all-engines-operative trim failed: {0}")]
     Nominal(OptimalTrimError),
 }
@@ -39,24 +47,35 @@ pub enum FailureError {
 pub struct FailureCase {
     /// Failed rotors, as indices into [`Aircraft::rotors`], and their names.
     pub failed: Vec<usize>,
+    /// Names of the failed rotors.
     pub failed_names: Vec<String>,
     /// The optimal redistribution, or why there is none.
     pub outcome: Result<CaseResult, String>,
 }
 
+/// Sizing of one case (nominal or with failures): its optimal trim and rotor maxima.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseResult {
+    /// The optimal trim of the case.
     pub optimum: OptimalTrim,
+    /// Largest rotor thrust over the considered rotors, N.
     pub max_thrust_n: f64,
+    /// Largest rotor shaft torque, N·m.
     pub max_torque_nm: f64,
+    /// Largest rotor shaft power, W.
     pub max_power_w: f64,
+    /// `max_thrust_n` over the nominal case’s.
     pub thrust_ratio: f64,
+    /// `max_torque_nm` over the nominal case’s.
     pub torque_ratio: f64,
+    /// `max_power_w` over the nominal case’s.
     pub power_ratio: f64,
 }
 
+/// A rotor-failure analysis: the nominal case and every failure combination.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FailureAnalysis {
+    /// The all-engines-operative case.
     pub nominal: CaseResult,
     /// Rotor indices that may fail.
     pub candidates: Vec<usize>,

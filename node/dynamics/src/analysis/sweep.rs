@@ -17,19 +17,36 @@ use crate::trim::{trim, FlightCondition, TrimOptions, TrimResult};
 /// Largest number of values a sweep accepts (a guard against a mistyped step).
 pub const MAX_VALUES: usize = 10_000;
 
+/// Why a parameter sweep cannot be run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SweepError {
+    /// A sweep range is malformed.
     #[error("sweep range `{spec}`: {why}")]
-    Range { spec: String, why: String },
+    Range {
+        /// The range as written.
+        spec: String,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// The range has no values.
     #[error("sweep: no values to sweep")]
     Empty,
+    /// The description is invalid at one sweep value.
     #[error("sweep: {param} = {value}: {why}")]
-    Description { param: String, value: f64, why: String },
+    Description {
+        /// The swept key path.
+        param: String,
+        /// The value.
+        value: f64,
+        /// What is wrong.
+        why: String,
+    },
 }
 
 /// The trimmed and linearized aircraft at one parameter value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StabilityPoint {
+    /// The trim at this value.
     pub trim: TrimResult,
     /// Eigenmodes of the rigid body (external actuators), increasing natural frequency.
     pub modes: Vec<Mode>,
@@ -39,8 +56,10 @@ pub struct StabilityPoint {
     pub total_power_w: f64,
 }
 
+/// One value of a sweep and what it gave.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepPoint {
+    /// The swept parameter’s value, in the file’s unit.
     pub value: f64,
     /// The point, or why it could not be trimmed.
     pub outcome: Result<StabilityPoint, String>,

@@ -5,21 +5,45 @@
 pub struct LocatedProblem {
     /// 1-based line, when the key could be found in the text.
     pub line: Option<usize>,
+    /// Key path in the file (`elements.wing.span_m`).
     pub key: String,
+    /// What is wrong there.
     pub message: String,
 }
 
 /// Why a description could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum DescriptionError {
+    /// The file is not valid TOML.
     #[error("{source_name}:{line}:{column}: TOML syntax error: {message}")]
-    Syntax { source_name: String, line: usize, column: usize, message: String },
+    Syntax {
+        /// File name or other source label.
+        source_name: String,
+        /// Line (1-based).
+        line: usize,
+        /// Column (1-based).
+        column: usize,
+        /// The parser’s message.
+        message: String,
+    },
+    /// The file parses but its values are invalid.
     #[error("{}", format_problems(.source_name, .problems))]
-    Invalid { source_name: String, problems: Vec<LocatedProblem> },
+    Invalid {
+        /// File name or other source label.
+        source_name: String,
+        /// Every problem found, with its key.
+        problems: Vec<LocatedProblem>,
+    },
     /// A `PATH=VALUE` override that is malformed or names no numeric field (the command
     /// line calls them `--set`, a session file `set`).
+    /// A `key=value` override does not apply.
     #[error("override {spec}: {why}")]
-    Override { spec: String, why: String },
+    Override {
+        /// The override as written.
+        spec: String,
+        /// Why it does not apply.
+        why: String,
+    },
 }
 
 fn format_problems(source_name: &str, problems: &[LocatedProblem]) -> String {

@@ -25,6 +25,7 @@ impl AircraftHash {
         u64::from_be_bytes(b)
     }
 
+    /// The hash as lowercase hexadecimal.
     pub fn hex(&self) -> String {
         self.0.iter().map(|b| format!("{b:02x}")).collect()
     }

@@ -14,7 +14,9 @@ use super::error::DescriptionError;
 /// One `PATH=VALUE` override.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
+    /// Dotted key path (`mass.mass_kg`).
     pub path: String,
+    /// New value, in the key’s unit.
     pub value: f64,
 }
 

@@ -16,6 +16,7 @@ use crate::toml_located;
 /// A parsed, validated description with its identity.
 #[derive(Clone, Debug)]
 pub struct LoadedDescription {
+    /// The parsed description.
     pub description: AircraftDescription,
     /// Hash of the normalised content after overrides.
     pub hash: AircraftHash,

@@ -16,10 +16,18 @@ pub enum Criterion {
     MaxTorque,
     /// w_P·P/P₀ + w_T·T_max/T₀ + w_Q·Q_max/Q₀, each term normalised by its value at the
     /// minimum-norm trim.
-    Weighted { power: f64, max_thrust: f64, max_torque: f64 },
+    Weighted {
+        /// Weight of the total shaft power (per W).
+        power: f64,
+        /// Weight of the largest rotor thrust (per N).
+        max_thrust: f64,
+        /// Weight of the largest rotor torque (per N·m).
+        max_torque: f64,
+    },
 }
 
 impl Criterion {
+    /// The criterion’s name, as in files and on the command line.
     pub fn name(&self) -> &'static str {
         match self {
             Criterion::Power => "power",

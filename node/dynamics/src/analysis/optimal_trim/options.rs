@@ -16,7 +16,9 @@ pub enum Method {
 /// How to optimise.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OptimalTrimOptions {
+    /// What to minimise.
     pub criterion: Criterion,
+    /// How to search.
     pub method: Method,
     /// The search space: controls (all effectors or mixers), free roll/pitch, fixed
     /// (e.g. failed) effectors. Its `reference` gives the minimum-norm start.
@@ -29,6 +31,7 @@ pub struct OptimalTrimOptions {
     pub strategy_starts: bool,
     /// Extra starts from trims nearest random references.
     pub random_starts: usize,
+    /// Seed of the random starts.
     pub seed: u64,
     /// Iterations per funnel stage (kernel) or in all (SQP), per start.
     pub max_iterations: usize,
@@ -53,33 +56,60 @@ impl Default for OptimalTrimOptions {
 /// The optimal trim and how it was found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OptimalTrim {
+    /// The optimal trim itself.
     pub trim: TrimResult,
     /// The criterion at the optimum (W, N, N·m, or dimensionless for the weighted sum).
     pub value: f64,
     /// The criterion at the minimum-norm trim of the same space.
     pub minimum_norm_value: f64,
+    /// Largest rotor thrust at the optimum, N.
     pub max_thrust_n: f64,
+    /// Largest rotor shaft torque at the optimum, N·m.
     pub max_torque_nm: f64,
     /// Norm of the whole trim residual at the optimum (with the climb-angle equation).
     pub residual_norm: f64,
+    /// Starts tried.
     pub starts: usize,
     /// Whole evaluations of f.
     pub evaluations: usize,
     /// Partial evaluations (a few elements' wrenches: the effector-local differences).
     pub partial_evaluations: usize,
+    /// Iterations over all starts.
     pub iterations: usize,
+    /// The search method used.
     pub method: Method,
 }
 
 /// Why an optimal trim failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum OptimalTrimError {
+    /// No trim of the search space to start from.
     #[error("optimal trim at {speed_m_s} m/s: no trim to start from: {source}")]
-    NoStart { speed_m_s: f64, source: TrimError },
+    NoStart {
+        /// Airspeed, m/s.
+        speed_m_s: f64,
+        /// Why the start trim failed.
+        source: TrimError,
+    },
+    /// The search space itself failed to trim.
     #[error("optimal trim: {0}")]
     Space(#[from] TrimError),
+    /// An option is out of range.
     #[error("optimal trim: invalid option: {what}")]
-    Invalid { what: String },
+    Invalid {
+        /// Which option and why.
+        what: String,
+    },
+    /// The search ended with a residual above the tolerance.
     #[error("optimal trim at {speed_m_s} m/s: the {method:?} search lost the trim (residual {residual:.3e} > p = {tolerance:.1e})")]
-    Lost { speed_m_s: f64, method: Method, residual: f64, tolerance: f64 },
+    Lost {
+        /// Airspeed, m/s.
+        speed_m_s: f64,
+        /// The search method.
+        method: Method,
+        /// Trim residual norm at the end.
+        residual: f64,
+        /// The residual tolerance p.
+        tolerance: f64,
+    },
 }
