@@ -27,6 +27,7 @@ use crate::wide_n::{Lane, WideN};
 /// What surrounds the aircraft.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Environment {
+    /// The ISA atmosphere (density, temperature) by altitude.
     pub atmosphere: Atmosphere,
     /// Steady wind, NED, m/s (the velocity of the air mass).
     pub wind_ned: DVec3,
@@ -49,6 +50,7 @@ pub struct Diagnostics {
     pub rotors: Vec<RotorOutput>,
     /// Sum of all element wrenches and gyroscopic moments, body axes, about the CG.
     pub total: Wrench,
+    /// The air at the aircraft’s altitude.
     pub air: AirState,
     /// Velocity of the CG relative to the air, body axes.
     pub airspeed_body: glam::DVec3,
@@ -57,6 +59,7 @@ pub struct Diagnostics {
 }
 
 impl Diagnostics {
+    /// Zeroed diagnostics sized for the aircraft’s rotors.
     pub fn new(ac: &Aircraft) -> Self {
         Self {
             elements: vec![Wrench::ZERO; ac.elements.len()],

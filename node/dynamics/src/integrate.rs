@@ -15,10 +15,12 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
+    /// A classical RK4 integrator for a state of `n_states` entries.
     pub fn new(n_states: usize) -> Self {
         Self { k: std::array::from_fn(|_| vec![0.0; n_states]), tmp: vec![0.0; n_states] }
     }
 
+    /// An RK4 integrator sized for the aircraft’s state vector.
     pub fn for_aircraft(ac: &Aircraft) -> Self {
         Self::new(ac.n_states())
     }

@@ -14,6 +14,8 @@
 //! [`atmosphere`], [`dynamics`], [`loads`], [`state`], [`integrate`]) and the analyses
 //! ([`trim`], [`linearize`], [`modes`], [`analysis`]); the rest is internal.
 
+#![warn(missing_docs)]
+
 // What a user of the engine needs: the front door, the aircraft and its description, the
 // models, the analyses.
 pub mod aero;
@@ -28,7 +30,6 @@ pub mod loads;
 pub mod model;
 pub mod modes;
 pub mod rotor;
-#[warn(missing_docs)]
 pub mod simulation;
 pub mod state;
 pub mod trim;

@@ -14,8 +14,11 @@ use std::time::Duration;
 pub struct OutOfRange {
     /// The key or flag that carried the value.
     pub key: String,
+    /// The value given.
     pub value: f64,
+    /// Lower bound (inclusive).
     pub min: f64,
+    /// Upper bound (inclusive).
     pub max: f64,
     /// The unit, with its leading space (" s", " m/s"), or empty.
     pub unit: &'static str,
@@ -34,13 +37,16 @@ pub fn show(v: f64) -> String {
 /// An inclusive range with its unit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
+    /// Lower bound (inclusive).
     pub min: f64,
+    /// Upper bound (inclusive).
     pub max: f64,
     /// With its leading space (" s"), or empty.
     pub unit: &'static str,
 }
 
 impl Range {
+    /// A range `[min, max]` with its unit (leading space, or empty).
     pub const fn new(min: f64, max: f64, unit: &'static str) -> Self {
         Self { min, max, unit }
     }

@@ -44,7 +44,9 @@ pub const RIGID_STATE_NAMES: [&str; 12] = ["x_N", "y_E", "z_D", "u", "v", "w", "
 /// ẋ ≈ A·δx + B·δu around (x0, u0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearModel {
+    /// State matrix A = ∂f/∂x (reduced state: attitude as three components).
     pub a: DMatrix<f64>,
+    /// Input matrix B = ∂f/∂u.
     pub b: DMatrix<f64>,
     /// The 12 rigid-body names, then one per actuator state (the effector's name), then
     /// the element states (`<element>.<state>`, e.g. `main_rotor.v0`).
@@ -53,6 +55,7 @@ pub struct LinearModel {
     pub input_names: Vec<String>,
     /// The linearization point: full state (quaternion attitude) and inputs.
     pub x0: Vec<f64>,
+    /// Input values at the linearization point (SI).
     pub u0: Vec<f64>,
     /// Characteristic size of each reduced state, used to compare eigenvector components
     /// (see [`crate::modes`]): positions V_s·1 s, velocities V_s with V_s = max(|v|, 1 m/s),

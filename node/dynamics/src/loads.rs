@@ -18,8 +18,10 @@ pub struct Wrench {
 }
 
 impl Wrench {
+    /// No force and no moment.
     pub const ZERO: Wrench = Wrench { force: DVec3::ZERO, moment: DVec3::ZERO };
 
+    /// A wrench from its force (N) and moment (N·m).
     pub fn new(force: DVec3, moment: DVec3) -> Self {
         Self { force, moment }
     }

@@ -53,6 +53,7 @@ use crate::linearize::{LinearModel, RIGID_STATES_12};
 /// One eigenmode (one per complex pair).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mode {
+    /// Real part of the eigenvalue λ, 1/s.
     pub eigenvalue_re: f64,
     /// ≥ 0 (the positive member of a complex pair).
     pub eigenvalue_im: f64,
@@ -64,6 +65,7 @@ pub struct Mode {
     pub period_s: Option<f64>,
     /// ln 2/|Re λ|: time to half amplitude when stable, to double when unstable, s.
     pub time_to_half_or_double_s: Option<f64>,
+    /// A name for the mode (short period, phugoid, …) from its dominant states.
     pub label: String,
     /// Largest participations (state name, share of the total, summing to ≤ 1), at least
     /// 5 % each, largest first.
@@ -71,6 +73,7 @@ pub struct Mode {
 }
 
 impl Mode {
+    /// True when Re λ < 0.
     pub fn is_stable(&self) -> bool {
         self.eigenvalue_re < 0.0
     }

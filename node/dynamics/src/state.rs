@@ -6,10 +6,15 @@
 
 use glam::{DQuat, DVec3};
 
+/// Offset of the NED position (m), 3 entries.
 pub const POS: usize = 0;
+/// Offset of the FRD body velocity (m/s), 3 entries.
 pub const VEL: usize = 3;
+/// Offset of the attitude quaternion body→NED (scalar first), 4 entries.
 pub const QUAT: usize = 6;
+/// Offset of the FRD body rates (rad/s), 3 entries.
 pub const OMEGA: usize = 10;
+/// Offset of the first actuator state (SI), one per effector.
 pub const ACTUATORS: usize = 13;
 /// States of the rigid body (13 with the 4-component quaternion).
 pub const RIGID_STATES: usize = 13;
@@ -17,18 +22,23 @@ pub const RIGID_STATES: usize = 13;
 /// Typed view of the rigid-body part of a state vector.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidBody {
+    /// Position in NED earth axes, m.
     pub position_ned: DVec3,
+    /// Velocity in FRD body axes, m/s.
     pub velocity_body: DVec3,
     /// Rotation from body to NED axes.
     pub attitude: DQuat,
+    /// Angular rates p, q, r in FRD body axes, rad/s.
     pub rates_body: DVec3,
 }
 
 impl RigidBody {
+    /// At the origin, at rest, level and facing north.
     pub fn at_rest() -> Self {
         Self { position_ned: DVec3::ZERO, velocity_body: DVec3::ZERO, attitude: DQuat::IDENTITY, rates_body: DVec3::ZERO }
     }
 
+    /// Reads the rigid-body part of a state vector.
     #[inline]
     pub fn read(x: &[f64]) -> Self {
         // One length check for the 13 reads.
@@ -42,6 +52,7 @@ impl RigidBody {
         }
     }
 
+    /// Writes the rigid-body part into a state vector.
     pub fn write(&self, x: &mut [f64]) {
         x[POS..POS + 3].copy_from_slice(&self.position_ned.to_array());
         x[VEL..VEL + 3].copy_from_slice(&self.velocity_body.to_array());

@@ -36,7 +36,7 @@ pub enum AirfoilFitError {
 /// A fitted airfoil and how well it matches.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirfoilFit {
-    /// The fitted 13-parameter analytic airfoil (paper, section on the airfoil model).
+    /// The fitted 13-parameter full-range analytical airfoil (paper §5.3).
     pub airfoil: AnalyticAirfoil,
     /// RMS error of CL over the points.
     pub rms_cl: f64,

@@ -58,11 +58,11 @@ pub struct FailureCase {
 pub struct CaseResult {
     /// The optimal trim of the case.
     pub optimum: OptimalTrim,
-    /// Largest rotor thrust over the considered rotors, N.
+    /// Largest thrust of the lifting rotors, N.
     pub max_thrust_n: f64,
-    /// Largest rotor shaft torque, N·m.
+    /// Largest shaft torque of the lifting rotors, N·m.
     pub max_torque_nm: f64,
-    /// Largest rotor shaft power, W.
+    /// Largest shaft power of the lifting rotors, W.
     pub max_power_w: f64,
     /// `max_thrust_n` over the nominal case’s.
     pub thrust_ratio: f64,

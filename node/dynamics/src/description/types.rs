@@ -14,12 +14,17 @@ use crate::rotor::Rotor;
 /// A whole aircraft file, as parsed (rotor groups already expanded into rotors).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AircraftDescription {
+    /// `[aircraft]`: name, description and sources.
     pub aircraft: Info,
+    /// `[mass]`: mass, CG and inertia.
     pub mass: MassDesc,
+    /// `[[effectors]]`: the effector table, in file order.
     pub effectors: Vec<EffectorDesc>,
     /// Elements in file order (each parent appears somewhere in this list or is `body`).
     pub elements: Vec<NamedElement>,
+    /// `[mixers]`: the named control mixers.
     pub mixers: Mixers,
+    /// `[envelope]`: the speeds and altitude of the analyses.
     pub envelope: Envelope,
 }
 
@@ -27,7 +32,9 @@ pub struct AircraftDescription {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Info {
+    /// `name`: the aircraft’s name.
     pub name: String,
+    /// `description`: free text about the aircraft.
     #[serde(default)]
     pub description: String,
     /// Where the dimensions, masses and coefficients come from.
@@ -53,13 +60,19 @@ pub struct MassDesc {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InertiaDesc {
+    /// `ixx`: moment of inertia about x, kg·m².
     pub ixx: f64,
+    /// `iyy`: moment of inertia about y, kg·m².
     pub iyy: f64,
+    /// `izz`: moment of inertia about z, kg·m².
     pub izz: f64,
+    /// `ixy`: product of inertia xy, kg·m² (default 0).
     #[serde(default)]
     pub ixy: f64,
+    /// `ixz`: product of inertia xz, kg·m² (default 0).
     #[serde(default)]
     pub ixz: f64,
+    /// `iyz`: product of inertia yz, kg·m² (default 0).
     #[serde(default)]
     pub iyz: f64,
 }
@@ -101,7 +114,9 @@ impl EffectorKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EffectorDesc {
+    /// `name`: how elements, mixers and messages refer to the effector.
     pub name: String,
+    /// `kind`: what the effector drives (`rotor_speed`, `collective_pitch`, `tilt`, …).
     pub kind: EffectorKind,
     /// `rpm`, `rad_per_s`, `deg`, `rad`, `N` or `m`, as the kind allows.
     pub unit: String,
@@ -134,6 +149,7 @@ pub enum ActuatorDesc {
     RateLimit {
         /// Effector `unit` per second.
         rate_limit: f64,
+        /// `time_constant_s`: first-order time constant τ, s (default 0.02).
         #[serde(default = "default_rate_limit_tau")]
         time_constant_s: f64,
     },
@@ -147,19 +163,26 @@ fn default_rate_limit_tau() -> f64 {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LinkDesc {
+    /// `fixed`: rigidly attached (the default).
     #[default]
     Fixed,
     /// Rotation about `axis` (parent axes, normalised) by `gain` × the effector's angle.
     Rotation {
+        /// `axis`: rotation axis in parent axes (normalised).
         axis: [f64; 3],
+        /// `effector`: name of the effector giving the angle.
         effector: String,
+        /// `gain`: angle = gain × effector value (default 1).
         #[serde(default = "one")]
         gain: f64,
     },
     /// Translation along `axis` by `gain` × the effector's displacement.
     Translation {
+        /// `axis`: translation axis in parent axes (normalised).
         axis: [f64; 3],
+        /// `effector`: name of the effector giving the displacement.
         effector: String,
+        /// `gain`: displacement = gain × effector value (default 1).
         #[serde(default = "one")]
         gain: f64,
     },
@@ -182,6 +205,7 @@ pub struct Mount {
     /// Roll, pitch, yaw of the element axes relative to the parent (3-2-1 Euler), degrees.
     #[serde(default)]
     pub orientation_deg: [f64; 3],
+    /// `link`: how the element moves relative to its parent (default `fixed`).
     #[serde(default)]
     pub link: LinkDesc,
     /// Point mass at the element origin, kg.
@@ -202,21 +226,29 @@ pub const BODY: &str = "body";
 /// One element with its name.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NamedElement {
+    /// The element’s name (its table key in `[elements]`).
     pub name: String,
     /// Key path of the element's table in the file (`elements.rotor_1`, or for a rotor of a
     /// group `elements.lift_rotors.instances[3]`), for error messages.
     pub key: String,
+    /// Where and how it hangs from its parent, and its mass.
     pub mount: Mount,
+    /// Its type and model.
     pub kind: ElementKind,
 }
 
 /// The element types and their models.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum ElementKind {
+    /// `fuselage`: an airframe drag body (paper §5.1).
     Fuselage(FuselageDesc),
+    /// `boom`: an airframe drag body, or mass only.
     Boom(FuselageDesc),
+    /// `wing`: a lifting surface (paper §5.2).
     Wing(Wing),
+    /// `control_surface`: a flap driven by an effector.
     ControlSurface(ControlSurfaceDesc),
+    /// `rotor`: a rotor or propeller (paper §5.3).
     Rotor(RotorDesc),
     /// A joint: no loads, a frame for children (a tilt hinge when its link rotates).
     Hinge,
@@ -225,6 +257,7 @@ pub enum ElementKind {
 }
 
 impl ElementKind {
+    /// The element type as a file names it (`fuselage`, `rotor`, …).
     pub fn type_name(&self) -> &'static str {
         match self {
             ElementKind::Fuselage(_) => "fuselage",
@@ -245,6 +278,7 @@ pub const ELEMENT_TYPES: [&str; 8] = ["fuselage", "boom", "wing", "control_surfa
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FuselageDesc {
+    /// `drag`: the airframe drag model (none: mass only).
     #[serde(default)]
     pub drag: Option<AirframeDrag>,
 }
@@ -258,6 +292,7 @@ pub struct ControlSurfaceDesc {
     /// Deflection = gain × effector value (−1 for the opposite aileron).
     #[serde(default = "one")]
     pub gain: f64,
+    /// The flap model’s keys.
     pub surface: ControlSurface,
 }
 
@@ -281,6 +316,7 @@ pub struct RotorDesc {
     /// Cyclic-pitch effector θ_1s, for BEMT rotors.
     #[serde(default)]
     pub cyclic_sin_effector: Option<String>,
+    /// The rotor’s keys (geometry and model).
     pub rotor: Rotor,
 }
 
@@ -314,6 +350,7 @@ pub struct Envelope {
 }
 
 impl Envelope {
+    /// The largest analysed speed, m/s: `max_speed_m_s`, else `cruise_speed_m_s`.
     pub fn max_speed(&self) -> f64 {
         self.max_speed_m_s.unwrap_or(self.cruise_speed_m_s)
     }

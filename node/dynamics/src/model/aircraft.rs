@@ -20,22 +20,29 @@ pub enum ActuatorMode {
 /// The built aircraft: everything `f(x, u)` needs, immutable during a run.
 #[derive(Clone, Debug)]
 pub struct Aircraft {
+    /// The aircraft’s name (from `[aircraft]`).
     pub name: String,
+    /// SHA-256 of the normalised description.
     pub hash: AircraftHash,
+    /// The description it was built from.
     pub description: AircraftDescription,
+    /// Total mass, kg.
     pub mass_kg: f64,
     /// 1/m (1/kg): f multiplies the force by it.
     pub inv_mass_per_kg: f64,
     /// About the CG, body axes.
     pub inertia: DMat3,
+    /// Inverse of `inertia`, 1/(kg·m²).
     pub inertia_inv: DMat3,
     /// CG in the file's datum frame (FRD), m.
     pub cg_datum_m: DVec3,
+    /// The effector table, in file order.
     pub effectors: Vec<Effector>,
     /// Parents before children.
     pub elements: Vec<Element>,
     /// Element index of each rotor, in element order.
     pub rotors: Vec<usize>,
+    /// Whether actuator dynamics run inside the state vector.
     pub actuator_mode: ActuatorMode,
     /// Total internal states of the element models (sum of [`Element::states`] lengths).
     pub n_element_states: usize,

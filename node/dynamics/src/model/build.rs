@@ -13,8 +13,10 @@ use crate::description::{ActuatorDesc, ElementKind, InertiaDesc, LinkDesc, Loade
 /// Why a validated description still cannot be built (combined properties).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BuildError {
+    /// The combined inertia is not positive definite; its principal moments (kg·m²).
     #[error("the combined inertia about the CG is not positive definite (principal moments {0:?}); check element masses and positions")]
     Inertia([f64; 3]),
+    /// An element whose parent chain does not reach `body`; its name.
     #[error("element `{0}`: its parent chain does not reach `body`")]
     Unrooted(String),
 }

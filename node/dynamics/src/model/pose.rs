@@ -6,11 +6,14 @@ use glam::{DMat3, DQuat, DVec3};
 /// the element origin relative to the CG.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
+    /// Element axes to body axes.
     pub rotation: DMat3,
+    /// Element origin relative to the CG, body axes, m.
     pub position: DVec3,
 }
 
 impl Pose {
+    /// The body frame itself.
     pub const BODY: Pose = Pose { rotation: DMat3::IDENTITY, position: DVec3::ZERO };
 
     /// The child frame at `offset`, turned by `rotation` (both in this frame's axes).

@@ -18,21 +18,29 @@ use super::{Rotor, RotorModel, RotorOperating};
 /// One measured operating point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PropellerPoint {
+    /// Rotor speed, rpm.
     pub rpm: f64,
+    /// Advance ratio J = V/(nD).
     pub j: f64,
+    /// Thrust coefficient C_T = T/(ρn²D⁴).
     pub ct: f64,
+    /// Power coefficient C_P = P/(ρn³D⁵).
     pub cp: f64,
 }
 
 /// Why a propeller fit failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BemtFitError {
+    /// The rotor’s model is not `bemt`.
     #[error("the rotor's model is not `bemt`")]
     NotBemt,
+    /// No points with measured C_T above the threshold given.
     #[error("no points with measured CT > {0}")]
     NoPoints(f64),
+    /// A parameter index that is not one of the fitted ones.
     #[error("parameter index {0} is neither one of the 13 airfoil parameters nor REYNOLDS_LIFT_EXPONENT (13)")]
     BadParameter(usize),
+    /// The least-squares solver failed.
     #[error("least squares: {0}")]
     Lsq(#[from] LsqError),
 }

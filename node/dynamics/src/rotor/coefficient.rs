@@ -62,6 +62,7 @@ pub struct CoefficientTable {
 }
 
 impl CoefficientModel {
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         p.finite(&format!("{key}.kt_n_s2_per_rad2"), self.kt_n_s2_per_rad2);
         p.non_negative(&format!("{key}.kq_n_m_s2_per_rad2"), self.kq_n_m_s2_per_rad2);
@@ -134,6 +135,7 @@ impl PreparedCoefficients {
 }
 
 impl CoefficientTable {
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         p.increasing(&format!("{key}.j"), &self.j, 2);
         p.same_length(&format!("{key}.ct"), "ct", self.ct.len(), self.j.len());
@@ -291,10 +293,25 @@ pub type UiucColumns = (Vec<f64>, Vec<f64>, Vec<f64>);
 /// A UIUC data file that could not be read.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum UiucParseError {
+    /// A data line with the wrong number of columns.
     #[error("line {line}: expected {expected} columns, found {found}")]
-    Columns { line: usize, expected: usize, found: usize },
+    Columns {
+        /// Line number (1-based).
+        line: usize,
+        /// Columns expected.
+        expected: usize,
+        /// Columns found.
+        found: usize,
+    },
+    /// A field that is not a number.
     #[error("line {line}: `{text}` is not a number")]
-    Number { line: usize, text: String },
+    Number {
+        /// Line number (1-based).
+        line: usize,
+        /// The field.
+        text: String,
+    },
+    /// No data rows after the header line.
     #[error("no data rows after the header line")]
     Empty,
 }

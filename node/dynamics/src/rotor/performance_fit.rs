@@ -29,6 +29,7 @@ pub struct PerformancePoint {
     pub speed_rad_s: f64,
     /// Thrust (N) and shaft power (W).
     pub thrust_n: f64,
+    /// Shaft power, W.
     pub power_w: f64,
 }
 
@@ -42,14 +43,29 @@ impl PerformancePoint {
 /// Why a fit could not run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PerformanceFitError {
+    /// The rotor to fit is not a `performance` rotor; its model name.
     #[error("the rotor to fit has model `{0}`, not `performance`")]
     NotPerformance(&'static str),
+    /// The reference rotor cannot be evaluated at a point.
     #[error("the reference rotor has no model that can be evaluated at point {index}: {why}")]
-    Reference { index: usize, why: String },
+    Reference {
+        /// Point index.
+        index: usize,
+        /// Why.
+        why: String,
+    },
+    /// A reference point is not usable.
     #[error("reference point {index} is not usable: {why}")]
-    Point { index: usize, why: String },
+    Point {
+        /// Point index.
+        index: usize,
+        /// Why.
+        why: String,
+    },
+    /// No reference points.
     #[error("no reference points")]
     NoPoints,
+    /// The least-squares solver failed.
     #[error("least squares: {0}")]
     Lsq(#[from] LsqError),
 }
@@ -61,7 +77,9 @@ pub struct PerformanceFit {
     pub rotor: Rotor,
     /// Per point: relative power error (P_m − P)/P and relative speed error (Ω_m − Ω)/Ω.
     pub power_errors: Vec<f64>,
+    /// Per point: relative speed error (Ω_m − Ω)/Ω.
     pub speed_errors: Vec<f64>,
+    /// Least-squares iterations.
     pub iterations: usize,
 }
 

@@ -52,9 +52,11 @@ pub struct JohnsonVrs {
     pub vz_d: f64,
     /// z_N and the total flow (z + v) there.
     pub vz_n: f64,
+    /// Total flow (z + v) at z_N.
     pub total_n: f64,
     /// z_X and the total flow (z + v) there.
     pub vz_x: f64,
+    /// Total flow (z + v) at z_X.
     pub total_x: f64,
     /// z_E: end of the VRS region.
     pub vz_e: f64,
@@ -92,6 +94,7 @@ pub(super) fn base_slope(x: f64, z: f64) -> f64 {
 }
 
 impl JohnsonVrs {
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         for (k, v) in [
             ("kappa", self.kappa),

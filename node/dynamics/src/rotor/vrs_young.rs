@@ -66,6 +66,7 @@ impl Default for YoungVrs {
 }
 
 impl YoungVrs {
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         let mut finite = true;
         for (k, v) in

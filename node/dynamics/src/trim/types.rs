@@ -10,6 +10,7 @@ pub struct FlightCondition {
     pub airspeed_m_s: f64,
     /// Flight-path angle relative to the air mass, rad (positive climbing).
     pub climb_angle_rad: f64,
+    /// Sideslip angle, rad.
     pub sideslip_rad: f64,
     /// Rate of change of heading, rad/s (positive turning right).
     pub turn_rate_rad_s: f64,
@@ -73,6 +74,7 @@ pub enum TrimControls {
 /// How to trim.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrimOptions {
+    /// Which controls are trim unknowns.
     pub controls: TrimControls,
     /// Pitch is a trim unknown (else held at 0).
     pub free_pitch: bool,
@@ -86,6 +88,7 @@ pub struct TrimOptions {
     /// Convergence: norm of the six accelerations (m/s², rad/s²), and of the climb-angle
     /// equation (in the same units).
     pub tolerance: f64,
+    /// Iteration limit of the trim solver.
     pub max_iterations: usize,
 }
 
@@ -106,18 +109,23 @@ impl Default for TrimOptions {
 /// A trimmed flight condition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrimResult {
+    /// The condition that was trimmed.
     pub condition: FlightCondition,
     /// Full state vector for the aircraft's actuator mode (actuators at the trimmed values).
     pub state: Vec<f64>,
     /// Effector values, SI.
     pub effectors: Vec<f64>,
+    /// Roll angle, rad.
     pub roll_rad: f64,
+    /// Pitch angle, rad.
     pub pitch_rad: f64,
     /// Angle of attack (0 in hover).
     pub alpha_rad: f64,
     /// [u̇, v̇, ẇ, ṗ, q̇, ṙ] at the solution (m/s², rad/s²).
     pub residual: [f64; 6],
+    /// Norm of `residual`.
     pub residual_norm: f64,
+    /// Solver iterations taken.
     pub iterations: usize,
     /// Indices of effectors at a limit.
     pub at_limits: Vec<usize>,
@@ -130,26 +138,48 @@ pub struct TrimResult {
 /// Why a trim failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TrimError {
+    /// The solver stopped above the tolerance.
     #[error("trim did not converge: residual {residual_norm:.3e} after {iterations} iterations, largest in {unbalanced}{}", limits_text(.at_limits))]
     NotConverged {
+        /// Norm of the residual at the end.
         residual_norm: f64,
+        /// Iterations taken.
         iterations: usize,
         /// The equation left with the largest residual and its value, e.g. "yaw (ṙ = 6.7 rad/s²)":
         /// what the effectors cannot balance.
         unbalanced: String,
+        /// Names of the effectors at a limit.
         at_limits: Vec<String>,
     },
+    /// No controls to trim with.
     #[error("no controls to trim with (every effector fixed or no mixer control)")]
     NoControls,
+    /// A NaN or infinity in the computation.
     #[error("non-finite {what}")]
-    NonFinite { what: String },
+    NonFinite {
+        /// Where.
+        what: String,
+    },
+    /// The mixer mode is not in the aircraft file.
     #[error("mixer mode `{mode}` is not in the aircraft file (it has: {known})")]
-    UnknownMixer { mode: String, known: String },
+    UnknownMixer {
+        /// The mode asked.
+        mode: String,
+        /// The modes the file has.
+        known: String,
+    },
+    /// A trim input is out of range.
     #[error("invalid trim input: {what}")]
-    Invalid { what: String },
+    Invalid {
+        /// Which and why.
+        what: String,
+    },
     /// The condition itself has no steady flight (e.g. a climb rate above the airspeed).
     #[error("{what}")]
-    NoSteadyFlight { what: String },
+    NoSteadyFlight {
+        /// Why, in words.
+        what: String,
+    },
 }
 
 fn limits_text(names: &[String]) -> String {

@@ -89,8 +89,11 @@ pub(super) const CYCLIC_TABLE: usize = 64;
 /// v(r, ψ) = v₀ + (r/R)(v_s sin ψ + v_c cos ψ).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct InflowField {
+    /// Uniform part v₀, m/s.
     pub v0: f64,
+    /// Sine (lateral) gradient v_s, m/s.
     pub vs: f64,
+    /// Cosine (longitudinal) gradient v_c, m/s.
     pub vc: f64,
 }
 
@@ -103,9 +106,11 @@ pub struct PassSums {
     pub torque: f64,
     /// In-plane force (N), x and y.
     pub fx: f64,
+    /// In-plane force along y (N).
     pub fy: f64,
     /// Hub moments (N·m) about x and y.
     pub mx: f64,
+    /// Hub moment about y (N·m).
     pub my: f64,
     /// ∂T/∂v₀ (N·s/m) at fixed Prandtl factors and Reynolds numbers (0 when the pass was
     /// not asked for slopes).
@@ -135,14 +140,21 @@ impl PassSums {
 /// Everything one element sees and produces, for diagnostics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ElementDiagnostic {
+    /// Radius of the element, m.
     pub r_m: f64,
+    /// Azimuth ψ, rad.
     pub psi_rad: f64,
+    /// Angle of attack of the element, rad.
     pub alpha_rad: f64,
+    /// Lift coefficient.
     pub cl: f64,
+    /// Drag coefficient.
     pub cd: f64,
     /// Thrust and torque of the element (N, N·m; for all blades at that azimuth share).
     pub thrust_n: f64,
+    /// Torque of the element, N·m.
     pub torque_nm: f64,
+    /// Prandtl tip-loss factor F.
     pub tip_loss: f64,
 }
 
@@ -164,6 +176,7 @@ pub(super) struct Kinematics {
     pub(super) theta_s: f64,
 }
 
+/// A BEMT rotor prepared for evaluation: blade elements, airfoil and coefficients (paper §5.3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreparedBemt {
     pub(super) airfoil: PreparedAirfoil,

@@ -109,6 +109,7 @@ fn yes() -> bool {
 }
 
 impl BemtModel {
+    /// Records the out-of-range parameters under `key` in `p`.
     pub fn validate(&self, key: &str, p: &mut Problems) {
         if self.sections.len() < 2 {
             p.push(format!("{key}.sections"), "needs at least 2 sections (root and tip)");

@@ -11,6 +11,7 @@ use crate::rotor::{dynamic_inflow, inflow};
 /// A uniform-inflow BEMT solution with its details.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BemtSolution {
+    /// Loads and slopes of the converged pass.
     pub sums: PassSums,
     /// Uniform induced velocity (m/s, along rotor +z).
     pub induced_velocity_m_s: f64,
