@@ -226,7 +226,7 @@ pub const BODY: &str = "body";
 /// One element with its name.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NamedElement {
-    /// The element’s name (its table key in `[elements]`).
+    /// The element’s name, unique in the aircraft.
     pub name: String,
     /// Key path of the element's table in the file (`elements.rotor_1`, or for a rotor of a
     /// group `elements.lift_rotors.instances[3]`), for error messages.
