@@ -158,16 +158,22 @@ pub enum PolarFileError {
     /// The table has no data rows.
     #[error("the table has no data rows")]
     NoData,
+    /// A CACTUS file without a `Reynolds Number:` block that reads.
     #[error("no readable `Reynolds Number:` block")]
     NoReynoldsBlock,
+    /// A CACTUS block that does not read.
     #[error("Reynolds number {reynolds}")]
     Cactus {
+        /// The block's Reynolds number.
         reynolds: f64,
+        /// What is wrong in it.
         #[source]
         source: Box<PolarFileError>,
     },
+    /// An OpenFOAM `(alpha cl cd)` polar that does not read.
     #[error("OpenFOAM polar")]
     Foam(#[source] Box<PolarFileError>),
+    /// No format recognised.
     #[error("no rows `alpha cl cd` found (formats: OpenFOAM `(alpha cl cd)`, CACTUS table, whitespace columns)")]
     NoColumns,
 }

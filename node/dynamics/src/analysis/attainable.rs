@@ -296,14 +296,21 @@ pub fn normalised(set: &AttainableSet, baseline: &AttainableSet) -> [Option<f64>
 /// of `vtol attainable --json`).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AxisReport {
+    /// The axis: a force or moment component (e.g. `Fz`, `L`).
     pub axis: &'static str,
+    /// Authority: the width of the attainable interval on this axis (N or N·m).
     pub authority: f64,
     /// The authority over the baseline's ([`normalised`]).
     pub normalised: Option<f64>,
+    /// Least value over the nonlinear vertices (N or N·m).
     pub vertex_min: f64,
+    /// Greatest value over the nonlinear vertices (N or N·m).
     pub vertex_max: f64,
+    /// Least value of the zonotope, the linearised attainable set (N or N·m).
     pub zonotope_min: f64,
+    /// Greatest value of the zonotope (N or N·m).
     pub zonotope_max: f64,
+    /// The value at the trim (N or N·m).
     pub trim: f64,
 }
 

@@ -193,18 +193,25 @@ pub fn failures(
 /// The nominal (all engines operative) maxima, for the report.
 #[derive(Clone, Debug, Serialize)]
 pub struct NominalReport {
+    /// Largest rotor thrust, N.
     pub max_thrust_n: f64,
+    /// Largest rotor shaft torque, N·m.
     pub max_torque_nm: f64,
+    /// Largest rotor shaft power, W.
     pub max_power_w: f64,
+    /// Total shaft power, W.
     pub total_power_w: f64,
 }
 
 /// One failure case, named and in file units.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseReport {
+    /// The failed rotors, by name.
     pub failed: Vec<String>,
+    /// Whether the remaining rotors trim the aircraft.
     pub trimmed: bool,
     #[serde(flatten)]
+    /// The redistribution, when trimmed (its fields flattened into the case).
     pub result: Option<CaseResultReport>,
     /// Why there is no redistribution.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -214,15 +221,25 @@ pub struct CaseReport {
 /// The redistribution of a case: maxima, their ratios to the nominal ones, and the trim.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseResultReport {
+    /// Largest remaining rotor thrust, N.
     pub max_thrust_n: f64,
+    /// Largest remaining rotor torque, N·m.
     pub max_torque_nm: f64,
+    /// Largest remaining rotor power, W.
     pub max_power_w: f64,
+    /// `max_thrust_n` over the nominal case's.
     pub thrust_ratio: f64,
+    /// `max_torque_nm` over the nominal case's.
     pub torque_ratio: f64,
+    /// `max_power_w` over the nominal case's.
     pub power_ratio: f64,
+    /// Total shaft power, W.
     pub total_power_w: f64,
+    /// Pitch attitude of the trim, deg.
     pub pitch_deg: f64,
+    /// Roll attitude of the trim, deg.
     pub roll_deg: f64,
+    /// The trim point itself.
     pub trim: TrimReport,
 }
 

@@ -171,19 +171,27 @@ pub fn reference_power(points: &[SweepPoint]) -> Option<f64> {
 /// One eigenmode, as a sweep reports it.
 #[derive(Clone, Debug, Serialize)]
 pub struct ModeReport {
+    /// Real part of the eigenvalue, 1/s.
     pub eigenvalue_re: f64,
+    /// Imaginary part, rad/s.
     pub eigenvalue_im: f64,
+    /// The mode's name (e.g. `phugoid`, `roll subsidence`).
     pub label: String,
+    /// Damping ratio ζ.
     pub damping_ratio: f64,
+    /// Natural frequency ωn, rad/s.
     pub natural_frequency_rad_s: f64,
 }
 
 /// One value of a sweep; serializes as the `points` entries of `vtol sweep --json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepPointReport {
+    /// The swept parameter's value, in its file unit.
     pub value: f64,
+    /// Whether the aircraft trims at it.
     pub trimmed: bool,
     #[serde(flatten)]
+    /// The trimmed point, when trimmed (its fields flattened into the point).
     pub result: Option<StabilityReport>,
     /// Why the value did not trim.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -193,12 +201,17 @@ pub struct SweepPointReport {
 /// The trimmed point of a sweep value.
 #[derive(Clone, Debug, Serialize)]
 pub struct StabilityReport {
+    /// Total shaft power, W.
     pub total_power_w: f64,
     /// Over [`reference_power`].
     pub power_ratio: Option<f64>,
+    /// Pitch attitude, deg.
     pub pitch_deg: f64,
+    /// Roll attitude, deg.
     pub roll_deg: f64,
+    /// Number of eigenvalues of the linearised model.
     pub eigenvalue_count: usize,
+    /// The eigenmodes.
     pub modes: Vec<ModeReport>,
 }
 

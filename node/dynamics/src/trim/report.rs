@@ -12,42 +12,63 @@ use crate::units::rad_s_to_rpm;
 pub struct TrimReport {
     /// Always true (an untrimmable point has no report).
     pub trimmed: bool,
+    /// Airspeed of the condition, m/s.
     pub airspeed_m_s: f64,
+    /// Flight-path angle, deg.
     pub climb_angle_deg: f64,
+    /// Sideslip, deg.
     pub sideslip_deg: f64,
+    /// Turn rate, deg/s.
     pub turn_rate_deg_s: f64,
+    /// Altitude, m.
     pub altitude_m: f64,
+    /// Pitch attitude, deg.
     pub pitch_deg: f64,
+    /// Roll attitude, deg.
     pub roll_deg: f64,
+    /// Angle of attack, deg.
     pub alpha_deg: f64,
+    /// Every effector's trimmed value.
     pub effectors: Vec<EffectorReport>,
+    /// Every rotor at the trim.
     pub rotors: Vec<RotorReport>,
+    /// Total shaft power, W.
     pub total_power_w: f64,
     /// [u̇, v̇, ẇ, ṗ, q̇, ṙ] at the solution (m/s², rad/s²).
     pub residual: [f64; 6],
+    /// Norm of `residual`.
     pub residual_norm: f64,
+    /// Iterations of the trim solver.
     pub iterations: usize,
 }
 
 /// One effector's trimmed value.
 #[derive(Clone, Debug, Serialize)]
 pub struct EffectorReport {
+    /// The effector's name in the aircraft file.
     pub name: String,
     /// The unit of the aircraft file.
     pub unit: String,
     /// In `unit`.
     pub value: f64,
+    /// In SI.
     pub value_si: f64,
+    /// Whether it sits at one of its limits.
     pub at_limit: bool,
 }
 
 /// One rotor at the trim.
 #[derive(Clone, Debug, Serialize)]
 pub struct RotorReport {
+    /// The rotor's name.
     pub name: String,
+    /// Thrust, N.
     pub thrust_n: f64,
+    /// Shaft power, W.
     pub power_w: f64,
+    /// Shaft torque, N·m.
     pub torque_nm: f64,
+    /// Rotor speed, rpm.
     pub speed_rpm: f64,
 }
 

@@ -4,20 +4,40 @@
 /// Why a speed list is not one.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SpeedsError {
+    /// A value that does not parse (the text given).
     #[error("`{0}` is not a number")]
     NotANumber(String),
+    /// A speed that is infinite or NaN.
     #[error("{0} is not a finite speed")]
     NotFinite(f64),
+    /// A negative speed, m/s.
     #[error("speed {0} m/s is negative")]
     Negative(f64),
+    /// A `:` form that is not `START:END:STEP`.
     #[error("`{0}`: a range is START:END:STEP, e.g. 0:60:5")]
     NotARange(String),
+    /// A range whose step is not positive.
     #[error("`{0}`: the step must be > 0")]
     Step(String),
+    /// A range that ends below its start.
     #[error("`{text}`: the end {end} is below the start {start}")]
-    Backwards { text: String, start: f64, end: f64 },
+    Backwards {
+        /// The range as given.
+        text: String,
+        /// Its start, m/s.
+        start: f64,
+        /// Its end, m/s.
+        end: f64,
+    },
+    /// A range of more speeds than a sweep takes.
     #[error("`{text}`: {count} speeds is too many")]
-    TooMany { text: String, count: usize },
+    TooMany {
+        /// The range as given.
+        text: String,
+        /// How many speeds it makes.
+        count: usize,
+    },
+    /// An empty list.
     #[error("no speed given")]
     Empty,
 }

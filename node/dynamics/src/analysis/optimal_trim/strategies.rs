@@ -12,7 +12,9 @@ use crate::trim::{trim, FlightCondition, TrimControls, TrimOptions, TrimReport};
 /// One fixed strategy: its name and its trim options.
 #[derive(Clone, Debug)]
 pub struct Strategy {
+    /// Its name in tables and plots (paper Figure 15's legend).
     pub name: String,
+    /// The trim options that make it (controls used, effectors fixed).
     pub options: TrimOptions,
 }
 
@@ -43,11 +45,15 @@ pub fn fixed_strategies(ac: &Aircraft) -> Vec<Strategy> {
 /// `vtol trim --optimal --json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct StrategyTrim {
+    /// The strategy's name.
     pub strategy: String,
+    /// Whether it trims at this condition.
     pub trimmed: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// Total shaft power of its trim, W.
     pub total_power_w: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// Pitch attitude of its trim, deg.
     pub pitch_deg: Option<f64>,
     /// Why it did not trim.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -77,10 +83,15 @@ pub fn strategy_trims(ac: &Aircraft, c: &FlightCondition, env: &Environment, str
 #[derive(Clone, Debug, Serialize)]
 pub struct OptimalReport {
     #[serde(flatten)]
+    /// The optimal trim point (its fields flattened into the report).
     pub trim: TrimReport,
+    /// The criterion at the optimum (its unit is the criterion's, e.g. W for power).
     pub criterion_value: f64,
+    /// The criterion at the minimum-norm trim, for comparison.
     pub minimum_norm_value: f64,
+    /// Starting points the optimiser tried.
     pub starts: usize,
+    /// Model evaluations over all starts.
     pub evaluations: usize,
 }
 
