@@ -53,4 +53,4 @@ pub use state_names::state_name;
 pub use step_rule::{fastest_actuator, MAX_DT_OVER_TAU};
 pub use stepper::{Simulation, StartPoint, QUATERNION_TOLERANCE};
 pub use table::{parse_effector_table, EffectorTable, TableError};
-pub use views::{Accelerations, AirData};
+pub use views::{Accelerations, AirData, STILL_AIR_M_S};
