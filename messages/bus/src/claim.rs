@@ -229,6 +229,13 @@ mod tests {
         assert_eq!(holder(&name).and_then(|h| h.pid), Some(std::process::id()));
         let path = first.path().to_path_buf();
         drop(first);
+        // A process another test of this binary starts at this moment holds a copy of every
+        // descriptor between its fork and its exec (close-on-exec closes it there), and with it
+        // the lock: wait that window out (bounded) instead of failing on it.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+        while holder(&name).is_some() && std::time::Instant::now() < deadline {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
         assert!(holder(&name).is_none());
         let again = claim(&name, "vtol run", out).expect("free again");
         drop(again);
