@@ -122,7 +122,10 @@ fn a_node_started_by_hand_draws_credentials_and_obeys_only_their_holders() {
     let states = actuators.lockstep(0, 10, |_, _| trim.clone());
     assert_eq!(states.last().unwrap().header.step, 10);
     let summary = node.stop();
-    assert_eq!(json_u64(&summary, "commands_accepted"), 10, "{summary}");
+    // Ten steps obeyed; the command answering the tenth state may arrive before the stop
+    // signal does (accepted, never stepped), so 11 is the same outcome.
+    assert_eq!(json_u64(&summary, "steps"), 10, "{summary}");
+    assert!((10..=11).contains(&json_u64(&summary, "commands_accepted")), "{summary}");
     assert!(!dir.exists(), "the node left its credentials behind in {}", dir.display());
     let _ = std::fs::remove_dir_all(&claims);
 }
