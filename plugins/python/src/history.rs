@@ -6,7 +6,8 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vtol_dynamics::prelude::{Aircraft, Environment, History, InputProfile, InputSchedule, RigidBody, Sample, Simulation};
+use vtol_dynamics::prelude::{Aircraft, Environment, History, InputProfile, InputSchedule, Sample, Simulation};
+use vtol_dynamics::simulation::csv_header;
 
 use crate::aircraft::{PyAircraft, TrimPoint};
 use crate::arrays::{array1, array2, vector};
@@ -16,55 +17,6 @@ use crate::errors::IntoPy;
 /// Most rows of history one call records (each holds the state, commands, effector
 /// states and rotor outputs: a few hundred bytes, so at most a few GB).
 const MAX_ROWS: usize = 10_000_000;
-
-/// The names of `vtol simulate`'s CSV columns.
-fn columns(ac: &Aircraft) -> Vec<String> {
-    let mut h: Vec<String> = [
-        "time_s",
-        "north_m",
-        "east_m",
-        "down_m",
-        "vn_m_s",
-        "ve_m_s",
-        "vd_m_s",
-        "qw",
-        "qx",
-        "qy",
-        "qz",
-        "roll_deg",
-        "pitch_deg",
-        "yaw_deg",
-        "p_rad_s",
-        "q_rad_s",
-        "r_rad_s",
-    ]
-    .map(String::from)
-    .to_vec();
-    h.extend(ac.effectors.iter().map(|e| format!("{}_{}", e.name, e.unit)));
-    for r in ac.rotor_names() {
-        h.push(format!("{r}_thrust_n"));
-        h.push(format!("{r}_power_w"));
-    }
-    h
-}
-
-/// One CSV row's values, as `vtol simulate` writes them.
-fn table_row(ac: &Aircraft, s: &Sample) -> Vec<f64> {
-    let rb = RigidBody::read(&s.state);
-    let v = rb.velocity_ned();
-    let [roll, pitch, yaw] = rb.euler();
-    let mut f = vec![s.time_s];
-    f.extend(rb.position_ned.to_array());
-    f.extend(v.to_array());
-    f.extend_from_slice(&s.state[6..10]);
-    f.extend([roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]);
-    f.extend(rb.rates_body.to_array());
-    f.extend(ac.effectors.iter().zip(&s.effectors).map(|(e, v)| e.from_si(*v)));
-    for (t, p) in s.rotor_thrust_n.iter().zip(&s.rotor_power_w) {
-        f.extend([*t, *p]);
-    }
-    f
-}
 
 fn profile(ac: &Aircraft, name: &str, delta_file_units: f64) -> PyResult<(usize, f64)> {
     let i = ac.effector_index(name).ok_or_else(|| {
@@ -175,8 +127,8 @@ pub fn simulate<'py>(
     d.set_item("effectors", grid(&|r| &r.effectors))?;
     d.set_item("rotor_thrust_n", grid(&|r| &r.rotor_thrust_n))?;
     d.set_item("rotor_power_w", grid(&|r| &r.rotor_power_w))?;
-    let names = columns(ac);
-    let table: Vec<Vec<f64>> = rows.iter().map(|r| table_row(ac, r)).collect();
+    let names = csv_header(ac);
+    let table: Vec<Vec<f64>> = rows.iter().map(|r| r.csv_row(ac)).collect();
     d.set_item("table", array2(py, k, names.len(), |i, j| table[i][j]))?;
     d.set_item("columns", names)?;
     d.set_item("trim", trim.map(|t| Py::new(py, t)).transpose()?)?;

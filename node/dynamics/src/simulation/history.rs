@@ -35,6 +35,24 @@ impl Sample {
     pub fn rigid_body(&self) -> RigidBody {
         RigidBody::read(&self.state)
     }
+
+    /// This instant as one row of the history's columns ([`csv_header`]): rigid body (angles
+    /// in degrees), achieved effectors in their file units, rotor thrust and power.
+    pub fn csv_row(&self, ac: &Aircraft) -> Vec<f64> {
+        let rb = self.rigid_body();
+        let [roll, pitch, yaw] = rb.euler();
+        let mut fields: Vec<f64> = vec![self.time_s];
+        fields.extend(rb.position_ned.to_array());
+        fields.extend(rb.velocity_ned().to_array());
+        fields.extend_from_slice(&self.state[crate::state::QUAT..crate::state::QUAT + 4]);
+        fields.extend([roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]);
+        fields.extend(rb.rates_body.to_array());
+        fields.extend(ac.effectors.iter().zip(&self.effectors).map(|(e, v)| e.from_si(*v)));
+        for (t, p) in self.rotor_thrust_n.iter().zip(&self.rotor_power_w) {
+            fields.extend([*t, *p]);
+        }
+        fields
+    }
 }
 
 /// What [`Simulation::run_history`] recorded.
@@ -163,18 +181,7 @@ impl History {
         let mut out = csv_header(ac).join(",");
         out.push('\n');
         for s in &self.samples {
-            let rb = s.rigid_body();
-            let [roll, pitch, yaw] = rb.euler();
-            let mut fields: Vec<f64> = vec![s.time_s];
-            fields.extend(rb.position_ned.to_array());
-            fields.extend(rb.velocity_ned().to_array());
-            fields.extend_from_slice(&s.state[crate::state::QUAT..crate::state::QUAT + 4]);
-            fields.extend([roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]);
-            fields.extend(rb.rates_body.to_array());
-            fields.extend(ac.effectors.iter().zip(&s.effectors).map(|(e, v)| e.from_si(*v)));
-            for (t, p) in s.rotor_thrust_n.iter().zip(&s.rotor_power_w) {
-                fields.extend([*t, *p]);
-            }
+            let fields = s.csv_row(ac);
             for (i, f) in fields.iter().enumerate() {
                 if i > 0 {
                     out.push(',');
