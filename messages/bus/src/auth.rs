@@ -237,8 +237,16 @@ pub struct Signer(HmacSha256);
 impl Signer {
     /// The tag of `bytes` (a message's CDR encoding).
     pub fn tag(&self, bytes: &[u8]) -> Tag {
+        self.tag_parts(&[bytes])
+    }
+
+    /// The tag of the concatenation of `parts` (a message's CDR encoding in pieces, as
+    /// `Message::with_cdr` gives it without encoding).
+    pub fn tag_parts(&self, parts: &[&[u8]]) -> Tag {
         let mut mac = self.0.clone();
-        mac.update(bytes);
+        for part in parts {
+            mac.update(part);
+        }
         let full = mac.finalize().into_bytes();
         let mut tag = [0; TAG_LEN];
         tag.copy_from_slice(&full[..TAG_LEN]);
@@ -257,6 +265,11 @@ pub struct Verifier {
 impl Verifier {
     /// Checks that `publisher_id` may publish here and that `tag` is its tag of `bytes`.
     pub fn check(&self, publisher_id: u64, bytes: &[u8], tag: Option<&[u8]>) -> Result<(), RejectReason> {
+        self.check_parts(publisher_id, &[bytes], tag)
+    }
+
+    /// [`Verifier::check`] of the concatenation of `parts`.
+    pub fn check_parts(&self, publisher_id: u64, parts: &[&[u8]], tag: Option<&[u8]>) -> Result<(), RejectReason> {
         let Some(mac) = self.keys.get(&publisher_id) else {
             return Err(RejectReason::Unauthorized);
         };
@@ -266,7 +279,9 @@ impl Verifier {
         // Constant-time comparison (the `hmac` crate's `verify_truncated_left`).
         let verifies = |mac: &HmacSha256| {
             let mut mac = mac.clone();
-            mac.update(bytes);
+            for part in parts {
+                mac.update(part);
+            }
             mac.verify_truncated_left(tag).is_ok()
         };
         if verifies(mac) || self.replay.as_ref().is_some_and(verifies) {

@@ -149,10 +149,10 @@ impl<M: Message> Publisher<M> {
     pub fn publish(&self, msg: &M) -> Result<(), PublishError> {
         match &self.inner {
             PubImpl::InProcess(p) => {
-                p.publish(msg, self.signer.as_ref().map(|s| s.tag(&msg.encode_cdr())));
+                p.publish(msg, self.signer.as_ref().map(|s| msg.with_cdr(|cdr| s.tag_parts(cdr))));
                 Ok(())
             }
-            PubImpl::Iceoryx2(p) => p.publish(msg, self.signer.as_ref().map(|s| s.tag(&msg.encode_cdr()))),
+            PubImpl::Iceoryx2(p) => p.publish(msg, self.signer.as_ref().map(|s| msg.with_cdr(|cdr| s.tag_parts(cdr)))),
             PubImpl::Zenoh(p) => p.publish(msg, self.signer.as_ref()),
         }
     }
@@ -238,13 +238,14 @@ impl<M: Message> Subscriber<M> {
     fn verified(&self, got: Option<Received<M>>) -> Result<Option<M>, ReceiveError> {
         let Some(r) = got else { return Ok(None) };
         if let Some(v) = &self.verifier {
-            let bytes = match r.cdr {
-                Some(b) => b,
-                None => r.msg.encode_cdr(),
-            };
             let tag = r.tag.as_ref().filter(|t| t.iter().any(|&b| b != 0)).map(|t| t.as_slice());
-            v.check(r.msg.header().publisher_id, &bytes, tag)
-                .map_err(|reason| ReceiveError::Refused { topic: self.topic.clone(), reason })?;
+            let publisher = r.msg.header().publisher_id;
+            // The bytes as received (zenoh), else the message's own CDR view (no encoding).
+            match &r.cdr {
+                Some(bytes) => v.check(publisher, bytes, tag),
+                None => r.msg.with_cdr(|cdr| v.check_parts(publisher, cdr, tag)),
+            }
+            .map_err(|reason| ReceiveError::Refused { topic: self.topic.clone(), reason })?;
         }
         Ok(Some(r.msg))
     }

@@ -70,4 +70,5 @@ pub use types::*;
 pub mod __private {
     #[cfg(feature = "zero-copy")]
     pub use iceoryx2::prelude::ZeroCopySend;
+    pub use zerocopy;
 }

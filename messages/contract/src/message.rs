@@ -81,9 +81,19 @@ pub trait ZeroCopy {}
 #[cfg(not(feature = "zero-copy"))]
 impl<T> ZeroCopy for T {}
 
+/// True where a padding-free `#[repr(C)]` message's bytes are its CDR body ([`Message::with_cdr`]).
+const fn layout_is_cdr() -> bool {
+    cfg!(target_endian = "little")
+        && std::mem::align_of::<f64>() == 8
+        && std::mem::align_of::<u64>() == 8
+        && std::mem::align_of::<i64>() == 8
+        && std::mem::align_of::<u32>() == 4
+        && std::mem::align_of::<i32>() == 4
+}
+
 /// A bus message: a fixed-size `#[repr(C)]` value with a [`MessageHeader`] first, usable
 /// zero-copy over iceoryx2 (feature `zero-copy`) and encodable as ROS 2 CDR.
-pub trait Message: MsgDefinition + ZeroCopy + std::fmt::Debug + Default + Send + Sync {
+pub trait Message: MsgDefinition + ZeroCopy + zerocopy::IntoBytes + zerocopy::Immutable + std::fmt::Debug + Default + Send + Sync {
     /// The kind (header `type_id`).
     const KIND: MessageKind;
     /// The header.
@@ -115,6 +125,20 @@ pub trait Message: MsgDefinition + ZeroCopy + std::fmt::Debug + Default + Send +
     fn encode_cdr_into(&self, buf: &mut Vec<u8>) {
         let mut w = CdrWriter::new(buf);
         self.encode(&mut w);
+    }
+
+    /// Calls `f` with the CDR encoding (with encapsulation header) as slices to be read in
+    /// order, without encoding where the `#[repr(C)]` value already is the CDR body: on a
+    /// little-endian host where 8-byte primitives are 8-byte aligned, a struct without padding
+    /// (which the `IntoBytes` derive proves) has every field at an offset that is a multiple
+    /// of its size, as CDR aligns them (OMG DDS-XTypes 1.3, 7.4.3.2 "XCDR1"), so its bytes are
+    /// the body. Message authentication hashes these slices on every publish and receive.
+    fn with_cdr<R>(&self, f: impl FnOnce(&[&[u8]]) -> R) -> R {
+        if layout_is_cdr() {
+            f(&[&crate::cdr::ENCAPSULATION_CDR_LE, zerocopy::IntoBytes::as_bytes(self)])
+        } else {
+            f(&[&self.encode_cdr()])
+        }
     }
 
     /// The CDR encoding (with encapsulation header).

@@ -138,6 +138,7 @@ macro_rules! bus_struct {
     ) => {
         $(#[doc = $doc])*
         #[derive(Debug, Clone, Copy, PartialEq)]
+        #[derive($crate::__private::zerocopy::IntoBytes, $crate::__private::zerocopy::Immutable)]
         #[cfg_attr(feature = "zero-copy", derive($crate::__private::ZeroCopySend))]
         #[repr(C)]
         pub struct $name {

@@ -43,6 +43,8 @@ fn round_trip<M: Message>() {
         let back = M::decode_cdr(&bytes).unwrap_or_else(|e| panic!("{}: {e}", M::ROS_NAME));
         assert!(back.bits_eq(&m), "{} seed {seed}: not bit-exact", M::ROS_NAME);
         assert_eq!(back.encode_cdr(), bytes, "{} seed {seed}", M::ROS_NAME);
+        // The unencoded view that message authentication hashes is the same byte string.
+        assert_eq!(m.with_cdr(|parts| parts.concat()), bytes, "{} seed {seed}: with_cdr", M::ROS_NAME);
     }
 }
 
