@@ -58,6 +58,7 @@ use vtol_dynamics::dynamics::{rigid_derivative, Diagnostics, Environment};
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::RIGID_STATES;
 
+use super::decompositions::Decompositions;
 pub use super::options::DEFAULT_AXIS_PRIORITY;
 use super::options::{AllocationMethod, AllocationOptions};
 use crate::error::ControlError;
@@ -155,6 +156,8 @@ pub struct Allocator {
     /// Mixer: effectiveness of each control with failures removed, and controls.
     mix_cols: Vec<[f64; 6]>,
     mix_c: Vec<f64>,
+    /// Decompositions of the pseudo-inverse's matrix, reused while free set and weights hold.
+    decompositions: Decompositions,
     info: AllocationInfo,
 }
 
@@ -325,6 +328,7 @@ impl Allocator {
             out: vec![0.0; m],
             mix_cols: Vec::new(),
             mix_c: Vec::new(),
+            decompositions: Decompositions::new(m),
             info: AllocationInfo::default(),
         };
         for j in 0..m {
@@ -510,7 +514,8 @@ impl Allocator {
         let mut rem = *dw;
         loop {
             info.iterations += 1;
-            let y = solve_weighted(&self.b, &self.w_inv, &self.free, &self.q, &rem);
+            let eig = self.decompositions.get(&self.free, &self.q, || normal_matrix(&self.b, &self.w_inv, &self.free, &self.q));
+            let y = pseudo_inverse_apply(eig, &self.q, &rem);
             let mut any = false;
             for j in 0..m {
                 if !self.free[j] {
@@ -632,6 +637,11 @@ fn dot_q(b: &[f64; 6], q: &[f64; 6], y: &Vector6<f64>) -> f64 {
 /// y = A⁺·Q·r with A = Σ_{free j} w⁻¹_j (Q b_j)(Q b_j)ᵀ; the allocation is then
 /// Δv_j = w⁻¹_j (Q b_j)·y. Stack only (6 × 6 symmetric eigen-decomposition).
 fn solve_weighted(cols: &[[f64; 6]], w_inv: &[f64], free: &[bool], q: &[f64; 6], r: &[f64; 6]) -> Vector6<f64> {
+    pseudo_inverse_apply(&SymmetricEigen::new(normal_matrix(cols, w_inv, free, q)), q, r)
+}
+
+/// A = Σ_{free j} w⁻¹_j (Q b_j)(Q b_j)ᵀ.
+fn normal_matrix(cols: &[[f64; 6]], w_inv: &[f64], free: &[bool], q: &[f64; 6]) -> Matrix6<f64> {
     let mut a = Matrix6::<f64>::zeros();
     for ((b, &wi), &f) in cols.iter().zip(w_inv).zip(free) {
         if !f || wi == 0.0 {
@@ -640,8 +650,13 @@ fn solve_weighted(cols: &[[f64; 6]], w_inv: &[f64], free: &[bool], q: &[f64; 6],
         let qb = Vector6::from_fn(|i, _| q[i] * b[i]);
         a += qb * qb.transpose() * wi;
     }
+    a
+}
+
+/// y = A⁺·Q·r from A's eigen-decomposition, eigenvalues below `PINV_TOL` of the largest
+/// dropped (the directions no free effector can produce).
+fn pseudo_inverse_apply(eig: &SymmetricEigen<f64, nalgebra::U6>, q: &[f64; 6], r: &[f64; 6]) -> Vector6<f64> {
     let qr = Vector6::from_fn(|i, _| q[i] * r[i]);
-    let eig = SymmetricEigen::new(a);
     let top = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
     let mut y = Vector6::zeros();
     if top <= 0.0 {
@@ -719,6 +734,41 @@ mod tests {
 
     fn healthy(ac: &Aircraft) -> Vec<EffectorState> {
         vec![EffectorState::HEALTHY; ac.n_effectors()]
+    }
+
+    #[test]
+    fn reused_decompositions_give_the_allocation_computed_afresh_bit_for_bit() {
+        let ac = load("lift_cruise.toml");
+        let t = hover(&ac);
+        let mut reusing = Allocator::new(&ac, &t.state, &t.effectors, &AllocationOptions::default()).unwrap();
+        let mut fresh = reusing.clone();
+        let w0 = reusing.trim_wrench();
+        let mut failed = healthy(&ac);
+        let mut saturating_steps = 0;
+        // Demands from small to saturating (several redistribution rounds), repeated, with
+        // an engine out half way and the axis weights changed: every free set and weight
+        // set meets both a reused and a new decomposition.
+        for step in 0..60 {
+            let scale = [0.01, 0.3, 0.6, 0.05][step % 4];
+            let mut d = w0;
+            d[3] += scale * reusing.authority[3];
+            d[4] -= 0.5 * scale * reusing.authority[4];
+            if step == 30 {
+                failed[0] = EffectorState { health: EffectorHealth::Failed, value: 0.0 };
+            }
+            if step == 45 {
+                reusing.set_axis_priority([1.0, 1.0, 2.0, 1.0, 1.0, 0.5]);
+                fresh.set_axis_priority([1.0, 1.0, 2.0, 1.0, 1.0, 0.5]);
+            }
+            let (f, m) = split(&d);
+            fresh.decompositions = Decompositions::new(ac.n_effectors());
+            let a = reusing.allocate(f, m, &failed).to_vec();
+            let b = fresh.allocate(f, m, &failed).to_vec();
+            assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "step {step}: {a:?} vs {b:?}");
+            assert_eq!(reusing.info().saturated, fresh.info().saturated, "step {step}");
+            saturating_steps += usize::from(fresh.info().iterations > 1);
+        }
+        assert!(saturating_steps >= 10, "only {saturating_steps} steps redistributed");
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! bus.
 
 pub mod allocator;
+mod decompositions;
 mod options;
 
 pub use allocator::{AllocationInfo, Allocator, EffectorState};
