@@ -116,6 +116,19 @@ impl Recording {
     pub fn session_meta(&self, key: &str) -> Option<&str> {
         self.metadata.get(super::SESSION_METADATA).and_then(|m| m.get(key)).map(String::as_str)
     }
+
+    /// What a re-simulation of this file by `version` must say: another version recorded
+    /// it, or the file is truncated.
+    pub fn resim_notes(&self, version: &str) -> Vec<String> {
+        let mut notes = Vec::new();
+        if let Some(v) = self.session_meta("version").filter(|v| *v != version) {
+            notes.push(format!("recorded by version {v}, re-simulated by {version}"));
+        }
+        if let Some(why) = &self.truncated {
+            notes.push(format!("the file is truncated ({why}): compared up to its last complete chunk"));
+        }
+        notes
+    }
 }
 
 #[cfg(test)]

@@ -49,6 +49,12 @@ pub fn short_hash(ac: &Aircraft) -> String {
     ac.hash.hex()[..16].to_string()
 }
 
+/// Prints a command's JSON report ([`json_report`]).
+pub fn print_report(ac: &Aircraft, args: &AircraftArgs, body: serde_json::Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(&json_report(ac, args, body))?);
+    Ok(())
+}
+
 /// A command's JSON report: the aircraft's name, hash and file, then the command's own keys
 /// (one shape for every command that reads an aircraft).
 pub fn json_report(ac: &Aircraft, args: &AircraftArgs, body: serde_json::Value) -> serde_json::Value {

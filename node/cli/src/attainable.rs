@@ -10,9 +10,9 @@ use vtol_dynamics::analysis::attainable::{attainable, axis_index, default_effect
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
-use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
-use crate::format::{num, Table};
+use vtol_dynamics::text::reports::attainable_table;
 use vtol_plot::Series;
 
 #[derive(clap::Args, Debug)]
@@ -20,7 +20,7 @@ pub struct Args {
     #[command(flatten)]
     pub aircraft: AircraftArgs,
     /// Airspeed of the trim point, m/s.
-    #[arg(long, value_name = "M_S", default_value_t = 0.0)]
+    #[arg(long, value_name = "M_S", default_value_t = 0.0, value_parser = crate::condition::airspeed)]
     pub speed: f64,
     #[command(flatten)]
     pub condition: ConditionArgs,
@@ -47,9 +47,6 @@ fn compute(ac: &Aircraft, args: &Args, env: &Environment) -> Result<AttainableSe
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    if !(args.speed.is_finite() && args.speed >= 0.0) {
-        bail!("--speed {}: must be a finite speed ≥ 0", args.speed);
-    }
     let axes: Vec<&str> = args.axes.split(',').collect();
     let [ax, ay] = axes.as_slice() else { bail!("--axes {}: expected two axes A,B", args.axes) };
     let (i, j) = (axis_index(ax)?, axis_index(ay)?);
@@ -69,16 +66,13 @@ pub fn run(args: &Args) -> Result<()> {
     let axes_report = a.axes_report(&base);
     let poly = a.zonogon(i, j);
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json_report(
-                &ac,
-                &args.aircraft,
-                json!({"airspeed_m_s": args.speed, "effectors": a.names,
+        print_report(
+            &ac,
+            &args.aircraft,
+            json!({"airspeed_m_s": args.speed, "effectors": a.names,
             "vertex_count": a.vertices.len(), "time_s": secs, "axes": axes_report, "projection": {"x": AXES[i], "y": AXES[j], "zonogon": poly},
-            "generators": a.generators, "centre": a.centre, "vertices": a.vertices})
-            ))?
-        );
+            "generators": a.generators, "centre": a.centre, "vertices": a.vertices}),
+        )?;
     } else {
         println!(
             "{} (hash {}), {} m/s: {} effectors ({}), {} vertices in {:.3} s",
@@ -90,17 +84,7 @@ pub fn run(args: &Args) -> Result<()> {
             a.vertices.len(),
             secs
         );
-        let mut t = Table::new(
-            ["axis", "trim", "vertex_min", "vertex_max", "zonotope_min", "zonotope_max", "authority", "normalised"]
-                .map(String::from)
-                .to_vec(),
-        );
-        for x in &axes_report {
-            let n = x.normalised.map_or("-".into(), |v| num(v, 4));
-            let v = [x.trim, x.vertex_min, x.vertex_max, x.zonotope_min, x.zonotope_max, x.authority];
-            t.row([x.axis.to_string()].into_iter().chain(v.map(|v| num(v, 4))).chain([n]).collect());
-        }
-        print!("{}", t.render());
+        print!("{}", attainable_table(&axes_report));
         println!("zonogon on ({}, {}): {} vertices", AXES[i], AXES[j], poly.len());
     }
     if let Some(png) = &args.plot {

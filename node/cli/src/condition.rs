@@ -7,6 +7,14 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::trim::{trim_sweep_by, FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult};
 
+/// `--speed`: a finite airspeed ≥ 0, m/s (clap value parser).
+pub fn airspeed(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a finite speed ≥ 0 (m/s)")),
+    }
+}
+
 /// The flight condition and trim controls, shared by `trim`, `linearize` and `simulate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ConditionArgs {

@@ -1,16 +1,16 @@
 //! `vtol failures`: every combination of N failed lifting rotors (paper sections 6 and 10,
 //! Figure 16), worst first, with T_max/T₀, Q_max/Q₀, P_max/P₀ against all engines operative.
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use serde_json::json;
 use vtol_dynamics::analysis::failures::failures;
 use vtol_dynamics::analysis::optimal_trim::OptimalTrimOptions;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
+use vtol_dynamics::text::reports::failures_table;
 
-use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
-use crate::format::{fixed, Table};
 use crate::trim::CriterionArg;
 
 #[derive(clap::Args, Debug)]
@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     pub engines_out: usize,
     /// Airspeed, m/s.
-    #[arg(long, value_name = "M_S", default_value_t = 0.0)]
+    #[arg(long, value_name = "M_S", default_value_t = 0.0, value_parser = crate::condition::airspeed)]
     pub speed: f64,
     #[command(flatten)]
     pub condition: ConditionArgs,
@@ -34,9 +34,6 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    if !(args.speed.is_finite() && args.speed >= 0.0) {
-        bail!("--speed {}: must be a finite speed ≥ 0", args.speed);
-    }
     let ac = load(&args.aircraft, ActuatorMode::External)?;
     let env = Environment::default();
     let c = args.condition.condition(&ac, args.speed).map_err(|e| anyhow::anyhow!(e))?;
@@ -50,15 +47,12 @@ pub fn run(args: &Args) -> Result<()> {
     let a = failures(&ac, &c, &env, args.engines_out, &opts)?;
     let secs = t0.elapsed().as_secs_f64();
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json_report(
-                &ac,
-                &args.aircraft,
-                json!({"airspeed_m_s": args.speed, "engines_out": args.engines_out,
-            "nominal": a.nominal_report(), "cases": a.case_reports(&ac), "time_s": secs})
-            ))?
-        );
+        print_report(
+            &ac,
+            &args.aircraft,
+            json!({"airspeed_m_s": args.speed, "engines_out": args.engines_out,
+            "nominal": a.nominal_report(), "cases": a.case_reports(&ac), "time_s": secs}),
+        )?;
         return Ok(());
     }
     let n = &a.nominal;
@@ -74,23 +68,6 @@ pub fn run(args: &Args) -> Result<()> {
         n.max_torque_nm,
         n.max_power_w / 1e3
     );
-    let mut t = Table::new(["failed", "Tmax/T0", "Qmax/Q0", "Pmax/P0", "total_kw", "pitch_deg", "roll_deg"].map(String::from).to_vec())
-        .left_align(&[0]);
-    for k in &a.cases {
-        let name = k.failed_names.join("+");
-        match &k.outcome {
-            Ok(r) => t.row(vec![
-                name,
-                fixed(r.thrust_ratio, 3),
-                fixed(r.torque_ratio, 3),
-                fixed(r.power_ratio, 3),
-                fixed(r.optimum.trim.total_power_w / 1e3, 2),
-                fixed(r.optimum.trim.pitch_rad.to_degrees(), 2),
-                fixed(r.optimum.trim.roll_rad.to_degrees(), 2),
-            ]),
-            Err(e) => t.row(vec![name, format!("untrimmable: {e}")]),
-        }
-    }
-    print!("{}", t.render());
+    print!("{}", failures_table(&a));
     Ok(())
 }

@@ -9,7 +9,6 @@
 //! first); otherwise whitespace columns `alpha cl cd [...]` (XFOIL-like), non-numeric lines
 //! skipped. Angles in degrees.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
@@ -56,54 +55,24 @@ pub fn run(args: &Args) -> Result<()> {
     let rows = read_polar(&args.polar, args.reynolds)?;
     let name = args.polar.display().to_string();
     let fit = fit_airfoil(&rows).with_context(|| format!("{name}: fit"))?;
-    let model = fit.airfoil.prepare();
     let params = fit.airfoil.named_parameters();
-
     let file = |explicit: &Option<PathBuf>, name: &str| args.output_dir.file(explicit.as_deref(), "fit-airfoil", &args.polar, name);
     let out = file(&args.output, "airfoil.toml")?;
-    let mut toml = format!("# 13-parameter analytic airfoil fitted by `vtol fit-airfoil` to {name}\n");
-    let _ = writeln!(toml, "[airfoil]");
-    for (k, v) in params {
-        let _ = writeln!(toml, "{k} = {v:e}");
-    }
-    let _ = writeln!(
-        toml,
-        "\n[fit]\npoints = {}\nrms_cl = {:e}\nrms_cd = {:e}\nmax_abs_cl = {:e}\nmax_abs_cd = {:e}",
-        fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd
-    );
-    std::fs::write(&out, toml).with_context(|| format!("cannot write {}", out.display()))?;
-
+    std::fs::write(&out, fit.parameters_toml(&name)).with_context(|| format!("cannot write {}", out.display()))?;
     let csv_path = file(&args.residuals, "residuals.csv")?;
-    let mut csv = String::from("alpha_deg,cl,cl_model,cl_residual,cd,cd_model,cd_residual\n");
-    let mut series = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
-    for r in &rows {
-        let m = model.coefficients(r[0].to_radians());
-        let _ = writeln!(csv, "{},{},{},{},{},{},{}", r[0], r[1], m.cl, m.cl - r[1], r[2], m.cd, m.cd - r[2]);
-        series[0].push((r[0], r[1]));
-        series[2].push((r[0], r[2]));
-    }
-    std::fs::write(&csv_path, csv).with_context(|| format!("cannot write {}", csv_path.display()))?;
-    // Model curves on a 0.5° grid over the data's range.
-    let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), r| (l.min(r[0]), h.max(r[0])));
-    let n = ((hi - lo) / 0.5).ceil().max(1.0) as usize;
-    for k in 0..=n {
-        let a = lo + (hi - lo) * k as f64 / n as f64;
-        let m = model.coefficients(a.to_radians());
-        series[1].push((a, m.cl));
-        series[3].push((a, m.cd));
-    }
+    std::fs::write(&csv_path, fit.residuals_csv(&rows)).with_context(|| format!("cannot write {}", csv_path.display()))?;
     let png = file(&args.plot, "fit.png")?;
-    let [cl_data, cl_model, cd_data, cd_model] = series;
+    let c = fit.curves(&rows);
     line_plot(
         &png,
         &format!("analytic airfoil fit: RMS CL {:.3}, CD {:.3}", fit.rms_cl, fit.rms_cd),
         "angle of attack (deg)",
         "CL, CD",
         &[
-            Series { name: "CL data".into(), points: cl_data },
-            Series { name: "CL model".into(), points: cl_model },
-            Series { name: "CD data".into(), points: cd_data },
-            Series { name: "CD model".into(), points: cd_model },
+            Series { name: "CL data".into(), points: c.cl_data },
+            Series { name: "CL model".into(), points: c.cl_model },
+            Series { name: "CD data".into(), points: c.cd_data },
+            Series { name: "CD model".into(), points: c.cd_model },
         ],
     )?;
 

@@ -14,17 +14,14 @@ mod condition;
 mod failures;
 mod fit_airfoil;
 mod fmu;
-mod format;
 mod linearize;
 mod node;
 mod optimal;
 mod output;
-
 mod recording;
 mod replay;
 mod resim;
 mod run;
-
 mod schema;
 mod simulate;
 mod sweep;

@@ -2,15 +2,15 @@
 //! trim strategy (where it trims) and the optimal trim over all effectors with free pitch.
 
 use anyhow::{bail, Result};
-use serde_json::{json, Value};
-use vtol_dynamics::analysis::optimal_trim::{fixed_strategies, optimal_trim, strategy_trims, Method, OptimalTrimOptions};
+use serde_json::json;
+use vtol_dynamics::analysis::optimal_trim::{compare_strategies, fixed_strategies, Method, OptimalTrimOptions};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::parse_speeds;
 
-use crate::aircraft::{json_report, load, short_hash};
-use crate::format::{fixed, speed, Table};
-use crate::trim::{CriterionArg, MethodArg};
+use crate::aircraft::{load, print_report, short_hash};
+use crate::trim::{power_plot, CriterionArg, MethodArg};
+use vtol_dynamics::text::reports::strategies_table;
 use vtol_plot as plot;
 
 pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
@@ -23,71 +23,29 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         MethodArg::Sqp => Method::Sqp,
     };
     let opts = OptimalTrimOptions { criterion: criterion.criterion(), method, ..Default::default() };
-    let mut header = vec!["airspeed_m_s".to_string()];
-    header.extend(strats.iter().map(|s| format!("{}_kw", s.name)));
-    header.extend(["optimal_kw".into(), "optimal_pitch_deg".into(), "criterion".into(), "ms".into()]);
-    let mut table = Table::new(header);
-    let mut curves: Vec<plot::Series> = strats.iter().map(|s| plot::Series { name: s.name.clone(), points: Vec::new() }).collect();
-    curves.push(plot::Series { name: format!("{} optimal", criterion.criterion().name()), points: Vec::new() });
     let mut points = Vec::new();
-    let mut failed = Vec::new();
     for &s in &speeds {
         let c = args.condition.condition(&ac, s).map_err(|e| anyhow::anyhow!(e))?;
-        let mut row = vec![speed(s)];
-        let strategy_trims = strategy_trims(&ac, &c, &env, &strats);
-        for (k, t) in strategy_trims.iter().enumerate() {
-            row.push(t.total_power_w.map_or("-".into(), |p| fixed(p / 1e3, 3)));
-            if let Some(p) = t.total_power_w {
-                curves[k].points.push((s, p / 1e3));
-            }
-        }
-        let t0 = std::time::Instant::now();
-        let o = optimal_trim(&ac, &c, &env, &opts);
-        let ms = t0.elapsed().as_secs_f64() * 1e3;
-        match &o {
-            Ok(o) => {
-                row.extend([
-                    fixed(o.trim.total_power_w / 1e3, 3),
-                    fixed(o.trim.pitch_rad.to_degrees(), 2),
-                    format!("{:.6e}", o.value),
-                    format!("{ms:.0}"),
-                ]);
-                curves.last_mut().expect("optimal curve").points.push((s, o.trim.total_power_w / 1e3));
-            }
-            Err(e) => {
-                row.push(format!("optimal: {e}"));
-                failed.push(s);
-            }
-        }
-        table.row(row);
-        let mut p = json!({"airspeed_m_s": s, "strategies": strategy_trims, "time_ms": ms});
-        p["optimal"] = match &o {
-            Ok(o) => json!(o.report(&ac)),
-            Err(e) => json!({"trimmed": false, "error": e.to_string()}),
-        };
-        points.push(p);
+        points.push(compare_strategies(&ac, &c, &env, &strats, &opts));
     }
-    let plot_path = if !args.wants_plot(speeds.len()) {
-        None
-    } else {
-        let path = args.plot_path("optimal_power.png")?;
-        let title = format!("{}: power vs speed by trim strategy", ac.name);
-        match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &curves) {
-            Ok(()) => Some(path),
-            Err(e) => {
-                eprintln!("warning: the plot was not written: {:#}", anyhow::Error::from(e));
-                None
-            }
+    let mut curves: Vec<plot::Series> = strats.iter().map(|s| plot::Series { name: s.name.clone(), points: Vec::new() }).collect();
+    curves.push(plot::Series { name: format!("{} optimal", criterion.criterion().name()), points: Vec::new() });
+    for p in &points {
+        let powers = p.strategies.iter().map(|t| t.total_power_w).chain([p.optimum.as_ref().ok().map(|o| o.trim.total_power_w)]);
+        for (curve, w) in curves.iter_mut().zip(powers) {
+            curve.points.extend(w.map(|w| (p.airspeed_m_s, w / 1e3)));
         }
-    };
+    }
+    let failed: Vec<f64> = points.iter().filter(|p| p.optimum.is_err()).map(|p| p.airspeed_m_s).collect();
+    let title = format!("{}: power vs speed by trim strategy", ac.name);
+    let plot_path = if args.wants_plot(speeds.len()) { power_plot(args.plot_path("optimal_power.png")?, &title, &curves) } else { None };
     if args.json {
-        let out: Value = json_report(
+        print_report(
             &ac,
             &args.aircraft,
             json!({"criterion": criterion.criterion().name(),
-            "method": format!("{method:?}").to_lowercase(), "points": points, "plot": plot_path.as_ref().map(|p| p.display().to_string())}),
-        );
-        println!("{}", serde_json::to_string_pretty(&out)?);
+            "method": format!("{method:?}").to_lowercase(), "points": points.iter().map(|p| p.report(&ac)).collect::<Vec<_>>(), "plot": plot_path.as_ref().map(|p| p.display().to_string())}),
+        )?;
     } else {
         println!(
             "{} (hash {}), optimal trim minimising {} ({:?} method); strategy columns: total power of each fixed strategy's trim",
@@ -96,7 +54,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
             criterion.criterion().name(),
             method
         );
-        print!("{}", table.render());
+        print!("{}", strategies_table(&strats, &points));
     }
     if let Some(p) = &plot_path {
         eprintln!("wrote the power-versus-speed plot to {}", p.display());

@@ -21,8 +21,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use vtol_bridges::recorder::reader::Recording;
 use vtol_dynamics::model::ActuatorMode;
-use vtol_node::config::InitialCondition;
-use vtol_node::gate::Failsafe;
 use vtol_node::resim::report::{Recorded, Report};
 use vtol_node::resim::{resimulate, RecordedMessage, Setup, Streams};
 use vtol_node::session::Session;
@@ -83,14 +81,7 @@ pub fn run(args: &Args) -> Result<()> {
         "internal" => ActuatorMode::Internal,
         other => bail!("--actuators: unknown `{other}` (external or internal)"),
     };
-    let initial = InitialCondition {
-        airspeed_m_s: sf.initial.airspeed_m_s,
-        climb_rate_m_s: sf.initial.climb_rate_m_s,
-        altitude_m: sf.initial.altitude_m,
-        ..Default::default()
-    };
-    let failsafe: Failsafe = sf.node.failsafe;
-    let setup = Setup { aircraft_text, aircraft_name: aircraft_name.clone(), overrides, actuators, initial, dt_s: sf.dt_s, failsafe };
+    let setup = Setup::for_session(sf, aircraft_text, aircraft_name.clone(), overrides, actuators);
     let streams = streams(&rec).with_context(|| file.clone())?;
     let mut baseline = resimulate(&setup, &streams).with_context(|| format!("{file}: re-simulation"))?;
 
@@ -101,13 +92,7 @@ pub fn run(args: &Args) -> Result<()> {
         s.overrides.extend(args.set.iter().cloned());
         Some(resimulate(&s, &streams).with_context(|| format!("{file}: what-if re-simulation"))?)
     };
-    let mut file_notes = Vec::new();
-    if let Some(v) = rec.session_meta("version").filter(|v| *v != env!("CARGO_PKG_VERSION")) {
-        file_notes.push(format!("recorded by version {v}, re-simulated by {}", env!("CARGO_PKG_VERSION")));
-    }
-    if let Some(why) = &rec.truncated {
-        file_notes.push(format!("the file is truncated ({why}): compared up to its last complete chunk"));
-    }
+    let file_notes = rec.resim_notes(env!("CARGO_PKG_VERSION"));
     for r in std::iter::once(&mut baseline).chain(what_if.as_mut()) {
         r.notes.extend(file_notes.iter().cloned());
     }

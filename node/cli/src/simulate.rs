@@ -8,9 +8,9 @@ use anyhow::{bail, Context, Result};
 use serde_json::json;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
-use vtol_dynamics::simulation::{parse_effector_table, InputProfile, InputSchedule, Simulation};
+use vtol_dynamics::simulation::{parse_effector_table, parse_wind_ned, InputProfile, InputSchedule, Simulation};
 
-use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::output::OutputDir;
 
@@ -20,7 +20,7 @@ pub struct Args {
     pub aircraft: AircraftArgs,
     /// Trim at this airspeed (m/s) first and start from the trim point; without it the
     /// aircraft starts at rest, level, with every effector at its trim reference.
-    #[arg(long, value_name = "M_S")]
+    #[arg(long, value_name = "M_S", value_parser = crate::condition::airspeed)]
     pub speed: Option<f64>,
     #[command(flatten)]
     pub condition: ConditionArgs,
@@ -62,25 +62,10 @@ pub struct Args {
     pub json: bool,
 }
 
-/// `N,E,D` → wind vector (m/s).
-fn parse_wind(spec: &str) -> Result<glam::DVec3> {
-    let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
-    let [n, e, d] = parts.as_slice() else { bail!("--wind-ned {spec}: expected three numbers N,E,D in m/s") };
-    let mut v = [0.0; 3];
-    for (slot, (text, name)) in v.iter_mut().zip([(n, "north"), (e, "east"), (d, "down")]) {
-        *slot = text
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| anyhow::anyhow!("--wind-ned {spec}: the {name} component `{text}` is not a finite number"))?;
-    }
-    Ok(glam::DVec3::from_array(v))
-}
-
 pub fn run(args: &Args) -> Result<()> {
     let ac = load(&args.aircraft, ActuatorMode::Internal)?;
     let still_air = args.condition.environment()?;
-    let wind = args.wind_ned.as_deref().map(parse_wind).transpose()?.unwrap_or_default();
+    let wind = args.wind_ned.as_deref().map(parse_wind_ned).transpose().context("--wind-ned")?.unwrap_or_default();
     if args.every == 0 {
         bail!("--every must be at least 1");
     }
@@ -134,11 +119,9 @@ pub fn run(args: &Args) -> Result<()> {
         std::fs::write(path, history.to_csv(ac)).with_context(|| format!("cannot write {}", path.display()))?;
     }
     let per_step_us = if steps > 0 { wall / steps as f64 * 1e6 } else { 0.0 };
-    let rb = last.rigid_body();
-    let [roll, pitch, yaw] = rb.euler().map(f64::to_degrees);
-    let (p, v) = (rb.position_ned, rb.velocity_ned());
+    let end = last.body_summary();
     if args.json {
-        let out = json_report(
+        print_report(
             ac,
             &args.aircraft,
             json!({
@@ -146,20 +129,13 @@ pub fn run(args: &Args) -> Result<()> {
                 "dt_s": args.dt, "steps": steps, "end_time_s": last.time_s,
                 "output": output.as_ref().map(|p| p.display().to_string()), "rows": rows,
                 "wall_time_s": wall, "time_per_step_us": per_step_us, "recording": output.is_some(),
-                "final": {
-                    "position_ned_m": p.to_array(), "velocity_ned_m_s": v.to_array(),
-                    "roll_deg": roll, "pitch_deg": pitch, "yaw_deg": yaw, "rates_rad_s": rb.rates_body.to_array(),
-                },
+                "final": end,
             }),
-        );
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        )?;
         return Ok(());
     }
     println!("{} (hash {}), {start}", ac.name, short_hash(ac));
-    println!(
-        "t = {:.3} s: position N {:.3} E {:.3} D {:.3} m, velocity N {:.3} E {:.3} D {:.3} m/s, roll {roll:.2} pitch {pitch:.2} yaw {yaw:.2} deg",
-        last.time_s, p.x, p.y, p.z, v.x, v.y, v.z
-    );
+    println!("t = {:.3} s: {end}", last.time_s);
     if args.n_steps.is_some() {
         let recording = if output.is_some() { ", including the CSV recording" } else { "" };
         println!("{steps} steps of {} s in {wall:.6} s: {per_step_us:.3} µs per step (mean over {steps} steps{recording})", args.dt);

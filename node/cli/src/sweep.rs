@@ -8,9 +8,10 @@ use serde_json::json;
 use vtol_dynamics::analysis::sweep::{parse_range, reference_power, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
-use crate::aircraft::{json_report, load, overrides, AircraftArgs};
+use crate::aircraft::{load, overrides, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
-use crate::format::{num, Table};
+use vtol_dynamics::text::num;
+use vtol_dynamics::text::reports::sweep_table;
 use vtol_plot::{self as plot, Series};
 
 #[derive(clap::Args, Debug)]
@@ -18,7 +19,7 @@ pub struct Args {
     #[command(flatten)]
     pub aircraft: AircraftArgs,
     /// Airspeed of the trim point, m/s.
-    #[arg(long, value_name = "M_S", default_value_t = 0.0)]
+    #[arg(long, value_name = "M_S", default_value_t = 0.0, value_parser = crate::condition::airspeed)]
     pub speed: f64,
     #[command(flatten)]
     pub condition: ConditionArgs,
@@ -34,9 +35,6 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    if !(args.speed.is_finite() && args.speed >= 0.0) {
-        bail!("--speed {}: must be a finite speed ≥ 0", args.speed);
-    }
     // The one `--set PATH=FROM:TO:STEP` is the swept parameter; the other `--set`s are fixed.
     let (ranges, fixed): (Vec<String>, Vec<String>) = args.aircraft.set.iter().cloned().partition(|s| s.contains(':'));
     let [spec] = ranges.as_slice() else {
@@ -55,66 +53,16 @@ pub fn run(args: &Args) -> Result<()> {
     let p0 = reference_power(&points);
     if args.json {
         let out: Vec<_> = points.iter().map(|p| p.report(p0)).collect();
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json_report(
-                &ac,
-                &args.aircraft,
-                json!({"parameter": param, "airspeed_m_s": args.speed, "points": out})
-            ))?
-        );
+        print_report(&ac, &args.aircraft, json!({"parameter": param, "airspeed_m_s": args.speed, "points": out}))?;
     } else {
         println!("{} swept over {param} at {} m/s ({} values)", ac.name, args.speed, values.len());
-        let mut t =
-            Table::new(["value", "power_kw", "P/P_ref", "pitch_deg", "eigenvalue", "label"].map(String::from).to_vec()).left_align(&[5]);
-        for p in &points {
-            match &p.outcome {
-                Ok(s) => {
-                    for (k, m) in s.modes.iter().enumerate() {
-                        let ev = if m.eigenvalue_im == 0.0 {
-                            num(m.eigenvalue_re, 4)
-                        } else {
-                            format!("{} ± {}i", num(m.eigenvalue_re, 4), num(m.eigenvalue_im, 4))
-                        };
-                        let head = if k == 0 {
-                            vec![
-                                num(p.value, 4),
-                                num(s.total_power_w / 1e3, 5),
-                                p0.map_or("-".into(), |p0| num(s.total_power_w / p0, 6)),
-                                num(s.trim.pitch_rad.to_degrees(), 4),
-                            ]
-                        } else {
-                            vec![String::new(); 4]
-                        };
-                        let mut row = head;
-                        row.extend([ev, m.label.clone()]);
-                        t.row(row);
-                    }
-                }
-                Err(e) => t.row(vec![num(p.value, 4), format!("untrimmable: {e}")]),
-            }
-        }
-        print!("{}", t.render());
+        print!("{}", sweep_table(&points, p0));
     }
     if let Some(png) = &args.plot {
         let series: Vec<Series> = points
             .iter()
             .filter_map(|p| {
-                p.outcome.as_ref().ok().map(|s| Series {
-                    name: format!("{param} = {}", num(p.value, 4)),
-                    points: s
-                        .modes
-                        .iter()
-                        .flat_map(|m| {
-                            let v = vec![(m.eigenvalue_re, m.eigenvalue_im)];
-                            if m.eigenvalue_im > 0.0 {
-                                [v, vec![(m.eigenvalue_re, -m.eigenvalue_im)]].concat()
-                            } else {
-                                v
-                            }
-                        })
-                        .collect(),
-                })
+                p.outcome.as_ref().ok().map(|s| Series { name: format!("{param} = {}", num(p.value, 4)), points: s.eigenvalues() })
             })
             .collect();
         vtol_plot::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)?;

@@ -6,11 +6,11 @@ use anyhow::{bail, Result};
 use serde_json::{json, Value};
 use vtol_dynamics::analysis::optimal_trim::Criterion;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
+use vtol_dynamics::text::reports::trim_table;
 use vtol_dynamics::trim::{parse_speeds, TrimResult};
 
-use crate::aircraft::{json_report, load, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
 use crate::condition::ConditionArgs;
-use crate::format::{effector_value, fixed, speed, Table};
 use crate::output::OutputDir;
 use vtol_plot as plot;
 
@@ -81,6 +81,18 @@ pub enum MethodArg {
     Sqp,
 }
 
+/// Writes a plot of power against airspeed; one that cannot be written is a warning, not a
+/// failure (the numbers are the result).
+pub fn power_plot(path: PathBuf, title: &str, series: &[plot::Series]) -> Option<PathBuf> {
+    match plot::line_plot(&path, title, "airspeed (m/s)", "power (kW)", series) {
+        Ok(()) => Some(path),
+        Err(e) => {
+            eprintln!("warning: the plot was not written: {:#}", anyhow::Error::from(e));
+            None
+        }
+    }
+}
+
 /// `vtol trim` without `--optimal` (main.rs sends that to `optimal::run`).
 pub fn run(args: &Args) -> Result<()> {
     let ac = load(&args.aircraft, ActuatorMode::External)?;
@@ -100,32 +112,24 @@ pub fn run(args: &Args) -> Result<()> {
         } else {
             let title = format!("{}: trimmed power", ac.name);
             let series = [plot::Series { name: "total rotor power".into(), points }];
-            match plot::line_plot(&path, &title, "airspeed (m/s)", "power (kW)", &series) {
-                Ok(()) => Some(path),
-                Err(e) => {
-                    eprintln!("warning: the plot was not written: {:#}", anyhow::Error::from(e));
-                    None
-                }
-            }
+            power_plot(path, &title, &series)
         }
     };
 
     if args.json {
         let points: Vec<Value> = speeds.iter().zip(&results).map(|(s, r)| point_json(&ac, *s, r)).collect();
-        let out = json_report(
+        print_report(
             &ac,
             &args.aircraft,
             json!({
-
                 "controls": format!("{:?}", args.condition.controls).to_lowercase(),
                 "points": points,
                 "plot": plot_path.as_ref().map(|p| p.display().to_string()),
             }),
-        );
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        )?;
     } else {
         println!("{} (hash {}), {}", ac.name, short_hash(&ac), describe(&args.condition, &ac));
-        print!("{}", table(&ac, &speeds, &results));
+        print!("{}", trim_table(&ac, &speeds, &results));
         if results.iter().any(|r| matches!(r, Ok(t) if !t.at_limits.is_empty())) {
             println!("* at a limit");
         }
@@ -156,34 +160,6 @@ fn describe(c: &ConditionArgs, ac: &Aircraft) -> String {
     }
     parts.push(format!("controls {}", format!("{:?}", c.controls).to_lowercase()));
     parts.join(", ")
-}
-
-/// `<name>_<unit>` of each effector.
-pub fn effector_columns(ac: &Aircraft) -> Vec<String> {
-    ac.effectors.iter().map(|e| format!("{}_{}", e.name, e.unit)).collect()
-}
-
-fn table(ac: &Aircraft, speeds: &[f64], results: &[Result<TrimResult, String>]) -> String {
-    let mut header = vec!["airspeed_m_s".to_string(), "pitch_deg".into(), "roll_deg".into()];
-    header.extend(effector_columns(ac));
-    header.extend(["power_kw".to_string(), "residual".into()]);
-    let mut t = Table::new(header);
-    for (s, r) in speeds.iter().zip(results) {
-        match r {
-            Ok(r) => {
-                let mut row = vec![speed(*s), fixed(r.pitch_rad.to_degrees(), 3), fixed(r.roll_rad.to_degrees(), 3)];
-                for (i, e) in ac.effectors.iter().enumerate() {
-                    let mark = if r.at_limits.contains(&i) { "*" } else { "" };
-                    row.push(format!("{}{mark}", effector_value(&e.unit, e.from_si(r.effectors[i]))));
-                }
-                row.push(fixed(r.total_power_w / 1000.0, 4));
-                row.push(format!("{:.1e}", r.residual_norm));
-                t.row(row);
-            }
-            Err(e) => t.row(vec![speed(*s), format!("untrimmable: {e}")]),
-        }
-    }
-    t.render()
 }
 
 fn point_json(ac: &Aircraft, speed: f64, r: &Result<TrimResult, String>) -> Value {

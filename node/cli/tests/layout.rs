@@ -97,3 +97,20 @@ fn the_vtol_command_needs_no_dependency_built_with_other_features_than_the_tests
         .collect();
     assert!(differ.is_empty(), "`cargo run --bin vtol` would rebuild these with other features than the tests:\n{}", differ.join("\n"));
 }
+
+/// The `vtol` command parses arguments, calls the libraries and prints (DESIGN.md "Layout"):
+/// its sources stay small, so that logic that belongs in a library shows when it creeps in.
+#[test]
+fn the_vtol_command_stays_a_thin_front_end() {
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut total = 0;
+    for entry in std::fs::read_dir(&src).expect("node/cli/src") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "rs") {
+            let lines = std::fs::read_to_string(&path).expect("source").lines().count();
+            assert!(lines <= 300, "{} has {lines} lines (at most 300: move logic into a library)", path.display());
+            total += lines;
+        }
+    }
+    assert!(total < 2000, "node/cli/src has {total} lines (under 2,000: move logic into a library)");
+}

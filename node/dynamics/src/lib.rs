@@ -32,6 +32,7 @@ pub mod modes;
 pub mod rotor;
 pub mod simulation;
 pub mod state;
+pub mod text;
 pub mod trim;
 pub mod units;
 

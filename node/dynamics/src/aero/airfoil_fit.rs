@@ -50,6 +50,69 @@ pub struct AirfoilFit {
     pub points: usize,
 }
 
+/// The fit's data beside its model, angle of attack in degrees: the data points, and the
+/// model on a 0.5° grid over the data's range.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FitCurves {
+    /// (α, CL) of the data.
+    pub cl_data: Vec<(f64, f64)>,
+    /// (α, CL) of the model.
+    pub cl_model: Vec<(f64, f64)>,
+    /// (α, CD) of the data.
+    pub cd_data: Vec<(f64, f64)>,
+    /// (α, CD) of the model.
+    pub cd_model: Vec<(f64, f64)>,
+}
+
+impl AirfoilFit {
+    /// The parameters and the fit summary as the TOML file `vtol fit-airfoil` writes
+    /// (`[airfoil]` is the aircraft file's airfoil table), `source` named in its comment.
+    pub fn parameters_toml(&self, source: &str) -> String {
+        use std::fmt::Write;
+        let mut toml = format!("# 13-parameter analytic airfoil fitted by `vtol fit-airfoil` to {source}\n[airfoil]\n");
+        for (k, v) in self.airfoil.named_parameters() {
+            let _ = writeln!(toml, "{k} = {v:e}");
+        }
+        let _ = writeln!(
+            toml,
+            "\n[fit]\npoints = {}\nrms_cl = {:e}\nrms_cd = {:e}\nmax_abs_cl = {:e}\nmax_abs_cd = {:e}",
+            self.points, self.rms_cl, self.rms_cd, self.max_cl, self.max_cd
+        );
+        toml
+    }
+
+    /// Per row `[alpha_deg, cl, cd, cm]`: data, model and residual of CL and CD (CSV).
+    pub fn residuals_csv(&self, rows: &[[f64; 4]]) -> String {
+        use std::fmt::Write;
+        let model = self.airfoil.prepare();
+        let mut csv = String::from("alpha_deg,cl,cl_model,cl_residual,cd,cd_model,cd_residual\n");
+        for r in rows {
+            let m = model.coefficients(r[0].to_radians());
+            let _ = writeln!(csv, "{},{},{},{},{},{},{}", r[0], r[1], m.cl, m.cl - r[1], r[2], m.cd, m.cd - r[2]);
+        }
+        csv
+    }
+
+    /// Data and model curves for a plot of the fit.
+    pub fn curves(&self, rows: &[[f64; 4]]) -> FitCurves {
+        let model = self.airfoil.prepare();
+        let mut c = FitCurves {
+            cl_data: rows.iter().map(|r| (r[0], r[1])).collect(),
+            cd_data: rows.iter().map(|r| (r[0], r[2])).collect(),
+            ..FitCurves::default()
+        };
+        let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), r| (l.min(r[0]), h.max(r[0])));
+        let n = ((hi - lo) / 0.5).ceil().max(1.0) as usize;
+        for k in 0..=n {
+            let a = lo + (hi - lo) * k as f64 / n as f64;
+            let m = model.coefficients(a.to_radians());
+            c.cl_model.push((a, m.cl));
+            c.cd_model.push((a, m.cd));
+        }
+        c
+    }
+}
+
 /// Fits the 13 parameters to rows `[alpha_deg, cl, cd, cm]` (any angular range; the
 /// extended-range parameters are only well determined when the data cover it).
 pub fn fit_airfoil(rows: &[[f64; 4]]) -> Result<AirfoilFit, AirfoilFitError> {

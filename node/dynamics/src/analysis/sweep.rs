@@ -215,6 +215,20 @@ pub struct StabilityReport {
     pub modes: Vec<ModeReport>,
 }
 
+impl StabilityPoint {
+    /// Every eigenvalue as (Re, Im), complex pairs as both conjugates: a root-locus point set.
+    pub fn eigenvalues(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::with_capacity(self.eigenvalue_count);
+        for m in &self.modes {
+            out.push((m.eigenvalue_re, m.eigenvalue_im));
+            if m.eigenvalue_im > 0.0 {
+                out.push((m.eigenvalue_re, -m.eigenvalue_im));
+            }
+        }
+        out
+    }
+}
+
 impl SweepPoint {
     /// This point, its power over `reference_w` ([`reference_power`]).
     pub fn report(&self, reference_w: Option<f64>) -> SweepPointReport {

@@ -30,7 +30,50 @@ pub struct Sample {
     pub rotor_power_w: Vec<f64>,
 }
 
+/// The rigid body at one instant as reports give it (angles in degrees): the `final` of
+/// `vtol simulate --json`; displayed as its one-line text.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct BodySummary {
+    /// Position, NED, m.
+    pub position_ned_m: [f64; 3],
+    /// Velocity over the ground, NED, m/s.
+    pub velocity_ned_m_s: [f64; 3],
+    /// Roll angle, deg.
+    pub roll_deg: f64,
+    /// Pitch angle, deg.
+    pub pitch_deg: f64,
+    /// Yaw angle, deg.
+    pub yaw_deg: f64,
+    /// Body rates p, q, r, rad/s.
+    pub rates_rad_s: [f64; 3],
+}
+
+impl std::fmt::Display for BodySummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ([n, e, d], [vn, ve, vd]) = (self.position_ned_m, self.velocity_ned_m_s);
+        write!(
+            f,
+            "position N {n:.3} E {e:.3} D {d:.3} m, velocity N {vn:.3} E {ve:.3} D {vd:.3} m/s, roll {:.2} pitch {:.2} yaw {:.2} deg",
+            self.roll_deg, self.pitch_deg, self.yaw_deg
+        )
+    }
+}
+
 impl Sample {
+    /// The rigid body at this instant, as reports give it.
+    pub fn body_summary(&self) -> BodySummary {
+        let rb = self.rigid_body();
+        let [roll_deg, pitch_deg, yaw_deg] = rb.euler().map(f64::to_degrees);
+        BodySummary {
+            position_ned_m: rb.position_ned.to_array(),
+            velocity_ned_m_s: rb.velocity_ned().to_array(),
+            roll_deg,
+            pitch_deg,
+            yaw_deg,
+            rates_rad_s: rb.rates_body.to_array(),
+        }
+    }
+
     /// The rigid-body part of the state.
     pub fn rigid_body(&self) -> RigidBody {
         RigidBody::read(&self.state)

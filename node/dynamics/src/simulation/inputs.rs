@@ -131,6 +131,15 @@ fn number(s: &str, spec: &str, what: &str) -> Result<f64, ProfileSpecError> {
     Ok(v)
 }
 
+/// `N,E,D`: a steady wind, the NED components of the air mass's velocity, m/s.
+pub fn parse_wind_ned(spec: &str) -> Result<glam::DVec3, ProfileSpecError> {
+    let parts: Vec<&str> = spec.split(',').collect();
+    let [n, e, d] = parts.as_slice() else {
+        return Err(ProfileSpecError::Form { spec: spec.into(), form: "three numbers N,E,D in m/s" });
+    };
+    Ok(glam::DVec3::new(number(n, spec, "north component")?, number(e, spec, "east component")?, number(d, spec, "down component")?))
+}
+
 /// `EFFECTOR=DELTA@REST` → (effector index, SI delta, REST).
 fn split_change<'a>(ac: &Aircraft, spec: &'a str, form: &'static str) -> Result<(usize, f64, &'a str), ProfileSpecError> {
     let bad_form = || ProfileSpecError::Form { spec: spec.into(), form };

@@ -46,8 +46,8 @@ mod views;
 
 pub use error::SimulationError;
 pub use health::{idle_values, EffectorHealth, EffectorId};
-pub use history::{csv_header, exact, History, Sample};
-pub use inputs::{InputProfile, InputSchedule, ProfileSpecError};
+pub use history::{csv_header, exact, BodySummary, History, Sample};
+pub use inputs::{parse_wind_ned, InputProfile, InputSchedule, ProfileSpecError};
 pub use load::{load_aircraft, parse_overrides};
 pub use state_names::state_name;
 pub use step_rule::{fastest_actuator, MAX_DT_OVER_TAU};

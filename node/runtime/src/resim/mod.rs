@@ -157,6 +157,21 @@ pub struct Setup {
     pub failsafe: Failsafe,
 }
 
+impl Setup {
+    /// The setup `vtol run` gave the node of a session of `file`: its initial condition,
+    /// step and failsafe, with this aircraft.
+    pub fn for_session(
+        file: &crate::session::SessionFile,
+        aircraft_text: String,
+        aircraft_name: String,
+        overrides: Vec<String>,
+        actuators: ActuatorMode,
+    ) -> Setup {
+        let (initial, dt_s, failsafe) = (file.initial.condition(), file.dt_s, file.node.failsafe);
+        Setup { aircraft_text, aircraft_name, overrides, actuators, initial, dt_s, failsafe }
+    }
+}
+
 /// One state compared: the recorded one (`None` where it cannot match, the first state of a
 /// late start without its command) and the recomputed one.
 #[derive(Clone, Debug)]

@@ -54,6 +54,18 @@ pub struct InitialFlight {
     pub altitude_m: f64,
 }
 
+impl InitialFlight {
+    /// The node's initial trim condition for this (level, no turn or sideslip).
+    pub fn condition(&self) -> crate::config::InitialCondition {
+        crate::config::InitialCondition {
+            airspeed_m_s: self.airspeed_m_s,
+            climb_rate_m_s: self.climb_rate_m_s,
+            altitude_m: self.altitude_m,
+            ..Default::default()
+        }
+    }
+}
+
 impl Default for InitialFlight {
     fn default() -> Self {
         InitialFlight { airspeed_m_s: 0.0, climb_rate_m_s: 0.0, altitude_m: 50.0 }

@@ -186,9 +186,7 @@ impl SessionPlan {
             result: Some(p.result.clone()),
             ..Default::default()
         };
-        c.initial.airspeed_m_s = f.initial.airspeed_m_s;
-        c.initial.climb_rate_m_s = f.initial.climb_rate_m_s;
-        c.initial.altitude_m = f.initial.altitude_m;
+        c.initial = f.initial.condition();
         c.bus = BusConfig {
             transport: f.transport.kind,
             listen: p.listen.clone(),

@@ -64,8 +64,10 @@
 //! `options.rs` (what to optimise, how, and the result), `criteria.rs` (the criterion as
 //! weighted terms of maxima), `local.rs` (the evaluation state of a local search: f, its
 //! finite differences, the Newton restoration; the problem the SQP solves), `kernel.rs`
-//! (the kernel search), `solve.rs` (the starts and the driver).
+//! (the kernel search), `solve.rs` (the starts and the driver), `strategies.rs` (the fixed
+//! trim strategies), `comparison.rs` (the strategies beside the optimum, Figure 15).
 
+mod comparison;
 mod criteria;
 mod kernel;
 mod local;
@@ -73,6 +75,7 @@ mod options;
 mod solve;
 mod strategies;
 
+pub use comparison::{compare_strategies, ComparisonReport, NoOptimum, OptimumReport, StrategyComparison};
 pub use criteria::Criterion;
 pub use options::{Method, OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 pub use solve::optimal_trim;

@@ -1,4 +1,9 @@
-//! Text output: aligned tables and numbers.
+//! Plain text of the analyses' reports, as the `vtol` command prints them: aligned tables
+//! ([`Table`]), number formats, and one table per report ([`reports`]). Beside each report's
+//! serde form (its JSON), so that every front end (the command, the Python package) prints
+//! the same text.
+
+pub mod reports;
 
 /// A right-aligned text table with a header row.
 pub struct Table {
@@ -9,6 +14,7 @@ pub struct Table {
 }
 
 impl Table {
+    /// A table with these column names and no rows.
     pub fn new(header: Vec<String>) -> Self {
         Self { header, rows: Vec::new(), left: Vec::new() }
     }
@@ -19,6 +25,7 @@ impl Table {
         self
     }
 
+    /// Appends a row (cells in column order).
     pub fn row(&mut self, cells: Vec<String>) {
         self.rows.push(cells);
     }
