@@ -6,11 +6,17 @@
 //! releases, so a stick key counts as held for [`HOLD_S`] after its last press or repeat;
 //! each press moves the stick by [`NUDGE`]. Once released, a stick springs back to centre
 //! exponentially with time constant [`SPRING_TAU_S`]. Levers stay where they are put.
+//!
+//! Under `vtol run` the pilot inherits the launcher's terminal on stdin (docs/sessions.md,
+//! "Piloting from the keyboard"): raw mode is set on the input side only, output processing
+//! stays on, so that the launcher's lines printed meanwhile still begin at the left margin.
+//! Esc or Ctrl-C then ends the pilot with success, and the launcher stops the session.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::time::Duration;
 
 use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use nix::sys::termios::{self, OutputFlags, SetArg};
 
 use crate::error::BridgeError;
 use vtol_control::laws::Axis;
@@ -25,6 +31,9 @@ pub const LEVER_STEP: f64 = 0.05;
 pub const HOLD_S: f64 = 0.5;
 /// Spring-back time constant of a released stick, s.
 pub const SPRING_TAU_S: f64 = 0.3;
+
+/// The key map, as the pilot prints it when it takes the terminal.
+pub const KEY_MAP: &str = "keyboard pilot keys: W/S or Up/Down pitch (W/Up pushes, nose down) | A/D or Left/Right roll | Q/E yaw | R/F vertical lever up/down | T/G transition lever to cruise/hover | space centres | Esc or Ctrl-C quits";
 
 /// What a key does.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,17 +156,29 @@ pub struct Terminal {
 }
 
 impl Terminal {
-    /// Checks that stdin is a terminal and puts it in raw mode.
+    /// Checks that stdin is a terminal, puts its input in raw mode (output processing kept
+    /// on: module doc) and prints [`KEY_MAP`] on the terminal (and on stdout when that is a
+    /// log).
     pub fn open() -> Result<Terminal, BridgeError> {
-        if !std::io::stdin().is_terminal() {
-            return Err(BridgeError::Design {
-                what: "pilot keyboard".into(),
-                why: "stdin is not a terminal: run the pilot bridge in a terminal, or use input = \"script\"".into(),
-            });
+        let fail = |why: String| BridgeError::Design { what: "pilot keyboard".into(), why };
+        let stdin = std::io::stdin();
+        if !stdin.is_terminal() {
+            return Err(fail("stdin is not a terminal: run the pilot bridge in a terminal, or use input = \"script\"".into()));
         }
-        crossterm::terminal::enable_raw_mode()
-            .map_err(|e| BridgeError::Design { what: "pilot keyboard".into(), why: format!("cannot set the terminal to raw mode: {e}") })?;
-        Ok(Terminal { _private: () })
+        crossterm::terminal::enable_raw_mode().map_err(|e| fail(format!("cannot set the terminal to raw mode: {e}")))?;
+        let terminal = Terminal { _private: () };
+        let mut mode = termios::tcgetattr(&stdin).map_err(|e| fail(format!("cannot read the terminal's mode: {e}")))?;
+        mode.output_flags |= OutputFlags::OPOST | OutputFlags::ONLCR;
+        termios::tcsetattr(&stdin, SetArg::TCSANOW, &mode).map_err(|e| fail(format!("cannot set the terminal's mode: {e}")))?;
+        let mut out = std::io::stdout();
+        let _ = writeln!(out, "{KEY_MAP}");
+        if !out.is_terminal() {
+            // stdout is the pilot's log: the person at the keyboard reads it on the terminal.
+            if let Ok(mut tty) = std::fs::OpenOptions::new().write(true).open("/dev/tty") {
+                let _ = writeln!(tty, "{KEY_MAP}");
+            }
+        }
+        Ok(terminal)
     }
 
     /// The actions of every key event queued now (no waiting).

@@ -29,6 +29,10 @@ pub struct ProcessSpec {
     pub max_restarts: u32,
     /// Where its stdout and stderr go (appended across restarts); `None`: inherited.
     pub log: Option<PathBuf>,
+    /// It reads the launcher's terminal: stdin is inherited instead of null (the keyboard
+    /// pilot, docs/sessions.md "Piloting"). Only one process of a session may read it.
+    /// Its exit with success is the end of its part (the pilot quit), never restarted.
+    pub terminal: bool,
 }
 
 /// Why a process could not be started.
@@ -68,7 +72,8 @@ pub enum SupervisorError {
     },
 }
 
-/// Something that happened to a process.
+/// Something that happened to a process; shown to a person through its `Display`
+/// ("restarted pilot (pid 12, restart 2 of 4)", "pilot (pid 12) exited: exit code 1").
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Event {
     /// Started (or restarted: `restart` > 0) with this pid.
@@ -79,6 +84,8 @@ pub enum Event {
         pid: u32,
         /// Restart count (0: first start).
         restart: u32,
+        /// Most restarts allowed.
+        max_restarts: u32,
     },
     /// Exited on its own (not stopped by the supervisor).
     Exited {
@@ -91,6 +98,20 @@ pub enum Event {
         /// Whether it succeeded (exit code 0).
         success: bool,
     },
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Event::Started { name, pid, restart: 0, .. } => write!(f, "started {name} (pid {pid})"),
+            Event::Started { name, pid, restart, max_restarts } => {
+                write!(f, "restarted {name} (pid {pid}, restart {restart} of {max_restarts})")
+            }
+            Event::Exited { name, pid, status, success } => {
+                write!(f, "{name} (pid {pid}) exited: {status}{}", if *success { "" } else { " — CRASHED" })
+            }
+        }
+    }
 }
 
 struct Running {
@@ -119,7 +140,8 @@ pub fn describe(status: &ExitStatus) -> String {
 fn spawn(spec: &ProcessSpec) -> Result<Child, SupervisorError> {
     let mut cmd = Command::new(&spec.program);
     // The child stops by itself if this process dies without stopping it (`launcher`).
-    cmd.args(&spec.args).stdin(Stdio::null()).env(vtol_bus::launcher::LAUNCHER_PID_ENV, std::process::id().to_string());
+    let stdin = if spec.terminal { Stdio::inherit() } else { Stdio::null() };
+    cmd.args(&spec.args).stdin(stdin).env(vtol_bus::launcher::LAUNCHER_PID_ENV, std::process::id().to_string());
     if let Some(path) = &spec.log {
         let open = || {
             File::options().create(true).append(true).open(path).map_err(|source| SupervisorError::Log {
@@ -167,7 +189,12 @@ impl Supervisor {
         for spec in specs {
             match spawn(&spec) {
                 Ok(child) => {
-                    self.events.push(Event::Started { name: spec.name.clone(), pid: child.id(), restart: 0 });
+                    self.events.push(Event::Started {
+                        name: spec.name.clone(),
+                        pid: child.id(),
+                        restart: 0,
+                        max_restarts: spec.max_restarts,
+                    });
                     self.procs.push(Running { spec, child: Some(child), restarts: 0, last_status: None });
                 }
                 Err(e) => {
@@ -231,11 +258,18 @@ impl Supervisor {
             p.child = None;
             p.last_status = Some(status);
             self.events.push(Event::Exited { name: p.spec.name.clone(), pid, status: describe(&status), success: status.success() });
-            if p.spec.restart && p.restarts < p.spec.max_restarts {
+            // A terminal process that ended with success was asked to (the pilot's quit key).
+            let done = p.spec.terminal && status.success();
+            if p.spec.restart && !done && p.restarts < p.spec.max_restarts {
                 match spawn(&p.spec) {
                     Ok(c) => {
                         p.restarts += 1;
-                        self.events.push(Event::Started { name: p.spec.name.clone(), pid: c.id(), restart: p.restarts });
+                        self.events.push(Event::Started {
+                            name: p.spec.name.clone(),
+                            pid: c.id(),
+                            restart: p.restarts,
+                            max_restarts: p.spec.max_restarts,
+                        });
                         p.child = Some(c);
                     }
                     Err(e) => self.events.push(Event::Exited {
@@ -318,6 +352,7 @@ mod tests {
             restart,
             max_restarts: 2,
             log: None,
+            terminal: false,
         }
     }
 
@@ -337,6 +372,28 @@ mod tests {
         assert!(exits >= 1);
         // The sleeper is gone: signal 0 probes for existence.
         assert!(kill(Pid::from_raw(sleeper as i32), None).is_err());
+    }
+
+    #[test]
+    fn events_read_as_sentences() {
+        let started = Event::Started { name: "pilot".into(), pid: 12, restart: 2, max_restarts: 4 };
+        assert_eq!(started.to_string(), "restarted pilot (pid 12, restart 2 of 4)");
+        let exited = Event::Exited { name: "pilot".into(), pid: 12, status: "exit code 1".into(), success: false };
+        assert_eq!(exited.to_string(), "pilot (pid 12) exited: exit code 1 — CRASHED");
+    }
+
+    #[test]
+    fn a_terminal_process_that_quits_is_not_restarted() {
+        let spec = ProcessSpec { terminal: true, ..sh("pilot", "exit 0", true) };
+        let mut s = Supervisor::start(vec![spec]).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while s.last_status("pilot").is_none() && Instant::now() < deadline {
+            s.check();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+        s.check();
+        assert!(s.succeeded("pilot") && s.restarts("pilot") == 0);
     }
 
     #[test]

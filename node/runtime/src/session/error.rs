@@ -119,6 +119,11 @@ pub enum SessionError {
         /// Its log.
         log: PathBuf,
     },
+    /// The session is piloted from the keyboard and the launcher has no terminal.
+    #[error(
+        "pilot.input = \"keyboard\" reads the keys of the terminal vtol run runs in, and its stdin is not a terminal: run it in a terminal, or use input = \"script\""
+    )]
+    NoTerminal,
     /// A signal stopped the launcher during start-up.
     #[error("stopped by a signal during start-up")]
     Interrupted,

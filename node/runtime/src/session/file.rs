@@ -414,6 +414,14 @@ impl Session {
         if file.pilot.input == PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
+        if let Some(why) = interactive_pacing(&file) {
+            // Named on the `pacing` line when the file has one, else on the pilot's `input`.
+            let line = match line_of_key(text, "", "pacing") {
+                0 => line_of_key(text, "pilot", "input"),
+                l => l,
+            };
+            return Err(SessionError::File { path: name, line, why });
+        }
         file.apply_recording_defaults();
         let dir = path.parent().unwrap_or(Path::new("."));
         file.aircraft = resolve(dir, &file.aircraft);
@@ -454,6 +462,23 @@ impl Session {
     pub fn listen_host(&self, name: &str) -> String {
         self.process(name).and_then(|p| p.host).or_else(|| self.file.transport.host.clone()).unwrap_or_else(|| "127.0.0.1".to_string())
     }
+}
+
+/// Why the pilot's input cannot be flown at the session's pacing, if it cannot: a person
+/// at a keyboard or a game controller flies in real time, and a lockstep or free-running loop
+/// would either wait for nobody or run past the pilot.
+pub fn interactive_pacing(file: &SessionFile) -> Option<String> {
+    let input = match file.pilot.input {
+        PilotSource::Script => return None,
+        PilotSource::Keyboard => "keyboard",
+        PilotSource::Gamepad => "gamepad",
+    };
+    (file.pacing != Pacing::Realtime).then(|| {
+        format!(
+            "pacing = \"{}\" cannot be flown with pilot.input = \"{input}\": a person flies in real time; set pacing = \"realtime\" (or run with --pacing realtime)",
+            file.pacing.name()
+        )
+    })
 }
 
 /// Every host is an IP address, and one that is not loopback needs a zenoh configuration
@@ -594,6 +619,24 @@ mod tests {
         ];
         assert_errors(&cases);
         assert!(check_base_port(65529).is_ok());
+    }
+
+    #[test]
+    fn keyboard_or_gamepad_input_needs_realtime_pacing() {
+        let keyboard = "name = \"t\"\naircraft = \"a.toml\"\npacing = \"lockstep\"\n[pilot]\ninput = \"keyboard\"\n";
+        let e = Session::parse(keyboard, Path::new("s.toml")).err().unwrap().to_string();
+        assert!(e.starts_with("s.toml:3: pacing = \"lockstep\" cannot be flown with pilot.input = \"keyboard\""), "{e}");
+        assert!(e.contains("set pacing = \"realtime\""), "{e}");
+        // No pacing key: lockstep by default, named on the pilot's input line.
+        let gamepad = "name = \"t\"\naircraft = \"a.toml\"\n[pilot]\ninput = \"gamepad\"\n";
+        let e = Session::parse(gamepad, Path::new("s.toml")).err().unwrap().to_string();
+        assert!(e.starts_with("s.toml:4: pacing = \"lockstep\" cannot be flown with pilot.input = \"gamepad\""), "{e}");
+        let ok = keyboard.replace("lockstep", "realtime");
+        let mut s = Session::parse(&ok, Path::new("s.toml")).unwrap();
+        // A pacing override is held to the same rule.
+        let free = crate::session::Overrides { pacing: Some(Pacing::Free), ..Default::default() };
+        let e = s.apply(&free).err().unwrap().to_string();
+        assert!(e.contains("pacing = \"free\" cannot be flown with pilot.input = \"keyboard\""), "{e}");
     }
 
     #[test]

@@ -189,6 +189,7 @@ pub fn start(
                 restart: p.restart,
                 max_restarts: f.supervision.max_restarts,
                 log: Some(p.log.clone()),
+                terminal: p.terminal,
             }
         })
         .collect();
@@ -207,7 +208,7 @@ pub fn start(
         };
         if let Err(e) = wait_for(plan, mon, phase, &mut dead) {
             for ev in s.poll() {
-                rep.status(&format!("{ev:?}"));
+                rep.status(&super::supervise::describe_event(plan, &ev));
             }
             s.stop_all(Duration::from_secs(3));
             return Err(e);

@@ -17,6 +17,7 @@ pub mod plan;
 pub mod summary;
 mod summary_text;
 pub mod supervise;
+pub mod terminal;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -87,6 +88,9 @@ impl Session {
             f.recording.path = Some(path.clone());
             f.apply_recording_defaults();
         }
+        if let Some(why) = file::interactive_pacing(f) {
+            return Err(SessionError::File { path: self.path.display().to_string(), line: 0, why });
+        }
         Ok(())
     }
 
@@ -133,6 +137,9 @@ pub struct Outcome {
 pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Outcome, SessionError> {
     let aircraft = session.check_files()?;
     let plan = SessionPlan::new(session, &l.out, crate::supervisor::available_cores());
+    // Declared before the processes start: dropped (the terminal's mode put back) after
+    // every one of them has stopped.
+    let _terminal = terminal::TerminalGuard::for_plan(&plan)?;
     let f = &plan.session.file;
     let out = &plan.out;
     // The name is this session's until every process it starts has stopped: a second
@@ -178,6 +185,8 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
     let view = MonitorView {
         aircraft_hash: aircraft.hash,
         effector_names: aircraft.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
+        effector_limits: aircraft.aircraft.effectors.iter().map(|e| (e.min, e.max)).collect(),
+        interactive: f.pilot.input != PilotSource::Script,
         laws: f.fcs.laws,
         scaling: f.fcs.scaling,
         dt_s: f.dt_s,

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
+use vtol_control::pilot::PilotSource;
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
 use super::error::SessionError;
@@ -51,6 +52,8 @@ pub struct PlannedProcess {
     pub restart: bool,
     /// The command it runs through (`[processes.NAME] wrap`).
     pub wrap: Vec<String>,
+    /// It reads the launcher's terminal (the keyboard pilot; see [`super::terminal`]).
+    pub terminal: bool,
 }
 
 /// What runs where in one session.
@@ -116,6 +119,7 @@ impl SessionPlan {
                     cpu: opts.cpu.or(core),
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
+                    terminal: name == "pilot" && f.pilot.input == PilotSource::Keyboard,
                 }
             })
             .collect();

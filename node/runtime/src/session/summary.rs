@@ -10,7 +10,7 @@ use serde::Serialize;
 use vtol_bus::launcher::ProcessResult;
 
 use super::error::SessionError;
-use super::monitor::{CommandReport, FailureReport, Monitor, ProcessHealth, SETTLE_LIMIT_S};
+use super::monitor::{AxisStats, CommandReport, FailureReport, Monitor, ProcessHealth, SETTLE_LIMIT_S};
 use super::plan::SessionPlan;
 
 /// The summary written to `summary.json`.
@@ -21,6 +21,8 @@ pub struct RunSummary {
     pub aircraft: String,
     pub transport: String,
     pub pacing: String,
+    /// Where the pilot's inputs came from (`script`, `keyboard`, `gamepad`).
+    pub pilot: String,
     pub placement: String,
     pub dt_s: f64,
     pub duration_s: f64,
@@ -35,8 +37,14 @@ pub struct RunSummary {
     pub wall_s: f64,
     pub realtime_factor: f64,
     pub steps_per_s: f64,
+    /// One row per stretch of constant command of a scripted pilot; empty for a person
+    /// at the controls (whose command changes at nearly every step): `axis_stats` then.
     pub tracking: Vec<CommandReport>,
     pub all_commands_pass: bool,
+    /// Per commanded axis over the whole session: RMS and largest error, time in band.
+    pub axis_stats: Vec<AxisStats>,
+    /// Steps with an effector demand saturated (on a limit it was not on at the trim).
+    pub saturated_steps: u64,
     pub failures: Vec<FailureReport>,
     pub processes: Vec<ProcessHealth>,
     pub deadline_misses: u64,
@@ -47,6 +55,8 @@ pub struct RunSummary {
     pub restarts: Vec<(String, u32)>,
     /// The plot of commands against responses, when one was drawn.
     pub png: Option<String>,
+    /// What the plot shows, when one was drawn.
+    pub plot: Option<PlotOutline>,
     /// The position of the first state and of the last, NED, m.
     pub first_position_ned: [f64; 3],
     pub last_position_ned: [f64; 3],
@@ -65,6 +75,15 @@ pub struct RunSummary {
     pub recording: Option<String>,
     /// The launcher's peak resident memory (`VmHWM`), kB: flat in the session's length.
     pub launcher_peak_rss_kb: Option<u64>,
+}
+
+/// What a session's plot shows: its panels' titles and its markers' labels.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PlotOutline {
+    /// Panel titles, top to bottom.
+    pub panels: Vec<String>,
+    /// Marker labels (vertical lines at failures), in time order.
+    pub markers: Vec<String>,
 }
 
 impl RunSummary {
@@ -176,6 +195,8 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
         aircraft: f.aircraft.display().to_string(),
         transport: f.transport.kind.name().into(),
         pacing: f.pacing.name().into(),
+        // The session file's own word for it.
+        pilot: serde_json::to_value(f.pilot.input).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
         placement: plan.core.map_or("unpinned".into(), |c| format!("core {c}")),
         dt_s: f.dt_s,
         duration_s: f.duration_s,
@@ -189,6 +210,8 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
         steps_per_s: mon.samples.len() as f64 / wall_s.max(1e-9),
         all_commands_pass: tracking.iter().all(|t| t.pass),
         tracking,
+        axis_stats: mon.samples.axis_stats(),
+        saturated_steps: mon.effectors.saturated_steps(),
         failures,
         deadline_misses: node.map_or(0, |n| n.overruns),
         skipped_steps: node.map_or(0, |n| n.skipped_steps),
@@ -198,6 +221,7 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
         events,
         restarts,
         png: None,
+        plot: None,
         first_position_ned: mon.samples.first().map_or([0.0; 3], |s| s.position_ned),
         last_position_ned: mon.samples.last().map_or([0.0; 3], |s| s.position_ned),
         state_stream_hash: mon.samples.state_hash(),

@@ -5,6 +5,33 @@
 use super::monitor::SETTLE_LIMIT_S;
 use super::RunSummary;
 
+/// One row per stretch of constant command (a scripted pilot).
+fn tracking_rows(f: &mut std::fmt::Formatter<'_>, s: &RunSummary) -> std::fmt::Result {
+    writeln!(f, "tracking (band, settled within {} s of the command?):", SETTLE_LIMIT_S)?;
+    writeln!(
+        f,
+        "  {:<9} {:<5} {:>7} {:>7} {:>9} {:>6} {:>10} {:>12} {:>12}",
+        "axis", "law", "from s", "to s", "command", "unit", "settled s", "steady err", "max err >3s"
+    )?;
+    for t in &s.tracking {
+        writeln!(
+            f,
+            "  {:<9} {:<5} {:>7.2} {:>7.2} {:>9.3} {:>6} {:>10} {:>12.4} {:>12.4} {}",
+            t.axis,
+            t.law,
+            t.from_s,
+            t.to_s,
+            t.command,
+            t.unit,
+            t.settled_after_s.map_or("never".into(), |v| format!("{v:.3}")),
+            t.steady_state_error,
+            t.max_error_after_limit,
+            if t.pass { "ok" } else { "FAIL" }
+        )?;
+    }
+    Ok(())
+}
+
 impl std::fmt::Display for RunSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let s = self;
@@ -20,27 +47,33 @@ impl std::fmt::Display for RunSummary {
             s.realtime_factor,
             s.steps_per_s
         )?;
-        writeln!(f, "tracking (band, settled within {} s of the command?):", SETTLE_LIMIT_S)?;
-        writeln!(
-            f,
-            "  {:<9} {:<5} {:>7} {:>7} {:>9} {:>6} {:>10} {:>12} {:>12}",
-            "axis", "law", "from s", "to s", "command", "unit", "settled s", "steady err", "max err >3s"
-        )?;
-        for t in &s.tracking {
+        if s.pilot != "script" {
+            // A person at the controls: figures per axis, not a row per input change.
+            writeln!(f, "tracking per axis (error = response - command):")?;
             writeln!(
                 f,
-                "  {:<9} {:<5} {:>7.2} {:>7.2} {:>9.3} {:>6} {:>10} {:>12.4} {:>12.4} {}",
-                t.axis,
-                t.law,
-                t.from_s,
-                t.to_s,
-                t.command,
-                t.unit,
-                t.settled_after_s.map_or("never".into(), |v| format!("{v:.3}")),
-                t.steady_state_error,
-                t.max_error_after_limit,
-                if t.pass { "ok" } else { "FAIL" }
+                "  {:<9} {:<5} {:<22} {:>6} {:>8} {:>17} {:>10} {:>10} {:>8} {:>9}",
+                "axis", "law", "quantity", "unit", "commands", "command range", "rms err", "max err", "band", "in band"
             )?;
+            for a in &s.axis_stats {
+                writeln!(
+                    f,
+                    "  {:<9} {:<5} {:<22} {:>6} {:>8} {:>8.3}..{:<7.3} {:>10.4} {:>10.4} {:>8.3} {:>8.1}%",
+                    a.axis,
+                    a.law,
+                    a.quantity,
+                    a.unit,
+                    a.commands,
+                    a.command_range[0],
+                    a.command_range[1],
+                    a.rms_error,
+                    a.max_error,
+                    a.band,
+                    100.0 * a.time_in_band_s / a.time_s.max(1e-9)
+                )?;
+            }
+        } else {
+            tracking_rows(f, s)?;
         }
         for fr in &s.failures {
             writeln!(

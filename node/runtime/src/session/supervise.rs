@@ -36,34 +36,14 @@ fn handle_events(plan: &SessionPlan, hosted: &mut Hosted, watch: &mut Watch, rep
         Hosted::Children(s) => {
             let pid_dir = plan.out.join("pids");
             for e in s.poll() {
-                let line = match &e {
-                    Event::Started { name, pid, restart } => {
+                match &e {
+                    Event::Started { name, pid, .. } => {
                         let _ = std::fs::write(pid_dir.join(name), pid.to_string());
-                        if *restart == 0 {
-                            format!("started {name} (pid {pid})")
-                        } else {
-                            format!("restarted {name} (pid {pid}, restart {restart})")
-                        }
                     }
-                    Event::Exited { name, pid, status, success } => {
-                        if name == "node" {
-                            node_done = true;
-                        }
-                        let log = plan.out.join("logs").join(format!("{name}.log"));
-                        // The human-readable end of the log (not the exit reports for the summary).
-                        let tail = std::fs::read_to_string(&log)
-                            .map(|t| {
-                                let last: Vec<&str> = t.lines().rev().take(3).collect();
-                                last.into_iter().rev().collect::<Vec<_>>().join(" | ")
-                            })
-                            .unwrap_or_default();
-                        format!(
-                            "{name} (pid {pid}) exited: {status}{}{}",
-                            if *success { "" } else { " — CRASHED" },
-                            if tail.is_empty() { String::new() } else { format!("; log: {tail}") }
-                        )
-                    }
-                };
+                    Event::Exited { name, .. } if name == "node" => node_done = true,
+                    Event::Exited { .. } => {}
+                }
+                let line = describe_event(plan, &e);
                 rep.status(&line);
                 watch.events.push(line);
             }
@@ -71,6 +51,31 @@ fn handle_events(plan: &SessionPlan, hosted: &mut Hosted, watch: &mut Watch, rep
         Hosted::Threads(t) => node_done = t.finished("node"),
     }
     node_done
+}
+
+/// A supervisor's event as a person reads it; an exit with the end of the process's log
+/// (its own last words, not the exit report kept for the summary).
+pub fn describe_event(plan: &SessionPlan, e: &Event) -> String {
+    let Event::Exited { name, .. } = e else { return e.to_string() };
+    let log = plan.out.join("logs").join(format!("{name}.log"));
+    let tail = std::fs::read_to_string(&log)
+        .map(|t| {
+            let last: Vec<&str> = t.lines().filter(|l| !l.trim().is_empty()).rev().take(3).collect();
+            last.into_iter().rev().collect::<Vec<_>>().join(" | ")
+        })
+        .unwrap_or_default();
+    if tail.is_empty() {
+        e.to_string()
+    } else {
+        format!("{e}; log: {tail}")
+    }
+}
+
+/// True once the process that reads the terminal (the keyboard pilot) has quit on the
+/// pilot's request: it exited with success and is not restarted.
+fn pilot_quit(plan: &SessionPlan, hosted: &Hosted) -> bool {
+    let reads_terminal = plan.session.file.pilot.input == vtol_control::pilot::PilotSource::Keyboard;
+    reads_terminal && hosted.supervisor().is_some_and(|s| s.has("pilot") && s.succeeded("pilot"))
 }
 
 /// Why the session's recorder is gone for good, if it is (it is never restarted: a new one
@@ -171,7 +176,14 @@ pub fn supervise(
             watch.reasons.push(why);
             return Ok(false);
         }
-        if ended_early || handle_events(plan, hosted, watch, rep) {
+        let node_ended = ended_early || handle_events(plan, hosted, watch, rep);
+        if !node_ended && pilot_quit(plan, hosted) {
+            let line = format!("the pilot quit at the keyboard (Esc or Ctrl-C) at {:.2} s simulated; stopping the session", mon.sim_time());
+            rep.status(&format!("vtol run: {line}"));
+            watch.events.push(line);
+            return Ok(false);
+        }
+        if node_ended {
             // Let the last messages in: until nothing arrived for 300 ms (at most 5 s).
             let until = Instant::now() + Duration::from_secs(5);
             let mut quiet_since = Instant::now();

@@ -3,7 +3,9 @@
 //! deadline misses, rejected messages, failures), computed from the received samples by
 //! [`tracking`]'s pure functions.
 
+mod effectors;
 mod input;
+pub mod stats;
 pub mod tracking;
 
 use std::collections::BTreeMap;
@@ -13,10 +15,12 @@ use serde::Serialize;
 use vtol_bus::Bus;
 use vtol_control::laws::{Axis, CommandScaling, LawSelection};
 use vtol_messages::topics::{self, publisher_id};
-use vtol_messages::{AircraftState, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
+use vtol_messages::{AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
 
+pub use self::effectors::{EffectorLog, EffectorSample};
 use self::input::Input;
 pub use self::input::InputCounters;
+pub use self::stats::AxisStats;
 pub use self::tracking::*;
 use crate::session::error::SessionError;
 
@@ -65,6 +69,11 @@ pub struct MonitorView {
     pub dt_s: f64,
     /// Receive-queue depth.
     pub queue_depth: usize,
+    /// The pilot is a person (keyboard, game controller): statistics per axis only, no
+    /// tracking row per input change ([`SampleLog::statistics_only`]).
+    pub interactive: bool,
+    /// Each effector's limits, SI (min, max), in order.
+    pub effector_limits: Vec<(f64, f64)>,
 }
 
 /// The monitor's bus side.
@@ -73,6 +82,7 @@ pub struct Monitor {
     pilot: Input<PilotInput>,
     health: Input<Health>,
     status: Input<EffectorStatus>,
+    demand: Input<EffectorDemand>,
     counters: InputCounters,
     laws: LawSelection,
     scaling: CommandScaling,
@@ -84,6 +94,8 @@ pub struct Monitor {
     effector_names: Vec<String>,
     /// Failures seen in `EffectorStatus`: (effector index, first step it was not healthy).
     pub failures: Vec<(usize, u64)>,
+    /// The allocation's effector demands, for the plot, and its saturated steps.
+    pub effectors: EffectorLog,
     started: Option<Instant>,
     dt_s: f64,
     /// Depth of the monitor's receive queues (the session's).
@@ -105,20 +117,24 @@ impl Monitor {
         let pilot = Input::new(&bus, &topics::pilot_input(&s), hash)?;
         let health = Input::new(&bus, &topics::health(&s), hash)?;
         let status = Input::new(&bus, &topics::effector_status(&s), hash)?;
+        let demand = Input::new(&bus, &topics::effector_demand(&s), hash)?;
+        let samples = SampleLog::new(view.laws);
         Ok(Monitor {
             state,
             pilot,
             health,
             status,
+            demand,
             counters: InputCounters::default(),
             laws: view.laws,
             scaling: view.scaling,
             names,
             processes: BTreeMap::new(),
             epochs: BTreeMap::new(),
-            samples: SampleLog::new(view.laws),
+            samples: if view.interactive { samples.statistics_only() } else { samples },
             effector_names: view.effector_names,
             failures: Vec::new(),
+            effectors: EffectorLog::new(view.effector_limits),
             started: None,
             dt_s: view.dt_s,
             queue_depth: view.queue_depth,
@@ -142,10 +158,15 @@ impl Monitor {
                 let failed = st.health_of(i).is_some_and(|h| h != EffectorHealth::Healthy);
                 if failed && !self.failures.iter().any(|(j, _)| *j == i) {
                     self.failures.push((i, st.header.step));
+                    self.effectors.exclude(i);
                     let name = self.effector_name(i);
                     self.samples.failure(&name, st.header.step as f64 * self.dt_s, FAILURE_WINDOW_S);
                 }
             }
+        }
+        while let Some(d) = self.demand.try_next(&mut self.counters)? {
+            let n = (d.effector_count as usize).min(d.value.len());
+            self.effectors.push(d.header.time, &d.value[..n]);
         }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
             let c = self.command_of(&p);
@@ -298,5 +319,10 @@ impl Monitor {
     /// The laws in use.
     pub fn laws(&self) -> LawSelection {
         self.laws
+    }
+
+    /// The failures as (time s, effector name), in order.
+    pub fn failure_times(&self) -> Vec<(f64, String)> {
+        self.failures.iter().map(|&(i, step)| (step as f64 * self.dt_s, self.effector_name(i))).collect()
     }
 }

@@ -8,6 +8,8 @@ use std::collections::{BTreeMap, VecDeque};
 use serde::Serialize;
 use vtol_control::laws::{Axis, CommandScaling, Law, LawSelection};
 
+use super::stats::{AxisAccumulator, AxisStats};
+
 /// One aircraft state with the pilot's commands in force at its step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 
@@ -46,6 +48,26 @@ pub fn response(s: &Sample, axis: Axis, law: Law) -> f64 {
         (Axis::Yaw, Law::Rchh) => (q * phi.sin() + r * phi.cos()) / theta.cos(),
         (Axis::Vertical, Law::Vrc) => -vd,
         _ => f64::NAN,
+    }
+}
+
+/// What [`response`] is for `axis` flown under `law`: the quantity the law commands (a
+/// plot's title, a statistic's name). TRC on pitch and roll commands the ground speeds
+/// along and across the heading, not an attitude.
+pub fn quantity(axis: Axis, law: Law) -> &'static str {
+    match (axis, law) {
+        (Axis::Pitch, Law::Acah | Law::Acvh) => "pitch attitude",
+        (Axis::Roll, Law::Acah | Law::Acvh) => "roll attitude",
+        (Axis::Pitch, Law::Att) => "pitch attitude rate",
+        (Axis::Roll, Law::Att) => "roll attitude rate",
+        (Axis::Pitch, Law::Sas) => "pitch rate q",
+        (Axis::Roll, Law::Sas) => "roll rate p",
+        (Axis::Yaw, Law::Sas) => "yaw rate r",
+        (Axis::Pitch, Law::Trc) => "forward ground speed",
+        (Axis::Roll, Law::Trc) => "lateral ground speed",
+        (Axis::Yaw, Law::Rchh) => "heading rate",
+        (Axis::Vertical, Law::Vrc) => "climb rate",
+        _ => "not commanded",
     }
 }
 
@@ -308,6 +330,9 @@ pub struct SampleLog {
     /// Pilot commands by step, from the last one at or before the oldest pending state on.
     pilot_by_step: BTreeMap<u64, [f64; 4]>,
     trackers: Vec<AxisTracker>,
+    /// Whether `trackers` run (a row per stretch of constant command), or only `stats`.
+    rows: bool,
+    stats: Vec<AxisAccumulator>,
     watches: Vec<FailureWatch>,
     plot: Vec<Sample>,
     plot_stride: u64,
@@ -324,6 +349,8 @@ impl SampleLog {
             pending: VecDeque::new(),
             pilot_by_step: BTreeMap::new(),
             trackers: Axis::ALL.iter().map(|&a| AxisTracker::new(a, laws.of(a))).collect(),
+            rows: true,
+            stats: Axis::ALL.iter().map(|&a| AxisAccumulator::new(a, laws.of(a))).collect(),
             watches: Vec::new(),
             plot: Vec::new(),
             plot_stride: 1,
@@ -333,6 +360,14 @@ impl SampleLog {
             // FNV-1a 64 over the bit patterns: cheap, stable, enough to compare two runs.
             hash: 0xcbf2_9ce4_8422_2325,
         }
+    }
+
+    /// Keeps only the statistics per axis ([`SampleLog::axis_stats`]), no row per stretch of
+    /// constant command: for a pilot whose command changes at nearly every step.
+    pub fn statistics_only(mut self) -> SampleLog {
+        self.rows = false;
+        self.trackers.clear();
+        self
     }
 
     /// The pilot's commands (SI) from `step` on.
@@ -384,6 +419,9 @@ impl SampleLog {
         }
         for t in &mut self.trackers {
             t.push(&s);
+        }
+        for a in &mut self.stats {
+            a.push(&s);
         }
         for w in &mut self.watches {
             w.push(&s);
@@ -439,6 +477,16 @@ impl SampleLog {
     /// Every command of every axis, tracked over the final states.
     pub fn tracking(&self) -> Vec<CommandReport> {
         self.trackers.iter().flat_map(AxisTracker::reports).collect()
+    }
+
+    /// The figures of every commanded axis over the final states.
+    pub fn axis_stats(&self) -> Vec<AxisStats> {
+        self.stats.iter().filter_map(AxisAccumulator::stats).collect()
+    }
+
+    /// Whether a row per stretch of constant command is kept ([`SampleLog::statistics_only`]).
+    pub fn keeps_rows(&self) -> bool {
+        self.rows
     }
 
     /// The failures watched.
