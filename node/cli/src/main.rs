@@ -26,6 +26,7 @@ mod resim;
 mod run;
 
 mod schema;
+mod session_plot;
 mod simulate;
 mod sweep;
 mod trim;

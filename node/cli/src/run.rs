@@ -2,7 +2,8 @@
 //! recorder) with `vtol_node::session`, which starts, supervises and stops every process;
 //! this command parses the flags, supplies the bridges that run as threads (in-process
 //! transport), shows the launcher's lines, prints the summary, writes `summary.json` and a
-//! PNG of commands against responses (the paper's Figure 25) into the output directory.
+//! PNG of commands against responses (the paper's Figure 25) and of the effector demands
+//! (`session_plot`) into the output directory.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -12,13 +13,9 @@ use anyhow::{anyhow, bail, Context, Result};
 use vtol_bridges::launch::{run_bridge, BridgePlan};
 use vtol_bus::launcher::ProcessResult;
 use vtol_bus::TransportKind;
-use vtol_control::laws::{Axis, CommandScaling};
 use vtol_messages::Pacing;
 use vtol_node::session::file::check_base_port;
-use vtol_node::session::monitor::{self, Monitor};
 use vtol_node::session::{BoxError, BridgeRunner, Launcher, Overrides, Placement, Reporter, Session};
-
-use vtol_plot::{panel_plot, Panel, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -124,8 +121,11 @@ pub fn run(a: &Args) -> Result<()> {
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
     let s = &mut outcome.summary;
     let png = out.join(format!("{}.png", s.session));
-    match plot_session(&png, &s.session, &outcome.monitor) {
-        Ok(()) => s.png = Some(png.display().to_string()),
+    match crate::session_plot::write(&png, &s.session, &outcome.monitor) {
+        Ok(outline) => {
+            s.png = Some(png.display().to_string());
+            s.plot = Some(outline);
+        }
         Err(e) => eprintln!("warning: no plot: {e:#}"),
     }
     if a.json {
@@ -140,26 +140,4 @@ pub fn run(a: &Args) -> Result<()> {
         bail!("session {} failed: {}", s.session, s.reasons.join("; "));
     }
     Ok(())
-}
-
-/// Commands against responses, one panel per axis (the paper's Figure 25).
-fn plot_session(path: &Path, name: &str, mon: &Monitor) -> Result<()> {
-    let laws = mon.laws();
-    let mut panels = Vec::new();
-    for (ai, axis) in Axis::ALL.iter().enumerate() {
-        let law = laws.of(*axis);
-        let edge = |v: f64| CommandScaling::si_to_edge(law, v);
-        let pts = |g: &dyn Fn(&monitor::Sample) -> f64| -> Vec<(f64, f64)> {
-            mon.samples.plot_samples().iter().map(|s| (s.t, edge(g(s)))).filter(|p| p.1.is_finite()).collect()
-        };
-        panels.push(Panel {
-            title: format!("{} ({})", axis.name(), law.name()),
-            y_label: CommandScaling::edge_unit(law).into(),
-            series: vec![
-                Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
-                Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
-            ],
-        });
-    }
-    Ok(panel_plot(path, &format!("{name}: commands and responses"), "time, s", &panels)?)
 }

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use plotters::backend::{BitMapBackend, DrawingBackend};
 use plotters::drawing::DrawingAreaErrorKind;
 
-pub use line::{line_plot, panel_plot, Panel, Series};
+pub use line::{line_plot, panel_plot, Marker, Panel, Series};
 pub use scatter::points_plot;
 
 /// What plotters reports when drawing into, or writing, a PNG fails.

@@ -143,27 +143,44 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
     Ok(())
 }
 
-/// One panel of a [`panel_plot`]: curves sharing a y axis.
+/// A vertical line across a panel at `x`, labelled (an event: a failure).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    pub x: f64,
+    pub label: String,
+}
+
+/// One panel of a [`panel_plot`]: curves sharing a y axis, shaded x intervals (`spans`,
+/// e.g. saturated stretches) and [`Marker`]s.
+#[derive(Default)]
 pub struct Panel {
     pub title: String,
     pub y_label: String,
     pub series: Vec<Series>,
+    pub spans: Vec<(f64, f64)>,
+    pub markers: Vec<Marker>,
 }
 
+/// Width of the legend column right of every panel, px: legends never cover the data.
+const LEGEND_W: u32 = 210;
+
 /// Panels stacked vertically sharing the x axis (time histories, like the paper's
-/// Figure 25); lines only, no markers.
+/// Figure 25); lines only, no markers. Each panel's legend is drawn in a column to the right
+/// of its chart, its spans shaded under the curves, its markers drawn over them.
 pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), PlotError> {
     let text = font_available();
     let err = |source| PlotError { path: path.to_path_buf(), source };
     let height = 60 + 260 * panels.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (1100, height)).into_drawing_area();
+    let width = 1100 + LEGEND_W;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = if text { root.titled(title, (FAMILY, 26)).map_err(err)? } else { root };
     let areas = root.split_evenly((panels.len().max(1), 1));
     let (x0, x1) = range(panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))), false);
     for (panel, area) in panels.iter().zip(areas.iter()) {
+        let (chart_area, legend_area) = area.split_horizontally(width - LEGEND_W);
         let (y0, y1) = range(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), true);
-        let mut builder = ChartBuilder::on(area);
+        let mut builder = ChartBuilder::on(&chart_area);
         builder.margin(12);
         if text {
             builder.caption(&panel.title, (FAMILY, 20)).x_label_area_size(35).y_label_area_size(70);
@@ -180,22 +197,32 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
             }
             mesh.draw().map_err(err)?;
         }
+        let shade = RGBColor(230, 60, 60).mix(0.18);
+        chart.draw_series(panel.spans.iter().map(|&(a, b)| Rectangle::new([(a, y0), (b.max(a), y1)], shade.filled()))).map_err(err)?;
         for (i, s) in panel.series.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
-            let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2))).map_err(err)?;
+            chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2))).map_err(err)?;
+        }
+        let red = RGBColor(200, 0, 0);
+        for m in &panel.markers {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(m.x, y0), (m.x, y1)], red.stroke_width(2)))).map_err(err)?;
             if text {
-                line.label(s.name.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                let label = EmptyElement::at((m.x, y1)) + Text::new(m.label.clone(), (4, 2), (FAMILY, 14).into_font().color(&red));
+                chart.draw_series(std::iter::once(label)).map_err(err)?;
             }
         }
-        if text && !panel.series.is_empty() {
-            chart
-                .configure_series_labels()
-                .label_font((FAMILY, 14))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(err)?;
+        if text {
+            let mut y = 28;
+            for (i, s) in panel.series.iter().enumerate() {
+                let color = Palette99::pick(i).to_rgba();
+                legend_area.draw(&PathElement::new(vec![(6, y + 7), (28, y + 7)], color.stroke_width(3))).map_err(err)?;
+                legend_area.draw(&Text::new(s.name.clone(), (34, y), (FAMILY, 12))).map_err(err)?;
+                y += 13;
+            }
+            if !panel.spans.is_empty() {
+                legend_area.draw(&Rectangle::new([(6, y + 2), (28, y + 12)], shade.filled())).map_err(err)?;
+                legend_area.draw(&Text::new("saturated", (34, y), (FAMILY, 12))).map_err(err)?;
+            }
         }
     }
     root.present().map_err(err)?;

@@ -1,0 +1,61 @@
+//! The PNG `vtol run` writes: commands against responses, one panel per axis (the paper's
+//! Figure 25), titled by the quantity the axis's law commands, in its unit (under TRC the
+//! pitch and roll panels are ground speeds in m/s); then the allocation's effector demands
+//! as fractions of their ranges with the saturated stretches shaded; a marker at each
+//! effector failure on every panel.
+
+use std::path::Path;
+
+use anyhow::Result;
+use vtol_control::laws::{Axis, CommandScaling};
+use vtol_node::session::monitor::{self, Monitor};
+use vtol_node::session::summary::PlotOutline;
+use vtol_plot::{panel_plot, Marker, Panel, Series};
+
+/// The panels of a session's plot (what [`write`] draws).
+pub fn panels(mon: &Monitor) -> Vec<Panel> {
+    let laws = mon.laws();
+    let markers: Vec<Marker> =
+        mon.failure_times().into_iter().map(|(t, name)| Marker { x: t, label: format!("{name} failed at {t:.2} s") }).collect();
+    let mut panels = Vec::new();
+    for (ai, axis) in Axis::ALL.iter().enumerate() {
+        let law = laws.of(*axis);
+        let edge = |v: f64| CommandScaling::si_to_edge(law, v);
+        let pts = |g: &dyn Fn(&monitor::Sample) -> f64| -> Vec<(f64, f64)> {
+            mon.samples.plot_samples().iter().map(|s| (s.t, edge(g(s)))).filter(|p| p.1.is_finite()).collect()
+        };
+        let unit = CommandScaling::edge_unit(law);
+        panels.push(Panel {
+            title: format!("{}: {} ({}), {unit}", axis.name(), monitor::quantity(*axis, law), law.name().to_uppercase()),
+            y_label: unit.into(),
+            series: vec![
+                Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
+                Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
+            ],
+            markers: markers.clone(),
+            ..Panel::default()
+        });
+    }
+    let demands = mon.effectors.plot_samples();
+    let count = demands.first().map_or(0, |d| d.fraction.len());
+    panels.push(Panel {
+        title: format!("effector demands, fraction of range: {} saturated steps (shaded)", mon.effectors.saturated_steps()),
+        y_label: "fraction of range".into(),
+        series: (0..count)
+            .map(|i| Series { name: mon.effector_name(i), points: demands.iter().map(|d| (d.t, d.fraction[i])).collect() })
+            .collect(),
+        spans: mon.effectors.saturated_intervals(),
+        markers,
+    });
+    panels
+}
+
+/// Draws the plot of the session `name` seen by `mon` into `path`; returns what it shows.
+pub fn write(path: &Path, name: &str, mon: &Monitor) -> Result<PlotOutline> {
+    let panels = panels(mon);
+    panel_plot(path, &format!("{name}: commands and responses, effector demands"), "time, s", &panels)?;
+    Ok(PlotOutline {
+        panels: panels.iter().map(|p| p.title.clone()).collect(),
+        markers: panels.first().map(|p| p.markers.iter().map(|m| m.label.clone()).collect()).unwrap_or_default(),
+    })
+}
