@@ -623,14 +623,14 @@ mod tests {
 
     #[test]
     fn keyboard_or_gamepad_input_needs_realtime_pacing() {
-        let keyboard = "name = \"t\"\naircraft = \"a.toml\"\npacing = \"lockstep\"\n[pilot]\ninput = \"keyboard\"\n";
+        let keyboard = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\npacing = \"lockstep\"\n[pilot]\ninput = \"keyboard\"\n";
         let e = Session::parse(keyboard, Path::new("s.toml")).err().unwrap().to_string();
-        assert!(e.starts_with("s.toml:3: pacing = \"lockstep\" cannot be flown with pilot.input = \"keyboard\""), "{e}");
+        assert!(e.starts_with("s.toml:4: pacing = \"lockstep\" cannot be flown with pilot.input = \"keyboard\""), "{e}");
         assert!(e.contains("set pacing = \"realtime\""), "{e}");
         // No pacing key: lockstep by default, named on the pilot's input line.
-        let gamepad = "name = \"t\"\naircraft = \"a.toml\"\n[pilot]\ninput = \"gamepad\"\n";
+        let gamepad = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\ninput = \"gamepad\"\n";
         let e = Session::parse(gamepad, Path::new("s.toml")).err().unwrap().to_string();
-        assert!(e.starts_with("s.toml:4: pacing = \"lockstep\" cannot be flown with pilot.input = \"gamepad\""), "{e}");
+        assert!(e.starts_with("s.toml:5: pacing = \"lockstep\" cannot be flown with pilot.input = \"gamepad\""), "{e}");
         let ok = keyboard.replace("lockstep", "realtime");
         let mut s = Session::parse(&ok, Path::new("s.toml")).unwrap();
         // A pacing override is held to the same rule.
