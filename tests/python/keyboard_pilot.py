@@ -6,8 +6,10 @@ Once the key map is printed and every process is connected, it holds the pitch-f
 ("w") for HOLD_S, as a terminal's auto-repeat sends it (a press every REPEAT_S), then waits
 for the session's end. It prints one JSON object: the output, the exit code, when the keys
 were sent, and the terminal's local flags after the run (raw mode undone: ICANON and ECHO).
+With QUIT (a key, e.g. "esc" or "ctrl-c"), it types that key once the pitch key is
+released, and the pilot's quit ends the session.
 
-    python keyboard_pilot.py VTOL SESSION OUT_DIR SESSION_NAME
+    python keyboard_pilot.py VTOL SESSION OUT_DIR SESSION_NAME [QUIT]
 """
 
 import fcntl
@@ -27,6 +29,7 @@ RUN_LIMIT_S = 120.0
 
 def main():
     vtol, session, out, name = sys.argv[1:5]
+    quit_key = {"esc": b"\x1b", "ctrl-c": b"\x03"}.get(sys.argv[5]) if len(sys.argv) > 5 else None
     master, slave = os.openpty()
 
     def controlling_terminal():
@@ -74,6 +77,9 @@ def main():
         while time.monotonic() - t0 < HOLD_S and proc.poll() is None:
             os.write(master, b"w")
             read_for(REPEAT_S)
+        if quit_key is not None:
+            read_for(0.5)
+            os.write(master, quit_key)
     while proc.poll() is None and time.monotonic() - started < RUN_LIMIT_S:
         read_for(0.2)
     timed_out = proc.poll() is None

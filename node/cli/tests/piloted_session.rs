@@ -108,6 +108,33 @@ fn the_keyboard_pilot_flies_a_realtime_session_from_a_pseudo_terminal() {
 }
 
 #[test]
+fn escape_at_the_keyboard_ends_the_session_and_leaves_the_terminal_usable() {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = Scratch::new("keyboard-quit");
+    let name = format!("kbdq-{}", std::process::id());
+    let session =
+        session_file(&dir, "keyboard.toml", &name, &[("duration_s", "8.0"), ("pacing", "\"realtime\""), ("input", "\"keyboard\"")]);
+    let out = dir.path("out");
+    let driver = root().join("tests/python/keyboard_pilot.py");
+    let o = python::python_with(&[])
+        .arg(&driver)
+        .args([VTOL, session.to_str().unwrap(), out.to_str().unwrap(), &name, "esc"])
+        .output()
+        .expect("run the pty driver");
+    let report: Value =
+        serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("the driver printed no report ({e}):\n{}", common::output_text(&o)));
+    let console = report["output"].as_str().unwrap_or_default();
+    assert_eq!((report["ready"].as_bool(), report["timed_out"].as_bool()), (Some(true), Some(false)), "{console}");
+    assert!(console.contains("the pilot quit at the keyboard"), "{console}");
+    assert!(!console.contains("restarted pilot"), "a pilot that quit is not restarted:\n{console}");
+    // Not completed: the session did not run its 8 s.
+    assert_eq!(report["returncode"], 1, "{console}");
+    assert_eq!((report["icanon"].as_bool(), report["echo"].as_bool()), (Some(true), Some(true)), "{console}");
+    let left = still_running(&out);
+    assert!(left.is_empty(), "still running after the session: {left:?}");
+}
+
+#[test]
 fn keyboard_input_with_lockstep_pacing_is_refused_before_anything_starts() {
     let dir = Scratch::new("keyboard-lockstep");
     let session = session_file(&dir, "lockstep.toml", "kbd-lockstep", &[("input", "\"keyboard\"")]);
