@@ -12,7 +12,7 @@ use vtol_node::session::monitor::{self, Monitor};
 use vtol_node::session::summary::PlotOutline;
 use vtol_plot::{panel_plot, Marker, Panel, Series};
 
-/// The panels of a session's plot (what [`write`] draws).
+/// The panels of a session's plot (what [`write()`] draws).
 pub fn panels(mon: &Monitor) -> Vec<Panel> {
     let laws = mon.laws();
     let markers: Vec<Marker> =
