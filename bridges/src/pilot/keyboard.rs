@@ -8,9 +8,10 @@
 //! exponentially with time constant [`SPRING_TAU_S`]. Levers stay where they are put.
 //!
 //! Under `vtol run` the pilot inherits the launcher's terminal on stdin (docs/sessions.md,
-//! "Piloting from the keyboard"): raw mode is set on the input side only, output processing
-//! stays on, so that the launcher's lines printed meanwhile still begin at the left margin.
-//! Esc or Ctrl-C then ends the pilot with success, and the launcher stops the session.
+//! "Piloting from the keyboard or a game controller"): raw mode is set on the input side
+//! only, output processing stays on, so that the launcher's lines printed meanwhile still
+//! begin at the left margin. Esc or Ctrl-C then ends the pilot with success, and the
+//! launcher stops the session.
 
 use std::io::{IsTerminal, Write};
 use std::time::Duration;

@@ -1,7 +1,7 @@
-//! A person at the controls of a session (docs/sessions.md, "Piloting from the keyboard"):
-//! `vtol run` with the keyboard pilot under a pseudo-terminal, keys typed and the aircraft
-//! answering; keyboard input with lockstep pacing refused when the session is read; the
-//! session plot's effector panel and failure marker.
+//! A person at the controls of a session (docs/sessions.md, "Piloting from the keyboard or a
+//! game controller"): `vtol run` with the keyboard pilot under a pseudo-terminal, keys typed
+//! and the aircraft answering, Esc ending the session; keyboard input with lockstep pacing
+//! refused when the session is read; the session plot's effector panel and failure marker.
 //!
 //! Sessions here start processes: run them under `flock /tmp/vtol-e2e.lock`. They run one
 //! at a time (a mutex): each pins its processes to one core.
@@ -82,6 +82,9 @@ fn the_keyboard_pilot_flies_a_realtime_session_from_a_pseudo_terminal() {
     let what = format!("console:\n{console}\ndriver: {}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(report["ready"], true, "the key map or the start never showed\n{what}");
     assert!(console.contains("keyboard pilot keys: W/S or Up/Down pitch"), "no key map\n{what}");
+    // Printed while the pilot holds the terminal in raw mode: output processing is kept, a
+    // line still ends at the left margin (the terminal turns "\n" into "\r\n").
+    assert!(console.contains("all processes connected\r\n"), "{what}");
     assert_eq!(report["timed_out"], false, "{what}");
     assert_eq!(report["returncode"], 0, "{what}");
     // Raw mode undone: the terminal is line-buffered and echoes again.

@@ -30,8 +30,9 @@ pub struct ProcessSpec {
     /// Where its stdout and stderr go (appended across restarts); `None`: inherited.
     pub log: Option<PathBuf>,
     /// It reads the launcher's terminal: stdin is inherited instead of null (the keyboard
-    /// pilot, docs/sessions.md "Piloting"). Only one process of a session may read it.
-    /// Its exit with success is the end of its part (the pilot quit), never restarted.
+    /// pilot, docs/sessions.md "Piloting from the keyboard or a game controller"). Only one
+    /// process of a session may read it. Its exit with success is the end of its part (the
+    /// pilot quit): it is not restarted.
     pub terminal: bool,
 }
 

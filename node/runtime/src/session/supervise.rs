@@ -72,10 +72,15 @@ pub fn describe_event(plan: &SessionPlan, e: &Event) -> String {
 }
 
 /// True once the process that reads the terminal (the keyboard pilot) has quit on the
-/// pilot's request: it exited with success and is not restarted.
+/// pilot's request: it exited with success and is not restarted (a thread: it returned).
 fn pilot_quit(plan: &SessionPlan, hosted: &Hosted) -> bool {
-    let reads_terminal = plan.session.file.pilot.input == vtol_control::pilot::PilotSource::Keyboard;
-    reads_terminal && hosted.supervisor().is_some_and(|s| s.has("pilot") && s.succeeded("pilot"))
+    if !plan.process("pilot").is_some_and(|p| p.terminal) {
+        return false;
+    }
+    match hosted {
+        Hosted::Children(s) => s.has("pilot") && s.succeeded("pilot"),
+        Hosted::Threads(t) => t.finished("pilot"),
+    }
 }
 
 /// Why the session's recorder is gone for good, if it is (it is never restarted: a new one
