@@ -23,6 +23,7 @@ mod replay;
 mod resim;
 mod run;
 mod schema;
+mod session_plot;
 mod simulate;
 mod sweep;
 mod trim;
