@@ -99,6 +99,15 @@ pub enum BridgeError {
     /// The actuator bank refused the trim point's or a demand's values.
     #[error("actuators: {0}")]
     Actuators(#[from] vtol_control::actuators::ActuatorError),
+    /// The cockpit page could not be served on its address (in use, not this machine's).
+    #[error("cockpit: cannot serve on {address}: {source}")]
+    Serve {
+        /// The address.
+        address: String,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
     /// The SIGINT/SIGTERM handler could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(String),

@@ -26,6 +26,7 @@
 pub mod actuators;
 pub mod allocation;
 pub mod bridge_loop;
+pub mod cockpit;
 pub mod context;
 pub mod convert;
 mod error;

@@ -193,7 +193,7 @@ pub fn run_with(
 ) -> Result<PilotReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let dt = ctx.dt_s;
-    let interactive = options.input != PilotSource::Script;
+    let interactive = matches!(options.input, PilotSource::Keyboard | PilotSource::Gamepad);
     if interactive && ctx.pacing != Pacing::Realtime {
         return Err(refuse(&format!(
             "input = \"{}\" needs pacing = \"realtime\" (this session is {}): interactive input cannot be lockstep or free-running",
@@ -217,6 +217,9 @@ pub fn run_with(
         PilotSource::Keyboard => Source::Keyboard(keyboard::Terminal::open()?, keyboard::KeyboardPilot::default(), Instant::now()),
         #[cfg(feature = "gamepad")]
         PilotSource::Gamepad => Source::Gamepad(gamepad::GamepadPilot::open()?),
+        PilotSource::Cockpit => {
+            return Err(refuse("input = \"cockpit\": the cockpit bridge publishes the pilot input (the pilot bridge does not run)"))
+        }
         #[cfg(not(feature = "gamepad"))]
         PilotSource::Gamepad => {
             return Err(refuse("input = \"gamepad\" needs vtol-bridges built with `--features gamepad` (and libudev-dev)"))

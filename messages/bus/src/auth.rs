@@ -284,7 +284,8 @@ pub fn session_plan(processes: &[&str]) -> BTreeMap<String, Vec<String>> {
     use vtol_messages::topics as t;
     let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let mut plan = BTreeMap::new();
-    plan.insert(t::PILOT_INPUT.into(), names(&["pilot"]));
+    // The cockpit page pilots in the pilot bridge's place (`[pilot] input = "cockpit"`).
+    plan.insert(t::PILOT_INPUT.into(), names(&["pilot", "cockpit"]));
     plan.insert(t::CONTROL_DEMAND.into(), names(&["fcs"]));
     plan.insert(t::EFFECTOR_DEMAND.into(), names(&["allocation"]));
     plan.insert(t::EFFECTOR_COMMAND.into(), names(&["actuators"]));

@@ -49,6 +49,11 @@ pub struct Args {
     /// `[recording] enabled = true` with this `path` would).
     #[arg(long, value_name = "FILE")]
     pub record: Option<PathBuf>,
+    /// Serve the cockpit page (primary flight display, laws, effectors, health; the keys
+    /// fly the session with `[pilot] input = "cockpit"`) on this loopback address, e.g.
+    /// 127.0.0.1:8780 (as `[cockpit] address` would).
+    #[arg(long, value_name = "ADDR")]
+    pub cockpit: Option<String>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -112,6 +117,7 @@ pub fn run(a: &Args) -> Result<()> {
         duration_s: a.duration_s,
         cpu: a.cpu,
         record: a.record.clone(),
+        cockpit: a.cockpit.clone(),
     };
     session.apply(&overrides)?;
     let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&session.file.name));
@@ -121,6 +127,17 @@ pub fn run(a: &Args) -> Result<()> {
         runner: Arc::new(Bridges),
     };
     let mut lines = Lines { json: a.json, quiet: a.quiet };
+    if let Some(addr) = &session.file.cockpit.address {
+        let pilots = session.file.pilot.input == vtol_control::pilot::PilotSource::Cockpit;
+        lines.status(&format!(
+            "vtol run: cockpit page at http://{addr}/{}",
+            if pilots {
+                " (its keys fly: W/S or arrows pitch, A/D roll, Q/E yaw, R/F vertical, T/G transition, space centres)"
+            } else {
+                ""
+            }
+        ));
+    }
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
     let s = &mut outcome.summary;
     let png = out.join(format!("{}.png", s.session));

@@ -13,6 +13,9 @@ pub enum PilotSource {
     Keyboard,
     /// A game controller (feature `gamepad`).
     Gamepad,
+    /// The keyboard of the cockpit page in a browser (the `cockpit` bridge publishes the
+    /// pilot input; realtime pacing only).
+    Cockpit,
 }
 
 /// `[pilot]` of a session file.

@@ -41,6 +41,7 @@ use vtol_control::actuators::ActuatorOptions;
 use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;
 use vtol_control::pilot::{PilotOptions, PilotSource};
+use vtol_control::plan::CockpitOptions;
 
 /// The flight condition the node trims at and the session starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -174,6 +175,8 @@ pub struct Processes {
     pub actuators: ProcessOptions,
     /// The MCAP recorder (runs when `[recording] enabled`).
     pub recorder: ProcessOptions,
+    /// The browser cockpit page (runs when `[cockpit] address` is set).
+    pub cockpit: ProcessOptions,
 }
 
 /// `[supervision]`: how `vtol run` watches the session.
@@ -255,6 +258,9 @@ pub struct SessionFile {
     /// Recording.
     #[serde(default)]
     pub recording: RecordingOptions,
+    /// The browser cockpit page.
+    #[serde(default)]
+    pub cockpit: CockpitOptions,
 }
 
 impl SessionFile {
@@ -294,8 +300,8 @@ pub struct Session {
     pub file: SessionFile,
 }
 
-/// Most ports of a zenoh session's mesh: its six processes and the monitor.
-pub const MESH_PORTS: u16 = 7;
+/// Most ports of a zenoh session's mesh: its seven processes and the monitor.
+pub const MESH_PORTS: u16 = 8;
 
 /// A zenoh `base_port` whose mesh (`base_port` to `base_port + MESH_PORTS - 1`) lies within
 /// the unprivileged ports; else why not. Also for a `--base-port` flag.
@@ -411,6 +417,7 @@ impl Session {
             // 0: no limit.
             range("supervision", "max_wall_s", &limits::TIMEOUT_S, s.max_wall_s)?;
         }
+        file.cockpit.socket_address().map_err(|(key, why)| err("cockpit", key, why))?;
         if file.pilot.input == PilotSource::Script && file.pilot.script.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
@@ -435,12 +442,14 @@ impl Session {
     }
 
     /// The options of process `name` ("node", "pilot", "fcs", "allocation", "actuators",
-    /// "recorder").
+    /// "recorder", "cockpit"). The pilot bridge does not run when the cockpit page pilots,
+    /// the cockpit only with an address.
     pub fn process(&self, name: &str) -> Option<ProcessOptions> {
         let p = &self.file.processes;
         Some(match name {
             "node" => p.node.clone(),
-            "pilot" => p.pilot.clone(),
+            "pilot" => ProcessOptions { enabled: p.pilot.enabled && self.file.pilot.input != PilotSource::Cockpit, ..p.pilot.clone() },
+            "cockpit" => ProcessOptions { enabled: p.cockpit.enabled && self.file.cockpit.address.is_some(), ..p.cockpit.clone() },
             "fcs" => p.fcs.clone(),
             "allocation" => p.allocation.clone(),
             "actuators" => p.actuators.clone(),
@@ -467,6 +476,7 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
         ("allocation", &p.allocation),
         ("actuators", &p.actuators),
         ("recorder", &p.recorder),
+        ("cockpit", &p.cockpit),
     ];
     let hosts = std::iter::once(("transport".to_string(), &file.transport.host))
         .chain(named.iter().map(|(n, o)| (format!("processes.{n}"), &o.host)));
@@ -588,12 +598,12 @@ mod tests {
             (
                 format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"),
                 8,
-                "transport.base_port: 65533: the session's 7 processes listen on 65533 to 65539, beyond port 65535; use at most 65529",
+                "transport.base_port: 65533: the session's 8 processes listen on 65533 to 65540, beyond port 65535; use at most 65528",
             ),
             (format!("{MINIMAL}[transport]\nqueue_depth = 100000000\n"), 7, "transport.queue_depth: 100000000 is outside [1, 65536]"),
         ];
         assert_errors(&cases);
-        assert!(check_base_port(65529).is_ok());
+        assert!(check_base_port(65528).is_ok());
     }
 
     #[test]

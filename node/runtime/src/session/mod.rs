@@ -53,6 +53,8 @@ pub struct Overrides {
     /// Record the session into this MCAP file (as `[recording] enabled = true` with this
     /// `path` would).
     pub record: Option<PathBuf>,
+    /// Serve the cockpit page on this address (as `[cockpit] address` would).
+    pub cockpit: Option<String>,
 }
 
 impl Session {
@@ -87,6 +89,14 @@ impl Session {
             f.recording.path = Some(path.clone());
             f.apply_recording_defaults();
         }
+        if let Some(a) = &o.cockpit {
+            f.cockpit.address = Some(a.clone());
+            f.cockpit.socket_address().map_err(|(key, why)| SessionError::File {
+                path: "--cockpit".into(),
+                line: 0,
+                why: format!("cockpit.{key}: {why}"),
+            })?;
+        }
         Ok(())
     }
 
@@ -96,6 +106,20 @@ impl Session {
         let f = &self.file;
         let read = |p: &Path| vtol_messages::files::read_text(p).map_err(|source| SessionError::Read { path: p.to_path_buf(), source });
         let name = f.aircraft.display().to_string();
+        if f.pilot.input == PilotSource::Cockpit {
+            let refuse = |why: &str| SessionError::File { path: self.path.display().to_string(), line: 0, why: why.into() };
+            if f.cockpit.address.is_none() {
+                return Err(refuse(
+                    "pilot.input = \"cockpit\" needs the cockpit page: set [cockpit] address (e.g. \"127.0.0.1:8780\") or give --cockpit ADDR",
+                ));
+            }
+            if f.pacing != Pacing::Realtime {
+                return Err(refuse(&format!(
+                    "pilot.input = \"cockpit\" needs pacing = \"realtime\" (this session is {}): a person at a browser cannot keep a lockstep or free-running loop; use --pacing realtime",
+                    f.pacing.name()
+                )));
+            }
+        }
         let loaded = vtol_control::parse_aircraft(&read(&f.aircraft)?, &name, &f.set, ActuatorMode::External)?;
         if f.pilot.input == PilotSource::Script {
             if let Some(script) = &f.pilot.script {

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
-use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
+use vtol_control::pilot::PilotSource;
+use vtol_control::plan::{ActuatorsPlan, AllocationPlan, CockpitPlan, FcsPlan, PilotPlan};
 
 use super::error::SessionError;
 use super::file::{Placement, Session};
@@ -85,6 +86,11 @@ impl SessionPlan {
         let f = &session.file;
         let mut names = vec!["node"];
         names.extend(BRIDGES.iter().copied().filter(|b| session.process(b).is_some_and(|p| p.enabled)));
+        // The cockpit is no loop process: it serves the page, and the pilot input when the
+        // page pilots; after the bridges so that the loop's ports stay where they were.
+        if session.process("cockpit").is_some_and(|p| p.enabled) {
+            names.push("cockpit");
+        }
         if session.process("recorder").is_some_and(|p| p.enabled) {
             names.push("recorder");
         }
@@ -113,7 +119,8 @@ impl SessionPlan {
                     plan: out.join("plans").join(format!("{name}.toml")),
                     result: out.join("results").join(format!("{name}.json")),
                     log: out.join("logs").join(format!("{name}.log")),
-                    cpu: opts.cpu.or(core),
+                    // The cockpit's HTTP threads stay off the loop's core.
+                    cpu: opts.cpu.or(core.filter(|_| name != "cockpit")),
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
                 }
@@ -225,6 +232,17 @@ impl SessionPlan {
         ActuatorsPlan { actuators: self.session.file.actuators.clone() }
     }
 
+    /// The cockpit bridge's own options.
+    pub fn cockpit_plan(&self) -> CockpitPlan {
+        let f = &self.session.file;
+        CockpitPlan {
+            cockpit: f.cockpit.clone(),
+            pilot: f.pilot.input == PilotSource::Cockpit,
+            laws: f.fcs.laws,
+            processes: self.names().iter().map(|n| n.to_string()).collect(),
+        }
+    }
+
     /// The recorder's own options.
     pub fn recorder_plan(&self) -> RecorderPlan {
         let f = &self.session.file;
@@ -265,6 +283,7 @@ impl SessionPlan {
             "fcs" => write(self, p, self.fcs_plan()),
             "allocation" => write(self, p, self.allocation_plan()),
             "actuators" => write(self, p, self.actuators_plan()),
+            "cockpit" => write(self, p, self.cockpit_plan()),
             _ => write(self, p, self.recorder_plan()),
         }
     }
