@@ -100,13 +100,23 @@ pub struct Flight {
     pub beta_deg: f64,
 }
 
+/// A yaw angle as a heading in [0, 360) deg: a yaw a hair below 0 is 0, not 360.
+pub fn heading_deg(yaw_rad: f64) -> f64 {
+    let h = yaw_rad.to_degrees().rem_euclid(360.0);
+    if h >= 360.0 - 1e-9 {
+        0.0
+    } else {
+        h
+    }
+}
+
 impl Flight {
     /// From a state.
     pub fn of(s: &AircraftState) -> Flight {
         Flight {
             roll_deg: s.euler[0].to_degrees(),
             pitch_deg: s.euler[1].to_degrees(),
-            heading_deg: s.euler[2].to_degrees().rem_euclid(360.0),
+            heading_deg: heading_deg(s.euler[2]),
             airspeed_m_s: s.airspeed,
             altitude_m: s.altitude,
             vertical_speed_m_s: -s.velocity_ned[2],
@@ -327,6 +337,7 @@ mod tests {
         assert!((fl.roll_deg - 0.1f64.to_degrees()).abs() < 1e-12);
         assert!((fl.heading_deg - (360.0 - 0.5f64.to_degrees())).abs() < 1e-9);
         assert_eq!(fl.vertical_speed_m_s, 1.5);
+        assert_eq!(heading_deg(-1e-16), 0.0);
         assert_eq!(f.laws["pitch"], "acah");
         let rotor = &f.effectors[0];
         assert!(rotor.saturated, "at its upper limit");
