@@ -340,4 +340,47 @@ mod tests {
         assert!(plan.fcs_plan().pilot_enabled);
         assert_eq!(plan.recorder_plan().pilot_script.as_deref(), Some(Path::new("/x/p.toml")));
     }
+
+    #[test]
+    fn the_cockpit_pilots_in_the_pilot_bridges_place_on_loopback_and_in_realtime_only() {
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\npacing = \"realtime\"\n[pilot]\ninput = \"cockpit\"\n\
+                    [cockpit]\naddress = \"127.0.0.1:8780\"\n[recording]\nenabled = true\n";
+        let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
+        let plan = SessionPlan::new(session.clone(), Path::new("/out"), 2);
+        assert_eq!(plan.names(), ["node", "fcs", "allocation", "actuators", "cockpit", "recorder"]);
+        assert_eq!(plan.process("cockpit").unwrap().cpu, None, "off the loop's core");
+        assert_eq!(plan.process("node").unwrap().cpu, Some(0));
+        let c = plan.cockpit_plan();
+        assert!(c.pilot);
+        assert_eq!(c.processes, plan.names());
+        let (_, args) = plan.command_line(plan.process("cockpit").unwrap(), Path::new("/bin/vtol"));
+        assert_eq!(args, ["bridge", "cockpit", "--plan", "/out/plans/cockpit.toml"]);
+        // Lockstep is refused before anything is read or started.
+        let mut lockstep = session.clone();
+        lockstep.file.pacing = vtol_messages::Pacing::Lockstep;
+        let e = lockstep.check_files().err().expect("refused").to_string();
+        assert!(e.contains("pilot.input = \"cockpit\" needs pacing = \"realtime\""), "{e}");
+        // The page pilots only with an address; without a cockpit nothing is planned for it.
+        let e = Session::parse(&text.replace("address = \"127.0.0.1:8780\"", ""), Path::new("/x/s.toml"))
+            .unwrap()
+            .check_files()
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(e.contains("set [cockpit] address"), "{e}");
+        let plain = Session::parse(&text.replace("input = \"cockpit\"", "script = \"p.toml\""), Path::new("/x/s.toml")).unwrap();
+        let mut no_cockpit = plain.clone();
+        no_cockpit.file.cockpit.address = None;
+        assert!(!SessionPlan::new(no_cockpit, Path::new("/out"), 2).names().contains(&"cockpit"));
+        assert!(!SessionPlan::new(plain, Path::new("/out"), 2).cockpit_plan().pilot);
+        // Loopback unless allowed, in the file and on the command line.
+        let remote = text.replace("127.0.0.1:8780", "0.0.0.0:8780");
+        let e = Session::parse(&remote, Path::new("s.toml")).unwrap_err().to_string();
+        assert!(e.starts_with("s.toml:8: cockpit.address: 0.0.0.0:8780 is not loopback"), "{e}");
+        assert!(Session::parse(&remote.replace("[recording]", "allow_remote = true\n[recording]"), Path::new("s.toml")).is_ok());
+        let mut s = session;
+        let o = super::super::Overrides { cockpit: Some("localhost:1".into()), ..Default::default() };
+        let e = s.apply(&o).unwrap_err().to_string();
+        assert!(e.contains("--cockpit") && e.contains("is not IP:PORT"), "{e}");
+    }
 }
