@@ -3,12 +3,14 @@
 //! loopback over plain HTTP (docs/cockpit.md); with `[pilot] input = "cockpit"` the page's
 //! keys fly the session through the terminal pilot's key map ([`keys`]).
 //!
-//! It is no loop participant (like the recorder): it waits on the states, keeps only the
-//! latest message of each kind it shows ([`frame::Snapshot`]), and never blocks the loop:
+//! It is no loop participant: it reads its inputs on a timer of its own (never waiting on the
+//! states: a process woken by each of the node's states costs the lockstep ring a cross-core
+//! wake-up per step, DESIGN.md "Transports"), keeps only the latest message of each kind it
+//! shows ([`frame::Snapshot`]), and never blocks the loop:
 //! the HTTP side ([`http`]) runs in threads of its own, reads the snapshot under a short
 //! lock, and hands key presses over through a queue. When it pilots it publishes
-//! `PilotInput` on each new state, stamped with the state's step, like the pilot bridge
-//! under realtime pacing (the only pacing a person can fly: lockstep is refused).
+//! `PilotInput` when a new state has come, stamped with the newest state's step, as the pilot
+//! bridge does under realtime pacing (the only pacing a person can fly: lockstep is refused).
 
 pub mod frame;
 pub mod http;
@@ -46,8 +48,11 @@ pub const INPUT_KINDS: [MessageKind; 7] = [
     MessageKind::Health,
 ];
 
-/// Longest wait for a state: the other inputs and the keys are read at least this often.
-const WAIT: Duration = Duration::from_millis(10);
+/// How often the inputs and the keys are read when the page pilots: the pilot input follows
+/// a key within this (and the FCS takes the newest under realtime pacing).
+const POLL_PILOTING: Duration = Duration::from_millis(2);
+/// How often the inputs are read when the page only shows (a 30 Hz page).
+const POLL_SHOWING: Duration = Duration::from_millis(5);
 
 /// How often the pages' copy of the latest values is refreshed (a 1 kHz loop's values are
 /// not copied a thousand times a second for a 30 Hz page).
@@ -179,12 +184,16 @@ pub fn run(ctx: &BridgeContext, plan: &CockpitPlan, stop: &AtomicBool) -> Result
     let t0 = Instant::now();
     let (mut last_step, mut last_time) = (0, 0.0);
     let mut shared_at: Option<Instant> = None;
+    let poll = if plan.pilot { POLL_PILOTING } else { POLL_SHOWING };
+    let mut next = Instant::now();
     let result = bridge_loop::until_stopped(stop, || {
-        let deadline = Instant::now() + WAIT.min(health.due_in()).max(Duration::from_micros(100));
-        let state = match inputs.state.latest(&mut counters)? {
-            Some(st) => Some(st),
-            None => inputs.state.wait_next_until(deadline, &mut counters)?,
-        };
+        next += poll;
+        let now = Instant::now();
+        match next.checked_duration_since(now) {
+            Some(d) => std::thread::sleep(d),
+            None => next = now,
+        }
+        let state = inputs.state.latest(&mut counters)?;
         latest_into(&mut inputs.command, &mut counters, &mut snap.command)?;
         latest_into(&mut inputs.demand, &mut counters, &mut snap.demand)?;
         latest_into(&mut inputs.status, &mut counters, &mut snap.status)?;
