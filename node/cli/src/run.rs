@@ -127,17 +127,6 @@ pub fn run(a: &Args) -> Result<()> {
         runner: Arc::new(Bridges),
     };
     let mut lines = Lines { json: a.json, quiet: a.quiet };
-    if let Some(addr) = &session.file.cockpit.address {
-        let pilots = session.file.pilot.input == vtol_control::pilot::PilotSource::Cockpit;
-        lines.status(&format!(
-            "vtol run: cockpit page at http://{addr}/{}",
-            if pilots {
-                " (its keys fly: W/S or arrows pitch, A/D roll, Q/E yaw, R/F vertical, T/G transition, space centres)"
-            } else {
-                ""
-            }
-        ));
-    }
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
     let s = &mut outcome.summary;
     let png = out.join(format!("{}.png", s.session));

@@ -198,3 +198,23 @@ fn the_cockpit_page_in_chromium_follows_the_bus_and_its_keys_fly_the_aircraft() 
     assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000, "{} bytes", png.len());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The page's keys need realtime pacing, and the page a loopback address: both refused
+/// before any process starts, naming what to change.
+#[test]
+fn a_cockpit_pilot_under_lockstep_or_off_loopback_is_refused_before_anything_starts() {
+    let session = root().join("sessions/cockpit.toml").display().to_string();
+    let out = std::env::temp_dir().join(format!("vtol-cockpit-refused-{}", std::process::id()));
+    let run = |extra: &[&str]| {
+        let o =
+            Command::new(VTOL).args(["run", &session, "--output-dir", &out.display().to_string()]).args(extra).output().expect("vtol run");
+        assert!(!o.status.success());
+        assert!(!out.join("logs").exists(), "nothing started");
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let e = run(&["--pacing", "lockstep"]);
+    assert!(e.contains("pilot.input = \"cockpit\" needs pacing = \"realtime\" (this session is lockstep)"), "{e}");
+    let e = run(&["--cockpit", "0.0.0.0:8780"]);
+    assert!(e.contains("--cockpit: cockpit.address: 0.0.0.0:8780 is not loopback") && e.contains("allow_remote = true"), "{e}");
+    let _ = std::fs::remove_dir_all(&out);
+}

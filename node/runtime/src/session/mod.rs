@@ -191,6 +191,10 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         }
     ));
     rep.status(&format!("vtol run: operator credentials (SimControl from other tools): {}", operator.display()));
+    if let Some(addr) = &f.cockpit.address {
+        let keys = " (its keys fly: W/S or arrows pitch, A/D roll, Q/E yaw, R/F vertical, T/G transition, space centres)";
+        rep.status(&format!("vtol run: cockpit page at http://{addr}/{}", if f.pilot.input == PilotSource::Cockpit { keys } else { "" }));
+    }
     // The monitor joins first so that it hears every process's first Health.
     let context = plan.context(&plan.monitor.0, &plan.monitor.1);
     let transport = context.transport_config();
