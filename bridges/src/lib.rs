@@ -15,7 +15,10 @@
 //! [`actuators::run`]; it runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
 //! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
 //! publishes its output stamped with step k, so a session is deterministic whatever the
-//! transport and the machine load. Each takes only its own options: a bridge process reads
+//! transport and the machine load. Beside the loop, taking no part in it, the recorder
+//! ([`recorder`]) writes every message to MCAP and the cockpit ([`cockpit`]) serves a browser
+//! page of the latest values (and, when it pilots, the page's keys as `PilotInput`).
+//! Each takes only its own options: a bridge process reads
 //! them from the ONE plan file its launcher (`vtol_node::session`) wrote ([`launch`]).
 
 #![warn(missing_docs)]

@@ -218,7 +218,8 @@ function show(frame) {
     text('alpha-deg', fmt(f.alpha_deg, 2));
     text('beta-deg', fmt(f.beta_deg, 2));
   }
-  text('pilot-mode', frame.page_pilots ? 'keys fly the aircraft' : 'view only (pilot: ' + 'session' + ')');
+  text('pilot-mode', frame.page_pilots ? 'keys fly the aircraft' : 'view only: the session has its own pilot');
+  $('keymap').hidden = !frame.page_pilots;
   const p = frame.pilot;
   for (const k of ['roll', 'pitch', 'yaw', 'throttle', 'transition']) text('pilot-' + k, p ? fmt(p[k], 3) : '-');
   rows('laws', Object.entries(frame.laws), ([axis, law]) => [[axis], [law.toUpperCase()]]);
@@ -252,6 +253,7 @@ events.onmessage = (m) => show(JSON.parse(m.data));
 const KEYS = new Set(['ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight', ' ', 'w', 's', 'a', 'd', 'q', 'e', 'r', 'f', 't', 'g',
   'W', 'S', 'A', 'D', 'Q', 'E', 'R', 'F', 'T', 'G']);
 document.addEventListener('keydown', (ev) => {
+  if (!lastFrame || !lastFrame.page_pilots) return;
   if (!KEYS.has(ev.key) || ev.ctrlKey || ev.metaKey || ev.altKey) return;
   ev.preventDefault();
   keysSent += 1;
