@@ -46,6 +46,11 @@ pub struct Args {
     /// `[recording] enabled = true` with this `path` would).
     #[arg(long, value_name = "FILE")]
     pub record: Option<PathBuf>,
+    /// Serve the cockpit page (primary flight display, laws, effectors, health; the keys
+    /// fly the session with `[pilot] input = "cockpit"`) on this loopback address, e.g.
+    /// 127.0.0.1:8780 (as `[cockpit] address` would).
+    #[arg(long, value_name = "ADDR")]
+    pub cockpit: Option<String>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -109,6 +114,7 @@ pub fn run(a: &Args) -> Result<()> {
         duration_s: a.duration_s,
         cpu: a.cpu,
         record: a.record.clone(),
+        cockpit: a.cockpit.clone(),
     };
     session.apply(&overrides)?;
     let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&session.file.name));

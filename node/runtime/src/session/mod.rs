@@ -54,6 +54,8 @@ pub struct Overrides {
     /// Record the session into this MCAP file (as `[recording] enabled = true` with this
     /// `path` would).
     pub record: Option<PathBuf>,
+    /// Serve the cockpit page on this address (as `[cockpit] address` would).
+    pub cockpit: Option<String>,
 }
 
 impl Session {
@@ -88,6 +90,14 @@ impl Session {
             f.recording.path = Some(path.clone());
             f.apply_recording_defaults();
         }
+        if let Some(a) = &o.cockpit {
+            f.cockpit.address = Some(a.clone());
+            f.cockpit.socket_address().map_err(|(key, why)| SessionError::File {
+                path: "--cockpit".into(),
+                line: 0,
+                why: format!("cockpit.{key}: {why}"),
+            })?;
+        }
         if let Some(why) = file::interactive_pacing(f) {
             return Err(SessionError::File { path: self.path.display().to_string(), line: 0, why });
         }
@@ -100,6 +110,15 @@ impl Session {
         let f = &self.file;
         let read = |p: &Path| vtol_messages::files::read_text(p).map_err(|source| SessionError::Read { path: p.to_path_buf(), source });
         let name = f.aircraft.display().to_string();
+        if f.pilot.input == PilotSource::Cockpit {
+            let refuse = |why: &str| SessionError::File { path: self.path.display().to_string(), line: 0, why: why.into() };
+            if f.cockpit.address.is_none() {
+                return Err(refuse(
+                    "pilot.input = \"cockpit\" needs the cockpit page: set [cockpit] address (e.g. \"127.0.0.1:8780\") or give --cockpit ADDR",
+                ));
+            }
+            // Its pacing is checked with the other interactive sources (file::interactive_pacing).
+        }
         let loaded = vtol_control::parse_aircraft(&read(&f.aircraft)?, &name, &f.set, ActuatorMode::External)?;
         if f.pilot.input == PilotSource::Script {
             if let Some(script) = &f.pilot.script {
@@ -174,6 +193,10 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         }
     ));
     rep.status(&format!("vtol run: operator credentials (SimControl from other tools): {}", operator.display()));
+    if let Some(addr) = &f.cockpit.address {
+        let keys = " (its keys fly: W/S or arrows pitch, A/D roll, Q/E yaw, R/F vertical, T/G transition, space centres)";
+        rep.status(&format!("vtol run: cockpit page at http://{addr}/{}", if f.pilot.input == PilotSource::Cockpit { keys } else { "" }));
+    }
     // The monitor joins first so that it hears every process's first Health.
     let context = plan.context(&plan.monitor.0, &plan.monitor.1);
     let transport = context.transport_config();
