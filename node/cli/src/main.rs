@@ -23,7 +23,6 @@ mod replay;
 mod resim;
 mod run;
 mod schema;
-mod session_plot;
 mod simulate;
 mod sweep;
 mod trim;

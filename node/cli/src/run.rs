@@ -3,7 +3,7 @@
 //! this command parses the flags, supplies the bridges that run as threads (in-process
 //! transport), shows the launcher's lines, prints the summary, writes `summary.json` and a
 //! PNG of commands against responses (the paper's Figure 25) and of the effector demands
-//! (`session_plot`) into the output directory.
+//! (`vtol_node::session::plot`) into the output directory.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -15,7 +15,7 @@ use vtol_bus::launcher::ProcessResult;
 use vtol_bus::TransportKind;
 use vtol_messages::Pacing;
 use vtol_node::session::file::check_base_port;
-use vtol_node::session::{BoxError, BridgeRunner, Launcher, Overrides, Placement, Reporter, Session};
+use vtol_node::session::{BoxError, BridgeRunner, Console, Launcher, Overrides, Placement, Reporter, Session};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -75,29 +75,6 @@ impl BridgeRunner for Bridges {
     }
 }
 
-/// The launcher's lines: on stdout, or on stderr under `--json`, whose stdout is the
-/// summary alone; no progress lines under `--quiet` or `--json`.
-struct Lines {
-    json: bool,
-    quiet: bool,
-}
-
-impl Reporter for Lines {
-    fn status(&mut self, line: &str) {
-        if self.json {
-            eprintln!("{line}");
-        } else {
-            println!("{line}");
-        }
-    }
-
-    fn progress(&mut self, line: &str) {
-        if !(self.quiet || self.json) {
-            self.status(line);
-        }
-    }
-}
-
 pub fn run(a: &Args) -> Result<()> {
     if let Some(n) = &a.session_name {
         vtol_messages::Session::new(n).map_err(|e| anyhow!("--session-name: {e}"))?;
@@ -123,11 +100,11 @@ pub fn run(a: &Args) -> Result<()> {
         program: std::env::current_exe().context("cannot find the vtol executable")?,
         runner: Arc::new(Bridges),
     };
-    let mut lines = Lines { json: a.json, quiet: a.quiet };
+    let mut lines = Console { json: a.json, quiet: a.quiet };
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
     let s = &mut outcome.summary;
     let png = out.join(format!("{}.png", s.session));
-    match crate::session_plot::write(&png, &s.session, &outcome.monitor) {
+    match vtol_node::session::plot::write(&png, &s.session, &outcome.monitor) {
         Ok(outline) => {
             s.png = Some(png.display().to_string());
             s.plot = Some(outline);

@@ -13,7 +13,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("vtol-control", &["vtol-dynamics"]),
     ("vtol-messages", &[]),
     ("vtol-bus", &["vtol-messages"]),
-    ("vtol-node", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus"]),
+    ("vtol-node", &["vtol-dynamics", "vtol-control", "vtol-messages", "vtol-bus", "vtol-plot"]),
     ("vtol-bridges", &["vtol-control", "vtol-dynamics", "vtol-messages", "vtol-bus"]),
     ("vtol-capi", &["vtol-dynamics"]),
     ("vtol-python", &["vtol-dynamics"]),

@@ -47,6 +47,31 @@ pub trait Reporter {
     fn progress(&mut self, line: &str);
 }
 
+/// The launcher's lines on the console: on stdout, or on stderr when stdout carries a JSON
+/// summary alone; progress lines only when neither `quiet` nor `json`.
+pub struct Console {
+    /// Stdout is for the JSON summary: lines go to stderr, progress is dropped.
+    pub json: bool,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+impl Reporter for Console {
+    fn status(&mut self, line: &str) {
+        if self.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    }
+
+    fn progress(&mut self, line: &str) {
+        if !(self.quiet || self.json) {
+            self.status(line);
+        }
+    }
+}
+
 /// A session's processes run as threads, all stopped by one flag.
 #[derive(Default)]
 pub struct Threads {

@@ -14,6 +14,7 @@ pub mod launch;
 mod lines;
 pub mod monitor;
 pub mod plan;
+pub mod plot;
 pub mod summary;
 mod summary_text;
 pub mod supervise;
@@ -25,7 +26,7 @@ use std::time::Instant;
 
 pub use error::SessionError;
 pub use file::{Placement, Session, SessionFile};
-pub use launch::{BoxError, BridgeRunner, Reporter};
+pub use launch::{BoxError, BridgeRunner, Console, Reporter};
 pub use plan::{SessionPlan, BRIDGES};
 pub use summary::RunSummary;
 

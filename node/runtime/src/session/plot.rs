@@ -1,4 +1,4 @@
-//! The PNG `vtol run` writes: commands against responses, one panel per axis (the paper's
+//! The session's PNG, beside its summary: commands against responses, one panel per axis (the paper's
 //! Figure 25), titled by the quantity the axis's law commands, in its unit (under TRC the
 //! pitch and roll panels are ground speeds in m/s); then the allocation's effector demands
 //! as fractions of their ranges with the saturated stretches shaded; a marker at each
@@ -6,11 +6,11 @@
 
 use std::path::Path;
 
-use anyhow::Result;
 use vtol_control::laws::{Axis, CommandScaling};
-use vtol_node::session::monitor::{self, Monitor};
-use vtol_node::session::summary::PlotOutline;
-use vtol_plot::{panel_plot, Marker, Panel, Series};
+use vtol_plot::{panel_plot, Marker, Panel, PlotError, Series};
+
+use super::monitor::{self, Monitor};
+use super::summary::PlotOutline;
 
 /// The panels of a session's plot (what [`write()`] draws).
 pub fn panels(mon: &Monitor) -> Vec<Panel> {
@@ -51,7 +51,7 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
 }
 
 /// Draws the plot of the session `name` seen by `mon` into `path`; returns what it shows.
-pub fn write(path: &Path, name: &str, mon: &Monitor) -> Result<PlotOutline> {
+pub fn write(path: &Path, name: &str, mon: &Monitor) -> Result<PlotOutline, PlotError> {
     let panels = panels(mon);
     panel_plot(path, &format!("{name}: commands and responses, effector demands"), "time, s", &panels)?;
     Ok(PlotOutline {
