@@ -48,6 +48,6 @@ impl BridgeContext {
 /// only), then parses and builds it with overrides ([`vtol_control::parse_aircraft`]).
 pub fn load_aircraft(path: &Path, set: &[String], mode: ActuatorMode) -> Result<LoadedAircraft, BridgeError> {
     let name = path.display().to_string();
-    let text = vtol_messages::files::read_text(path).map_err(|e| BridgeError::Aircraft { path: name.clone(), why: e.to_string() })?;
+    let text = vtol_messages::files::read_text(path).map_err(|source| BridgeError::Io { path: name.clone(), source })?;
     Ok(vtol_control::parse_aircraft(&text, &name, set, mode)?)
 }

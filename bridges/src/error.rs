@@ -2,17 +2,26 @@
 
 use vtol_control::at_line;
 
+/// Why a recording could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// The file system refused.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// The MCAP writer refused.
+    #[error(transparent)]
+    Mcap(#[from] mcap::McapError),
+    /// The writer thread panicked (its chunks up to the last flush are on disk).
+    #[error("the writer thread panicked")]
+    Panicked,
+}
+
 /// Why a bridge could not start or had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum BridgeError {
-    /// The aircraft file could not be read, parsed or built.
-    #[error("aircraft file {path}: {why}")]
-    Aircraft {
-        /// File.
-        path: String,
-        /// Why.
-        why: String,
-    },
+    /// The aircraft file (or an override of it) could not be parsed or validated.
+    #[error(transparent)]
+    Aircraft(#[from] vtol_dynamics::description::DescriptionError),
     /// A session or pilot file is malformed: file, line and reason.
     #[error("{path}{}: {why}", at_line(*line))]
     File {
@@ -24,20 +33,34 @@ pub enum BridgeError {
         why: String,
     },
     /// A file could not be read.
-    #[error("cannot read {path}: {why}")]
+    #[error("cannot read {path}: {source}")]
     Io {
         /// File.
         path: String,
         /// Why.
-        why: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Bytes that are not an MCAP recording (no magic, a broken header record).
+    #[error("not an MCAP file: {0}")]
+    NotMcap(#[source] mcap::McapError),
+    /// A recording could not be read: the file and what went wrong in it.
+    #[error("{path}: {source}")]
+    Recording {
+        /// File.
+        path: String,
+        /// Why.
+        #[source]
+        source: Box<BridgeError>,
     },
     /// A file could not be written (a recording).
-    #[error("cannot write {path}: {why}")]
+    #[error("cannot write {path}: {source}")]
     Write {
         /// File.
         path: String,
         /// Why.
-        why: String,
+        #[source]
+        source: WriteError,
     },
     /// The bus could not be joined.
     #[error("{process}: transport: {source}")]

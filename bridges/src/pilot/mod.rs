@@ -275,7 +275,6 @@ fn script_of(
 /// Reads (the contract's guarded reader) and checks a pilot script
 /// ([`PilotScript::parse`]): every problem is reported as `file:line: reason`.
 pub fn load_script(path: &Path, laws: &LawSelection, scaling: &CommandScaling, aircraft: &Aircraft) -> Result<PilotScript, BridgeError> {
-    let text =
-        vtol_messages::files::read_text(path).map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+    let text = vtol_messages::files::read_text(path).map_err(|source| BridgeError::Io { path: path.display().to_string(), source })?;
     Ok(PilotScript::parse(&text, path, laws, scaling, aircraft)?)
 }

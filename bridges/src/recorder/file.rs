@@ -55,16 +55,19 @@ pub struct ScanEnd {
     pub stopped_by: Option<String>,
 }
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> BridgeError {
-    BridgeError::Io { path: path.display().to_string(), why: e.to_string() }
+fn read_err(path: &Path, source: std::io::Error) -> BridgeError {
+    BridgeError::Io { path: path.display().to_string(), source }
+}
+
+fn write_err(path: &Path, e: impl Into<crate::error::WriteError>) -> BridgeError {
+    BridgeError::Write { path: path.display().to_string(), source: e.into() }
 }
 
 /// Scans `buf` (a whole MCAP file, perhaps truncated) from the start and calls `visit` for
 /// every schema, channel, message, metadata and attachment record, in file order, until the
 /// DataEnd record or the first record that cannot be read.
 pub fn scan(buf: &[u8], visit: &mut dyn FnMut(Item<'_>) -> Result<(), BridgeError>) -> Result<ScanEnd, BridgeError> {
-    let mut reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
-        .map_err(|e| BridgeError::Io { path: "recording".into(), why: format!("not an MCAP file: {e}") })?;
+    let mut reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into()).map_err(BridgeError::NotMcap)?;
     let mut end = ScanEnd::default();
     loop {
         // mcap's record parser asserts on some damaged records (vtol_dynamics::guard).
@@ -198,7 +201,7 @@ fn visit_record(r: Record<'_>, visit: &mut dyn FnMut(Item<'_>) -> Result<(), Bri
 
 /// Reads a whole file.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, BridgeError> {
-    std::fs::read(path).map_err(|e| io_err(path, e))
+    std::fs::read(path).map_err(|e| read_err(path, e))
 }
 
 /// True if the file ends with a footer and its summary section can be read: a stock indexed
@@ -343,9 +346,9 @@ impl std::fmt::Display for RepairReport {
 /// (same schema and channel ids, same message times and order, metadata and attachments), with
 /// a metadata record `repair` saying what was recovered.
 pub fn repair(input: &[u8], output: &Path) -> Result<RepairReport, BridgeError> {
-    let err = |e: mcap::McapError| io_err(output, e);
+    let err = |e: mcap::McapError| write_err(output, e);
     let profile = header_profile(input).unwrap_or_default();
-    let file = File::create(output).map_err(|e| io_err(output, e))?;
+    let file = File::create(output).map_err(|e| write_err(output, e))?;
     let mut w = mcap::WriteOptions::new()
         .profile(profile)
         .library(concat!("vtol-bridges ", env!("CARGO_PKG_VERSION"), " (repair)"))
@@ -395,7 +398,7 @@ pub fn repair(input: &[u8], output: &Path) -> Result<RepairReport, BridgeError> 
     w.write_metadata(&records::Metadata { name: "repair".into(), metadata: note }).map_err(err)?;
     w.finish().map_err(err)?;
     let mut out = w.into_inner();
-    std::io::Write::flush(&mut out).map_err(|e| io_err(output, e))?;
+    std::io::Write::flush(&mut out).map_err(|e| write_err(output, e))?;
     Ok(report)
 }
 

@@ -387,11 +387,10 @@ pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Resul
     let path = recording_path(ctx, plan);
 
     let aircraft_name = ctx.aircraft_path.display().to_string();
-    let aircraft_err = |why: String| BridgeError::Aircraft { path: aircraft_name.clone(), why };
-    let aircraft_text = vtol_messages::files::read_text(&ctx.aircraft_path).map_err(|e| aircraft_err(e.to_string()))?;
-    let overrides =
-        ctx.aircraft_set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| aircraft_err(e.to_string()))?;
-    let loaded = description::parse(&aircraft_text, &aircraft_name, &overrides).map_err(|e| aircraft_err(e.to_string()))?;
+    let aircraft_text =
+        vtol_messages::files::read_text(&ctx.aircraft_path).map_err(|source| BridgeError::Io { path: aircraft_name.clone(), source })?;
+    let overrides = ctx.aircraft_set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let loaded = description::parse(&aircraft_text, &aircraft_name, &overrides)?;
     let hash = loaded.hash.hex();
 
     let mut w = RecordingWriter::create(
@@ -438,7 +437,7 @@ pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Resul
     let writer = std::thread::Builder::new()
         .name("recorder-writer".into())
         .spawn(move || write_loop(w, rx))
-        .map_err(|e| BridgeError::Write { path: path.display().to_string(), why: format!("cannot start the writer thread: {e}") })?;
+        .map_err(|e| BridgeError::Write { path: path.display().to_string(), source: e.into() })?;
 
     let kinds: Vec<MessageKind> = topics::ALL.iter().map(|&(_, k)| k).collect();
     let mut health = HealthReporter::new(&bus, ctx.pacing, &kinds)?;
@@ -517,7 +516,7 @@ pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Resul
     drop(sink);
     let written = writer.join().map_err(|_| BridgeError::Write {
         path: recording_path(ctx, plan).display().to_string(),
-        why: "the writer thread panicked".into(),
+        source: crate::error::WriteError::Panicked,
     })??;
     result?;
     let path = recording_path(ctx, plan);

@@ -101,7 +101,7 @@ impl Recording {
             }
             Ok(())
         })
-        .map_err(|e| BridgeError::Io { path: path.display().to_string(), why: e.to_string() })?;
+        .map_err(|e| BridgeError::Recording { path: path.display().to_string(), source: Box::new(e) })?;
         r.truncated = end.stopped_by;
         Ok(r)
     }

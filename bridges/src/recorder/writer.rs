@@ -60,8 +60,8 @@ pub struct RecordingWriter {
     schemas: HashMap<String, u16>,
 }
 
-fn mcap_err(path: &Path, e: impl std::fmt::Display) -> BridgeError {
-    BridgeError::Write { path: path.display().to_string(), why: e.to_string() }
+fn mcap_err(path: &Path, e: impl Into<crate::error::WriteError>) -> BridgeError {
+    BridgeError::Write { path: path.display().to_string(), source: e.into() }
 }
 
 impl RecordingWriter {
@@ -98,7 +98,7 @@ impl RecordingWriter {
         &self.path
     }
 
-    fn err(&self, e: impl std::fmt::Display) -> BridgeError {
+    fn err(&self, e: impl Into<crate::error::WriteError>) -> BridgeError {
         mcap_err(&self.path, e)
     }
 
