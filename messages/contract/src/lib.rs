@@ -62,7 +62,7 @@ pub use message::{Message, MessageKind, ZeroCopy};
 pub use modes::{Failsafe, TransportKind};
 pub use package::{msg_files, write_msg_files};
 pub use reject::RejectReason;
-pub use schema::{Field, MsgDefinition};
+pub use schema::{Field, MsgConstants, MsgDefinition};
 pub use topics::{Session, Topic};
 pub use types::*;
 

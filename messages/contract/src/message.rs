@@ -42,6 +42,15 @@ macro_rules! kinds {
             }
         }
 
+        /// `KIND_AIRCRAFT_STATE=6`: the header's `type_id` and `Health.input_kind` codes in
+        /// the `.msg` files.
+        impl $crate::schema::MsgConstants for MessageKind {
+            const PREFIX: &'static str = "KIND_";
+            fn codes() -> Vec<(&'static str, u64)> {
+                vec![$( (stringify!($ty), $code as u64), )*]
+            }
+        }
+
         $(
             impl Message for $ty {
                 const KIND: MessageKind = MessageKind::$ty;

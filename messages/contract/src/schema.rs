@@ -92,6 +92,36 @@ impl<T: Field, const N: usize> Field for [T; N] {
     }
 }
 
+/// An enumeration that travels as a code in a message field: its ROS 2 `.msg` constants
+/// (`uint32 SET_WIND=8`), so that a client in any language reads the codes from the `.msg`
+/// file instead of copying them from the Rust source. Declared on a field by
+/// `#[codes(Enum)]` in [`bus_struct!`](crate::bus_struct).
+pub trait MsgConstants {
+    /// Prefix of every constant's name (`KIND_`), empty when the variant names are clear
+    /// alone; it keeps the names of two enumerations of one message apart.
+    const PREFIX: &'static str;
+    /// (variant name in `UpperCamelCase` or `snake_case`, code) of every variant, in code order.
+    fn codes() -> Vec<(&'static str, u64)>;
+    /// The constant lines for a field of ROS 2 type `field_type` (`uint32`, `uint8[64]`: the
+    /// constants take the element type), one `TYPE PREFIX_NAME=CODE` line per variant.
+    fn msg_constants(field_type: &str) -> String {
+        let ty = field_type.split('[').next().unwrap_or(field_type);
+        Self::codes().into_iter().map(|(name, code)| format!("{ty} {}{}={code}\n", Self::PREFIX, screaming_snake(name))).collect()
+    }
+}
+
+/// `SetWind` (or `set_wind`) -> `SET_WIND`, the ROS 2 style of a constant's name.
+pub fn screaming_snake(camel: &str) -> String {
+    let mut out = String::with_capacity(camel.len() + 4);
+    for (i, c) in camel.chars().enumerate() {
+        if c.is_ascii_uppercase() && i > 0 {
+            out.push('_');
+        }
+        out.push(c.to_ascii_uppercase());
+    }
+    out
+}
+
 /// A struct made by [`bus_struct!`](crate::bus_struct): it has a `.msg` definition of its own.
 pub trait MsgDefinition: Field {
     /// Short ROS 2 name, e.g. `AircraftState`.
@@ -126,14 +156,16 @@ pub trait MsgDefinition: Field {
 /// Declares a bus struct: the `#[repr(C)]` type (deriving iceoryx2's `ZeroCopySend` with the `zero-copy` feature), its
 /// [`Field`] impl (CDR codec, finiteness, bitwise equality) and its [`MsgDefinition`]
 /// (`.msg` text with the doc comments of the fields as comments). Only `///` doc attributes
-/// are accepted on fields, so that they can be copied into the `.msg` text.
+/// are accepted on fields, so that they can be copied into the `.msg` text, and after them
+/// `#[codes(Enum)]` on a field that carries the codes of a [`MsgConstants`] enumeration:
+/// its constants follow the field in the `.msg` text (ROS 2 constant syntax, `TYPE NAME=VALUE`).
 #[macro_export]
 #[doc(hidden)]
 macro_rules! bus_struct {
     (
         $(#[doc = $doc:literal])*
         pub struct $name:ident {
-            $( $(#[doc = $fdoc:literal])* pub $field:ident : $ty:ty, )*
+            $( $(#[doc = $fdoc:literal])* $(#[codes($codes:path)])? pub $field:ident : $ty:ty, )*
         }
     ) => {
         $(#[doc = $doc])*
@@ -186,6 +218,8 @@ macro_rules! bus_struct {
                     $( text.push_str(&format!("#{}\n", $fdoc)); )*
                     text.push_str(&format!("{} {}\n",
                         <$ty as $crate::schema::Field>::ros_type(), stringify!($field)));
+                    $( text.push_str(&<$codes as $crate::schema::MsgConstants>::msg_constants(
+                        &<$ty as $crate::schema::Field>::ros_type())); )?
                 )*
                 text
             }

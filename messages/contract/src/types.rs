@@ -30,7 +30,7 @@ const _: () = assert!(RejectReason::COUNT <= MAX_REJECT_REASONS);
 pub const PILOT_AUX_CHANNELS: usize = 8;
 
 macro_rules! code_enum {
-    ($(#[$meta:meta])* $name:ident : $repr:ty { $( $(#[$vmeta:meta])* $v:ident = $c:literal, )* }) => {
+    ($(#[$meta:meta])* $name:ident : $repr:ty, prefix $prefix:literal { $( $(#[$vmeta:meta])* $v:ident = $c:literal, )* }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
         #[repr($repr)]
@@ -45,12 +45,18 @@ macro_rules! code_enum {
             /// The wire code.
             pub fn code(self) -> $repr { self as $repr }
         }
+        impl $crate::schema::MsgConstants for $name {
+            const PREFIX: &'static str = $prefix;
+            fn codes() -> Vec<(&'static str, u64)> {
+                vec![$( (stringify!($v), $c as u64), )*]
+            }
+        }
     };
 }
 
 code_enum! {
     /// Health of one effector ([`EffectorStatus::health`], [`SimControl::failure`]).
-    EffectorHealth: u8 {
+    EffectorHealth: u8, prefix "" {
         /// Works normally.
         Healthy = 0,
         /// Produces nothing: value forced to the failed value (e.g. a stopped rotor, 0 rad/s).
@@ -62,7 +68,7 @@ code_enum! {
 
 code_enum! {
     /// Commands of [`SimControl::command`].
-    SimCommand: u32 {
+    SimCommand: u32, prefix "" {
         /// Re-trim at the flight condition in the message and restart from it.
         Reset = 1,
         /// Stop stepping (time stands still).
@@ -92,7 +98,7 @@ code_enum! {
     #[derive(serde::Serialize, serde::Deserialize, clap::ValueEnum)]
     #[serde(rename_all = "lowercase")]
     #[value(rename_all = "lowercase")]
-    Pacing: u32 {
+    Pacing: u32, prefix "PACING_" {
         /// Absolute wall-clock deadlines.
         Realtime = 0,
         /// Step k+1 only once the inputs of step k arrived.
@@ -104,7 +110,7 @@ code_enum! {
 
 code_enum! {
     /// State of a process in [`Health::state`].
-    ProcessState: u32 {
+    ProcessState: u32, prefix "STATE_" {
         /// Loading, trimming, connecting.
         Starting = 0,
         /// Stepping normally.
@@ -117,12 +123,17 @@ code_enum! {
         Stopping = 4,
         /// Stopped by an error.
         Error = 5,
+        /// Waiting for an input no message has come on yet (the inputs with a negative
+        /// [`Health::input_age`]): a lockstep node before its first command, or a process
+        /// waiting for an outside process that takes a bridge's place (`[processes.NAME]
+        /// external = true`, docs/sessions.md).
+        Waiting = 6,
     }
 }
 
 code_enum! {
     /// Failsafe policies ([`Health::failsafe`]).
-    FailsafeMode: u32 {
+    FailsafeMode: u32, prefix "FAILSAFE_" {
         /// No failsafe active.
         None = 0,
         /// Hold the last valid command.
@@ -136,7 +147,7 @@ code_enum! {
 
 code_enum! {
     /// Why a [`TrimPoint`] was published.
-    TrimReason: u32 {
+    TrimReason: u32, prefix "REASON_" {
         /// Initial trim at start-up.
         Startup = 0,
         /// Reset by a [`SimCommand::Reset`].
@@ -176,6 +187,7 @@ bus_struct! {
         /// Reserved, 0.
         pub reserved: u32,
         /// Per effector: 0 healthy, 1 failed, 2 stuck (`EffectorHealth`).
+        #[codes(EffectorHealth)]
         pub health: [u8; 64],
         /// Per effector: the value it is stuck at or produces when failed, SI; 0 when healthy.
         pub value: [f64; 64],
@@ -283,6 +295,7 @@ bus_struct! {
         /// Common header; `step` = the step the node (re)starts from.
         pub header: MessageHeader,
         /// Why: 0 start-up, 1 reset, 2 given state (`TrimReason`).
+        #[codes(TrimReason)]
         pub reason: u32,
         /// 1 if the trim converged, 0 otherwise.
         pub converged: u32,
@@ -373,10 +386,13 @@ bus_struct! {
         /// Common header; `publisher_id` says which process.
         pub header: MessageHeader,
         /// Process state (`ProcessState`).
+        #[codes(ProcessState)]
         pub state: u32,
         /// Active failsafe (`FailsafeMode`, 0 = none).
+        #[codes(FailsafeMode)]
         pub failsafe: u32,
         /// Pacing in use (`Pacing`).
+        #[codes(Pacing)]
         pub pacing: u32,
         /// Number of used input entries, at most 16.
         pub input_count: u32,
@@ -399,10 +415,12 @@ bus_struct! {
         /// Longest step computation so far, s.
         pub step_duration_max: f64,
         /// Per input: `MessageKind` code of the input.
+        #[codes(crate::MessageKind)]
         pub input_kind: [u32; 16],
         /// Per input: age of its last valid message, s; negative if none yet.
         pub input_age: [f64; 16],
         /// Rejected messages, indexed by `RejectReason` code.
+        #[codes(RejectReason)]
         pub rejected: [u64; 16],
     }
 }
@@ -414,8 +432,10 @@ bus_struct! {
         /// Common header.
         pub header: MessageHeader,
         /// Command (`SimCommand`).
+        #[codes(SimCommand)]
         pub command: u32,
         /// New pacing for SetPacing (`Pacing`).
+        #[codes(Pacing)]
         pub pacing: u32,
         /// Step at which the command takes effect; u64::MAX = the next step boundary.
         pub apply_at_step: u64,
@@ -434,6 +454,7 @@ bus_struct! {
         /// InjectFailure/ClearFailure: effector index in `[[effectors]]` order.
         pub effector_index: u32,
         /// InjectFailure: `EffectorHealth` code (1 failed, 2 stuck).
+        #[codes(EffectorHealth)]
         pub failure: u32,
         /// InjectFailure: the stuck or failed value, SI.
         pub failure_value: f64,

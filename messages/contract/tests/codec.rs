@@ -165,10 +165,20 @@ fn schema_text_for_every_type() {
         assert!(mcap.contains(&format!("{}\nMSG: vtol_msgs/MessageHeader\n", schema::MCAP_DEPENDENCY_SEPARATOR)));
         assert!(mcap.contains("uint64 publisher_epoch"));
         assert_eq!(mcap.matches("MSG: ").count(), 1, "{kind:?}");
-        // Every non-comment line is "type name" with a ROS 2 field name.
+        // Every non-comment line is "type name" with a ROS 2 field name, or a constant
+        // "type NAME=value" of a primitive type with an upper-case name.
         for line in text.lines().filter(|l| !l.is_empty() && !l.starts_with('#')) {
             let (ty, name) = line.split_once(' ').unwrap();
-            assert!(!ty.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'), "{line}");
+            match name.split_once('=') {
+                Some((constant, value)) => {
+                    assert!(!ty.contains('[') && ty.starts_with("uint"), "{line}");
+                    assert!(constant.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_'), "{line}");
+                    assert!(value.parse::<u64>().is_ok(), "{line}");
+                }
+                None => {
+                    assert!(!ty.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'), "{line}")
+                }
+            }
         }
     }
     let s = AircraftState::msg_text();
@@ -176,6 +186,62 @@ fn schema_text_for_every_type() {
     assert!(EffectorStatus::msg_text().contains("uint8[64] health\n"));
     assert!(EffectorCommand::msg_text().contains("float64[64] value\n"));
     assert_eq!(AircraftState::ros_full_name(), "vtol_msgs/msg/AircraftState");
+}
+
+/// The constants of a `.msg` text: (type, name, value), in order.
+fn constants(text: &str) -> Vec<(String, String, u64)> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let (ty, rest) = l.split_once(' ')?;
+            let (name, value) = rest.split_once('=')?;
+            Some((ty.to_string(), name.to_string(), value.parse().unwrap()))
+        })
+        .collect()
+}
+
+/// The `.msg` files carry the code of every variant of every enumeration a field holds
+/// (ROS 2 constants, `TYPE NAME=VALUE`), generated from the Rust enums: a client reads
+/// `SET_WIND=8` instead of copying it from the source. Names are unique within a file (a
+/// ROS 2 requirement), typed as their field's element type.
+#[test]
+fn msg_files_carry_every_enum_code_as_a_constant() {
+    let has = |text: &str, ty: &str, name: &str, code: u64| constants(text).contains(&(ty.to_string(), name.to_string(), code));
+    let header = <MessageHeader as MsgDefinition>::msg_text();
+    for kind in MessageKind::ALL {
+        let name = format!("KIND_{}", schema::screaming_snake(kind.ros_name()));
+        assert!(has(&header, "uint32", &name, *kind as u64), "{name} in\n{header}");
+    }
+    assert!(header.contains("uint32 type_id\nuint32 KIND_EFFECTOR_COMMAND=1\n"), "{header}");
+    let sim = SimControl::msg_text();
+    for c in SimCommand::ALL {
+        assert!(has(&sim, "uint32", &schema::screaming_snake(&format!("{c:?}")), c.code() as u64), "{c:?}");
+    }
+    assert!(has(&sim, "uint32", "SET_WIND", 8) && has(&sim, "uint32", "PACING_LOCKSTEP", 1) && has(&sim, "uint32", "STUCK", 2), "{sim}");
+    let health = Health::msg_text();
+    for s in ProcessState::ALL {
+        assert!(has(&health, "uint32", &format!("STATE_{}", schema::screaming_snake(&format!("{s:?}"))), s.code() as u64), "{s:?}");
+    }
+    for f in FailsafeMode::ALL {
+        assert!(has(&health, "uint32", &format!("FAILSAFE_{}", schema::screaming_snake(&format!("{f:?}"))), f.code() as u64), "{f:?}");
+    }
+    for r in RejectReason::ALL {
+        assert!(has(&health, "uint64", &format!("REJECT_{}", r.name().to_uppercase()), r as u64), "{r:?}");
+    }
+    assert!(has(&health, "uint32", "KIND_AIRCRAFT_STATE", 6) && has(&health, "uint32", "STATE_WAITING", 6), "{health}");
+    assert!(has(&EffectorStatus::msg_text(), "uint8", "FAILED", 1));
+    assert!(has(&TrimPoint::msg_text(), "uint32", "REASON_GIVEN_STATE", 2));
+    // Unique names per file, the dependency (the header) included: one MCAP schema each.
+    for kind in MessageKind::ALL {
+        let own = constants(&kind.msg_text());
+        let names: std::collections::BTreeSet<_> = own.iter().map(|c| &c.1).collect();
+        assert_eq!(names.len(), own.len(), "{kind:?}: a constant name twice");
+        assert_eq!(constants(&kind.mcap_schema_text()).len(), own.len() + constants(&header).len(), "{kind:?}");
+    }
+    // And in the files written for a ROS 2 package.
+    let files = msg_files();
+    let sim_file = &files.iter().find(|(n, _)| n == "SimControl.msg").unwrap().1;
+    assert!(sim_file.contains("uint32 command\n") && has(sim_file, "uint32", "INJECT_FAILURE", 6));
 }
 
 #[test]
