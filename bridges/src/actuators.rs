@@ -327,7 +327,7 @@ pub fn run_with(ctx: &BridgeContext, stop: &AtomicBool) -> Result<ActuatorsRepor
         queue: FailureQueue::default(),
         report: ActuatorsReport::default(),
     };
-    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Starting };
+    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Starting, outside: &ctx.outside };
     let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
     let mut report = bridge.report;
     report.stale = end.stale;

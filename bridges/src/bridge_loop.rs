@@ -19,6 +19,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use vtol_bus::launcher::{waiting_for_outside, OutsideProcess, WaitingNote};
 use vtol_bus::Bus;
 use vtol_messages::{Message, MessageKind, Pacing, ProcessState, MAX_INPUTS};
 
@@ -117,6 +118,10 @@ pub struct Turn {
     /// The primary taken and not yet handled (waiting for a design, or the companion).
     held: Option<u64>,
     restarted: bool,
+    /// Until the first step: what the process waits for, said (Health `Waiting`, standard
+    /// error) once the wait is longer than [`WaitingNote::GRACE`], when the session has
+    /// outside processes the loop depends on.
+    waiting: Option<(String, String, WaitingNote)>,
 }
 
 impl Turn {
@@ -144,7 +149,22 @@ impl Turn {
         for (age, p) in self.health.health.input_age.iter_mut().zip(ports.iter().take(MAX_INPUTS)) {
             *age = p.last_at().map_or(-1.0, |t| now.duration_since(t).as_secs_f64());
         }
-        self.health.publish_now(self.last_step.unwrap_or(0), self.last_time)
+        if self.last_step.is_some() {
+            self.waiting = None;
+        }
+        let (step, time) = (self.last_step.unwrap_or(0), self.last_time);
+        match &mut self.waiting {
+            Some((process, line, note)) if note.is_waiting() => {
+                note.say_if_due(process, || line.clone());
+                // Reported as Waiting, the bridge's own state kept for after.
+                let own = self.health.health.state;
+                self.health.set_state(ProcessState::Waiting);
+                let sent = self.health.publish_now(step, time);
+                self.health.health.state = own;
+                sent
+            }
+            _ => self.health.publish_now(step, time),
+        }
     }
 }
 
@@ -167,7 +187,7 @@ pub struct LoopEnd {
 
 /// How a bridge joins the loop.
 #[derive(Clone, Copy, Debug)]
-pub struct LoopOptions {
+pub struct LoopOptions<'a> {
     /// The session's pacing.
     pub pacing: Pacing,
     /// The companion's wait (with [`Bridge::companion`]).
@@ -175,17 +195,32 @@ pub struct LoopOptions {
     /// The state Health reports until the bridge says otherwise (Starting: until its first
     /// TrimPoint).
     pub initial_state: ProcessState,
+    /// The session's outside processes: until its first step the bridge says it waits for
+    /// them (`BridgeContext::outside`).
+    pub outside: &'a [OutsideProcess],
 }
 
 /// Runs `bridge` until `stop` is set (or it asks to quit, or fails); returns what the loop
 /// counted. The last Health (Stopping, or Error with the run's error) is published in any
 /// case.
-pub fn run<B: Bridge>(bridge: &mut B, bus: &Bus, options: LoopOptions, stop: &AtomicBool) -> Result<LoopEnd, BridgeError> {
+pub fn run<B: Bridge>(bridge: &mut B, bus: &Bus, options: LoopOptions<'_>, stop: &AtomicBool) -> Result<LoopEnd, BridgeError> {
     let mut health = HealthReporter::new(bus, options.pacing, B::INPUTS)?;
     health.set_state(options.initial_state);
     let lockstep = options.pacing == Pacing::Lockstep;
-    let mut turn =
-        Turn { lockstep, counters: InputCounters::default(), health, last_step: None, last_time: 0.0, held: None, restarted: false };
+    let waiting = waiting_for_outside(options.outside).map(|outside| {
+        let line = format!("waiting for {} (no step yet); the loop is {outside}", bridge.primary().topic());
+        (bus.process().to_string(), line, WaitingNote::new())
+    });
+    let mut turn = Turn {
+        lockstep,
+        counters: InputCounters::default(),
+        health,
+        last_step: None,
+        last_time: 0.0,
+        held: None,
+        restarted: false,
+        waiting,
+    };
     let mut end = LoopEnd::default();
     let wait = options.companion.filter(|w| lockstep && w.expected);
     let mut waiting = wait.is_some();

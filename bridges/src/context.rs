@@ -28,6 +28,9 @@ pub struct BridgeContext {
     pub pacing: Pacing,
     /// Fixed step of the node, s.
     pub dt_s: f64,
+    /// The session's outside processes (`[processes.NAME] external = true`): the loop says
+    /// it waits for them until its first step.
+    pub outside: Vec<vtol_bus::launcher::OutsideProcess>,
 }
 
 impl BridgeContext {

@@ -120,6 +120,7 @@ pub fn context(plan: &PlanContext, process: &str) -> Result<BridgeContext, Bridg
         aircraft_set: plan.set.clone(),
         pacing: plan.pacing,
         dt_s: plan.dt_s,
+        outside: plan.outside.clone(),
     })
 }
 

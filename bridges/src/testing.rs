@@ -153,6 +153,7 @@ pub fn plan_context(session: &str, aircraft: &Path, transport: TransportKind) ->
         dt_s: 1e-3,
         aircraft: aircraft.to_path_buf(),
         set: Vec::new(),
+        outside: Vec::new(),
     }
 }
 

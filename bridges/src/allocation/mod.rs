@@ -255,7 +255,8 @@ pub fn run_with(
     // FCS answer in between): the demand is waited for first.
     let companion =
         CompanionWait { expected: actuators_expected, bound: Duration::from_secs_f64(options.status_wait_s), answers_primary: false };
-    let options = LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting };
+    let options =
+        LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting, outside: &ctx.outside };
     let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
     let mut report = bridge.report;
     report.stale = end.stale;

@@ -180,7 +180,8 @@ pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool,
     // Lockstep: the pilot answers the same state as this process, so its input of a step
     // comes after that state: waited for first (one wake-up per step).
     let companion = CompanionWait { expected: pilot_expected, bound: PILOT_WAIT, answers_primary: true };
-    let options = LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting };
+    let options =
+        LoopOptions { pacing: ctx.pacing, companion: Some(companion), initial_state: ProcessState::Starting, outside: &ctx.outside };
     let end = bridge_loop::run(&mut bridge, &bus, options, stop)?;
     let mut report = bridge.report;
     report.stale = end.stale;

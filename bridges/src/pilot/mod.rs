@@ -236,7 +236,7 @@ pub fn run_with(
         report: PilotReport::default(),
         quit: false,
     };
-    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Running };
+    let options = LoopOptions { pacing: ctx.pacing, companion: None, initial_state: ProcessState::Running, outside: &ctx.outside };
     let end = bridge_loop::run(&mut bridge, &bus, options, stop);
     let mut report = bridge.report;
     drop(bridge.source);

@@ -93,6 +93,7 @@ pub fn recorder_plan(session_path: &Path) -> ProcessPlan<RecorderPlan> {
             dt_s: 1e-3,
             aircraft: aircraft(),
             set: Vec::new(),
+            outside: Vec::new(),
         },
         options: RecorderPlan {
             recording,

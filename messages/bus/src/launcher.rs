@@ -118,6 +118,97 @@ pub struct PlanContext {
     /// Parameter overrides `PATH=VALUE` of the aircraft file.
     #[serde(default)]
     pub set: Vec<String>,
+    /// The processes of the session that run outside the launcher (`[processes.NAME]
+    /// external = true`): a process that waits for their topics says so.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outside: Vec<OutsideProcess>,
+}
+
+/// A bridge's place left empty for a process the launcher does not start (an FCS of one's
+/// own, in any language: docs/sessions.md "An outside process"): its name, which it signs
+/// and publishes under, and the topics the session expects from it.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutsideProcess {
+    /// The process name (`fcs`): its publisher id and its credentials file.
+    pub process: String,
+    /// The topics it publishes (`vtol/<session>/control/demand`), as the session's plan of
+    /// who publishes what ([`crate::auth::session_plan`]) gives them, Health aside.
+    pub topics: Vec<String>,
+}
+
+impl OutsideProcess {
+    /// The outside process `process` of `session`, with the topics the session's plan
+    /// gives it (every standard topic it may publish on but `health` and `control/sim`:
+    /// the ones its readers wait for).
+    pub fn new(session: &vtol_messages::Session, process: &str) -> OutsideProcess {
+        use vtol_messages::topics as t;
+        let topics = crate::auth::session_plan(&[])
+            .into_iter()
+            .filter(|(suffix, who)| who.iter().any(|w| w == process) && suffix != t::HEALTH && suffix != t::SIM_CONTROL)
+            .map(|(suffix, _)| format!("{}/{}/{suffix}", t::ROOT, session.name()))
+            .collect();
+        OutsideProcess { process: process.to_string(), topics }
+    }
+
+    /// What a process waiting for it says: `waiting for an outside fcs on topic
+    /// vtol/s/control/demand`.
+    pub fn waiting_line(&self) -> String {
+        let s = if self.topics.len() == 1 { "" } else { "s" };
+        format!("waiting for an outside {} on topic{s} {}", self.process, self.topics.join(", "))
+    }
+}
+
+/// The line a process waiting for the `outside` processes of its session says (none
+/// without any): each one's [`OutsideProcess::waiting_line`], joined.
+pub fn waiting_for_outside(outside: &[OutsideProcess]) -> Option<String> {
+    (!outside.is_empty()).then(|| outside.iter().map(OutsideProcess::waiting_line).collect::<Vec<_>>().join("; "))
+}
+
+/// How a process that waits for an input says so: never silently. After [`WaitingNote::GRACE`]
+/// without the input it is waiting (its Health says `Waiting`), and it says what it waits for
+/// on its standard error every [`WaitingNote::EVERY`] until the input comes.
+#[derive(Clone, Debug)]
+pub struct WaitingNote {
+    since: std::time::Instant,
+    next: std::time::Instant,
+    /// How many times it was said.
+    pub said: u64,
+}
+
+impl WaitingNote {
+    /// How long a process may wait for its first input before it says so (start-up: the
+    /// other processes connect and trim within it).
+    pub const GRACE: Duration = Duration::from_secs(2);
+    /// How often it says so again.
+    pub const EVERY: Duration = Duration::from_secs(5);
+
+    /// Starts waiting now.
+    pub fn new() -> WaitingNote {
+        let now = std::time::Instant::now();
+        WaitingNote { since: now, next: now + Self::GRACE, said: 0 }
+    }
+
+    /// True once the wait is longer than [`Self::GRACE`].
+    pub fn is_waiting(&self) -> bool {
+        self.since.elapsed() >= Self::GRACE
+    }
+
+    /// Writes `process: <line> (for N s)` on standard error when due.
+    pub fn say_if_due(&mut self, process: &str, line: impl FnOnce() -> String) {
+        let now = std::time::Instant::now();
+        if now >= self.next {
+            eprintln!("{process}: {} (for {:.0} s)", line(), now.duration_since(self.since).as_secs_f64());
+            self.said += 1;
+            self.next = now + Self::EVERY;
+        }
+    }
+}
+
+impl Default for WaitingNote {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl PlanContext {
@@ -294,6 +385,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn an_outside_process_is_expected_on_the_topics_the_session_plan_gives_it() {
+        let s = vtol_messages::Session::new("out-x").unwrap();
+        let fcs = OutsideProcess::new(&s, "fcs");
+        assert_eq!(fcs.topics, ["vtol/out-x/control/demand"]);
+        assert_eq!(fcs.waiting_line(), "waiting for an outside fcs on topic vtol/out-x/control/demand");
+        let act = OutsideProcess::new(&s, "actuators");
+        assert_eq!(act.topics, ["vtol/out-x/control/ack", "vtol/out-x/effector/command", "vtol/out-x/effector/status"]);
+        assert!(OutsideProcess::new(&s, "pilot").topics == ["vtol/out-x/pilot/input"]);
+        assert_eq!(waiting_for_outside(&[]), None);
+        assert_eq!(waiting_for_outside(&[fcs.clone(), fcs]).unwrap().matches("; ").count(), 1);
+    }
+
+    #[test]
     fn plans_and_results_round_trip_and_a_missing_result_is_none() {
         let dir = std::env::temp_dir().join(format!("ln-plan-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -311,6 +415,7 @@ mod tests {
                 dt_s: 1e-3,
                 aircraft: "/a/quadrotor.toml".into(),
                 set: vec!["mass.kg=2".into()],
+                outside: Vec::new(),
             },
             options: RecorderPlan { session_text: "name = \"x\"\n".into(), state_every: 1, ..Default::default() },
         };

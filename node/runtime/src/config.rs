@@ -148,6 +148,10 @@ pub struct NodeConfig {
     /// Where the node writes its [`vtol_bus::launcher::ProcessResult`] at its end (a
     /// session's launcher reads it).
     pub result: Option<PathBuf>,
+    /// The session's outside processes (`[processes.NAME] external = true`): a lockstep
+    /// node waiting for its first command names them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outside: Vec<vtol_bus::launcher::OutsideProcess>,
 }
 
 impl Default for NodeConfig {
@@ -175,6 +179,7 @@ impl Default for NodeConfig {
             physics: true,
             bus: BusConfig::default(),
             result: None,
+            outside: Vec::new(),
         }
     }
 }

@@ -153,6 +153,9 @@ struct Node {
     consecutive_errors: u64,
     /// State of the last Health published.
     last_health_state: Option<ProcessState>,
+    /// Lockstep, until the first valid command: what the node waits for, said (Health
+    /// `Waiting` and its standard error) instead of waiting silently.
+    waiting: Option<vtol_bus::launcher::WaitingNote>,
 }
 
 impl Node {
@@ -267,6 +270,7 @@ impl Node {
             receive_errors: 0,
             consecutive_errors: 0,
             last_health_state: None,
+            waiting: (pacing == Pacing::Lockstep).then(vtol_bus::launcher::WaitingNote::new),
             cfg,
         })
     }
@@ -400,9 +404,27 @@ impl Node {
             ProcessState::Failsafe
         } else if self.run.paused {
             ProcessState::Paused
+        } else if self.waiting.as_ref().is_some_and(|w| w.is_waiting()) {
+            ProcessState::Waiting
         } else {
             ProcessState::Running
         }
+    }
+
+    /// What a lockstep node without a command waits for, in words.
+    fn waiting_line(&self) -> String {
+        let refused = self.gate.received - self.gate.accepted;
+        let mut line = format!(
+            "waiting for {} of step {} (lockstep: each step waits for the command answering its state); {}",
+            self.ports.command.topic(),
+            self.engine.steps_done(),
+            if self.gate.received == 0 { "no message on it yet".to_string() } else { format!("{refused} refused, see Health") }
+        );
+        match vtol_bus::launcher::waiting_for_outside(&self.cfg.outside) {
+            Some(outside) => line.push_str(&format!("; the loop is {outside}")),
+            None => line.push_str("; is a controller (fcs, allocation, actuators) running on this session?"),
+        }
+        line
     }
 
     fn publish_health(&mut self, state: ProcessState) -> Result<(), NodeError> {
@@ -418,7 +440,16 @@ impl Node {
             let period = if self.gate.accepted == 0 { self.cfg.announce_s } else { TRIM_ANNOUNCE_S };
             self.next_trim_announce = now + self::period(period);
         }
+        if self.gate.accepted > 0 || self.run.pacing != Pacing::Lockstep {
+            self.waiting = None;
+        }
         let state = self.process_state();
+        if state == ProcessState::Waiting {
+            let line = self.waiting_line();
+            if let Some(w) = self.waiting.as_mut() {
+                w.say_if_due(&self.cfg.name, || line);
+            }
+        }
         // Health at its rate, and at once on a change of state (a failsafe shorter than
         // the Health period must still be seen).
         if now >= self.next_health || self.last_health_state != Some(state) {

@@ -139,6 +139,11 @@ impl Default for NodeOptions {
 pub struct ProcessOptions {
     /// Run it (a disabled bridge's topic must then come from elsewhere).
     pub enabled: bool,
+    /// Leave its place to an outside process (a bridge only): the launcher does not start
+    /// it but keeps its zenoh port, its credentials file and its topics for the process that
+    /// takes its place, and the processes that wait for those topics say so
+    /// (docs/sessions.md, "An outside process").
+    pub external: bool,
     /// Restart it when it exits before the end of the session.
     pub restart: bool,
     /// Pin it to this core instead of the `[cpu]` placement.
@@ -154,7 +159,7 @@ pub struct ProcessOptions {
 
 impl Default for ProcessOptions {
     fn default() -> Self {
-        ProcessOptions { enabled: true, restart: false, cpu: None, host: None, wrap: Vec::new() }
+        ProcessOptions { enabled: true, external: false, restart: false, cpu: None, host: None, wrap: Vec::new() }
     }
 }
 
@@ -449,6 +454,11 @@ impl Session {
         })
     }
 
+    /// The bridges whose place an outside process takes (`external = true`), in port order.
+    pub fn outside(&self) -> Vec<&'static str> {
+        super::plan::BRIDGES.into_iter().filter(|b| self.process(b).is_some_and(|p| p.enabled && p.external)).collect()
+    }
+
     /// The address process `name` listens on over zenoh: its `[processes.NAME] host`, else
     /// `[transport] host`, else loopback. `"monitor"` is the launcher's own monitor.
     pub fn listen_host(&self, name: &str) -> String {
@@ -488,6 +498,33 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
     for (n, o) in named {
         if o.wrap.first().is_some_and(|c| c.is_empty()) {
             return Err((format!("processes.{n}"), "wrap", "the command must not be empty".into()));
+        }
+        let table = format!("processes.{n}");
+        if o.external {
+            if matches!(n, "node" | "recorder") {
+                return Err((table, "external", format!("only a bridge's place can be left to an outside process, not the {n}'s")));
+            }
+            if !o.enabled {
+                return Err((
+                    table,
+                    "external",
+                    "an outside process takes the place of an enabled bridge: remove `enabled = false`".into(),
+                ));
+            }
+            if file.transport.kind == TransportKind::InProcess {
+                return Err((
+                    table,
+                    "external",
+                    "an outside process cannot join threads of the launcher: use transport.kind = \"zenoh\" (or \"iceoryx2\")".into(),
+                ));
+            }
+            if o.restart || !o.wrap.is_empty() {
+                return Err((
+                    table,
+                    "external",
+                    "the launcher does not start an outside process: `restart` and `wrap` do not apply".into(),
+                ));
+            }
         }
     }
     Ok(())

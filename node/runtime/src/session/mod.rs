@@ -116,6 +116,21 @@ pub struct Launcher {
     pub runner: Arc<dyn BridgeRunner>,
 }
 
+/// What an outside process needs to take its place (printed at the start of the session):
+/// the topics the session expects from it, its credentials file, its zenoh endpoints.
+pub fn outside_instructions(o: &plan::PlannedOutside, transport: TransportKind) -> String {
+    let mut line = format!(
+        "vtol run: the {name} is an outside process (external = true): the session expects {topics} from it, signed with the key in {creds} as publisher \"{name}\"",
+        name = o.name,
+        topics = o.expected.topics.join(", "),
+        creds = o.credentials.display(),
+    );
+    if transport == TransportKind::Zenoh {
+        line.push_str(&format!("; zenoh: listen on {}, connect to {}", o.listen.join(", "), o.connect.join(", ")));
+    }
+    line
+}
+
 /// A finished run: its summary, and the monitor that saw it (its samples, for a plot).
 pub struct Outcome {
     /// The summary (`summary.json` is written by [`RunSummary::write`]).
@@ -147,7 +162,8 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
     let names = plan.names();
     // Every process signs what it publishes and hears only whom the session allows
     // (docs/security.md); the monitor is this process.
-    let members: Vec<&str> = names.iter().copied().chain(["monitor"]).collect();
+    // An outside process has its credentials like any member (it signs what it publishes).
+    let members: Vec<&str> = plan.members().into_iter().chain(["monitor"]).collect();
     let wire_session = vtol_messages::Session::new(&f.name)?;
     let operator = vtol_bus::auth::issue_session_credentials(&wire_session, &out.join("credentials"), &members)?;
     plan.write_plans()?;
@@ -167,6 +183,9 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         }
     ));
     rep.status(&format!("vtol run: operator credentials (SimControl from other tools): {}", operator.display()));
+    for o in &plan.outside {
+        rep.status(&outside_instructions(o, f.transport.kind));
+    }
     // The monitor joins first so that it hears every process's first Health.
     let context = plan.context(&plan.monitor.0, &plan.monitor.1);
     let transport = context.transport_config();

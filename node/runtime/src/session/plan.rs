@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
+use vtol_bus::launcher::{OutsideProcess, PlanContext, ProcessPlan, RecorderPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
@@ -53,6 +53,23 @@ pub struct PlannedProcess {
     pub wrap: Vec<String>,
 }
 
+/// A bridge's place left to an outside process (`[processes.NAME] external = true`): what
+/// that process needs to take it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedOutside {
+    /// The bridge it replaces ("fcs"): its publisher name.
+    pub name: &'static str,
+    /// zenoh: the endpoint it should listen on (the bridge's port, which the others
+    /// connect to).
+    pub listen: Vec<String>,
+    /// zenoh: the endpoints of every other process (no gossip: it connects to each).
+    pub connect: Vec<String>,
+    /// Its credentials file (it signs what it publishes with the key there).
+    pub credentials: PathBuf,
+    /// What the session expects from it, and the topics.
+    pub expected: OutsideProcess,
+}
+
 /// What runs where in one session.
 #[derive(Clone, Debug)]
 pub struct SessionPlan {
@@ -64,8 +81,10 @@ pub struct SessionPlan {
     pub hosting: Hosting,
     /// The core every loop process (and the monitor) is pinned to, if one.
     pub core: Option<usize>,
-    /// The processes in port order: node, bridges, recorder.
+    /// The processes the launcher starts, in port order: node, bridges, recorder.
     pub processes: Vec<PlannedProcess>,
+    /// The bridges' places left to outside processes (they keep their port).
+    pub outside: Vec<PlannedOutside>,
     /// zenoh: the launcher's monitor's endpoints (listen, connect); it takes the last port.
     pub monitor: (Vec<String>, Vec<String>),
     /// The MCAP file, when the session is recorded.
@@ -100,9 +119,25 @@ impl SessionPlan {
                 (Vec::new(), Vec::new())
             }
         };
+        let wire = vtol_messages::Session::new(&f.name).ok();
+        let outside_names = session.outside();
+        let outside = names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| outside_names.contains(n))
+            .map(|(i, &name)| {
+                let (listen, connect) = endpoints(i);
+                let expected = match &wire {
+                    Some(s) => OutsideProcess::new(s, name),
+                    None => OutsideProcess { process: name.to_string(), topics: Vec::new() },
+                };
+                PlannedOutside { name, listen, connect, credentials: out.join("credentials").join(format!("{name}.json")), expected }
+            })
+            .collect();
         let processes = names
             .iter()
             .enumerate()
+            .filter(|(_, n)| !outside_names.contains(n))
             .map(|(i, &name)| {
                 let (listen, connect) = endpoints(i);
                 let opts = session.process(name).unwrap_or_default();
@@ -124,12 +159,26 @@ impl SessionPlan {
             .filter(|p| p.enabled)
             .map(|_| f.recording.path.clone().unwrap_or_else(|| out.join(format!("{}.mcap", f.name))));
         let hosting = if f.transport.kind == TransportKind::InProcess { Hosting::Threads } else { Hosting::Children };
-        SessionPlan { monitor: endpoints(names.len()), session, out, hosting, core, processes, recording }
+        SessionPlan { monitor: endpoints(names.len()), session, out, hosting, core, processes, outside, recording }
     }
 
-    /// The names of the processes, in port order.
+    /// The names of the processes the launcher starts, in port order.
     pub fn names(&self) -> Vec<&'static str> {
         self.processes.iter().map(|p| p.name).collect()
+    }
+
+    /// The names of every member of the session, outside processes included (each has
+    /// credentials), in port order.
+    pub fn members(&self) -> Vec<&'static str> {
+        let mut all: Vec<&'static str> = self.names().into_iter().chain(self.outside.iter().map(|o| o.name)).collect();
+        let order = |n: &str| ["node", "pilot", "fcs", "allocation", "actuators", "recorder"].iter().position(|m| *m == n);
+        all.sort_by_key(|n| order(n));
+        all
+    }
+
+    /// What the session expects from its outside processes.
+    pub fn expected_outside(&self) -> Vec<OutsideProcess> {
+        self.outside.iter().map(|o| o.expected.clone()).collect()
     }
 
     /// Process `name`.
@@ -162,6 +211,7 @@ impl SessionPlan {
             dt_s: f.dt_s,
             aircraft: absolute(&f.aircraft),
             set: f.set.clone(),
+            outside: self.expected_outside(),
         }
     }
 
@@ -184,6 +234,7 @@ impl SessionPlan {
             state_every: f.node.state_every,
             loads_every: f.node.loads_every,
             result: Some(p.result.clone()),
+            outside: self.expected_outside(),
             ..Default::default()
         };
         c.initial.airspeed_m_s = f.initial.airspeed_m_s;
@@ -320,5 +371,27 @@ mod tests {
         assert_eq!(args, ["bridge", "fcs", "--plan", "/out/plans/fcs.toml"]);
         assert!(plan.fcs_plan().pilot_enabled);
         assert_eq!(plan.recorder_plan().pilot_script.as_deref(), Some(Path::new("/x/p.toml")));
+        assert!(plan.outside.is_empty());
+    }
+
+    #[test]
+    fn an_external_bridge_keeps_its_port_and_credentials_but_is_not_started() {
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n\
+                    [transport]\nkind = \"zenoh\"\nbase_port = 7700\n[processes.fcs]\nexternal = true\n";
+        let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
+        let plan = SessionPlan::new(session, Path::new("/out"), 2);
+        assert_eq!(plan.names(), ["node", "pilot", "allocation", "actuators"]);
+        assert_eq!(plan.members(), ["node", "pilot", "fcs", "allocation", "actuators"]);
+        assert_eq!(plan.phases(), [vec!["pilot"], vec!["allocation"], vec!["actuators"], vec!["node"]]);
+        let fcs = &plan.outside[0];
+        assert_eq!(fcs.listen, ["tcp/127.0.0.1:7702"]);
+        assert_eq!(fcs.connect.len(), 5, "the node, the other bridges and the monitor: {:?}", fcs.connect);
+        assert_eq!(plan.process("allocation").unwrap().listen, ["tcp/127.0.0.1:7703"], "the others keep their ports");
+        assert!(plan.process("allocation").unwrap().connect.contains(&"tcp/127.0.0.1:7702".to_string()));
+        assert_eq!(fcs.credentials, Path::new("/out/credentials/fcs.json"));
+        assert_eq!(fcs.expected.topics, ["vtol/t/control/demand"]);
+        let ctx = plan.context(&[], &[]);
+        assert_eq!(ctx.outside, [fcs.expected.clone()]);
+        assert_eq!(plan.node_config(plan.process("node").unwrap()).outside, ctx.outside);
     }
 }

@@ -14,6 +14,7 @@ use super::launch::{signal_flag, Hosted, Reporter};
 use super::monitor::Monitor;
 use super::plan::SessionPlan;
 use crate::supervisor::{Event, Supervisor};
+use vtol_bus::launcher::{waiting_for_outside, WaitingNote};
 
 /// How long the simulation may stand still, with a process gone for good, before the
 /// launcher gives up on the session.
@@ -152,8 +153,10 @@ pub fn supervise(
     // (Once the loop runs, the node's failsafe flies on without the process.)
     let lockstep = f.pacing == Pacing::Lockstep;
     let (mut last_sim, mut last_advance) = (mon.sim_time(), Instant::now());
+    let mut waiting = WaitingWatch::default();
     loop {
         mon.poll(Duration::from_millis(20))?;
+        waiting.report(plan, mon, watch, rep);
         if mon.sim_time() != last_sim {
             (last_sim, last_advance) = (mon.sim_time(), Instant::now());
         }
@@ -210,6 +213,52 @@ pub fn supervise(
     // Whether the node ran every step is its exit report's to say; the monitor may have
     // missed the very last states of a transport that closes with them.
     Ok(true)
+}
+
+/// Says on the console, every [`WaitingNote::EVERY`], which processes report `Waiting` in
+/// their Health and for what (the session's outside processes, or a lockstep node's first
+/// command), and once when the wait is over: a session waiting for a process never waits
+/// silently.
+#[derive(Default)]
+struct WaitingWatch {
+    next: Option<Instant>,
+    was_waiting: bool,
+}
+
+impl WaitingWatch {
+    fn report(&mut self, plan: &SessionPlan, mon: &Monitor, watch: &mut Watch, rep: &mut dyn Reporter) {
+        let waiting: Vec<&str> = mon.processes().values().filter(|p| p.state == "Waiting").map(|p| p.name.as_str()).collect();
+        if waiting.is_empty() {
+            if std::mem::take(&mut self.was_waiting) {
+                let line = match plan.outside.is_empty() {
+                    true => "vtol run: the wait is over: the loop runs".to_string(),
+                    false => format!(
+                        "vtol run: the outside {} is heard: the loop runs",
+                        plan.outside.iter().map(|o| o.name).collect::<Vec<_>>().join(", ")
+                    ),
+                };
+                rep.status(&line);
+                watch.events.push(line);
+                self.next = None;
+            }
+            return;
+        }
+        let now = Instant::now();
+        if self.next.is_some_and(|t| now < t) {
+            return;
+        }
+        self.next = Some(now + WaitingNote::EVERY);
+        let what = match waiting_for_outside(&plan.expected_outside()) {
+            Some(outside) => outside,
+            None => "waiting for the loop's first command (lockstep: the node steps only on the command answering its state; is every bridge of the loop running?)".into(),
+        };
+        let line = format!("vtol run: {what} ({} waiting, see their logs)", waiting.join(", "));
+        rep.status(&line);
+        if !self.was_waiting {
+            watch.events.push(line);
+        }
+        self.was_waiting = true;
+    }
 }
 
 fn stalled(plan: &SessionPlan, s: &Supervisor, dead: &str, sim_s: f64) -> SessionError {
