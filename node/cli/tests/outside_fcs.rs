@@ -134,14 +134,18 @@ fn the_python_outside_fcs_flies_the_default_session_within_its_bands() {
     assert!(text.contains(&waiting), "no waiting line on the console:\n{text}");
     assert!(text.contains("the fcs is an outside process (external = true)"), "{text}");
     assert!(text.contains(&format!("listen on tcp/127.0.0.1:{}", BASE_PORT + 2)), "{text}");
-    let node_log = std::fs::read_to_string(out.join("logs/node.log")).unwrap_or_default();
+    // And each waiting process says it in its log (the node 2 s after its start).
     let node_line = format!("node: waiting for vtol/{name}/effector/command of step 0 (lockstep: each step waits for the command answering its state); no message on it yet; the loop is waiting for an outside fcs on topic {topic}");
-    assert!(node_log.contains(&node_line), "the node's log does not say what it waits for:\n{node_log}");
-    let alloc_log = std::fs::read_to_string(out.join("logs/allocation.log")).unwrap_or_default();
-    assert!(
-        alloc_log.contains(&format!("allocation: waiting for {topic} (no step yet); the loop is waiting for an outside fcs")),
-        "{alloc_log}"
-    );
+    let alloc_line = format!("allocation: waiting for {topic} (no step yet); the loop is waiting for an outside fcs on topic {topic}");
+    for (log, line) in [("node", &node_line), ("allocation", &alloc_line)] {
+        let path = out.join("logs").join(format!("{log}.log"));
+        let read = || std::fs::read_to_string(&path).unwrap_or_default();
+        let deadline = Instant::now() + Duration::from_secs(30);
+        while Instant::now() < deadline && !read().contains(line.as_str()) {
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        assert!(read().contains(line.as_str()), "the {log}'s log does not say what it waits for:\n{}", read());
+    }
 
     // The outside fcs, with the test's interpreter: no project code on its path.
     let example = root.join("examples/python/outside_fcs.py");
