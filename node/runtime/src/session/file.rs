@@ -559,6 +559,25 @@ mod tests {
     }
 
     #[test]
+    fn only_an_enabled_bridge_on_a_bus_of_processes_can_be_left_to_an_outside_process() {
+        let zenoh = "[transport]\nkind = \"zenoh\"\n";
+        let ok = Session::parse(&format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\n"), Path::new("/x/s.toml")).unwrap();
+        assert_eq!(ok.outside(), ["fcs"]);
+        assert!(Session::parse(MINIMAL, Path::new("/x/s.toml")).unwrap().outside().is_empty());
+        let cases = [
+            (format!("{MINIMAL}{zenoh}[processes.node]\nexternal = true\n"), "not the node's"),
+            (format!("{MINIMAL}{zenoh}[processes.recorder]\nexternal = true\n"), "not the recorder's"),
+            (format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\nenabled = false\n"), "remove `enabled = false`"),
+            (format!("{MINIMAL}[transport]\nkind = \"in_process\"\n[processes.fcs]\nexternal = true\n"), "cannot join threads"),
+            (format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\nrestart = true\n"), "does not start an outside process"),
+        ];
+        for (text, why) in cases {
+            let e = Session::parse(&text, Path::new("/x/s.toml")).unwrap_err().to_string();
+            assert!(e.contains("external") && e.contains(why), "{e}");
+        }
+    }
+
+    #[test]
     fn hosts_place_processes_and_leaving_loopback_needs_a_zenoh_config() {
         let zenoh = format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nhost = \"10.0.0.2\"\nzenoh_config = \"z.json5\"\n");
         let split = format!("{zenoh}[processes.node]\nhost = \"10.0.0.1\"\nwrap = [\"ip\", \"netns\", \"exec\", \"a\"]\n");
