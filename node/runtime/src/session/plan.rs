@@ -391,7 +391,7 @@ mod tests {
         assert_eq!(fcs.credentials, Path::new("/out/credentials/fcs.json"));
         assert_eq!(fcs.expected.topics, ["vtol/t/control/demand"]);
         let ctx = plan.context(&[], &[]);
-        assert_eq!(ctx.outside, [fcs.expected.clone()]);
+        assert_eq!(ctx.outside, std::slice::from_ref(&fcs.expected));
         assert_eq!(plan.node_config(plan.process("node").unwrap()).outside, ctx.outside);
     }
 }
