@@ -218,3 +218,39 @@ fn a_lockstep_node_without_a_controller_says_what_it_waits_for() {
     let line = format!("node: waiting for vtol/{name}/effector/command of step 0 (lockstep: each step waits for the command answering its state); no message on it yet; is a controller (fcs, allocation, actuators) running on this session?");
     assert!(err.contains(&line), "stderr:\n{err}");
 }
+
+/// A session whose outside fcs never comes ends at its wall-clock limit, and its summary
+/// says what the loop waited for instead of only "stopped after 0 steps".
+#[test]
+fn a_session_whose_outside_fcs_never_comes_says_what_it_waited_for() {
+    let root = root();
+    let out = out_dir("never");
+    std::fs::create_dir_all(&out).unwrap();
+    let text = std::fs::read_to_string(root.join("sessions/outside_fcs.toml")).unwrap();
+    let sessions = root.join("sessions").display().to_string();
+    let text = text
+        .replace("\"../aircraft/", &format!("\"{sessions}/../aircraft/"))
+        .replace("\"default_pilot.toml\"", &format!("\"{sessions}/default_pilot.toml\""))
+        .replace("max_wall_s = 600.0", "max_wall_s = 6.0");
+    let file = out.join("never.toml");
+    std::fs::write(&file, text).unwrap();
+    let name = format!("e2e-outside-never-{}", std::process::id());
+    let port = (BASE_PORT + 10).to_string();
+    let run = Command::new(VTOL)
+        .args(["run", file.to_str().unwrap(), "--session-name", &name, "--base-port", &port, "--quiet"])
+        .args(["--output-dir", out.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vtol run");
+    let mut run = Guard { child: run, name: "vtol run", grace: Duration::from_secs(10), pids: Some(out.join("pids")) };
+    let status = run.wait(Duration::from_secs(120));
+    assert!(status.is_some_and(|s| !s.success()), "vtol run should fail at its wall-clock limit: {status:?}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).unwrap();
+    let reason = summary["reasons"][0].as_str().unwrap_or_default().to_string();
+    let want =
+        format!("after 0 of 30000 steps; actuators, allocation, node waiting for an outside fcs on topic vtol/{name}/control/demand");
+    assert!(reason.contains("did not run to its end") && reason.contains(&want), "{reason}");
+    drop(run);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -146,7 +146,23 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
             Some((stop, steps)) => format!("the node stopped ({stop}) after {steps} of {} steps", session.steps()),
             None => "the node did not report its end".into(),
         };
-        reasons.insert(0, format!("the session did not run to its end (simulated {:.3} s of {} s; {why})", mon.sim_time(), f.duration_s));
+        // A loop that never got going says what it was waiting for, not only that it stopped.
+        // (Their last Health says Stopping: the ones that waited and never stepped.)
+        let waiting: Vec<&str> = mon
+            .processes()
+            .values()
+            .filter(|p| p.step == 0 && p.states_seen.iter().any(|s| s == "Waiting"))
+            .map(|p| p.name.as_str())
+            .collect();
+        let waited = match (waiting.is_empty(), vtol_bus::launcher::waiting_for_outside(&plan.expected_outside())) {
+            (true, _) => String::new(),
+            (false, Some(outside)) => format!("; {} {outside}", waiting.join(", ")),
+            (false, None) => format!("; {} waiting for their inputs (see their logs)", waiting.join(", ")),
+        };
+        reasons.insert(
+            0,
+            format!("the session did not run to its end (simulated {:.3} s of {} s; {why}{waited})", mon.sim_time(), f.duration_s),
+        );
     }
     mon.settle_commands();
     let tracking = mon.tracking();
