@@ -85,6 +85,8 @@ pub struct SessionPlan {
     pub processes: Vec<PlannedProcess>,
     /// The bridges' places left to outside processes (they keep their port).
     pub outside: Vec<PlannedOutside>,
+    /// Every member in port order: the processes and the outside ones.
+    members: Vec<&'static str>,
     /// zenoh: the launcher's monitor's endpoints (listen, connect); it takes the last port.
     pub monitor: (Vec<String>, Vec<String>),
     /// The MCAP file, when the session is recorded.
@@ -159,7 +161,7 @@ impl SessionPlan {
             .filter(|p| p.enabled)
             .map(|_| f.recording.path.clone().unwrap_or_else(|| out.join(format!("{}.mcap", f.name))));
         let hosting = if f.transport.kind == TransportKind::InProcess { Hosting::Threads } else { Hosting::Children };
-        SessionPlan { monitor: endpoints(names.len()), session, out, hosting, core, processes, outside, recording }
+        SessionPlan { monitor: endpoints(names.len()), session, out, hosting, core, processes, outside, members: names, recording }
     }
 
     /// The names of the processes the launcher starts, in port order.
@@ -170,10 +172,7 @@ impl SessionPlan {
     /// The names of every member of the session, outside processes included (each has
     /// credentials), in port order.
     pub fn members(&self) -> Vec<&'static str> {
-        let mut all: Vec<&'static str> = self.names().into_iter().chain(self.outside.iter().map(|o| o.name)).collect();
-        let order = |n: &str| ["node", "pilot", "fcs", "allocation", "actuators", "recorder"].iter().position(|m| *m == n);
-        all.sort_by_key(|n| order(n));
-        all
+        self.members.clone()
     }
 
     /// What the session expects from its outside processes.
