@@ -43,6 +43,7 @@ pub mod cdr;
 pub mod digest;
 pub mod files;
 pub mod header;
+mod kind;
 mod message;
 pub mod modes;
 mod package;

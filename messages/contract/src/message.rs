@@ -1,33 +1,17 @@
-//! The [`Message`] trait and the registry of message kinds.
+//! The [`Message`] trait, and what the registry of message kinds ([`crate::kind`]) says of
+//! each type.
 
 use crate::cdr::{CdrReader, CdrWriter, DecodeError};
 use crate::header::layout::{MessageHeader, FORMAT_VERSION};
+pub use crate::kind::MessageKind;
 use crate::reject::RejectReason;
 use crate::schema::{Field, MsgDefinition};
 use crate::types::*;
 
-macro_rules! kinds {
+/// What [`MessageKind`] says of each type, and the [`Message`] impl of each.
+macro_rules! kind_impls {
     ($( $ty:ident = $code:literal, aircraft: $air:literal; )*) => {
-        /// The message types of the contract; the code is the header's `type_id`.
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-        #[repr(u32)]
-        pub enum MessageKind { $( #[doc = concat!("[`", stringify!($ty), "`]")] $ty = $code, )* }
-
         impl MessageKind {
-            /// Every kind, in code order.
-            pub const ALL: &'static [MessageKind] = &[$(MessageKind::$ty),*];
-            /// The kind with this type id.
-            pub fn from_code(code: u32) -> Option<Self> {
-                match code { $( $code => Some(MessageKind::$ty), )* _ => None }
-            }
-            /// Short ROS 2 name (`AircraftState`).
-            pub fn ros_name(self) -> &'static str {
-                match self { $( MessageKind::$ty => stringify!($ty), )* }
-            }
-            /// True if the message must carry the session's aircraft hash (not 0).
-            pub fn requires_aircraft_hash(self) -> bool {
-                match self { $( MessageKind::$ty => $air, )* }
-            }
             /// The `.msg` text of this kind (without dependencies).
             pub fn msg_text(self) -> String {
                 match self { $( MessageKind::$ty => <$ty as MsgDefinition>::msg_text(), )* }
@@ -39,15 +23,6 @@ macro_rules! kinds {
             /// Size in bytes of the `#[repr(C)]` type (the iceoryx2 payload).
             pub fn size_bytes(self) -> usize {
                 match self { $( MessageKind::$ty => std::mem::size_of::<$ty>(), )* }
-            }
-        }
-
-        /// `KIND_AIRCRAFT_STATE=6`: the header's `type_id` and `Health.input_kind` codes in
-        /// the `.msg` files.
-        impl $crate::schema::MsgConstants for MessageKind {
-            const PREFIX: &'static str = "KIND_";
-            fn codes() -> Vec<(&'static str, u64)> {
-                vec![$( (stringify!($ty), $code as u64), )*]
             }
         }
 
@@ -64,18 +39,7 @@ macro_rules! kinds {
     };
 }
 
-kinds! {
-    EffectorCommand = 1, aircraft: true;
-    EffectorStatus = 2, aircraft: true;
-    PilotInput = 3, aircraft: false;
-    ControlDemand = 4, aircraft: false;
-    EffectorDemand = 5, aircraft: true;
-    AircraftState = 6, aircraft: true;
-    TrimPoint = 7, aircraft: true;
-    Loads = 8, aircraft: true;
-    Health = 9, aircraft: false;
-    SimControl = 10, aircraft: false;
-}
+crate::kind::with_kinds!(kind_impls);
 
 /// What a message type must be to travel in shared memory: iceoryx2's `ZeroCopySend` with
 /// the `zero-copy` feature, nothing without (the contract alone needs no transport).

@@ -2,7 +2,7 @@
 //! or written to `msg/`.
 
 use crate::header::layout::MessageHeader;
-use crate::message::MessageKind;
+use crate::kind::MessageKind;
 use crate::schema::MsgDefinition;
 
 /// The `.msg` files of every type (`MessageHeader.msg` and the ten messages): (file name,

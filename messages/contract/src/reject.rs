@@ -103,12 +103,3 @@ impl RejectReason {
         }
     }
 }
-
-/// `REJECT_OLD_SEQUENCE=8`: the indices of `Health.rejected` (and `SimControl.ack_result`
-/// minus one) in the `.msg` files.
-impl crate::schema::MsgConstants for RejectReason {
-    const PREFIX: &'static str = "REJECT_";
-    fn codes() -> Vec<(&'static str, u64)> {
-        Self::ALL.iter().map(|&r| (r.name(), r as u64)).collect()
-    }
-}

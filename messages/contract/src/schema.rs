@@ -110,6 +110,15 @@ pub trait MsgConstants {
     }
 }
 
+/// `REJECT_OLD_SEQUENCE=8`: the indices of `Health.rejected` (and `SimControl.ack_result`
+/// minus one) in the `.msg` files.
+impl MsgConstants for crate::reject::RejectReason {
+    const PREFIX: &'static str = "REJECT_";
+    fn codes() -> Vec<(&'static str, u64)> {
+        crate::reject::RejectReason::ALL.iter().map(|&r| (r.name(), r as u64)).collect()
+    }
+}
+
 /// `SetWind` (or `set_wind`) -> `SET_WIND`, the ROS 2 style of a constant's name.
 pub fn screaming_snake(camel: &str) -> String {
     let mut out = String::with_capacity(camel.len() + 4);

@@ -105,7 +105,7 @@ macro_rules! topics {
             }
         )*
         /// Every standard topic suffix with its message kind (for recorders and tools).
-        pub const ALL: &[(&str, crate::message::MessageKind)] = &[
+        pub const ALL: &[(&str, crate::kind::MessageKind)] = &[
             $( ($suffix, <$ty as Message>::KIND), )*
         ];
     };

@@ -415,7 +415,7 @@ bus_struct! {
         /// Longest step computation so far, s.
         pub step_duration_max: f64,
         /// Per input: `MessageKind` code of the input.
-        #[codes(crate::MessageKind)]
+        #[codes(crate::kind::MessageKind)]
         pub input_kind: [u32; 16],
         /// Per input: age of its last valid message, s; negative if none yet.
         pub input_age: [f64; 16],

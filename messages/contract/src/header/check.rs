@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use super::layout::{new_epoch, MessageHeader};
-use crate::message::MessageKind;
+use crate::kind::MessageKind;
 use crate::reject::RejectReason;
 
 impl MessageHeader {

@@ -16,7 +16,7 @@ bus_struct! {
         /// Version of the message contract, `vtol_messages::FORMAT_VERSION`; others are rejected.
         pub format_version: u32,
         /// Type id of the message (`vtol_messages::MessageKind`), guards against a wrong topic.
-        #[codes(crate::MessageKind)]
+        #[codes(crate::kind::MessageKind)]
         pub type_id: u32,
         /// Session id: FNV-1a 64 hash of the session name (`vtol/<session>/...`).
         pub session_id: u64,

@@ -454,11 +454,6 @@ impl Session {
         })
     }
 
-    /// The bridges whose place an outside process takes (`external = true`), in port order.
-    pub fn outside(&self) -> Vec<&'static str> {
-        super::plan::BRIDGES.into_iter().filter(|b| self.process(b).is_some_and(|p| p.enabled && p.external)).collect()
-    }
-
     /// The address process `name` listens on over zenoh: its `[processes.NAME] host`, else
     /// `[transport] host`, else loopback. `"monitor"` is the launcher's own monitor.
     pub fn listen_host(&self, name: &str) -> String {
@@ -562,8 +557,8 @@ mod tests {
     fn only_an_enabled_bridge_on_a_bus_of_processes_can_be_left_to_an_outside_process() {
         let zenoh = "[transport]\nkind = \"zenoh\"\n";
         let ok = Session::parse(&format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\n"), Path::new("/x/s.toml")).unwrap();
-        assert_eq!(ok.outside(), ["fcs"]);
-        assert!(Session::parse(MINIMAL, Path::new("/x/s.toml")).unwrap().outside().is_empty());
+        assert!(ok.process("fcs").unwrap().external);
+        assert!(!Session::parse(MINIMAL, Path::new("/x/s.toml")).unwrap().process("fcs").unwrap().external);
         let cases = [
             (format!("{MINIMAL}{zenoh}[processes.node]\nexternal = true\n"), "not the node's"),
             (format!("{MINIMAL}{zenoh}[processes.recorder]\nexternal = true\n"), "not the recorder's"),

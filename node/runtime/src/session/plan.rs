@@ -122,7 +122,9 @@ impl SessionPlan {
             }
         };
         let wire = vtol_messages::Session::new(&f.name).ok();
-        let outside_names = session.outside();
+        // The bridges whose place an outside process takes (`external = true`).
+        let outside_names: Vec<&str> =
+            BRIDGES.into_iter().filter(|b| session.process(b).is_some_and(|p| p.enabled && p.external)).collect();
         let outside = names
             .iter()
             .enumerate()
