@@ -14,18 +14,16 @@ mod condition;
 mod failures;
 mod fit_airfoil;
 mod fmu;
-mod format;
 mod linearize;
 mod node;
 mod optimal;
 mod output;
-
 mod recording;
 mod replay;
 mod resim;
 mod run;
-
 mod schema;
+mod session_plot;
 mod simulate;
 mod sweep;
 mod trim;

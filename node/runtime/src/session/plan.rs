@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use vtol_bus::launcher::{OutsideProcess, PlanContext, ProcessPlan, RecorderPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
+use vtol_control::pilot::PilotSource;
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
 use super::error::SessionError;
@@ -51,6 +52,8 @@ pub struct PlannedProcess {
     pub restart: bool,
     /// The command it runs through (`[processes.NAME] wrap`).
     pub wrap: Vec<String>,
+    /// It reads the launcher's terminal (the keyboard pilot; see [`super::terminal`]).
+    pub terminal: bool,
 }
 
 /// A bridge's place left to an outside process (`[processes.NAME] external = true`): what
@@ -155,6 +158,7 @@ impl SessionPlan {
                     cpu: opts.cpu.or(core),
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
+                    terminal: name == "pilot" && f.pilot.input == PilotSource::Keyboard,
                 }
             })
             .collect();
@@ -238,9 +242,7 @@ impl SessionPlan {
             outside: self.expected_outside(),
             ..Default::default()
         };
-        c.initial.airspeed_m_s = f.initial.airspeed_m_s;
-        c.initial.climb_rate_m_s = f.initial.climb_rate_m_s;
-        c.initial.altitude_m = f.initial.altitude_m;
+        c.initial = f.initial.condition();
         c.bus = BusConfig {
             transport: f.transport.kind,
             listen: p.listen.clone(),
