@@ -152,6 +152,11 @@ impl Default for NodeOptions {
 pub struct ProcessOptions {
     /// Run it (a disabled bridge's topic must then come from elsewhere).
     pub enabled: bool,
+    /// Leave its place to an outside process (a bridge only): the launcher does not start
+    /// it but keeps its zenoh port, its credentials file and its topics for the process that
+    /// takes its place, and the processes that wait for those topics say so
+    /// (docs/sessions.md, "An outside process").
+    pub external: bool,
     /// Restart it when it exits before the end of the session.
     pub restart: bool,
     /// Pin it to this core instead of the `[cpu]` placement.
@@ -167,7 +172,7 @@ pub struct ProcessOptions {
 
 impl Default for ProcessOptions {
     fn default() -> Self {
-        ProcessOptions { enabled: true, restart: false, cpu: None, host: None, wrap: Vec::new() }
+        ProcessOptions { enabled: true, external: false, restart: false, cpu: None, host: None, wrap: Vec::new() }
     }
 }
 
@@ -537,6 +542,33 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
         if o.wrap.first().is_some_and(|c| c.is_empty()) {
             return Err((format!("processes.{n}"), "wrap", "the command must not be empty".into()));
         }
+        let table = format!("processes.{n}");
+        if o.external {
+            if matches!(n, "node" | "recorder") {
+                return Err((table, "external", format!("only a bridge's place can be left to an outside process, not the {n}'s")));
+            }
+            if !o.enabled {
+                return Err((
+                    table,
+                    "external",
+                    "an outside process takes the place of an enabled bridge: remove `enabled = false`".into(),
+                ));
+            }
+            if file.transport.kind == TransportKind::InProcess {
+                return Err((
+                    table,
+                    "external",
+                    "an outside process cannot join threads of the launcher: use transport.kind = \"zenoh\" (or \"iceoryx2\")".into(),
+                ));
+            }
+            if o.restart || !o.wrap.is_empty() {
+                return Err((
+                    table,
+                    "external",
+                    "the launcher does not start an outside process: `restart` and `wrap` do not apply".into(),
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -566,6 +598,25 @@ mod tests {
             let e = Session::parse(text, Path::new("s.toml")).unwrap_err().to_string();
             assert!(e.starts_with(&format!("s.toml:{line}:")), "{e}");
             assert!(e.contains(needle), "{e}");
+        }
+    }
+
+    #[test]
+    fn only_an_enabled_bridge_on_a_bus_of_processes_can_be_left_to_an_outside_process() {
+        let zenoh = "[transport]\nkind = \"zenoh\"\n";
+        let ok = Session::parse(&format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\n"), Path::new("/x/s.toml")).unwrap();
+        assert!(ok.process("fcs").unwrap().external);
+        assert!(!Session::parse(MINIMAL, Path::new("/x/s.toml")).unwrap().process("fcs").unwrap().external);
+        let cases = [
+            (format!("{MINIMAL}{zenoh}[processes.node]\nexternal = true\n"), "not the node's"),
+            (format!("{MINIMAL}{zenoh}[processes.recorder]\nexternal = true\n"), "not the recorder's"),
+            (format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\nenabled = false\n"), "remove `enabled = false`"),
+            (format!("{MINIMAL}[transport]\nkind = \"in_process\"\n[processes.fcs]\nexternal = true\n"), "cannot join threads"),
+            (format!("{MINIMAL}{zenoh}[processes.fcs]\nexternal = true\nrestart = true\n"), "does not start an outside process"),
+        ];
+        for (text, why) in cases {
+            let e = Session::parse(&text, Path::new("/x/s.toml")).unwrap_err().to_string();
+            assert!(e.contains("external") && e.contains(why), "{e}");
         }
     }
 
