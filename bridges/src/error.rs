@@ -99,6 +99,36 @@ pub enum BridgeError {
     /// The actuator bank refused the trim point's or a demand's values.
     #[error("actuators: {0}")]
     Actuators(#[from] vtol_control::actuators::ActuatorError),
+    /// The viewer's address is refused (not `IP:PORT`, or not loopback without
+    /// `allow_remote`).
+    #[error("viewer: {key}: {why}")]
+    ViewerAddress {
+        /// The `[viewer]` key.
+        key: &'static str,
+        /// What is wrong.
+        why: String,
+    },
+    /// The viewer's Foxglove server could not start, or a channel be made.
+    #[error("viewer on {address}: {source}")]
+    Viewer {
+        /// The address served.
+        address: String,
+        /// Why.
+        #[source]
+        source: foxglove::FoxgloveError,
+    },
+    /// A message could not be turned into JSON by its own schema (a contract bug).
+    #[error("viewer: {topic}: {source}")]
+    ViewerEncode {
+        /// The topic.
+        topic: String,
+        /// Why.
+        #[source]
+        source: vtol_messages::DecodeError,
+    },
+    /// The viewer could not read the contract's schema of a message kind.
+    #[error("viewer: {0}")]
+    ViewerSchema(#[from] crate::viewer::json::LayoutError),
     /// The SIGINT/SIGTERM handler could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(String),

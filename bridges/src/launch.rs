@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-use vtol_bus::launcher::{PlanContext, ProcessPlan, ProcessResult, RecorderPlan};
+use vtol_bus::launcher::{PlanContext, ProcessPlan, ProcessResult, RecorderPlan, ViewerPlan};
 use vtol_bus::TransportKind;
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
@@ -17,7 +17,7 @@ use crate::context::BridgeContext;
 use crate::error::BridgeError;
 
 /// The bridges `vtol bridge` runs.
-pub const BRIDGES: [&str; 5] = ["pilot", "fcs", "allocation", "actuators", "recorder"];
+pub const BRIDGES: [&str; 6] = ["pilot", "fcs", "allocation", "actuators", "recorder", "viewer"];
 
 /// Flags of a bridge process.
 #[derive(clap::Args, Debug, Clone)]
@@ -48,6 +48,8 @@ pub enum BridgePlan {
     Actuators(ProcessPlan<ActuatorsPlan>),
     /// The MCAP recorder.
     Recorder(ProcessPlan<RecorderPlan>),
+    /// The live Foxglove viewer.
+    Viewer(ProcessPlan<ViewerPlan>),
 }
 
 fn read_plan<O: Serialize + DeserializeOwned>(path: &Path) -> Result<ProcessPlan<O>, BridgeError> {
@@ -63,6 +65,7 @@ impl BridgePlan {
             "allocation" => BridgePlan::Allocation(read_plan(path)?),
             "actuators" => BridgePlan::Actuators(read_plan(path)?),
             "recorder" => BridgePlan::Recorder(read_plan(path)?),
+            "viewer" => BridgePlan::Viewer(read_plan(path)?),
             other => {
                 return Err(BridgeError::File {
                     path: "command line".into(),
@@ -84,6 +87,7 @@ impl BridgePlan {
             BridgePlan::Allocation(p) => of(p),
             BridgePlan::Actuators(p) => of(p),
             BridgePlan::Recorder(p) => of(p),
+            BridgePlan::Viewer(p) => of(p),
         }
     }
 
@@ -95,6 +99,7 @@ impl BridgePlan {
             BridgePlan::Allocation(p) => &mut p.process,
             BridgePlan::Actuators(p) => &mut p.process,
             BridgePlan::Recorder(p) => &mut p.process,
+            BridgePlan::Viewer(p) => &mut p.process,
         };
         *name = process.to_string();
     }
@@ -162,6 +167,7 @@ pub fn run_bridge(plan: &BridgePlan, stop: &AtomicBool) -> Result<ProcessResult,
             incomplete.clone_from(&r.incomplete);
             (r.to_string(), r.published)
         }
+        BridgePlan::Viewer(p) => crate::viewer::run(&ctx, &p.options, stop).map(|r| (r.to_string(), r.published))?,
     };
     Ok(ProcessResult { process: ctx.process.clone(), ok: true, report, published, node: None, incomplete })
 }

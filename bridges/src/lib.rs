@@ -12,7 +12,8 @@
 //! Each bridge is a pure core of `vtol-control` (unit-tested there, without a bus) and a
 //! thin step on the one shared loop ([`bridge_loop`]: inputs, stale/resync, lockstep waits,
 //! Health, stop), started by [`pilot::run`], [`fcs::run`], [`allocation::run`],
-//! [`actuators::run`]; it runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
+//! [`actuators::run`]; the recorder and the live viewer ([`recorder`], [`viewer`]) only
+//! subscribe. Each runs the same in its own process (`vtol bridge NAME`) or as a thread of one process (in-process
 //! transport). Under lockstep pacing every bridge handles the inputs of step k in order and
 //! publishes its output stamped with step k, so a session is deterministic whatever the
 //! transport and the machine load. Each takes only its own options: a bridge process reads
@@ -35,6 +36,7 @@ pub mod launch;
 pub mod pilot;
 pub mod recorder;
 pub mod testing;
+pub mod viewer;
 
 pub use context::BridgeContext;
 pub use error::BridgeError;

@@ -6,11 +6,11 @@ use std::process::ExitCode;
 use clap::Parser;
 use vtol_bridges::launch::{run_process, BridgeArgs, BridgePlan};
 
-/// Runs one bridge (pilot, fcs, allocation, actuators or recorder) of a session.
+/// Runs one bridge (pilot, fcs, allocation, actuators, recorder or viewer) of a session.
 #[derive(Parser, Debug)]
 #[command(name = "vtol-bridge", version, about)]
 struct Cli {
-    /// pilot, fcs, allocation, actuators or recorder.
+    /// pilot, fcs, allocation, actuators, recorder or viewer.
     bridge: String,
     #[command(flatten)]
     args: BridgeArgs,

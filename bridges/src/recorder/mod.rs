@@ -12,7 +12,10 @@
 //!   metadata `vtol.kind` = the type;
 //! - two Foxglove pose channels, JSON ([`foxglove`]): `vtol/<session>/foxglove/transform`
 //!   (`foxglove.FrameTransform` world_enu → body_flu) and `vtol/<session>/foxglove/pose`
-//!   (`foxglove.PoseInFrame`), every `pose_every`-th AircraftState step;
+//!   (`foxglove.PoseInFrame`), every `pose_every`-th AircraftState step; and the live
+//!   viewer's 3-D scene, `vtol/<session>/foxglove/scene` (`foxglove.SceneUpdate`,
+//!   [`crate::viewer::scene`]), every `scene_every`-th step, so that the live layout opens a
+//!   recording too;
 //! - zstd chunks, closed when 4 MiB of messages are in them and at least every `flush_s` of
 //!   wall-clock time (default 0.5 s), when the file is also written out to the operating
 //!   system: a recorder killed with SIGKILL leaves every chunk closed before its last flush
@@ -66,6 +69,9 @@ pub use counts::{Counts, StreamCounts};
 pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADATA};
 
 use crate::bridge_loop;
+use crate::viewer::scene::{scene_update_schema, Scene, SCENE_UPDATE_SCHEMA};
+use crate::viewer::SCENE_SUFFIX;
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
 use crate::io::{HealthReporter, Published};
@@ -180,6 +186,7 @@ struct Sink {
     tx: mpsc::Sender<ToWriter>,
     pose_every: u64,
     pose_channels: Option<(u16, u16)>,
+    scene: Option<RecordedScene>,
     last_step: u64,
     last_time: f64,
     writer_gone: bool,
@@ -188,6 +195,19 @@ struct Sink {
     state_publisher: Option<u64>,
     last_health: BTreeMap<u64, (u32, u64)>,
 }
+
+/// The scene channel: the scene, the newest achieved effector values and rotor thrusts.
+struct RecordedScene {
+    channel: u16,
+    every: u64,
+    scene: Scene,
+    effectors: Vec<f64>,
+    thrust: Vec<f64>,
+}
+
+/// Most points of a recorded scene's trail (its messages stay small: a trail point per
+/// scene message, i.e. 20 s at the default 10 Hz).
+const RECORDED_TRAIL_POINTS: usize = 200;
 
 impl Sink {
     fn send(&mut self, m: ToWriter) {
@@ -233,6 +253,15 @@ impl Sink {
         let publish_time = header.step.saturating_mul(self.dt_ns);
         let data = msg.encode_cdr();
         self.send(ToWriter::Message { channel, sequence: header.sequence as u32, log_time, publish_time, data });
+        if let Some(sc) = self.scene.as_mut() {
+            if let Some(c) = (msg as &dyn Any).downcast_ref::<EffectorCommand>() {
+                sc.effectors.clear();
+                sc.effectors.extend_from_slice(c.values());
+            } else if let Some(l) = (msg as &dyn Any).downcast_ref::<Loads>() {
+                sc.thrust.clear();
+                sc.thrust.extend_from_slice(&l.rotor_thrust[..(l.rotor_count as usize).min(l.rotor_thrust.len())]);
+            }
+        }
         if let Some(h) = (msg as &dyn Any).downcast_ref::<Health>() {
             self.last_health.insert(header.publisher_id, (h.state, h.step));
         }
@@ -249,6 +278,14 @@ impl Sink {
                     let data = foxglove::pose_in_frame(state, t);
                     self.send(ToWriter::Message { channel: pose, sequence: header.sequence as u32, log_time: t, publish_time, data });
                 }
+            }
+            if let Some(sc) = self.scene.as_mut().filter(|sc| sc.every > 0 && header.step.is_multiple_of(sc.every)) {
+                let p = foxglove::ned_to_enu(state.position_ned);
+                sc.scene.extend_trail(p);
+                let t = self.clock.next();
+                let data = serde_json::to_vec(&sc.scene.update(&sc.effectors, &sc.thrust, p, t)).expect("a JSON value serializes");
+                let channel = sc.channel;
+                self.send(ToWriter::Message { channel, sequence: header.sequence as u32, log_time: t, publish_time, data });
             }
         }
     }
@@ -418,8 +455,16 @@ pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Resul
         }
         taps.push(tap_of_kind(&bus, suffix, kind, channel)?);
     }
+    let root = format!("{}/{}", topics::ROOT, ctx.session.name());
+    let scene = if opts.scene_every > 0 {
+        let aircraft = Aircraft::build(&loaded, ActuatorMode::External).map_err(|e| aircraft_err(e.to_string()))?;
+        let channel = w.add_json_channel(&format!("{root}/{SCENE_SUFFIX}"), SCENE_UPDATE_SCHEMA, &scene_update_schema())?;
+        let scene = Scene::new(&aircraft, RECORDED_TRAIL_POINTS);
+        Some(RecordedScene { channel, every: opts.scene_every, scene, effectors: Vec::new(), thrust: Vec::new() })
+    } else {
+        None
+    };
     let pose_channels = if opts.pose_every > 0 {
-        let root = format!("{}/{}", topics::ROOT, ctx.session.name());
         let tf = w.add_json_channel(
             &format!("{root}/{TRANSFORM_SUFFIX}"),
             foxglove::FRAME_TRANSFORM_SCHEMA,
@@ -449,6 +494,7 @@ pub fn run(ctx: &BridgeContext, plan: &RecorderPlan, stop: &AtomicBool) -> Resul
         tx,
         pose_every: opts.pose_every,
         pose_channels,
+        scene,
         last_step: 0,
         last_time: 0.0,
         writer_gone: false,

@@ -156,6 +156,9 @@ pub struct RecordingOptions {
     pub flush_s: f64,
     /// Foxglove pose channels: one pose every n-th AircraftState step (0: none).
     pub pose_every: u64,
+    /// Foxglove scene channel (the live viewer's 3-D scene, docs/viewer.md): one
+    /// `SceneUpdate` every n-th AircraftState step (0: none).
+    pub scene_every: u64,
     /// zstd level of the chunks (1 fastest; 0 = zstd's default, 3).
     pub zstd_level: u32,
     /// Receive-queue depth of the recorder's subscribers on zenoh and in-process (iceoryx2:
@@ -165,7 +168,7 @@ pub struct RecordingOptions {
 
 impl Default for RecordingOptions {
     fn default() -> Self {
-        RecordingOptions { enabled: false, path: None, flush_s: 0.5, pose_every: 10, zstd_level: 1, queue_depth: 4096 }
+        RecordingOptions { enabled: false, path: None, flush_s: 0.5, pose_every: 10, scene_every: 100, zstd_level: 1, queue_depth: 4096 }
     }
 }
 
@@ -188,6 +191,82 @@ pub struct RecorderPlan {
     pub pilot_script: Option<PathBuf>,
     /// The node publishes AircraftState every n-th step: the gaps the recorder expects.
     pub state_every: u64,
+}
+
+/// `[viewer]` of a session file: the live Foxglove viewer bridge's options (docs/viewer.md).
+/// Here, beside [`RecordingOptions`], for the same reason: the session file (`vtol-node`)
+/// and the bridge (`vtol-bridges`) both need the type.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ViewerOptions {
+    /// Run the viewer (off by default; `vtol run --view ADDR` turns it on).
+    pub enabled: bool,
+    /// `HOST:PORT` of the Foxglove WebSocket server (port 0: any free port).
+    pub address: String,
+    /// Publish rate to the clients, Hz of wall-clock time: the newest message of every
+    /// channel at most this often.
+    pub rate_hz: f64,
+    /// Accept an address that is not loopback (the server has no authentication: anyone who
+    /// reaches the port sees the session).
+    pub allow_remote: bool,
+    /// Most points of the flight-path trail (one per published frame).
+    pub trail_points: usize,
+}
+
+/// The default viewer address: loopback, Foxglove's usual port.
+pub const DEFAULT_VIEWER_ADDRESS: &str = "127.0.0.1:8765";
+
+/// Bounds of `[viewer] rate_hz`.
+pub const VIEWER_RATE_HZ: std::ops::RangeInclusive<f64> = 0.1..=1000.0;
+
+/// Bounds of `[viewer] trail_points`.
+pub const VIEWER_TRAIL_POINTS: std::ops::RangeInclusive<usize> = 2..=100_000;
+
+impl Default for ViewerOptions {
+    fn default() -> Self {
+        ViewerOptions { enabled: false, address: DEFAULT_VIEWER_ADDRESS.into(), rate_hz: 30.0, allow_remote: false, trail_points: 3000 }
+    }
+}
+
+impl ViewerOptions {
+    /// The socket address, checked: a `HOST:PORT` with an IP address, loopback unless
+    /// `allow_remote`. Returns (key, why) of what is wrong.
+    pub fn socket_address(&self) -> Result<std::net::SocketAddr, (&'static str, String)> {
+        let addr: std::net::SocketAddr = self
+            .address
+            .parse()
+            .map_err(|_| ("address", format!("{:?} is not IP:PORT (e.g. \"{DEFAULT_VIEWER_ADDRESS}\")", self.address)))?;
+        if !addr.ip().is_loopback() && !self.allow_remote {
+            return Err((
+                "address",
+                format!("{addr} is not a loopback address: the viewer has no authentication; set `allow_remote = true` to serve it anyway"),
+            ));
+        }
+        Ok(addr)
+    }
+
+    /// Checks every key: (key, why) of the first that is wrong.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        self.socket_address()?;
+        if !VIEWER_RATE_HZ.contains(&self.rate_hz) {
+            return Err(("rate_hz", format!("{} is outside [{}, {}] Hz", self.rate_hz, VIEWER_RATE_HZ.start(), VIEWER_RATE_HZ.end())));
+        }
+        if !VIEWER_TRAIL_POINTS.contains(&self.trail_points) {
+            return Err((
+                "trail_points",
+                format!("{} is outside [{}, {}]", self.trail_points, VIEWER_TRAIL_POINTS.start(), VIEWER_TRAIL_POINTS.end()),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The viewer's own options (`[viewer]`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewerPlan {
+    /// `[viewer]`.
+    pub viewer: ViewerOptions,
 }
 
 /// Why a plan or a result file could not be read or written.

@@ -13,7 +13,7 @@ use vtol_node::session::{Overrides, Session, SessionPlan};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// pilot, fcs, allocation, actuators or recorder.
+    /// pilot, fcs, allocation, actuators, recorder or viewer.
     pub bridge: String,
     /// The plan the launcher wrote for this process (instead of the flags below).
     #[arg(long, conflicts_with_all = ["session_file", "session_name", "transport", "listen", "connect", "pacing", "recording_path"])]
@@ -67,7 +67,8 @@ fn plan_by_hand(a: &Args, file: &Path) -> Result<BridgePlan> {
             r.recording.path = a.recording_path.clone().or(file_recording);
             BridgePlan::Recorder(with(&base, r))
         }
-        other => bail!("unknown bridge `{other}` (pilot, fcs, allocation, actuators, recorder)"),
+        "viewer" => BridgePlan::Viewer(with(&base, plan.viewer_plan())),
+        other => bail!("unknown bridge `{other}` (pilot, fcs, allocation, actuators, recorder, viewer)"),
     })
 }
 

@@ -6,14 +6,20 @@
 //! it says so on stderr.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use vtol_bridges::launch::signal_flag;
 use vtol_bridges::recorder::reader::Recording;
 use vtol_bridges::recorder::replay::{Pace, Replay, ReplayError, ReplayOptions, WaitEvent};
+use vtol_bridges::viewer::ViewerReport;
+use vtol_bridges::{BridgeContext, BridgeError};
+use vtol_bus::launcher::ViewerOptions;
 use vtol_bus::{self as bus, TransportConfig};
-use vtol_messages::Session;
+use vtol_messages::{Pacing, Session};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -74,6 +80,14 @@ pub struct Args {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Serve the replayed messages to Foxglove on this loopback `IP:PORT` as a live view
+    /// (the viewer bridge in this process, with the recording's aircraft; e.g.
+    /// 127.0.0.1:8765). Layout: recordings/foxglove_layout_live.json.
+    #[arg(long, value_name = "ADDR")]
+    pub view: Option<String>,
+    /// The live view's rate, Hz of wall-clock time.
+    #[arg(long, default_value_t = 30.0, requires = "view")]
+    pub view_rate_hz: f64,
 }
 
 fn transport(a: &Args) -> Result<TransportConfig> {
@@ -106,6 +120,58 @@ fn tell(e: &WaitEvent) {
     }
 }
 
+/// The live viewer of the replay, as a thread of this process on its own bus connection
+/// (zenoh: connected to the replay's endpoints), with the recording's aircraft; it listens
+/// before this returns, so its subscriptions count in the wait for subscribers.
+fn start_viewer(
+    a: &Args,
+    rec: &Recording,
+    file: &str,
+    session: &Session,
+    addr: &str,
+    stop: &Arc<AtomicBool>,
+) -> Result<JoinHandle<Result<ViewerReport, BridgeError>>> {
+    let options = ViewerOptions { enabled: true, address: addr.to_string(), rate_hz: a.view_rate_hz, ..Default::default() };
+    options.check().map_err(|(key, why)| anyhow!("--view: viewer.{key}: {why}"))?;
+    let meta = |k: &str| rec.session_meta(k).map(String::from);
+    let text = meta("aircraft_text").ok_or_else(|| anyhow!("{file}: no aircraft in the recording's metadata"))?;
+    let set: Vec<String> = meta("aircraft_set").unwrap_or_default().split_whitespace().map(String::from).collect();
+    let aircraft = PathBuf::from(meta("aircraft_file").unwrap_or_else(|| "recorded aircraft".into()));
+    let loaded = vtol_control::parse_aircraft(&text, &aircraft.display().to_string(), &set, vtol_dynamics::model::ActuatorMode::External)
+        .with_context(|| format!("{file}: the recorded aircraft"))?;
+    let mut transport = transport(a)?;
+    if let TransportConfig::Zenoh(z) = &mut transport {
+        z.connect = a.listen.iter().chain(&a.connect).cloned().collect();
+        z.listen.clear();
+    }
+    let ctx = BridgeContext {
+        transport,
+        session: session.clone(),
+        process: "viewer".into(),
+        aircraft_path: aircraft,
+        aircraft_set: set,
+        pacing: meta("pacing").and_then(|p| p.parse().ok()).unwrap_or(Pacing::Realtime),
+        dt_s: meta("dt_s").and_then(|d| d.parse().ok()).unwrap_or(1e-3),
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stop = stop.clone();
+    let handle = std::thread::Builder::new().name("viewer".into()).spawn(move || {
+        vtol_bridges::viewer::run_with(&ctx, &loaded, &options, &stop, &mut |addr| {
+            let _ = tx.send(addr);
+        })
+    })?;
+    match rx.recv_timeout(Duration::from_secs(10)) {
+        Ok(addr) => {
+            eprintln!("vtol replay: live view on ws://{addr}: in Foxglove, Open connection, Foxglove WebSocket");
+            Ok(handle)
+        }
+        Err(_) => match handle.join() {
+            Ok(Err(e)) => Err(anyhow!("--view: {e}")),
+            _ => Err(anyhow!("--view: the viewer did not start")),
+        },
+    }
+}
+
 pub fn run(a: &Args) -> Result<()> {
     let stop = signal_flag()?;
     let rec = Recording::load(&a.file)?;
@@ -130,11 +196,25 @@ pub fn run(a: &Args) -> Result<()> {
         ack_timeout: seconds("--ack-timeout-s", a.ack_timeout_s.max(0.001))?,
     };
     let mut replay = Replay::new(&rec, &file, &bus, opts).with_context(|| file.clone())?;
+    let viewer_stop = Arc::new(AtomicBool::new(false));
+    let viewer = match &a.view {
+        Some(addr) => Some(start_viewer(a, &rec, &file, &session, addr, &viewer_stop)?),
+        None => None,
+    };
     match replay.wait_for_subscribers(seconds("--wait-subscribers-s", a.wait_subscribers_s)?, &stop, &mut tell) {
         Err(e @ ReplayError::NoSubscriber { .. }) => return Err(anyhow!("{e} (restrict with --topics)")),
         r => r?,
     }
-    let report = replay.run(&stop)?;
+    let report = replay.run(&stop);
+    if let Some(v) = viewer {
+        viewer_stop.store(true, Ordering::SeqCst);
+        match v.join() {
+            Ok(Ok(r)) => eprintln!("{r}"),
+            Ok(Err(e)) => eprintln!("vtol replay: the viewer stopped: {e}"),
+            Err(_) => eprintln!("vtol replay: the viewer thread panicked"),
+        }
+    }
+    let report = report?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

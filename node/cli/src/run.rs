@@ -1,5 +1,5 @@
 //! `vtol run SESSION`: runs an ESSENCE session (node, pilot, FCS, allocation, actuators,
-//! recorder) with `vtol_node::session`, which starts, supervises and stops every process;
+//! recorder, viewer) with `vtol_node::session`, which starts, supervises and stops every process;
 //! this command parses the flags, supplies the bridges that run as threads (in-process
 //! transport), shows the launcher's lines, prints the summary, writes `summary.json` and a
 //! PNG of commands against responses (the paper's Figure 25) into the output directory.
@@ -49,6 +49,11 @@ pub struct Args {
     /// `[recording] enabled = true` with this `path` would).
     #[arg(long, value_name = "FILE")]
     pub record: Option<PathBuf>,
+    /// Serve a live view of the session to Foxglove on this loopback `IP:PORT` (starts the
+    /// viewer bridge, as `[viewer] enabled = true` with this `address` would; e.g.
+    /// 127.0.0.1:8765). Layout: recordings/foxglove_layout_live.json.
+    #[arg(long, value_name = "ADDR")]
+    pub view: Option<String>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -112,6 +117,7 @@ pub fn run(a: &Args) -> Result<()> {
         duration_s: a.duration_s,
         cpu: a.cpu,
         record: a.record.clone(),
+        view: a.view.clone(),
     };
     session.apply(&overrides)?;
     let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&session.file.name));
@@ -121,6 +127,12 @@ pub fn run(a: &Args) -> Result<()> {
         runner: Arc::new(Bridges),
     };
     let mut lines = Lines { json: a.json, quiet: a.quiet };
+    if session.file.viewer.enabled {
+        lines.status(&format!(
+            "vtol run: live view on ws://{} at {} Hz: in Foxglove, Open connection, Foxglove WebSocket; layout recordings/foxglove_layout_live.json",
+            session.file.viewer.address, session.file.viewer.rate_hz
+        ));
+    }
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
     let s = &mut outcome.summary;
     let png = out.join(format!("{}.png", s.session));

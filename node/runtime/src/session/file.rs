@@ -30,7 +30,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-pub use vtol_bus::launcher::RecordingOptions;
+pub use vtol_bus::launcher::{RecordingOptions, ViewerOptions};
 use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
@@ -174,6 +174,8 @@ pub struct Processes {
     pub actuators: ProcessOptions,
     /// The MCAP recorder (runs when `[recording] enabled`).
     pub recorder: ProcessOptions,
+    /// The live Foxglove viewer (runs when `[viewer] enabled`).
+    pub viewer: ProcessOptions,
 }
 
 /// `[supervision]`: how `vtol run` watches the session.
@@ -255,6 +257,9 @@ pub struct SessionFile {
     /// Recording.
     #[serde(default)]
     pub recording: RecordingOptions,
+    /// The live Foxglove viewer.
+    #[serde(default)]
+    pub viewer: ViewerOptions,
 }
 
 impl SessionFile {
@@ -397,6 +402,7 @@ impl Session {
         check_hosts(&file).map_err(|(table, key, why)| err(&table, key, why))?;
         range("recording", "flush_s", &limits::TIMEOUT_S, file.recording.flush_s)?;
         depth("recording", file.recording.queue_depth)?;
+        file.viewer.check().map_err(|(key, why)| err("viewer", key, why))?;
         range("node", "command_timeout_s", &limits::TIMEOUT_S, file.node.command_timeout_s)?;
         if file.node.state_every == 0 {
             return Err(err("node", "state_every", "must be at least 1".into()));
@@ -435,7 +441,7 @@ impl Session {
     }
 
     /// The options of process `name` ("node", "pilot", "fcs", "allocation", "actuators",
-    /// "recorder").
+    /// "recorder", "viewer").
     pub fn process(&self, name: &str) -> Option<ProcessOptions> {
         let p = &self.file.processes;
         Some(match name {
@@ -445,6 +451,7 @@ impl Session {
             "allocation" => p.allocation.clone(),
             "actuators" => p.actuators.clone(),
             "recorder" => ProcessOptions { enabled: p.recorder.enabled && self.file.recording.enabled, ..p.recorder.clone() },
+            "viewer" => ProcessOptions { enabled: p.viewer.enabled && self.file.viewer.enabled, ..p.viewer.clone() },
             _ => return None,
         })
     }
@@ -467,6 +474,7 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
         ("allocation", &p.allocation),
         ("actuators", &p.actuators),
         ("recorder", &p.recorder),
+        ("viewer", &p.viewer),
     ];
     let hosts = std::iter::once(("transport".to_string(), &file.transport.host))
         .chain(named.iter().map(|(n, o)| (format!("processes.{n}"), &o.host)));

@@ -33,7 +33,7 @@ pub type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 /// What runs a bridge of the session as a thread of the launcher (in-process transport).
 pub trait BridgeRunner: Send + Sync {
-    /// Runs bridge `bridge` ("pilot", "fcs", "allocation", "actuators", "recorder") from its
+    /// Runs bridge `bridge` ("pilot", "fcs", "allocation", "actuators", "recorder", "viewer") from its
     /// plan file `plan` until `stop` is set; returns its result.
     fn run(&self, bridge: &str, plan: &Path, stop: &AtomicBool) -> Result<ProcessResult, BoxError>;
 }

@@ -53,6 +53,9 @@ pub struct Overrides {
     /// Record the session into this MCAP file (as `[recording] enabled = true` with this
     /// `path` would).
     pub record: Option<PathBuf>,
+    /// Serve the live Foxglove viewer on this `HOST:PORT` (as `[viewer] enabled = true`
+    /// with this `address` would).
+    pub view: Option<String>,
 }
 
 impl Session {
@@ -86,6 +89,11 @@ impl Session {
             f.recording.enabled = true;
             f.recording.path = Some(path.clone());
             f.apply_recording_defaults();
+        }
+        if let Some(addr) = &o.view {
+            f.viewer.enabled = true;
+            f.viewer.address.clone_from(addr);
+            f.viewer.check().map_err(|(key, why)| SessionError::File { path: "--view".into(), line: 0, why: format!("viewer.{key}: {why}") })?;
         }
         Ok(())
     }

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan};
+use vtol_bus::launcher::{PlanContext, ProcessPlan, RecorderPlan, ViewerPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, FcsPlan, PilotPlan};
 
@@ -32,7 +32,7 @@ pub enum Hosting {
 /// One process of the session.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannedProcess {
-    /// Its name ("node", a bridge, "recorder").
+    /// Its name ("node", a bridge, "recorder", "viewer").
     pub name: &'static str,
     /// zenoh: endpoints it listens on.
     pub listen: Vec<String>,
@@ -64,7 +64,7 @@ pub struct SessionPlan {
     pub hosting: Hosting,
     /// The core every loop process (and the monitor) is pinned to, if one.
     pub core: Option<usize>,
-    /// The processes in port order: node, bridges, recorder.
+    /// The processes in port order: node, bridges, recorder, viewer.
     pub processes: Vec<PlannedProcess>,
     /// zenoh: the launcher's monitor's endpoints (listen, connect); it takes the last port.
     pub monitor: (Vec<String>, Vec<String>),
@@ -87,6 +87,9 @@ impl SessionPlan {
         names.extend(BRIDGES.iter().copied().filter(|b| session.process(b).is_some_and(|p| p.enabled)));
         if session.process("recorder").is_some_and(|p| p.enabled) {
             names.push("recorder");
+        }
+        if session.process("viewer").is_some_and(|p| p.enabled) {
+            names.push("viewer");
         }
         let core = match f.cpu.placement {
             Placement::OneCore => Some(f.cpu.core.min(cores.saturating_sub(1))),
@@ -113,7 +116,9 @@ impl SessionPlan {
                     plan: out.join("plans").join(format!("{name}.toml")),
                     result: out.join("results").join(format!("{name}.json")),
                     log: out.join("logs").join(format!("{name}.log")),
-                    cpu: opts.cpu.or(core),
+                    // The viewer is no loop process (it only subscribes): not pinned to the
+                    // loop's core, its JSON and socket work take another core's idle time.
+                    cpu: if name == "viewer" { opts.cpu } else { opts.cpu.or(core) },
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
                 }
@@ -137,12 +142,13 @@ impl SessionPlan {
         self.processes.iter().find(|p| p.name == name)
     }
 
-    /// The start order: the recorder first, the bridges one at a time, the node last (see
-    /// [`super::launch`]).
+    /// The start order: the recorder and the viewer first (they hold every message the
+    /// others publish), the bridges one at a time, the node last (see [`super::launch`]).
     pub fn phases(&self) -> Vec<Vec<&'static str>> {
         let names = self.names();
-        std::iter::once(names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>())
-            .chain(names.iter().copied().filter(|n| *n != "recorder" && *n != "node").map(|n| vec![n]))
+        let first = |n: &&str| *n == "recorder" || *n == "viewer";
+        std::iter::once(names.iter().copied().filter(first).collect::<Vec<_>>())
+            .chain(names.iter().copied().filter(|n| !first(n) && *n != "node").map(|n| vec![n]))
             .chain(std::iter::once(vec!["node"]))
             .filter(|p| !p.is_empty())
             .collect()
@@ -240,6 +246,11 @@ impl SessionPlan {
         }
     }
 
+    /// The viewer's own options.
+    pub fn viewer_plan(&self) -> ViewerPlan {
+        ViewerPlan { viewer: self.session.file.viewer.clone() }
+    }
+
     /// Writes the plan file of every process.
     pub fn write_plans(&self) -> Result<(), SessionError> {
         for p in &self.processes {
@@ -265,6 +276,7 @@ impl SessionPlan {
             "fcs" => write(self, p, self.fcs_plan()),
             "allocation" => write(self, p, self.allocation_plan()),
             "actuators" => write(self, p, self.actuators_plan()),
+            "viewer" => write(self, p, self.viewer_plan()),
             _ => write(self, p, self.recorder_plan()),
         }
     }
@@ -320,5 +332,34 @@ mod tests {
         assert_eq!(args, ["bridge", "fcs", "--plan", "/out/plans/fcs.toml"]);
         assert!(plan.fcs_plan().pilot_enabled);
         assert_eq!(plan.recorder_plan().pilot_script.as_deref(), Some(Path::new("/x/p.toml")));
+    }
+
+    #[test]
+    fn the_viewer_starts_first_and_is_not_pinned_to_the_loops_core() {
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n\
+                    [cpu]\nplacement = \"one_core\"\ncore = 0\n[viewer]\nenabled = true\nrate_hz = 10\n[recording]\nenabled = true\n";
+        let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
+        let plan = SessionPlan::new(session, Path::new("/out"), 2);
+        assert_eq!(plan.names(), ["node", "pilot", "fcs", "allocation", "actuators", "recorder", "viewer"]);
+        assert_eq!(plan.phases()[0], ["recorder", "viewer"]);
+        assert_eq!(plan.process("fcs").unwrap().cpu, Some(0));
+        assert_eq!(plan.process("viewer").unwrap().cpu, None);
+        assert_eq!(plan.viewer_plan().viewer.rate_hz, 10.0);
+        let (_, args) = plan.command_line(plan.process("viewer").unwrap(), Path::new("/bin/vtol"));
+        assert_eq!(args, ["bridge", "viewer", "--plan", "/out/plans/viewer.toml"]);
+    }
+
+    #[test]
+    fn a_viewer_off_loopback_needs_allow_remote() {
+        let base = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n[viewer]\nenabled = true\n";
+        let e = Session::parse(&format!("{base}address = \"0.0.0.0:8765\"\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("viewer.address") && e.contains("allow_remote"), "{e}");
+        assert!(Session::parse(&format!("{base}address = \"0.0.0.0:8765\"\nallow_remote = true\n"), Path::new("/x/s.toml")).is_ok());
+        let e = Session::parse(&format!("{base}address = \"localhost\"\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("not IP:PORT"), "{e}");
+        let e = Session::parse(&format!("{base}rate_hz = 0\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("viewer.rate_hz"), "{e}");
+        let off = Session::parse(base.replace("enabled = true\n", "").as_str(), Path::new("/x/s.toml")).unwrap();
+        assert!(!SessionPlan::new(off, Path::new("/out"), 2).names().contains(&"viewer"));
     }
 }
