@@ -5,7 +5,8 @@
 //!   scene and state channels, counts their messages over a wall-clock window against the
 //!   configured rate and decodes each with its channel's JSON schema;
 //! - every topic the live layout (`recordings/foxglove_layout_live.json`) names is a channel
-//!   of the live viewer and of every reference recording (`recordings/*.mcap`).
+//!   of the live viewer and of every reference recording (`recordings/*.mcap`, each under its
+//!   own session name), and every message path names a field of its topic's type.
 //!
 //! The session test starts processes: run it under `flock /tmp/vtol-e2e.lock`.
 
@@ -118,6 +119,10 @@ fn every_topic_of_the_live_layout_is_a_live_channel_and_in_every_reference_recor
     assert!(files.len() >= 2, "{files:?}");
     for f in files {
         let recorded = recording_topics(&f);
+        // The layout is for session `default`; a recording of session N is opened with
+        // `vtol/default/` replaced by `vtol/N/` (docs/viewer.md).
+        let session = recorded.iter().find_map(|t| t.strip_suffix("/aircraft/state")).expect("a state channel").to_string();
+        let topics: BTreeSet<String> = topics.iter().map(|t| t.replacen(&prefix, &format!("{session}/"), 1)).collect();
         let missing: Vec<&String> = topics.difference(&recorded).collect();
         assert!(missing.is_empty(), "{}: layout topics not in the recording: {missing:?}", f.display());
     }
