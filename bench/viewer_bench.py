@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Lockstep cost of the live viewer: the default session (lockstep, iceoryx2, the loop on one
 core) with the viewer off, and with the viewer on and a stock Foxglove client connected
-(tests/node/foxglove_client.mjs, subscribed to every channel the live layout names), rounds
-alternated in the same run. Prints steps/s per run and the median ratio on/off.
+(tests/node/foxglove_client.mjs, subscribed to every channel the live layout names, on core 1
+beside the viewer: the loop is on core 0), rounds alternated in the same run. Prints steps/s per run and the median ratio on/off.
 
     cargo build --workspace --release --locked
     (cd tests/node && npm ci)
@@ -72,7 +72,8 @@ def one_run(view, port, duration_s, index):
             run.kill()
             sys.exit("the viewer never listened")
         # Subscribed to every layout channel until the server goes away.
-        client = subprocess.Popen(["/usr/bin/node", "foxglove_client.mjs", f"ws://127.0.0.1:{port}", "0",
+        # On the viewer's core, not the loop's (core 0 in sessions/default.toml).
+        client = subprocess.Popen(["taskset", "-c", "1", "/usr/bin/node", "foxglove_client.mjs", f"ws://127.0.0.1:{port}", "0",
                                    str(duration_s * 10 + 60), ",".join(layout_topics(name))],
                                   cwd=CLIENT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stdout, stderr = run.communicate(timeout=600)

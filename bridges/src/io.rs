@@ -56,7 +56,18 @@ impl<M: Message> Input<M> {
     /// also accepted for kinds that are not aircraft-specific).
     pub fn new(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
         let sub = bus.subscriber(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
-        Ok(Input { sub, gate: SequenceGate::new(), session_id: bus.session().id(), aircraft_hash, last_step: None, last_at: None })
+        Ok(Self::of(sub, bus, aircraft_hash))
+    }
+
+    /// [`Input::new`] for an observer that drains in batches ([`Bus::observer`]: over
+    /// iceoryx2 no send notifies it).
+    pub fn observer(bus: &Bus, topic: &Topic<M>, aircraft_hash: u64) -> Result<Self, BridgeError> {
+        let sub = bus.observer(topic).map_err(|source| BridgeError::Port { process: bus.process().to_string(), source })?;
+        Ok(Self::of(sub, bus, aircraft_hash))
+    }
+
+    fn of(sub: Subscriber<M>, bus: &Bus, aircraft_hash: u64) -> Self {
+        Input { sub, gate: SequenceGate::new(), session_id: bus.session().id(), aircraft_hash, last_step: None, last_at: None }
     }
 
     /// The topic name.

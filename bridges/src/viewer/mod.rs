@@ -23,12 +23,16 @@
 //! ## Never in the loop's way
 //! The viewer only subscribes: nothing waits for it, in lockstep neither (DESIGN.md
 //! "Pacing": a lockstep step waits for its inputs only, and no loop process takes an input
-//! from the viewer). It drains its queues in batches, as the launcher's monitor does: what
+//! from the viewer). It subscribes as an observer ([`vtol_bus::Bus::observer`]: over
+//! iceoryx2 without a listener, so no send notifies it: a publisher pays only the sample in
+//! the viewer's queue, not a wake-up call per message). It drains its queues in batches, as
+//! the launcher's monitor does: what
 //! is queued, then a short sleep that keeps a batch under a quarter of the receive queue,
 //! instead of a wake-up per step; it keeps the newest message of each topic and sends to
 //! the server at `rate_hz` of wall-clock time (default 30 Hz): a bus topic when a new message
 //! came, the transform, pose and scene at every frame. The SDK's sends do not block
-//! ([`server`]). It is not pinned to the loop's core (`vtol_node::session::plan`).
+//! ([`server`]). The launcher places it on another core than the loop's
+//! (`vtol_node::session::plan`).
 
 pub mod json;
 pub mod scene;
@@ -97,7 +101,7 @@ impl<M: Message> Feed<M> {
         let name = schema["title"].as_str().unwrap_or_default().to_string();
         let meta = BTreeMap::from([("vtol.kind".to_string(), M::KIND.ros_name().to_string())]);
         let channel = server.channel(topic.name(), &name, schema.to_string(), meta)?;
-        Ok(Feed { input: Input::new(bus, topic, aircraft_hash)?, layout, channel, fresh: BTreeMap::new(), last: None })
+        Ok(Feed { input: Input::observer(bus, topic, aircraft_hash)?, layout, channel, fresh: BTreeMap::new(), last: None })
     }
 }
 

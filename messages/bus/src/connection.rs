@@ -105,9 +105,21 @@ impl Bus {
 
     /// A subscriber on `topic`: receives what is published from now on.
     pub fn subscriber<M: Message>(&self, topic: &Topic<M>) -> Result<Subscriber<M>, PortError> {
+        self.subscribe(topic, true)
+    }
+
+    /// A subscriber for an observer that drains its queue in batches and never waits for a
+    /// single message (the live viewer): over iceoryx2 it has no listener, so no send
+    /// notifies it and publishers pay nothing for it but the sample in its queue; its
+    /// `wait_next_until` polls. Over zenoh and in-process it is a [`Bus::subscriber`].
+    pub fn observer<M: Message>(&self, topic: &Topic<M>) -> Result<Subscriber<M>, PortError> {
+        self.subscribe(topic, false)
+    }
+
+    fn subscribe<M: Message>(&self, topic: &Topic<M>, wake: bool) -> Result<Subscriber<M>, PortError> {
         let inner = match &self.inner {
             BusImpl::InProcess(b) => SubImpl::InProcess(b.subscriber(topic)?),
-            BusImpl::Iceoryx2(b) => SubImpl::Iceoryx2(b.subscriber(topic)?),
+            BusImpl::Iceoryx2(b) => SubImpl::Iceoryx2(b.subscriber(topic, wake)?),
             BusImpl::Zenoh(b) => SubImpl::Zenoh(b.subscriber(topic)?),
         };
         let suffix = crate::auth::topic_suffix(&self.session, topic.name());

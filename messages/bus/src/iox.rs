@@ -186,16 +186,22 @@ impl IoxBus {
         Ok(IoxPublisher { port, notifier, service, topic: t.to_string() })
     }
 
-    pub(crate) fn subscriber<M: Message>(&self, topic: &Topic<M>) -> Result<IoxSubscriber<M>, PortError> {
+    /// A subscriber; `wake` gives it a listener that every send notifies (an observer that
+    /// only polls has none, so it costs the publishers no notification).
+    pub(crate) fn subscriber<M: Message>(&self, topic: &Topic<M>, wake: bool) -> Result<IoxSubscriber<M>, PortError> {
         let t = topic.name();
         let service = self.pubsub::<M>(t)?;
-        let event = self.event(t)?;
         // Listener before subscriber: a sample sent in between still finds a listener to wake.
-        let listener = event.listener_builder().create().map_err(|e| PortError::Iceoryx2 {
-            what: "listener",
-            topic: t.to_string(),
-            source: boxed(e),
-        })?;
+        let listener = if wake {
+            let event = self.event(t)?;
+            Some(event.listener_builder().create().map_err(|e| PortError::Iceoryx2 {
+                what: "listener",
+                topic: t.to_string(),
+                source: boxed(e),
+            })?)
+        } else {
+            None
+        };
         let port = service.subscriber_builder().buffer_size(self.config.queue_depth).create().map_err(|e| PortError::Iceoryx2 {
             what: "subscriber",
             topic: t.to_string(),
@@ -204,6 +210,9 @@ impl IoxBus {
         Ok(IoxSubscriber { port, listener, topic: t.to_string(), _m: PhantomData })
     }
 }
+
+/// How often an observer without a listener looks for a message while it waits.
+const OBSERVER_POLL: std::time::Duration = std::time::Duration::from_millis(1);
 
 pub(crate) struct IoxPublisher<M: Message> {
     port: IoxPort<Svc, M, Tag>,
@@ -234,7 +243,7 @@ impl<M: Message> IoxPublisher<M> {
 
 pub(crate) struct IoxSubscriber<M: Message> {
     port: IoxSubPort<Svc, M, Tag>,
-    listener: Listener<Svc>,
+    listener: Option<Listener<Svc>>,
     topic: String,
     _m: PhantomData<M>,
 }
@@ -257,9 +266,14 @@ impl<M: Message> IoxSubscriber<M> {
             if now >= deadline {
                 return Ok(None);
             }
+            let Some(listener) = &self.listener else {
+                // An observer without a listener polls.
+                std::thread::sleep((deadline - now).min(OBSERVER_POLL));
+                continue;
+            };
             // Every send is followed by a notification; notifications coalesce, so after a
             // wake-up we loop to receive, and stale wake-ups only cost one more turn.
-            match self.listener.timed_wait(|_| {}, deadline - now) {
+            match listener.timed_wait(|_| {}, deadline - now) {
                 Ok(_) => {}
                 // A signal (SIGINT/SIGTERM) woke the wait: nothing arrived. The caller sees its
                 // stop flag; it is not a transport failure.

@@ -77,6 +77,11 @@ fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
+/// A core other than `core` on a machine of `cores`, if it has one.
+fn other_core(core: usize, cores: usize) -> Option<usize> {
+    (cores > 1).then(|| (core + 1) % cores)
+}
+
 impl SessionPlan {
     /// The plan of `session` with its output under `out`; `cores` is how many cores the
     /// machine has (`one_core` takes the configured core, at most the last one).
@@ -116,9 +121,9 @@ impl SessionPlan {
                     plan: out.join("plans").join(format!("{name}.toml")),
                     result: out.join("results").join(format!("{name}.json")),
                     log: out.join("logs").join(format!("{name}.log")),
-                    // The viewer is no loop process (it only subscribes): not pinned to the
-                    // loop's core, its JSON and socket work take another core's idle time.
-                    cpu: if name == "viewer" { opts.cpu } else { opts.cpu.or(core) },
+                    // The viewer is no loop process (it only subscribes): on another core than
+                    // the loop's, so that its JSON and socket work never preempt the ring.
+                    cpu: if name == "viewer" { opts.cpu.or(core.and_then(|c| other_core(c, cores))) } else { opts.cpu.or(core) },
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
                 }
@@ -335,7 +340,7 @@ mod tests {
     }
 
     #[test]
-    fn the_viewer_starts_first_and_is_not_pinned_to_the_loops_core() {
+    fn the_viewer_starts_first_on_another_core_than_the_loops() {
         let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n\
                     [cpu]\nplacement = \"one_core\"\ncore = 0\n[viewer]\nenabled = true\nrate_hz = 10\n[recording]\nenabled = true\n";
         let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
@@ -343,7 +348,9 @@ mod tests {
         assert_eq!(plan.names(), ["node", "pilot", "fcs", "allocation", "actuators", "recorder", "viewer"]);
         assert_eq!(plan.phases()[0], ["recorder", "viewer"]);
         assert_eq!(plan.process("fcs").unwrap().cpu, Some(0));
-        assert_eq!(plan.process("viewer").unwrap().cpu, None);
+        assert_eq!(plan.process("viewer").unwrap().cpu, Some(1));
+        let one = SessionPlan::new(plan.session.clone(), Path::new("/out"), 1);
+        assert_eq!(one.process("viewer").unwrap().cpu, None, "no other core");
         assert_eq!(plan.viewer_plan().viewer.rate_hz, 10.0);
         let (_, args) = plan.command_line(plan.process("viewer").unwrap(), Path::new("/bin/vtol"));
         assert_eq!(args, ["bridge", "viewer", "--plan", "/out/plans/viewer.toml"]);
