@@ -69,13 +69,13 @@ pub use counts::{Counts, StreamCounts};
 pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADATA};
 
 use crate::bridge_loop;
-use crate::viewer::scene::{scene_update_schema, Scene, SCENE_UPDATE_SCHEMA};
-use crate::viewer::SCENE_SUFFIX;
-use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
 use crate::io::{HealthReporter, Published};
+use crate::viewer::scene::{scene_update_schema, Scene, SCENE_UPDATE_SCHEMA};
+use crate::viewer::SCENE_SUFFIX;
 use vtol_bus::launcher::RecorderPlan;
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
 /// Longest single wait of the drain loop: every other subscriber is drained at least this
 /// often, and a stop request is noticed within it.

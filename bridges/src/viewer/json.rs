@@ -202,7 +202,14 @@ impl MsgLayout {
     pub fn json_schema(&self) -> Value {
         let mut s = self.type_schema(0);
         s["title"] = json!(format!("{}/msg/{}", vtol_messages::schema::ROS_PACKAGE, self.kind.ros_name()));
-        s["description"] = json!(self.kind.msg_text().lines().take_while(|l| l.starts_with('#')).map(|l| l.trim_start_matches('#').trim()).collect::<Vec<_>>().join(" "));
+        s["description"] = json!(self
+            .kind
+            .msg_text()
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .map(|l| l.trim_start_matches('#').trim())
+            .collect::<Vec<_>>()
+            .join(" "));
         s
     }
 }

@@ -133,7 +133,8 @@ impl<M: Message> AnyFeed for Feed<M> {
             return Ok(());
         }
         for m in fresh.values() {
-            let v = self.layout.to_json(m).map_err(|source| BridgeError::ViewerEncode { topic: self.channel.topic().to_string(), source })?;
+            let v =
+                self.layout.to_json(m).map_err(|source| BridgeError::ViewerEncode { topic: self.channel.topic().to_string(), source })?;
             self.channel.send(&v, stamp_ns);
         }
         Ok(())
@@ -243,9 +244,11 @@ pub fn run_with(
         Box::new(Feed::new(&bus, &server, &topics::sim_control_ack(s), h)?),
     ];
     let custom = |suffix: &str| format!("{}/{}/{suffix}", topics::ROOT, s.name());
-    let mut transform = server.channel(&custom(TRANSFORM_SUFFIX), fx::FRAME_TRANSFORM_SCHEMA, fx::frame_transform_schema(), BTreeMap::new())?;
+    let mut transform =
+        server.channel(&custom(TRANSFORM_SUFFIX), fx::FRAME_TRANSFORM_SCHEMA, fx::frame_transform_schema(), BTreeMap::new())?;
     let mut pose = server.channel(&custom(POSE_SUFFIX), fx::POSE_IN_FRAME_SCHEMA, fx::pose_in_frame_schema(), BTreeMap::new())?;
-    let mut scene_channel = server.channel(&custom(SCENE_SUFFIX), scene::SCENE_UPDATE_SCHEMA, scene::scene_update_schema(), BTreeMap::new())?;
+    let mut scene_channel =
+        server.channel(&custom(SCENE_SUFFIX), scene::SCENE_UPDATE_SCHEMA, scene::scene_update_schema(), BTreeMap::new())?;
     let mut scene = Scene::new(&loaded.aircraft, options.trail_points);
 
     let mut health = HealthReporter::new(&bus, ctx.pacing, &INPUTS)?;

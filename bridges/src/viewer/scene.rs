@@ -303,10 +303,10 @@ pub fn scene_update_schema() -> String {
     let quat = object(json!({ "x": number(), "y": number(), "z": number(), "w": number() }));
     let pose = object(json!({ "position": vec3, "orientation": quat }));
     let color = object(json!({ "r": number(), "g": number(), "b": number(), "a": number() }));
-    let time = object(json!({ "sec": { "type": "integer", "minimum": 0 }, "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 } }));
+    let time =
+        object(json!({ "sec": { "type": "integer", "minimum": 0 }, "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 } }));
     let cube = object(json!({ "pose": pose, "size": vec3, "color": color }));
-    let cylinder =
-        object(json!({ "pose": pose, "size": vec3, "bottom_scale": number(), "top_scale": number(), "color": color }));
+    let cylinder = object(json!({ "pose": pose, "size": vec3, "bottom_scale": number(), "top_scale": number(), "color": color }));
     let line = object(json!({
         "type": { "type": "integer", "description": "0 LINE_STRIP, 1 LINE_LOOP, 2 LINE_LIST" },
         "pose": pose, "thickness": number(), "scale_invariant": { "type": "boolean" },
@@ -361,9 +361,11 @@ mod tests {
         let z_of_flap = |u: &[f64]| {
             let v = s.update(u, &[], DVec3::ZERO, 0);
             // Cubes are drawn in part order, boxes and surfaces.
-            let k = s.parts.iter().filter(|p| matches!(p.shape, Shape::Box { .. } | Shape::Surface { .. })).position(|p| {
-                matches!(p.shape, Shape::Surface { effector, .. } if effector == flap)
-            });
+            let k = s
+                .parts
+                .iter()
+                .filter(|p| matches!(p.shape, Shape::Box { .. } | Shape::Surface { .. }))
+                .position(|p| matches!(p.shape, Shape::Surface { effector, .. } if effector == flap));
             v["entities"][0]["cubes"][k.unwrap()]["pose"]["position"]["z"].as_f64().unwrap()
         };
         let mut u = vec![0.0; a.n_effectors()];

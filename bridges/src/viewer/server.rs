@@ -91,7 +91,13 @@ impl LiveServer {
 
     /// Advertises a JSON channel on `topic` with the JSON schema `schema` named
     /// `schema_name`.
-    pub fn channel(&self, topic: &str, schema_name: &str, schema: String, metadata: BTreeMap<String, String>) -> Result<JsonChannel, BridgeError> {
+    pub fn channel(
+        &self,
+        topic: &str,
+        schema_name: &str,
+        schema: String,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<JsonChannel, BridgeError> {
         let channel = self
             .context
             .channel_builder(topic)

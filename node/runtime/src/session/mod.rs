@@ -93,7 +93,11 @@ impl Session {
         if let Some(addr) = &o.view {
             f.viewer.enabled = true;
             f.viewer.address.clone_from(addr);
-            f.viewer.check().map_err(|(key, why)| SessionError::File { path: "--view".into(), line: 0, why: format!("viewer.{key}: {why}") })?;
+            f.viewer.check().map_err(|(key, why)| SessionError::File {
+                path: "--view".into(),
+                line: 0,
+                why: format!("viewer.{key}: {why}"),
+            })?;
         }
         Ok(())
     }
