@@ -4,11 +4,12 @@
 //!   machine's Node.js: `tests/node/foxglove_client.mjs`) subscribes to a running session's
 //!   scene and state channels, counts their messages over a wall-clock window against the
 //!   configured rate and decodes each with its channel's JSON schema;
+//! - `vtol replay --view` serves a recording to the same client;
 //! - every topic the live layout (`recordings/foxglove_layout_live.json`) names is a channel
 //!   of the live viewer and of every reference recording (`recordings/*.mcap`, each under its
 //!   own session name), and every message path names a field of its topic's type.
 //!
-//! The session test starts processes: run it under `flock /tmp/vtol-e2e.lock`.
+//! The session and replay tests start processes: run it under `flock /tmp/vtol-e2e.lock`.
 
 mod common;
 
@@ -262,4 +263,48 @@ fn a_stock_foxglove_client_receives_the_scene_and_state_of_a_live_session_at_the
     let viewer_log = std::fs::read_to_string(out.join("logs/viewer.log")).unwrap_or_default();
     assert!(viewer_log.contains(&format!("ws://{addr}")), "the viewer says where it serves: {viewer_log}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn vtol_replay_view_serves_a_recording_to_a_stock_foxglove_client() {
+    let client_dir = node_client();
+    let port = free_port();
+    let addr = format!("127.0.0.1:{port}");
+    let file = root().join("recordings/default.mcap");
+    // In-process: the replay and its viewer share this process's bus; at half the simulated
+    // speed the 3 s recording lasts 6 s.
+    let mut replay = Command::new(VTOL)
+        .args(["replay", file.to_str().unwrap(), "--transport", "inprocess", "--pace", "sim", "--speed", "0.5", "--view", &addr])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vtol replay");
+    if !wait_listening(port, Duration::from_secs(30)) {
+        let _ = replay.kill();
+        panic!("the replay's viewer never listened on {addr}");
+    }
+    let wanted = ["foxglove/scene", "aircraft/state"].map(|s| format!("vtol/default/{s}"));
+    let client = Command::new("/usr/bin/node")
+        .current_dir(&client_dir)
+        .args(["foxglove_client.mjs", &format!("ws://{addr}"), "0.5", "2", &wanted.join(",")])
+        .output()
+        .expect("run the Node.js client");
+    let out = replay.wait_with_output().expect("vtol replay output");
+    let stdout = String::from_utf8_lossy(&client.stdout);
+    let describe = format!(
+        "client: {stdout}\n{}\nreplay stdout: {}\nreplay stderr: {}",
+        String::from_utf8_lossy(&client.stderr),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(client.status.success() && out.status.success(), "{describe}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(&format!("live view on ws://{addr}")), "{describe}");
+    let r: Value = serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("client output: {e}\n{describe}"));
+    assert_eq!(r["errors"].as_array().map(Vec::len), Some(0), "{describe}");
+    // 30 Hz (the default) over 2 s: the scene at every frame, the states as they come.
+    assert!(r["counts"][&wanted[0]].as_f64().unwrap() >= 0.8 * 60.0, "{describe}");
+    assert!(r["counts"][&wanted[1]].as_f64().unwrap() >= 0.5 * 60.0, "{describe}");
+    let altitude = r["last"][&wanted[1]]["altitude"].as_f64().unwrap();
+    assert!((45.0..55.0).contains(&altitude), "the recorded hover at 50 m: {altitude}");
 }
