@@ -43,12 +43,17 @@ fn in_process_recording_reads_back_bit_exact_with_rust_and_stock_python() {
     let mut got: Read = BTreeMap::new();
     let mut last_log = 0;
     let mut pose = 0;
+    let mut scene = 0u64;
     for m in mcap::MessageStream::new(&buf).unwrap() {
         let m = m.unwrap();
         assert!(m.log_time > last_log, "log_time strictly increasing in file order");
         last_log = m.log_time;
         if m.channel.message_encoding == "json" {
-            pose += 1;
+            if m.channel.topic.ends_with("foxglove/scene") {
+                scene += 1;
+            } else {
+                pose += 1;
+            }
             continue;
         }
         let schema = m.channel.schema.as_ref().expect("schema");
@@ -71,6 +76,8 @@ fn in_process_recording_reads_back_bit_exact_with_rust_and_stock_python() {
     assert_eq!(first.position_ned[0].to_bits(), val(2, 0).to_bits());
     // Pose channels: both, every 10th state step.
     assert_eq!(pose, 2 * STEPS / 10);
+    // The live viewer's scene (docs/viewer.md), every 100th state step.
+    assert_eq!(scene, STEPS.div_ceil(100));
 
     let summary = file::summarize(&buf).unwrap();
     assert!(summary.complete);

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reads a vtol MCAP recording with the STOCK readers only: `mcap` (mcap.reader) and
 `mcap-ros2-support` (mcap_ros2.decoder.DecoderFactory, which decodes CDR with the
-`ros2msg` schema stored in the file). JSON channels (the Foxglove pose) are parsed with json.
+`ros2msg` schema stored in the file). JSON channels (the Foxglove pose, the scene) are parsed with json.
 
     python3 read_recording.py FILE [--linear] [--state-digest=FIELD,FIELD,...] [--compact]
 
@@ -112,7 +112,10 @@ def main():
                 if channel.message_encoding == "json":
                     d = json.loads(message.data)
                     t = d.get("translation") or d.get("pose", {}).get("position")
-                    ch["messages"].append({"log_time": message.log_time, "xyz": [t["x"], t["y"], t["z"]]})
+                    if t is not None:
+                        ch["messages"].append({"log_time": message.log_time, "xyz": [t["x"], t["y"], t["z"]]})
+                    else:  # the scene (foxglove.SceneUpdate): its entities
+                        ch["messages"].append({"log_time": message.log_time, "entities": len(d.get("entities", []))})
                     continue
                 dec = decoders.get(schema.id)
                 if dec is None:
