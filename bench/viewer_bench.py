@@ -58,7 +58,7 @@ def node_rate(out):
     return steps / wall, summary
 
 
-def one_run(view, port, duration_s, index):
+def one_run(view, port, duration_s, index, connect=True):
     name = f"viewer-bench-{os.getpid()}-{index}"
     out = Path(tempfile.mkdtemp(prefix=f"vtol-{name}-"))
     cmd = [str(VTOL), "run", str(ROOT / "sessions" / "default.toml"), "--session-name", name,
@@ -67,7 +67,7 @@ def one_run(view, port, duration_s, index):
         cmd += ["--view", f"127.0.0.1:{port}"]
     run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     client = None
-    if view:
+    if view and connect:
         if not wait_port(port, 60):
             run.kill()
             sys.exit("the viewer never listened")
@@ -96,6 +96,7 @@ def main():
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--duration-s", type=float, default=10.0)
     p.add_argument("--port", type=int, default=18765)
+    p.add_argument("--no-client", action="store_true", help="viewer on without a client connected")
     a = p.parse_args()
     if not VTOL.is_file():
         sys.exit(f"{VTOL}: build it first (cargo build --workspace --release --locked)")
@@ -104,7 +105,7 @@ def main():
     off, on = [], []
     for r in range(a.rounds):
         for view in (False, True):
-            rate, session_rate, topics = one_run(view, a.port, a.duration_s, 2 * r + int(view))
+            rate, session_rate, topics = one_run(view, a.port, a.duration_s, 2 * r + int(view), not a.no_client)
             (on if view else off).append(rate)
             what = f"viewer on, client got {topics} topics" if view else "viewer off"
             print(f"round {r + 1}: {what}: {rate:,.0f} steps/s (session {session_rate:,.0f})", flush=True)

@@ -130,6 +130,16 @@ impl<M: Message> Input<M> {
         }
     }
 
+    /// The newest queued message if it is valid, the older ones skipped unread
+    /// ([`Subscriber::newest`]); and how many were skipped.
+    pub fn newest(&mut self, counters: &mut InputCounters) -> Result<(Option<M>, u64), BridgeError> {
+        let (got, skipped) = match self.sub.newest() {
+            Ok((m, skipped)) => (Ok(m), skipped),
+            Err(e) => (Err(e), 0),
+        };
+        Ok((self.take(got, counters)?.and_then(Result::ok), skipped))
+    }
+
     /// The next valid message, waiting at most until `deadline` (blocked, not spinning).
     pub fn wait_next_until(&mut self, deadline: Instant, counters: &mut InputCounters) -> Result<Option<M>, BridgeError> {
         loop {

@@ -28,7 +28,9 @@
 //! the viewer's queue, not a wake-up call per message). It drains its queues in batches, as
 //! the launcher's monitor does: what
 //! is queued, then a short sleep that keeps a batch under a quarter of the receive queue,
-//! instead of a wake-up per step; it keeps the newest message of each topic and sends to
+//! instead of a wake-up per step; of a topic with a message per step it reads only the
+//! newest ([`vtol_bus::Subscriber::newest`]: the older ones are released unread, never
+//! copied out of shared memory nor verified), of the others every message; it sends to
 //! the server at `rate_hz` of wall-clock time (default 30 Hz): a bus topic when a new message
 //! came, the transform, pose and scene at every frame. The SDK's sends do not block
 //! ([`server`]). The launcher places it on another core than the loop's
@@ -64,8 +66,8 @@ use self::server::{JsonChannel, LiveServer};
 /// Suffix of the scene channel.
 pub const SCENE_SUFFIX: &str = "foxglove/scene";
 
-/// The longest sleep between two batches.
-const MAX_BATCH_SLEEP: Duration = Duration::from_millis(5);
+/// The first sleep between two batches (then adapted to the message rate).
+const FIRST_BATCH_SLEEP: Duration = Duration::from_millis(1);
 
 /// The channels a viewer of session `session` advertises, in order: every bus topic, then
 /// the transform, pose and scene channels.
@@ -92,6 +94,11 @@ struct Feed<M: Message> {
     fresh: BTreeMap<u64, M>,
     /// The newest message of any publisher (kept after sending: the scene uses it).
     last: Option<M>,
+    /// Only the newest queued message is read (one publisher, a message per step); else
+    /// every one (Health of every process, the rare trim points and session controls).
+    newest_only: bool,
+    /// Messages skipped unread.
+    skipped: u64,
 }
 
 impl<M: Message> Feed<M> {
@@ -101,7 +108,16 @@ impl<M: Message> Feed<M> {
         let name = schema["title"].as_str().unwrap_or_default().to_string();
         let meta = BTreeMap::from([("vtol.kind".to_string(), M::KIND.ros_name().to_string())]);
         let channel = server.channel(topic.name(), &name, schema.to_string(), meta)?;
-        Ok(Feed { input: Input::observer(bus, topic, aircraft_hash)?, layout, channel, fresh: BTreeMap::new(), last: None })
+        let newest_only = !matches!(M::KIND, MessageKind::Health | MessageKind::TrimPoint | MessageKind::SimControl);
+        Ok(Feed {
+            input: Input::observer(bus, topic, aircraft_hash)?,
+            layout,
+            channel,
+            fresh: BTreeMap::new(),
+            last: None,
+            newest_only,
+            skipped: 0,
+        })
     }
 }
 
@@ -113,10 +129,21 @@ trait AnyFeed {
     fn send(&mut self, stamp_ns: u64) -> Result<(), BridgeError>;
     fn port(&self) -> &dyn Port;
     fn channel(&self) -> &JsonChannel;
+    /// Messages skipped unread.
+    fn skipped(&self) -> u64;
 }
 
 impl<M: Message> AnyFeed for Feed<M> {
     fn drain(&mut self, counters: &mut InputCounters) -> Result<usize, BridgeError> {
+        if self.newest_only {
+            let (m, skipped) = self.input.newest(counters)?;
+            self.skipped += skipped;
+            if let Some(m) = m {
+                self.fresh.insert(0, m);
+                self.last = Some(m);
+            }
+            return Ok(usize::try_from(skipped).unwrap_or(usize::MAX).saturating_add(usize::from(m.is_some())));
+        }
         let mut n = 0;
         while let Some(m) = self.input.try_next(counters)? {
             let key = if M::KIND == MessageKind::Health { m.header().publisher_id } else { 0 };
@@ -147,6 +174,10 @@ impl<M: Message> AnyFeed for Feed<M> {
     fn channel(&self) -> &JsonChannel {
         &self.channel
     }
+
+    fn skipped(&self) -> u64 {
+        self.skipped
+    }
 }
 
 /// What the viewer did, printed when it stops.
@@ -160,8 +191,10 @@ pub struct ViewerReport {
     pub clients_max: usize,
     /// Messages sent by channel (to at least one client).
     pub sent: BTreeMap<String, u64>,
-    /// Bus messages taken.
+    /// Bus messages taken and read.
     pub received: u64,
+    /// Bus messages taken and skipped unread (older than the newest of their topic).
+    pub skipped: u64,
     /// Bus messages the transport dropped from the viewer's full queues (it keeps the newest
     /// only: a drop costs nothing shown).
     pub dropped: u64,
@@ -177,12 +210,13 @@ impl std::fmt::Display for ViewerReport {
         let sent: u64 = self.sent.values().sum();
         write!(
             f,
-            "viewer: {} frames in {:.1} s on {addr} ({:.1}/s), {sent} messages to clients (at most {} at once), {} bus messages taken, {} dropped from full queues",
+            "viewer: {} frames in {:.1} s on {addr} ({:.1}/s), {sent} messages to clients (at most {} at once), {} bus messages read, {} skipped unread, {} dropped from full queues",
             self.frames,
             self.wall_s,
             self.frames as f64 / self.wall_s.max(1e-9),
             self.clients_max,
             self.received,
+            self.skipped,
             self.dropped
         )
     }
@@ -262,7 +296,7 @@ pub fn run_with(
     .max(4);
     let period = Duration::from_secs_f64(1.0 / options.rate_hz);
     let mut next = Instant::now();
-    let mut batch_sleep = MAX_BATCH_SLEEP / 4;
+    let mut batch_sleep = FIRST_BATCH_SLEEP;
     let mut report = ViewerReport { address: Some(addr), ..Default::default() };
     let mut state_sent_step = None;
     let result = (|| -> Result<(), BridgeError> {
@@ -319,11 +353,13 @@ pub fn run_with(
                 let (step, time) = state.last.map_or((0, 0.0), |s| (s.header.step, s.header.time));
                 health.publish_now(step, time)?;
             }
-            // A batch under a quarter of the queue (as the launcher's monitor).
+            // A batch under a quarter of the queue (as the launcher's monitor), and at most a
+            // frame: older messages are skipped unread, so one turn per frame is enough
+            // until the queues would overflow.
             if most * 4 > depth {
                 batch_sleep /= 2;
             } else if most * 16 < depth {
-                batch_sleep = (batch_sleep * 2).clamp(Duration::from_micros(100), MAX_BATCH_SLEEP);
+                batch_sleep = (batch_sleep * 2).clamp(Duration::from_micros(100), period.max(Duration::from_micros(100)));
             }
             let until_frame = next.saturating_duration_since(Instant::now());
             std::thread::sleep(batch_sleep.min(until_frame).min(health.due_in()).max(Duration::from_micros(50)));
@@ -333,6 +369,7 @@ pub fn run_with(
     let ports: Vec<&dyn Port> = [state.port(), loads.port(), command.port()].into_iter().chain(others.iter().map(|f| f.port())).collect();
     report.dropped = ports.iter().map(|p| p.dropped()).sum();
     report.received = counters.accepted;
+    report.skipped = [state.skipped(), loads.skipped(), command.skipped()].into_iter().chain(others.iter().map(|f| f.skipped())).sum();
     let (step, time) = state.last.map_or((0, 0.0), |s| (s.header.step, s.header.time));
     let finished = health.finish(result, &counters, report.dropped, step, time);
     for c in [state.channel(), loads.channel(), command.channel()].into_iter().chain(others.iter().map(|f| f.channel())) {

@@ -230,6 +230,19 @@ impl<M: Message> Subscriber<M> {
         self.verified(got)
     }
 
+    /// Takes every queued message and returns only the newest, verified; the older ones are
+    /// skipped unread (over iceoryx2 never copied out of shared memory, over zenoh never
+    /// decoded) and counted. For an observer that shows the present, not the history (the
+    /// live viewer): the cost of a turn is one message, not all that came since the last.
+    pub fn newest(&self) -> Result<(Option<M>, u64), ReceiveError> {
+        let (got, skipped) = match &self.inner {
+            SubImpl::InProcess(s) => s.newest(),
+            SubImpl::Iceoryx2(s) => s.newest()?,
+            SubImpl::Zenoh(s) => s.newest()?,
+        };
+        Ok((self.verified(got)?, skipped))
+    }
+
     /// The next message, waiting (blocked, not spinning) at most `timeout`; `Ok(None)` when
     /// nothing arrived in time.
     pub fn wait_next(&self, timeout: Duration) -> Result<Option<M>, ReceiveError> {

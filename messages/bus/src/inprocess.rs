@@ -138,6 +138,18 @@ impl<M: Message> InProcessSubscriber<M> {
         self.rx.try_recv().ok().map(|(msg, tag)| Received { msg, tag, cdr: None })
     }
 
+    /// Takes every queued message, returns the newest; how many were skipped.
+    pub(crate) fn newest(&self) -> (Option<Received<M>>, u64) {
+        let mut last = None;
+        let mut skipped = 0;
+        while let Ok(item) = self.rx.try_recv() {
+            if last.replace(item).is_some() {
+                skipped += 1;
+            }
+        }
+        (last.map(|(msg, tag)| Received { msg, tag, cdr: None }), skipped)
+    }
+
     pub(crate) fn wait_next_until(&self, deadline: Instant) -> Option<Received<M>> {
         self.rx.recv_deadline(deadline).ok().map(|(msg, tag)| Received { msg, tag, cdr: None })
     }

@@ -257,6 +257,25 @@ impl<M: Message> IoxSubscriber<M> {
         }
     }
 
+    /// Takes every queued sample and copies only the newest out of shared memory; how many
+    /// older ones were released unread.
+    pub(crate) fn newest(&self) -> Result<(Option<Received<M>>, u64), ReceiveError> {
+        let mut last = None;
+        let mut skipped = 0;
+        loop {
+            match self.port.receive() {
+                Ok(Some(sample)) => {
+                    if last.replace(sample).is_some() {
+                        skipped += 1;
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => return Err(ReceiveError::Iceoryx2 { what: "receive", topic: self.topic.clone(), source: boxed(e) }),
+            }
+        }
+        Ok((last.map(|s| Received { msg: *s.payload(), tag: Some(*s.user_header()), cdr: None }), skipped))
+    }
+
     pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<Received<M>>, ReceiveError> {
         loop {
             if let Some(m) = self.try_next()? {

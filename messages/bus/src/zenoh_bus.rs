@@ -185,6 +185,24 @@ impl<M: Message> ZenohSubscriber<M> {
         }
     }
 
+    /// Takes every queued message and decodes only the newest; how many were skipped.
+    pub(crate) fn newest(&self) -> Result<(Option<Received<M>>, u64), ReceiveError> {
+        let mut last = None;
+        let mut skipped = 0;
+        while let Ok(item) = self.rx.try_recv() {
+            if last.replace(item).is_some() {
+                skipped += 1;
+            }
+        }
+        Ok((
+            match last {
+                Some(item) => self.decode(item)?,
+                None => None,
+            },
+            skipped,
+        ))
+    }
+
     pub(crate) fn wait_next_until(&self, deadline: Instant) -> Result<Option<Received<M>>, ReceiveError> {
         match self.rx.recv_deadline(deadline) {
             Ok(item) => self.decode(item),
