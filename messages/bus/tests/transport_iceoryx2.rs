@@ -48,6 +48,17 @@ fn sessions_do_not_cross_talk() {
 }
 
 #[test]
+fn an_observer_without_a_listener_takes_the_newest() {
+    let s = session("ix-observer");
+    {
+        let p = connect(&cfg(), &s, "p").unwrap();
+        let o = connect(&cfg(), &s, "o").unwrap();
+        observer_takes_the_newest(&p, &o);
+    }
+    assert_clean(&s);
+}
+
+#[test]
 fn ping_pong_with_a_child_process_then_crash_cleanup() {
     let s = session("ix-proc");
     let child = spawn_echo("iceoryx2", &s, 0);

@@ -15,6 +15,14 @@ fn publish_subscribe_between_threads() {
 }
 
 #[test]
+fn an_observer_takes_the_newest() {
+    let s = session("ip-observer");
+    let p = connect(&cfg(), &s, "p").unwrap();
+    let o = connect(&cfg(), &s, "o").unwrap();
+    observer_takes_the_newest(&p, &o);
+}
+
+#[test]
 fn wait_next_timeout_is_bounded() {
     let bus = connect(&cfg(), &session("ip-timeout"), "waiter").unwrap();
     wait_timeout_in_bounds(&bus);

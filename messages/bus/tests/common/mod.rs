@@ -215,3 +215,32 @@ pub fn refuses_the_intruder_and_hears_the_actuators(configs: [TransportConfig; 3
         assert_eq!(got.header, m.header);
     }
 }
+
+/// An observer ([`Bus::observer`]) gets every message; `newest` takes the queue and returns
+/// only its last message, counting the older ones skipped.
+pub fn observer_takes_the_newest(publisher: &Bus, observer: &Bus) {
+    let t = vtol_messages::topics::effector_command(publisher.session());
+    let sub = observer.observer(&t).unwrap();
+    let p = publisher.publisher(&t).unwrap();
+    assert!(p.wait_for_subscribers(Duration::from_secs(10)));
+    std::thread::sleep(Duration::from_millis(200));
+    let mut st = Stamper::new(publisher.session().id(), 1, 1, 0);
+    for i in 0..10 {
+        p.publish(&command(i, &mut st)).unwrap();
+    }
+    // It waits (by polling) for the first.
+    let first = sub.wait_next(Duration::from_secs(5)).unwrap().expect("the first message");
+    assert_eq!(first.header.sequence, 0);
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    let mut skipped = 0;
+    let mut last = None;
+    while last.as_ref().is_none_or(|m: &vtol_messages::EffectorCommand| m.header.sequence < 9) && std::time::Instant::now() < deadline {
+        let (m, s) = sub.newest().unwrap();
+        skipped += s;
+        last = m.or(last);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(last.map(|m| m.header.sequence), Some(9), "the newest is the last published");
+    assert!(skipped >= 1, "older messages are skipped, not returned");
+    assert_eq!(sub.newest().unwrap(), (None, 0), "nothing left");
+}
