@@ -26,9 +26,8 @@
 //! from the viewer). It subscribes as an observer ([`vtol_bus::Bus::observer`]: over
 //! iceoryx2 without a listener, so no send notifies it: a publisher pays only the sample in
 //! the viewer's queue, not a wake-up call per message). It drains its queues in batches, as
-//! the launcher's monitor does: what
-//! is queued, then a short sleep that keeps a batch under a quarter of the receive queue,
-//! instead of a wake-up per step; of a topic with a message per step it reads only the
+//! the launcher's monitor does: what is queued, then a sleep of at most a frame that keeps a
+//! batch under a quarter of the receive queue, instead of a wake-up per step; of a topic with a message per step it reads only the
 //! newest ([`vtol_bus::Subscriber::newest`]: the older ones are released unread, never
 //! copied out of shared memory nor verified), of the others every message; it sends to
 //! the server at `rate_hz` of wall-clock time (default 30 Hz): a bus topic when a new message

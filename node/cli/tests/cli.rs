@@ -595,7 +595,7 @@ fn failures_sweep_and_attainable_from_the_command_line() {
 fn run_flags_are_checked_before_anything_starts() {
     let session = aircraft_dir().join("../sessions/default.toml").display().to_string();
     let run = vtol(&["run", &session, "--base-port", "65533"]).failed();
-    assert!(run.stderr.contains("--base-port") && run.stderr.contains("use at most 65529"), "{}", run.stderr);
+    assert!(run.stderr.contains("--base-port") && run.stderr.contains("use at most 65528"), "{}", run.stderr);
     let run = vtol(&["run", &session, "--base-port", "80"]).failed();
     assert!(run.stderr.contains("80 is a privileged port"), "{}", run.stderr);
     for (flag, bad) in [("--pacing", "sometimes"), ("--transport", "udp"), ("--cpu", "all")] {

@@ -299,8 +299,9 @@ pub struct Session {
     pub file: SessionFile,
 }
 
-/// Most ports of a zenoh session's mesh: its six processes and the monitor.
-pub const MESH_PORTS: u16 = 7;
+/// Most ports of a zenoh session's mesh: its seven processes (the node, four bridges, the
+/// recorder, the viewer) and the monitor.
+pub const MESH_PORTS: u16 = 8;
 
 /// A zenoh `base_port` whose mesh (`base_port` to `base_port + MESH_PORTS - 1`) lies within
 /// the unprivileged ports; else why not. Also for a `--base-port` flag.
@@ -596,12 +597,12 @@ mod tests {
             (
                 format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"),
                 8,
-                "transport.base_port: 65533: the session's 7 processes listen on 65533 to 65539, beyond port 65535; use at most 65529",
+                "transport.base_port: 65533: the session's 8 processes listen on 65533 to 65540, beyond port 65535; use at most 65528",
             ),
             (format!("{MINIMAL}[transport]\nqueue_depth = 100000000\n"), 7, "transport.queue_depth: 100000000 is outside [1, 65536]"),
         ];
         assert_errors(&cases);
-        assert!(check_base_port(65529).is_ok());
+        assert!(check_base_port(65528).is_ok());
     }
 
     #[test]
