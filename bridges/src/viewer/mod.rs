@@ -242,7 +242,9 @@ pub fn run(ctx: &BridgeContext, plan: &ViewerPlan, stop: &AtomicBool) -> Result<
     let loaded = ctx.load_aircraft()?;
     let name = ctx.session.name().to_string();
     run_with(ctx, &loaded, &plan.viewer, stop, &mut |addr| {
-        println!("viewer: serving session {name} on ws://{addr} (Foxglove: Open connection, Foxglove WebSocket)");
+        // On stderr: a viewer thread of `vtol run --json` (in-process transport) must leave
+        // the summary alone on stdout; a child process's stderr goes to its log.
+        eprintln!("viewer: serving session {name} on ws://{addr} (Foxglove: Open connection, Foxglove WebSocket)");
     })
 }
 
