@@ -32,6 +32,15 @@ pub enum BridgeError {
         /// What is wrong.
         why: String,
     },
+    /// The aircraft file parses but its model cannot be built.
+    #[error("{path}: {source}")]
+    Build {
+        /// File.
+        path: String,
+        /// Why.
+        #[source]
+        source: vtol_dynamics::model::BuildError,
+    },
     /// A file could not be read.
     #[error("cannot read {path}: {source}")]
     Io {
@@ -130,6 +139,53 @@ pub enum BridgeError {
         /// Why.
         #[source]
         source: std::io::Error,
+    },
+    /// The viewer's address is refused (not `IP:PORT`, or not loopback without
+    /// `allow_remote`).
+    #[error("viewer: {key}: {why}")]
+    ViewerAddress {
+        /// The `[viewer]` key.
+        key: &'static str,
+        /// What is wrong.
+        why: String,
+    },
+    /// The viewer's Foxglove server could not start, or a channel be made.
+    #[error("viewer on {address}: {source}")]
+    Viewer {
+        /// The address served.
+        address: String,
+        /// Why.
+        #[source]
+        source: foxglove::FoxgloveError,
+    },
+    /// A message could not be turned into JSON by its own schema (a contract bug).
+    #[error("viewer: {topic}: {source}")]
+    ViewerEncode {
+        /// The topic.
+        topic: String,
+        /// Why.
+        #[source]
+        source: vtol_messages::DecodeError,
+    },
+    /// The viewer could not read the contract's schema of a message kind.
+    #[error("viewer: {0}")]
+    ViewerSchema(#[from] crate::viewer::json::LayoutError),
+    /// A thread of this process could not be started.
+    #[error("cannot start the {what} thread: {source}")]
+    Spawn {
+        /// Which thread.
+        what: &'static str,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A thread started but did not report ready in time (and did not say why).
+    #[error("the {what} did not start within {within_s} s")]
+    NotStarted {
+        /// Which.
+        what: &'static str,
+        /// The wait, s.
+        within_s: u64,
     },
     /// The SIGINT/SIGTERM handler could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]

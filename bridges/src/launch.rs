@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-use vtol_bus::launcher::{PlanContext, ProcessPlan, ProcessResult, RecorderPlan};
+use vtol_bus::launcher::{PlanContext, ProcessPlan, ProcessResult, RecorderPlan, ViewerPlan};
 use vtol_bus::TransportKind;
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, CockpitPlan, FcsPlan, PilotPlan};
 
@@ -17,7 +17,7 @@ use crate::context::BridgeContext;
 use crate::error::BridgeError;
 
 /// The bridges `vtol bridge` runs.
-pub const BRIDGES: [&str; 6] = ["pilot", "fcs", "allocation", "actuators", "recorder", "cockpit"];
+pub const BRIDGES: [&str; 7] = ["pilot", "fcs", "allocation", "actuators", "recorder", "cockpit", "viewer"];
 
 /// Flags of a bridge process.
 #[derive(clap::Args, Debug, Clone)]
@@ -50,6 +50,8 @@ pub enum BridgePlan {
     Recorder(ProcessPlan<RecorderPlan>),
     /// The browser cockpit page.
     Cockpit(ProcessPlan<CockpitPlan>),
+    /// The live Foxglove viewer.
+    Viewer(ProcessPlan<ViewerPlan>),
 }
 
 fn read_plan<O: Serialize + DeserializeOwned>(path: &Path) -> Result<ProcessPlan<O>, BridgeError> {
@@ -66,6 +68,7 @@ impl BridgePlan {
             "actuators" => BridgePlan::Actuators(read_plan(path)?),
             "recorder" => BridgePlan::Recorder(read_plan(path)?),
             "cockpit" => BridgePlan::Cockpit(read_plan(path)?),
+            "viewer" => BridgePlan::Viewer(read_plan(path)?),
             other => {
                 return Err(BridgeError::File {
                     path: "command line".into(),
@@ -88,6 +91,7 @@ impl BridgePlan {
             BridgePlan::Actuators(p) => of(p),
             BridgePlan::Recorder(p) => of(p),
             BridgePlan::Cockpit(p) => of(p),
+            BridgePlan::Viewer(p) => of(p),
         }
     }
 
@@ -100,6 +104,7 @@ impl BridgePlan {
             BridgePlan::Actuators(p) => &mut p.process,
             BridgePlan::Recorder(p) => &mut p.process,
             BridgePlan::Cockpit(p) => &mut p.process,
+            BridgePlan::Viewer(p) => &mut p.process,
         };
         *name = process.to_string();
     }
@@ -169,6 +174,7 @@ pub fn run_bridge(plan: &BridgePlan, stop: &AtomicBool) -> Result<ProcessResult,
             incomplete.clone_from(&r.incomplete);
             (r.to_string(), r.published)
         }
+        BridgePlan::Viewer(p) => crate::viewer::run(&ctx, &p.options, stop).map(|r| (r.to_string(), r.published))?,
     };
     Ok(ProcessResult { process: ctx.process.clone(), ok: true, report, published, node: None, incomplete })
 }

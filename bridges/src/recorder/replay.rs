@@ -329,6 +329,16 @@ impl Acks {
     }
 }
 
+impl std::fmt::Display for WaitEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WaitEvent::Waiting { missing, left_s } => write!(f, "waiting for subscribers on {} ({left_s:.0} s left)", missing.join(", ")),
+            WaitEvent::Done { missing } if missing.is_empty() => write!(f, "every replayed topic has a subscriber"),
+            WaitEvent::Done { missing } => write!(f, "no subscriber on {}; replaying anyway", missing.join(", ")),
+        }
+    }
+}
+
 /// The wait for subscribers, as it goes ([`Replay::wait_for_subscribers`]).
 #[derive(Clone, Debug, PartialEq)]
 pub enum WaitEvent {

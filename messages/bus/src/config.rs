@@ -30,6 +30,38 @@ pub enum TransportConfig {
     InProcess(InProcessConfig),
 }
 
+/// Receive-queue depth where the queue is the subscriber's own (zenoh, in-process) and
+/// none is given.
+pub const LOCAL_QUEUE_DEPTH: usize = 1024;
+
+impl TransportConfig {
+    /// The configuration of `kind` with these zenoh endpoints and configuration file (ignored
+    /// by the others) and this receive-queue depth (default: [`DEFAULT_QUEUE_DEPTH`] for
+    /// iceoryx2's shared queues, [`LOCAL_QUEUE_DEPTH`] for the local ones).
+    pub fn new(
+        kind: TransportKind,
+        listen: &[String],
+        connect: &[String],
+        config_file: Option<PathBuf>,
+        queue_depth: Option<usize>,
+    ) -> Self {
+        match kind {
+            TransportKind::Iceoryx2 => {
+                TransportConfig::Iceoryx2(Iceoryx2Config { queue_depth: queue_depth.unwrap_or(DEFAULT_QUEUE_DEPTH), ..Default::default() })
+            }
+            TransportKind::Zenoh => TransportConfig::Zenoh(ZenohConfig {
+                listen: listen.to_vec(),
+                connect: connect.to_vec(),
+                config_file,
+                queue_depth: queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH),
+            }),
+            TransportKind::InProcess => {
+                TransportConfig::InProcess(InProcessConfig { queue_depth: queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH) })
+            }
+        }
+    }
+}
+
 impl Default for TransportConfig {
     /// In-process: needs no other process and no port.
     fn default() -> Self {

@@ -13,7 +13,7 @@ use vtol_node::session::{Overrides, Session, SessionPlan};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// pilot, fcs, allocation, actuators, recorder or cockpit.
+    /// pilot, fcs, allocation, actuators, recorder, cockpit or viewer.
     pub bridge: String,
     /// The plan the launcher wrote for this process (instead of the flags below).
     #[arg(long, conflicts_with_all = ["session_file", "session_name", "transport", "listen", "connect", "pacing", "recording_path"])]
@@ -68,7 +68,8 @@ fn plan_by_hand(a: &Args, file: &Path) -> Result<BridgePlan> {
             BridgePlan::Recorder(with(&base, r))
         }
         "cockpit" => BridgePlan::Cockpit(with(&base, plan.cockpit_plan())),
-        other => bail!("unknown bridge `{other}` (pilot, fcs, allocation, actuators, recorder, cockpit)"),
+        "viewer" => BridgePlan::Viewer(with(&base, plan.viewer_plan())),
+        other => bail!("unknown bridge `{other}` (pilot, fcs, allocation, actuators, recorder, cockpit, viewer)"),
     })
 }
 

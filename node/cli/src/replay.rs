@@ -6,12 +6,18 @@
 //! it says so on stderr.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
 use std::time::Duration;
 
 use anyhow::{anyhow, Context, Result};
 use vtol_bridges::launch::signal_flag;
 use vtol_bridges::recorder::reader::Recording;
 use vtol_bridges::recorder::replay::{Pace, Replay, ReplayError, ReplayOptions, WaitEvent};
+use vtol_bridges::viewer::ViewerReport;
+use vtol_bridges::BridgeError;
+use vtol_bus::launcher::ViewerOptions;
 use vtol_bus::{self as bus, TransportConfig};
 use vtol_messages::Session;
 
@@ -74,36 +80,44 @@ pub struct Args {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Serve the replayed messages to Foxglove on this loopback `IP:PORT` as a live view
+    /// (the viewer bridge in this process, with the recording's aircraft; e.g.
+    /// 127.0.0.1:8765). Layout: recordings/foxglove_layout_live.json.
+    #[arg(long, value_name = "ADDR")]
+    pub view: Option<String>,
+    /// The live view's rate, Hz of wall-clock time.
+    #[arg(long, default_value_t = 30.0, requires = "view")]
+    pub view_rate_hz: f64,
 }
 
 fn transport(a: &Args) -> Result<TransportConfig> {
-    use vtol_bus::TransportKind as TransportName;
-    let depth = a.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH);
-    Ok(match vtol_bridges::launch::transport_name(&a.transport).map_err(|e| anyhow!("--transport: {e}"))? {
-        TransportName::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config { queue_depth: depth, ..Default::default() }),
-        TransportName::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
-            listen: a.listen.clone(),
-            connect: a.connect.clone(),
-            config_file: None,
-            queue_depth: a.queue_depth.unwrap_or(1024),
-        }),
-        TransportName::InProcess => TransportConfig::InProcess(bus::InProcessConfig { queue_depth: a.queue_depth.unwrap_or(1024) }),
-    })
+    let kind = vtol_bridges::launch::transport_name(&a.transport).map_err(|e| anyhow!("--transport: {e}"))?;
+    Ok(TransportConfig::new(kind, &a.listen, &a.connect, None, a.queue_depth))
 }
 
 fn seconds(flag: &str, v: f64) -> Result<Duration> {
     Duration::try_from_secs_f64(v.clamp(0.0, vtol_dynamics::limits::DAY_S)).map_err(|e| anyhow!("{flag} {v}: {e}"))
 }
 
-/// Tells the user about the wait for subscribers.
-fn tell(e: &WaitEvent) {
-    match e {
-        WaitEvent::Waiting { missing, left_s } => {
-            eprintln!("vtol replay: waiting for subscribers on {} ({left_s:.0} s left)", missing.join(", "))
-        }
-        WaitEvent::Done { missing } if missing.is_empty() => eprintln!("vtol replay: every replayed topic has a subscriber"),
-        WaitEvent::Done { missing } => eprintln!("vtol replay: no subscriber on {}; replaying anyway", missing.join(", ")),
+/// The live viewer of the replay: a thread with its own bus connection (zenoh: connected to
+/// the replay's endpoints).
+fn start_viewer(
+    a: &Args,
+    rec: &Recording,
+    file: &str,
+    session: &Session,
+    addr: &str,
+    stop: &Arc<AtomicBool>,
+) -> Result<JoinHandle<Result<ViewerReport, BridgeError>>> {
+    let options = ViewerOptions { enabled: true, address: addr.to_string(), rate_hz: a.view_rate_hz, ..Default::default() };
+    let mut transport = transport(a)?;
+    if let TransportConfig::Zenoh(z) = &mut transport {
+        z.connect = a.listen.iter().chain(&a.connect).cloned().collect();
+        z.listen.clear();
     }
+    let (handle, addr) = vtol_bridges::viewer::replayed::start(rec, file, session, transport, options, stop).context("--view")?;
+    eprintln!("vtol replay: live view on ws://{addr}: in Foxglove, Open connection, Foxglove WebSocket");
+    Ok(handle)
 }
 
 pub fn run(a: &Args) -> Result<()> {
@@ -130,11 +144,27 @@ pub fn run(a: &Args) -> Result<()> {
         ack_timeout: seconds("--ack-timeout-s", a.ack_timeout_s.max(0.001))?,
     };
     let mut replay = Replay::new(&rec, &file, &bus, opts).with_context(|| file.clone())?;
-    match replay.wait_for_subscribers(seconds("--wait-subscribers-s", a.wait_subscribers_s)?, &stop, &mut tell) {
+    let viewer_stop = Arc::new(AtomicBool::new(false));
+    let viewer = match &a.view {
+        Some(addr) => Some(start_viewer(a, &rec, &file, &session, addr, &viewer_stop)?),
+        None => None,
+    };
+    match replay.wait_for_subscribers(seconds("--wait-subscribers-s", a.wait_subscribers_s)?, &stop, &mut |e: &WaitEvent| {
+        eprintln!("vtol replay: {e}")
+    }) {
         Err(e @ ReplayError::NoSubscriber { .. }) => return Err(anyhow!("{e} (restrict with --topics)")),
         r => r?,
     }
-    let report = replay.run(&stop)?;
+    let report = replay.run(&stop);
+    if let Some(v) = viewer {
+        viewer_stop.store(true, Ordering::SeqCst);
+        match v.join() {
+            Ok(Ok(r)) => eprintln!("{r}"),
+            Ok(Err(e)) => eprintln!("vtol replay: the viewer stopped: {e}"),
+            Err(_) => eprintln!("vtol replay: the viewer thread panicked"),
+        }
+    }
+    let report = report?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -1,5 +1,5 @@
 //! `vtol run SESSION`: runs an ESSENCE session (node, pilot, FCS, allocation, actuators,
-//! recorder) with `vtol_node::session`, which starts, supervises and stops every process;
+//! recorder, viewer) with `vtol_node::session`, which starts, supervises and stops every process;
 //! this command parses the flags, supplies the bridges that run as threads (in-process
 //! transport), shows the launcher's lines, prints the summary, writes `summary.json` and a
 //! PNG of commands against responses (the paper's Figure 25) and of the effector demands
@@ -51,6 +51,11 @@ pub struct Args {
     /// 127.0.0.1:8780 (as `[cockpit] address` would).
     #[arg(long, value_name = "ADDR")]
     pub cockpit: Option<String>,
+    /// Serve a live view of the session to Foxglove on this loopback `IP:PORT` (starts the
+    /// viewer bridge, as `[viewer] enabled = true` with this `address` would; e.g.
+    /// 127.0.0.1:8765). Layout: recordings/foxglove_layout_live.json.
+    #[arg(long, value_name = "ADDR")]
+    pub view: Option<String>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -92,6 +97,7 @@ pub fn run(a: &Args) -> Result<()> {
         cpu: a.cpu,
         record: a.record.clone(),
         cockpit: a.cockpit.clone(),
+        view: a.view.clone(),
     };
     session.apply(&overrides)?;
     let out = a.output_dir.clone().unwrap_or_else(|| Path::new("runs").join(&session.file.name));

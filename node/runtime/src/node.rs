@@ -10,7 +10,6 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use vtol_bus::TransportKind;
 use vtol_bus::{self as bus, Bus, Publisher, Subscriber, TransportConfig};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::limits::{self, OutOfRange};
@@ -40,25 +39,11 @@ pub const ZENOH_LINGER: Duration = Duration::from_millis(750);
 pub const MAX_WAIT: Duration = Duration::from_millis(20);
 
 /// Default receive-queue depth where it is local to the subscriber (zenoh, in-process).
-pub const LOCAL_QUEUE_DEPTH: usize = 1024;
+pub const LOCAL_QUEUE_DEPTH: usize = bus::LOCAL_QUEUE_DEPTH;
 
 /// The transport configuration of the bus section of a node config.
 pub fn transport_config(c: &crate::config::BusConfig) -> Result<TransportConfig, NodeError> {
-    Ok(match c.transport {
-        TransportKind::Iceoryx2 => TransportConfig::Iceoryx2(bus::Iceoryx2Config {
-            queue_depth: c.queue_depth.unwrap_or(bus::DEFAULT_QUEUE_DEPTH),
-            ..Default::default()
-        }),
-        TransportKind::Zenoh => TransportConfig::Zenoh(bus::ZenohConfig {
-            listen: c.listen.clone(),
-            connect: c.connect.clone(),
-            config_file: c.zenoh_config.clone(),
-            queue_depth: c.queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH),
-        }),
-        TransportKind::InProcess => {
-            TransportConfig::InProcess(bus::InProcessConfig { queue_depth: c.queue_depth.unwrap_or(LOCAL_QUEUE_DEPTH) })
-        }
-    })
+    Ok(TransportConfig::new(c.transport, &c.listen, &c.connect, c.zenoh_config.clone(), c.queue_depth))
 }
 
 /// Converts the configured initial condition into the engine's.

@@ -30,7 +30,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-pub use vtol_bus::launcher::RecordingOptions;
+pub use vtol_bus::launcher::{RecordingOptions, ViewerOptions};
 use vtol_bus::TransportKind;
 use vtol_dynamics::limits;
 use vtol_messages::{Failsafe, Pacing};
@@ -194,6 +194,8 @@ pub struct Processes {
     pub recorder: ProcessOptions,
     /// The browser cockpit page (runs when `[cockpit] address` is set).
     pub cockpit: ProcessOptions,
+    /// The live Foxglove viewer (runs when `[viewer] enabled`).
+    pub viewer: ProcessOptions,
 }
 
 /// `[supervision]`: how `vtol run` watches the session.
@@ -278,6 +280,9 @@ pub struct SessionFile {
     /// The browser cockpit page.
     #[serde(default)]
     pub cockpit: CockpitOptions,
+    /// The live Foxglove viewer.
+    #[serde(default)]
+    pub viewer: ViewerOptions,
 }
 
 impl SessionFile {
@@ -317,8 +322,9 @@ pub struct Session {
     pub file: SessionFile,
 }
 
-/// Most ports of a zenoh session's mesh: its seven processes and the monitor.
-pub const MESH_PORTS: u16 = 8;
+/// Most ports of a zenoh session's mesh: its eight processes (the node, four bridges, the
+/// recorder, the cockpit, the viewer) and the monitor.
+pub const MESH_PORTS: u16 = 9;
 
 /// A zenoh `base_port` whose mesh (`base_port` to `base_port + MESH_PORTS - 1`) lies within
 /// the unprivileged ports; else why not. Also for a `--base-port` flag.
@@ -420,6 +426,7 @@ impl Session {
         check_hosts(&file).map_err(|(table, key, why)| err(&table, key, why))?;
         range("recording", "flush_s", &limits::TIMEOUT_S, file.recording.flush_s)?;
         depth("recording", file.recording.queue_depth)?;
+        file.viewer.check().map_err(|(key, why)| err("viewer", key, why))?;
         range("node", "command_timeout_s", &limits::TIMEOUT_S, file.node.command_timeout_s)?;
         if file.node.state_every == 0 {
             return Err(err("node", "state_every", "must be at least 1".into()));
@@ -467,7 +474,7 @@ impl Session {
     }
 
     /// The options of process `name` ("node", "pilot", "fcs", "allocation", "actuators",
-    /// "recorder", "cockpit"). The pilot bridge does not run when the cockpit page pilots,
+    /// "recorder", "cockpit", "viewer"). The pilot bridge does not run when the cockpit page pilots,
     /// the cockpit only with an address.
     pub fn process(&self, name: &str) -> Option<ProcessOptions> {
         let p = &self.file.processes;
@@ -479,6 +486,7 @@ impl Session {
             "allocation" => p.allocation.clone(),
             "actuators" => p.actuators.clone(),
             "recorder" => ProcessOptions { enabled: p.recorder.enabled && self.file.recording.enabled, ..p.recorder.clone() },
+            "viewer" => ProcessOptions { enabled: p.viewer.enabled && self.file.viewer.enabled, ..p.viewer.clone() },
             _ => return None,
         })
     }
@@ -520,6 +528,7 @@ fn check_hosts(file: &SessionFile) -> Result<(), (String, &'static str, String)>
         ("actuators", &p.actuators),
         ("recorder", &p.recorder),
         ("cockpit", &p.cockpit),
+        ("viewer", &p.viewer),
     ];
     let hosts = std::iter::once(("transport".to_string(), &file.transport.host))
         .chain(named.iter().map(|(n, o)| (format!("processes.{n}"), &o.host)));
@@ -687,12 +696,12 @@ mod tests {
             (
                 format!("{MINIMAL}[transport]\nkind = \"zenoh\"\nbase_port = 65533\n"),
                 8,
-                "transport.base_port: 65533: the session's 8 processes listen on 65533 to 65540, beyond port 65535; use at most 65528",
+                "transport.base_port: 65533: the session's 9 processes listen on 65533 to 65541, beyond port 65535; use at most 65527",
             ),
             (format!("{MINIMAL}[transport]\nqueue_depth = 100000000\n"), 7, "transport.queue_depth: 100000000 is outside [1, 65536]"),
         ];
         assert_errors(&cases);
-        assert!(check_base_port(65528).is_ok());
+        assert!(check_base_port(65527).is_ok());
     }
 
     #[test]

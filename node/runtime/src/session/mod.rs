@@ -57,6 +57,9 @@ pub struct Overrides {
     pub record: Option<PathBuf>,
     /// Serve the cockpit page on this address (as `[cockpit] address` would).
     pub cockpit: Option<String>,
+    /// Serve the live Foxglove viewer on this `HOST:PORT` (as `[viewer] enabled = true`
+    /// with this `address` would).
+    pub view: Option<String>,
 }
 
 impl Session {
@@ -97,6 +100,15 @@ impl Session {
                 path: "--cockpit".into(),
                 line: 0,
                 why: format!("cockpit.{key}: {why}"),
+            })?;
+        }
+        if let Some(addr) = &o.view {
+            f.viewer.enabled = true;
+            f.viewer.address.clone_from(addr);
+            f.viewer.check().map_err(|(key, why)| SessionError::File {
+                path: "--view".into(),
+                line: 0,
+                why: format!("viewer.{key}: {why}"),
             })?;
         }
         if let Some(why) = file::interactive_pacing(f) {
@@ -213,6 +225,12 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
     if let Some(addr) = &f.cockpit.address {
         let keys = " (its keys fly: W/S or arrows pitch, A/D roll, Q/E yaw, R/F vertical, T/G transition, space centres)";
         rep.status(&format!("vtol run: cockpit page at http://{addr}/{}", if f.pilot.input == PilotSource::Cockpit { keys } else { "" }));
+    }
+    if f.viewer.enabled {
+        rep.status(&format!(
+            "vtol run: live view on ws://{} at {} Hz: in Foxglove, Open connection, Foxglove WebSocket; layout recordings/foxglove_layout_live.json",
+            f.viewer.address, f.viewer.rate_hz
+        ));
     }
     for o in &plan.outside {
         rep.status(&outside_instructions(o, f.transport.kind));

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use vtol_bus::launcher::{OutsideProcess, PlanContext, ProcessPlan, RecorderPlan};
+use vtol_bus::launcher::{OutsideProcess, PlanContext, ProcessPlan, RecorderPlan, ViewerPlan};
 use vtol_bus::{mesh_endpoints_on, TransportKind};
 use vtol_control::pilot::PilotSource;
 use vtol_control::plan::{ActuatorsPlan, AllocationPlan, CockpitPlan, FcsPlan, PilotPlan};
@@ -33,7 +33,7 @@ pub enum Hosting {
 /// One process of the session.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannedProcess {
-    /// Its name ("node", a bridge, "recorder").
+    /// Its name ("node", a bridge, "recorder", "viewer").
     pub name: &'static str,
     /// zenoh: endpoints it listens on.
     pub listen: Vec<String>,
@@ -84,7 +84,8 @@ pub struct SessionPlan {
     pub hosting: Hosting,
     /// The core every loop process (and the monitor) is pinned to, if one.
     pub core: Option<usize>,
-    /// The processes the launcher starts, in port order: node, bridges, recorder.
+    /// The processes the launcher starts, in port order: node, bridges, recorder, cockpit,
+    /// viewer.
     pub processes: Vec<PlannedProcess>,
     /// The bridges' places left to outside processes (they keep their port).
     pub outside: Vec<PlannedOutside>,
@@ -99,6 +100,11 @@ pub struct SessionPlan {
 /// Absolute `p` (the plan file's directory is not the session file's).
 fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+/// A core other than `core` on a machine of `cores`, if it has one.
+fn other_core(core: usize, cores: usize) -> Option<usize> {
+    (cores > 1).then(|| (core + 1) % cores)
 }
 
 impl SessionPlan {
@@ -116,6 +122,9 @@ impl SessionPlan {
         }
         if session.process("recorder").is_some_and(|p| p.enabled) {
             names.push("recorder");
+        }
+        if session.process("viewer").is_some_and(|p| p.enabled) {
+            names.push("viewer");
         }
         let core = match f.cpu.placement {
             Placement::OneCore => Some(f.cpu.core.min(cores.saturating_sub(1))),
@@ -160,8 +169,14 @@ impl SessionPlan {
                     plan: out.join("plans").join(format!("{name}.toml")),
                     result: out.join("results").join(format!("{name}.json")),
                     log: out.join("logs").join(format!("{name}.log")),
-                    // The cockpit's HTTP threads stay off the loop's core.
-                    cpu: opts.cpu.or(core.filter(|_| name != "cockpit")),
+                    // The cockpit and the viewer are no loop processes (they only subscribe): on
+                    // another core than the loop's, so that their HTTP, JSON and socket work
+                    // never preempt the ring.
+                    cpu: if name == "viewer" || name == "cockpit" {
+                        opts.cpu.or(core.and_then(|c| other_core(c, cores)))
+                    } else {
+                        opts.cpu.or(core)
+                    },
                     restart: opts.restart && name != "recorder",
                     wrap: opts.wrap,
                     terminal: name == "pilot" && f.pilot.input == PilotSource::Keyboard,
@@ -197,12 +212,13 @@ impl SessionPlan {
         self.processes.iter().find(|p| p.name == name)
     }
 
-    /// The start order: the recorder first, the bridges one at a time, the node last (see
-    /// [`super::launch`]).
+    /// The start order: the recorder and the viewer first (they hold every message the
+    /// others publish), the bridges one at a time, the node last (see [`super::launch`]).
     pub fn phases(&self) -> Vec<Vec<&'static str>> {
         let names = self.names();
-        std::iter::once(names.iter().copied().filter(|n| *n == "recorder").collect::<Vec<_>>())
-            .chain(names.iter().copied().filter(|n| *n != "recorder" && *n != "node").map(|n| vec![n]))
+        let first = |n: &&str| *n == "recorder" || *n == "viewer";
+        std::iter::once(names.iter().copied().filter(first).collect::<Vec<_>>())
+            .chain(names.iter().copied().filter(|n| !first(n) && *n != "node").map(|n| vec![n]))
             .chain(std::iter::once(vec!["node"]))
             .filter(|p| !p.is_empty())
             .collect()
@@ -311,6 +327,11 @@ impl SessionPlan {
         }
     }
 
+    /// The viewer's own options.
+    pub fn viewer_plan(&self) -> ViewerPlan {
+        ViewerPlan { viewer: self.session.file.viewer.clone() }
+    }
+
     /// Writes the plan file of every process.
     pub fn write_plans(&self) -> Result<(), SessionError> {
         for p in &self.processes {
@@ -337,6 +358,7 @@ impl SessionPlan {
             "allocation" => write(self, p, self.allocation_plan()),
             "actuators" => write(self, p, self.actuators_plan()),
             "cockpit" => write(self, p, self.cockpit_plan()),
+            "viewer" => write(self, p, self.viewer_plan()),
             _ => write(self, p, self.recorder_plan()),
         }
     }
@@ -457,5 +479,36 @@ mod tests {
         let o = super::super::Overrides { cockpit: Some("localhost:1".into()), ..Default::default() };
         let e = s.apply(&o).unwrap_err().to_string();
         assert!(e.contains("--cockpit") && e.contains("is not IP:PORT"), "{e}");
+    }
+
+    #[test]
+    fn the_viewer_starts_first_on_another_core_than_the_loops() {
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n\
+                    [cpu]\nplacement = \"one_core\"\ncore = 0\n[viewer]\nenabled = true\nrate_hz = 10\n[recording]\nenabled = true\n";
+        let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
+        let plan = SessionPlan::new(session, Path::new("/out"), 2);
+        assert_eq!(plan.names(), ["node", "pilot", "fcs", "allocation", "actuators", "recorder", "viewer"]);
+        assert_eq!(plan.phases()[0], ["recorder", "viewer"]);
+        assert_eq!(plan.process("fcs").unwrap().cpu, Some(0));
+        assert_eq!(plan.process("viewer").unwrap().cpu, Some(1));
+        let one = SessionPlan::new(plan.session.clone(), Path::new("/out"), 1);
+        assert_eq!(one.process("viewer").unwrap().cpu, None, "no other core");
+        assert_eq!(plan.viewer_plan().viewer.rate_hz, 10.0);
+        let (_, args) = plan.command_line(plan.process("viewer").unwrap(), Path::new("/bin/vtol"));
+        assert_eq!(args, ["bridge", "viewer", "--plan", "/out/plans/viewer.toml"]);
+    }
+
+    #[test]
+    fn a_viewer_off_loopback_needs_allow_remote() {
+        let base = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n[viewer]\nenabled = true\n";
+        let e = Session::parse(&format!("{base}address = \"0.0.0.0:8765\"\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("viewer.address") && e.contains("allow_remote"), "{e}");
+        assert!(Session::parse(&format!("{base}address = \"0.0.0.0:8765\"\nallow_remote = true\n"), Path::new("/x/s.toml")).is_ok());
+        let e = Session::parse(&format!("{base}address = \"localhost\"\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("not IP:PORT"), "{e}");
+        let e = Session::parse(&format!("{base}rate_hz = 0\n"), Path::new("/x/s.toml")).unwrap_err().to_string();
+        assert!(e.contains("viewer.rate_hz"), "{e}");
+        let off = Session::parse(base.replace("enabled = true\n", "").as_str(), Path::new("/x/s.toml")).unwrap();
+        assert!(!SessionPlan::new(off, Path::new("/out"), 2).names().contains(&"viewer"));
     }
 }
