@@ -14,7 +14,7 @@
 //!   (`foxglove.FrameTransform` world_enu → body_flu) and `vtol/<session>/foxglove/pose`
 //!   (`foxglove.PoseInFrame`), every `pose_every`-th AircraftState step; and the live
 //!   viewer's 3-D scene, `vtol/<session>/foxglove/scene` (`foxglove.SceneUpdate`,
-//!   [`crate::viewer::scene`]), every `scene_every`-th step, so that the live layout opens a
+//!   [`scene`]), every `scene_every`-th step, so that the live layout opens a
 //!   recording too;
 //! - zstd chunks, closed when 4 MiB of messages are in them and at least every `flush_s` of
 //!   wall-clock time (default 0.5 s), when the file is also written out to the operating
@@ -50,6 +50,7 @@ pub mod file;
 pub mod foxglove;
 pub mod reader;
 pub mod replay;
+pub mod scene;
 mod summary_text;
 pub mod writer;
 
@@ -68,12 +69,11 @@ use vtol_messages::*;
 pub use counts::{Counts, StreamCounts};
 pub use writer::{RecordingWriter, WriterOptions, COUNTS_METADATA, SESSION_METADATA};
 
+use self::scene::{scene_update_schema, Scene, SCENE_UPDATE_SCHEMA};
 use crate::bridge_loop;
 use crate::context::BridgeContext;
 use crate::error::BridgeError;
 use crate::io::{HealthReporter, Published};
-use crate::viewer::scene::{scene_update_schema, Scene, SCENE_UPDATE_SCHEMA};
-use crate::viewer::SCENE_SUFFIX;
 use vtol_bus::launcher::RecorderPlan;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 
@@ -100,6 +100,9 @@ pub const INCOMPLETE_PREFIX: &str = "recorder: the recording is incomplete: ";
 pub const TRANSFORM_SUFFIX: &str = "foxglove/transform";
 /// Suffix of the PoseInFrame channel.
 pub const POSE_SUFFIX: &str = "foxglove/pose";
+
+/// Suffix of the scene channel.
+pub const SCENE_SUFFIX: &str = "foxglove/scene";
 
 /// What the recorder did, printed when it stops.
 #[derive(Clone, Debug, Default)]

@@ -37,7 +37,6 @@
 
 pub mod json;
 pub mod replayed;
-pub mod scene;
 pub mod server;
 
 use std::collections::BTreeMap;
@@ -57,14 +56,11 @@ use crate::context::BridgeContext;
 use crate::error::BridgeError;
 use crate::io::{HealthReporter, Input, InputCounters, Published};
 use crate::recorder::foxglove as fx;
-use crate::recorder::{POSE_SUFFIX, TRANSFORM_SUFFIX};
+use crate::recorder::{POSE_SUFFIX, SCENE_SUFFIX, TRANSFORM_SUFFIX};
 
 use self::json::MsgLayout;
-use self::scene::Scene;
 use self::server::{JsonChannel, LiveServer};
-
-/// Suffix of the scene channel.
-pub const SCENE_SUFFIX: &str = "foxglove/scene";
+use crate::recorder::scene::{self, Scene};
 
 /// The first sleep between two batches (then adapted to the message rate).
 const FIRST_BATCH_SLEEP: Duration = Duration::from_millis(1);

@@ -233,7 +233,7 @@ pub fn start(
         };
         if let Err(e) = wait_for(plan, mon, phase, &mut dead) {
             for ev in s.poll() {
-                rep.status(&super::supervise::describe_event(plan, &ev));
+                rep.status(&plan.describe_event(&ev));
             }
             s.stop_all(Duration::from_secs(3));
             return Err(e);

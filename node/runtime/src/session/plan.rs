@@ -389,6 +389,26 @@ impl SessionPlan {
     }
 }
 
+impl SessionPlan {
+    /// A supervisor's event as a person reads it; an exit with the end of the process's log
+    /// (its own last words, not the exit report kept for the summary).
+    pub fn describe_event(&self, e: &crate::supervisor::Event) -> String {
+        let crate::supervisor::Event::Exited { name, .. } = e else { return e.to_string() };
+        let log = self.out.join("logs").join(format!("{name}.log"));
+        let tail = std::fs::read_to_string(&log)
+            .map(|t| {
+                let last: Vec<&str> = t.lines().filter(|l| !l.trim().is_empty()).rev().take(3).collect();
+                last.into_iter().rev().collect::<Vec<_>>().join(" | ")
+            })
+            .unwrap_or_default();
+        if tail.is_empty() {
+            e.to_string()
+        } else {
+            format!("{e}; log: {tail}")
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -44,7 +44,7 @@ fn handle_events(plan: &SessionPlan, hosted: &mut Hosted, watch: &mut Watch, rep
                     Event::Exited { name, .. } if name == "node" => node_done = true,
                     Event::Exited { .. } => {}
                 }
-                let line = describe_event(plan, &e);
+                let line = plan.describe_event(&e);
                 rep.status(&line);
                 watch.events.push(line);
             }
@@ -52,24 +52,6 @@ fn handle_events(plan: &SessionPlan, hosted: &mut Hosted, watch: &mut Watch, rep
         Hosted::Threads(t) => node_done = t.finished("node"),
     }
     node_done
-}
-
-/// A supervisor's event as a person reads it; an exit with the end of the process's log
-/// (its own last words, not the exit report kept for the summary).
-pub fn describe_event(plan: &SessionPlan, e: &Event) -> String {
-    let Event::Exited { name, .. } = e else { return e.to_string() };
-    let log = plan.out.join("logs").join(format!("{name}.log"));
-    let tail = std::fs::read_to_string(&log)
-        .map(|t| {
-            let last: Vec<&str> = t.lines().filter(|l| !l.trim().is_empty()).rev().take(3).collect();
-            last.into_iter().rev().collect::<Vec<_>>().join(" | ")
-        })
-        .unwrap_or_default();
-    if tail.is_empty() {
-        e.to_string()
-    } else {
-        format!("{e}; log: {tail}")
-    }
 }
 
 /// True once the process that reads the terminal (the keyboard pilot) has quit on the

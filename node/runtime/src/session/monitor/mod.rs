@@ -5,6 +5,7 @@
 
 mod effectors;
 mod input;
+mod sample;
 pub mod stats;
 pub mod tracking;
 

@@ -10,7 +10,7 @@
 use serde::Serialize;
 use vtol_control::laws::{Axis, CommandScaling, Law};
 
-use super::tracking::{band, response, Sample};
+use super::sample::{band, quantity, response, Sample};
 
 /// One axis over the session, edge units ([`CommandScaling::edge_unit`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -121,7 +121,7 @@ impl AxisAccumulator {
         Some(AxisStats {
             axis: self.axis.name().into(),
             law: self.law.name().into(),
-            quantity: super::tracking::quantity(self.axis, self.law).into(),
+            quantity: quantity(self.axis, self.law).into(),
             unit: CommandScaling::edge_unit(self.law).into(),
             samples: self.samples,
             commands: self.commands,

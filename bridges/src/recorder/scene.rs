@@ -15,7 +15,7 @@
 //!   points) and a ground grid at altitude 0 around the aircraft.
 //!
 //! The aircraft entity is in `body_flu` (the recorder's frame names,
-//! [`crate::recorder::foxglove`]): element poses are body FRD, converted to FLU by
+//! [`super::foxglove`]): element poses are body FRD, converted to FLU by
 //! `C = diag(1, -1, -1)` (`p_flu = C p_frd`, `R_flu = C R_frd C`).
 //!
 //! Field layout: Foxglove's schemas (github.com/foxglove/schemas, `jsonschema/`):
