@@ -109,6 +109,11 @@ impl MsgLayout {
                 last.0 = name.to_string();
                 continue;
             }
+            // A constant (`uint32 KIND_AIRCRAFT_STATE=6`, ROS 2 interface definition) takes no
+            // room in the message.
+            if line.contains('=') {
+                continue;
+            }
             let mut words = line.split_whitespace();
             let (Some(ty), Some(name), None) = (words.next(), words.next(), words.next()) else {
                 return Err(LayoutError { kind, line: line.into(), why: "not `type name`" });

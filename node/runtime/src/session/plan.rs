@@ -465,7 +465,7 @@ mod tests {
         let session = Session::parse(text, Path::new("/x/s.toml")).unwrap();
         let plan = SessionPlan::new(session.clone(), Path::new("/out"), 2);
         assert_eq!(plan.names(), ["node", "fcs", "allocation", "actuators", "cockpit", "recorder"]);
-        assert_eq!(plan.process("cockpit").unwrap().cpu, None, "off the loop's core");
+        assert_eq!(plan.process("cockpit").unwrap().cpu, Some(1), "off the loop's core");
         assert_eq!(plan.process("node").unwrap().cpu, Some(0));
         let c = plan.cockpit_plan();
         assert!(c.pilot);
@@ -473,10 +473,8 @@ mod tests {
         let (_, args) = plan.command_line(plan.process("cockpit").unwrap(), Path::new("/bin/vtol"));
         assert_eq!(args, ["bridge", "cockpit", "--plan", "/out/plans/cockpit.toml"]);
         // Lockstep is refused before anything is read or started.
-        let mut lockstep = session.clone();
-        lockstep.file.pacing = vtol_messages::Pacing::Lockstep;
-        let e = lockstep.check_files().err().expect("refused").to_string();
-        assert!(e.contains("pilot.input = \"cockpit\" needs pacing = \"realtime\""), "{e}");
+        let e = Session::parse(&text.replace("realtime", "lockstep"), Path::new("/x/s.toml")).err().expect("refused").to_string();
+        assert!(e.contains("pacing = \"lockstep\" cannot be flown with pilot.input = \"cockpit\""), "{e}");
         // The page pilots only with an address; without a cockpit nothing is planned for it.
         let e = Session::parse(&text.replace("address = \"127.0.0.1:8780\"", ""), Path::new("/x/s.toml"))
             .unwrap()
