@@ -473,7 +473,7 @@ mod tests {
         let (_, args) = plan.command_line(plan.process("cockpit").unwrap(), Path::new("/bin/vtol"));
         assert_eq!(args, ["bridge", "cockpit", "--plan", "/out/plans/cockpit.toml"]);
         // Lockstep is refused before anything is read or started.
-        let e = Session::parse(&text.replace("realtime", "lockstep"), Path::new("/x/s.toml")).err().expect("refused").to_string();
+        let e = Session::parse(&text.replace("realtime", "lockstep"), Path::new("/x/s.toml")).expect_err("refused").to_string();
         assert!(e.contains("pacing = \"lockstep\" cannot be flown with pilot.input = \"cockpit\""), "{e}");
         // The page pilots only with an address; without a cockpit nothing is planned for it.
         let e = Session::parse(&text.replace("address = \"127.0.0.1:8780\"", ""), Path::new("/x/s.toml"))
