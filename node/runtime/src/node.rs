@@ -38,9 +38,6 @@ pub const ZENOH_LINGER: Duration = Duration::from_millis(750);
 /// Longest single wait of the loop.
 pub const MAX_WAIT: Duration = Duration::from_millis(20);
 
-/// Default receive-queue depth where it is local to the subscriber (zenoh, in-process).
-pub const LOCAL_QUEUE_DEPTH: usize = bus::LOCAL_QUEUE_DEPTH;
-
 /// The transport configuration of the bus section of a node config.
 pub fn transport_config(c: &crate::config::BusConfig) -> Result<TransportConfig, NodeError> {
     Ok(TransportConfig::new(c.transport, &c.listen, &c.connect, c.zenoh_config.clone(), c.queue_depth))

@@ -5,7 +5,7 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use vtol_dynamics::aero::airfoil_fit::{fit_airfoil as fit, parse_cactus_table, parse_foam_polar};
+use vtol_dynamics::aero::airfoil_fit::{fit_airfoil as fit, parse_polar};
 use vtol_dynamics::analysis::attainable::{attainable as attainable_set, axis_index, default_effectors, normalised, AXES};
 use vtol_dynamics::analysis::failures::failures as failure_cases;
 use vtol_dynamics::analysis::optimal_trim::{optimal_trim as optimise, Criterion, Method, OptimalTrimOptions};
@@ -337,25 +337,7 @@ pub fn sweep<'py>(
 #[pyo3(signature = (polar, *, reynolds = None))]
 pub fn fit_airfoil<'py>(py: Python<'py>, polar: &Bound<'py, PyAny>, reynolds: Option<f64>) -> PyResult<Bound<'py, PyDict>> {
     let rows: Vec<[f64; 4]> = if let Ok(text) = polar.extract::<String>() {
-        if text.contains("Reynolds Number:") {
-            let re = match reynolds {
-                Some(r) => r,
-                None => text
-                    .lines()
-                    .find_map(|l| l.trim().strip_prefix("Reynolds Number:").and_then(|r| r.trim().parse::<f64>().ok()))
-                    .ok_or_else(|| PyValueError::new_err("no readable `Reynolds Number:` block"))?,
-            };
-            parse_cactus_table(&text, re).map_err(|e| PyValueError::new_err(chain(&e)))?
-        } else if text.lines().any(|l| l.trim_start().starts_with('(')) {
-            parse_foam_polar(&text).map_err(|e| PyValueError::new_err(chain(&e)))?
-        } else {
-            text.lines()
-                .filter_map(|line| {
-                    let v: Vec<f64> = line.split_whitespace().map_while(|x| x.parse::<f64>().ok()).collect();
-                    (v.len() >= 3 && v.iter().all(|x| x.is_finite())).then(|| [v[0], v[1], v[2], v.get(3).copied().unwrap_or(0.0)])
-                })
-                .collect()
-        }
+        parse_polar(&text, reynolds).map_err(|e| PyValueError::new_err(chain(&e)))?
     } else {
         let v: Vec<Vec<f64>> = polar.call_method0("tolist").and_then(|l| l.extract()).or_else(|_| polar.extract())?;
         v.iter()

@@ -67,9 +67,13 @@ impl EffectorLog {
         }
         self.last_t = t;
         let n = values.len().min(self.limits.len());
-        let sides: Vec<i8> = (0..n).map(|i| on_limit(values[i], self.limits[i])).collect();
-        let trim = self.at_trim.get_or_insert_with(|| sides.clone());
-        let saturated = (0..n).any(|i| sides[i] != 0 && !self.excluded[i] && trim.get(i) != Some(&sides[i]));
+        // The first demand is the trim's: the limits it already sits on do not count.
+        let limits = &self.limits;
+        let trim = self.at_trim.get_or_insert_with(|| (0..n).map(|i| on_limit(values[i], limits[i])).collect());
+        let saturated = (0..n).any(|i| {
+            let side = on_limit(values[i], limits[i]);
+            side != 0 && !self.excluded[i] && trim.get(i) != Some(&side)
+        });
         self.saturated_steps += u64::from(saturated);
         self.saturated_since_kept |= saturated;
         if self.seen.is_multiple_of(self.stride) {
