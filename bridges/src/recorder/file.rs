@@ -342,6 +342,21 @@ impl std::fmt::Display for RepairReport {
     }
 }
 
+/// [`repair`] of the file `input` into `output` (default: `input` with `.repaired.mcap` in
+/// place of `.mcap`), which must not be the input.
+pub fn repair_file(input: &Path, output: Option<&Path>) -> Result<(std::path::PathBuf, RepairReport), BridgeError> {
+    let out = output.map(Path::to_path_buf).unwrap_or_else(|| {
+        let stem = input.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
+        input.with_file_name(format!("{stem}.repaired.mcap"))
+    });
+    if out == input || (out.exists() && std::fs::canonicalize(&out).ok() == std::fs::canonicalize(input).ok()) {
+        let why = "is the input: give another output file".to_string();
+        return Err(BridgeError::File { path: out.display().to_string(), line: 0, why });
+    }
+    let report = repair(&read_file(input)?, &out)?;
+    Ok((out, report))
+}
+
 /// Rewrites what [`scan`] recovers from `input` as a complete, indexed MCAP file at `output`
 /// (same schema and channel ids, same message times and order, metadata and attachments), with
 /// a metadata record `repair` saying what was recovered.

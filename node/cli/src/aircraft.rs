@@ -18,6 +18,23 @@ pub struct AircraftArgs {
     pub set: Vec<String>,
 }
 
+/// Who runs the actuator dynamics (`--actuators`): the engine (one state per effector,
+/// commands as inputs) or outside it (achieved effector values as inputs).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Actuators {
+    Internal,
+    External,
+}
+
+impl Actuators {
+    pub fn mode(self) -> ActuatorMode {
+        match self {
+            Actuators::Internal => ActuatorMode::Internal,
+            Actuators::External => ActuatorMode::External,
+        }
+    }
+}
+
 /// Parses `--set` values.
 pub fn overrides(set: &[String]) -> Result<Vec<Override>> {
     set.iter().map(|s| Override::parse(s).map_err(with_flag)).collect()
@@ -42,11 +59,6 @@ pub fn load(args: &AircraftArgs, mode: ActuatorMode) -> Result<Aircraft> {
     let o = overrides(&args.set)?;
     let loaded = load_description(&args.aircraft, &o)?;
     Aircraft::build(&loaded, mode).map_err(|e| anyhow::anyhow!("{}: {e}", args.aircraft.display()))
-}
-
-/// First 16 hex digits of the content hash (what reports show).
-pub fn short_hash(ac: &Aircraft) -> String {
-    ac.hash.hex()[..16].to_string()
 }
 
 /// Prints a command's JSON report ([`json_report`]).

@@ -11,8 +11,9 @@ use vtol_dynamics::analysis::attainable_study::{parse_axes, Study};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
+use vtol_dynamics::text::headlines::attainable_headline;
 use vtol_dynamics::text::reports::attainable_table;
 use vtol_plot::Series;
 
@@ -83,31 +84,20 @@ pub fn run(args: &Args) -> Result<()> {
             "generators": a.generators, "centre": a.centre, "vertices": a.vertices, "facets": facets}),
         )?;
     } else {
-        println!(
-            "{} (hash {}), {} m/s: {} effectors ({}), {} vertices in {:.3} s",
-            ac.name,
-            short_hash(&ac),
-            args.speed,
-            a.names.len(),
-            a.names.join(", "),
-            a.vertices.len(),
-            secs
-        );
+        println!("{}", attainable_headline(&ac, args.speed, a, secs));
         print!("{}", attainable_table(&axes_report));
         println!("on ({}, {}): nonlinear hull {} vertices, zonogon {}", AXES[i], AXES[j], hull.len(), poly.len());
     }
-    if let Some(png) = &args.bars {
+    crate::output::plot(&args.bars, |png| {
         let bars: Vec<_> = study.bars().into_iter().map(|(name, v)| vtol_plot::Bars { name, values: v.to_vec() }).collect();
         let title = format!("{}: authority over the baseline's at {} m/s", ac.name, args.speed);
-        vtol_plot::bar_plot(png, &title, "normalised authority", &AXES.map(String::from), &bars)?;
-        eprintln!("wrote {}", png.display());
-    }
-    if let Some(png) = &args.plot {
+        vtol_plot::bar_plot(png, &title, "normalised authority", &AXES.map(String::from), &bars)
+    })?;
+    crate::output::plot(&args.plot, |png| {
         let series: Vec<Series> = study.projection(i, j, args.linearised).into_iter().map(Series::from).collect();
         let title = format!("{}: attainable ({}, {}) at {} m/s", ac.name, AXES[i], AXES[j], args.speed);
         let (x, y) = (format!("{} ({})", AXES[i], AXIS_UNITS[i]), format!("{} ({})", AXES[j], AXIS_UNITS[j]));
-        vtol_plot::points_plot(png, &title, &x, &y, &series, series.len() - 1)?;
-        eprintln!("wrote {}", png.display());
-    }
+        vtol_plot::points_plot(png, &title, &x, &y, &series, series.len() - 1)
+    })?;
     Ok(())
 }

@@ -7,9 +7,10 @@ use vtol_dynamics::analysis::failures::failures;
 use vtol_dynamics::analysis::optimal_trim::OptimalTrimOptions;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
+use vtol_dynamics::text::headlines::failures_headline;
 use vtol_dynamics::text::reports::failures_table;
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::trim::CriterionArg;
 
@@ -49,13 +50,12 @@ pub fn run(args: &Args) -> Result<()> {
     let t0 = std::time::Instant::now();
     let a = failures(&ac, &c, &env, args.engines_out, &opts)?;
     let secs = t0.elapsed().as_secs_f64();
-    if let Some(png) = &args.plot {
+    crate::output::plot(&args.plot, |png| {
         let series: Vec<_> = a.ratio_curves().into_iter().map(|(name, points)| vtol_plot::Series { name: name.into(), points }).collect();
         let proven = a.cases.iter().filter(|k| k.proof().is_some()).count();
         let title = format!("{}: {} engine(s) out, {proven} case(s) proven untrimmable", ac.name, args.engines_out);
-        vtol_plot::points_plot(png, &title, "case (worst first)", "ratio to all engines operative", &series, 0)?;
-        eprintln!("wrote {}", png.display());
-    }
+        vtol_plot::points_plot(png, &title, "case (worst first)", "ratio to all engines operative", &series, 0)
+    })?;
     if args.json {
         print_report(
             &ac,
@@ -65,19 +65,7 @@ pub fn run(args: &Args) -> Result<()> {
         )?;
         return Ok(());
     }
-    let n = &a.nominal;
-    println!(
-        "{} (hash {}), {} m/s, {} engine(s) out: {} cases in {:.2} s; AEO T0 {:.1} N, Q0 {:.2} N·m, P0 {:.2} kW per rotor",
-        ac.name,
-        short_hash(&ac),
-        args.speed,
-        args.engines_out,
-        a.cases.len(),
-        secs,
-        n.max_thrust_n,
-        n.max_torque_nm,
-        n.max_power_w / 1e3
-    );
+    println!("{}", failures_headline(&ac, args.speed, args.engines_out, &a, secs));
     print!("{}", failures_table(&a));
     Ok(())
 }

@@ -55,29 +55,17 @@ pub fn run(args: &Args) -> Result<()> {
     let rows = read_polar(&args.polar, args.reynolds)?;
     let name = args.polar.display().to_string();
     let fit = fit_airfoil(&rows).with_context(|| format!("{name}: fit"))?;
-    let params = fit.airfoil.named_parameters();
     let file = |explicit: &Option<PathBuf>, name: &str| args.output_dir.file(explicit.as_deref(), "fit-airfoil", &args.polar, name);
     let out = file(&args.output, "airfoil.toml")?;
     std::fs::write(&out, fit.parameters_toml(&name)).with_context(|| format!("cannot write {}", out.display()))?;
     let csv_path = file(&args.residuals, "residuals.csv")?;
     std::fs::write(&csv_path, fit.residuals_csv(&rows)).with_context(|| format!("cannot write {}", csv_path.display()))?;
     let png = file(&args.plot, "fit.png")?;
-    let c = fit.curves(&rows);
-    line_plot(
-        &png,
-        &format!("analytic airfoil fit: RMS CL {:.3}, CD {:.3}", fit.rms_cl, fit.rms_cd),
-        "angle of attack (deg)",
-        "CL, CD",
-        &[
-            Series { name: "CL data".into(), points: c.cl_data },
-            Series { name: "CL model".into(), points: c.cl_model },
-            Series { name: "CD data".into(), points: c.cd_data },
-            Series { name: "CD model".into(), points: c.cd_model },
-        ],
-    )?;
-
+    let title = format!("analytic airfoil fit: RMS CL {:.3}, CD {:.3}", fit.rms_cl, fit.rms_cd);
+    line_plot(&png, &title, "angle of attack (deg)", "CL, CD", &fit.curves(&rows).named().map(Series::from))?;
     if args.json {
-        let p: serde_json::Map<String, serde_json::Value> = params.iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
+        let p: serde_json::Map<String, serde_json::Value> =
+            fit.airfoil.named_parameters().iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
         let j = json!({
             "file": name, "points": fit.points, "parameters": p,
             "rms_cl": fit.rms_cl, "rms_cd": fit.rms_cd, "max_abs_cl": fit.max_cl, "max_abs_cd": fit.max_cd,
@@ -86,13 +74,7 @@ pub fn run(args: &Args) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
-        println!(
-            "{name}: {} points, RMS CL {:.4}, RMS CD {:.4} (max |error| {:.3}, {:.3})",
-            fit.points, fit.rms_cl, fit.rms_cd, fit.max_cl, fit.max_cd
-        );
-        for (k, v) in params {
-            println!("  {k:28} {v:.6}");
-        }
+        print!("{}", fit.summary(&name));
         println!("wrote {}, {}, {}", out.display(), csv_path.display(), png.display());
     }
     Ok(())

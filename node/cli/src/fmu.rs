@@ -64,14 +64,7 @@ pub fn run(args: &Args) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!(
-            "wrote {} (FMI 3.0 co-simulation: {} inputs, {} outputs, {} parameters; engine step {} s)",
-            output.display(),
-            report.inputs,
-            report.outputs,
-            report.parameters,
-            args.dt
-        );
+        println!("{}", report.summary(&output, args.dt));
     }
     Ok(())
 }

@@ -3,11 +3,11 @@
 use anyhow::Result;
 use serde_json::json;
 use vtol_dynamics::linearize::linearize;
-use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::modes::modes;
+use vtol_dynamics::text::headlines::trimmed_headline;
 use vtol_dynamics::text::reports::{linear_model_text, modes_table};
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, Actuators, AircraftArgs};
 use crate::condition::ConditionArgs;
 
 #[derive(clap::Args, Debug)]
@@ -29,18 +29,8 @@ pub struct Args {
     pub json: bool,
 }
 
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Actuators {
-    Internal,
-    External,
-}
-
 pub fn run(args: &Args) -> Result<()> {
-    let mode = match args.actuators {
-        Actuators::Internal => ActuatorMode::Internal,
-        Actuators::External => ActuatorMode::External,
-    };
-    let ac = load(&args.aircraft, mode)?;
+    let ac = load(&args.aircraft, args.actuators.mode())?;
     let env = args.condition.environment()?;
     let t = args.condition.trim_at(&ac, args.speed, &env)?;
     let lm = linearize(&ac, &t.state, &t.effectors, &env);
@@ -60,18 +50,7 @@ pub fn run(args: &Args) -> Result<()> {
         )?;
         return Ok(());
     }
-    println!(
-        "{} (hash {}), trimmed at {} m/s: pitch {:.3} deg, roll {:.3} deg, alpha {:.3} deg, power {:.4} kW, residual {:.1e}",
-        ac.name,
-        short_hash(&ac),
-        args.speed,
-        t.pitch_rad.to_degrees(),
-        t.roll_rad.to_degrees(),
-        t.alpha_rad.to_degrees(),
-        t.total_power_w / 1000.0,
-        t.residual_norm
-    );
-    println!();
+    println!("{}\n", trimmed_headline(&ac, args.speed, &t));
     print!("{}", linear_model_text(&lm));
     println!("\nModes:");
     print!("{}", modes_table(&ms));

@@ -8,7 +8,8 @@ use serde_json::json;
 use vtol_design::mission::{evaluate, Mission, MissionOptions, TrimChoice};
 use vtol_dynamics::model::ActuatorMode;
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, AircraftArgs};
+use vtol_dynamics::text::headlines::aircraft_tag;
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum Optimal {
@@ -45,12 +46,9 @@ pub fn run(args: &Args) -> Result<()> {
     if args.json {
         print_report(&ac, &args.aircraft, json!({ "mission_file": args.mission.display().to_string(), "report": r }))?;
     } else {
-        println!("{} (hash {}), {:.1} kg, mission {} ({} trim)", ac.name, short_hash(&ac), ac.mass_kg, r.mission, r.trim);
+        println!("{}, {:.1} kg, mission {} ({} trim)", aircraft_tag(&ac), ac.mass_kg, r.mission, r.trim);
         print!("{}\n{}", r.table(), r.rotor_table());
     }
-    if let Some(png) = &args.plot {
-        vtol_design::plot::mission_power(png, &r)?;
-        eprintln!("wrote {}", png.display());
-    }
+    crate::output::plot(&args.plot, |png| vtol_design::plot::mission_power(png, &r))?;
     Ok(())
 }

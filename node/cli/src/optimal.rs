@@ -3,13 +3,14 @@
 
 use anyhow::{bail, Result};
 use serde_json::json;
-use vtol_dynamics::analysis::optimal_trim::{compare_strategies, fixed_strategies, Method, OptimalTrimOptions};
+use vtol_dynamics::analysis::optimal_trim::{compare_strategies, fixed_strategies, power_curves, Method, OptimalTrimOptions};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::parse_speeds;
 
-use crate::aircraft::{load, print_report, short_hash};
+use crate::aircraft::{load, print_report};
 use crate::trim::{power_plot, CriterionArg, MethodArg};
+use vtol_dynamics::text::headlines::aircraft_tag;
 use vtol_dynamics::text::reports::strategies_table;
 use vtol_plot as plot;
 
@@ -28,14 +29,7 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
         let c = args.condition.condition(&ac, s).map_err(|e| anyhow::anyhow!(e))?;
         points.push(compare_strategies(&ac, &c, &env, &strats, &opts));
     }
-    let mut curves: Vec<plot::Series> = strats.iter().map(|s| plot::Series { name: s.name.clone(), points: Vec::new() }).collect();
-    curves.push(plot::Series { name: format!("{} optimal", criterion.criterion().name()), points: Vec::new() });
-    for p in &points {
-        let powers = p.strategies.iter().map(|t| t.total_power_w).chain([p.optimum.as_ref().ok().map(|o| o.trim.total_power_w)]);
-        for (curve, w) in curves.iter_mut().zip(powers) {
-            curve.points.extend(w.map(|w| (p.airspeed_m_s, w / 1e3)));
-        }
-    }
+    let curves: Vec<plot::Series> = power_curves(&strats, &points, criterion.criterion()).into_iter().map(plot::Series::from).collect();
     let failed: Vec<f64> = points.iter().filter(|p| p.optimum.is_err()).map(|p| p.airspeed_m_s).collect();
     let title = format!("{}: power vs speed by trim strategy", ac.name);
     let plot_path = if args.wants_plot(speeds.len()) { power_plot(args.plot_path("optimal_power.png")?, &title, &curves) } else { None };
@@ -47,12 +41,10 @@ pub fn run(args: &crate::trim::Args, criterion: CriterionArg) -> Result<()> {
             "method": format!("{method:?}").to_lowercase(), "points": points.iter().map(|p| p.report(&ac)).collect::<Vec<_>>(), "plot": plot_path.as_ref().map(|p| p.display().to_string())}),
         )?;
     } else {
+        let name = criterion.criterion().name();
         println!(
-            "{} (hash {}), optimal trim minimising {} ({:?} method); strategy columns: total power of each fixed strategy's trim",
-            ac.name,
-            short_hash(&ac),
-            criterion.criterion().name(),
-            method
+            "{}, optimal trim minimising {name} ({method:?} method); strategy columns: total power of each fixed strategy's trim",
+            aircraft_tag(&ac)
         );
         print!("{}", strategies_table(&strats, &points));
     }

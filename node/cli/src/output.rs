@@ -34,6 +34,15 @@ impl OutputDir {
     }
 }
 
+/// Draws the PNG a flag names (`--plot`, `--bars`, ...), if it names one, and says where it went.
+pub fn plot(png: &Option<PathBuf>, draw: impl FnOnce(&Path) -> Result<(), vtol_plot::PlotError>) -> Result<()> {
+    if let Some(png) = png {
+        draw(png)?;
+        eprintln!("wrote {}", png.display());
+    }
+    Ok(())
+}
+
 /// The file name without its extension (`aircraft/lift_cruise.toml` → `lift_cruise`).
 pub fn stem(path: &Path) -> String {
     path.file_stem().map_or_else(|| "input".into(), |s| s.to_string_lossy().into_owned())

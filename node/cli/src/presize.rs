@@ -39,7 +39,7 @@ pub fn run(args: &Args) -> Result<()> {
             true => println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "parameter": param, "points": points }))?),
             false => print!("{}", sweep_table(&param, &points)),
         }
-        return plot(args, |png| vtol_design::plot::sweep(png, &param, &points));
+        return crate::output::plot(&args.plot, |png| vtol_design::plot::sweep(png, &param, &points));
     }
     let (p, extra) = if args.minimise.is_empty() {
         let p = presize(&Design::load(&args.design, &sets)?)?;
@@ -57,13 +57,5 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{}: converged to {:.3} kg in {} evaluations; {extra}", p.design, p.gross_mass_kg, p.iterations.len());
         print!("{}\n{}", p.table(), p.mission.table());
     }
-    plot(args, |png| vtol_design::plot::mass_breakdown(png, &p))
-}
-
-fn plot(args: &Args, draw: impl FnOnce(&std::path::Path) -> Result<(), vtol_plot::PlotError>) -> Result<()> {
-    if let Some(png) = &args.plot {
-        draw(png)?;
-        eprintln!("wrote {}", png.display());
-    }
-    Ok(())
+    crate::output::plot(&args.plot, |png| vtol_design::plot::mass_breakdown(png, &p))
 }

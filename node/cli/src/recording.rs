@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use vtol_bridges::recorder::file;
 
 #[derive(clap::Args, Debug)]
@@ -57,18 +57,8 @@ fn info(path: &Path, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn default_output(input: &Path) -> PathBuf {
-    let stem = input.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "recording".into());
-    input.with_file_name(format!("{stem}.repaired.mcap"))
-}
-
 fn repair(input: &Path, output: Option<&Path>) -> Result<()> {
-    let out = output.map(Path::to_path_buf).unwrap_or_else(|| default_output(input));
-    if out == input || (out.exists() && std::fs::canonicalize(&out).ok() == std::fs::canonicalize(input).ok()) {
-        bail!("the output {} is the input: give another -o", out.display());
-    }
-    let buf = load(input)?;
-    let report = file::repair(&buf, &out).with_context(|| format!("repairing {}", input.display()))?;
+    let (out, report) = file::repair_file(input, output).with_context(|| format!("repairing {}", input.display()))?;
     println!("{}: {report}; wrote {}", input.display(), out.display());
     Ok(())
 }

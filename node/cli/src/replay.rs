@@ -14,7 +14,7 @@ use vtol_bridges::recorder::reader::Recording;
 use vtol_bridges::recorder::replay::{Pace, Replay, ReplayError, ReplayOptions, WaitEvent};
 use vtol_bridges::viewer::replayed::LiveView;
 use vtol_bus::launcher::ViewerOptions;
-use vtol_bus::{self as bus, TransportConfig};
+use vtol_bus::{self as bus, TransportConfig, TransportKind};
 use vtol_messages::Session;
 
 #[derive(clap::Args, Debug)]
@@ -43,9 +43,9 @@ pub struct Args {
     /// Publish under this session's topics (default: the recorded session).
     #[arg(long)]
     pub session_name: Option<String>,
-    /// Transport: iceoryx2, zenoh or inprocess.
-    #[arg(long, default_value = "iceoryx2")]
-    pub transport: String,
+    /// Transport.
+    #[arg(long, value_enum, default_value_t = TransportKind::Iceoryx2)]
+    pub transport: TransportKind,
     /// zenoh: endpoint to listen on (repeatable).
     #[arg(long)]
     pub listen: Vec<String>,
@@ -86,11 +86,6 @@ pub struct Args {
     pub view_rate_hz: f64,
 }
 
-fn transport(a: &Args) -> Result<TransportConfig> {
-    let kind = vtol_bridges::launch::transport_name(&a.transport).map_err(|e| anyhow!("--transport: {e}"))?;
-    Ok(TransportConfig::new(kind, &a.listen, &a.connect, None, a.queue_depth))
-}
-
 fn seconds(flag: &str, v: f64) -> Result<Duration> {
     Duration::try_from_secs_f64(v.clamp(0.0, vtol_dynamics::limits::DAY_S)).map_err(|e| anyhow!("{flag} {v}: {e}"))
 }
@@ -107,7 +102,7 @@ pub fn run(a: &Args) -> Result<()> {
             .ok_or_else(|| anyhow!("{file}: no session name in the recording; give --session-name"))?,
     };
     let session = Session::new(&name).map_err(|e| anyhow!("--session-name: {e}"))?;
-    let transport = transport(a)?;
+    let transport = TransportConfig::new(a.transport, &a.listen, &a.connect, None, a.queue_depth);
     let bus = bus::connect(&transport, &session, &a.process).with_context(|| format!("connecting to session {name}"))?;
     let opts = ReplayOptions {
         pace: if a.as_fast_as_possible { Pace::Fast } else { a.pace },

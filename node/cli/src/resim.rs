@@ -18,12 +18,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Context, Result};
 use vtol_bridges::recorder::reader::Recording;
-use vtol_dynamics::model::ActuatorMode;
-use vtol_node::resim::report::{Recorded, Report};
-use vtol_node::resim::{resimulate, RecordedMessage, Setup, Streams};
-use vtol_node::session::Session;
+use vtol_bridges::recorder::SESSION_METADATA;
+use vtol_node::resim::{OtherAircraft, RecordedMessage, RecordedSession, Resimulation, Streams};
+
+use crate::aircraft::Actuators;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -42,68 +42,31 @@ pub struct Args {
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// Actuators of the recorded node: external (a session's node) or internal.
-    #[arg(long, default_value = "external")]
-    pub actuators: String,
+    #[arg(long, value_enum, default_value_t = Actuators::External)]
+    pub actuators: Actuators,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
 }
 
-/// The recorded messages the re-simulation uses, decoded.
-fn streams(rec: &Recording) -> Result<Streams> {
+/// The recording as the re-simulation reads it: its session metadata and decoded messages.
+fn recorded_session(path: &Path) -> Result<RecordedSession> {
+    let (rec, file) = (Recording::load(path)?, path.display().to_string());
     let decoded = rec.messages.iter().filter_map(|m| {
         let c = rec.channel(m);
         RecordedMessage::decode(&c.suffix, c.kind, &m.data).transpose()
     });
-    Ok(decoded.collect::<Result<Streams, _>>()?)
+    let streams = decoded.collect::<Result<Streams, _>>().with_context(|| file.clone())?;
+    let meta = rec.metadata.get(SESSION_METADATA).cloned().unwrap_or_default();
+    Ok(RecordedSession { notes: rec.resim_notes(env!("CARGO_PKG_VERSION")), file, meta, streams })
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let rec = Recording::load(&args.file)?;
-    let file = args.file.display().to_string();
-    let meta = |k: &str| {
-        rec.session_meta(k).ok_or_else(|| anyhow!("{file}: no `session` metadata entry `{k}` (not a recording of the recorder bridge?)"))
-    };
-    let session = Session::parse(meta("session_text")?, Path::new(meta("session_file")?))
-        .with_context(|| format!("{file}: the recorded session file"))?;
-    let sf = &session.file;
-    let pacing = rec.session_meta("pacing").unwrap_or(sf.pacing.name()).to_string();
-
-    let (aircraft_name, aircraft_text, overrides) = match &args.aircraft {
-        Some(p) => (p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?, Vec::new()),
-        None => {
-            let set = meta("aircraft_set")?.split_whitespace().map(String::from).collect();
-            (format!("{} (stored in the recording)", meta("aircraft_file")?), meta("aircraft_text")?.to_string(), set)
-        }
-    };
-    let actuators = match args.actuators.as_str() {
-        "external" => ActuatorMode::External,
-        "internal" => ActuatorMode::Internal,
-        other => bail!("--actuators: unknown `{other}` (external or internal)"),
-    };
-    let setup = Setup::for_session(sf, aircraft_text, aircraft_name.clone(), overrides, actuators);
-    let streams = streams(&rec).with_context(|| file.clone())?;
-    let mut baseline = resimulate(&setup, &streams).with_context(|| format!("{file}: re-simulation"))?;
-
-    let mut what_if = if args.set.is_empty() {
-        None
-    } else {
-        let mut s = setup.clone();
-        s.overrides.extend(args.set.iter().cloned());
-        Some(resimulate(&s, &streams).with_context(|| format!("{file}: what-if re-simulation"))?)
-    };
-    let file_notes = rec.resim_notes(env!("CARGO_PKG_VERSION"));
-    for r in std::iter::once(&mut baseline).chain(what_if.as_mut()) {
-        r.notes.extend(file_notes.iter().cloned());
-    }
-    let recorded = Recorded {
-        file: file.clone(),
-        aircraft: aircraft_name,
-        pacing,
-        recorded_version: rec.session_meta("version").unwrap_or("?").to_string(),
-        dt_s: sf.dt_s,
-    };
-    let report = Report::new(&recorded, &setup.overrides, &args.set, &baseline, what_if.as_ref(), args.tolerance);
+    let rec = recorded_session(&args.file)?;
+    let read = |p: &PathBuf| std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()));
+    let other = args.aircraft.as_ref().map(|p| Ok::<_, anyhow::Error>(OtherAircraft { name: p.display().to_string(), text: read(p)? }));
+    let runs = Resimulation::run(&rec, other.transpose()?, &args.set, args.actuators.mode())?;
+    let report = runs.report(args.tolerance);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -108,22 +108,15 @@ pub fn run(a: &Args) -> Result<()> {
     };
     let mut lines = Console { json: a.json, quiet: a.quiet };
     let mut outcome = vtol_node::session::run(session, &launcher, &mut lines)?;
-    let s = &mut outcome.summary;
-    let png = out.join(format!("{}.png", s.session));
-    match vtol_node::session::plot::write(&png, &s.session, &outcome.monitor) {
-        Ok(outline) => {
-            s.png = Some(png.display().to_string());
-            s.plot = Some(outline);
-        }
-        Err(e) => eprintln!("warning: no plot: {e:#}"),
+    let (warning, json) = outcome.write(&out)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
     }
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(s)?);
-    } else {
-        println!();
-        print!("{s}");
+    let s = &outcome.summary;
+    match a.json {
+        true => println!("{json}"),
+        false => print!("\n{s}"),
     }
-    s.write(&out)?;
     lines.status(&format!("wrote {}/summary.json", out.display()));
     if !s.reasons.is_empty() {
         bail!("session {} failed: {}", s.session, s.reasons.join("; "));

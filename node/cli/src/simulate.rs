@@ -2,17 +2,17 @@
 //! timed run of N steps; with `--controller`, main.rs runs the waypoint flight (`controlled.rs`).
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
-use vtol_dynamics::simulation::{parse_effector_table, parse_wind_ned, InputProfile, InputSchedule, Simulation};
+use vtol_dynamics::simulation::{open_loop_schedule, parse_wind_ned, run_open_loop, OpenLoopStart, Simulation};
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::output::OutputDir;
+use vtol_dynamics::text::headlines::aircraft_tag;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -86,75 +86,39 @@ pub fn run(args: &Args) -> Result<()> {
     let external = ac.with_actuator_mode(ActuatorMode::External);
     let trimmed = args.speed.map(|speed| args.condition.trim_at(&external, speed, &still_air)).transpose()?;
     let start = match (&trimmed, args.speed) {
-        (Some(t), Some(speed)) => format!(
-            "trimmed at {speed} m/s (pitch {:.3} deg, roll {:.3} deg, residual {:.1e})",
-            t.pitch_rad.to_degrees(),
-            t.roll_rad.to_degrees(),
-            t.residual_norm
-        ),
-        _ => "at rest, effectors at their trim references (not trimmed)".to_string(),
+        (Some(t), Some(speed)) => OpenLoopStart::Trimmed(t, speed),
+        _ => OpenLoopStart::AtRest(args.condition.altitude.unwrap_or(ac.description.envelope.altitude_m)),
     };
     let duration = args.n_steps.map_or(args.duration, |n| n as f64 * args.dt);
     if !(duration.is_finite() && duration >= 0.0) {
         bail!("--duration {duration}: must be a finite time ≥ 0");
     }
     let steps = args.n_steps.unwrap_or_else(|| Simulation::steps_in(duration, args.dt));
-    let base = trimmed.as_ref().map_or_else(|| ac.effectors.iter().map(|e| e.reference).collect(), |t| t.effectors.clone());
-    let mut schedule = InputSchedule::hold(base.clone());
-    if let Some(path) = &args.table {
-        let text = vtol_messages::files::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let table = parse_effector_table(&text, &ac.effectors).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        schedule.profiles.push(table.to_profile(&base));
-    }
-    for s in &args.steps_in {
-        schedule.profiles.push(InputProfile::parse_step(&ac, s).context("--step")?);
-    }
-    for s in &args.ramps {
-        schedule.profiles.push(InputProfile::parse_ramp(&ac, s).context("--ramp")?);
-    }
+    let read = |p: &PathBuf| {
+        vtol_messages::files::read_text(p).with_context(|| format!("cannot read {}", p.display())).map(|t| (t, p.display().to_string()))
+    };
+    let table = args.table.as_ref().map(read).transpose()?;
+    let table = table.as_ref().map(|(text, name)| (text.as_str(), name.as_str()));
+    let schedule = open_loop_schedule(&ac, start.base(&ac), table, &args.steps_in, &args.ramps)?;
     let output = match (&args.output, args.n_steps) {
         (None, Some(_)) => None,
         (explicit, _) => Some(args.output_dir.file(explicit.as_deref(), "simulate", &args.aircraft.aircraft, "history.csv")?),
     };
-
-    let altitude = args.condition.altitude.unwrap_or(ac.description.envelope.altitude_m);
-    let mut sim = Simulation::new(ac, args.dt)?;
-    sim.set_environment(Environment { wind_ned: wind, ..still_air })?;
-    match &trimmed {
-        Some(t) => sim.start_from_still_air_trim(t)?,
-        None => sim.start_at_rest(altitude)?,
-    }
-    let t0 = Instant::now();
-    let history = sim.run_history(steps, &schedule, output.is_some().then_some(args.every))?;
-    let wall = t0.elapsed().as_secs_f64();
-    let (ac, last, rows) = (sim.aircraft(), &history.last, history.samples.len());
+    let env = Environment { wind_ned: wind, ..still_air };
+    let (sim, history, report) = run_open_loop(ac, env, start, &schedule, args.dt, steps, output.is_some().then_some(args.every))?;
+    let ac = sim.aircraft();
     if let Some(path) = &output {
         std::fs::write(path, history.to_csv(ac)).with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let per_step_us = if steps > 0 { wall / steps as f64 * 1e6 } else { 0.0 };
-    let end = last.body_summary();
     if args.json {
-        print_report(
-            ac,
-            &args.aircraft,
-            json!({
-                "start": start,
-                "dt_s": args.dt, "steps": steps, "end_time_s": last.time_s,
-                "output": output.as_ref().map(|p| p.display().to_string()), "rows": rows,
-                "wall_time_s": wall, "time_per_step_us": per_step_us, "recording": output.is_some(),
-                "final": end,
-            }),
-        )?;
-        return Ok(());
+        let mut body = json!(report);
+        (body["output"], body["recording"]) = (json!(output.as_ref().map(|p| p.display().to_string())), json!(output.is_some()));
+        return print_report(ac, &args.aircraft, body);
     }
-    println!("{} (hash {}), {start}", ac.name, short_hash(ac));
-    println!("t = {:.3} s: {end}", last.time_s);
-    if args.n_steps.is_some() {
-        let recording = if output.is_some() { ", including the CSV recording" } else { "" };
-        println!("{steps} steps of {} s in {wall:.6} s: {per_step_us:.3} µs per step (mean over {steps} steps{recording})", args.dt);
-    }
+    println!("{}, {}", aircraft_tag(ac), report.start);
+    print!("{}", report.text(args.n_steps.is_some(), output.is_some()));
     if let Some(path) = &output {
-        println!("wrote {rows} rows to {}", path.display());
+        println!("wrote {} rows to {}", report.rows, path.display());
     }
     Ok(())
 }

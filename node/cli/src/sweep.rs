@@ -5,12 +5,11 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use vtol_dynamics::analysis::sweep::{parse_range, reference_power, sweep};
+use vtol_dynamics::analysis::sweep::{parse_range, power_curve, reference_power, root_locus, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
 use crate::aircraft::{load, overrides, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
-use vtol_dynamics::text::num;
 use vtol_dynamics::text::reports::sweep_table;
 use vtol_plot::{self as plot, Series};
 
@@ -58,27 +57,14 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{} swept over {param} at {} m/s ({} values)", ac.name, args.speed, values.len());
         print!("{}", sweep_table(&points, p0));
     }
-    if let Some(png) = &args.plot {
-        let series: Vec<Series> = points
-            .iter()
-            .filter_map(|p| {
-                p.outcome.as_ref().ok().map(|s| Series { name: format!("{param} = {}", num(p.value, 4)), points: s.eigenvalues() })
-            })
-            .collect();
-        vtol_plot::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)?;
-        eprintln!("wrote {}", png.display());
-    }
-    if let Some(png) = &args.power_plot {
-        let pts: Vec<(f64, f64)> =
-            points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s.total_power_w / 1e3))).collect();
-        plot::line_plot(
-            png,
-            &format!("{}: total power at {} m/s", ac.name, args.speed),
-            &param,
-            "power (kW)",
-            &[Series { name: "total rotor power".into(), points: pts }],
-        )?;
-        eprintln!("wrote {}", png.display());
-    }
+    crate::output::plot(&args.plot, |png| {
+        let series: Vec<Series> = root_locus(&points, &param).into_iter().map(Series::from).collect();
+        vtol_plot::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)
+    })?;
+    crate::output::plot(&args.power_plot, |png| {
+        let title = format!("{}: total power at {} m/s", ac.name, args.speed);
+        let series = [Series { name: "total rotor power".into(), points: power_curve(&points) }];
+        plot::line_plot(png, &title, &param, "power (kW)", &series)
+    })?;
     Ok(())
 }

@@ -3,15 +3,16 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use serde_json::{json, Value};
+use serde_json::json;
 use vtol_dynamics::analysis::optimal_trim::Criterion;
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::text::reports::trim_table;
-use vtol_dynamics::trim::{parse_speeds, TrimResult};
+use vtol_dynamics::trim::{parse_speeds, TrimPointReport};
 
-use crate::aircraft::{load, print_report, short_hash, AircraftArgs};
+use crate::aircraft::{load, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::output::OutputDir;
+use vtol_dynamics::text::headlines::aircraft_tag;
 use vtol_plot as plot;
 
 #[derive(clap::Args, Debug)]
@@ -117,7 +118,7 @@ pub fn run(args: &Args) -> Result<()> {
     };
 
     if args.json {
-        let points: Vec<Value> = speeds.iter().zip(&results).map(|(s, r)| point_json(&ac, *s, r)).collect();
+        let points: Vec<_> = speeds.iter().zip(&results).map(|(s, r)| TrimPointReport::new(&ac, *s, r)).collect();
         print_report(
             &ac,
             &args.aircraft,
@@ -128,7 +129,7 @@ pub fn run(args: &Args) -> Result<()> {
             }),
         )?;
     } else {
-        println!("{} (hash {}), {}", ac.name, short_hash(&ac), describe(&args.condition, &ac));
+        println!("{}, {}", aircraft_tag(&ac), describe(&args.condition, &ac));
         print!("{}", trim_table(&ac, &speeds, &results));
         if results.iter().any(|r| matches!(r, Ok(t) if !t.at_limits.is_empty())) {
             println!("* at a limit");
@@ -160,11 +161,4 @@ fn describe(c: &ConditionArgs, ac: &Aircraft) -> String {
     }
     parts.push(format!("controls {}", format!("{:?}", c.controls).to_lowercase()));
     parts.join(", ")
-}
-
-fn point_json(ac: &Aircraft, speed: f64, r: &Result<TrimResult, String>) -> Value {
-    match r {
-        Ok(r) => json!(r.report(ac)),
-        Err(e) => json!({ "airspeed_m_s": speed, "trimmed": false, "error": e }),
-    }
 }

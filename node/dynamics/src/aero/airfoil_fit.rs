@@ -93,6 +93,19 @@ impl AirfoilFit {
         csv
     }
 
+    /// What `vtol fit-airfoil` prints: points, RMS and largest errors, then each parameter.
+    pub fn summary(&self, source: &str) -> String {
+        use std::fmt::Write;
+        let mut s = format!(
+            "{source}: {} points, RMS CL {:.4}, RMS CD {:.4} (max |error| {:.3}, {:.3})\n",
+            self.points, self.rms_cl, self.rms_cd, self.max_cl, self.max_cd
+        );
+        for (k, v) in self.airfoil.named_parameters() {
+            let _ = writeln!(s, "  {k:28} {v:.6}");
+        }
+        s
+    }
+
     /// Data and model curves for a plot of the fit.
     pub fn curves(&self, rows: &[[f64; 4]]) -> FitCurves {
         let model = self.airfoil.prepare();
@@ -110,6 +123,18 @@ impl AirfoilFit {
             c.cd_model.push((a, m.cd));
         }
         c
+    }
+}
+
+impl FitCurves {
+    /// The four curves with their legend names (CL data, CL model, CD data, CD model).
+    pub fn named(self) -> [(String, Vec<(f64, f64)>); 4] {
+        [
+            ("CL data".into(), self.cl_data),
+            ("CL model".into(), self.cl_model),
+            ("CD data".into(), self.cd_data),
+            ("CD model".into(), self.cd_model),
+        ]
     }
 }
 

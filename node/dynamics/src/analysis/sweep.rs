@@ -168,6 +168,18 @@ pub fn reference_power(points: &[SweepPoint]) -> Option<f64> {
     points.iter().find(|p| p.value == 0.0).or(points.first()).and_then(|p| p.outcome.as_ref().ok()).map(|s| s.total_power_w)
 }
 
+/// The root locus of a sweep (the paper's Figure 17): the eigenvalues (Re, Im) of each
+/// trimmed value, named `<param> = <value>`.
+pub fn root_locus(points: &[SweepPoint], param: &str) -> Vec<(String, Vec<(f64, f64)>)> {
+    let name = |v: f64| format!("{param} = {}", crate::text::num(v, 4));
+    points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (name(p.value), s.eigenvalues()))).collect()
+}
+
+/// Total power (kW) against the swept value where it trims (the paper's Figure 18).
+pub fn power_curve(points: &[SweepPoint]) -> Vec<(f64, f64)> {
+    points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s.total_power_w / 1e3))).collect()
+}
+
 /// One eigenmode, as a sweep reports it.
 #[derive(Clone, Debug, Serialize)]
 pub struct ModeReport {

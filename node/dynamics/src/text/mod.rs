@@ -3,6 +3,7 @@
 //! serde form (its JSON), so that every front end (the command, the Python package) prints
 //! the same text.
 
+pub mod headlines;
 pub mod reports;
 
 /// A right-aligned text table with a header row.

@@ -64,7 +64,7 @@ mod types;
 pub(crate) use controls::{control_map, validate_condition, ControlMap};
 pub use entry::{criterion, trim, trim_from, trim_sweep, trim_sweep_by};
 pub use problem::{ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S};
-pub use report::{EffectorReport, RotorReport, TrimReport};
+pub use report::{EffectorReport, RotorReport, TrimPointReport, TrimReport};
 pub use solver::MAX_STEP;
 pub use speeds::{parse_speeds, SpeedsError, MAX_SPEEDS};
 pub use types::{FlightCondition, TrimControls, TrimError, TrimOptions, TrimResult, MAX_UPRIGHT_RAD};

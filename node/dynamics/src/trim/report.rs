@@ -72,6 +72,34 @@ pub struct RotorReport {
     pub speed_rpm: f64,
 }
 
+/// One point of a trim sweep as reports give it: the trim, or the airspeed that did not trim
+/// and why (the `points` of `vtol trim --json`).
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum TrimPointReport {
+    /// The trim, named and in file units.
+    Trimmed(Box<TrimReport>),
+    /// No trim.
+    Failed {
+        /// Airspeed, m/s.
+        airspeed_m_s: f64,
+        /// Always false.
+        trimmed: bool,
+        /// Why.
+        error: String,
+    },
+}
+
+impl TrimPointReport {
+    /// The point of `ac` at `airspeed_m_s`.
+    pub fn new(ac: &Aircraft, airspeed_m_s: f64, r: &Result<TrimResult, String>) -> Self {
+        match r {
+            Ok(t) => TrimPointReport::Trimmed(Box::new(t.report(ac))),
+            Err(e) => TrimPointReport::Failed { airspeed_m_s, trimmed: false, error: e.clone() },
+        }
+    }
+}
+
 impl TrimResult {
     /// This trim of `ac`, named and in file units.
     pub fn report(&self, ac: &Aircraft) -> TrimReport {

@@ -22,6 +22,7 @@
 //! a failsafe step: the session's failsafe command is used and the step is counted.
 
 pub mod compare;
+mod recorded;
 pub mod report;
 
 use std::collections::BTreeMap;
@@ -41,6 +42,7 @@ use crate::gate::{check_command, Expect, Failsafe};
 use crate::node::{initial_of, state_message};
 
 pub use compare::{Comparison, Divergence, FieldDeviation, FIELDS};
+pub use recorded::{OtherAircraft, RecordedSession, Resimulation};
 
 /// Why a re-simulation could not run.
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +54,23 @@ pub enum ResimError {
         topic: String,
         /// Why.
         source: vtol_messages::DecodeError,
+    },
+    /// The recording lacks an entry of the recorder's `session` metadata record.
+    #[error("{file}: no `session` metadata entry `{key}` (not a recording of the recorder bridge?)")]
+    Metadata {
+        /// The recording.
+        file: String,
+        /// The missing entry.
+        key: String,
+    },
+    /// The session file stored in the recording does not parse.
+    #[error("{file}: the recorded session file")]
+    Session {
+        /// The recording.
+        file: String,
+        /// Why.
+        #[source]
+        source: Box<crate::session::SessionError>,
     },
     /// Nothing to compare.
     #[error("no AircraftState recorded")]

@@ -177,6 +177,24 @@ pub struct Outcome {
     pub plan: SessionPlan,
 }
 
+impl Outcome {
+    /// Writes the PNG of commands against responses (`<session>.png`, named in the summary;
+    /// one that cannot be drawn is a warning, the numbers are the result) and `summary.json`
+    /// into `out`; returns the warning, if any, and the summary's JSON.
+    pub fn write(&mut self, out: &Path) -> Result<(Option<String>, String), SessionError> {
+        let s = &mut self.summary;
+        let png = out.join(format!("{}.png", s.session));
+        let warning = match plot::write(&png, &s.session, &self.monitor) {
+            Ok(outline) => {
+                (s.png, s.plot) = (Some(png.display().to_string()), Some(outline));
+                None
+            }
+            Err(e) => Some(format!("no plot: {e}")),
+        };
+        Ok((warning, s.write(out)?))
+    }
+}
+
 /// Runs `session`: checks its files, claims its name, issues its credentials, writes every
 /// process's plan, starts them (the monitor first), supervises them, stops them all, reads
 /// their results back and summarizes. An error means the session could not run; a run that

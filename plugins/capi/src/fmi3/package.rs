@@ -86,6 +86,14 @@ pub struct FmuReport {
     pub parameters: usize,
 }
 
+impl FmuReport {
+    /// The line `vtol fmu` prints for the FMU written to `fmu` with the engine step `dt_s`.
+    pub fn summary(&self, fmu: &Path, dt_s: f64) -> String {
+        let (i, o, p) = (self.inputs, self.outputs, self.parameters);
+        format!("wrote {} (FMI 3.0 co-simulation: {i} inputs, {o} outputs, {p} parameters; engine step {dt_s} s)", fmu.display())
+    }
+}
+
 fn io<'a>(what: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> PackageError + 'a {
     move |source| PackageError::Io { what, path: path.to_path_buf(), source }
 }

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::criteria::Criterion;
 use super::options::{OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 use super::solve::optimal_trim;
 use super::strategies::{strategy_trims, OptimalReport, Strategy, StrategyTrim};
@@ -85,4 +86,18 @@ impl StrategyComparison {
             },
         }
     }
+}
+
+/// The curves of the paper's Figure 15: total power (kW) against airspeed of each fixed
+/// strategy where it trims, then of the optimum (named `<criterion> optimal`).
+pub fn power_curves(strategies: &[Strategy], points: &[StrategyComparison], criterion: Criterion) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut curves: Vec<(String, Vec<(f64, f64)>)> = strategies.iter().map(|s| (s.name.clone(), Vec::new())).collect();
+    curves.push((format!("{} optimal", criterion.name()), Vec::new()));
+    for p in points {
+        let powers = p.strategies.iter().map(|t| t.total_power_w).chain([p.optimum.as_ref().ok().map(|o| o.trim.total_power_w)]);
+        for ((_, curve), w) in curves.iter_mut().zip(powers) {
+            curve.extend(w.map(|w| (p.airspeed_m_s, w / 1e3)));
+        }
+    }
+    curves
 }

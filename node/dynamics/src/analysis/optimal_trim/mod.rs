@@ -75,7 +75,7 @@ mod options;
 mod solve;
 mod strategies;
 
-pub use comparison::{compare_strategies, ComparisonReport, NoOptimum, OptimumReport, StrategyComparison};
+pub use comparison::{compare_strategies, power_curves, ComparisonReport, NoOptimum, OptimumReport, StrategyComparison};
 pub use criteria::Criterion;
 pub use options::{Method, OptimalTrim, OptimalTrimError, OptimalTrimOptions};
 pub use solve::{optimal_trim, optimal_trim_from};
