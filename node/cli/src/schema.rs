@@ -19,13 +19,6 @@ pub struct Args {
     pub msg: Option<PathBuf>,
 }
 
-/// The schema as pretty JSON with a final newline (the form committed as aircraft/schema.json).
-pub fn text() -> String {
-    let mut s = serde_json::to_string_pretty(&vtol_dynamics::description::json_schema()).unwrap_or_default();
-    s.push('\n');
-    s
-}
-
 pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.msg {
         let paths = vtol_messages::write_msg_files(dir).with_context(|| format!("cannot write the .msg files into {}", dir.display()))?;
@@ -34,7 +27,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
         return Ok(());
     }
-    let s = text();
+    let s = vtol_dynamics::description::json_schema_text();
     match &args.output {
         Some(path) => {
             std::fs::write(path, &s).with_context(|| format!("cannot write {}", path.display()))?;

@@ -114,16 +114,11 @@ fn the_vtol_command_needs_no_dependency_built_with_other_features_than_the_tests
 
 /// The `vtol` command parses arguments, calls the libraries and prints (DESIGN.md "Layout"):
 /// its sources stay small, so that logic that belongs in a library shows when it creeps in.
-/// Under 2,000 lines for the 16 subcommands it had when the library moves were done; a
-/// subcommand added since may bring at most 60 lines (flags and printing: its computation,
-/// tables, JSON and plots in a library).
+/// Under 2,000 lines in all, and no file over 300: a new subcommand is its flags and its
+/// printing, its computation, tables, JSON and plots in a library.
 #[test]
 fn the_vtol_command_stays_a_thin_front_end() {
     let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let main = std::fs::read_to_string(src.join("main.rs")).expect("main.rs");
-    let commands = main.lines().filter(|l| l.trim_end().ends_with("::Args),") && l.starts_with("    ") && !l.contains("//")).count();
-    assert!(commands >= 16, "main.rs lists {commands} subcommands: the count does not read it");
-    let budget = 2000 + 60 * (commands - 16);
     let mut total = 0;
     for entry in std::fs::read_dir(&src).expect("node/cli/src") {
         let path = entry.expect("entry").path();
@@ -133,5 +128,5 @@ fn the_vtol_command_stays_a_thin_front_end() {
             total += lines;
         }
     }
-    assert!(total < budget, "node/cli/src has {total} lines for {commands} subcommands (under {budget}: move logic into a library)");
+    assert!(total < 2000, "node/cli/src has {total} lines (under 2,000: move logic into a library)");
 }

@@ -16,6 +16,6 @@ pub use error::{DescriptionError, LocatedProblem};
 pub use hash::AircraftHash;
 pub use overrides::Override;
 pub use parse::{parse, LoadedDescription};
-pub use schema::json_schema;
+pub use schema::{json_schema, json_schema_text};
 pub use types::*;
 pub use validate::unit_scale;

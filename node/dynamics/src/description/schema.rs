@@ -73,6 +73,14 @@ struct GroupInstance {
     mass_kg: Option<f64>,
 }
 
+/// [`json_schema`] as pretty JSON with a final newline (the form committed as
+/// aircraft/schema.json and printed by `vtol schema`).
+pub fn json_schema_text() -> String {
+    let mut s = serde_json::to_string_pretty(&json_schema()).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
 /// The schema of the aircraft file format, as JSON (draft 2020-12).
 pub fn json_schema() -> Value {
     let mut b = Builder { defs: Map::new() };
