@@ -95,3 +95,31 @@ fn square_configuration_optimum_is_the_unique_trim() {
         }
     }
 }
+
+/// Steep climbs: the optimal trim's climb-angle equation has a simple root on every
+/// non-vertical path (as the standard trim's), so the Lift+Cruise trims optimally at 30°, 60°,
+/// 80°, 89° and 89.9° of climb at 15 m/s. Checked: the residual within the options' 1e-6, the
+/// trimmed air-relative path angle equal to the condition's within 1e-6 rad (the residual's
+/// tolerance over g), and the optimum's power no worse than the standard trim's (1e-9
+/// relative, round-off at the optimum).
+#[test]
+fn lift_cruise_trims_optimally_on_steep_climbs() {
+    let ac = load("lift_cruise.toml");
+    let env = Environment::default();
+    for deg in [30.0f64, 60.0, 80.0, 89.0, 89.9] {
+        let c = FlightCondition { climb_angle_rad: deg.to_radians(), ..FlightCondition::level(15.0) };
+        let o = optimal_trim(&ac, &c, &env, &OptimalTrimOptions::default()).unwrap_or_else(|e| panic!("{deg}°: {e}"));
+        assert!(o.residual_norm <= 1e-6, "{deg}°: residual {}", o.residual_norm);
+        let rb = vtol_dynamics::state::RigidBody::read(&o.trim.state);
+        let v = rb.velocity_ned();
+        let gamma = (-v.z).atan2(v.x.hypot(v.y));
+        assert!((gamma - c.climb_angle_rad).abs() < 1e-6, "{deg}°: path angle {} deg", gamma.to_degrees());
+        let standard = trim(&ac, &c, &env, &TrimOptions::default()).unwrap_or_else(|e| panic!("{deg}°, standard: {e}"));
+        assert!(
+            o.trim.total_power_w <= standard.total_power_w * (1.0 + 1e-9),
+            "{deg}°: {} W against {}",
+            o.trim.total_power_w,
+            standard.total_power_w
+        );
+    }
+}

@@ -19,6 +19,23 @@ use crate::trim::{
     control_map, validate_condition, ControlMap, FlightCondition, TrimError, TrimOptions, TrimResult, ATTITUDE_SCALE_RAD, HOVER_SPEED_M_S,
 };
 
+/// The climb-angle equation scaled by 1/g: sin(γ − γ_actual) = (h·sin γ + v_down·cos γ)/V,
+/// h the horizontal component of the air-relative velocity, as the standard trim writes it
+/// (`trim::problem`, its residual's doc): a simple root for every non-vertical γ, where
+/// v_down/V + sin γ has a root that turns double as γ → ±90° and stalls Newton and the SQP
+/// on steep paths. Written v_down/V·cos γ + h/V·sin γ so that in level flight (γ = 0) it is
+/// v_down/V bit for bit, as before. On an exactly vertical path (|cos γ| < 1e-9) the
+/// horizontal component has no derivative at its root, and the vertical-component form is
+/// kept (the optimal trim has no free sideslip for the standard trim's two-equation form).
+fn path_angle_residual(c: &FlightCondition, v_air_ned: DVec3) -> f64 {
+    let (sg, cg) = c.climb_angle_rad.sin_cos();
+    let v = c.airspeed_m_s;
+    if cg.abs() < 1e-9 {
+        return v_air_ned.z / v + sg;
+    }
+    v_air_ned.z / v * cg + v_air_ned.x.hypot(v_air_ned.y) / v * sg
+}
+
 /// Effector values within this fraction of their range from a limit count as at it.
 const AT_LIMIT: f64 = 1e-9;
 
@@ -304,8 +321,7 @@ impl<'a> TrimSpace<'a> {
         f[..3].copy_from_slice(&dx[VEL..VEL + 3]);
         f[3..6].copy_from_slice(&dx[OMEGA..OMEGA + 3]);
         if self.has_alpha {
-            let c = &self.condition;
-            f[6] = self.env.gravity * (v_air_ned.z / c.airspeed_m_s + c.climb_angle_rad.sin());
+            f[6] = self.env.gravity * path_angle_residual(&self.condition, v_air_ned);
         }
         rotors.copy_from_slice(&self.diag.rotors);
         self.x = x;
