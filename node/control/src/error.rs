@@ -40,6 +40,24 @@ pub enum ControlError {
         #[source]
         source: vtol_dynamics::trim::TrimError,
     },
+    /// A grid point of a gain schedule did not trim.
+    #[error("schedule point at {airspeed_m_s} m/s does not trim: {source}")]
+    ScheduleTrim {
+        /// Its airspeed, m/s.
+        airspeed_m_s: f64,
+        /// Why the trim failed.
+        #[source]
+        source: vtol_dynamics::trim::TrimError,
+    },
+    /// A design (FCS loops or allocator) failed at a grid point of a gain schedule.
+    #[error("schedule point at {airspeed_m_s} m/s: {source}")]
+    ScheduleDesign {
+        /// Its airspeed, m/s.
+        airspeed_m_s: f64,
+        /// Why the design failed.
+        #[source]
+        source: Box<ControlError>,
+    },
     /// The engine's simulation refused a value or a step of a bus-free loop.
     #[error("{what}: {source}")]
     Engine {

@@ -25,6 +25,7 @@ pub mod fcs;
 pub mod laws;
 pub mod pilot;
 pub mod plan;
+pub mod schedule;
 pub mod state;
 
 pub use aircraft::{parse_aircraft, LoadedAircraft};

@@ -284,6 +284,35 @@ impl Allocator {
         options: &AllocationOptions,
         env: &Environment,
     ) -> Result<Allocator, ControlError> {
+        Self::build(ac, x0, u0, options, env, None)
+    }
+
+    /// [`Allocator::with_environment`] with the allocation variable of each effector given
+    /// (`squared[j]`: Ω² rather than u) instead of chosen at this trim point: allocators at
+    /// several trim points that share their variables can be interpolated
+    /// ([`Allocator::interpolate`]; `crate::schedule`).
+    pub fn with_variables(
+        ac: &Aircraft,
+        x0: &[f64],
+        u0: &[f64],
+        options: &AllocationOptions,
+        env: &Environment,
+        squared: &[bool],
+    ) -> Result<Allocator, ControlError> {
+        if squared.len() != ac.n_effectors() {
+            return Err(design(format!("{} allocation variables given, the aircraft has {} effectors", squared.len(), ac.n_effectors())));
+        }
+        Self::build(ac, x0, u0, options, env, Some(squared))
+    }
+
+    fn build(
+        ac: &Aircraft,
+        x0: &[f64],
+        u0: &[f64],
+        options: &AllocationOptions,
+        env: &Environment,
+        forced: Option<&[bool]>,
+    ) -> Result<Allocator, ControlError> {
         let m = ac.n_effectors();
         if x0.len() < RIGID_STATES {
             return Err(design(format!("trim state has {} entries, at least {RIGID_STATES} needed", x0.len())));
@@ -338,9 +367,14 @@ impl Allocator {
         let mut u = a.u0.clone();
         // Ω² or Ω: Ω² unless the linear-in-Ω model predicts a 10 %-of-range step better.
         let l_ref = (ac.inertia.x_axis.x + ac.inertia.y_axis.y + ac.inertia.z_axis.z).max(0.0).sqrt() / ac.mass_kg.sqrt();
-        for j in 0..m {
-            if a.squared[j] {
-                a.squared[j] = probe.prefer_squared(&mut u, j, &a, l_ref.max(1e-3));
+        match forced {
+            Some(squared) => a.squared.copy_from_slice(squared),
+            None => {
+                for j in 0..m {
+                    if a.squared[j] {
+                        a.squared[j] = probe.prefer_squared(&mut u, j, &a, l_ref.max(1e-3));
+                    }
+                }
             }
         }
         for j in 0..m {
@@ -400,6 +434,49 @@ impl Allocator {
             self.priority = p;
             self.update_q();
         }
+    }
+
+    /// The allocation variables of each effector (true: Ω²), as
+    /// [`Allocator::with_variables`] takes them.
+    pub fn variables(&self) -> &[bool] {
+        &self.squared
+    }
+
+    /// Makes this allocator the linear interpolation `(1 − t)·lo + t·hi` of two allocators of
+    /// the same aircraft, options and allocation variables (built by
+    /// [`Allocator::with_variables`]): trim effectors, trim wrench and effectiveness columns
+    /// are interpolated, the axis authorities recomputed from the interpolated columns, the
+    /// limits and weights (the same in both) kept. The kept decompositions are dropped (the
+    /// columns changed); the priorities set by [`Allocator::set_axis_priority`] stay. No heap
+    /// allocation. False (and nothing changed) when the three do not match in size or
+    /// variables.
+    pub fn interpolate(&mut self, lo: &Allocator, hi: &Allocator, t: f64) -> bool {
+        let m = self.u0.len();
+        if lo.u0.len() != m || hi.u0.len() != m || lo.squared != self.squared || hi.squared != self.squared || !t.is_finite() {
+            return false;
+        }
+        let mix = |a: f64, b: f64| a + t * (b - a);
+        for j in 0..m {
+            self.u0[j] = mix(lo.u0[j], hi.u0[j]).clamp(self.umin[j], self.umax[j]);
+            self.v0[j] = to_v(self.squared[j], self.u0[j]);
+            for i in 0..6 {
+                self.b[j][i] = mix(lo.b[j][i], hi.b[j][i]);
+                self.b_u[j][i] = mix(lo.b_u[j][i], hi.b_u[j][i]);
+            }
+        }
+        for i in 0..6 {
+            self.wrench0[i] = mix(lo.wrench0[i], hi.wrench0[i]);
+            self.authority[i] = (0..m).map(|j| self.b[j][i] * self.b[j][i] * self.w_inv[j]).sum::<f64>().sqrt();
+        }
+        let top = self.authority.iter().cloned().fold(0.0, f64::max);
+        for v in self.authority.iter_mut() {
+            if *v < AXIS_TOL * top {
+                *v = 0.0;
+            }
+        }
+        self.update_q();
+        self.decompositions.clear();
+        true
     }
 
     /// Number of effectors.

@@ -2,8 +2,8 @@
 //! reuse. Between steps the set of free effectors and the axis weights rarely change, while
 //! the 6 × 6 symmetric eigen-decomposition of `A = Σ w⁻¹ (Q b)(Q b)ᵀ` is the largest cost of
 //! an allocation. An entry is reused only for the same free set and the same weights, bit for
-//! bit, and the effectiveness columns are fixed for the allocator's life, so an allocation from
-//! a reused entry is exactly the one computed afresh.
+//! bit, and the effectiveness columns are fixed between interpolations (an interpolated allocator
+//! clears them), so an allocation from a reused entry is exactly the one computed afresh.
 
 use nalgebra::{Matrix6, SymmetricEigen, U6};
 
@@ -39,6 +39,13 @@ impl Decompositions {
             valid: false,
         };
         Decompositions { entries: (0..ENTRIES).map(|_| empty()).collect(), clock: 0 }
+    }
+
+    /// Forgets every decomposition (the effectiveness columns changed).
+    pub(super) fn clear(&mut self) {
+        for e in &mut self.entries {
+            e.valid = false;
+        }
     }
 
     /// The decomposition for `free` and `q`, from `matrix` (A for them) when not held.

@@ -182,6 +182,13 @@ impl Fcs {
         &self.design
     }
 
+    /// The design to change in place, the loop memory (integrators, lag estimates,
+    /// command models) kept: the gain schedule ([`crate::schedule`]) writes the design
+    /// interpolated at the current flight condition here before each step.
+    pub(crate) fn design_mut(&mut self) -> &mut Design {
+        &mut self.design
+    }
+
     /// The references of the last step.
     pub fn references(&self) -> &References {
         &self.last

@@ -1,0 +1,107 @@
+//! `[schedule]` of a session file: the airspeeds of the grid and the interpolation between
+//! them, and their checks (alone and against the aircraft's envelope).
+
+use serde::{Deserialize, Serialize};
+use vtol_dynamics::model::Aircraft;
+
+use crate::error::ControlError;
+
+/// Most points of a grid (each costs a trim and two designs at start).
+pub const MAX_POINTS: usize = 64;
+
+/// How scheduled quantities are found between grid points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Interpolation {
+    /// Linear in airspeed between the two neighbouring points, the end points held
+    /// outside the grid (module doc of [`crate::schedule`]).
+    #[default]
+    Linear,
+}
+
+/// `[schedule]` of a session file.
+///
+/// ```toml
+/// [schedule]
+/// airspeeds_m_s = [0, 10, 20, 30, 40]   # strictly increasing, within the envelope
+/// interpolation = "linear"              # the default and only one
+/// ```
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleOptions {
+    /// Airspeeds of the grid, m/s: at least two, finite, ≥ 0, strictly increasing.
+    pub airspeeds_m_s: Vec<f64>,
+    /// Interpolation between grid points.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+}
+
+impl ScheduleOptions {
+    /// Checks what needs no aircraft; the error names the key. The session file calls it
+    /// at load time.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let v = &self.airspeeds_m_s;
+        if v.len() < 2 || v.len() > MAX_POINTS {
+            return Err(("airspeeds_m_s", format!("{} points: give 2 to {MAX_POINTS} airspeeds", v.len())));
+        }
+        if let Some(bad) = v.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+            return Err(("airspeeds_m_s", format!("{bad} m/s: every airspeed must be finite and >= 0")));
+        }
+        if let Some(w) = v.windows(2).find(|w| w[1] <= w[0]) {
+            return Err(("airspeeds_m_s", format!("{} m/s after {} m/s: the airspeeds must be strictly increasing", w[1], w[0])));
+        }
+        Ok(())
+    }
+
+    /// [`ScheduleOptions::check`] and every airspeed within the aircraft's envelope
+    /// (`[envelope] min_speed_m_s` to the largest speed). Whether each point trims is
+    /// checked when the grid is trimmed ([`super::TrimGrid::new`]).
+    pub fn validate(&self, ac: &Aircraft) -> Result<(), ControlError> {
+        let bad = |why: String| ControlError::Design { what: "schedule".into(), why };
+        self.check().map_err(|(key, why)| bad(format!("{key}: {why}")))?;
+        let env = &ac.description.envelope;
+        let (lo, hi) = (env.min_speed_m_s, env.max_speed());
+        if let Some(s) = self.airspeeds_m_s.iter().find(|s| **s < lo || **s > hi) {
+            return Err(bad(format!("airspeeds_m_s: {s} m/s is outside the aircraft's envelope [{lo}, {hi}] m/s")));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with(v: &[f64]) -> ScheduleOptions {
+        ScheduleOptions { airspeeds_m_s: v.to_vec(), interpolation: Interpolation::Linear }
+    }
+
+    #[test]
+    fn check_refuses_unsorted_non_finite_and_short_grids() {
+        assert!(with(&[0.0, 10.0, 20.0]).check().is_ok());
+        let cases: [(&[f64], &str); 5] = [
+            (&[10.0], "1 points"),
+            (&[0.0, 20.0, 10.0], "10 m/s after 20 m/s"),
+            (&[0.0, 0.0], "strictly increasing"),
+            (&[0.0, f64::NAN], "finite"),
+            (&[-5.0, 10.0], "-5 m/s"),
+        ];
+        for (v, needle) in cases {
+            let (key, why) = with(v).check().unwrap_err();
+            assert_eq!(key, "airspeeds_m_s");
+            assert!(why.contains(needle), "{v:?}: {why}");
+        }
+        let parsed: ScheduleOptions = toml::from_str("airspeeds_m_s = [0, 10.5]\ninterpolation = \"linear\"\n").unwrap();
+        assert_eq!(parsed.airspeeds_m_s, [0.0, 10.5]);
+        assert!(toml::from_str::<ScheduleOptions>("airspeeds_m_s = [0, 1]\ninterpolation = \"cubic\"\n").is_err());
+        assert!(toml::from_str::<ScheduleOptions>("airspeed = [0, 1]\n").is_err());
+    }
+
+    #[test]
+    fn validate_refuses_airspeeds_outside_the_envelope() {
+        let ac = crate::aircraft::example("lift_cruise.toml", vtol_dynamics::model::ActuatorMode::External).aircraft;
+        assert!(with(&[0.0, 40.0]).validate(&ac).is_ok());
+        let e = with(&[0.0, 100.0]).validate(&ac).unwrap_err().to_string();
+        assert!(e.contains("100 m/s is outside the aircraft's envelope [0, 67] m/s"), "{e}");
+    }
+}
