@@ -41,6 +41,8 @@ pub struct Tables {
     pub allocation: AllocationOptions,
     /// `[actuators]`.
     pub actuators: ActuatorOptions,
+    /// `[schedule]`.
+    pub schedule: Option<vtol_control::schedule::ScheduleOptions>,
 }
 
 /// A bridge's own options, taken from a fixture's tables (every neighbour runs).
@@ -57,13 +59,13 @@ impl FixturePlan for PilotPlan {
 
 impl FixturePlan for FcsPlan {
     fn from_tables(t: &Tables) -> Self {
-        FcsPlan { fcs: t.fcs.clone(), pilot_enabled: true }
+        FcsPlan { fcs: t.fcs.clone(), pilot_enabled: true, schedule: t.schedule.clone() }
     }
 }
 
 impl FixturePlan for AllocationPlan {
     fn from_tables(t: &Tables) -> Self {
-        AllocationPlan { allocation: t.allocation.clone(), actuators_enabled: true }
+        AllocationPlan { allocation: t.allocation.clone(), actuators_enabled: true, schedule: t.schedule.clone() }
     }
 }
 

@@ -19,16 +19,23 @@
 //!   `status_wait_s` (0.5 s) of wall-clock time; after a timeout (counted) the latest status is used and the wait
 //!   is suspended until a status arrives again (so a dead actuators bridge costs one wait,
 //!   not one per step).
+//! * With `[schedule]` ([`vtol_control::schedule`]): the first trim point's altitude is
+//!   where the grid is trimmed and an allocator built at each point (cost in the log and the
+//!   report); `AircraftState` (aircraft/state) is read too, and step k is allocated at the
+//!   airspeed of state k (lockstep: the node published it before the FCS answered it with
+//!   demand k), else of the latest state (before any: the trim point's).
 //! * `Health` at 10 Hz: Starting until the first trim point, then Running; Stopping at
 //!   the end. `step_duration_max` is the longest `allocate` call.
 
+use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use vtol_control::allocation::{AllocationOptions, Allocator, EffectorState};
+use vtol_control::allocation::{AllocationInfo, AllocationOptions, Allocator, EffectorState};
+use vtol_control::schedule::{ScheduleCost, ScheduleOptions, ScheduledAllocator, TrimGrid};
 use vtol_dynamics::model::Aircraft;
 use vtol_messages::topics;
-use vtol_messages::{ControlDemand, EffectorDemand, EffectorStatus, MessageKind, ProcessState, TrimPoint};
+use vtol_messages::{AircraftState, ControlDemand, EffectorDemand, EffectorStatus, MessageKind, ProcessState, TrimPoint};
 
 use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
 use crate::context::BridgeContext;
@@ -59,6 +66,8 @@ pub struct AllocationReport {
     pub allocate_max_s: f64,
     /// Input messages refused (all reasons).
     pub rejected: u64,
+    /// The last schedule's cost (points, trims, designs), when the allocation is scheduled.
+    pub schedule: Option<ScheduleCost>,
     /// What it published, by topic (Health included).
     pub published: Published,
 }
@@ -79,7 +88,11 @@ impl std::fmt::Display for AllocationReport {
             self.fallbacks,
             self.allocate_max_s * 1e6,
             self.rejected
-        )
+        )?;
+        if let Some(c) = &self.schedule {
+            write!(f, ", scheduled on airspeed: {c}")?;
+        }
+        Ok(())
     }
 }
 
@@ -87,6 +100,60 @@ impl std::fmt::Display for AllocationReport {
 pub fn allocator_for_trim(ac: &Aircraft, tp: &TrimPoint, options: &AllocationOptions) -> Result<Allocator, BridgeError> {
     let tr = convert::trim_reference(tp);
     Ok(Allocator::new(ac, &tr.rigid_state(), &tr.effectors, options)?)
+}
+
+/// One allocator, or allocators scheduled on airspeed.
+enum Allocation {
+    One(Allocator),
+    Scheduled(Box<ScheduledAllocator>),
+}
+
+impl Allocation {
+    fn set_axis_priority(&mut self, priority: [f64; 6]) {
+        match self {
+            Allocation::One(a) => a.set_axis_priority(priority),
+            Allocation::Scheduled(a) => a.set_axis_priority(priority),
+        }
+    }
+
+    fn allocate(&mut self, airspeed_m_s: f64, d: &ControlDemand, health: &[EffectorState]) -> &[f64] {
+        match self {
+            Allocation::One(a) => a.allocate(d.force_body, d.moment_body, health),
+            Allocation::Scheduled(a) => a.allocate(airspeed_m_s, d.force_body, d.moment_body, health),
+        }
+    }
+
+    fn info(&self) -> AllocationInfo {
+        match self {
+            Allocation::One(a) => *a.info(),
+            Allocation::Scheduled(a) => *a.info(),
+        }
+    }
+}
+
+/// The airspeed of each aircraft state by step (the scheduled allocation's input).
+struct Airspeeds {
+    input: Input<AircraftState>,
+    by_step: BTreeMap<u64, f64>,
+    latest: f64,
+}
+
+impl Airspeeds {
+    /// The airspeed of step `k`: of state k if it came, else of the latest state.
+    fn at(&mut self, k: u64, counters: &mut InputCounters) -> Result<f64, BridgeError> {
+        while let Some(s) = self.input.try_next(counters)? {
+            self.by_step.insert(s.header.step, s.airspeed);
+            self.latest = s.airspeed;
+        }
+        let v = self.by_step.get(&k).copied().unwrap_or(self.latest);
+        self.by_step = self.by_step.split_off(&k);
+        Ok(v)
+    }
+}
+
+/// |v|.
+fn speed_of(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 /// True when two trim points describe the same state and effectors (a re-announcement).
@@ -138,13 +205,42 @@ impl Companion for StatusInput {
 struct AllocationBridge<'a> {
     ac: &'a Aircraft,
     options: &'a AllocationOptions,
+    schedule: Option<&'a ScheduleOptions>,
+    /// With a schedule: the states' airspeeds, and the grid's trims by altitude (bits).
+    airspeeds: Option<Airspeeds>,
+    grid: Option<(u64, TrimGrid)>,
     trim_in: Input<TrimPoint>,
     demand_in: Input<ControlDemand>,
     status: StatusInput,
     out: Output<EffectorDemand>,
-    allocator: Option<Allocator>,
+    allocator: Option<Allocation>,
     trim: Option<TrimPoint>,
     report: AllocationReport,
+}
+
+impl AllocationBridge<'_> {
+    /// The allocation for the trim point `tp`: one allocator there, or allocators over the
+    /// schedule's grid trimmed at its altitude (the trims kept for a reset at the same one).
+    fn build(&mut self, tp: &TrimPoint) -> Result<Allocation, BridgeError> {
+        let Some(schedule) = self.schedule else {
+            return Ok(Allocation::One(allocator_for_trim(self.ac, tp, self.options)?));
+        };
+        let tr = convert::trim_reference(tp);
+        let altitude = -tr.position_ned[2];
+        let key = altitude.to_bits();
+        let grid = match self.grid.take() {
+            Some((k, g)) if k == key => g,
+            _ => TrimGrid::new(self.ac, schedule, altitude)?,
+        };
+        let a = ScheduledAllocator::new(self.ac, &grid, self.options)?;
+        eprintln!("allocation: schedule on airspeed {:?} m/s: {}", grid.airspeeds_m_s, a.cost());
+        self.report.schedule = Some(a.cost());
+        if let Some(s) = self.airspeeds.as_mut() {
+            s.latest = speed_of(tr.velocity_body);
+        }
+        self.grid = Some((key, grid));
+        Ok(Allocation::Scheduled(Box::new(a)))
+    }
 }
 
 impl Bridge for AllocationBridge<'_> {
@@ -152,7 +248,11 @@ impl Bridge for AllocationBridge<'_> {
     const INPUTS: &'static [MessageKind] = &INPUT_KINDS;
 
     fn ports(&self) -> Vec<&dyn Port> {
-        vec![&self.trim_in, &self.demand_in, &self.status.input]
+        let mut ports: Vec<&dyn Port> = vec![&self.trim_in, &self.demand_in, &self.status.input];
+        if let Some(s) = &self.airspeeds {
+            ports.push(&s.input);
+        }
+        ports
     }
 
     fn primary(&mut self) -> &mut Input<ControlDemand> {
@@ -169,7 +269,7 @@ impl Bridge for AllocationBridge<'_> {
             // Re-announcements are identical bytes (skipped by `Input`): an accepted
             // trim point is the start-up one or a reset.
             if self.trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                self.allocator = Some(allocator_for_trim(self.ac, &tp, self.options)?);
+                self.allocator = Some(self.build(&tp)?);
                 self.report.trims += 1;
             }
             if self.trim.is_some() {
@@ -188,16 +288,20 @@ impl Bridge for AllocationBridge<'_> {
     }
 
     fn step(&mut self, d: ControlDemand, turn: &mut Turn) -> Result<bool, BridgeError> {
-        let Some(alloc) = self.allocator.as_mut() else { return Ok(false) };
         let k = d.header.step;
+        let airspeed = match self.airspeeds.as_mut() {
+            Some(s) => s.at(k, &mut turn.counters)?,
+            None => 0.0,
+        };
+        let Some(alloc) = self.allocator.as_mut() else { return Ok(false) };
         alloc.set_axis_priority(d.axis_weight);
         let t0 = Instant::now();
-        let values = alloc.allocate(d.force_body, d.moment_body, &self.status.states);
+        let values = alloc.allocate(airspeed, &d, &self.status.states);
         let mut msg = EffectorDemand::default();
         msg.effector_count = values.len() as u32;
         msg.value[..values.len()].copy_from_slice(values);
         let elapsed = t0.elapsed().as_secs_f64();
-        let info = *alloc.info();
+        let info = alloc.info();
         let report = &mut self.report;
         report.steps += 1;
         report.allocate_max_s = report.allocate_max_s.max(elapsed);
@@ -218,7 +322,7 @@ impl Bridge for AllocationBridge<'_> {
 
 /// Runs the allocation bridge of a session until `stop` is set.
 pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::AllocationPlan, stop: &AtomicBool) -> Result<AllocationReport, BridgeError> {
-    run_with(ctx, &plan.allocation, plan.actuators_enabled, stop)
+    run_scheduled(ctx, &plan.allocation, plan.schedule.as_ref(), plan.actuators_enabled, stop)
 }
 
 /// [`run`] with the allocation's options; `actuators_expected`: an actuators bridge takes
@@ -226,6 +330,17 @@ pub fn run(ctx: &BridgeContext, plan: &vtol_control::plan::AllocationPlan, stop:
 pub fn run_with(
     ctx: &BridgeContext,
     options: &AllocationOptions,
+    actuators_expected: bool,
+    stop: &AtomicBool,
+) -> Result<AllocationReport, BridgeError> {
+    run_scheduled(ctx, options, None, actuators_expected, stop)
+}
+
+/// [`run_with`] with the allocators scheduled on airspeed when `schedule` is given.
+pub fn run_scheduled(
+    ctx: &BridgeContext,
+    options: &AllocationOptions,
+    schedule: Option<&ScheduleOptions>,
     actuators_expected: bool,
     stop: &AtomicBool,
 ) -> Result<AllocationReport, BridgeError> {
@@ -238,6 +353,14 @@ pub fn run_with(
     let mut bridge = AllocationBridge {
         ac,
         options,
+        schedule,
+        airspeeds: match schedule {
+            Some(_) => {
+                Some(Airspeeds { input: Input::new(&bus, &topics::aircraft_state(s), hash)?, by_step: BTreeMap::new(), latest: 0.0 })
+            }
+            None => None,
+        },
+        grid: None,
         trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
         demand_in: Input::new(&bus, &topics::control_demand(s), hash)?,
         status: StatusInput {

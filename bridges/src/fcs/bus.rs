@@ -13,8 +13,10 @@ use std::time::{Duration, Instant};
 
 use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, TrimPoint};
 
-use vtol_control::fcs::{Fcs, FcsOptions};
+use vtol_control::fcs::{Fcs, FcsOptions, WrenchDemand};
 use vtol_control::plan::FcsPlan;
+use vtol_control::schedule::{ScheduleOptions, ScheduledFcs, TrimGrid};
+use vtol_control::{MeasuredState, PilotValues};
 
 use super::report::FcsReport;
 use crate::bridge_loop::{self, Bridge, Companion, CompanionWait, LoopOptions, Port, Turn};
@@ -68,20 +70,70 @@ impl Companion for PilotInputs {
     }
 }
 
+/// The laws of a session: designed once at the node's trim point, or scheduled on airspeed
+/// (`[schedule]`, [`vtol_control::schedule`]).
+enum Laws {
+    One(Fcs),
+    Scheduled(Box<ScheduledFcs>),
+}
+
+impl Laws {
+    fn step(&mut self, airspeed_m_s: f64, state: &MeasuredState, pilot: &PilotValues, dt: f64) -> WrenchDemand {
+        match self {
+            Laws::One(f) => f.step(state, pilot, dt),
+            Laws::Scheduled(f) => f.step(airspeed_m_s, state, pilot, dt),
+        }
+    }
+
+    fn saturated_steps(&self) -> u64 {
+        match self {
+            Laws::One(f) => f.saturated_steps,
+            Laws::Scheduled(f) => f.saturated_steps(),
+        }
+    }
+}
+
 /// The FCS on the shared loop.
 struct FcsBridge<'a> {
     ac: &'a vtol_dynamics::model::Aircraft,
     options: &'a FcsOptions,
+    schedule: Option<&'a ScheduleOptions>,
+    /// The schedule's trims, by the altitude (bits) they were made at: a reset to the same
+    /// altitude designs again (fresh loop memory) without trimming again.
+    grid: Option<(u64, TrimGrid)>,
     dt_s: f64,
     trim_in: Input<TrimPoint>,
     state_in: Input<AircraftState>,
     pilots: PilotInputs,
     out: Output<ControlDemand>,
-    fcs: Option<Fcs>,
+    fcs: Option<Laws>,
     trim: Option<TrimPoint>,
     last_pilot: PilotInput,
     last_state_time: Option<f64>,
     report: FcsReport,
+}
+
+impl FcsBridge<'_> {
+    /// The laws for the trim point `tp`: designed there, or scheduled over the grid trimmed
+    /// at its altitude (the trims kept for a later reset at the same altitude).
+    fn design(&mut self, tp: &TrimPoint) -> Result<Laws, BridgeError> {
+        let tr = convert::trim_reference(tp);
+        let Some(schedule) = self.schedule else {
+            return Ok(Laws::One(Fcs::from_trim(self.ac, &tr, self.options, self.dt_s)?));
+        };
+        let altitude = -tr.position_ned[2];
+        let key = altitude.to_bits();
+        let grid = match self.grid.take() {
+            Some((k, g)) if k == key => g,
+            _ => TrimGrid::new(self.ac, schedule, altitude)?,
+        };
+        let laws = ScheduledFcs::new(self.ac, &grid, self.options, self.dt_s)?;
+        let cost = laws.cost();
+        eprintln!("fcs: schedule on airspeed {:?} m/s: {cost}", grid.airspeeds_m_s);
+        self.report.schedule = Some(cost);
+        self.grid = Some((key, grid));
+        Ok(Laws::Scheduled(Box::new(laws)))
+    }
 }
 
 impl Bridge for FcsBridge<'_> {
@@ -103,7 +155,7 @@ impl Bridge for FcsBridge<'_> {
     fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
         if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
             if self.trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                self.fcs = Some(Fcs::from_trim(self.ac, &convert::trim_reference(&tp), self.options, self.dt_s)?);
+                self.fcs = Some(self.design(&tp)?);
                 self.report.designs += 1;
                 if self.trim.is_some() {
                     // A reset: the node restarts from the trim point's step.
@@ -131,14 +183,14 @@ impl Bridge for FcsBridge<'_> {
         *pilots = pilots.split_off(&k);
         let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
         let t0 = Instant::now();
-        let w = f.step(&convert::measured_state(&st), &convert::pilot_values(&self.last_pilot), dt);
+        let w = f.step(st.airspeed, &convert::measured_state(&st), &convert::pilot_values(&self.last_pilot), dt);
         let mut m = ControlDemand::default();
         m.force_body = w.force_body;
         m.moment_body = w.moment_body;
         let elapsed = t0.elapsed().as_secs_f64();
         turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
         self.report.step_max_s = self.report.step_max_s.max(elapsed);
-        self.report.saturated_steps = f.saturated_steps;
+        self.report.saturated_steps = f.saturated_steps();
         self.report.steps += 1;
         turn.last_time = st.header.time;
         self.last_state_time = Some(st.header.time);
@@ -153,12 +205,23 @@ impl Bridge for FcsBridge<'_> {
 
 /// Runs the FCS bridge until `stop` is set.
 pub fn run(ctx: &BridgeContext, plan: &FcsPlan, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
-    run_with(ctx, &plan.fcs, plan.pilot_enabled, stop)
+    run_scheduled(ctx, &plan.fcs, plan.schedule.as_ref(), plan.pilot_enabled, stop)
 }
 
 /// [`run`] with the FCS's options; `pilot_expected`: a pilot bridge takes part (lockstep
 /// then waits for its input of each step).
 pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
+    run_scheduled(ctx, options, None, pilot_expected, stop)
+}
+
+/// [`run_with`] with the designs scheduled on airspeed when `schedule` is given.
+pub fn run_scheduled(
+    ctx: &BridgeContext,
+    options: &FcsOptions,
+    schedule: Option<&ScheduleOptions>,
+    pilot_expected: bool,
+    stop: &AtomicBool,
+) -> Result<FcsReport, BridgeError> {
     let loaded = ctx.load_aircraft()?;
     let hash = loaded.hash;
     let bus = ctx.connect()?;
@@ -166,6 +229,8 @@ pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool,
     let mut bridge = FcsBridge {
         ac: &loaded.aircraft,
         options,
+        schedule,
+        grid: None,
         dt_s: ctx.dt_s,
         trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
         state_in: Input::new(&bus, &topics::aircraft_state(s), hash)?,

@@ -20,6 +20,8 @@ pub struct FcsReport {
     pub rejected: u64,
     /// Longest `Fcs::step`, s.
     pub step_max_s: f64,
+    /// The last schedule's cost (points, trims, designs), when the laws are scheduled.
+    pub schedule: Option<vtol_control::schedule::ScheduleCost>,
     /// What it published, by topic (Health included).
     pub published: crate::io::Published,
 }
@@ -37,6 +39,10 @@ impl std::fmt::Display for FcsReport {
             self.saturated_steps,
             self.rejected,
             self.step_max_s * 1e6
-        )
+        )?;
+        if let Some(c) = &self.schedule {
+            write!(f, ", scheduled on airspeed: {c}")?;
+        }
+        Ok(())
     }
 }

@@ -14,6 +14,7 @@ use crate::allocation::AllocationOptions;
 use crate::fcs::FcsOptions;
 use crate::laws::{CommandScaling, LawSelection};
 use crate::pilot::PilotOptions;
+use crate::schedule::ScheduleOptions;
 
 /// The cockpit page's address when a session or `--cockpit` gives none.
 pub const DEFAULT_COCKPIT_ADDRESS: &str = "127.0.0.1:8780";
@@ -101,6 +102,9 @@ pub struct FcsPlan {
     pub fcs: FcsOptions,
     /// A pilot bridge runs in the session: under lockstep the FCS waits for its input.
     pub pilot_enabled: bool,
+    /// `[schedule]`: the designs scheduled on airspeed (none: one design at the node's trim).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<ScheduleOptions>,
 }
 
 /// The control-allocation bridge.
@@ -112,6 +116,9 @@ pub struct AllocationPlan {
     /// An actuators bridge runs in the session: under lockstep allocation waits for its
     /// `EffectorStatus`.
     pub actuators_enabled: bool,
+    /// `[schedule]`: the allocators scheduled on airspeed (none: one at the node's trim).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<ScheduleOptions>,
 }
 
 /// The actuators bridge.
@@ -124,12 +131,12 @@ pub struct ActuatorsPlan {
 
 impl Default for FcsPlan {
     fn default() -> Self {
-        FcsPlan { fcs: FcsOptions::default(), pilot_enabled: true }
+        FcsPlan { fcs: FcsOptions::default(), pilot_enabled: true, schedule: None }
     }
 }
 
 impl Default for AllocationPlan {
     fn default() -> Self {
-        AllocationPlan { allocation: AllocationOptions::default(), actuators_enabled: true }
+        AllocationPlan { allocation: AllocationOptions::default(), actuators_enabled: true, schedule: None }
     }
 }

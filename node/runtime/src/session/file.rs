@@ -25,6 +25,9 @@
 //! script = "default_pilot.toml"
 //! [fcs.laws]
 //! pitch = "acah"
+//! [schedule]                            # optional: FCS and allocation scheduled on airspeed
+//! airspeeds_m_s = [0, 10, 20, 30, 40]   # trimmed level at the initial altitude at start
+//! interpolation = "linear"
 //! [processes.allocation]
 //! restart = true
 //! ```
@@ -46,6 +49,7 @@ use vtol_control::allocation::AllocationOptions;
 use vtol_control::fcs::FcsOptions;
 use vtol_control::pilot::{PilotOptions, PilotSource};
 use vtol_control::plan::CockpitOptions;
+use vtol_control::schedule::ScheduleOptions;
 
 /// The flight condition the node trims at and the session starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -282,6 +286,10 @@ pub struct SessionFile {
     /// Allocation options.
     #[serde(default)]
     pub allocation: AllocationOptions,
+    /// The FCS designs and allocators scheduled on airspeed (none: one design at the
+    /// node's trim point).
+    #[serde(default)]
+    pub schedule: Option<ScheduleOptions>,
     /// Actuator options.
     #[serde(default)]
     pub actuators: ActuatorOptions,
@@ -451,6 +459,9 @@ impl Session {
         file.fcs.laws.check().map_err(|(key, why)| err("fcs.laws", key, why))?;
         file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;
         file.allocation.check().map_err(|(key, why)| err("allocation", key, why))?;
+        if let Some(s) = &file.schedule {
+            s.check().map_err(|(key, why)| err("schedule", key, why))?;
+        }
         let s = file.supervision;
         range("supervision", "connect_timeout_s", &limits::TIMEOUT_S, s.connect_timeout_s)?;
         range("supervision", "progress_s", &limits::TIMEOUT_S, s.progress_s)?;

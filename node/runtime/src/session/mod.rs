@@ -133,6 +133,10 @@ impl Session {
             // Its pacing is checked with the other interactive sources (file::interactive_pacing).
         }
         let loaded = vtol_control::parse_aircraft(&read(&f.aircraft)?, &name, &f.set, ActuatorMode::External)?;
+        if let Some(schedule) = &f.schedule {
+            // Every grid point in the envelope and trimmed, as the bridges will at start.
+            vtol_control::schedule::TrimGrid::new(&loaded.aircraft, schedule, f.initial.altitude_m)?;
+        }
         if f.pilot.input == PilotSource::Script {
             if let Some(script) = &f.pilot.script {
                 PilotScript::parse(&read(script)?, script, &f.fcs.laws, &f.fcs.scaling, &loaded.aircraft)?;

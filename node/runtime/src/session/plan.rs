@@ -286,7 +286,11 @@ impl SessionPlan {
 
     /// The FCS bridge's own options.
     pub fn fcs_plan(&self) -> FcsPlan {
-        FcsPlan { fcs: self.session.file.fcs.clone(), pilot_enabled: self.session.file.processes.pilot.enabled }
+        FcsPlan {
+            fcs: self.session.file.fcs.clone(),
+            pilot_enabled: self.session.file.processes.pilot.enabled,
+            schedule: self.session.file.schedule.clone(),
+        }
     }
 
     /// The allocation bridge's own options.
@@ -294,6 +298,7 @@ impl SessionPlan {
         AllocationPlan {
             allocation: self.session.file.allocation.clone(),
             actuators_enabled: self.session.file.processes.actuators.enabled,
+            schedule: self.session.file.schedule.clone(),
         }
     }
 
