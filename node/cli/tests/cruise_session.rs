@@ -43,7 +43,7 @@ fn cruise_session_with_the_schedule_passes_every_band_in_lockstep() {
 }
 
 #[test]
-fn a_schedule_point_the_aircraft_cannot_trim_is_refused_before_any_process_starts() {
+fn an_unsorted_grid_or_one_beyond_the_envelope_is_refused_before_any_process_starts() {
     let dir = std::env::temp_dir().join(format!("vtol-e2e-cruise-bad-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -69,17 +69,16 @@ fn a_slow_airspeed_ramp_through_the_grid_gives_bounded_steps() {
         s_f = s_f.max(diff(&a.0, &b.0, 0..3) / span);
         s_m = s_m.max(diff(&a.0, &b.0, 3..6) / span);
         chord_f = chord_f.max(diff(&a.0, &b.0, 0..3));
-        for j in 0..s_u.len() {
-            s_u[j] = s_u[j].max((b.1[j] - a.1[j]).abs() / span);
+        for (j, s) in s_u.iter_mut().enumerate() {
+            *s = s.max((b.1[j] - a.1[j]).abs() / span);
         }
     }
     let (mut max_f, mut max_m, mut max_u) = (0.0f64, 0.0f64, 0.0f64);
     for w in rows.windows(2) {
         max_f = max_f.max(diff(&w[0].0, &w[1].0, 0..3));
         max_m = max_m.max(diff(&w[0].0, &w[1].0, 3..6));
-        for j in 0..s_u.len() {
-            let range = ac.effectors[j].max - ac.effectors[j].min;
-            max_u = max_u.max((w[1].1[j] - w[0].1[j]).abs() / (2.0 * s_u[j] * dv + 1e-9 * range));
+        for (j, (s, e)) in s_u.iter().zip(&ac.effectors).enumerate() {
+            max_u = max_u.max((w[1].1[j] - w[0].1[j]).abs() / (2.0 * s * dv + 1e-9 * (e.max - e.min)));
         }
     }
     let (bound_f, bound_m) = (2.0 * s_f * dv, 2.0 * s_m * dv + 1e-6);
