@@ -21,7 +21,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use vtol_bridges::recorder::reader::Recording;
 use vtol_bridges::recorder::SESSION_METADATA;
-use vtol_node::resim::{OtherAircraft, RecordedMessage, RecordedSession, Resimulation, Streams};
+use vtol_node::resim::{RecordedMessage, Streams};
+use vtol_node::resim_recording::{OtherAircraft, RecordedSession, Resimulation};
 
 use crate::aircraft::Actuators;
 

@@ -52,6 +52,7 @@ pub mod gate;
 pub mod node;
 pub mod pacing;
 pub mod resim;
+pub mod resim_recording;
 pub mod session;
 mod standalone;
 pub mod summary;

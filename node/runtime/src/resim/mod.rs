@@ -22,7 +22,6 @@
 //! a failsafe step: the session's failsafe command is used and the step is counted.
 
 pub mod compare;
-mod recorded;
 pub mod report;
 
 use std::collections::BTreeMap;
@@ -42,7 +41,6 @@ use crate::gate::{check_command, Expect, Failsafe};
 use crate::node::{initial_of, state_message};
 
 pub use compare::{Comparison, Divergence, FieldDeviation, FIELDS};
-pub use recorded::{OtherAircraft, RecordedSession, Resimulation};
 
 /// Why a re-simulation could not run.
 #[derive(Debug, thiserror::Error)]

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use vtol_dynamics::model::ActuatorMode;
 
-use super::report::{Recorded, Report};
-use super::{resimulate, ResimError, Run, Setup, Streams};
+use crate::resim::report::{Recorded, Report};
+use crate::resim::{resimulate, ResimError, Run, Setup, Streams};
 use crate::session::Session;
 
 /// What a recording holds for its re-simulation.
