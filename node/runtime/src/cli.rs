@@ -86,6 +86,13 @@ pub struct NodeArgs {
     /// Depth of the node's receive queues (oldest dropped and counted when full).
     #[arg(long)]
     pub queue_depth: Option<usize>,
+    /// The model stepped: the nonlinear engine, or its linear models scheduled on airspeed.
+    #[arg(long, value_enum)]
+    pub plant: Option<crate::linear::Plant>,
+    /// Linear plant: the airspeeds of its trim points, m/s, comma separated (default: the
+    /// initial airspeed).
+    #[arg(long, value_delimiter = ',', value_name = "M_S,...")]
+    pub linear_airspeeds: Vec<f64>,
     /// No physics: echo commands as states (I/O benchmark).
     #[arg(long)]
     pub no_physics: bool,
@@ -174,6 +181,12 @@ fn build_config(a: &NodeArgs) -> Result<NodeConfig, NodeError> {
     }
     if let Some(v) = a.max_wall {
         c.max_wall_s = limits::TIMEOUT_S.check_or_zero("--max-wall", v)?;
+    }
+    if let Some(v) = a.plant {
+        c.plant = v;
+    }
+    if !a.linear_airspeeds.is_empty() {
+        c.linear_airspeeds_m_s = a.linear_airspeeds.clone();
     }
     if a.no_physics {
         c.physics = false;

@@ -11,6 +11,7 @@ use vtol_bus::{TransportConfig, TransportKind};
 
 use crate::error::{ConfigError, NodeError};
 use crate::gate::Failsafe;
+use crate::linear::{check_grid, Plant, PlantOptions};
 use crate::pacing::Pacing;
 
 /// Where actuator dynamics run (DESIGN.md: engine or actuators bridge, never both).
@@ -192,6 +193,13 @@ pub struct NodeConfig {
     pub max_wall_s: f64,
     /// False: no physics, the state is echoed (the I/O benchmark).
     pub physics: bool,
+    /// The model stepped: `nonlinear` (the engine) or `linear` ([`crate::linear`]).
+    #[serde(skip_serializing_if = "Plant::is_nonlinear")]
+    pub plant: Plant,
+    /// The linear plant's airspeed grid, m/s, strictly increasing (empty: the initial
+    /// airspeed alone); trimmed in level flight at the initial altitude.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub linear_airspeeds_m_s: Vec<f64>,
     pub bus: BusConfig,
     /// Where the node writes its [`vtol_bus::launcher::ProcessResult`] at its end (a
     /// session's launcher reads it).
@@ -226,6 +234,8 @@ impl Default for NodeConfig {
             steps: 0,
             max_wall_s: 0.0,
             physics: true,
+            plant: Plant::Nonlinear,
+            linear_airspeeds_m_s: Vec::new(),
             bus: BusConfig::default(),
             result: None,
             outside: Vec::new(),
@@ -234,6 +244,11 @@ impl Default for NodeConfig {
 }
 
 impl NodeConfig {
+    /// The plant the node steps, with its grid.
+    pub fn plant_options(&self) -> PlantOptions {
+        PlantOptions { plant: self.plant, airspeeds_m_s: self.linear_airspeeds_m_s.clone() }
+    }
+
     /// Reads a TOML configuration file; relative aircraft paths are taken relative to it.
     pub fn from_file(path: &std::path::Path) -> Result<Self, NodeError> {
         let text = vtol_messages::files::read_text(path).map_err(|source| NodeError::Io { path: path.display().to_string(), source })?;
@@ -309,6 +324,12 @@ impl NodeConfig {
             }
             if g.effectors_si.iter().any(|x| !x.is_finite()) {
                 return bad("initial_state.effectors_si must be finite".into());
+            }
+        }
+        if self.plant == Plant::Linear {
+            check_grid(&self.linear_airspeeds_m_s).map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            if i.on_ground || self.environment.ground_height_m.is_some() {
+                return bad("plant = \"linear\" takes no ground (initial.on_ground, environment.ground_height_m): gear contact is not a linear model".into());
             }
         }
         if let Some(d) = self.bus.queue_depth {

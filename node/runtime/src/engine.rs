@@ -4,7 +4,10 @@
 //! with the command held (zero-order hold) and refreshes the outputs of the new state. What
 //! is the node's own stays here: the echo mode of the I/O benchmark
 //! ([`Engine::step_without_physics`]) and the capacity of the fixed-size messages
-//! ([`check_capacity`]).
+//! ([`check_capacity`]). The node may step the linear models of [`crate::linear`] instead
+//! of the nonlinear engine ([`Engine::with_plant`]): the simulation then still trims, holds
+//! the commands, the effectors' health, the wind and the clock, and the linear plant owns
+//! the state.
 
 use glam::DVec3;
 use vtol_dynamics::description::LoadedDescription;
@@ -17,6 +20,7 @@ use vtol_dynamics::trim::FlightCondition;
 pub use vtol_dynamics::simulation::{idle_values, EffectorHealth};
 
 use crate::error::{CapacityError, NodeError};
+use crate::linear::{LinearPlant, LinearPlantError, Plant, PlantOptions, Schedule};
 
 /// Where a run starts.
 #[derive(Clone, Debug, PartialEq)]
@@ -85,11 +89,24 @@ pub struct Engine {
     design: Option<StartPoint>,
     /// The outputs of the current state, refreshed after every change of it.
     pub outputs: Outputs,
+    /// The linear plant, when the node steps it instead of the simulation.
+    linear: Option<LinearPlant>,
+    /// The linear plant's airspeed grid as configured (empty: the initial airspeed).
+    linear_grid: Vec<f64>,
+    /// The linear plant's inputs over the last step, after failures (SI).
+    applied: Vec<f64>,
 }
 
 impl Engine {
-    /// The engine of `ac` in `env` with step `dt` s, started at `initial`.
+    /// The engine of `ac` in `env` with step `dt` s, started at `initial`, stepping the
+    /// nonlinear model.
     pub fn new(ac: Aircraft, env: Environment, dt: f64, initial: &Initial) -> Result<Engine, NodeError> {
+        Self::with_plant(ac, env, dt, initial, &PlantOptions::default())
+    }
+
+    /// [`Engine::new`] stepping the model `plant` says: for the linear one, its grid is
+    /// trimmed and linearised first, at the initial condition's altitude.
+    pub fn with_plant(ac: Aircraft, env: Environment, dt: f64, initial: &Initial, plant: &PlantOptions) -> Result<Engine, NodeError> {
         let n_eff = ac.n_effectors();
         let outputs = Outputs {
             rigid: RigidBody::at_rest(),
@@ -103,9 +120,29 @@ impl Engine {
         };
         let mut sim = Simulation::new(ac, dt).map_err(engine_error)?;
         sim.set_environment(env).map_err(engine_error)?;
-        let mut engine = Engine { sim, design: None, outputs };
+        let linear = match plant.plant {
+            Plant::Nonlinear => None,
+            Plant::Linear => {
+                let (altitude_m, speed) = match initial {
+                    Initial::Trim(fc) => (fc.altitude_m, fc.airspeed_m_s),
+                    Initial::State { rigid, .. } => (-rigid.position_ned.z, rigid.velocity_body.length()),
+                    Initial::OnGround => return Err(LinearPlantError::Ground("a start on the ground").into()),
+                };
+                let grid = if plant.airspeeds_m_s.is_empty() { vec![speed] } else { plant.airspeeds_m_s.clone() };
+                let schedule = Schedule::build(sim.aircraft(), sim.environment(), altitude_m, &grid)?;
+                Some(LinearPlant::new(schedule, sim.state()))
+            }
+        };
+        let applied = vec![0.0; n_eff];
+        let linear_grid = plant.airspeeds_m_s.clone();
+        let mut engine = Engine { sim, design: None, outputs, linear, linear_grid, applied };
         engine.reset(initial)?;
         Ok(engine)
+    }
+
+    /// The linear plant, when the engine steps it.
+    pub fn linear_plant(&self) -> Option<&LinearPlant> {
+        self.linear.as_ref()
     }
 
     /// Trims (or takes the given state) and makes it the current state; the step counter
@@ -115,7 +152,9 @@ impl Engine {
         match initial {
             Initial::Trim(fc) => {
                 self.sim.trim(fc).map_err(engine_error)?;
+                self.rebuild_linear_at(fc)?;
             }
+            Initial::OnGround if self.linear.is_some() => return Err(LinearPlantError::Ground("a start on the ground").into()),
             Initial::OnGround => {
                 let env = *self.sim.environment();
                 let Some(ground) = env.ground else {
@@ -148,7 +187,24 @@ impl Engine {
                 })?;
             }
         }
-        self.refresh();
+        self.refresh_nonlinear();
+        if let Some(lin) = &mut self.linear {
+            lin.set_state(self.sim.state());
+            self.applied.copy_from_slice(self.sim.applied_commands());
+        }
+        self.refresh_linear();
+        Ok(())
+    }
+
+    /// A reset of the linear plant at another altitude than its grid's: the grid is
+    /// trimmed and linearised again there.
+    fn rebuild_linear_at(&mut self, fc: &FlightCondition) -> Result<(), NodeError> {
+        let Some(lin) = &mut self.linear else { return Ok(()) };
+        if lin.schedule().altitude_m == fc.altitude_m {
+            return Ok(());
+        }
+        let grid = if self.linear_grid.is_empty() { vec![fc.airspeed_m_s] } else { self.linear_grid.clone() };
+        lin.set_schedule(Schedule::build(self.sim.aircraft(), self.sim.environment(), fc.altitude_m, &grid)?);
         Ok(())
     }
 
@@ -156,6 +212,9 @@ impl Engine {
     /// vertical: the trim is computed at heading 0, any heading is the same trim.
     pub fn rotate_heading(&mut self, heading: f64) -> Result<(), NodeError> {
         self.sim.rotate_heading(heading).map_err(engine_error)?;
+        if let Some(lin) = &mut self.linear {
+            lin.rotate_heading(heading);
+        }
         self.refresh();
         Ok(())
     }
@@ -205,7 +264,10 @@ impl Engine {
 
     /// The full state vector.
     pub fn state(&self) -> &[f64] {
-        self.sim.state()
+        match &self.linear {
+            Some(lin) => lin.state(),
+            None => self.sim.state(),
+        }
     }
 
     /// Simulated time, s.
@@ -215,7 +277,13 @@ impl Engine {
 
     /// Achieved effector values (SI): actuator states (internal) or the applied command.
     pub fn achieved(&self) -> &[f64] {
-        self.sim.effector_states()
+        match &self.linear {
+            Some(lin) if self.sim.aircraft().actuator_mode == ActuatorMode::Internal => {
+                &lin.state()[vtol_dynamics::state::ACTUATORS..vtol_dynamics::state::ACTUATORS + self.applied.len()]
+            }
+            Some(_) => &self.applied,
+            None => self.sim.effector_states(),
+        }
     }
 
     /// Health of every effector.
@@ -227,6 +295,18 @@ impl Engine {
     /// within its limits; `None`: a failed rotor at its idle value, anything else where it
     /// is now).
     pub fn set_health(&mut self, i: usize, h: EffectorHealth, value: Option<f64>) -> Result<(), NodeError> {
+        // The simulation's own state is not stepped under the linear plant: "where it is now"
+        // is the linear plant's value.
+        let value = match (&self.linear, self.sim.aircraft().effectors.get(i)) {
+            (Some(_), Some(e)) if value.is_none() && h != EffectorHealth::Healthy => {
+                let rotor = matches!(
+                    e.kind,
+                    vtol_dynamics::description::EffectorKind::RotorSpeed | vtol_dynamics::description::EffectorKind::Thrust
+                );
+                (h == EffectorHealth::Stuck || !rotor).then(|| self.achieved()[i])
+            }
+            _ => value,
+        };
         self.sim.fail_effector(i, h, value).map_err(|e| match e {
             SimulationError::EffectorIndex { index, count } => NodeError::EffectorIndex { index, count },
             other => engine_error(other),
@@ -240,6 +320,9 @@ impl Engine {
 
     /// Integrates one step with `command` (SI, effector order) held.
     pub fn step(&mut self, command: &[f64]) -> Result<(), NodeError> {
+        if self.linear.is_some() {
+            return self.step_linear(command);
+        }
         self.sim.set_commands(command).map_err(engine_error)?;
         self.sim.step().map_err(engine_error)?;
         self.refresh();
@@ -251,8 +334,64 @@ impl Engine {
         self.sim.set_steps_done(self.sim.steps_done() + 1);
     }
 
+    /// [`Engine::step`] of the linear plant: the commands checked and held by the
+    /// simulation, failures applied as it applies them, the linear model integrated.
+    fn step_linear(&mut self, command: &[f64]) -> Result<(), NodeError> {
+        self.sim.set_commands(command).map_err(engine_error)?;
+        let (health, held) = (self.sim.effector_health(), self.sim.held_values());
+        for (((a, h), &c), &f) in self.applied.iter_mut().zip(health).zip(command).zip(held) {
+            *a = if *h == EffectorHealth::Healthy { c } else { f };
+        }
+        let wind = self.sim.environment().wind_ned;
+        let step = self.sim.steps_done() + 1;
+        if let Some(lin) = &mut self.linear {
+            lin.step(&self.applied, wind, self.sim.dt()).map_err(|index| NodeError::Diverged { step, index })?;
+        }
+        self.sim.set_steps_done(step);
+        self.refresh();
+        Ok(())
+    }
+
     /// Recomputes the outputs at the current state with the applied command.
     pub fn refresh(&mut self) {
+        if self.linear.is_some() {
+            self.refresh_linear();
+        } else {
+            self.refresh_nonlinear();
+        }
+    }
+
+    /// The outputs of the linear plant's state: kinematics exact, accelerations and loads
+    /// the linear model's (the module doc of [`crate::linear`] lists them). The fields no
+    /// linear output stands for (rotor wrenches in rotor axes, the CG offset) keep their
+    /// values at the trim the plant started from.
+    fn refresh_linear(&mut self) {
+        let Some(lin) = &mut self.linear else { return };
+        let env = self.sim.environment();
+        lin.refresh(&self.applied, env.wind_ned);
+        let (x, dx) = (lin.state(), lin.derivative());
+        let o = &mut self.outputs;
+        o.rigid = RigidBody::read(x);
+        o.euler = o.rigid.euler();
+        o.velocity_ned = o.rigid.velocity_ned();
+        o.accel_body = DVec3::new(dx[VEL], dx[VEL + 1], dx[VEL + 2]);
+        o.angular_accel_body = DVec3::new(dx[OMEGA], dx[OMEGA + 1], dx[OMEGA + 2]);
+        crate::linear::schedule::write_outputs(lin.outputs(), &mut o.diag);
+        let rb = &o.rigid;
+        o.diag.air = env.atmosphere.at(-rb.position_ned.z);
+        o.diag.airspeed_body = rb.velocity_body - rb.attitude.conjugate() * env.wind_ned;
+        // What an accelerometer reads: v̇ + ω × v − g (body axes).
+        let g_body = rb.attitude.conjugate() * DVec3::new(0.0, 0.0, env.gravity);
+        o.diag.specific_force = o.accel_body + rb.rates_body.cross(rb.velocity_body) - g_body;
+        let achieved = match self.sim.aircraft().actuator_mode {
+            ActuatorMode::Internal => &x[vtol_dynamics::state::ACTUATORS..vtol_dynamics::state::ACTUATORS + self.applied.len()],
+            ActuatorMode::External => &self.applied,
+        };
+        o.effectors.copy_from_slice(achieved);
+    }
+
+    /// The outputs of the simulation's current state.
+    fn refresh_nonlinear(&mut self) {
         let o = &mut self.outputs;
         let sim = &mut self.sim;
         let d = sim.diagnostics();

@@ -67,6 +67,8 @@ pub enum NodeError {
     Signal(String),
     #[error("{0}")]
     Claim(#[from] ClaimError),
+    #[error(transparent)]
+    Linear(#[from] crate::linear::LinearPlantError),
 }
 
 /// A configuration value out of its range or inconsistent with the others.

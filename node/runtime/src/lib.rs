@@ -49,6 +49,7 @@ pub mod control;
 pub mod engine;
 mod error;
 pub mod gate;
+pub mod linear;
 pub mod node;
 pub mod pacing;
 pub mod resim;

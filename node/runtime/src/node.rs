@@ -169,7 +169,18 @@ impl Node {
         crate::engine::check_capacity(&ac).map_err(|source| NodeError::Capacity { path: path.clone(), source })?;
         let hash = loaded.hash.short();
         let initial = initial_of(&cfg);
-        let engine = Engine::new(ac, cfg.environment.environment(), cfg.dt_s, &initial)?;
+        let engine = Engine::with_plant(ac, cfg.environment.environment(), cfg.dt_s, &initial, &cfg.plant_options())?;
+        if let Some(lin) = engine.linear_plant() {
+            let s = lin.schedule();
+            let grid: Vec<f64> = s.points.iter().map(|p| p.airspeed_m_s).collect();
+            eprintln!(
+                "{}: linear plant: {} trim points at {} m, airspeeds {grid:?} m/s, built in {:.3} s",
+                cfg.name,
+                grid.len(),
+                s.altitude_m,
+                s.build_s
+            );
+        }
         let min: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.min).collect();
         let max: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.max).collect();
         let gate = CommandGate::new(

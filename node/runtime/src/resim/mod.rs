@@ -155,6 +155,8 @@ pub struct Setup {
     pub dt_s: f64,
     /// The node's failsafe.
     pub failsafe: Failsafe,
+    /// The model the node stepped, and the linear plant's grid.
+    pub plant: crate::linear::PlantOptions,
 }
 
 impl Setup {
@@ -168,7 +170,8 @@ impl Setup {
         actuators: ActuatorMode,
     ) -> Setup {
         let (initial, dt_s, failsafe) = (file.initial.condition(), file.dt_s, file.node.failsafe);
-        Setup { aircraft_text, aircraft_name, overrides, actuators, initial, dt_s, failsafe }
+        let plant = crate::linear::PlantOptions { plant: file.node.plant, airspeeds_m_s: file.node.linear_airspeeds_m_s.clone() };
+        Setup { aircraft_text, aircraft_name, overrides, actuators, initial, dt_s, failsafe, plant }
     }
 }
 
@@ -252,7 +255,7 @@ pub fn resimulate(setup: &Setup, streams: &Streams) -> Result<Run, ResimError> {
     let (loaded, ac) = load_aircraft(&setup.aircraft_text, &setup.aircraft_name, &setup.overrides, setup.actuators)?;
     let mut cfg = NodeConfig::default();
     cfg.initial = setup.initial;
-    let mut engine = Engine::new(ac, Environment::default(), setup.dt_s, &initial_of(&cfg))?;
+    let mut engine = Engine::with_plant(ac, Environment::default(), setup.dt_s, &initial_of(&cfg), &setup.plant)?;
 
     let Some((&first_step, first)) = streams.states.iter().next() else {
         return Err(ResimError::NoStates);
@@ -428,6 +431,7 @@ mod tests {
             initial: InitialCondition { altitude_m: 50.0, ..Default::default() },
             dt_s: 1e-3,
             failsafe: Failsafe::Trim,
+            plant: Default::default(),
         }
     }
 

@@ -146,11 +146,24 @@ pub struct NodeOptions {
     pub state_every: u64,
     /// Publish Loads every n-th step (0: never).
     pub loads_every: u64,
+    /// The model the node steps: `nonlinear` or `linear` (its linear models scheduled on
+    /// airspeed, [`crate::linear`]).
+    pub plant: crate::linear::Plant,
+    /// The linear plant's trim airspeeds, m/s, strictly increasing (empty: the initial
+    /// airspeed alone), at the initial altitude.
+    pub linear_airspeeds_m_s: Vec<f64>,
 }
 
 impl Default for NodeOptions {
     fn default() -> Self {
-        NodeOptions { failsafe: Failsafe::Trim, command_timeout_s: 0.5, state_every: 1, loads_every: 10 }
+        NodeOptions {
+            failsafe: Failsafe::Trim,
+            command_timeout_s: 0.5,
+            state_every: 1,
+            loads_every: 10,
+            plant: crate::linear::Plant::Nonlinear,
+            linear_airspeeds_m_s: Vec::new(),
+        }
     }
 }
 
@@ -447,6 +460,12 @@ impl Session {
         range("node", "command_timeout_s", &limits::TIMEOUT_S, file.node.command_timeout_s)?;
         if file.node.state_every == 0 {
             return Err(err("node", "state_every", "must be at least 1".into()));
+        }
+        if file.node.plant == crate::linear::Plant::Linear {
+            crate::linear::check_grid(&file.node.linear_airspeeds_m_s).map_err(|e| err("node", "linear_airspeeds_m_s", e.to_string()))?;
+            if i.on_ground || file.environment.ground_height_m.is_some() {
+                return Err(err("node", "plant", "the linear plant takes no ground (gear contact is not a linear model)".into()));
+            }
         }
         file.fcs.laws.check().map_err(|(key, why)| err("fcs.laws", key, why))?;
         file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;

@@ -260,6 +260,8 @@ impl SessionPlan {
             command_timeout_s: f.node.command_timeout_s,
             state_every: f.node.state_every,
             loads_every: f.node.loads_every,
+            plant: f.node.plant,
+            linear_airspeeds_m_s: f.node.linear_airspeeds_m_s.clone(),
             result: Some(p.result.clone()),
             outside: self.expected_outside(),
             ..Default::default()

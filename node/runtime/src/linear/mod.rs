@@ -1,0 +1,123 @@
+//! The linear-model plant: the node steps δẋ = A·δx + B·δu instead of the nonlinear
+//! f(x, u), as the paper's ESSENCE loop allows (section 8: the loop runs on the nonlinear
+//! model or on linear models), scheduled over a grid of trim points.
+//!
+//! # The model
+//! At each airspeed of the grid (`linear_airspeeds_m_s`; by default the initial airspeed
+//! alone) the aircraft is trimmed in level flight at the session's altitude with the node's
+//! own trim, and linearised there with [`vtol_dynamics::linearize`] (paper section 7): the
+//! operating point (x₀, u₀), its reduced derivative ẋ₀ (the trim's own motion ṗ₀ = R₀v₀ and
+//! ė₀ = ω₀, plus the trim residual), A and B. Three more columns (W, ∂f/∂wind) carry a steady
+//! wind as a disturbance input, and an output map y = y₀ + C·δx + D·δu + C_w·wind gives the
+//! loads ([`schedule`]). Between grid points every one of these is interpolated linearly in
+//! the current airspeed (|v − wind| in body axes), the attitude of x₀ by slerp; outside the
+//! grid the end point is held. Crossing a grid point changes the model continuously (no
+//! step), its slope only.
+//!
+//! # Integration
+//! The plant integrates the full state (NED position, body velocity, quaternion, rates,
+//! actuator and element states) with the node's scheme: classical RK4 with the commands
+//! held over the node's `dt`, the quaternion renormalised after each step. At every stage
+//! the state is reduced about the operating point of its airspeed (δx), the linear model
+//! gives the reduced derivative, and that is mapped back to the full state ([`plant`]).
+//!
+//! # Attitude, and the validity range
+//! The linear attitude states are a rotation vector e in body axes, q = q₀ ⊗ Exp(e).
+//! Heading is ignorable: in still or steady air and without terrain, f is the same at every
+//! heading and horizontal position (A's x_N, y_E columns are exactly zero), so the operating
+//! point is taken at the aircraft's current heading (q₀ turned by the yaw of q) and the
+//! position derivative turned back to NED by it. Only roll and pitch away from the trim
+//! attitude are then small-angle increments; the linear attitude kinematics
+//! ė = ω + ½ e × ω₀ are mapped to the quaternion exactly, q̇ = ½ q ⊗ J_r(e)·ė, so the
+//! quaternion stays a rotation whatever e. The linear model's own error is second order:
+//! about (e²/2) relative on the gravity components, 1.5 % at 10° of roll or pitch from
+//! trim, 3.4 % at 15°, and likewise in the velocity and rotor-speed deviations (thrust goes
+//! with Ω²: a 10 % speed change is off by 5 % in thrust increment). Read it as valid within
+//! about ±15° of roll and pitch from trim, rotor speeds within ±10 % of trim and speeds within
+//! half a grid spacing of a grid point; far from them it is a linear model, not the aircraft.
+//! The heading's 3-2-1 yaw is undefined at ±90° of pitch (a tail-sitter in hover): the plant
+//! is not for that attitude.
+//!
+//! # What the outputs are
+//! - `AircraftState`: position, velocities, quaternion, Euler angles, rates and the air data
+//!   (airspeed, α, β) are the plant's state and its exact kinematics; the accelerations are
+//!   the linear model's derivative; the specific force is v̇ + ω × v − g in body axes from
+//!   that derivative (what the nonlinear model's specific force equals).
+//! - `Loads`: every field is a linear estimate from the output map: element forces and
+//!   moments, rotor thrust, torque, power, speed and induced velocity, the total force and
+//!   moment, the total power (the sum of the rotors' linear powers).
+//!
+//! # Inputs, failures and controls
+//! Every input goes through B, whatever its size: a failed or stuck effector is held at its
+//! value exactly as on the nonlinear plant (internal actuators: by the node; external: by
+//! the actuators bridge), and the linear model sees that value's deviation from u₀. A rotor
+//! failed to idle is a 100 % input: the linear thrust loss is the tangent's, twice the real
+//! one for thrust ∝ Ω², and the plant says so on its standard error when the node applies
+//! such a failure. Wind acts through W (linear in the wind); a reset re-trims as on the
+//! nonlinear plant and starts the linear state from that trim (at another altitude it
+//! re-builds the grid there first). A start on the ground, or a ground plane, is refused:
+//! gear contact is not a linear model.
+
+mod plant;
+pub mod schedule;
+
+use serde::{Deserialize, Serialize};
+
+pub use plant::LinearPlant;
+pub use schedule::{OperatingPoint, Schedule};
+
+/// Which model the node steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Plant {
+    /// The nonlinear engine, f(x, u).
+    #[default]
+    Nonlinear,
+    /// The linear models δẋ = A·δx + B·δu scheduled on airspeed ([`crate::linear`]).
+    Linear,
+}
+
+impl Plant {
+    /// Whether this is the default (written out of configuration files when it is).
+    pub fn is_nonlinear(&self) -> bool {
+        *self == Plant::Nonlinear
+    }
+}
+
+/// The plant the node steps and, for the linear one, its airspeed grid (m/s, strictly
+/// increasing; empty: the initial airspeed alone).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlantOptions {
+    /// Which model.
+    pub plant: Plant,
+    /// The grid of the linear plant.
+    pub airspeeds_m_s: Vec<f64>,
+}
+
+/// Why the linear plant could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum LinearPlantError {
+    #[error("linear plant: trim at {airspeed_m_s} m/s failed: {source}")]
+    Trim {
+        airspeed_m_s: f64,
+        #[source]
+        source: vtol_dynamics::trim::TrimError,
+    },
+    #[error("linear plant: linear_airspeeds_m_s {0:?} must be finite, within [0, 300] m/s and strictly increasing")]
+    Grid(Vec<f64>),
+    #[error("linear plant: {0} (gear contact is not a linear model): use the nonlinear plant")]
+    Ground(&'static str),
+    #[error("linear plant: the linear model at {airspeed_m_s} m/s is not finite (entry {what})")]
+    NonFinite { airspeed_m_s: f64, what: &'static str },
+}
+
+/// Checks an airspeed grid: finite, within the trim's airspeed range, strictly increasing.
+pub fn check_grid(airspeeds_m_s: &[f64]) -> Result<(), LinearPlantError> {
+    let in_range = airspeeds_m_s.iter().all(|v| vtol_dynamics::limits::AIRSPEED_M_S.check("", *v).is_ok());
+    let increasing = airspeeds_m_s.windows(2).all(|w| w[0] < w[1]);
+    if in_range && increasing {
+        Ok(())
+    } else {
+        Err(LinearPlantError::Grid(airspeeds_m_s.to_vec()))
+    }
+}
