@@ -62,17 +62,22 @@ impl Evaluator {
     /// wind `wind_ned` (NED, m/s).
     fn derivative(&mut self, schedule: &Schedule, x: &[f64], u: &[f64], wind_ned: DVec3, out: &mut [f64]) {
         let rb = RigidBody::read(x);
-        let air = rb.velocity_body - rb.attitude.conjugate() * wind_ned;
-        schedule.interpolate(air.length(), &mut self.op);
+        // Scheduled on the airspeed along the heading: the grid's trims are level flight
+        // along theirs (a hover drifting sideways stays on the hover model).
+        let v_earth = rb.attitude * rb.velocity_body;
+        let forward = (DQuat::from_rotation_z(-yaw(rb.attitude)) * (v_earth - wind_ned)).x;
+        schedule.interpolate(forward, &mut self.op);
         let op = &self.op;
         let rb0 = RigidBody::read(&op.x0);
         // The operating point at the aircraft's heading (heading is ignorable).
         let heading = DQuat::from_rotation_z(yaw(rb.attitude) - yaw(rb0.attitude));
-        let e = log((heading * rb0.attitude).conjugate() * rb.attitude);
+        let q0 = heading * rb0.attitude;
+        let e = log(q0.conjugate() * rb.attitude);
         let dx = &mut self.dx;
         // Horizontal position is ignorable too (its columns of A are zero).
         dx[0..3].copy_from_slice(&[0.0, 0.0, rb.position_ned.z - rb0.position_ned.z]);
-        dx[3..6].copy_from_slice(&(rb.velocity_body - rb0.velocity_body).to_array());
+        // The earth-axis velocity's deviation, in the trim's body axes (schedule's doc).
+        dx[3..6].copy_from_slice(&(q0.conjugate() * v_earth - rb0.velocity_body).to_array());
         dx[6..9].copy_from_slice(&e.to_array());
         dx[9..12].copy_from_slice(&(rb.rates_body - rb0.rates_body).to_array());
         for ((d, &xi), &x0i) in dx[RIGID_STATES_12..].iter_mut().zip(&x[RIGID_STATES..]).zip(&op.x0[RIGID_STATES..]) {
@@ -90,7 +95,9 @@ impl Evaluator {
         // Back to the full state.
         let p_dot = heading * DVec3::new(f[0], f[1], f[2]);
         out[POS..POS + 3].copy_from_slice(&p_dot.to_array());
-        out[VEL..VEL + 3].copy_from_slice(&f[3..6]);
+        // d/dt(R·v) = R·(v̇ + ω × v), with d/dt(R·v) = R₀·δv̇′.
+        let v_dot = rb.attitude.conjugate() * (q0 * DVec3::new(f[3], f[4], f[5])) - rb.rates_body.cross(rb.velocity_body);
+        out[VEL..VEL + 3].copy_from_slice(&v_dot.to_array());
         let w = right_jacobian_times(e, DVec3::new(f[6], f[7], f[8]));
         let q_dot = rb.attitude * DQuat::from_xyzw(w.x, w.y, w.z, 0.0) * 0.5;
         out[QUAT..QUAT + 4].copy_from_slice(&[q_dot.w, q_dot.x, q_dot.y, q_dot.z]);

@@ -6,6 +6,15 @@
 //! rotation vector e of q = q₀ ⊗ Exp(e). A and B come from `linearize` itself; the wind
 //! columns and the output map are central differences with the same relative step
 //! ([`RELATIVE_STEP`]) and the same error budget (its module doc): about 1e-10 relative.
+//!
+//! One change of coordinates follows ([`earth_velocity_coordinates`]): the velocity state
+//! becomes the deviation of the earth-axis velocity, δv′ = R₀ᵀ·R(q)·v − v₀ (expressed in the
+//! trim's body axes), instead of the body-axis δv. To first order δv′ = δv + e × v₀, an exact
+//! linear change of coordinates T (A′ = T·A·T⁻¹, B′ = T·B, C′ = C·T⁻¹); what it changes is
+//! which terms the linear model leaves out. In body axes a hovering aircraft banked by φ and
+//! drifting sideways at v reads a climb rate off by φ·v (1.4 m/s at 10° and 8 m/s) that its
+//! body-axis linear model does not have; in earth axes the position kinematics are exact
+//! (ṗ = R₀·(v₀ + δv′)) and the banked drift is level, as on the nonlinear plant.
 
 use std::time::Instant;
 
@@ -212,6 +221,40 @@ pub fn write_outputs(y: &[f64], diag: &mut Diagnostics) {
     diag.total.moment = DVec3::new(s[3], s[4], s[5]);
 }
 
+/// The change of coordinates δv′ = δv + e × v₀ = δv − \[v₀\]×·e (the module doc): T = I + N
+/// with N's one block −\[v₀\]× in the velocity rows and attitude columns, T⁻¹ = I − N (N² = 0).
+fn earth_velocity_coordinates(p: &mut OperatingPoint, v0: DVec3) {
+    // −[v₀]×, row by row.
+    let nb = [[0.0, v0.z, -v0.y], [-v0.z, 0.0, v0.x], [v0.y, -v0.x, 0.0]];
+    // T·M: velocity rows gain N's block times the attitude rows.
+    let left = |m: &mut Matrix| {
+        for i in 0..3 {
+            for j in 0..m.cols {
+                let add: f64 = (0..3).map(|k| nb[i][k] * m.get(6 + k, j)).sum();
+                m.set(3 + i, j, m.get(3 + i, j) + add);
+            }
+        }
+    };
+    // M·T⁻¹: attitude columns lose the velocity columns times N's block.
+    let right = |m: &mut Matrix| {
+        for r in 0..m.rows {
+            let sub: [f64; 3] = std::array::from_fn(|k| (0..3).map(|i| m.get(r, 3 + i) * nb[i][k]).sum());
+            for (k, s) in sub.iter().enumerate() {
+                m.set(r, 6 + k, m.get(r, 6 + k) - s);
+            }
+        }
+    };
+    left(&mut p.a);
+    right(&mut p.a);
+    left(&mut p.b);
+    left(&mut p.w);
+    right(&mut p.c);
+    let f = p.dx0.clone();
+    for i in 0..3 {
+        p.dx0[3 + i] += (0..3).map(|k| nb[i][k] * f[6 + k]).sum::<f64>();
+    }
+}
+
 /// The full state of the reduced state `xr` about the full `x0`: attitude q₀ ⊗ Exp(e).
 pub(super) fn full_of(x0: &[f64], xr: &[f64], full: &mut [f64]) {
     let q0 = DQuat::from_xyzw(x0[QUAT + 1], x0[QUAT + 2], x0[QUAT + 3], x0[QUAT]);
@@ -307,7 +350,9 @@ fn operating_point(ac: &Aircraft, env: &Environment, altitude_m: f64, v: f64) ->
         column(&mut w, j, &fp, &fm, h);
         column(&mut cw, j, &yp, &ym, h);
     }
-    let p = OperatingPoint { airspeed_m_s: v, x0, u0, dx0, a, b, w, y0, c, d, cw, residual_norm: r.residual_norm };
+    let v0 = DVec3::new(x0[VEL], x0[VEL + 1], x0[VEL + 2]);
+    let mut p = OperatingPoint { airspeed_m_s: v, x0, u0, dx0, a, b, w, y0, c, d, cw, residual_norm: r.residual_norm };
+    earth_velocity_coordinates(&mut p, v0);
     let bad = |what| Err(LinearPlantError::NonFinite { airspeed_m_s: v, what });
     for (what, ok) in [
         ("A", p.a.is_finite()),
