@@ -638,7 +638,17 @@ impl Node {
             return Ok(());
         }
         match apply_to_engine(&mut self.engine, a)? {
-            Applied::Failure => self.publish_status().map_err(|_| RejectReason::InvalidValue)?,
+            Applied::Failure => {
+                if let (Some(_), Action::Failure(i, h, _)) = (self.engine.linear_plant(), a) {
+                    let name = &self.engine.aircraft().effectors[*i].name;
+                    eprintln!(
+                        "{}: linear plant: effector `{name}` {h:?} at {} (SI): its deviation from trim acts through B, however large (a rotor at idle: the tangent's thrust loss, about twice the real one)",
+                        self.cfg.name,
+                        self.engine.frozen_value(*i)
+                    );
+                }
+                self.publish_status().map_err(|_| RejectReason::InvalidValue)?
+            }
             Applied::Reset { condition, heading_rad } => {
                 self.gate.retrim(self.engine.trim_point().effectors.clone(), now);
                 self.initial = Initial::Trim(condition);

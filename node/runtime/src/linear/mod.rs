@@ -9,10 +9,15 @@
 //! operating point (x₀, u₀), its reduced derivative ẋ₀ (the trim's own motion ṗ₀ = R₀v₀ and
 //! ė₀ = ω₀, plus the trim residual), A and B. Three more columns (W, ∂f/∂wind) carry a steady
 //! wind as a disturbance input, and an output map y = y₀ + C·δx + D·δu + C_w·wind gives the
-//! loads ([`schedule`]). Between grid points every one of these is interpolated linearly in
-//! the current airspeed (|v − wind| in body axes), the attitude of x₀ by slerp; outside the
-//! grid the end point is held. Crossing a grid point changes the model continuously (no
-//! step), its slope only.
+//! loads ([`schedule`]). The velocity state is the earth-axis velocity's deviation (in the
+//! trim's body axes), an exact linear change of coordinates of the linearization's body-axis
+//! one that keeps the position kinematics exact ([`schedule`]'s doc says why). Between grid
+//! points every one of these is interpolated linearly in the current airspeed along the
+//! heading (the horizontal air-relative velocity's component along the aircraft's heading:
+//! the grid's trims are level flight along theirs; in straight flight without sideslip it is
+//! the airspeed, and a hover drifting sideways stays on the hover model), the attitude of x₀
+//! by slerp; outside the grid the end point is held. Crossing a grid point changes the model
+//! continuously (no step), its slope only.
 //!
 //! # Integration
 //! The plant integrates the full state (NED position, body velocity, quaternion, rates,
@@ -35,6 +40,14 @@
 //! with Ω²: a 10 % speed change is off by 5 % in thrust increment). Read it as valid within
 //! about ±15° of roll and pitch from trim, rotor speeds within ±10 % of trim and speeds within
 //! half a grid spacing of a grid point; far from them it is a linear model, not the aircraft.
+//! Two limits are first order, not second. A trim at a kink of the model (a wing past its
+//! stall angle, an effector at its limit) is linearised as the mean of the two one-sided
+//! slopes: the Lift+Cruise's trim at 30 m/s has its wing past the 10.5° stall and the linear
+//! plant is 11 % off there on 1 % inputs (against 1 % at 45 m/s). And between grid points the
+//! model is the interpolation of two trims, not the trim there: a speed change of δV
+//! off a grid point errs by about δV·ΔV times the trim curve's curvature (a 1 m/s head wind
+//! at 45 m/s: 16 % of the response with points 10 m/s apart, 7 % 5 m/s apart, 2 % on the
+//! point). Put grid points where the session flies.
 //! The heading's 3-2-1 yaw is undefined at ±90° of pitch (a tail-sitter in hover): the plant
 //! is not for that attitude.
 //!
