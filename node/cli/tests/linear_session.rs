@@ -30,9 +30,10 @@ fn session_copy(dir: &Path, name: &str, node_lines: &str) -> PathBuf {
     path
 }
 
-/// `vtol run` of `session` (bounded: SIGTERM past `limit`, then SIGKILL), its summary.
-fn run(session: &Path, name: &str, out: &Path, limit: Duration) -> (Value, String) {
-    let args = [
+/// `vtol run` of `session` (bounded: SIGTERM past `limit`, then SIGKILL) with `extra`
+/// arguments, its summary.
+fn run(session: &Path, name: &str, out: &Path, extra: &[String], limit: Duration) -> (Value, String) {
+    let mut args = vec![
         "run".to_string(),
         session.display().to_string(),
         "--session-name".into(),
@@ -43,6 +44,7 @@ fn run(session: &Path, name: &str, out: &Path, limit: Duration) -> (Value, Strin
         "7960".into(),
         "--quiet".into(),
     ];
+    args.extend(extra.iter().cloned());
     let mut child = Command::new(VTOL).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
     let deadline = Instant::now() + limit;
     while child.try_wait().expect("vtol run").is_none() {
@@ -67,8 +69,10 @@ fn default_session_on_the_linear_plant_runs_to_its_end_and_tracks_like_the_nonli
     let limit = Duration::from_secs(300);
     let linear = session_copy(&dir.0, "linear", "plant = \"linear\"\nlinear_airspeeds_m_s = [0.0, 5.0, 10.0]\n");
     let nonlinear = session_copy(&dir.0, "nonlinear", "");
-    let (lin, log) = run(&linear, "linear", &dir.0.join("out-linear"), limit);
-    let (nl, _) = run(&nonlinear, "nonlinear", &dir.0.join("out-nonlinear"), limit);
+    let recording = dir.0.join("linear.mcap");
+    let record = ["--record".to_string(), recording.display().to_string()];
+    let (lin, log) = run(&linear, "linear", &dir.0.join("out-linear"), &record, limit);
+    let (nl, _) = run(&nonlinear, "nonlinear", &dir.0.join("out-nonlinear"), &[], limit);
     assert_eq!(lin["completed"], true, "{log}");
     let (tl, tn) = (lin["tracking"].as_array().expect("tracking"), nl["tracking"].as_array().expect("tracking"));
     assert_eq!(tl.len(), tn.len());
@@ -90,4 +94,9 @@ fn default_session_on_the_linear_plant_runs_to_its_end_and_tracks_like_the_nonli
     let flown = at(pn, 0).hypot(at(pn, 1));
     eprintln!("last position: linear {pl}, nonlinear {pn}: {gap:.3} m apart after {flown:.1} m");
     assert!(gap < 0.05 * flown, "the plants end {gap} m apart after {flown} m");
+    // The recording re-simulates bit for bit: the re-simulation steps the plant the recorded
+    // session file names.
+    let o = Command::new(VTOL).args(["resim", &recording.display().to_string()]).output().expect("vtol resim");
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.contains("bit-identical: yes"), "{text}\n{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -379,6 +379,28 @@ mod tests {
     }
 
     #[test]
+    fn the_linear_plant_from_a_file_or_flags() {
+        let c: NodeConfig = toml::from_str("aircraft = \"a.toml\"\nplant = \"linear\"\nlinear_airspeeds_m_s = [0.0, 5.0, 10.0]\n").unwrap();
+        c.validate().unwrap();
+        assert_eq!(c.plant_options(), PlantOptions { plant: Plant::Linear, airspeeds_m_s: vec![0.0, 5.0, 10.0] });
+        let e = NodeConfig { linear_airspeeds_m_s: vec![5.0, 5.0], ..c.clone() }.validate().unwrap_err().to_string();
+        assert!(e.contains("strictly increasing"), "{e}");
+        let ground = EnvironmentConfig { ground_height_m: Some(0.0), ..Default::default() };
+        let e = NodeConfig { environment: ground, ..c.clone() }.validate().unwrap_err().to_string();
+        assert!(e.contains("gear contact"), "{e}");
+        // The default plant is not written (a launcher's plan file stays as it was).
+        let d = NodeConfig { aircraft: "a.toml".into(), ..NodeConfig::default() };
+        assert!(!toml::to_string(&d).unwrap().contains("plant"));
+        let flags = crate::cli::NodeArgs {
+            aircraft: Some("a.toml".into()),
+            plant: Some(Plant::Linear),
+            linear_airspeeds: vec![0.0, 20.0],
+            ..Default::default()
+        };
+        assert_eq!(flags.to_config().unwrap().plant_options().airspeeds_m_s, [0.0, 20.0]);
+    }
+
+    #[test]
     fn toml_with_defaults() {
         let c: NodeConfig = toml::from_str(
             r#"

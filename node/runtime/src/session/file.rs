@@ -701,6 +701,14 @@ mod tests {
             (MINIMAL.replace("duration_s = 2.0", "duration_s = \"x\""), 3, "duration_s: invalid type"),
             (format!("{MINIMAL}[transport]\nkind = 3\n"), 7, "transport.kind: expected a string naming one of the choices, got 3"),
             (format!("{MINIMAL}[processes.fcs]\nrestart = 1\n"), 7, "processes.fcs.restart: invalid type: integer `1`"),
+            // The linear plant: its grid, and no ground.
+            (format!("{MINIMAL}[node]\nplant = \"bilinear\"\n"), 7, "node.plant: unknown variant `bilinear`"),
+            (format!("{MINIMAL}[node]\nplant = \"linear\"\nlinear_airspeeds_m_s = [5.0, 1.0]\n"), 8, "strictly increasing"),
+            (
+                format!("{MINIMAL}[environment]\nground_height_m = 0.0\n[node]\nplant = \"linear\"\n"),
+                9,
+                "gear contact is not a linear model",
+            ),
         ];
         assert_errors(&cases);
     }
