@@ -24,7 +24,7 @@
 //! actuator and element states) with the node's scheme: classical RK4 with the commands
 //! held over the node's `dt`, the quaternion renormalised after each step. At every stage
 //! the state is reduced about the operating point of its airspeed (δx), the linear model
-//! gives the reduced derivative, and that is mapped back to the full state ([`plant`]).
+//! gives the reduced derivative, and that is mapped back to the full state ([`LinearPlant`]).
 //!
 //! # Attitude, and the validity range
 //! The linear attitude states are a rotation vector e in body axes, q = q₀ ⊗ Exp(e).

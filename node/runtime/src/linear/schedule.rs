@@ -7,7 +7,7 @@
 //! columns and the output map are central differences with the same relative step
 //! ([`RELATIVE_STEP`]) and the same error budget (its module doc): about 1e-10 relative.
 //!
-//! One change of coordinates follows ([`earth_velocity_coordinates`]): the velocity state
+//! One change of coordinates follows (`earth_velocity_coordinates`): the velocity state
 //! becomes the deviation of the earth-axis velocity, δv′ = R₀ᵀ·R(q)·v − v₀ (expressed in the
 //! trim's body axes), instead of the body-axis δv. To first order δv′ = δv + e × v₀, an exact
 //! linear change of coordinates T (A′ = T·A·T⁻¹, B′ = T·B, C′ = C·T⁻¹); what it changes is
@@ -228,9 +228,9 @@ fn earth_velocity_coordinates(p: &mut OperatingPoint, v0: DVec3) {
     let nb = [[0.0, v0.z, -v0.y], [-v0.z, 0.0, v0.x], [v0.y, -v0.x, 0.0]];
     // T·M: velocity rows gain N's block times the attitude rows.
     let left = |m: &mut Matrix| {
-        for i in 0..3 {
+        for (i, row) in nb.iter().enumerate() {
             for j in 0..m.cols {
-                let add: f64 = (0..3).map(|k| nb[i][k] * m.get(6 + k, j)).sum();
+                let add: f64 = row.iter().enumerate().map(|(k, n)| n * m.get(6 + k, j)).sum();
                 m.set(3 + i, j, m.get(3 + i, j) + add);
             }
         }
@@ -250,8 +250,8 @@ fn earth_velocity_coordinates(p: &mut OperatingPoint, v0: DVec3) {
     left(&mut p.w);
     right(&mut p.c);
     let f = p.dx0.clone();
-    for i in 0..3 {
-        p.dx0[3 + i] += (0..3).map(|k| nb[i][k] * f[6 + k]).sum::<f64>();
+    for (i, row) in nb.iter().enumerate() {
+        p.dx0[3 + i] += row.iter().zip(&f[6..9]).map(|(n, e)| n * e).sum::<f64>();
     }
 }
 
