@@ -6,7 +6,8 @@
 //! `AircraftState`, `Loads` and `Health`. The decisions are pure and unit-tested apart from
 //! the I/O: [`pacing`] (deadlines, catch-up and skips), [`gate`] (validation, command
 //! holding, failsafe), [`control`] (SimControl scheduling and actions), [`engine`]
-//! (physics); [`node`] is the loop around them and the only module that touches the bus;
+//! (physics, stepping the nonlinear engine or the linear models of [`linear`]); [`node`] is
+//! the loop around them and the only module that touches the bus;
 //! [`resim`] runs the same parts over a recorded session instead of the bus; [`session`]
 //! launches and supervises a whole ESSENCE session (the node and its bridges).
 //!
