@@ -65,8 +65,9 @@
 //! value exactly as on the nonlinear plant (internal actuators: by the node; external: by
 //! the actuators bridge), and the linear model sees that value's deviation from u₀. A rotor
 //! failed to idle is a 100 % input: the linear thrust loss is the tangent's, twice the real
-//! one for thrust ∝ Ω², and the plant says so on its standard error when the node applies
-//! such a failure. Wind acts through W (linear in the wind); a reset re-trims as on the
+//! one for thrust ∝ Ω², and the node says so on its standard error when it applies such a
+//! failure (measured: the rotor-failure session sinks 51 m on the linear plant and fails its
+//! vertical band; failures are for the nonlinear plant). Wind acts through W (linear in the wind); a reset re-trims as on the
 //! nonlinear plant and starts the linear state from that trim (at another altitude it
 //! re-builds the grid there first). A start on the ground, or a ground plane, is refused:
 //! gear contact is not a linear model.
