@@ -47,6 +47,10 @@ fn yaw(q: DQuat) -> f64 {
 #[derive(Clone, Debug)]
 struct Evaluator {
     op: OperatingPoint,
+    /// Where `op`'s dynamics and outputs were interpolated ([`Schedule::bracket`]): the same
+    /// place is not interpolated again (a hover below the grid's first speed, a point).
+    dynamics_at: Option<(usize, f64)>,
+    outputs_at: Option<(usize, f64)>,
     /// δx, reduced.
     dx: Vec<f64>,
     /// δu.
@@ -66,7 +70,11 @@ impl Evaluator {
         // along theirs (a hover drifting sideways stays on the hover model).
         let v_earth = rb.attitude * rb.velocity_body;
         let forward = (DQuat::from_rotation_z(-yaw(rb.attitude)) * (v_earth - wind_ned)).x;
-        schedule.interpolate(forward, &mut self.op);
+        let at = schedule.bracket(forward);
+        if self.dynamics_at != Some(at) {
+            schedule.interpolate_dynamics(at, &mut self.op);
+            self.dynamics_at = Some(at);
+        }
         let op = &self.op;
         let rb0 = RigidBody::read(&op.x0);
         // The operating point at the aircraft's heading (heading is ignorable).
@@ -106,7 +114,13 @@ impl Evaluator {
     }
 
     /// `y` = the outputs of the last evaluation: y₀ + C·δx + D·δu + C_w·wind.
-    fn outputs(&self, y: &mut [f64]) {
+    fn outputs(&mut self, schedule: &Schedule, y: &mut [f64]) {
+        if self.outputs_at != self.dynamics_at {
+            if let Some(at) = self.dynamics_at {
+                schedule.interpolate_outputs(at, &mut self.op);
+            }
+            self.outputs_at = self.dynamics_at;
+        }
         let op = &self.op;
         y.copy_from_slice(&op.y0);
         op.c.mul_add(&self.dx, y);
@@ -135,7 +149,15 @@ impl LinearPlant {
     pub fn new(schedule: Schedule, x: &[f64]) -> LinearPlant {
         let p = &schedule.points[0];
         let (n, nr, m, ny) = (x.len(), p.dx0.len(), p.u0.len(), p.y0.len());
-        let eval = Evaluator { op: p.clone(), dx: vec![0.0; nr], du: vec![0.0; m], wind: [0.0; 3], f: vec![0.0; nr] };
+        let eval = Evaluator {
+            op: p.clone(),
+            dynamics_at: None,
+            outputs_at: None,
+            dx: vec![0.0; nr],
+            du: vec![0.0; m],
+            wind: [0.0; 3],
+            f: vec![0.0; nr],
+        };
         LinearPlant {
             schedule,
             eval,
@@ -156,6 +178,7 @@ impl LinearPlant {
     /// Replaces the grid (a reset at another altitude), keeping the state.
     pub fn set_schedule(&mut self, schedule: Schedule) {
         self.schedule = schedule;
+        (self.eval.dynamics_at, self.eval.outputs_at) = (None, None);
     }
 
     /// The full state (quaternion attitude).
@@ -218,7 +241,7 @@ impl LinearPlant {
     /// derivative and the outputs.
     pub fn refresh(&mut self, u: &[f64], wind_ned: DVec3) {
         self.eval.derivative(&self.schedule, &self.x, u, wind_ned, &mut self.dx);
-        self.eval.outputs(&mut self.y);
+        self.eval.outputs(&self.schedule, &mut self.y);
     }
 
     /// Turns the state by `heading_rad` about the earth vertical (position and attitude),

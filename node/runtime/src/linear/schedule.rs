@@ -135,23 +135,44 @@ impl Schedule {
     /// The model at airspeed `v` m/s into `out`: linear interpolation between the two
     /// neighbouring points (the attitude of x₀ by slerp), the end point beyond the grid.
     pub fn interpolate(&self, v: f64, out: &mut OperatingPoint) {
+        let at = self.bracket(v);
+        self.interpolate_dynamics(at, out);
+        self.interpolate_outputs(at, out);
+    }
+
+    /// Where airspeed `v` m/s falls: the lower neighbour i and the fraction t towards i + 1
+    /// (t = 0 on a point and beyond the grid's ends).
+    pub fn bracket(&self, v: f64) -> (usize, f64) {
         let p = &self.points;
         let last = p.len() - 1;
-        // The lower neighbour i and the fraction t towards i + 1.
-        let (i, t) = if !(v > p[0].airspeed_m_s) {
+        if !(v > p[0].airspeed_m_s) {
             (0, 0.0)
         } else if v >= p[last].airspeed_m_s {
             (last, 0.0)
         } else {
             let i = p.partition_point(|q| q.airspeed_m_s <= v) - 1;
             (i, (v - p[i].airspeed_m_s) / (p[i + 1].airspeed_m_s - p[i].airspeed_m_s))
-        };
+        }
+    }
+
+    /// [`Schedule::interpolate`] of what the derivative needs (x₀, u₀, ẋ₀, A, B, W) at
+    /// [`Schedule::bracket`] `(i, t)`.
+    pub fn interpolate_dynamics(&self, (i, t): (usize, f64), out: &mut OperatingPoint) {
+        let p = &self.points;
         if t == 0.0 {
-            out.clone_from(&p[i]);
+            let a = &p[i];
+            out.airspeed_m_s = a.airspeed_m_s;
+            out.x0.clone_from(&a.x0);
+            out.u0.clone_from(&a.u0);
+            out.dx0.clone_from(&a.dx0);
+            out.a.clone_from(&a.a);
+            out.b.clone_from(&a.b);
+            out.w.clone_from(&a.w);
+            out.residual_norm = a.residual_norm;
             return;
         }
         let (a, b) = (&p[i], &p[i + 1]);
-        out.airspeed_m_s = v;
+        out.airspeed_m_s = a.airspeed_m_s + t * (b.airspeed_m_s - a.airspeed_m_s);
         lerp_into(&mut out.x0, &a.x0, &b.x0, t);
         let qa = DQuat::from_xyzw(a.x0[QUAT + 1], a.x0[QUAT + 2], a.x0[QUAT + 3], a.x0[QUAT]);
         let qb = DQuat::from_xyzw(b.x0[QUAT + 1], b.x0[QUAT + 2], b.x0[QUAT + 3], b.x0[QUAT]);
@@ -159,18 +180,28 @@ impl Schedule {
         out.x0[QUAT..QUAT + 4].copy_from_slice(&[q.w, q.x, q.y, q.z]);
         lerp_into(&mut out.u0, &a.u0, &b.u0, t);
         lerp_into(&mut out.dx0, &a.dx0, &b.dx0, t);
-        lerp_into(&mut out.y0, &a.y0, &b.y0, t);
-        for (o, x, y) in [
-            (&mut out.a, &a.a, &b.a),
-            (&mut out.b, &a.b, &b.b),
-            (&mut out.w, &a.w, &b.w),
-            (&mut out.c, &a.c, &b.c),
-            (&mut out.d, &a.d, &b.d),
-            (&mut out.cw, &a.cw, &b.cw),
-        ] {
+        for (o, x, y) in [(&mut out.a, &a.a, &b.a), (&mut out.b, &a.b, &b.b), (&mut out.w, &a.w, &b.w)] {
             lerp_into(&mut o.data, &x.data, &y.data, t);
         }
         out.residual_norm = a.residual_norm + t * (b.residual_norm - a.residual_norm);
+    }
+
+    /// [`Schedule::interpolate`] of the output map (y₀, C, D, C_w) at `(i, t)`.
+    pub fn interpolate_outputs(&self, (i, t): (usize, f64), out: &mut OperatingPoint) {
+        let p = &self.points;
+        if t == 0.0 {
+            let a = &p[i];
+            out.y0.clone_from(&a.y0);
+            out.c.clone_from(&a.c);
+            out.d.clone_from(&a.d);
+            out.cw.clone_from(&a.cw);
+            return;
+        }
+        let (a, b) = (&p[i], &p[i + 1]);
+        lerp_into(&mut out.y0, &a.y0, &b.y0, t);
+        for (o, x, y) in [(&mut out.c, &a.c, &b.c), (&mut out.d, &a.d, &b.d), (&mut out.cw, &a.cw, &b.cw)] {
+            lerp_into(&mut o.data, &x.data, &y.data, t);
+        }
     }
 }
 
