@@ -25,7 +25,7 @@ use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::{ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
 use vtol_dynamics::trim::{self, FlightCondition, TrimOptions};
 
-use super::LinearPlantError;
+use super::options::{check_grid, LinearPlantError};
 
 /// A dense row-major matrix (the plant's matrix-vector products run every RK4 stage).
 #[derive(Clone, Debug, PartialEq)]
@@ -119,7 +119,7 @@ impl Schedule {
     /// Trims `ac` in level flight at `altitude_m` at each of `airspeeds_m_s` (strictly
     /// increasing, at least one) in still air of `env`, and linearises there.
     pub fn build(ac: &Aircraft, env: &Environment, altitude_m: f64, airspeeds_m_s: &[f64]) -> Result<Schedule, LinearPlantError> {
-        super::check_grid(airspeeds_m_s)?;
+        check_grid(airspeeds_m_s)?;
         if airspeeds_m_s.is_empty() {
             return Err(LinearPlantError::Grid(Vec::new()));
         }
