@@ -169,7 +169,18 @@ impl Node {
         crate::engine::check_capacity(&ac).map_err(|source| NodeError::Capacity { path: path.clone(), source })?;
         let hash = loaded.hash.short();
         let initial = initial_of(&cfg);
-        let engine = Engine::new(ac, cfg.environment.environment(), cfg.dt_s, &initial)?;
+        let engine = Engine::with_plant(ac, cfg.environment.environment(), cfg.dt_s, &initial, &cfg.plant_options())?;
+        if let Some(lin) = engine.linear_plant() {
+            let s = lin.schedule();
+            let grid: Vec<f64> = s.points.iter().map(|p| p.airspeed_m_s).collect();
+            eprintln!(
+                "{}: linear plant: {} trim points at {} m, airspeeds {grid:?} m/s, built in {:.3} s",
+                cfg.name,
+                grid.len(),
+                s.altitude_m,
+                s.build_s
+            );
+        }
         let min: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.min).collect();
         let max: Vec<f64> = engine.aircraft().effectors.iter().map(|e| e.max).collect();
         let gate = CommandGate::new(
@@ -627,7 +638,17 @@ impl Node {
             return Ok(());
         }
         match apply_to_engine(&mut self.engine, a)? {
-            Applied::Failure => self.publish_status().map_err(|_| RejectReason::InvalidValue)?,
+            Applied::Failure => {
+                if let (Some(_), Action::Failure(i, h, _)) = (self.engine.linear_plant(), a) {
+                    let name = &self.engine.aircraft().effectors[*i].name;
+                    eprintln!(
+                        "{}: linear plant: effector `{name}` {h:?} at {} (SI): its deviation from trim acts through B, however large (a rotor at idle: the tangent's thrust loss, about twice the real one)",
+                        self.cfg.name,
+                        self.engine.frozen_value(*i)
+                    );
+                }
+                self.publish_status().map_err(|_| RejectReason::InvalidValue)?
+            }
             Applied::Reset { condition, heading_rad } => {
                 self.gate.retrim(self.engine.trim_point().effectors.clone(), now);
                 self.initial = Initial::Trim(condition);
