@@ -3,7 +3,7 @@
 //! `cargo bench --workspace --locked --bench controller_step`. Results in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use vtol_control::controllers::{mpc, ControllerKind, Plant, Reference};
+use vtol_control::controllers::{mpc, Controller, ControllerKind, Plant, Reference};
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::FlightCondition;
@@ -25,6 +25,48 @@ fn bench(c: &mut Criterion) {
     for kind in ControllerKind::ALL {
         let mut ctl = kind.build(&plant, &weights, mpc::MpcOptions::default().period_s).expect("builds");
         g.bench_function(kind.name(), |b| b.iter(|| ctl.step(std::hint::black_box(&x), &r, 0.02, &mut u).expect("steps")));
+    }
+    // The MPC's QP on its other settings (the active-set solver without its warm start, and
+    // clarabel, the reference: the same QP, see `mpc`'s module doc), and from a state 36 m
+    // off the reference, where about 150 range and rate constraints are active over the
+    // horizon.
+    let mut far = plant.trim.state.clone();
+    far[0] += 30.0;
+    far[1] -= 20.0;
+    far[2] += 10.0;
+    let variants = [
+        ("mpc_cold_start", &x, mpc::MpcOptions { warm_start: mpc::WarmStart::None, ..Default::default() }),
+        ("mpc_clarabel", &x, mpc::MpcOptions { solver: mpc::QpSolver::Clarabel, ..Default::default() }),
+        ("mpc_far", &far, mpc::MpcOptions::default()),
+        ("mpc_far_shifted_start", &far, mpc::MpcOptions { warm_start: mpc::WarmStart::Shifted, ..Default::default() }),
+        ("mpc_far_cold_start", &far, mpc::MpcOptions { warm_start: mpc::WarmStart::None, ..Default::default() }),
+        ("mpc_far_clarabel", &far, mpc::MpcOptions { solver: mpc::QpSolver::Clarabel, ..Default::default() }),
+    ];
+    for (name, state, options) in variants {
+        let mut ctl = mpc::Mpc::new(&plant, &weights, &options).expect("builds");
+        g.bench_function(name, |b| b.iter(|| ctl.step(std::hint::black_box(state), &r, 0.02, &mut u).expect("steps")));
+    }
+    // A transient: 50 states from 36 m off back to the reference, one per step, cycled, so
+    // that the working set changes from step to step as the constraints release.
+    let transient: Vec<Vec<f64>> = (0..50)
+        .map(|k| {
+            let fade = 1.0 - k as f64 / 50.0;
+            let mut s = plant.trim.state.clone();
+            for (i, d) in [(0, 30.0), (1, -20.0), (2, 10.0)] {
+                s[i] += d * fade;
+            }
+            s
+        })
+        .collect();
+    for (name, start) in [("mpc_transient", mpc::WarmStart::Previous), ("mpc_transient_cold_start", mpc::WarmStart::None)] {
+        let mut ctl = mpc::Mpc::new(&plant, &weights, &mpc::MpcOptions { warm_start: start, ..Default::default() }).expect("builds");
+        let mut k = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % transient.len();
+                ctl.step(std::hint::black_box(&transient[k]), &r, 0.02, &mut u).expect("steps")
+            })
+        });
     }
     g.finish();
 }

@@ -90,6 +90,15 @@ pub enum ControlError {
         /// Clarabel's status.
         status: clarabel::solver::SolverStatus,
     },
+    /// The MPC's QP, on the dual active-set solver, was not solved at a step.
+    #[error("mpc qp at t = {time_s} s: {source}")]
+    QpFailed {
+        /// Time of the step, s.
+        time_s: f64,
+        /// The solver's failure.
+        #[source]
+        source: crate::controllers::dual_active_set::QpError,
+    },
 }
 
 /// The 1-based line of byte `offset` in `text`.

@@ -10,7 +10,8 @@
 //! - [`jpi`]: JPI and DJPI, a PID outer loop whose demanded state derivative is inverted
 //!   through the SVD pseudo-inverse of the control Jacobian;
 //! - [`lqr`]: the continuous LQR on the algebraic Riccati equation ([`care`]);
-//! - [`mpc`]: a receding-horizon QP per step on the discretised linear model (clarabel);
+//! - [`mpc`]: a receding-horizon QP per step on the discretised linear model (the condensed
+//!   QP on a warm-started dual active-set method, clarabel as the reference);
 //! - [`lmi`]: the decay-rate state feedback U = K·X of the paper's LMI, with its Lyapunov
 //!   certificate checked independently.
 //!
@@ -19,6 +20,7 @@
 //! heading 0 serves every heading once positions and the attitude are expressed in that frame.
 
 pub mod care;
+pub mod dual_active_set;
 pub mod flight;
 pub mod flight_report;
 pub mod guidance;
@@ -26,6 +28,8 @@ pub mod jpi;
 pub mod lmi;
 pub mod lqr;
 pub mod mpc;
+mod mpc_clarabel;
+mod mpc_condensed;
 pub mod waypoints;
 
 mod plant;

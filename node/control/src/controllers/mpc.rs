@@ -2,7 +2,7 @@
 //! given time horizon and the model equations as well as the possible control actions ...
 //! recalculated at each time step with the new state (receding horizon)". Here on the linear
 //! model of the trim (eq. 2) held over the control period h (zero-order hold, Φ, Γ), one QP
-//! per step on clarabel:
+//! per step:
 //!
 //!   min Σₖ₌₀ᴺ⁻¹ (δxₖᵀQδxₖ + δuₖᵀRδuₖ) + δx_NᵀP_f δx_N
 //!   s.t. δxₖ₊₁ = Φδxₖ + Γδuₖ,  u_min ≤ u₀ + δuₖ ≤ u_max,  |δuₖ − δuₖ₋₁| ≤ ρ·h,
@@ -16,21 +16,37 @@
 //! or for a first-order actuator without one its initial rate after a full-range step,
 //! (u_max − u_min)/τ. The QP stays feasible: holding the previous command meets every bound.
 //!
-//! The QP is sparse in (δu₀…δu_{N−1}, δx₁…δx_N): banded KKT systems, so a step costs about
-//! N·(n + m)³ rather than (N·m)³. Clarabel is an interior-point method, whose iterates
-//! cannot start from the previous solution; what is carried from step to step is the
-//! solver itself (problem structure, symbolic factorisation, equilibration, memory):
-//! only b (the measured state and the previous command) is updated (`update_b`).
+//! Two solvers of the same QP ([`QpSolver`]):
+//! - the default, [`super::mpc_condensed`]: the states eliminated (the condensed QP of
+//!   Maciejowski, *Predictive Control with Constraints*, 2002, §3.1–3.2: N·m variables,
+//!   Hessian and state-to-gradient map fixed at design), solved by a warm-started dual
+//!   active-set method ([`super::dual_active_set`], Goldfarb & Idnani 1983) that finds the
+//!   exact optimum of the QP, not an approximation to a tolerance;
+//! - the reference, [`super::mpc_clarabel`]: clarabel's interior-point method on the sparse
+//!   form (states kept as variables), kept to check the first against.
+//!
+//! Either way a step whose QP is not solved ends the flight with a typed error, and the
+//! first move, held within the limits ([`super::Limits::apply`]), is the command.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector};
 
 use super::lqr::Weights;
+use super::mpc_clarabel::SparseQp;
+use super::mpc_condensed::CondensedQp;
 pub use super::plant::QpStats;
 use super::plant::{Controller, Plant, PositionIntegral, Reference};
 use crate::error::ControlError;
 use crate::fcs::lqr::{dare, zoh};
+
+/// The QP solver of the MPC.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QpSolver {
+    /// The condensed QP on the dual active-set method, warm-started (see the module doc).
+    #[default]
+    DualActiveSet,
+    /// Clarabel's interior-point method on the sparse QP (the reference).
+    Clarabel,
+}
 
 /// MPC settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,26 +55,108 @@ pub struct MpcOptions {
     pub horizon: usize,
     /// Control period h (the prediction step), s.
     pub period_s: f64,
+    /// The QP solver.
+    pub solver: QpSolver,
+    /// Where the active-set solver starts (no effect on clarabel, whose interior-point
+    /// iterates cannot start from a previous solution).
+    pub warm_start: WarmStart,
+}
+
+/// The active-set solver's start at each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WarmStart {
+    /// From the unconstrained minimiser.
+    None,
+    /// From the previous step's working set, its factorisation reused.
+    #[default]
+    Previous,
+    /// From the previous step's working set shifted by one stage (as the receding horizon
+    /// shifts the moves), factorised anew.
+    Shifted,
 }
 
 impl Default for MpcOptions {
     fn default() -> Self {
-        MpcOptions { horizon: 20, period_s: 0.02 }
+        MpcOptions { horizon: 20, period_s: 0.02, solver: QpSolver::default(), warm_start: WarmStart::default() }
     }
+}
+
+/// The data of the QP that do not change between steps, which both solvers are built from.
+#[derive(Clone, Debug)]
+pub(crate) struct MpcProblem {
+    /// Horizon N.
+    pub(crate) horizon: usize,
+    /// Φ, Γ: the zero-order-hold model over h.
+    pub(crate) phi: DMatrix<f64>,
+    pub(crate) gamma: DMatrix<f64>,
+    /// Stage weights and the terminal weight P_f.
+    pub(crate) q: DMatrix<f64>,
+    pub(crate) r: DMatrix<f64>,
+    pub(crate) pf: DMatrix<f64>,
+    /// δu ranges: u_min − u₀ ≤ δu ≤ u_max − u₀.
+    pub(crate) du_min: Vec<f64>,
+    pub(crate) du_max: Vec<f64>,
+    /// ρ·h per effector.
+    pub(crate) rate_step: Vec<f64>,
+    /// The effectors' half ranges (the scale of each input).
+    pub(crate) half: Vec<f64>,
+}
+
+impl MpcProblem {
+    fn new(plant: &Plant, weights: &Weights, options: &MpcOptions) -> Result<MpcProblem, ControlError> {
+        let (nh, h) = (options.horizon, options.period_s);
+        if nh == 0 || !(h > 0.0 && h.is_finite()) {
+            return Err(ControlError::Design { what: "mpc".into(), why: format!("horizon {nh} and period {h} s must be positive") });
+        }
+        let (phi, gamma) = zoh(&plant.linear.a, &plant.linear.b, h);
+        let (q, r) = (weights.q(plant), weights.r(plant));
+        let pf = dare(&phi, &gamma, &q, &r).map_err(|why| ControlError::Design { what: "mpc terminal cost".into(), why })?;
+        let (u0, l) = (&plant.trim.effectors, &plant.limits);
+        let rate_step = (0..plant.m())
+            .map(|j| {
+                let rho = if l.rate[j].is_finite() { l.rate[j] } else { (l.max[j] - l.min[j]) / l.time_constant_s[j].max(1e-6) };
+                rho * h
+            })
+            .collect();
+        Ok(MpcProblem {
+            horizon: nh,
+            phi,
+            gamma,
+            q,
+            r,
+            pf,
+            du_min: l.min.iter().zip(u0).map(|(a, b)| a - b).collect(),
+            du_max: l.max.iter().zip(u0).map(|(a, b)| a - b).collect(),
+            rate_step,
+            half: l.half_range(),
+        })
+    }
+
+    /// States n.
+    pub(crate) fn n(&self) -> usize {
+        self.phi.nrows()
+    }
+
+    /// Inputs m.
+    pub(crate) fn m(&self) -> usize {
+        self.gamma.ncols()
+    }
+}
+
+enum Backend {
+    Condensed(Box<CondensedQp>),
+    Sparse(Box<SparseQp>),
 }
 
 /// The MPC controller (see the module doc).
 pub struct Mpc {
     plant: Plant,
     options: MpcOptions,
-    solver: DefaultSolver<f64>,
-    b: Vec<f64>,
-    phi: DMatrix<f64>,
+    backend: Backend,
     dx: DVector<f64>,
     previous: Vec<f64>,
-    rate_step: Vec<f64>,
-    /// Row of the first rate constraint of δu₀ in b.
-    rate_row: usize,
+    previous_dev: Vec<f64>,
+    first_move: Vec<f64>,
     time_s: f64,
     integral: PositionIntegral,
     /// The QP statistics.
@@ -68,122 +166,19 @@ pub struct Mpc {
 impl Mpc {
     /// Sets up the QP about `plant`.
     pub fn new(plant: &Plant, weights: &Weights, options: &MpcOptions) -> Result<Mpc, ControlError> {
-        let (n, m, nh, h) = (plant.n(), plant.m(), options.horizon, options.period_s);
-        if nh == 0 || !(h > 0.0 && h.is_finite()) {
-            return Err(ControlError::Design { what: "mpc".into(), why: format!("horizon {nh} and period {h} s must be positive") });
-        }
-        let (phi, gamma) = zoh(&plant.linear.a, &plant.linear.b, h);
-        let (q, r) = (weights.q(plant), weights.r(plant));
-        let pf = dare(&phi, &gamma, &q, &r).map_err(|why| ControlError::Design { what: "mpc terminal cost".into(), why })?;
-        let nu = nh * m;
-        let nz = nu + nh * n;
-        let ui = |k: usize, j: usize| k * m + j;
-        let xi = |k: usize, i: usize| nu + (k - 1) * n + i; // k = 1..=N
-                                                            // P: upper triangle, 2× the cost (clarabel minimises ½zᵀPz).
-        let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
-        let mut put = |i: usize, j: usize, v: f64| {
-            if v != 0.0 && i <= j {
-                pi.push(i);
-                pj.push(j);
-                pv.push(2.0 * v);
-            }
+        let problem = MpcProblem::new(plant, weights, options)?;
+        let backend = match options.solver {
+            QpSolver::DualActiveSet => Backend::Condensed(Box::new(CondensedQp::new(&problem)?)),
+            QpSolver::Clarabel => Backend::Sparse(Box::new(SparseQp::new(&problem)?)),
         };
-        for k in 0..nh {
-            for a in 0..m {
-                for c in a..m {
-                    put(ui(k, a), ui(k, c), r[(a, c)]);
-                }
-            }
-        }
-        for k in 1..=nh {
-            let w = if k == nh { &pf } else { &q };
-            for a in 0..n {
-                for c in a..n {
-                    put(xi(k, a), xi(k, c), w[(a, c)]);
-                }
-            }
-        }
-        let p = CscMatrix::new_from_triplets(nz, nz, pi, pj, pv);
-        // Constraints A z + s = b.
-        let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
-        let mut b = Vec::new();
-        let mut row = 0;
-        let mut entry = |i: usize, j: usize, v: f64| {
-            if v != 0.0 {
-                ai.push(i);
-                aj.push(j);
-                av.push(v);
-            }
-        };
-        // Dynamics: δxₖ₊₁ − Φδxₖ − Γδuₖ = 0 (k = 0: = Φδx₀, in b).
-        for k in 0..nh {
-            for i in 0..n {
-                entry(row, xi(k + 1, i), 1.0);
-                if k > 0 {
-                    for c in 0..n {
-                        entry(row, xi(k, c), -phi[(i, c)]);
-                    }
-                }
-                for j in 0..m {
-                    entry(row, ui(k, j), -gamma[(i, j)]);
-                }
-                b.push(0.0);
-                row += 1;
-            }
-        }
-        let n_eq = row;
-        let u0 = &plant.trim.effectors;
-        let l = &plant.limits;
-        // Ranges: ±δuₖ ≤ …
-        for k in 0..nh {
-            for (j, &u0j) in u0.iter().enumerate() {
-                entry(row, ui(k, j), 1.0);
-                b.push(l.max[j] - u0j);
-                entry(row + 1, ui(k, j), -1.0);
-                b.push(u0j - l.min[j]);
-                row += 2;
-            }
-        }
-        // Rates: ±(δuₖ − δuₖ₋₁) ≤ ρh (k = 0: δu₋₁ in b).
-        let rate_step: Vec<f64> = (0..m)
-            .map(|j| {
-                let rho = if l.rate[j].is_finite() { l.rate[j] } else { (l.max[j] - l.min[j]) / l.time_constant_s[j].max(1e-6) };
-                rho * h
-            })
-            .collect();
-        let rate_row = row;
-        for k in 0..nh {
-            for (j, &step) in rate_step.iter().enumerate() {
-                entry(row, ui(k, j), 1.0);
-                entry(row + 1, ui(k, j), -1.0);
-                if k > 0 {
-                    entry(row, ui(k - 1, j), -1.0);
-                    entry(row + 1, ui(k - 1, j), 1.0);
-                }
-                b.push(step);
-                b.push(step);
-                row += 2;
-            }
-        }
-        let a = CscMatrix::new_from_triplets(row, nz, ai, aj, av);
-        let cones = [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(row - n_eq)];
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(50)
-            .presolve_enable(false)
-            .input_sparse_dropzeros(false)
-            .build()
-            .expect("valid clarabel settings");
-        let solver = DefaultSolver::new(&p, &vec![0.0; nz], &a, &b, &cones, settings).map_err(|source| ControlError::QpSetup { source })?;
+        let m = plant.m();
         Ok(Mpc {
             options: options.clone(),
-            solver,
-            b,
-            phi,
-            dx: DVector::zeros(n),
-            previous: u0.clone(),
-            rate_step,
-            rate_row,
+            backend,
+            dx: DVector::zeros(plant.n()),
+            previous: plant.trim.effectors.clone(),
+            previous_dev: vec![0.0; m],
+            first_move: vec![0.0; m],
             time_s: 0.0,
             integral: PositionIntegral::default(),
             stats: QpStats::default(),
@@ -191,9 +186,18 @@ impl Mpc {
         })
     }
 
-    /// The horizon and period.
+    /// The horizon, period and solver.
     pub fn options(&self) -> &MpcOptions {
         &self.options
+    }
+
+    /// Constraints active at the last solve's optimum (the active-set solver's working set;
+    /// `None` for clarabel).
+    pub fn active_constraints(&self) -> Option<usize> {
+        match &self.backend {
+            Backend::Condensed(c) => Some(c.active()),
+            Backend::Sparse(_) => None,
+        }
     }
 }
 
@@ -207,38 +211,90 @@ impl Controller for Mpc {
     }
 
     fn step(&mut self, x: &[f64], r: &Reference, dt: f64, u: &mut [f64]) -> Result<(), ControlError> {
-        let n = self.plant.n();
         self.plant.deviation(x, r, self.dx.as_mut_slice());
         self.integral.apply(self.dx.as_mut_slice(), dt);
-        let first = &self.phi * &self.dx;
-        self.b[..n].copy_from_slice(first.as_slice());
         let u0 = &self.plant.trim.effectors;
-        for (j, (&u0j, &step)) in u0.iter().zip(&self.rate_step).enumerate() {
-            let prev = self.previous[j] - u0j;
-            self.b[self.rate_row + 2 * j] = step + prev;
-            self.b[self.rate_row + 2 * j + 1] = step - prev;
+        for ((d, p), u0j) in self.previous_dev.iter_mut().zip(&self.previous).zip(u0) {
+            *d = p - u0j;
         }
-        self.solver.update_b(&self.b).map_err(|source| ControlError::QpUpdate { source })?;
-        self.solver.solve();
-        let status = self.solver.solution.status;
-        let it = self.solver.solution.iterations;
+        let solved = match &mut self.backend {
+            Backend::Condensed(qp) => qp.first_move(&self.dx, &self.previous_dev, self.options.warm_start, &mut self.first_move),
+            Backend::Sparse(qp) => qp.first_move(&self.dx, &self.previous_dev, &mut self.first_move),
+        };
         self.stats.solves += 1;
+        let it = match solved {
+            Ok(it) => it,
+            Err(e) => return Err(e.at(self.time_s)),
+        };
         self.stats.iterations += u64::from(it);
         self.stats.max_iterations = self.stats.max_iterations.max(it);
-        if status != SolverStatus::Solved {
-            return Err(ControlError::QpNotSolved { time_s: self.time_s, status });
-        }
         let half = self.plant.limits.half_range();
         let l = &self.plant.limits;
         for (j, v) in u.iter_mut().enumerate() {
-            *v = u0[j] + self.solver.solution.x[j];
+            *v = u0[j] + self.first_move[j];
             let over = (l.min[j] - *v).max(*v - l.max[j]).max(0.0) / half[j];
             self.stats.max_bound_violation = self.stats.max_bound_violation.max(over);
         }
-        // The interior-point solution meets the bounds to its tolerance: hold it exactly.
+        // Either solution meets the bounds to its tolerance: hold it exactly.
         self.plant.limits.apply(u, &self.previous, dt.max(self.options.period_s));
         self.previous.copy_from_slice(u);
         self.time_s += dt;
         Ok(())
+    }
+}
+
+/// Why a step's QP was not solved, before the step's time is known.
+pub(crate) enum StepError {
+    /// Clarabel's data update refused.
+    Update(clarabel::solver::DataUpdateError),
+    /// Clarabel did not converge.
+    Clarabel(clarabel::solver::SolverStatus),
+    /// The active-set solver failed.
+    ActiveSet(super::dual_active_set::QpError),
+}
+
+impl StepError {
+    fn at(self, time_s: f64) -> ControlError {
+        match self {
+            StepError::Update(source) => ControlError::QpUpdate { source },
+            StepError::Clarabel(status) => ControlError::QpNotSolved { time_s, status },
+            StepError::ActiveSet(source) => ControlError::QpFailed { time_s, source },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::plant::example_plant;
+
+    /// Without an active constraint the MPC with the Riccati terminal cost is the discrete
+    /// LQR: δu₀ = −(R + ΓᵀPΓ)⁻¹ΓᵀPΦ·δx₀ (see the module doc). Both solvers, from a small
+    /// deviation that activates no bound.
+    #[test]
+    fn unconstrained_first_move_is_the_discrete_lqr() {
+        let plant = example_plant("lift_cruise.toml", 0.0);
+        let options = MpcOptions::default();
+        let problem = MpcProblem::new(&plant, &Weights::default(), &options).unwrap();
+        let (phi, gamma, p, r) = (&problem.phi, &problem.gamma, &problem.pf, &problem.r);
+        let lhs = r + gamma.transpose() * p * gamma;
+        let k = lhs.lu().solve(&(gamma.transpose() * p * phi)).unwrap();
+        let mut dx = DVector::zeros(plant.n());
+        dx[0] = 0.05;
+        dx[4] = 0.02;
+        let lqr = -(&k * &dx);
+        let m = plant.m();
+        let previous: Vec<f64> = lqr.iter().copied().collect();
+        let mut condensed = CondensedQp::new(&problem).unwrap();
+        let mut sparse = SparseQp::new(&problem).unwrap();
+        let (mut a, mut b) = (vec![0.0; m], vec![0.0; m]);
+        assert!(condensed.first_move(&dx, &previous, WarmStart::None, &mut a).is_ok());
+        assert_eq!(condensed.active(), 0);
+        assert!(sparse.first_move(&dx, &previous, &mut b).is_ok());
+        let scale = lqr.amax();
+        let da = a.iter().zip(lqr.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale;
+        let db = b.iter().zip(lqr.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale;
+        println!("relative to the discrete LQR: active set {da:.2e}, clarabel {db:.2e}");
+        assert!(da < 1e-8, "{da}");
     }
 }

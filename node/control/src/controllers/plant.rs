@@ -258,7 +258,8 @@ pub(crate) fn example_plant(file: &str, speed: f64) -> Plant {
 pub struct QpStats {
     /// Solves.
     pub solves: u64,
-    /// Interior-point iterations, total.
+    /// Solver iterations, total (clarabel: interior-point iterations; the dual active-set
+    /// method: constraints added or dropped).
     pub iterations: u64,
     /// Most iterations of one solve.
     pub max_iterations: u32,
