@@ -5,10 +5,12 @@
 //! and rate limits active over the horizon), over sequences of steps so that the previous
 //! command (the rate constraints' bound) and the warm start change as in flight.
 //!
-//! Tolerance: 1e-5 of each effector's half range. Clarabel stops at its default tolerances
-//! (relative gap and residuals 1e-8 of the cost's scale), while the active-set solution is
-//! the exact optimum of its working set; the first move of an ill-conditioned QP (Hessian
-//! condition number about 1e7 here) inherits clarabel's residual amplified by that.
+//! Tolerance: 1e-3 of each effector's half range (up to 4e-4 seen). Clarabel stops at its
+//! default tolerances (gap and residuals 1e-8), while the active-set solution is the exact
+//! optimum on its working set (it equals the discrete LQR to 1e-15 when nothing is active,
+//! where clarabel's is 3e-4 off); run to 1e-12, clarabel closes on it to 3e-6 (unit tests
+//! of `controllers::mpc`). The first move of this ill-conditioned QP (Hessian condition
+//! number about 1e7) inherits clarabel's residuals amplified.
 
 use vtol_control::controllers::mpc::{Mpc, MpcOptions, QpSolver, WarmStart};
 use vtol_control::controllers::{Controller, Plant, Reference};
@@ -16,7 +18,7 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::trim::FlightCondition;
 
-const TOLERANCE: f64 = 1e-2;
+const TOLERANCE: f64 = 1e-3;
 
 fn hover(file: &str) -> Plant {
     let path = format!("{}/../../aircraft/{file}", env!("CARGO_MANIFEST_DIR"));

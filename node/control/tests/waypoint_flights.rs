@@ -77,7 +77,7 @@ fn every_controller_flies_the_lift_cruise_waypoints() {
 
 /// 30 s of the Lift+Cruise box under MPC: within the ranges at every step (asserted in
 /// `flight`), the QP solved at every controller step, its raw solutions within the ranges
-/// to the interior-point tolerance.
+/// to the solver's tolerance.
 #[test]
 fn mpc_stays_within_the_effector_limits_for_30_s() {
     let options = FlightOptions { max_time_s: Some(30.0), ..FlightOptions::new(ControllerKind::Mpc) };

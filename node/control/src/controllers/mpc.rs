@@ -297,4 +297,31 @@ mod tests {
         println!("relative to the discrete LQR: active set {da:.2e}, clarabel {db:.2e}");
         assert!(da < 1e-8, "{da}");
     }
+
+    /// With bounds active (36 m off the reference, about 150 constraints), clarabel's first
+    /// move closes on the active-set one as its tolerances tighten: about 4e-4 of the half
+    /// range at its defaults (1e-8), 3e-6 at 1e-12 (the Hessian's condition number, about
+    /// 1e7, limits it), so the difference at the defaults (`tests/mpc_solvers.rs`) is
+    /// clarabel's.
+    #[test]
+    fn constrained_first_move_is_clarabels_at_tight_tolerances() {
+        let plant = example_plant("lift_cruise.toml", 0.0);
+        let problem = MpcProblem::new(&plant, &Weights::default(), &MpcOptions::default()).unwrap();
+        let mut dx = DVector::zeros(plant.n());
+        (dx[0], dx[1], dx[2]) = (30.0, -20.0, 10.0);
+        let m = plant.m();
+        let mut condensed = CondensedQp::new(&problem).unwrap();
+        let mut tight = SparseQp::with_tolerance(&problem, Some(1e-12)).unwrap();
+        let mut default = SparseQp::new(&problem).unwrap();
+        let (mut a, mut b, mut c) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let previous = vec![0.0; m];
+        assert!(condensed.first_move(&dx, &previous, WarmStart::None, &mut a).is_ok());
+        assert!(condensed.active() > 50, "{} active", condensed.active());
+        assert!(tight.first_move(&dx, &previous, &mut b).is_ok());
+        assert!(default.first_move(&dx, &previous, &mut c).is_ok());
+        let diff = |x: &[f64], y: &[f64]| (0..m).map(|j| (x[j] - y[j]).abs() / problem.half[j]).fold(0.0, f64::max);
+        let (dt, dd) = (diff(&a, &b), diff(&a, &c));
+        println!("{} active; from clarabel at 1e-12: {dt:.2e}, at its defaults: {dd:.2e} of the half range", condensed.active());
+        assert!(dt < 1e-5 && dt < 0.1 * dd, "{dt} {dd}");
+    }
 }

@@ -25,8 +25,14 @@ pub(crate) struct SparseQp {
 }
 
 impl SparseQp {
-    /// Sets up the QP.
+    /// Sets up the QP with clarabel's default tolerances.
     pub(crate) fn new(problem: &MpcProblem) -> Result<SparseQp, ControlError> {
+        Self::with_tolerance(problem, None)
+    }
+
+    /// Sets up the QP, with gap and feasibility tolerances `tolerance` instead of clarabel's
+    /// defaults (1e-8) if given.
+    pub(crate) fn with_tolerance(problem: &MpcProblem, tolerance: Option<f64>) -> Result<SparseQp, ControlError> {
         let (n, m, nh) = (problem.n(), problem.m(), problem.horizon);
         let (phi, gamma, q, r, pf) = (&problem.phi, &problem.gamma, &problem.q, &problem.r, &problem.pf);
         let nu = nh * m;
@@ -114,13 +120,17 @@ impl SparseQp {
         }
         let a = CscMatrix::new_from_triplets(row, nz, ai, aj, av);
         let cones = [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(row - n_eq)];
-        let settings = DefaultSettingsBuilder::default()
+        let mut settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(50)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .build()
             .expect("valid clarabel settings");
+        if let Some(tol) = tolerance {
+            (settings.tol_gap_abs, settings.tol_gap_rel, settings.tol_feas, settings.tol_ktratio) = (tol, tol, tol, tol);
+            settings.max_iter = 200;
+        }
         let solver = DefaultSolver::new(&p, &vec![0.0; nz], &a, &b, &cones, settings).map_err(|source| ControlError::QpSetup { source })?;
         Ok(SparseQp { solver, b, phi: phi.clone(), rate_step, rate_row })
     }
