@@ -90,6 +90,19 @@ pub enum ControlError {
         /// Clarabel's status.
         status: clarabel::solver::SolverStatus,
     },
+    /// The LMI's SDP could not be set up.
+    #[error("lmi sdp setup: {source}")]
+    SdpSetup {
+        /// Clarabel's refusal.
+        #[source]
+        source: clarabel::solver::SolverError,
+    },
+    /// The LMI's SDP did not converge.
+    #[error("lmi sdp did not converge: {status:?}")]
+    SdpNotSolved {
+        /// Clarabel's status.
+        status: clarabel::solver::SolverStatus,
+    },
     /// The MPC's QP, on the dual active-set solver, was not solved at a step.
     #[error("mpc qp at t = {time_s} s: {source}")]
     QpFailed {

@@ -3,7 +3,10 @@
 //! - the LQR gains equal python-control's `lqr` (a maintained solver no one here wrote:
 //!   SciPy's Schur-vector CARE solver under it) to 1e-8 relative (Frobenius norm);
 //! - the LMI decay-rate feedback's certificate checked again here from K and P alone, with
-//!   nalgebra's eigenvalues: P ≻ 0 and (A + BK)ᵀP + P(A + BK) + 2αP ≺ 0 with its margin.
+//!   nalgebra's eigenvalues: P ≻ 0 and (A + BK)ᵀP + P(A + BK) + 2αP ≺ 0 with its margin;
+//!   with the `sdp` feature (K and P from clarabel's PSD cone) the SDP's point also equals
+//!   the shifted-Riccati point, its optimum in theory, to 1e-3 relative (up to 9e-4 seen, on
+//!   the helicopter in cruise: the SDP's tolerance on an ill-conditioned P).
 
 use std::process::Command;
 
@@ -17,6 +20,9 @@ use vtol_dynamics::trim::FlightCondition;
 
 #[path = "../../../tests/support/python.rs"]
 mod python;
+
+/// With the `sdp` feature: the SDP's gain against the Riccati point's (relative).
+const LMI_CROSS_CHECK: f64 = 1e-3;
 
 const EXAMPLES: [&str; 6] = ["helicopter", "lift_cruise", "quad_lift_cruise", "quadrotor", "tandem_tilt", "fixed_wing"];
 
@@ -98,7 +104,13 @@ fn lmi_certificate_holds_on_every_example() {
             let l = acl.transpose() * &ps + &ps * &acl + &ps * (2.0 * DEFAULT_DECAY_RATE_PER_S);
             let l_max = ((&l + l.transpose()) * 0.5).symmetric_eigenvalues().max();
             let p_max = ps.symmetric_eigenvalues().max();
-            println!("{what}: λmin(P) = {p_min:.3e}, λmax(L) = {l_max:.3e}, λmax(P) = {p_max:.3e}");
+            println!(
+                "{what}: λmin(P) = {p_min:.3e}, λmax(L) = {l_max:.3e}, λmax(P) = {p_max:.3e}, SDP gain vs Riccati point {:?}",
+                d.riccati_difference
+            );
+            if let Some(rel) = d.riccati_difference {
+                assert!(rel <= LMI_CROSS_CHECK, "{what}: the SDP's gain differs from the Riccati point's by {rel:.2e}");
+            }
             assert!(p_min > 0.0, "{what}: P not positive definite");
             assert!(l_max < -lmi::CERTIFICATE_MARGIN * p_max, "{what}: Lyapunov inequality fails");
             let slowest = acl.complex_eigenvalues().iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max);

@@ -17,8 +17,12 @@
 //! eigenvalues of P (symmetric, nalgebra) are positive and those of the Lyapunov expression
 //! L = (A + BK)ᵀP + P(A + BK) + 2αP are below −[`CERTIFICATE_MARGIN`]·λ_max(P).
 //!
-//! Clarabel's PSD cone (the `sdp` feature) needs a BLAS/LAPACK library, which this
-//! workspace does not link; the certificate, not the solver, is what the design rests on.
+//! With the `sdp` feature the design is the solution of the LMI itself on clarabel's PSD
+//! cone (module `lmi_sdp`: the decay-rate LMI with the LQR cost bound, whose optimum is
+//! the Riccati point), and the Riccati point is its cross-check
+//! ([`LmiDesign::riccati_difference`]). That cone needs a BLAS/LAPACK library (the system
+//! OpenBLAS, linked by the build script), so the feature is off by default. Either way the
+//! certificate, not the solver, is what the design rests on.
 
 use nalgebra::DMatrix;
 
@@ -44,6 +48,9 @@ pub struct LmiDesign {
     pub decay_rate_per_s: f64,
     /// The independent check of (K, P).
     pub certificate: Certificate,
+    /// With the `sdp` feature, the larger of ‖K_sdp − K_riccati‖/‖K_riccati‖ and
+    /// ‖P_sdp − X‖/‖X‖ (Frobenius): the SDP's point against the Riccati point.
+    pub riccati_difference: Option<f64>,
 }
 
 impl Certificate {
@@ -82,11 +89,19 @@ pub fn design(plant: &Plant, weights: &Weights, alpha: f64) -> Result<LmiDesign,
     let shifted = a + DMatrix::<f64>::identity(n, n) * alpha;
     let (gain, x, _) = care::lqr(&shifted, b, &q, &r)?;
     let k = -gain;
+    #[cfg(feature = "sdp")]
+    let (k, x, riccati_difference) = {
+        let sdp = super::lmi_sdp::solve(a, b, &q, &r, alpha)?;
+        let difference = ((&sdp.k - &k).norm() / k.norm()).max((&sdp.p - &x).norm() / x.norm());
+        (sdp.k, sdp.p, Some(difference))
+    };
+    #[cfg(not(feature = "sdp"))]
+    let riccati_difference = None;
     let certificate = certify(a, b, &k, &x, alpha);
     if !certificate.holds() {
         return Err(ControlError::Design { what: "lmi state feedback".into(), why: format!("certificate fails: {certificate:?}") });
     }
-    Ok(LmiDesign { k, p: x, decay_rate_per_s: alpha, certificate })
+    Ok(LmiDesign { k, p: x, decay_rate_per_s: alpha, certificate, riccati_difference })
 }
 
 /// The LMI feedback as a controller.

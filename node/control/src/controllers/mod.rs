@@ -26,6 +26,8 @@ pub mod flight_report;
 pub mod guidance;
 pub mod jpi;
 pub mod lmi;
+#[cfg(feature = "sdp")]
+mod lmi_sdp;
 pub mod lqr;
 pub mod mpc;
 mod mpc_clarabel;

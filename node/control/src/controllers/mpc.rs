@@ -17,13 +17,20 @@
 //! (u_max − u_min)/τ. The QP stays feasible: holding the previous command meets every bound.
 //!
 //! Two solvers of the same QP ([`QpSolver`]):
-//! - the default, [`super::mpc_condensed`]: the states eliminated (the condensed QP of
+//! - the default, the condensed QP (module `mpc_condensed`): the states eliminated (the condensed QP of
 //!   Maciejowski, *Predictive Control with Constraints*, 2002, §3.1–3.2: N·m variables,
 //!   Hessian and state-to-gradient map fixed at design), solved by a warm-started dual
 //!   active-set method ([`super::dual_active_set`], Goldfarb & Idnani 1983) that finds the
 //!   exact optimum of the QP, not an approximation to a tolerance;
-//! - the reference, [`super::mpc_clarabel`]: clarabel's interior-point method on the sparse
+//! - the reference (module `mpc_clarabel`): clarabel's interior-point method on the sparse
 //!   form (states kept as variables), kept to check the first against.
+//!
+//! The active-set solver starts, by default, from the previous step's working set with its
+//! factorisation as it is ([`WarmStart::Previous`]): between two steps only δx₀ and the
+//! previous command change, and the optimum's working set changes little, so a step costs
+//! the few working-set changes it needs (BENCHMARKS.md: about 10 µs with nothing active,
+//! 0.1–0.2 ms while some 150 constraints release). The shifted set, the receding-horizon
+//! guess, has to be factorised anew and measured slower.
 //!
 //! Either way a step whose QP is not solved ends the flight with a typed error, and the
 //! first move, held within the limits ([`super::Limits::apply`]), is the command.
