@@ -58,8 +58,13 @@ fn bench(c: &mut Criterion) {
             s
         })
         .collect();
-    for (name, start) in [("mpc_transient", mpc::WarmStart::Previous), ("mpc_transient_cold_start", mpc::WarmStart::None)] {
-        let mut ctl = mpc::Mpc::new(&plant, &weights, &mpc::MpcOptions { warm_start: start, ..Default::default() }).expect("builds");
+    let transient_variants = [
+        ("mpc_transient", mpc::MpcOptions::default()),
+        ("mpc_transient_cold_start", mpc::MpcOptions { warm_start: mpc::WarmStart::None, ..Default::default() }),
+        ("mpc_transient_clarabel", mpc::MpcOptions { solver: mpc::QpSolver::Clarabel, ..Default::default() }),
+    ];
+    for (name, options) in transient_variants {
+        let mut ctl = mpc::Mpc::new(&plant, &weights, &options).expect("builds");
         let mut k = 0;
         g.bench_function(name, |b| {
             b.iter(|| {

@@ -22,14 +22,22 @@
 //! shifted by one stage) is cut to such a set by dropping its most negative multiplier until
 //! none is left; the iterations then only add what the new data needs.
 //!
-//! At the end the solution is recomputed from the multipliers (v = v_u − H⁻¹A_𝒜ᵀλ_𝒜, no
-//! accumulated update) and checked: every constraint within [`FEASIBILITY_TOLERANCE`],
-//! every multiplier non-negative. Stationarity holds by construction.
+//! At the end the multipliers are recomputed from the factor and the solution from them
+//! (v = v_u − H⁻¹A_𝒜ᵀλ_𝒜, no accumulated update) and checked: every constraint within [`FEASIBILITY_TOLERANCE`],
+//! every multiplier non-negative (to rounding), every constraint of 𝒜 held as an equality (which fails if
+//! the factor carried from solve to solve has drifted; the solve is then repeated from
+//! scratch once). Stationarity holds by construction.
 
 use nalgebra::DMatrix;
 
 /// Largest violation aᵢᵀv − bᵢ the solution may keep (in the units of v).
 pub const FEASIBILITY_TOLERANCE: f64 = 1e-9;
+/// Largest |aᵢᵀv − bᵢ| of a constraint of the final working set (held as an equality): more
+/// means the factor of S has drifted from A_𝒜H⁻¹A_𝒜ᵀ.
+const SLACK_TOLERANCE: f64 = 1e-7;
+/// A multiplier of the final working set may be this much below zero, relative to the
+/// largest (rounding: the constraint is then barely active, and dropping it moves nothing).
+const MULTIPLIER_TOLERANCE: f64 = 1e-9;
 /// A constraint whose Schur complement is below this fraction of aₚᵀH⁻¹aₚ depends on 𝒜.
 const DEPENDENCE: f64 = 1e-11;
 
@@ -49,12 +57,16 @@ pub enum QpError {
         iterations: u32,
     },
     /// The final check failed (rounding in a near-degenerate working set).
-    #[error("final check failed: violation {violation:.3e}, smallest multiplier {min_multiplier:.3e}")]
+    #[error(
+        "final check failed: violation {violation:.3e}, smallest multiplier {min_multiplier:.3e}, slack of the working set {slack:.3e}"
+    )]
     NotOptimal {
         /// Largest constraint violation.
         violation: f64,
         /// Smallest multiplier of the working set.
         min_multiplier: f64,
+        /// Largest slack of a constraint of the working set (it should hold as an equality).
+        slack: f64,
     },
 }
 
@@ -308,7 +320,11 @@ impl DualActiveSet {
     /// Solves with the linear term given as the unconstrained minimiser `vu` = −H⁻¹f and the
     /// bounds `b`, from `start`. On an error the working set is emptied.
     pub fn solve(&mut self, vu: &[f64], b: &[f64], start: Start) -> Result<Solved, QpError> {
-        let solved = self.run(vu, b, start);
+        let mut solved = self.run(vu, b, start);
+        if matches!(solved, Err(QpError::NotOptimal { .. })) && start != Start::Cold {
+            // A factor carried over many updates may have drifted: once more, from scratch.
+            solved = self.run(vu, b, Start::Cold);
+        }
         if solved.is_err() {
             for &c in &self.active {
                 self.in_active[c] = false;
@@ -430,12 +446,25 @@ impl DualActiveSet {
             }
             self.hp = hp;
         }
-        // The final check, on v recomputed from the multipliers.
+        // The final check, on λ recomputed from the factor, λ = S⁻¹(A_𝒜v_u − b_𝒜), and v from λ.
+        let k = self.active.len();
+        let mut lam = std::mem::take(&mut self.r);
+        lam.clear();
+        lam.extend(self.active.iter().map(|&c| self.row_dot(c, vu) - b[c]));
+        self.forward(k, &mut lam);
+        self.backward(k, &mut lam);
+        self.lambda.copy_from_slice(&lam);
+        self.r = lam;
         self.primal(vu);
         let violation = (0..b.len()).map(|i| self.row_dot(i, &self.v) - b[i]).fold(0.0, f64::max);
         let min_multiplier = self.lambda.iter().copied().fold(0.0, f64::min);
-        if violation > 10.0 * FEASIBILITY_TOLERANCE || min_multiplier < 0.0 {
-            return Err(QpError::NotOptimal { violation, min_multiplier });
+        let max_multiplier = self.lambda.iter().copied().fold(0.0, f64::max);
+        let slack = self.active.iter().map(|&c| (b[c] - self.row_dot(c, &self.v)).abs()).fold(0.0, f64::max);
+        if violation > 10.0 * FEASIBILITY_TOLERANCE
+            || min_multiplier < -MULTIPLIER_TOLERANCE * max_multiplier.max(1.0)
+            || slack > SLACK_TOLERANCE
+        {
+            return Err(QpError::NotOptimal { violation, min_multiplier, slack });
         }
         Ok(Solved { iterations, active: self.active.len() })
     }

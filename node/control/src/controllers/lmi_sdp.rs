@@ -72,13 +72,17 @@ pub(crate) fn solve(a: &DMatrix<f64>, b: &DMatrix<f64>, qw: &DMatrix<f64>, r: &D
         // M₁(x) ⪯ 0: s = −M₁(x) ∈ PSD, A·x + s = b with A = svec(M₁ᵢ); M₂ ⪰ 0: A = −svec(M₂ᵢ).
         for (i, v) in svec(m1).into_iter().enumerate() {
             if v != 0.0 {
-                (ai.push(i), aj.push(j), av.push(v));
+                ai.push(i);
+                aj.push(j);
+                av.push(v);
             }
         }
         let off = d1 * (d1 + 1) / 2;
         for (i, v) in svec(m2).into_iter().enumerate() {
             if v != 0.0 {
-                (ai.push(off + i), aj.push(j), av.push(-v));
+                ai.push(off + i);
+                aj.push(j);
+                av.push(-v);
             }
         }
     };

@@ -84,7 +84,7 @@ impl CondensedQp {
         let mut b = Vec::with_capacity(ROWS_PER_INPUT * nu);
         let rate_step: Vec<f64> = (0..m).map(|j| problem.rate_step[j] / problem.half[j]).collect();
         for k in 0..nh {
-            for j in 0..m {
+            for (j, &step) in rate_step.iter().enumerate() {
                 let i = k * m + j;
                 let prev = (k > 0).then(|| i - m);
                 rows.push(Row { p: i, q: None, sign: 1.0 });
@@ -92,9 +92,9 @@ impl CondensedQp {
                 rows.push(Row { p: i, q: None, sign: -1.0 });
                 b.push(-problem.du_min[j] / problem.half[j]);
                 rows.push(Row { p: i, q: prev, sign: 1.0 });
-                b.push(rate_step[j]);
+                b.push(step);
                 rows.push(Row { p: i, q: prev, sign: -1.0 });
-                b.push(rate_step[j]);
+                b.push(step);
             }
         }
         let solver = DualActiveSet::new(&hv, rows).ok_or_else(|| ControlError::Design {
