@@ -16,7 +16,7 @@ pub fn run(args: &Args, kind: ControllerKind, waypoints: &std::path::Path) -> Re
     let text = vtol_messages::files::read_text(waypoints).with_context(|| format!("cannot read {}", waypoints.display()))?;
     let plan = WaypointPlan::parse(&text, &waypoints.display().to_string())?;
     let failure = args.fail.as_deref().map(FailureEvent::parse).transpose().map_err(|e| anyhow::anyhow!("--fail {e}"))?;
-    let options = FlightOptions { dt_s: args.dt, failure, ..FlightOptions::new(kind) };
+    let options = FlightOptions { dt_s: args.dt, failure, ..FlightOptions::new(kind).scheduled(!args.no_schedule) };
     let report = fly(&ac, &args.condition.environment()?, &plan, &options)?;
     let csv = args.output_dir.file(args.output.as_deref(), "simulate", &args.aircraft.aircraft, "flight.csv")?;
     std::fs::write(&csv, report.to_csv()).with_context(|| format!("cannot write {}", csv.display()))?;

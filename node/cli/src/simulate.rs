@@ -67,6 +67,9 @@ pub struct Args {
     /// With --controller: an effector fails during the flight (a rotor stops), or sticks.
     #[arg(long, value_name = "EFFECTOR@TIME[:stuck]", requires = "controller")]
     pub fail: Option<String>,
+    /// With --controller: one design about the starting hover, never re-designed along the trajectory.
+    #[arg(long, requires = "controller")]
+    pub no_schedule: bool,
     /// With --controller: the time-history PNG (default `flight.png` in the output directory).
     #[arg(long, value_name = "FILE.png", requires = "controller")]
     pub plot: Option<PathBuf>,

@@ -68,6 +68,16 @@ pub enum ControlError {
         /// Why.
         why: String,
     },
+    /// A design of a controller schedule (a trim or a controller at one of its airspeeds)
+    /// could not be built.
+    #[error("controller schedule at {airspeed_m_s} m/s: {source}")]
+    Schedule {
+        /// The design airspeed, m/s.
+        airspeed_m_s: f64,
+        /// Why the design failed.
+        #[source]
+        source: Box<ControlError>,
+    },
     /// The MPC's QP could not be set up.
     #[error("mpc qp setup: {source}")]
     QpSetup {

@@ -1,8 +1,10 @@
 //! A controlled waypoint flight (paper section 8, Figure 20): the engine with its actuators
 //! inside (first-order lags, ranges, rate limits), one of the controllers in the loop at its
 //! period, the guidance law giving the reference, and optionally an effector failure at a
-//! time. The controller is designed once, about the hover trim at the start (the paper
-//! re-linearises along the trajectory; the low-speed legs of Figure 20 stay near hover).
+//! time. The controller is designed about the hover trim at the start and, by default,
+//! re-designed along the trajectory about a schedule of level trims over airspeed
+//! ([`super::schedule`]; the paper re-linearises along the trajectory): a trajectory no
+//! faster than the schedule's spacing keeps the single hover design.
 
 use glam::DVec3;
 use vtol_dynamics::dynamics::Environment;
@@ -15,8 +17,9 @@ use super::guidance::{Guidance, GuidanceOptions};
 use super::lmi::Certificate;
 use super::lqr::Weights;
 use super::mpc::QpStats;
+use super::schedule::{DesignSwitch, ScheduleOptions, Scheduled};
 use super::waypoints::WaypointPlan;
-use super::{ControllerKind, Plant, Reference};
+use super::{Controller, ControllerKind, Plant, Reference};
 use crate::error::ControlError;
 
 /// An effector failure during the flight.
@@ -48,10 +51,13 @@ pub struct FlightOptions {
     pub guidance: GuidanceOptions,
     /// An effector failure.
     pub failure: Option<FailureEvent>,
+    /// The schedule of designs over airspeed (None: one design, about the starting hover).
+    pub schedule: Option<ScheduleOptions>,
 }
 
 impl FlightOptions {
-    /// The defaults for `controller`: 4 ms engine step, 20 ms controller period.
+    /// The defaults for `controller`: 4 ms engine step, 20 ms controller period, the
+    /// default schedule.
     pub fn new(controller: ControllerKind) -> FlightOptions {
         FlightOptions {
             controller,
@@ -61,7 +67,15 @@ impl FlightOptions {
             weights: Weights::default(),
             guidance: GuidanceOptions::default(),
             failure: None,
+            schedule: Some(ScheduleOptions::default()),
         }
+    }
+}
+
+impl FlightOptions {
+    /// With the default schedule (`true`) or the single design about the starting hover.
+    pub fn scheduled(self, schedule: bool) -> FlightOptions {
+        FlightOptions { schedule: schedule.then(ScheduleOptions::default), ..self }
     }
 }
 
@@ -118,6 +132,10 @@ pub struct FlightReport {
     pub lmi_certificate: Option<Certificate>,
     /// The failure applied.
     pub failure: Option<FailureEvent>,
+    /// The design airspeeds of the schedule, m/s (one, 0, without a schedule).
+    pub design_airspeeds_m_s: Vec<f64>,
+    /// The switches between designs.
+    pub switches: Vec<DesignSwitch>,
     /// Effector names.
     pub effector_names: Vec<String>,
     /// Every controller step (the CSV history).
@@ -143,7 +161,9 @@ pub fn fly(aircraft: &Aircraft, env: &Environment, plan: &WaypointPlan, options:
     let fc = FlightCondition { altitude_m: -start.z, ..FlightCondition::level(0.0) };
     let plant = Plant::trimmed(aircraft, &fc, env)?;
     let weights = plan.weights.as_ref().unwrap_or(&options.weights);
-    let mut controller = options.controller.build(&plant, weights, options.period_s)?;
+    let max_speed = plan.waypoints[1..].iter().map(|w| w.speed_m_s.unwrap_or(plan.speed_m_s)).fold(0.0, f64::max);
+    let mut controller =
+        Scheduled::new(options.controller, &plant, options.schedule.as_ref(), max_speed, fc.altitude_m, env, weights, options.period_s)?;
     let internal = aircraft.with_actuator_mode(ActuatorMode::Internal);
     let (m, n_el) = (internal.n_effectors(), internal.n_element_states);
     let mut sim = Simulation::new(internal, options.dt_s).map_err(engine("flight engine"))?;
@@ -213,6 +233,8 @@ pub fn fly(aircraft: &Aircraft, env: &Environment, plan: &WaypointPlan, options:
         qp: controller.qp_stats(),
         lmi_certificate: controller.certificate(),
         failure: options.failure.clone(),
+        design_airspeeds_m_s: controller.airspeeds(),
+        switches: controller.switches.clone(),
         effector_names: plant.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
         samples,
     })

@@ -52,6 +52,16 @@ impl FlightReport {
             let when = w.reached_at_s.map_or("not reached".to_string(), |t| format!("reached at {t:.1} s"));
             out.push_str(&format!("  waypoint {i}: {when}, closest {:.2} m (tolerance {:.1} m)\n", w.closest_m, w.tolerance_m));
         }
+        if self.design_airspeeds_m_s.len() > 1 {
+            let at: Vec<String> = self.design_airspeeds_m_s.iter().map(|v| format!("{v}")).collect();
+            out.push_str(&format!("  designs at {} m/s, {} switches\n", at.join(", "), self.switches.len()));
+            for s in &self.switches {
+                out.push_str(&format!(
+                    "    at {:.1} s (airspeed {:.1} m/s): {} → {} m/s design\n",
+                    s.at_s, s.airspeed_m_s, s.from_m_s, s.to_m_s
+                ));
+            }
+        }
         if let Some(q) = &self.qp {
             out.push_str(&format!("  mpc: {} QPs solved, {} iterations at most\n", q.solves, q.max_iterations));
         }

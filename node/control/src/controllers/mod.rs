@@ -14,6 +14,9 @@
 //! - [`lmi`]: the decay-rate state feedback U = K·X of the paper's LMI, with its Lyapunov
 //!   certificate checked independently.
 //!
+//! Along a trajectory that leaves hover, the controller is re-designed about a schedule of
+//! trims over airspeed, switching with blended commands ([`schedule`]).
+//!
 //! The deviation δx is taken in the *trim frame turned to the reference heading*: the
 //! dynamics do not depend on the horizontal position or the heading, so one linearisation at
 //! heading 0 serves every heading once positions and the attitude are expressed in that frame.
@@ -26,6 +29,7 @@ pub mod jpi;
 pub mod lmi;
 pub mod lqr;
 pub mod mpc;
+pub mod schedule;
 pub mod waypoints;
 
 mod plant;
