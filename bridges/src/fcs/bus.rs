@@ -6,6 +6,11 @@
 //! answers each state). A pilot silent for [`PILOT_WAIT`] is replaced by its last input (or
 //! the centred sticks) and counted; waiting resumes once it is heard again. Realtime and
 //! free: each new state with the latest pilot input.
+//!
+//! With `[fcs] controller` and `[fcs] waypoints` a controller of the paper's section 8 flies
+//! the waypoints instead of the pilot laws ([`WaypointLaw`], whose module doc says why the
+//! demand is the wrench of its effector command, re-allocated by the allocation bridge); the
+//! pilot is then not listened to, nor waited for.
 
 use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
@@ -13,6 +18,8 @@ use std::time::{Duration, Instant};
 
 use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, TrimPoint};
 
+use vtol_control::controllers::law::WaypointLaw;
+use vtol_control::controllers::waypoints::WaypointPlan;
 use vtol_control::fcs::{Fcs, FcsOptions};
 use vtol_control::plan::FcsPlan;
 
@@ -78,6 +85,9 @@ struct FcsBridge<'a> {
     pilots: PilotInputs,
     out: Output<ControlDemand>,
     fcs: Option<Fcs>,
+    /// The waypoints a controller flies (`[fcs] controller`), and its law once designed.
+    waypoints: Option<WaypointPlan>,
+    law: Option<WaypointLaw>,
     trim: Option<TrimPoint>,
     last_pilot: PilotInput,
     last_state_time: Option<f64>,
@@ -103,7 +113,14 @@ impl Bridge for FcsBridge<'_> {
     fn poll(&mut self, turn: &mut Turn) -> Result<(), BridgeError> {
         if let Some(tp) = self.trim_in.latest(&mut turn.counters)? {
             if self.trim.as_ref().is_none_or(|t| !same_trim(t, &tp)) {
-                self.fcs = Some(Fcs::from_trim(self.ac, &convert::trim_reference(&tp), self.options, self.dt_s)?);
+                let reference = convert::trim_reference(&tp);
+                match (self.options.controller, &self.waypoints) {
+                    (Some(kind), Some(plan)) => {
+                        let env = vtol_dynamics::dynamics::Environment::default();
+                        self.law = Some(WaypointLaw::new(self.ac, &reference, &env, plan, kind, self.dt_s)?);
+                    }
+                    _ => self.fcs = Some(Fcs::from_trim(self.ac, &reference, self.options, self.dt_s)?),
+                }
                 self.report.designs += 1;
                 if self.trim.is_some() {
                     // A reset: the node restarts from the trim point's step.
@@ -118,10 +135,13 @@ impl Bridge for FcsBridge<'_> {
     }
 
     fn ready(&self) -> bool {
-        self.fcs.is_some()
+        self.fcs.is_some() || self.law.is_some()
     }
 
     fn step(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
+        if self.law.is_some() {
+            return self.step_law(st, turn);
+        }
         let Some(f) = self.fcs.as_mut() else { return Ok(false) };
         let k = st.header.step;
         let pilots = &mut self.pilots.by_step;
@@ -151,6 +171,36 @@ impl Bridge for FcsBridge<'_> {
     }
 }
 
+impl FcsBridge<'_> {
+    /// A step of the controller flying the waypoints.
+    fn step_law(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
+        let Some(law) = self.law.as_mut() else { return Ok(false) };
+        let k = st.header.step;
+        let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
+        let t0 = Instant::now();
+        let w = law.step(&convert::measured_state(&st), dt)?;
+        let mut m = ControlDemand::default();
+        m.force_body = w.force_body;
+        m.moment_body = w.moment_body;
+        let elapsed = t0.elapsed().as_secs_f64();
+        turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
+        self.report.step_max_s = self.report.step_max_s.max(elapsed);
+        self.report.steps += 1;
+        self.report.waypoints = Some(law.reached());
+        self.report.design_switches = law.switches() as u64;
+        turn.last_time = st.header.time;
+        self.last_state_time = Some(st.header.time);
+        self.out.publish(&mut m, k, st.header.time)?;
+        Ok(true)
+    }
+}
+
+/// Reads and checks the waypoint file of `[fcs] waypoints`.
+pub fn load_waypoints(path: &std::path::Path) -> Result<WaypointPlan, BridgeError> {
+    let text = vtol_messages::files::read_text(path).map_err(|source| BridgeError::Io { path: path.display().to_string(), source })?;
+    Ok(WaypointPlan::parse(&text, &path.display().to_string())?)
+}
+
 /// Runs the FCS bridge until `stop` is set.
 pub fn run(ctx: &BridgeContext, plan: &FcsPlan, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
     run_with(ctx, &plan.fcs, plan.pilot_enabled, stop)
@@ -159,6 +209,11 @@ pub fn run(ctx: &BridgeContext, plan: &FcsPlan, stop: &AtomicBool) -> Result<Fcs
 /// [`run`] with the FCS's options; `pilot_expected`: a pilot bridge takes part (lockstep
 /// then waits for its input of each step).
 pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool, stop: &AtomicBool) -> Result<FcsReport, BridgeError> {
+    let waypoints = match (options.controller, &options.waypoints) {
+        (Some(_), Some(path)) => Some(load_waypoints(path)?),
+        _ => None,
+    };
+    let pilot_expected = pilot_expected && waypoints.is_none();
     let loaded = ctx.load_aircraft()?;
     let hash = loaded.hash;
     let bus = ctx.connect()?;
@@ -172,6 +227,8 @@ pub fn run_with(ctx: &BridgeContext, options: &FcsOptions, pilot_expected: bool,
         pilots: PilotInputs { input: Input::new(&bus, &topics::pilot_input(s), hash)?, by_step: BTreeMap::new() },
         out: Output::new(&bus, &topics::control_demand(s), hash)?,
         fcs: None,
+        waypoints,
+        law: None,
         trim: None,
         last_pilot: centred(),
         last_state_time: None,

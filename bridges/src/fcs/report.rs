@@ -18,6 +18,10 @@ pub struct FcsReport {
     pub saturated_steps: u64,
     /// Refused input messages.
     pub rejected: u64,
+    /// With a controller flying waypoints: waypoints reached, of how many.
+    pub waypoints: Option<(usize, usize)>,
+    /// With a controller: switches between the designs of its schedule.
+    pub design_switches: u64,
     /// Longest `Fcs::step`, s.
     pub step_max_s: f64,
     /// What it published, by topic (Health included).
@@ -37,6 +41,10 @@ impl std::fmt::Display for FcsReport {
             self.saturated_steps,
             self.rejected,
             self.step_max_s * 1e6
-        )
+        )?;
+        if let Some((reached, of)) = self.waypoints {
+            write!(f, ", waypoints reached {reached}/{of}, {} design switches", self.design_switches)?;
+        }
+        Ok(())
     }
 }

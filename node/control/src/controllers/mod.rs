@@ -26,6 +26,7 @@ pub mod flight;
 pub mod flight_report;
 pub mod guidance;
 pub mod jpi;
+pub mod law;
 pub mod lmi;
 pub mod lqr;
 pub mod mpc;

@@ -1,4 +1,5 @@
-//! `[fcs]` of a session file: the law of each axis and the full-stick authorities.
+//! `[fcs]` of a session file: the law of each axis and the full-stick authorities, or a
+//! controller and the waypoints it flies.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,4 +13,9 @@ pub struct FcsOptions {
     pub laws: LawSelection,
     /// Full-stick authorities.
     pub scaling: CommandScaling,
+    /// Fly `waypoints` with this controller of the paper's section 8 instead of the pilot
+    /// laws (`crate::controllers::law`).
+    pub controller: Option<crate::controllers::ControllerKind>,
+    /// The waypoint file the controller flies (absolute once the session is loaded).
+    pub waypoints: Option<std::path::PathBuf>,
 }

@@ -25,6 +25,9 @@
 //! script = "default_pilot.toml"
 //! [fcs.laws]
 //! pitch = "acah"
+//! # [fcs]                             # or a controller flies a waypoint file
+//! # controller = "lqr"                # jpi | djpi | lqr | mpc | lmi
+//! # waypoints = "../waypoints/lift_cruise_box.toml"
 //! [processes.allocation]
 //! restart = true
 //! ```
@@ -459,7 +462,21 @@ impl Session {
             range("supervision", "max_wall_s", &limits::TIMEOUT_S, s.max_wall_s)?;
         }
         file.cockpit.socket_address().map_err(|(key, why)| err("cockpit", key, why))?;
-        if file.pilot.input == PilotSource::Script && file.pilot.script.is_none() {
+        match (&file.fcs.controller, &file.fcs.waypoints) {
+            (Some(_), None) => {
+                return Err(err("fcs", "controller", "needs the waypoint file it flies: [fcs] waypoints = \"FILE.toml\"".into()))
+            }
+            (None, Some(_)) => {
+                return Err(err(
+                    "fcs",
+                    "waypoints",
+                    "needs the controller that flies them: [fcs] controller = \"lqr\" (jpi, djpi, lqr, mpc or lmi)".into(),
+                ))
+            }
+            _ => {}
+        }
+        // A controller flies the session: the pilot, if any, is not listened to.
+        if file.pilot.input == PilotSource::Script && file.pilot.script.is_none() && file.fcs.controller.is_none() {
             return Err(err("pilot", "script", "a pilot script is required when input = \"script\"".into()));
         }
         if let Some(why) = interactive_pacing(&file) {
@@ -473,6 +490,9 @@ impl Session {
         file.apply_recording_defaults();
         let dir = path.parent().unwrap_or(Path::new("."));
         file.aircraft = resolve(dir, &file.aircraft);
+        if let Some(p) = &file.fcs.waypoints {
+            file.fcs.waypoints = Some(resolve(dir, p));
+        }
         if let Some(p) = &file.pilot.script {
             file.pilot.script = Some(resolve(dir, p));
         }
@@ -684,6 +704,21 @@ mod tests {
             (format!("{MINIMAL}[processes.fcs]\nrestart = 1\n"), 7, "processes.fcs.restart: invalid type: integer `1`"),
         ];
         assert_errors(&cases);
+    }
+
+    /// `[fcs] controller` and `[fcs] waypoints` go together; an unknown controller is named
+    /// with its line; the waypoint file is resolved beside the session file.
+    #[test]
+    fn a_controller_flies_the_waypoints_it_is_given() {
+        let cases = [
+            (format!("{MINIMAL}[fcs]\ncontroller = \"lqr\"\n"), 7, "fcs.controller: needs the waypoint file"),
+            (format!("{MINIMAL}[fcs]\nwaypoints = \"w.toml\"\n"), 7, "fcs.waypoints: needs the controller"),
+            (format!("{MINIMAL}[fcs]\ncontroller = \"pid\"\nwaypoints = \"w.toml\"\n"), 7, "fcs.controller: unknown variant `pid`"),
+        ];
+        assert_errors(&cases);
+        let text = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[fcs]\ncontroller = \"lqr\"\nwaypoints = \"../w/w.toml\"\n";
+        let s = Session::parse(text, Path::new("/x/sessions/s.toml")).unwrap();
+        assert_eq!(s.file.fcs.waypoints.as_deref(), Some(Path::new("/x/sessions/../w/w.toml")));
     }
 
     #[test]

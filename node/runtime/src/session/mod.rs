@@ -117,7 +117,8 @@ impl Session {
         Ok(())
     }
 
-    /// Reads the files the session names (the aircraft, the pilot script) and checks them,
+    /// Reads the files the session names (the aircraft, the pilot script, the FCS's
+    /// waypoints) and checks them,
     /// before anything starts; returns the aircraft.
     pub fn check_files(&self) -> Result<vtol_control::LoadedAircraft, SessionError> {
         let f = &self.file;
@@ -137,6 +138,9 @@ impl Session {
             if let Some(script) = &f.pilot.script {
                 PilotScript::parse(&read(script)?, script, &f.fcs.laws, &f.fcs.scaling, &loaded.aircraft)?;
             }
+        }
+        if let Some(w) = &f.fcs.waypoints {
+            vtol_control::controllers::waypoints::WaypointPlan::parse(&read(w)?, &w.display().to_string())?;
         }
         Ok(loaded)
     }
