@@ -127,3 +127,36 @@ impl WaypointLaw {
         self.controller.switches.len()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// At the start, on the trim state, the law demands the trim wrench: the lift that
+    /// carries the weight, no moment to speak of; the waypoints start with the first reached.
+    #[test]
+    fn on_the_trim_the_law_demands_the_trim_wrench() {
+        let plant = super::super::plant::example_plant("lift_cruise.toml", 0.0);
+        let text = "name = \"hop\"\nspeed_m_s = 2.0\n[[waypoint]]\nposition_ned_m = [0.0, 0.0, -50.0]\ntolerance_m = 1.0\n\
+                    [[waypoint]]\nposition_ned_m = [10.0, 0.0, -50.0]\ntolerance_m = 1.0\n";
+        let plan = WaypointPlan::parse(text, "hop.toml").unwrap();
+        let mut x = plant.trim.state.clone();
+        x[2] = -50.0;
+        let m = MeasuredState::from_state(&x);
+        let trim = TrimReference {
+            position_ned: m.position_ned,
+            velocity_body: m.velocity_body,
+            quaternion: m.quaternion,
+            body_rates: m.body_rates,
+            effectors: plant.trim.effectors.clone(),
+        };
+        let env = Environment::default();
+        let mut law = WaypointLaw::new(&plant.aircraft, &trim, &env, &plan, ControllerKind::Lqr, 0.002).unwrap();
+        let w = law.step(&m, 0.002).unwrap();
+        let weight = plant.aircraft.mass_kg * env.gravity;
+        assert!((w.force_body[2] + weight).abs() < 1e-3 * weight, "{w:?} against the weight {weight} N");
+        assert!(w.force_body[0].abs() < 1e-2 * weight && w.moment_body.iter().all(|v| v.abs() < 1e-2 * weight), "{w:?}");
+        assert_eq!(law.reached(), (1, 2));
+        assert_eq!(law.commands().len(), plant.m());
+    }
+}
