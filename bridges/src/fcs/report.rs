@@ -18,6 +18,10 @@ pub struct FcsReport {
     pub saturated_steps: u64,
     /// Refused input messages.
     pub rejected: u64,
+    /// With a controller flying waypoints: waypoints reached, of how many.
+    pub waypoints: Option<(usize, usize)>,
+    /// With a controller: switches between the designs of its schedule.
+    pub design_switches: u64,
     /// Longest `Fcs::step`, s.
     pub step_max_s: f64,
     /// The last schedule's cost (points, trims, designs), when the laws are scheduled.
@@ -42,6 +46,9 @@ impl std::fmt::Display for FcsReport {
         )?;
         if let Some(c) = &self.schedule {
             write!(f, ", scheduled on airspeed: {c}")?;
+        }
+        if let Some((reached, of)) = self.waypoints {
+            write!(f, ", waypoints reached {reached}/{of}, {} design switches", self.design_switches)?;
         }
         Ok(())
     }

@@ -15,6 +15,9 @@
 //! - [`lmi`]: the decay-rate state feedback U = K·X of the paper's LMI, with its Lyapunov
 //!   certificate checked independently.
 //!
+//! Along a trajectory that leaves hover, the controller is re-designed about a schedule of
+//! trims over airspeed, switching with blended commands ([`schedule`]).
+//!
 //! The deviation δx is taken in the *trim frame turned to the reference heading*: the
 //! dynamics do not depend on the horizontal position or the heading, so one linearisation at
 //! heading 0 serves every heading once positions and the attitude are expressed in that frame.
@@ -25,6 +28,7 @@ pub mod flight;
 pub mod flight_report;
 pub mod guidance;
 pub mod jpi;
+pub mod law;
 pub mod lmi;
 #[cfg(feature = "sdp")]
 mod lmi_sdp;
@@ -32,6 +36,7 @@ pub mod lqr;
 pub mod mpc;
 mod mpc_clarabel;
 mod mpc_condensed;
+pub mod schedule;
 pub mod waypoints;
 
 mod plant;
