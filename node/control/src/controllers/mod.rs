@@ -36,6 +36,7 @@ pub mod lqr;
 pub mod mpc;
 mod mpc_clarabel;
 mod mpc_condensed;
+mod mpc_problem;
 pub mod schedule;
 pub mod waypoints;
 

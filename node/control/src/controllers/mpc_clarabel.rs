@@ -11,7 +11,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DVector;
 
-use super::mpc::{MpcProblem, StepError};
+use super::mpc_problem::{MpcProblem, StepError};
 use crate::error::ControlError;
 
 /// The sparse QP on clarabel, set up once.

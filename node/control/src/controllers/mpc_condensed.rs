@@ -22,7 +22,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::dual_active_set::{DualActiveSet, Row, Start};
-use super::mpc::{MpcProblem, StepError, WarmStart};
+use super::mpc_problem::{MpcProblem, StepError, WarmStart};
 use crate::error::ControlError;
 
 /// Constraint rows per input (box up, box down, rate up, rate down).
