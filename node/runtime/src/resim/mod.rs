@@ -187,7 +187,7 @@ impl Setup {
         actuators: ActuatorMode,
     ) -> Setup {
         let (initial, dt_s, failsafe) = (file.initial.condition(), file.dt_s, file.node.failsafe);
-        let plant = crate::linear::PlantOptions { plant: file.node.plant, airspeeds_m_s: file.node.linear_airspeeds_m_s.clone() };
+        let plant = crate::linear::PlantOptions { plant: file.node.plant, airspeeds_m_s: file.linear_airspeeds() };
         Setup { aircraft_text, aircraft_name, overrides, actuators, initial, dt_s, failsafe, plant }
     }
 }

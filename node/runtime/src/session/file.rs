@@ -321,6 +321,17 @@ pub struct SessionFile {
 }
 
 impl SessionFile {
+    /// The linear plant's grid: `[node] linear_airspeeds_m_s`, or else the `[schedule]` grid the
+    /// FCS and the allocation are designed on (one envelope grid for the whole loop).
+    pub fn linear_airspeeds(&self) -> Vec<f64> {
+        match (&self.node.linear_airspeeds_m_s, &self.schedule) {
+            (own, Some(s)) if own.is_empty() => s.airspeeds_m_s.clone(),
+            (own, _) => own.clone(),
+        }
+    }
+}
+
+impl SessionFile {
     /// What recording implies for the rest of the session (called on load, and by whoever
     /// turns recording on afterwards, e.g. `vtol run --record`): an iceoryx2 session without
     /// `[transport] queue_depth` gets [`RECORDED_QUEUE_DEPTH`]. The recorder drains every

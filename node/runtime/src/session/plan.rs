@@ -261,7 +261,7 @@ impl SessionPlan {
             state_every: f.node.state_every,
             loads_every: f.node.loads_every,
             plant: f.node.plant,
-            linear_airspeeds_m_s: f.node.linear_airspeeds_m_s.clone(),
+            linear_airspeeds_m_s: f.linear_airspeeds(),
             result: Some(p.result.clone()),
             outside: self.expected_outside(),
             ..Default::default()
@@ -420,6 +420,17 @@ impl SessionPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_linear_plant_takes_the_schedule_grid_unless_it_has_its_own() {
+        let base = "name = \"t\"\naircraft = \"a.toml\"\nduration_s = 2.0\n[pilot]\nscript = \"p.toml\"\n[node]\nplant = \"linear\"\n";
+        let plan = |text: &str| SessionPlan::new(Session::parse(text, Path::new("/x/s.toml")).unwrap(), Path::new("/out"), 2);
+        assert!(plan(base).session.file.linear_airspeeds().is_empty());
+        let scheduled = format!("{base}[schedule]\nairspeeds_m_s = [0.0, 20.0, 40.0]\n");
+        assert_eq!(plan(&scheduled).session.file.linear_airspeeds(), [0.0, 20.0, 40.0]);
+        let own = format!("{base}linear_airspeeds_m_s = [0.0, 5.0]\n[schedule]\nairspeeds_m_s = [0.0, 20.0, 40.0]\n");
+        assert_eq!(plan(&own).session.file.linear_airspeeds(), [0.0, 5.0]);
+    }
 
     #[test]
     fn a_zenoh_session_gives_each_process_its_port_and_plan() {
