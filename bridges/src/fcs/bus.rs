@@ -204,18 +204,8 @@ impl Bridge for FcsBridge<'_> {
         let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
         let t0 = Instant::now();
         let w = f.step(st.airspeed, &convert::measured_state(&st), &convert::pilot_values(&self.last_pilot), dt);
-        let mut m = ControlDemand::default();
-        m.force_body = w.force_body;
-        m.moment_body = w.moment_body;
-        let elapsed = t0.elapsed().as_secs_f64();
-        turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
-        self.report.step_max_s = self.report.step_max_s.max(elapsed);
         self.report.saturated_steps = f.saturated_steps();
-        self.report.steps += 1;
-        turn.last_time = st.header.time;
-        self.last_state_time = Some(st.header.time);
-        self.out.publish(&mut m, k, st.header.time)?;
-        Ok(true)
+        self.publish(w.force_body, w.moment_body, &st, t0, turn)
     }
 
     fn count_published(&self, published: &mut Published) {
@@ -227,22 +217,33 @@ impl FcsBridge<'_> {
     /// A step of the controller flying the waypoints.
     fn step_law(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
         let Some(law) = self.law.as_mut() else { return Ok(false) };
-        let k = st.header.step;
         let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
         let t0 = Instant::now();
         let w = law.step(&convert::measured_state(&st), dt)?;
+        self.report.waypoints = Some(law.reached());
+        self.report.design_switches = law.switches() as u64;
+        self.publish(w.force_body, w.moment_body, &st, t0, turn)
+    }
+
+    /// Publishes the demand answering state `st` (the laws' or the controller's, computed
+    /// since `t0`) and accounts for the step.
+    fn publish(
+        &mut self,
+        force_body: [f64; 3],
+        moment_body: [f64; 3],
+        st: &AircraftState,
+        t0: Instant,
+        turn: &mut Turn,
+    ) -> Result<bool, BridgeError> {
         let mut m = ControlDemand::default();
-        m.force_body = w.force_body;
-        m.moment_body = w.moment_body;
+        (m.force_body, m.moment_body) = (force_body, moment_body);
         let elapsed = t0.elapsed().as_secs_f64();
         turn.health.health.step_duration_max = turn.health.health.step_duration_max.max(elapsed);
         self.report.step_max_s = self.report.step_max_s.max(elapsed);
         self.report.steps += 1;
-        self.report.waypoints = Some(law.reached());
-        self.report.design_switches = law.switches() as u64;
         turn.last_time = st.header.time;
         self.last_state_time = Some(st.header.time);
-        self.out.publish(&mut m, k, st.header.time)?;
+        self.out.publish(&mut m, st.header.step, st.header.time)?;
         Ok(true)
     }
 }

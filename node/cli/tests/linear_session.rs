@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{root, Scratch, VTOL};
+use common::{root, wait_bounded, Scratch, VTOL};
 use serde_json::Value;
 
 /// The default session with `node_lines` added to its `[node]` table, written beside a copy
@@ -30,7 +30,7 @@ fn session_copy(dir: &Path, name: &str, node_lines: &str) -> PathBuf {
     path
 }
 
-/// `vtol run` of `session` (bounded: SIGTERM past `limit`, then SIGKILL) with `extra`
+/// `vtol run` of `session` (bounded: [`wait_bounded`]) with `extra`
 /// arguments, its summary.
 fn run(session: &Path, name: &str, out: &Path, extra: &[String], limit: Duration) -> (Value, String) {
     let mut args = vec![
@@ -45,20 +45,10 @@ fn run(session: &Path, name: &str, out: &Path, extra: &[String], limit: Duration
         "--quiet".into(),
     ];
     args.extend(extra.iter().cloned());
-    let mut child = Command::new(VTOL).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
-    let deadline = Instant::now() + limit;
-    while child.try_wait().expect("vtol run").is_none() {
-        if Instant::now() > deadline {
-            let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-            std::thread::sleep(Duration::from_secs(8));
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let o = child.wait_with_output().expect("vtol run output");
-    let log = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "{name}: {log}");
+    let child = Command::new(VTOL).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("start vtol run");
+    let (ok, stdout, stderr) = wait_bounded(child, limit, out);
+    let log = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert!(ok, "{name}: {log}");
     let text = std::fs::read_to_string(out.join("summary.json")).unwrap_or_else(|e| panic!("{name}: no summary ({e})\n{log}"));
     (serde_json::from_str(&text).unwrap(), log)
 }

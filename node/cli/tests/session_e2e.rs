@@ -11,7 +11,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use common::{root, runs, VTOL};
+use common::{root, runs, wait_bounded, VTOL};
 use serde_json::Value;
 
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
@@ -28,41 +28,6 @@ struct Run {
     stderr: String,
     summary: Option<Value>,
     out: PathBuf,
-}
-
-/// Waits for `vtol run` at most `limit`; past it, stops it with SIGTERM (it then stops its
-/// processes), and after 8 s more kills it and every process it started (its pid files).
-fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, String, String) {
-    let deadline = Instant::now() + limit;
-    let mut terminated_at: Option<Instant> = None;
-    loop {
-        match child.try_wait() {
-            Ok(Some(_)) => break,
-            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
-            Ok(None) if terminated_at.is_none() => {
-                let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-                terminated_at = Some(Instant::now());
-            }
-            Ok(None) if terminated_at.is_some_and(|t| t.elapsed() < Duration::from_secs(8)) => {
-                std::thread::sleep(Duration::from_millis(50))
-            }
-            _ => {
-                let _ = child.kill();
-                for pid in std::fs::read_dir(out.join("pids")).into_iter().flatten().flatten() {
-                    if let Ok(p) = std::fs::read_to_string(pid.path()) {
-                        let _ = Command::new("kill").args(["-KILL", p.trim()]).status();
-                    }
-                }
-                break;
-            }
-        }
-    }
-    let o = child.wait_with_output().expect("vtol run output");
-    let mut stderr = String::from_utf8_lossy(&o.stderr).to_string();
-    if terminated_at.is_some() {
-        stderr.push_str(&format!("\n(test: vtol run exceeded {limit:?} and was stopped)"));
-    }
-    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), stderr)
 }
 
 fn spawn_session(session: &str, name: &str, extra: &[&str]) -> (Child, PathBuf) {

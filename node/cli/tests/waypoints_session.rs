@@ -8,9 +8,9 @@
 mod common;
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::{root, VTOL};
+use common::{root, wait_bounded, VTOL};
 use serde_json::Value;
 
 #[test]
@@ -19,25 +19,15 @@ fn the_fcs_bridge_flies_the_lift_cruise_box_with_lqr() {
     let _ = std::fs::remove_dir_all(&out);
     let session = root().join("sessions/waypoints_lqr.toml");
     let name = format!("e2e-{}-waypoints-lqr", std::process::id());
-    let mut child = Command::new(VTOL)
+    let child = Command::new(VTOL)
         .args(["run", &session.display().to_string(), "--session-name", &name, "--output-dir", &out.display().to_string(), "--quiet"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("start vtol run");
-    let deadline = Instant::now() + Duration::from_secs(180);
-    while child.try_wait().expect("vtol run").is_none() {
-        if Instant::now() > deadline {
-            let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-            std::thread::sleep(Duration::from_secs(8));
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let o = child.wait_with_output().expect("vtol run output");
-    let log = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "{log}");
+    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(180), &out);
+    let log = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
+    assert!(ok, "{log}");
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).unwrap();
     assert_eq!(summary["completed"], true, "{log}");
     assert_eq!(summary["ok"], true, "{}", summary["reasons"]);

@@ -5,7 +5,8 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output};
+use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
@@ -124,4 +125,39 @@ pub fn vtol_output(args: &[&str]) -> Output {
 /// stdout then stderr of a finished process, as text (for assertion messages).
 pub fn output_text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// Waits for `vtol run` at most `limit`; past it, stops it with SIGTERM (it then stops its
+/// processes), and after 8 s more kills it and every process it started (its pid files).
+pub fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, String, String) {
+    let deadline = Instant::now() + limit;
+    let mut terminated_at: Option<Instant> = None;
+    loop {
+        match child.try_wait() {
+            Ok(Some(_)) => break,
+            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
+            Ok(None) if terminated_at.is_none() => {
+                let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+                terminated_at = Some(Instant::now());
+            }
+            Ok(None) if terminated_at.is_some_and(|t| t.elapsed() < Duration::from_secs(8)) => {
+                std::thread::sleep(Duration::from_millis(50))
+            }
+            _ => {
+                let _ = child.kill();
+                for pid in std::fs::read_dir(out.join("pids")).into_iter().flatten().flatten() {
+                    if let Ok(p) = std::fs::read_to_string(pid.path()) {
+                        let _ = Command::new("kill").args(["-KILL", p.trim()]).status();
+                    }
+                }
+                break;
+            }
+        }
+    }
+    let o = child.wait_with_output().expect("vtol run output");
+    let mut stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    if terminated_at.is_some() {
+        stderr.push_str(&format!("\n(test: vtol run exceeded {limit:?} and was stopped)"));
+    }
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), stderr)
 }

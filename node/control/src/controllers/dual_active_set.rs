@@ -288,6 +288,19 @@ impl DualActiveSet {
     }
 
     /// v = v_u − H⁻¹A_𝒜ᵀλ_𝒜.
+    /// λ = S⁻¹(A_𝒜v_u − b_𝒜) of the working set from its factor, into `lambda` (`r` is
+    /// the scratch).
+    fn multipliers(&mut self, vu: &[f64], b: &[f64]) {
+        let k = self.active.len();
+        let mut lam = std::mem::take(&mut self.r);
+        lam.clear();
+        lam.extend(self.active.iter().map(|&c| self.row_dot(c, vu) - b[c]));
+        self.forward(k, &mut lam);
+        self.backward(k, &mut lam);
+        self.lambda.copy_from_slice(&lam);
+        self.r = lam;
+    }
+
     fn primal(&mut self, vu: &[f64]) {
         let mut v = std::mem::take(&mut self.v);
         let mut hp = std::mem::take(&mut self.hp);
@@ -357,15 +370,8 @@ impl DualActiveSet {
         // until none is left.
         let mut iterations = 0u32;
         while !self.active.is_empty() {
-            let k = self.active.len();
-            let mut lam = std::mem::take(&mut self.r);
-            lam.clear();
-            lam.extend(self.active.iter().map(|&c| self.row_dot(c, vu) - b[c]));
-            self.forward(k, &mut lam);
-            self.backward(k, &mut lam);
-            self.lambda.copy_from_slice(&lam);
-            let (worst, min) = lam.iter().enumerate().fold((0, 0.0), |m, (i, &l)| if l < m.1 { (i, l) } else { m });
-            self.r = lam;
+            self.multipliers(vu, b);
+            let (worst, min) = self.lambda.iter().enumerate().fold((0, 0.0), |m, (i, &l)| if l < m.1 { (i, l) } else { m });
             if min >= 0.0 {
                 break;
             }
@@ -447,14 +453,7 @@ impl DualActiveSet {
             self.hp = hp;
         }
         // The final check, on λ recomputed from the factor, λ = S⁻¹(A_𝒜v_u − b_𝒜), and v from λ.
-        let k = self.active.len();
-        let mut lam = std::mem::take(&mut self.r);
-        lam.clear();
-        lam.extend(self.active.iter().map(|&c| self.row_dot(c, vu) - b[c]));
-        self.forward(k, &mut lam);
-        self.backward(k, &mut lam);
-        self.lambda.copy_from_slice(&lam);
-        self.r = lam;
+        self.multipliers(vu, b);
         self.primal(vu);
         let violation = (0..b.len()).map(|i| self.row_dot(i, &self.v) - b[i]).fold(0.0, f64::max);
         let min_multiplier = self.lambda.iter().copied().fold(0.0, f64::min);
