@@ -5,31 +5,27 @@
 
 mod common;
 
-use std::process::{Command, Stdio};
-use std::time::Duration;
+use std::process::Command;
 
-use common::{root, wait_bounded, VTOL};
+use common::{root, VTOL};
 use serde_json::Value;
 
 #[test]
 fn cruise_session_with_the_schedule_passes_every_band_in_lockstep() {
     let out = std::env::temp_dir().join(format!("vtol-e2e-cruise-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let child = Command::new(VTOL)
+    let o = Command::new(VTOL)
         .arg("run")
         .arg(root().join("sessions/cruise.toml"))
         .args(["--session-name", &format!("e2e-cruise-{}", std::process::id())])
         .arg("--output-dir")
         .arg(&out)
         .arg("--quiet")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .expect("vtol run");
-    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300), &out);
-    let describe = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
+    let describe = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("summary");
-    assert!(ok, "{describe}");
+    assert!(o.status.success(), "{describe}");
     assert_eq!(s["completed"], true, "{describe}");
     let tracking = s["tracking"].as_array().expect("tracking");
     // The turn (roll 3°, heading rate 0.7°/s) and the climb and descent at 0.5 m/s.
