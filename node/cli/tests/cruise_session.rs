@@ -5,27 +5,32 @@
 
 mod common;
 
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
-use common::{root, VTOL};
+use common::{root, wait_bounded, VTOL};
 use serde_json::Value;
 
 #[test]
 fn cruise_session_with_the_schedule_passes_every_band_in_lockstep() {
     let out = std::env::temp_dir().join(format!("vtol-e2e-cruise-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let o = Command::new(VTOL)
+    let child = Command::new(VTOL)
         .arg("run")
         .arg(root().join("sessions/cruise.toml"))
         .args(["--session-name", &format!("e2e-cruise-{}", std::process::id())])
         .arg("--output-dir")
         .arg(&out)
         .arg("--quiet")
-        .output()
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
         .expect("vtol run");
-    let describe = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    // 30 s simulated in lockstep take about 3 s here; 300 s is a hung session.
+    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300), &out);
+    let describe = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("summary");
-    assert!(o.status.success(), "{describe}");
+    assert!(ok, "{describe}");
     assert_eq!(s["completed"], true, "{describe}");
     let tracking = s["tracking"].as_array().expect("tracking");
     // The turn (roll 3°, heading rate 0.7°/s) and the climb and descent at 0.5 m/s.

@@ -127,14 +127,29 @@ pub fn output_text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
-/// Waits for `vtol run` at most `limit`; past it, stops it with SIGTERM (it then stops its
-/// processes), and after 8 s more kills it and every process it started (its pid files).
+/// Reads a child's pipe to its end on a thread of its own, so that a child writing more
+/// than a pipe holds never blocks while the test waits for it.
+fn drain(pipe: Option<impl std::io::Read + Send + 'static>) -> std::thread::JoinHandle<String> {
+    std::thread::spawn(move || {
+        let mut text = Vec::new();
+        if let Some(mut p) = pipe {
+            let _ = p.read_to_end(&mut text);
+        }
+        String::from_utf8_lossy(&text).into_owned()
+    })
+}
+
+/// Waits for `vtol run` at most `limit`, its output read as it comes; past the limit, stops
+/// it with SIGTERM (it then stops its processes), and after 8 s more kills it and every
+/// process it started (its pid files).
 pub fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, String, String) {
+    let stdout = drain(child.stdout.take());
+    let stderr = drain(child.stderr.take());
     let deadline = Instant::now() + limit;
     let mut terminated_at: Option<Instant> = None;
-    loop {
+    let status = loop {
         match child.try_wait() {
-            Ok(Some(_)) => break,
+            Ok(Some(status)) => break Some(status),
             Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
             Ok(None) if terminated_at.is_none() => {
                 let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
@@ -150,14 +165,15 @@ pub fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, Str
                         let _ = Command::new("kill").args(["-KILL", p.trim()]).status();
                     }
                 }
-                break;
+                break child.wait().ok();
             }
         }
-    }
-    let o = child.wait_with_output().expect("vtol run output");
-    let mut stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    };
+    // The pipes close when the last process holding them (vtol run, its children) ends.
+    let stdout = stdout.join().unwrap_or_default();
+    let mut stderr = stderr.join().unwrap_or_default();
     if terminated_at.is_some() {
         stderr.push_str(&format!("\n(test: vtol run exceeded {limit:?} and was stopped)"));
     }
-    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), stderr)
+    (status.is_some_and(|s| s.success()), stdout, stderr)
 }
