@@ -117,6 +117,11 @@ impl Recording {
         self.metadata.get(super::SESSION_METADATA).and_then(|m| m.get(key)).map(String::as_str)
     }
 
+    /// The session to republish under: `name` when given, else the recorded session's.
+    pub fn session_name_or(&self, name: Option<&str>) -> Option<String> {
+        name.or_else(|| self.session_meta("session_name")).map(String::from)
+    }
+
     /// What a re-simulation of this file by `version` must say: another version recorded
     /// it, or the file is truncated.
     pub fn resim_notes(&self, version: &str) -> Vec<String> {

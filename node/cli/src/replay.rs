@@ -94,13 +94,9 @@ pub fn run(a: &Args) -> Result<()> {
     let stop = signal_flag()?;
     let rec = Recording::load(&a.file)?;
     let file = a.file.display().to_string();
-    let name = match &a.session_name {
-        Some(n) => n.clone(),
-        None => rec
-            .session_meta("session_name")
-            .map(String::from)
-            .ok_or_else(|| anyhow!("{file}: no session name in the recording; give --session-name"))?,
-    };
+    let name = rec
+        .session_name_or(a.session_name.as_deref())
+        .ok_or_else(|| anyhow!("{file}: no session name in the recording; give --session-name"))?;
     let session = Session::new(&name).map_err(|e| anyhow!("--session-name: {e}"))?;
     let transport = TransportConfig::new(a.transport, &a.listen, &a.connect, None, a.queue_depth);
     let bus = bus::connect(&transport, &session, &a.process).with_context(|| format!("connecting to session {name}"))?;

@@ -14,7 +14,7 @@ use vtol_bridges::launch::{run_bridge, BridgePlan};
 use vtol_bus::launcher::ProcessResult;
 use vtol_bus::TransportKind;
 use vtol_messages::Pacing;
-use vtol_node::session::file::check_base_port;
+use vtol_node::session::file::parse_base_port;
 use vtol_node::session::{BoxError, BridgeRunner, Console, Launcher, Overrides, Placement, Reporter, Session};
 
 #[derive(clap::Args, Debug)]
@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub transport: Option<TransportKind>,
     /// zenoh: first loopback port of the session's full mesh instead of the file's.
-    #[arg(long, value_parser = base_port)]
+    #[arg(long, value_parser = parse_base_port)]
     pub base_port: Option<u16>,
     /// Pacing instead of the file's.
     #[arg(long, value_enum)]
@@ -63,12 +63,6 @@ pub struct Args {
     /// `--quiet`.
     #[arg(long)]
     pub json: bool,
-}
-
-/// `--base-port`: a port whose whole mesh fits, as the file's `[transport] base_port`.
-fn base_port(s: &str) -> Result<u16, String> {
-    let port: u16 = s.parse().map_err(|e| format!("{e}"))?;
-    check_base_port(port).map(|()| port)
 }
 
 /// The bridges, run as threads of this process from their plan files.

@@ -5,14 +5,14 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use serde_json::json;
 use vtol_dynamics::analysis::optimal_trim::Criterion;
-use vtol_dynamics::model::{ActuatorMode, Aircraft};
+use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::text::reports::trim_table;
 use vtol_dynamics::trim::{parse_speeds, TrimPointReport};
 
 use crate::aircraft::{load, print_report, AircraftArgs};
 use crate::condition::ConditionArgs;
 use crate::output::OutputDir;
-use vtol_dynamics::text::headlines::aircraft_tag;
+use vtol_dynamics::text::headlines::{aircraft_tag, trim_condition};
 use vtol_plot as plot;
 
 #[derive(clap::Args, Debug)]
@@ -129,7 +129,11 @@ pub fn run(args: &Args) -> Result<()> {
             }),
         )?;
     } else {
-        println!("{}, {}", aircraft_tag(&ac), describe(&args.condition, &ac));
+        let c = &args.condition;
+        let altitude = c.altitude.unwrap_or(ac.description.envelope.altitude_m);
+        let controls = format!("{:?}", c.controls).to_lowercase();
+        let condition = trim_condition(altitude, c.climb_rate, c.climb_angle_deg, c.sideslip_deg, c.turn_rate_deg_s, &controls);
+        println!("{}, {condition}", aircraft_tag(&ac));
         print!("{}", trim_table(&ac, &speeds, &results));
         if results.iter().any(|r| matches!(r, Ok(t) if !t.at_limits.is_empty())) {
             println!("* at a limit");
@@ -143,22 +147,4 @@ pub fn run(args: &Args) -> Result<()> {
         bail!("{} of {} speed(s) did not trim: {} m/s", failed.len(), speeds.len(), failed.join(", "));
     }
     Ok(())
-}
-
-fn describe(c: &ConditionArgs, ac: &Aircraft) -> String {
-    let mut parts = vec![format!("altitude {} m", c.altitude.unwrap_or(ac.description.envelope.altitude_m))];
-    if let Some(r) = c.climb_rate {
-        parts.push(format!("climb rate {r} m/s, first column the horizontal airspeed"));
-    }
-    if let Some(g) = c.climb_angle_deg {
-        parts.push(format!("climb angle {g} deg"));
-    }
-    if c.sideslip_deg != 0.0 {
-        parts.push(format!("sideslip {} deg", c.sideslip_deg));
-    }
-    if c.turn_rate_deg_s != 0.0 {
-        parts.push(format!("turn rate {} deg/s", c.turn_rate_deg_s));
-    }
-    parts.push(format!("controls {}", format!("{:?}", c.controls).to_lowercase()));
-    parts.join(", ")
 }

@@ -11,6 +11,33 @@ pub fn aircraft_tag(ac: &Aircraft) -> String {
     format!("{} (hash {})", ac.name, &ac.hash.hex()[..16])
 }
 
+/// `vtol trim`: the condition of a sweep in words, after the aircraft. With a climb rate the
+/// first column is the horizontal airspeed (velocity components); angles in degrees as given.
+pub fn trim_condition(
+    altitude_m: f64,
+    climb_rate_m_s: Option<f64>,
+    climb_angle_deg: Option<f64>,
+    sideslip_deg: f64,
+    turn_rate_deg_s: f64,
+    controls: &str,
+) -> String {
+    let mut parts = vec![format!("altitude {altitude_m} m")];
+    if let Some(r) = climb_rate_m_s {
+        parts.push(format!("climb rate {r} m/s, first column the horizontal airspeed"));
+    }
+    if let Some(g) = climb_angle_deg {
+        parts.push(format!("climb angle {g} deg"));
+    }
+    if sideslip_deg != 0.0 {
+        parts.push(format!("sideslip {sideslip_deg} deg"));
+    }
+    if turn_rate_deg_s != 0.0 {
+        parts.push(format!("turn rate {turn_rate_deg_s} deg/s"));
+    }
+    parts.push(format!("controls {controls}"));
+    parts.join(", ")
+}
+
 /// `vtol linearize`: the trim point the model is taken at.
 pub fn trimmed_headline(ac: &Aircraft, speed_m_s: f64, t: &TrimResult) -> String {
     format!(

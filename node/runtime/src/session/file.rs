@@ -372,6 +372,12 @@ pub struct Session {
 /// recorder, the cockpit, the viewer) and the monitor.
 pub const MESH_PORTS: u16 = 9;
 
+/// `--base-port` as text: a port number that passes [`check_base_port`].
+pub fn parse_base_port(text: &str) -> Result<u16, String> {
+    let port: u16 = text.parse().map_err(|e| format!("{e}"))?;
+    check_base_port(port).map(|()| port)
+}
+
 /// A zenoh `base_port` whose mesh (`base_port` to `base_port + MESH_PORTS - 1`) lies within
 /// the unprivileged ports; else why not. Also for a `--base-port` flag.
 pub fn check_base_port(port: u16) -> Result<(), String> {
