@@ -30,19 +30,21 @@ fn the_fixed_point_is_the_same_from_three_starting_masses() {
     assert!(p.iterations.len() <= 10, "{} evaluations", p.iterations.len());
 }
 
-/// The Lift+Cruise's trims are not unique (17 effectors): its mission energy carries a
-/// noise of about 2e-5 of f(m), and its design converges to 1e-4 (the file says why). From
-/// 1,500, 2,700 and 5,000 kg the masses agree within 1e-3: measured 2,373.8, 2,374.5 and
-/// 2,372.6 kg (8e-4) with the trim of vertical and steep flight (attitude bounds, the
-/// simple-root flight-path equation), which moved which of the non-unique trims a phase
-/// lands on; 1e-6, as for the quadrotor, needs a unique trim (an optimal one) per phase.
+/// The Lift+Cruise's trims are not unique (17 effectors): the loop continues every
+/// mission's trims from the trims at the design's starting mass (`presize/solve.rs`), which
+/// makes f(m) one smooth function of m, so that its fixed point is reached to the design's
+/// tolerance of 1e-9 and from 1,500, 2,700 and 5,000 kg the gross masses agree within 1e-6
+/// relative.
 #[test]
-fn the_lift_cruise_converges_from_three_starting_masses_within_its_tolerance() {
+fn the_lift_cruise_converges_from_three_starting_masses() {
     let d = design(LIFT_CRUISE, &[]);
-    let masses: Vec<f64> = [1500.0, 2700.0, 5000.0].iter().map(|&m0| presize_from(&d, m0).unwrap().gross_mass_kg).collect();
-    for m in &masses {
-        assert!((m - masses[1]).abs() < 1e-3 * masses[1], "{masses:?}");
+    let runs: Vec<_> = [1500.0, 2700.0, 5000.0].iter().map(|&m0| presize_from(&d, m0).unwrap()).collect();
+    let masses: Vec<f64> = runs.iter().map(|p| p.gross_mass_kg).collect();
+    for (p, m) in runs.iter().zip(&masses) {
+        assert!((m - masses[1]).abs() < 1e-6 * masses[1], "{masses:?}");
+        assert!(p.last().residual.abs() < d.file.convergence.relative_tolerance, "{}", p.last().residual);
     }
+    eprintln!("lift+cruise: {masses:?}, evaluations {:?}", runs.iter().map(|p| p.iterations.len()).collect::<Vec<_>>());
 }
 
 /// d(gross)/d(payload) of the implicit function theorem, 1/(1 − ∂f/∂m), against the central
@@ -58,6 +60,23 @@ fn the_growth_factor_matches_a_finite_difference_of_converged_designs() {
     let at = |pl: f64| presize(&design(QUAD, &[("design.payload_kg", pl)])).unwrap().gross_mass_kg;
     let fd = (at(payload + dp) - at(payload - dp)) / (2.0 * dp);
     assert!(g > 1.0, "every kg of payload carries more than a kg: {g}");
+    assert!((g - fd).abs() < 1e-3 * fd, "growth factor {g}, finite difference of converged designs {fd}");
+}
+
+/// The same for the Lift+Cruise, whose f(m) is smooth by the continuation of its trims:
+/// the growth factor of the implicit function theorem against the central difference of
+/// converged designs at payload ± 10 %, within 1e-3.
+#[test]
+fn the_lift_cruise_growth_factor_matches_a_finite_difference_of_converged_designs() {
+    let d = design(LIFT_CRUISE, &[]);
+    let p = presize(&d).unwrap();
+    let g = growth_factor(&d, &p).unwrap();
+    let payload = d.file.design.payload_kg;
+    let dp = 0.1 * payload;
+    let at = |pl: f64| presize(&design(LIFT_CRUISE, &[("design.payload_kg", pl)])).unwrap().gross_mass_kg;
+    let fd = (at(payload + dp) - at(payload - dp)) / (2.0 * dp);
+    eprintln!("lift+cruise growth factor {g}, finite difference {fd}, gross {}", p.gross_mass_kg);
+    assert!(g > 1.0, "{g}");
     assert!((g - fd).abs() < 1e-3 * fd, "growth factor {g}, finite difference of converged designs {fd}");
 }
 

@@ -177,6 +177,31 @@ fn phase_error(mission: &Mission, index: usize, c: &FlightCondition, source: Poi
 
 /// Evaluates every phase of `mission` for aircraft `ac` (at its mass).
 pub fn evaluate(ac: &Aircraft, mission: &Mission, options: &MissionOptions) -> Result<MissionReport, MissionError> {
+    evaluate_continued(ac, mission, options, None).map(|(report, _)| report)
+}
+
+/// The trim of a point continued from `start`, the same point's trim of another aircraft
+/// (the same description at another gross mass): the trim nearest to it
+/// ([`TrimOptions::nearest_to_start`], minimum-norm corrections only). Unlike the trim
+/// nearest the reference, whose solver ends wherever its discrete decisions (line search,
+/// the switch to polishing) leave it on the manifold of an over-actuated aircraft's trims,
+/// this is a smooth function of the aircraft near `start`.
+pub fn trim_continued(ac: &Aircraft, condition: &FlightCondition, options: &MissionOptions, start: &TrimResult) -> Result<TrimResult, TrimError> {
+    let t = TrimOptions { nearest_to_start: true, ..TrimOptions::default() };
+    trim_from(ac, condition, &options.environment, &t, start)
+}
+
+/// [`evaluate`], each point's trim continued from the same point of `anchor` when given
+/// ([`trim_continued`]; [`trim_point`] where that fails or `anchor` has no such point), with
+/// the trims of every point in order (the nodes of every phase), an anchor for the next
+/// evaluation.
+pub fn evaluate_continued(
+    ac: &Aircraft,
+    mission: &Mission,
+    options: &MissionOptions,
+    anchor: Option<&[TrimResult]>,
+) -> Result<(MissionReport, Vec<TrimResult>), MissionError> {
+    let mut trims: Vec<TrimResult> = Vec::new();
     let names: Vec<String> = ac.rotor_names().map(String::from).collect();
     let mut oei_cache: HashMap<[u64; 4], OeiReport> = HashMap::new();
     let mut phases = Vec::with_capacity(mission.phases.len());
@@ -187,7 +212,11 @@ pub fn evaluate(ac: &Aircraft, mission: &Mission, options: &MissionOptions) -> R
         let mut points = Vec::new();
         for (t, w) in nodes(phase) {
             let c = phase.condition_at(t);
-            let r = trim_point(ac, &c, options, previous.as_ref()).map_err(|e| phase_error(mission, index, &c, e))?;
+            let continued = anchor.and_then(|a| a.get(trims.len())).and_then(|start| trim_continued(ac, &c, options, start).ok());
+            let r = match continued {
+                Some(r) => r,
+                None => trim_point(ac, &c, options, previous.as_ref()).map_err(|e| phase_error(mission, index, &c, e))?,
+            };
             let power = drawn_power(&r);
             energy += w * power;
             // cos(π/2) is 6e-17, not 0: a vertical phase covers no distance.
@@ -208,6 +237,7 @@ pub fn evaluate(ac: &Aircraft, mission: &Mission, options: &MissionOptions) -> R
                 pitch_deg: r.pitch_rad.to_degrees(),
                 power_w: power,
             });
+            trims.push(r.clone());
             previous = Some(r);
         }
         let time = phase.duration_s();
@@ -242,7 +272,7 @@ pub fn evaluate(ac: &Aircraft, mission: &Mission, options: &MissionOptions) -> R
         });
     }
     let total = Totals::of(&phases, &names);
-    Ok(MissionReport { mission: mission.name.clone(), trim: options.trim.name(), mass_kg: ac.mass_kg, phases, total })
+    Ok((MissionReport { mission: mission.name.clone(), trim: options.trim.name(), mass_kg: ac.mass_kg, phases, total }, trims))
 }
 
 /// The failure analysis at `c`: the trimmable case of the largest total power (the one the

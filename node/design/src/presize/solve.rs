@@ -11,18 +11,38 @@
 //! giving no positive root falls back to the plain step. Converged when |r|/m is below the
 //! tolerance. A mass above `max_gross_mass_kg`, or a plain step that keeps growing with
 //! f′ ≥ 1 (each kg added needs more than a kg: the weight spiral) is refused as divergent.
+//!
+//! The secant iteration needs f smooth. The standard trim of an over-actuated aircraft (the
+//! Lift+Cruise's 17 effectors) is not unique: the solver stops somewhere on a manifold of
+//! trims, and where depends on discrete decisions of its iteration (line-search cuts, the
+//! switch to polishing, which of two starts has the lower power), so that f(m) trimmed afresh
+//! at each mass carries a noise of about 1e-4 relative (measured on a 0.5 kg grid: the
+//! transitions' and the descent's energies jump by 1-7 %, the pusher's peak torque by 2 %)
+//! and the fixed point stalls there. So the loop continues the mission's trims in the mass:
+//! [`Continuation`] trims the mission once at the design's starting mass and carries the
+//! trims along a grid of masses 0.5 % apart, each node's trims the nearest trims
+//! (minimum-norm corrections, `TrimOptions::nearest_to_start`) to the node's before; an
+//! evaluation at m continues from the last node between the start and m. f is then one
+//! deterministic function of m, continuous at the nodes and smooth between them (second
+//! differences of f on a 0.5 kg grid: 5e-6 kg), and the fixed point converges to 1e-9 from
+//! any starting mass. The trims are those continued from the starting mass's standard trims,
+//! not the standard trims at each mass: another starting mass in the design file is another
+//! continuation and can give another design (the Lift+Cruise's: 2,351 kg from the file's
+//! 2,700 kg, where the standard trims at each mass gave 2,372-2,375 kg).
+
+use std::collections::BTreeMap;
 
 use serde::Serialize;
 use vtol_dynamics::analysis::failures::lifting_rotors;
-use vtol_dynamics::model::ActuatorMode;
+use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::simulation::load_aircraft;
-use vtol_dynamics::trim::FlightCondition;
+use vtol_dynamics::trim::{FlightCondition, TrimResult};
 
 use super::design::Design;
 use super::masses::{masses, BatterySizing, MassBreakdown, SizingLoads};
 use super::scaling::ScalingPlan;
 use super::PresizeError;
-use crate::mission::{evaluate, one_engine_out, MissionOptions, MissionReport, OeiReport};
+use crate::mission::{evaluate_continued, one_engine_out, MissionOptions, MissionReport, OeiReport, TrimChoice};
 
 /// One evaluation of the loop at a gross mass.
 #[derive(Clone, Debug, Serialize)]
@@ -68,13 +88,81 @@ impl Presizing {
     }
 }
 
-/// Step 1, 3 and 4 at gross mass `m`.
-pub fn evaluate_at(design: &Design, plan: &ScalingPlan, m: f64) -> Result<Evaluation, PresizeError> {
-    let f = &design.file;
-    let radius = plan.radius_m(&f.scaling, m);
-    let overrides = plan.overrides(m, radius);
+/// Spacing of the continuation's nodes in ln(m): 0.5 %. Trims continued over a step of
+/// this size are smooth in m to about 1e-7 of the mission energy (measured on the
+/// Lift+Cruise: steps of 2 % leave 4e-6, of 12 % up to 1e-3, the transition's trims
+/// with a nearly idle pusher being the most sensitive).
+pub const CONTINUATION_STEP: f64 = 0.005;
+
+/// The trims every evaluation of the loop continues from (module doc): the mission trimmed
+/// at the design's starting mass m₀ (the standard trims), continued node by node to the
+/// masses m₀·e^(k·step), each node's trims the trims nearest the previous node's. A mass m
+/// continues from the last node between m₀ and m, so that f(m) is one function of m
+/// whatever mass the iteration starts from, continuous (at a node the two sides agree: the
+/// node is the continuation from the node before) and smooth between nodes.
+#[derive(Clone, Debug)]
+pub struct Continuation {
+    /// The origin m₀, kg.
+    pub origin_kg: f64,
+    nodes: BTreeMap<i64, Vec<TrimResult>>,
+}
+
+impl Continuation {
+    /// The continuation of `design` (none for optimal trims, which are unique by their
+    /// criterion).
+    pub fn new(design: &Design, plan: &ScalingPlan) -> Result<Option<Continuation>, PresizeError> {
+        if design.trim != TrimChoice::Standard {
+            return Ok(None);
+        }
+        let m = design.file.design.initial_gross_mass_kg;
+        let trims = mission_trims(design, plan, m, None)?;
+        Ok(Some(Continuation { origin_kg: m, nodes: BTreeMap::from([(0, trims)]) }))
+    }
+
+    /// Mass of node k, kg.
+    pub fn node_mass_kg(&self, k: i64) -> f64 {
+        self.origin_kg * (k as f64 * CONTINUATION_STEP).exp()
+    }
+
+    /// The trims a mission at mass `m` continues from: the last node between m₀ and m,
+    /// the nodes up to it computed first.
+    pub fn start_for(&mut self, design: &Design, plan: &ScalingPlan, m: f64) -> Result<&[TrimResult], PresizeError> {
+        let target = ((m / self.origin_kg).ln() / CONTINUATION_STEP).trunc() as i64;
+        let dir = target.signum();
+        let mut k = 0;
+        while k != target {
+            let next = k + dir;
+            if !self.nodes.contains_key(&next) {
+                let trims = mission_trims(design, plan, self.node_mass_kg(next), Some(&self.nodes[&k]))?;
+                self.nodes.insert(next, trims);
+            }
+            k = next;
+        }
+        Ok(&self.nodes[&target])
+    }
+}
+
+fn mission_trims(design: &Design, plan: &ScalingPlan, m: f64, start: Option<&[TrimResult]>) -> Result<Vec<TrimResult>, PresizeError> {
+    let ac = aircraft_at(design, plan, m)?;
+    let options = MissionOptions { trim: design.trim, engines_out: 0, ..Default::default() };
+    let (_, trims) = evaluate_continued(&ac, &design.mission, &options, start)
+        .map_err(|source| PresizeError::Mission { gross_kg: m, source: Box::new(source) })?;
+    Ok(trims)
+}
+
+fn aircraft_at(design: &Design, plan: &ScalingPlan, m: f64) -> Result<Aircraft, PresizeError> {
+    let overrides = plan.overrides(m, plan.radius_m(&design.file.scaling, m));
     let (_, ac) = load_aircraft(&design.aircraft_text, &design.aircraft_path.display().to_string(), &overrides, ActuatorMode::External)
         .map_err(|source| PresizeError::Aircraft { gross_kg: m, source: Box::new(source) })?;
+    Ok(ac)
+}
+
+/// Step 1, 3 and 4 at gross mass `m`, the mission's trims continued from `start` if given
+/// (the trims of every point, [`Continuation::start_for`]).
+pub fn evaluate_at(design: &Design, plan: &ScalingPlan, start: Option<&[TrimResult]>, m: f64) -> Result<Evaluation, PresizeError> {
+    let f = &design.file;
+    let radius = plan.radius_m(&f.scaling, m);
+    let ac = aircraft_at(design, plan, m)?;
     let options = MissionOptions { trim: design.trim, engines_out: 0, ..Default::default() };
     let lifting: Vec<usize> = lifting_rotors(&ac).iter().map(|l| l.0).collect();
     // Steps 1 and 3 are independent at a given mass: the failure analysis runs on a second
@@ -88,7 +176,7 @@ pub fn evaluate_at(design: &Design, plan: &ScalingPlan, m: f64) -> Result<Evalua
                 Some(one_engine_out(&ac, &c, &options, n))
             }
         });
-        let mission = evaluate(&ac, &design.mission, &options);
+        let mission = evaluate_continued(&ac, &design.mission, &options, start).map(|(r, _)| r);
         (failure.join(), mission)
     });
     let failure = match failure {
@@ -148,6 +236,7 @@ pub fn presize(design: &Design) -> Result<Presizing, PresizeError> {
 /// The fixed point of the gross mass from `start_kg`.
 pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, PresizeError> {
     let plan = ScalingPlan::new(&design.aircraft_text, &design.file.scaling)?;
+    let mut continuation = Continuation::new(design, &plan)?;
     let c = &design.file.convergence;
     let mut m = start_kg;
     let mut iterations: Vec<Evaluation> = Vec::new();
@@ -160,7 +249,11 @@ pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, Presize
                 why: divergence(&iterations, c.max_gross_mass_kg),
             });
         }
-        let e = evaluate_at(design, &plan, m)?;
+        let start = match continuation.as_mut() {
+            Some(c) => Some(c.start_for(design, &plan, m)?),
+            None => None,
+        };
+        let e = evaluate_at(design, &plan, start, m)?;
         let (r, out) = (e.gross_out_kg - m, e.gross_out_kg);
         let converged = e.residual.abs() < c.relative_tolerance;
         let mission = e.mission.clone();
@@ -206,14 +299,21 @@ fn divergence(iterations: &[Evaluation], max: f64) -> String {
 
 /// d(gross mass)/d(payload) at the fixed point m* = f(m*, payload): by the implicit function
 /// theorem 1/(1 − ∂f/∂m), the payload entering f with weight 1; ∂f/∂m by a central
-/// difference of f at m*(1 ± h), h = 0.02: wide enough that the noise of f (2e-5 relative
-/// on the over-actuated Lift+Cruise, whose trims are not unique) moves the slope by 1e-3 at
-/// most, narrow enough that the curvature of f does not show (the growth factor of sizing).
+/// difference of f at m*(1 ± h), h = 0.02, with the loop's continuation of the trims (the
+/// same f as the fixed point's): wide enough to span several nodes of the continuation,
+/// narrow enough that the curvature of f does not show (the growth factor of sizing).
 pub fn growth_factor(design: &Design, converged: &Presizing) -> Result<f64, PresizeError> {
     let plan = ScalingPlan::new(&design.aircraft_text, &design.file.scaling)?;
+    let mut continuation = Continuation::new(design, &plan)?;
     let m = converged.gross_mass_kg;
     let h = 0.02 * m;
-    let up = evaluate_at(design, &plan, m + h)?.gross_out_kg;
-    let down = evaluate_at(design, &plan, m - h)?.gross_out_kg;
+    let mut at = |m: f64| -> Result<f64, PresizeError> {
+        let start = match continuation.as_mut() {
+            Some(c) => Some(c.start_for(design, &plan, m)?),
+            None => None,
+        };
+        Ok(evaluate_at(design, &plan, start, m)?.gross_out_kg)
+    };
+    let (up, down) = (at(m + h)?, at(m - h)?);
     Ok(1.0 / (1.0 - (up - down) / (2.0 * h)))
 }

@@ -73,7 +73,8 @@ pub(crate) fn solve(p: &mut Problem, mut z: Vec<f64>, opt: &TrimOptions) -> Resu
     // Phase 1 (optimize) steps toward the reference (anchor 0); phase 2 (polish) takes
     // minimum-norm corrections from the current point (anchor z), which converge the
     // residual quadratically once phase 1 has found the optimum to OPTIMUM_TOL (or stalls).
-    let mut polish = false;
+    // Asked for the trim nearest the start: polishing from the first iteration.
+    let mut polish = opt.nearest_to_start;
     // After a failed optimizing line search, one correction step before optimizing again.
     let mut polish_once = false;
     let mut failures = 0;

@@ -116,6 +116,15 @@ pub struct TrimOptions {
     /// equations of a rotorcraft in steep flight have an inverted root (rotors thrusting
     /// downward, windmilling), which is never what a performance study means.
     pub allow_inverted: bool,
+    /// Converge to the trim nearest the start ([`trim_from`](crate::trim::trim_from)'s
+    /// `start`) instead of the one nearest the reference: only minimum-norm corrections
+    /// from the current point (Gauss–Newton projection onto the trim manifold), no steps
+    /// toward the reference. An over-actuated aircraft's trim is then a smooth function of
+    /// the condition and the aircraft near a trimmed start, where the reference-seeking
+    /// iteration (whose line search and switch to polishing are discrete decisions) lands
+    /// on points of the manifold that move by up to 1e-4 from one aircraft to the next.
+    /// Off by default.
+    pub nearest_to_start: bool,
 }
 
 /// Largest |pitch| and |roll| of an upright trim, rad (90°).
@@ -132,6 +141,7 @@ impl Default for TrimOptions {
             tolerance: 1e-10,
             max_iterations: 100,
             allow_inverted: false,
+            nearest_to_start: false,
         }
     }
 }
