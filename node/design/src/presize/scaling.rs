@@ -1,7 +1,16 @@
 //! How the aircraft description follows the gross mass: every mass of the file (the body's
-//! and each element's) and the body's inertia scale by m/m_file, so that the file's mass
-//! distribution (its CG and radii of gyration) is kept while the total is the gross mass the
-//! loop evaluates; the lifting rotors take the design's radius (fixed, or from the gross
+//! and each element's) scales by k = m/m_file, so that the file's mass distribution (its CG)
+//! is kept while the total is the gross mass the loop evaluates; the airframe's size
+//! follows the square-cube law of geometrically similar aircraft (lengths ∝ m^(1/3) at
+//! constant density: areas ∝ m^(2/3), inertias ∝ m·L² ∝ m^(5/3); Galileo's square-cube law
+//! as applied to flying things by H. Tennekes, *The Simple Science of Flight*, MIT Press,
+//! 2nd ed. 2009, ch. 1, where wing loading grows as W^(1/3)): the flat-plate drag areas
+//! (`drag.cds_m2`: fuselage, booms, frame) and the control surfaces' reference areas by
+//! k^(2/3), the span and chord of every wing element (wings, tails, fins; aspect ratio
+//! kept) and of every control surface by k^(1/3), the inertia of the body and of every
+//! element about its own CG by k^(5/3). Element positions are kept (the rotor arrangement,
+//! the tail arms), so a part of the inertia about the aircraft's CG, m·r², scales by k only.
+//! The lifting rotors take the design's radius (fixed, or from the gross
 //! mass at a disk loading), with the chord (performance model) at constant solidity, the
 //! thrust and torque coefficients (coefficient model: kt ∝ R⁴, kq ∝ R⁵ at constant CT, CP).
 //! Their speed limit keeps the file's thrust margin T_max/W: with T ∝ R⁴Ω² at constant CT,
@@ -23,6 +32,8 @@ pub struct ScalingPlan {
     /// Total mass of the file, kg.
     pub file_mass_kg: f64,
     masses: Vec<(String, f64)>,
+    /// Sizes that follow the square-cube law: (path, file value, exponent of m/m_file).
+    sizes: Vec<(String, f64, f64)>,
     /// Lifting rotors' radius in the file, m.
     pub file_radius_m: f64,
     lifting_element: String,
@@ -48,6 +59,7 @@ impl ScalingPlan {
         let bad = |what: String| PresizeError::Scaling { what };
         let doc: Table = toml::from_str(aircraft_text).map_err(|e| bad(format!("the aircraft file is not TOML: {e}")))?;
         let mut masses = Vec::new();
+        let mut sizes = Vec::new();
         let mut total = 0.0;
         let body = doc.get("mass").and_then(Value::as_table).ok_or_else(|| bad("the aircraft file has no [mass]".into()))?;
         let m_body = num(body.get("mass_kg")).ok_or_else(|| bad("the aircraft file has no mass.mass_kg".into()))?;
@@ -56,7 +68,7 @@ impl ScalingPlan {
         if let Some(i) = body.get("inertia_kg_m2").and_then(Value::as_table) {
             for (k, v) in i {
                 if let Some(x) = num(Some(v)) {
-                    masses.push((format!("mass.inertia_kg_m2.{k}"), x));
+                    sizes.push((format!("mass.inertia_kg_m2.{k}"), x, 5.0 / 3.0));
                 }
             }
         }
@@ -68,6 +80,7 @@ impl ScalingPlan {
                 masses.push((format!("elements.{name}.mass_kg"), m));
                 total += m * count as f64;
             }
+            sizes.extend(square_cube(name, t));
         }
         for (what, name) in [("lifting_element", Some(&scaling.lifting_element)), ("cruise_element", scaling.cruise_element.as_ref())] {
             if let Some(n) = name {
@@ -114,6 +127,7 @@ impl ScalingPlan {
             cruise_radius_m,
             file_mass_kg: total,
             masses,
+            sizes,
             file_radius_m,
             lifting_element: scaling.lifting_element.clone(),
             lifting_count: speed_effectors.len().max(1),
@@ -136,6 +150,7 @@ impl ScalingPlan {
     pub fn overrides(&self, m: f64, radius_m: f64) -> Vec<Override> {
         let k = m / self.file_mass_kg;
         let mut out: Vec<Override> = self.masses.iter().map(|(path, v)| Override { path: path.clone(), value: v * k }).collect();
+        out.extend(self.sizes.iter().map(|(path, v, e)| Override { path: path.clone(), value: v * k.powf(*e) }));
         let r = radius_m / self.file_radius_m;
         out.extend(self.speed_limits.iter().map(|(path, v)| Override { path: path.clone(), value: v * k.sqrt() / (r * r) }));
         if radius_m != self.file_radius_m {
@@ -144,4 +159,33 @@ impl ScalingPlan {
         }
         out
     }
+}
+
+/// The sizes of element `name` that follow the square-cube law (module doc), with their
+/// exponents of m/m_file: its own inertia, its flat-plate drag area, a wing's span and
+/// chord, a control surface's reference area and chord.
+fn square_cube(name: &str, t: &Table) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    let mut push = |key: String, v: Option<&Value>, exponent: f64| {
+        if let Some(x) = num(v) {
+            out.push((format!("elements.{name}.{key}"), x, exponent));
+        }
+    };
+    if let Some(i) = t.get("inertia_kg_m2").and_then(Value::as_table) {
+        for (k, v) in i {
+            push(format!("inertia_kg_m2.{k}"), Some(v), 5.0 / 3.0);
+        }
+    }
+    if let Some(d) = t.get("drag").and_then(Value::as_table) {
+        push("drag.cds_m2".into(), d.get("cds_m2"), 2.0 / 3.0);
+    }
+    if t.get("type").and_then(Value::as_str) == Some("wing") {
+        push("span_m".into(), t.get("span_m"), 1.0 / 3.0);
+        push("chord_m".into(), t.get("chord_m"), 1.0 / 3.0);
+    }
+    if let Some(sf) = t.get("surface").and_then(Value::as_table) {
+        push("surface.reference_area_m2".into(), sf.get("reference_area_m2"), 2.0 / 3.0);
+        push("surface.chord_m".into(), sf.get("chord_m"), 1.0 / 3.0);
+    }
+    out
 }

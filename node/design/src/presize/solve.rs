@@ -20,15 +20,15 @@
 //! transitions' and the descent's energies jump by 1-7 %, the pusher's peak torque by 2 %)
 //! and the fixed point stalls there. So the loop continues the mission's trims in the mass:
 //! [`Continuation`] trims the mission once at the design's starting mass and carries the
-//! trims along a grid of masses 0.5 % apart, each node's trims the nearest trims
+//! trims along a grid of masses 1 % apart, each node's trims the nearest trims
 //! (minimum-norm corrections, `TrimOptions::nearest_to_start`) to the node's before; an
 //! evaluation at m continues from the last node between the start and m. f is then one
 //! deterministic function of m, continuous at the nodes and smooth between them (second
-//! differences of f on a 0.5 kg grid: 5e-6 kg), and the fixed point converges to 1e-9 from
+//! differences of f on a 0.5 kg grid: 2e-6 kg), and the fixed point converges to 1e-9 from
 //! any starting mass. The trims are those continued from the starting mass's standard trims,
-//! not the standard trims at each mass: another starting mass in the design file is another
-//! continuation and can give another design (the Lift+Cruise's: 2,351 kg from the file's
-//! 2,700 kg, where the standard trims at each mass gave 2,372-2,375 kg).
+//! one choice among the non-unique trims: another starting mass in the design file or
+//! another spacing of the nodes is another continuation and gives a slightly different
+//! design (the Lift+Cruise's: 2,296.7 kg with nodes 1 % apart, 2,291.5 kg with 0.5 %).
 
 use std::collections::BTreeMap;
 
@@ -79,6 +79,10 @@ pub struct Presizing {
     pub iterations: Vec<Evaluation>,
     /// The mission at the converged mass.
     pub mission: MissionReport,
+    /// The continuation of the trims the loop built (none for optimal trims), for further
+    /// evaluations of the same f ([`growth_factor`]).
+    #[serde(skip)]
+    pub continuation: Option<Continuation>,
 }
 
 impl Presizing {
@@ -88,11 +92,11 @@ impl Presizing {
     }
 }
 
-/// Spacing of the continuation's nodes in ln(m): 0.5 %. Trims continued over a step of
-/// this size are smooth in m to about 1e-7 of the mission energy (measured on the
-/// Lift+Cruise: steps of 2 % leave 4e-6, of 12 % up to 1e-3, the transition's trims
-/// with a nearly idle pusher being the most sensitive).
-pub const CONTINUATION_STEP: f64 = 0.005;
+/// Spacing of the continuation's nodes in ln(m): 1 %. Trims continued over a step of this
+/// size are smooth in m to about 1e-7 of the mission energy (measured on the Lift+Cruise:
+/// continued over 2 % they are noisy at 4e-6, over 12 % at up to 1e-3, the transition's
+/// trims with a nearly idle pusher being the most sensitive).
+pub const CONTINUATION_STEP: f64 = 0.01;
 
 /// The trims every evaluation of the loop continues from (module doc): the mission trimmed
 /// at the design's starting mass m₀ (the standard trims), continued node by node to the
@@ -108,14 +112,17 @@ pub struct Continuation {
 }
 
 impl Continuation {
-    /// The continuation of `design` (none for optimal trims, which are unique by their
-    /// criterion).
+    /// The continuation of `design`; none for optimal trims, which are unique by their
+    /// criterion, and for an aircraft that is not over-actuated (at most four effectors:
+    /// with roll and pitch at most as many unknowns as the six equations, so its trims are
+    /// unique, as the quadrotor's).
     pub fn new(design: &Design, plan: &ScalingPlan) -> Result<Option<Continuation>, PresizeError> {
-        if design.trim != TrimChoice::Standard {
+        let m = design.file.design.initial_gross_mass_kg;
+        let ac = aircraft_at(design, plan, m)?;
+        if design.trim != TrimChoice::Standard || ac.effectors.len() + 2 <= 6 {
             return Ok(None);
         }
-        let m = design.file.design.initial_gross_mass_kg;
-        let trims = mission_trims(design, plan, m, None)?;
+        let trims = mission_trims(design, &ac, m, None)?;
         Ok(Some(Continuation { origin_kg: m, nodes: BTreeMap::from([(0, trims)]) }))
     }
 
@@ -133,7 +140,8 @@ impl Continuation {
         while k != target {
             let next = k + dir;
             if !self.nodes.contains_key(&next) {
-                let trims = mission_trims(design, plan, self.node_mass_kg(next), Some(&self.nodes[&k]))?;
+                let mass = self.node_mass_kg(next);
+                let trims = mission_trims(design, &aircraft_at(design, plan, mass)?, mass, Some(&self.nodes[&k]))?;
                 self.nodes.insert(next, trims);
             }
             k = next;
@@ -142,10 +150,9 @@ impl Continuation {
     }
 }
 
-fn mission_trims(design: &Design, plan: &ScalingPlan, m: f64, start: Option<&[TrimResult]>) -> Result<Vec<TrimResult>, PresizeError> {
-    let ac = aircraft_at(design, plan, m)?;
+fn mission_trims(design: &Design, ac: &Aircraft, m: f64, start: Option<&[TrimResult]>) -> Result<Vec<TrimResult>, PresizeError> {
     let options = MissionOptions { trim: design.trim, engines_out: 0, ..Default::default() };
-    let (_, trims) = evaluate_continued(&ac, &design.mission, &options, start)
+    let (_, trims) = evaluate_continued(ac, &design.mission, &options, start)
         .map_err(|source| PresizeError::Mission { gross_kg: m, source: Box::new(source) })?;
     Ok(trims)
 }
@@ -157,16 +164,21 @@ fn aircraft_at(design: &Design, plan: &ScalingPlan, m: f64) -> Result<Aircraft, 
     Ok(ac)
 }
 
-/// Step 1, 3 and 4 at gross mass `m`, the mission's trims continued from `start` if given
-/// (the trims of every point, [`Continuation::start_for`]).
-pub fn evaluate_at(design: &Design, plan: &ScalingPlan, start: Option<&[TrimResult]>, m: f64) -> Result<Evaluation, PresizeError> {
+/// Step 1, 3 and 4 at gross mass `m`, the mission's trims continued along `continuation`
+/// if given ([`Continuation::start_for`]).
+pub fn evaluate_at(
+    design: &Design,
+    plan: &ScalingPlan,
+    continuation: Option<&mut Continuation>,
+    m: f64,
+) -> Result<Evaluation, PresizeError> {
     let f = &design.file;
     let radius = plan.radius_m(&f.scaling, m);
     let ac = aircraft_at(design, plan, m)?;
     let options = MissionOptions { trim: design.trim, engines_out: 0, ..Default::default() };
     let lifting: Vec<usize> = lifting_rotors(&ac).iter().map(|l| l.0).collect();
     // Steps 1 and 3 are independent at a given mass: the failure analysis runs on a second
-    // thread while this one flies the mission (a Lift+Cruise evaluation: 0.17 s and 0.14 s).
+    // thread while this one continues the trims to m and flies the mission.
     let (failure, mission) = std::thread::scope(|scope| {
         let failure = scope.spawn(|| match f.failure.engines_out {
             0 => None,
@@ -176,7 +188,11 @@ pub fn evaluate_at(design: &Design, plan: &ScalingPlan, start: Option<&[TrimResu
                 Some(one_engine_out(&ac, &c, &options, n))
             }
         });
-        let mission = evaluate_continued(&ac, &design.mission, &options, start).map(|(r, _)| r);
+        let fly = |start| evaluate_continued(&ac, &design.mission, &options, start).map(|(r, _)| r);
+        let mission = match continuation {
+            Some(c) => c.start_for(design, plan, m).map(|start| fly(Some(start))),
+            None => Ok(fly(None)),
+        };
         (failure.join(), mission)
     });
     let failure = match failure {
@@ -189,7 +205,7 @@ pub fn evaluate_at(design: &Design, plan: &ScalingPlan, start: Option<&[TrimResu
             return Err(PresizeError::NoFailureTolerance { gross_kg: m, engines_out: n, untrimmable: o.untrimmable.clone() });
         }
     }
-    let mission = mission.map_err(|source| PresizeError::Mission { gross_kg: m, source: Box::new(source) })?;
+    let mission = mission?.map_err(|source| PresizeError::Mission { gross_kg: m, source: Box::new(source) })?;
     let rotors = &mission.total.rotors;
     let (mut ql, mut pl, mut qc, mut pc) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (i, r) in rotors.iter().enumerate() {
@@ -249,17 +265,14 @@ pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, Presize
                 why: divergence(&iterations, c.max_gross_mass_kg),
             });
         }
-        let start = match continuation.as_mut() {
-            Some(c) => Some(c.start_for(design, &plan, m)?),
-            None => None,
-        };
-        let e = evaluate_at(design, &plan, start, m)?;
+        let e = evaluate_at(design, &plan, continuation.as_mut(), m)?;
         let (r, out) = (e.gross_out_kg - m, e.gross_out_kg);
         let converged = e.residual.abs() < c.relative_tolerance;
         let mission = e.mission.clone();
         iterations.push(e);
         if converged {
-            return Ok(Presizing { design: design.file.design.name.clone(), gross_mass_kg: out, iterations, mission });
+            let design = design.file.design.name.clone();
+            return Ok(Presizing { design, gross_mass_kg: out, iterations, mission, continuation });
         }
         let plain = out;
         let next = match previous {
@@ -304,16 +317,10 @@ fn divergence(iterations: &[Evaluation], max: f64) -> String {
 /// narrow enough that the curvature of f does not show (the growth factor of sizing).
 pub fn growth_factor(design: &Design, converged: &Presizing) -> Result<f64, PresizeError> {
     let plan = ScalingPlan::new(&design.aircraft_text, &design.file.scaling)?;
-    let mut continuation = Continuation::new(design, &plan)?;
+    let mut continuation = converged.continuation.clone();
     let m = converged.gross_mass_kg;
     let h = 0.02 * m;
-    let mut at = |m: f64| -> Result<f64, PresizeError> {
-        let start = match continuation.as_mut() {
-            Some(c) => Some(c.start_for(design, &plan, m)?),
-            None => None,
-        };
-        Ok(evaluate_at(design, &plan, start, m)?.gross_out_kg)
-    };
+    let mut at = |m: f64| evaluate_at(design, &plan, continuation.as_mut(), m).map(|e| e.gross_out_kg);
     let (up, down) = (at(m + h)?, at(m - h)?);
     Ok(1.0 / (1.0 - (up - down) / (2.0 * h)))
 }
