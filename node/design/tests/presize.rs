@@ -95,6 +95,31 @@ fn the_scaled_aircraft_weighs_the_gross_mass() {
     }
 }
 
+/// The airframe follows the square-cube law: drag areas and control-surface areas ∝ m^(2/3),
+/// wing spans and chords ∝ m^(1/3), the body's and the elements' own inertias ∝ m^(5/3).
+#[test]
+fn the_airframe_follows_the_square_cube_law() {
+    let d = design(LIFT_CRUISE, &[]);
+    let plan = ScalingPlan::new(&d.aircraft_text, &d.file.scaling).unwrap();
+    let m = 1800.0;
+    let k = m / plan.file_mass_kg;
+    let overrides = plan.overrides(m, plan.file_radius_m);
+    let value = |path: &str| overrides.iter().find(|o| o.path == path).unwrap_or_else(|| panic!("no override of {path}")).value;
+    for (path, file, exponent) in [
+        ("elements.fuselage.drag.cds_m2", 0.45, 2.0 / 3.0),
+        ("elements.boom_inner_left.drag.cds_m2", 0.05, 2.0 / 3.0),
+        ("elements.flap_left.surface.reference_area_m2", 9.779, 2.0 / 3.0),
+        ("elements.wing_left.span_m", 7.7, 1.0 / 3.0),
+        ("elements.horizontal_tail.chord_m", 0.9, 1.0 / 3.0),
+        ("elements.wing_left.inertia_kg_m2.ixx", 741.0, 5.0 / 3.0),
+        ("mass.inertia_kg_m2.iyy", 5000.0, 5.0 / 3.0),
+        ("mass.mass_kg", 1600.0, 1.0),
+    ] {
+        let expected = file * k.powf(exponent);
+        assert!((value(path) - expected).abs() < 1e-12 * expected, "{path}: {} against {expected}", value(path));
+    }
+}
+
 #[test]
 fn infeasible_and_divergent_designs_are_refused() {
     // A pack sized for energy that cannot deliver the peak power.
