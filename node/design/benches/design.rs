@@ -1,7 +1,9 @@
 //! Design benchmarks (paper section 10): one mission evaluation (every phase trimmed and
 //! integrated) of the quadrotor and of the 17-effector Lift+Cruise, standard and optimal
-//! power trims, with and without the per-phase failure analysis; one converged presizing
-//! run (the loop of Figure 19 to its fixed point) of each example design.
+//! power trims, with and without the per-phase failure analysis; one evaluation of the
+//! presizing loop at a gross mass (the mission continued from the loop's trims, the failure
+//! case alongside); one converged presizing run (the loop of Figure 19 to its fixed point)
+//! of each example design.
 //! Run: `cargo bench -p vtol-design --bench design`; results in BENCHMARKS.md.
 
 use std::hint::black_box;
@@ -9,7 +11,7 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use vtol_design::mission::{evaluate, Mission, MissionOptions, TrimChoice};
-use vtol_design::presize::{presize, Design};
+use vtol_design::presize::{evaluate_at, presize, Continuation, Design, ScalingPlan};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::simulation::load_aircraft;
 
@@ -49,6 +51,15 @@ fn presizing(c: &mut Criterion) {
     group.sample_size(10);
     for name in ["quadrotor_delivery", "lift_cruise_urban"] {
         let design = Design::load(Path::new(&root(&format!("designs/{name}.toml"))), &[]).expect("design");
+        // One evaluation at the converged mass, the continuation's nodes up to it computed
+        // beforehand (as after the loop's first steps).
+        let plan = ScalingPlan::new(&design.aircraft_text, &design.file.scaling).expect("plan");
+        let m = presize(&design).expect("converges").gross_mass_kg;
+        let mut continuation = Continuation::new(&design, &plan).expect("continuation");
+        evaluate_at(&design, &plan, continuation.as_mut(), m).expect("evaluation");
+        group.bench_function(format!("{name}_evaluation"), |b| {
+            b.iter(|| evaluate_at(&design, &plan, continuation.as_mut(), black_box(m)).expect("evaluation"))
+        });
         group.bench_function(name, |b| b.iter(|| presize(black_box(&design)).expect("converges")));
     }
     group.finish();

@@ -7,8 +7,10 @@
 //! linearly at the rate f′(m*) (0.45 for the quadrotor, 0.61 for the Lift+Cruise: each kg of
 //! battery and structure carries a share of further mass), 25–40 evaluations to 1e-9; the secant method on the
 //! residual r(m) = f(m) − m (Ugwueze et al. 2023 compare it with bisection and Newton) takes
-//! 5–7. The first step is a plain one; a secant step that leaves [m/2, 2m] or has a slope
-//! giving no positive root falls back to the plain step. Converged when |r|/m is below the
+//! 5–7. The first step takes every sized part proportional to m (the classical sizing
+//! equation m = m_fixed/(1 − Σ fractions) through f(m₀)); a first step that leaves
+//! [m/4, 4m], a secant step that leaves [m/2, 2m], or one without a positive root falls back
+//! to the plain step. Converged when |r|/m is below the
 //! tolerance. A mass above `max_gross_mass_kg`, or a plain step that keeps growing with
 //! f′ ≥ 1 (each kg added needs more than a kg: the weight spiral) is refused as divergent.
 //!
@@ -285,7 +287,21 @@ pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, Presize
                     plain
                 }
             }
-            _ => plain,
+            _ => {
+                // First step: every sized part taken proportional to m, f(m) ≈ m_fixed + s·m
+                // through f(m₀) (m_fixed: payload and the systems' fixed mass), whose root
+                // m_fixed/(1 − s) is the classical sizing equation m = m_fixed/(1 − Σ
+                // fractions); nearer the fixed point than f(m₀) (the Lift+Cruise: 1.7 % from
+                // it against 12 %), which saves one or two evaluations.
+                let fixed = design.file.design.payload_kg + design.file.systems.fixed_kg;
+                let s = (out - fixed) / m;
+                let root = fixed / (1.0 - s);
+                if s < 1.0 && root.is_finite() && root > 0.25 * m && root < 4.0 * m {
+                    root
+                } else {
+                    plain
+                }
+            }
         };
         previous = Some((m, r));
         m = next;
