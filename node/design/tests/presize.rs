@@ -33,8 +33,9 @@ fn the_fixed_point_is_the_same_from_three_starting_masses() {
 /// The Lift+Cruise's trims are not unique (17 effectors): the loop continues every
 /// mission's trims from the trims at the design's starting mass (`presize/solve.rs`), which
 /// makes f(m) one smooth function of m, so that its fixed point is reached to the design's
-/// tolerance of 1e-9 and from 1,500, 2,700 and 5,000 kg the gross masses agree within 1e-6
-/// relative (measured: within 3e-10, 5 evaluations each).
+/// tolerance (a residual of 1e-7, the gross mass within 3e-7) and from 1,500, 2,700 and
+/// 5,000 kg the gross masses agree within 1e-6 relative (measured: within 7e-8, 4 to 5
+/// evaluations each).
 #[test]
 fn the_lift_cruise_converges_from_three_starting_masses() {
     let d = design(LIFT_CRUISE, &[]);

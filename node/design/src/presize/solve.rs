@@ -10,7 +10,8 @@
 //! 5–7. The first step takes every sized part proportional to m (the classical sizing
 //! equation m = m_fixed/(1 − Σ fractions) through f(m₀)); a first step that leaves
 //! [m/4, 4m], a secant step that leaves [m/2, 2m], or one without a positive root falls back
-//! to the plain step. Converged when |r|/m is below the
+//! to the plain step; from the third evaluation on, inverse quadratic interpolation refines
+//! the secant step. Converged when |r|/m is below the
 //! tolerance. A mass above `max_gross_mass_kg`, or a plain step that keeps growing with
 //! f′ ≥ 1 (each kg added needs more than a kg: the weight spiral) is refused as divergent.
 //!
@@ -258,7 +259,7 @@ pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, Presize
     let c = &design.file.convergence;
     let mut m = start_kg;
     let mut iterations: Vec<Evaluation> = Vec::new();
-    let mut previous: Option<(f64, f64)> = None;
+    let mut history: Vec<(f64, f64)> = Vec::new();
     for _ in 0..c.max_iterations {
         if !(m > 0.0 && m <= c.max_gross_mass_kg) {
             return Err(PresizeError::Diverged {
@@ -276,38 +277,54 @@ pub fn presize_from(design: &Design, start_kg: f64) -> Result<Presizing, Presize
             let design = design.file.design.name.clone();
             return Ok(Presizing { design, gross_mass_kg: out, iterations, mission, continuation });
         }
-        let plain = out;
-        let next = match previous {
-            Some((mp, rp)) if m != mp => {
-                let slope = (r - rp) / (m - mp);
-                let secant = m - r / slope;
-                if slope < 0.0 && secant.is_finite() && secant > 0.5 * m && secant < 2.0 * m {
-                    secant
-                } else {
-                    plain
-                }
-            }
-            _ => {
-                // First step: every sized part taken proportional to m, f(m) ≈ m_fixed + s·m
-                // through f(m₀) (m_fixed: payload and the systems' fixed mass), whose root
-                // m_fixed/(1 − s) is the classical sizing equation m = m_fixed/(1 − Σ
-                // fractions); nearer the fixed point than f(m₀) (the Lift+Cruise: 1.7 % from
-                // it against 12 %), which saves one or two evaluations.
-                let fixed = design.file.design.payload_kg + design.file.systems.fixed_kg;
-                let s = (out - fixed) / m;
-                let root = fixed / (1.0 - s);
-                if s < 1.0 && root.is_finite() && root > 0.25 * m && root < 4.0 * m {
-                    root
-                } else {
-                    plain
-                }
-            }
-        };
-        previous = Some((m, r));
-        m = next;
+        history.push((m, r));
+        m = next_mass(design, &history, out);
     }
     let residual = iterations.last().map_or(f64::NAN, |e| e.residual);
     Err(PresizeError::NotConverged { iterations: iterations.len(), residual, tolerance: c.relative_tolerance })
+}
+
+/// The next gross mass from the evaluations so far, (m, r = f(m) − m) in order, the last
+/// one's f(m) being `out` (module doc): the first step by the sizing equation, then the
+/// secant step, refined by inverse quadratic interpolation through the last three
+/// evaluations when that stays within half the secant step of it (the interpolation's
+/// order 1.84 against the secant's 1.62: one evaluation fewer to 1e-8 on the Lift+Cruise).
+fn next_mass(design: &Design, history: &[(f64, f64)], out: f64) -> f64 {
+    let plain = out;
+    match history {
+        [.., (mp, rp), (m, r)] if m != mp => {
+            let (m, r) = (*m, *r);
+            let slope = (r - rp) / (m - mp);
+            let secant = m - r / slope;
+            if !(slope < 0.0 && secant.is_finite() && secant > 0.5 * m && secant < 2.0 * m) {
+                return plain;
+            }
+            if let [.., (m0, r0), (m1, r1), (m2, r2)] = history {
+                let iqi = m0 * r1 * r2 / ((r0 - r1) * (r0 - r2))
+                    + m1 * r0 * r2 / ((r1 - r0) * (r1 - r2))
+                    + m2 * r0 * r1 / ((r2 - r0) * (r2 - r1));
+                if iqi.is_finite() && (iqi - secant).abs() <= 0.5 * (secant - m).abs() {
+                    return iqi;
+                }
+            }
+            secant
+        }
+        [(m, _)] => {
+            // Every sized part taken proportional to m, f(m) ≈ m_fixed + s·m through f(m₀)
+            // (m_fixed: payload and the systems' fixed mass), whose root m_fixed/(1 − s) is
+            // the classical sizing equation m = m_fixed/(1 − Σ fractions); nearer the fixed
+            // point than f(m₀) (the Lift+Cruise: 1.7 % from it against 12 %).
+            let fixed = design.file.design.payload_kg + design.file.systems.fixed_kg;
+            let s = (out - fixed) / m;
+            let root = fixed / (1.0 - s);
+            if s < 1.0 && root.is_finite() && root > 0.25 * m && root < 4.0 * m {
+                root
+            } else {
+                plain
+            }
+        }
+        _ => plain,
+    }
 }
 
 /// Why the loop left the range: the slope f′ of the last two evaluations, when known.
