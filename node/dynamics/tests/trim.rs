@@ -15,7 +15,7 @@ use vtol_dynamics::description;
 use vtol_dynamics::dynamics::{rigid_derivative, Environment};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
-use vtol_dynamics::trim::{trim, trim_sweep, trim_sweep_by, FlightCondition, TrimControls, TrimError, TrimOptions};
+use vtol_dynamics::trim::{trim, trim_from, trim_sweep, trim_sweep_by, FlightCondition, TrimControls, TrimError, TrimOptions};
 
 fn aircraft_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../aircraft")
@@ -425,4 +425,28 @@ fn a_sweep_at_constant_climb_rate_follows_the_climb_angle_and_refuses_too_slow_s
     assert!((base.at_speed_climbing(3.0, 3.0).unwrap().climb_angle_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
     assert_eq!(base.at_speed_climbing(0.0, 0.0).unwrap().climb_angle_rad, 0.0, "a hover is level");
     assert!(base.at_speed_climbing(f64::NAN, 1.0).is_err());
+}
+
+/// The trim nearest a start ([`TrimOptions::nearest_to_start`]): from a trim, that trim; and
+/// continued from one start along the speed, a smooth function of the speed (second
+/// differences of the power on a 0.1 m/s grid at the level of its curvature: measured 1.8e-3
+/// of the first differences, tested 5e-3), where the reference-seeking trims of the over-actuated Lift+Cruise,
+/// each stopping somewhere on the manifold of its trims, are not smooth to that level.
+#[test]
+fn the_trim_nearest_a_start_is_smooth_along_the_speed() {
+    let ac = load("lift_cruise.toml").unwrap();
+    let env = Environment::default();
+    let near = TrimOptions { nearest_to_start: true, ..Default::default() };
+    let start = trim(&ac, &FlightCondition::level(50.0), &env, &TrimOptions::default()).unwrap();
+    let same = trim_from(&ac, &start.condition, &env, &near, &start).unwrap();
+    assert!(same.iterations <= 1, "{} iterations", same.iterations);
+    for (i, e) in ac.effectors.iter().enumerate() {
+        assert!((same.effectors[i] - start.effectors[i]).abs() < 1e-9 * (e.max - e.min), "{}", e.name);
+    }
+    let power = |k: usize| trim_from(&ac, &FlightCondition::level(50.0 + 0.1 * k as f64), &env, &near, &start).unwrap().total_power_w;
+    let p: Vec<f64> = (1..6).map(power).collect();
+    for w in p.windows(3) {
+        let (d1, d2) = (w[2] - w[0], w[2] - 2.0 * w[1] + w[0]);
+        assert!(d2.abs() < 5e-3 * d1.abs(), "{p:?}");
+    }
 }
