@@ -10,7 +10,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use vtol_design::mission::{evaluate, Mission, MissionOptions, TrimChoice};
+use vtol_design::mission::{evaluate, evaluate_continued, Mission, MissionOptions, TrimChoice};
 use vtol_design::presize::{evaluate_at, presize, Continuation, Design, ScalingPlan};
 use vtol_dynamics::model::{ActuatorMode, Aircraft};
 use vtol_dynamics::simulation::load_aircraft;
@@ -60,6 +60,16 @@ fn presizing(c: &mut Criterion) {
         group.bench_function(format!("{name}_evaluation"), |b| {
             b.iter(|| evaluate_at(&design, &plan, continuation.as_mut(), black_box(m)).expect("evaluation"))
         });
+        // The mission alone, continued from the last node's trims (what the loop flies).
+        if let Some(c) = continuation.as_mut() {
+            let start = c.start_for(&design, &plan, m).expect("node").to_vec();
+            let overrides = plan.overrides(m, plan.radius_m(&design.file.scaling, m));
+            let ac = load_aircraft(&design.aircraft_text, "aircraft", &overrides, ActuatorMode::External).expect("builds").1;
+            let options = MissionOptions { engines_out: 0, ..Default::default() };
+            group.bench_function(format!("{name}_mission_continued"), |b| {
+                b.iter(|| evaluate_continued(&ac, black_box(&design.mission), &options, Some(&start)).expect("mission"))
+            });
+        }
         group.bench_function(name, |b| b.iter(|| presize(black_box(&design)).expect("converges")));
     }
     group.finish();

@@ -186,7 +186,12 @@ pub fn evaluate(ac: &Aircraft, mission: &Mission, options: &MissionOptions) -> R
 /// nearest the reference, whose solver ends wherever its discrete decisions (line search,
 /// the switch to polishing) leave it on the manifold of an over-actuated aircraft's trims,
 /// this is a smooth function of the aircraft near `start`.
-pub fn trim_continued(ac: &Aircraft, condition: &FlightCondition, options: &MissionOptions, start: &TrimResult) -> Result<TrimResult, TrimError> {
+pub fn trim_continued(
+    ac: &Aircraft,
+    condition: &FlightCondition,
+    options: &MissionOptions,
+    start: &TrimResult,
+) -> Result<TrimResult, TrimError> {
     let t = TrimOptions { nearest_to_start: true, ..TrimOptions::default() };
     trim_from(ac, condition, &options.environment, &t, start)
 }

@@ -7,7 +7,8 @@ mod file;
 mod report;
 
 pub use evaluate::{
-    drawn_power, evaluate, evaluate_continued, nodes, one_engine_out, power_at, trim_continued, trim_point, MissionError, MissionOptions, PointError, TrimChoice,
+    drawn_power, evaluate, evaluate_continued, nodes, one_engine_out, power_at, trim_continued, trim_point, MissionError, MissionOptions,
+    PointError, TrimChoice,
 };
 pub use file::{Mission, Phase, PhaseKind, Profile, DEFAULT_STEPS, MAX_STEPS};
 pub use report::{MissionReport, OeiReport, PhaseReport, PointReport, RotorPower, Totals, WorstCase};

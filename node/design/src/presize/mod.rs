@@ -13,7 +13,7 @@ pub use design::{Design, DesignFile};
 pub use explore::{minimise, sweep, Optimum, SweepPoint, Variable};
 pub use masses::{masses, BatterySizing, MassBreakdown, SizingLoads};
 pub use scaling::ScalingPlan;
-pub use solve::{evaluate_at, Continuation, CONTINUATION_STEP, growth_factor, presize, presize_from, Evaluation, Presizing};
+pub use solve::{evaluate_at, growth_factor, presize, presize_from, Continuation, Evaluation, Presizing, CONTINUATION_STEP};
 pub use text::sweep_table;
 
 use crate::mission::MissionError;

@@ -125,8 +125,9 @@ impl Continuation {
         if design.trim != TrimChoice::Standard || ac.effectors.len() + 2 <= 6 {
             return Ok(None);
         }
-        let trims = mission_trims(design, &ac, m, None)?;
-        Ok(Some(Continuation { origin_kg: m, nodes: BTreeMap::from([(0, trims)]) }))
+        // The nodes, the origin's included, are trimmed when first needed (in the loop, while
+        // the failure analysis runs).
+        Ok(Some(Continuation { origin_kg: m, nodes: BTreeMap::new() }))
     }
 
     /// Mass of node k, kg.
@@ -138,6 +139,10 @@ impl Continuation {
     /// the nodes up to it computed first.
     pub fn start_for(&mut self, design: &Design, plan: &ScalingPlan, m: f64) -> Result<&[TrimResult], PresizeError> {
         let target = ((m / self.origin_kg).ln() / CONTINUATION_STEP).trunc() as i64;
+        if !self.nodes.contains_key(&0) {
+            let trims = mission_trims(design, &aircraft_at(design, plan, self.origin_kg)?, self.origin_kg, None)?;
+            self.nodes.insert(0, trims);
+        }
         let dir = target.signum();
         let mut k = 0;
         while k != target {
