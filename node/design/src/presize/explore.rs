@@ -4,9 +4,10 @@
 //!
 //! The minimisation uses argmin's Nelder–Mead simplex (argmin-rs, maintained; Nelder &
 //! Mead 1965, with the standard coefficients of Lagarias et al. 1998): derivative-free,
-//! because every evaluation is a converged presizing whose trims make the gross mass smooth
-//! only to about the loop's tolerance, and the design spaces are small (one to four
-//! variables). Each variable has bounds; the search runs in [0, 1] per variable and a point
+//! because every evaluation is a converged presizing, smooth in the design variables only to
+//! about the loop's tolerance (and, for an over-actuated aircraft, through the continuation of
+//! its trims from the design's starting mass, `solve.rs`), and the design spaces are small
+//! (one to four variables). Each variable has bounds; the search runs in [0, 1] per variable and a point
 //! outside is clamped and penalised by its distance, so the simplex walks back in; an
 //! infeasible design (a refusal of the loop) costs ten times the largest gross mass allowed.
 
