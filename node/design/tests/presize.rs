@@ -30,19 +30,22 @@ fn the_fixed_point_is_the_same_from_three_starting_masses() {
     assert!(p.iterations.len() <= 10, "{} evaluations", p.iterations.len());
 }
 
-/// The Lift+Cruise's trims are not unique (17 effectors): its mission energy carries a
-/// noise of about 2e-5 of f(m), and its design converges to 1e-4 (the file says why). From
-/// 1,500, 2,700 and 5,000 kg the masses agree within 1e-3: measured 2,373.8, 2,374.5 and
-/// 2,372.6 kg (8e-4) with the trim of vertical and steep flight (attitude bounds, the
-/// simple-root flight-path equation), which moved which of the non-unique trims a phase
-/// lands on; 1e-6, as for the quadrotor, needs a unique trim (an optimal one) per phase.
+/// The Lift+Cruise's trims are not unique (17 effectors): the loop continues every
+/// mission's trims from the trims at the design's starting mass (`presize/solve.rs`), which
+/// makes f(m) one smooth function of m, so that its fixed point is reached to the design's
+/// tolerance (a residual of 1e-7, the gross mass within 3e-7) and from 1,500, 2,700 and
+/// 5,000 kg the gross masses agree within 1e-6 relative (measured: within 7e-8, 4 to 5
+/// evaluations each).
 #[test]
-fn the_lift_cruise_converges_from_three_starting_masses_within_its_tolerance() {
+fn the_lift_cruise_converges_from_three_starting_masses() {
     let d = design(LIFT_CRUISE, &[]);
-    let masses: Vec<f64> = [1500.0, 2700.0, 5000.0].iter().map(|&m0| presize_from(&d, m0).unwrap().gross_mass_kg).collect();
-    for m in &masses {
-        assert!((m - masses[1]).abs() < 1e-3 * masses[1], "{masses:?}");
+    let runs: Vec<_> = [1500.0, 2700.0, 5000.0].iter().map(|&m0| presize_from(&d, m0).unwrap()).collect();
+    let masses: Vec<f64> = runs.iter().map(|p| p.gross_mass_kg).collect();
+    for (p, m) in runs.iter().zip(&masses) {
+        assert!((m - masses[1]).abs() < 1e-6 * masses[1], "{masses:?}");
+        assert!(p.last().residual.abs() < d.file.convergence.relative_tolerance, "{}", p.last().residual);
     }
+    eprintln!("lift+cruise: {masses:?}, evaluations {:?}", runs.iter().map(|p| p.iterations.len()).collect::<Vec<_>>());
 }
 
 /// d(gross)/d(payload) of the implicit function theorem, 1/(1 − ∂f/∂m), against the central
@@ -61,6 +64,23 @@ fn the_growth_factor_matches_a_finite_difference_of_converged_designs() {
     assert!((g - fd).abs() < 1e-3 * fd, "growth factor {g}, finite difference of converged designs {fd}");
 }
 
+/// The same for the Lift+Cruise, whose f(m) is smooth by the continuation of its trims:
+/// the growth factor of the implicit function theorem against the central difference of
+/// converged designs at payload ± 10 %, within 1e-3 (measured: 2.9748 and 2.9754).
+#[test]
+fn the_lift_cruise_growth_factor_matches_a_finite_difference_of_converged_designs() {
+    let d = design(LIFT_CRUISE, &[]);
+    let p = presize(&d).unwrap();
+    let g = growth_factor(&d, &p).unwrap();
+    let payload = d.file.design.payload_kg;
+    let dp = 0.1 * payload;
+    let at = |pl: f64| presize(&design(LIFT_CRUISE, &[("design.payload_kg", pl)])).unwrap().gross_mass_kg;
+    let fd = (at(payload + dp) - at(payload - dp)) / (2.0 * dp);
+    eprintln!("lift+cruise growth factor {g}, finite difference {fd}, gross {}", p.gross_mass_kg);
+    assert!(g > 1.0, "{g}");
+    assert!((g - fd).abs() < 1e-3 * fd, "growth factor {g}, finite difference of converged designs {fd}");
+}
+
 /// The aircraft built at the converged mass weighs the gross mass, with the file's mass
 /// distribution (its CG) kept.
 #[test]
@@ -73,6 +93,31 @@ fn the_scaled_aircraft_weighs_the_gross_mass() {
         let ac = load_aircraft(&d.aircraft_text, "lift_cruise.toml", &plan.overrides(m, 1.3), ActuatorMode::External).unwrap().1;
         assert!((ac.mass_kg - m).abs() < 1e-9 * m, "{} kg built for {m}", ac.mass_kg);
         assert!((ac.cg_datum_m - base.cg_datum_m).length() < 1e-9);
+    }
+}
+
+/// The airframe follows the square-cube law: drag areas and control-surface areas ∝ m^(2/3),
+/// wing spans and chords ∝ m^(1/3), the body's and the elements' own inertias ∝ m^(5/3).
+#[test]
+fn the_airframe_follows_the_square_cube_law() {
+    let d = design(LIFT_CRUISE, &[]);
+    let plan = ScalingPlan::new(&d.aircraft_text, &d.file.scaling).unwrap();
+    let m = 1800.0;
+    let k = m / plan.file_mass_kg;
+    let overrides = plan.overrides(m, plan.file_radius_m);
+    let value = |path: &str| overrides.iter().find(|o| o.path == path).unwrap_or_else(|| panic!("no override of {path}")).value;
+    for (path, file, exponent) in [
+        ("elements.fuselage.drag.cds_m2", 0.45, 2.0 / 3.0),
+        ("elements.boom_inner_left.drag.cds_m2", 0.05, 2.0 / 3.0),
+        ("elements.flap_left.surface.reference_area_m2", 9.779, 2.0 / 3.0),
+        ("elements.wing_left.span_m", 7.7, 1.0 / 3.0),
+        ("elements.horizontal_tail.chord_m", 0.9, 1.0 / 3.0),
+        ("elements.wing_left.inertia_kg_m2.ixx", 741.0, 5.0 / 3.0),
+        ("mass.inertia_kg_m2.iyy", 5000.0, 5.0 / 3.0),
+        ("mass.mass_kg", 1600.0, 1.0),
+    ] {
+        let expected = file * k.powf(exponent);
+        assert!((value(path) - expected).abs() < 1e-12 * expected, "{path}: {} against {expected}", value(path));
     }
 }
 
