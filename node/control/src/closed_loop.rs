@@ -17,7 +17,8 @@ use vtol_dynamics::trim::FlightCondition;
 
 use crate::allocation::{AllocationOptions, Allocator, EffectorState};
 use crate::error::ControlError;
-use crate::fcs::{Fcs, FcsOptions, References, WrenchDemand};
+use crate::fcs::{decode_mode, Fcs, FcsOptions, References, WrenchDemand};
+use crate::laws::LawSelection;
 use crate::pilot::PilotValues;
 use crate::state::MeasuredState;
 
@@ -50,6 +51,8 @@ pub struct ClosedLoop {
     pub alloc: Allocator,
     /// Health of each effector as the allocation sees it.
     pub health: Vec<EffectorState>,
+    /// The laws the loop was built with: what a pilot mode without a law selection asks for.
+    session_laws: LawSelection,
     dx: Vec<f64>,
 }
 
@@ -58,10 +61,16 @@ impl ClosedLoop {
     /// hover at `altitude_m` (as the node does) and builds the loop with the FCS `options` at
     /// step `dt`.
     pub fn hover(external: &Aircraft, altitude_m: f64, options: &FcsOptions, dt: f64) -> Result<ClosedLoop, ControlError> {
+        ClosedLoop::level(external, 0.0, altitude_m, options, dt)
+    }
+
+    /// [`ClosedLoop::hover`] in straight and level flight at `airspeed_m_s` (the FCS and the
+    /// allocation designed there, as the unscheduled bridges design at the node's trim).
+    pub fn level(external: &Aircraft, airspeed_m_s: f64, altitude_m: f64, options: &FcsOptions, dt: f64) -> Result<ClosedLoop, ControlError> {
         let ac = external.with_actuator_mode(ActuatorMode::Internal);
         let n_states = ac.n_states();
         let mut sim = Simulation::new(ac, dt).map_err(engine("closed-loop engine"))?;
-        let fc = FlightCondition { altitude_m, ..FlightCondition::level(0.0) };
+        let fc = FlightCondition { altitude_m, ..FlightCondition::level(airspeed_m_s) };
         let t = sim
             .trim(&fc)
             .map_err(|e| match e {
@@ -81,7 +90,7 @@ impl ClosedLoop {
         let fcs = Fcs::new(external, &x0, &t.effectors, options, dt)?;
         let alloc = Allocator::new(external, &x0, &t.effectors, &AllocationOptions::default())?;
         let health = vec![EffectorState::HEALTHY; internal.n_effectors()];
-        Ok(ClosedLoop { dx: vec![0.0; n_states], sim, fcs, alloc, health })
+        Ok(ClosedLoop { dx: vec![0.0; n_states], sim, fcs, alloc, health, session_laws: options.laws })
     }
 
     /// Adds `dv` (NED, m/s) to the current velocity (a gust-like perturbation).
@@ -112,6 +121,11 @@ impl ClosedLoop {
         let t = self.sim.time_s();
         let s = self.measured();
         let dt = self.sim.dt();
+        // The laws the pilot's mode asks for, engaged in flight as the fcs bridge does.
+        let laws = decode_mode(pilot.mode, &self.session_laws)?;
+        if laws != self.fcs.laws() {
+            self.fcs.engage(laws)?;
+        }
         let demand = self.fcs.step(&s, pilot, dt);
         let u = self.alloc.allocate(demand.force_body, demand.moment_body, &self.health);
         self.sim.set_commands(u).map_err(engine("closed-loop commands"))?;

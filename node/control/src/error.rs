@@ -58,6 +58,9 @@ pub enum ControlError {
         #[source]
         source: Box<ControlError>,
     },
+    /// A pilot's request to engage laws in flight was refused.
+    #[error("law engagement: {0}")]
+    Mode(#[from] crate::fcs::ModeError),
     /// The engine's simulation refused a value or a step of a bus-free loop.
     #[error("{what}: {source}")]
     Engine {

@@ -6,6 +6,7 @@ use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
+use super::engage::{self, Engagement};
 use super::options::FcsOptions;
 use crate::error::ControlError;
 use crate::laws::{Axis, Law};
@@ -75,11 +76,11 @@ impl Model {
 
 /// Loop memory of one horizontal axis's velocity loop (TRC, ACVH).
 #[derive(Clone, Copy, Debug, Default)]
-struct VelocityMemory {
+pub(super) struct VelocityMemory {
     /// ∫(v − v_ref) dt, m.
     z: f64,
     /// ACVH: the held ground speed (Some while the stick is centred).
-    hold: Option<f64>,
+    pub(super) hold: Option<f64>,
     /// Ground-speed command model (TRC), m/s in `v`.
     model: Model,
 }
@@ -88,7 +89,8 @@ struct VelocityMemory {
 #[derive(Clone, Debug)]
 pub struct Fcs {
     design: Design,
-    options: FcsOptions,
+    /// The options; their laws are the laws in force ([`Fcs::engage`] changes them).
+    pub(super) options: FcsOptions,
     /// Integrators of the attitude loops (roll, pitch, heading), rad·s; for SAS axes ∫ė, rad.
     z_att: [f64; 3],
     /// Lagged angular-acceleration increments (the design's lag states), rad/s².
@@ -97,11 +99,13 @@ pub struct Fcs {
     z_height: f64,
     lag_height: f64,
     /// Velocity loops (lateral, forward).
-    vel: [VelocityMemory; 2],
+    pub(super) vel: [VelocityMemory; 2],
     /// Command models: roll, pitch, yaw (angle in x, rate in v), vertical (down position,
     /// down velocity).
     models: [Model; 4],
-    started: bool,
+    pub(super) started: bool,
+    /// What a law switch in flight starts from ([`super::engage`]).
+    pub(super) engagement: Engagement,
     /// Steps in which a control increment hit its limit.
     pub saturated_steps: u64,
     last: References,
@@ -158,6 +162,7 @@ impl Fcs {
             vel: [VelocityMemory::default(); 2],
             models: [Model::default(); 4],
             started: false,
+            engagement: Engagement::default(),
             saturated_steps: 0,
             last: References::default(),
         })
@@ -273,6 +278,10 @@ impl Fcs {
             let velocity_ref = match laws.of(axis) {
                 Law::Trc => {
                     let m = &mut self.vel[i].model;
+                    if self.engagement.pending[i] {
+                        // Engaged in flight: from the measured ground speed.
+                        *m = Model { v: speed[vi], ..Default::default() };
+                    }
                     m.rate(cmd, VELOCITY_MODEL_TAU_S, f64::INFINITY, dt);
                     Some(m.v)
                 }
@@ -292,7 +301,12 @@ impl Fcs {
                     let rate = omega[i];
                     let e_v = speed[vi] - v_ref;
                     let mem = &mut self.vel[i];
-                    let x = [mem.z, self.z_att[i], e_v, ang - e0[i], rate, self.lag_att[i], model.x - e0[i], model.v];
+                    let mut x = [mem.z, self.z_att[i], e_v, ang - e0[i], rate, self.lag_att[i], model.x - e0[i], model.v];
+                    if self.engagement.pending[i] {
+                        let c = engage::continuing_target(model.x, model.v, model.a, ATTITUDE_MODEL_RAD_S) - e0[i];
+                        mem.z = engage::velocity_integrator(vloop, x, c);
+                        x[0] = mem.z;
+                    }
                     let (c, raw, sat) = vloop.command(x);
                     integrate(&mut mem.z, vloop.k[0], e_v, dt, sat, raw);
                     model.angle(e0[i] + c, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
@@ -346,10 +360,18 @@ impl Fcs {
             let rate_only = laws_att[i] == Law::Sas;
             let (n, raw, sat, err, k_z, alpha) = if rate_only {
                 let l = &d.rate[i];
+                if self.engagement.rebase {
+                    let nu_old = self.engagement.last_nu[i];
+                    self.z_att[i] = engage::rate_integrator(l, de[i], self.lag_att[i], rate_ref[i], acc_ref[i], nu_old);
+                }
                 let (n, raw, sat) = l.control(self.z_att[i], de[i], self.lag_att[i], rate_ref[i], acc_ref[i]);
                 (n, raw, sat, de[i], l.k[0], l.alpha)
             } else {
                 let l = &d.attitude[i];
+                if self.engagement.rebase {
+                    let nu_old = self.engagement.last_nu[i];
+                    self.z_att[i] = engage::angle_integrator(l, e[i], de[i], self.lag_att[i], rate_ref[i], acc_ref[i], nu_old);
+                }
                 let (n, raw, sat) = l.control(self.z_att[i], e[i], de[i], self.lag_att[i], rate_ref[i], acc_ref[i]);
                 (n, raw, sat, e[i], l.k[0], l.alpha)
             };
@@ -358,6 +380,7 @@ impl Fcs {
             nu[i] = n;
             any_sat |= sat;
         }
+        self.engagement = Engagement { last_nu: nu, ..Engagement::default() };
         // Vertical (VRC): climb-rate command model, height hold on its integrated position.
         let w_cmd = -self.command(Axis::Vertical, pilot);
         let vm = &mut self.models[3];

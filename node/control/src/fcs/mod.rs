@@ -57,10 +57,14 @@
 //! engine with internal actuators, RK4 at 1 ms; [`crate::closed_loop`]).
 
 pub mod core;
+pub mod datum;
 pub mod design;
+pub mod engage;
 pub mod loops;
 pub mod lqr;
 mod options;
 
 pub use self::core::{Fcs, References, WrenchDemand};
+pub use datum::AttitudeDatum;
+pub use engage::{decode_mode, encode_mode, LawSwitch, ModeError, LAW_MODE_FLAG};
 pub use options::FcsOptions;

@@ -144,4 +144,10 @@ impl ScheduledFcs {
     pub fn saturated_steps(&self) -> u64 {
         self.fcs.saturated_steps
     }
+
+    /// Engages `laws` in flight ([`Fcs::engage`]: one loop memory, so one transfer across
+    /// the grid).
+    pub fn engage(&mut self, laws: crate::laws::LawSelection) -> Result<Vec<crate::fcs::LawSwitch>, crate::fcs::ModeError> {
+        self.fcs.engage(laws)
+    }
 }
