@@ -20,7 +20,8 @@ use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, 
 
 use vtol_control::controllers::law::WaypointLaw;
 use vtol_control::controllers::waypoints::WaypointPlan;
-use vtol_control::fcs::{Fcs, FcsOptions, WrenchDemand};
+use vtol_control::fcs::{Fcs, FcsOptions, LawSwitch, ModeError, WrenchDemand};
+use vtol_control::laws::LawSelection;
 use vtol_control::plan::FcsPlan;
 use vtol_control::schedule::{ScheduleOptions, ScheduledFcs, TrimGrid};
 use vtol_control::{MeasuredState, PilotValues};
@@ -89,6 +90,20 @@ impl Laws {
         match self {
             Laws::One(f) => f.step(state, pilot, dt),
             Laws::Scheduled(f) => f.step(airspeed_m_s, state, pilot, dt),
+        }
+    }
+
+    fn engage(&mut self, laws: LawSelection) -> Result<Vec<LawSwitch>, ModeError> {
+        match self {
+            Laws::One(f) => f.engage(laws),
+            Laws::Scheduled(f) => f.engage(laws),
+        }
+    }
+
+    fn laws(&self) -> LawSelection {
+        match self {
+            Laws::One(f) => f.laws(),
+            Laws::Scheduled(f) => f.fcs().laws(),
         }
     }
 
@@ -201,6 +216,16 @@ impl Bridge for FcsBridge<'_> {
             self.last_pilot = *p;
         }
         *pilots = pilots.split_off(&k);
+        // The laws the pilot asks for at this step (engaged in flight, bumpless).
+        let mode = self.last_pilot.mode;
+        if let Some(laws) = self.report.engagement.wanted(mode, &self.options.laws, k) {
+            if laws != f.laws() {
+                match f.engage(laws) {
+                    Ok(switches) => self.report.engagement.engaged(&switches, k, st.header.time),
+                    Err(e) => self.report.engagement.refused_by_fcs(&e, mode, k),
+                }
+            }
+        }
         let dt = self.last_state_time.map_or(self.dt_s, |t| st.header.time - t);
         let t0 = Instant::now();
         let w = f.step(st.airspeed, &convert::measured_state(&st), &convert::pilot_values(&self.last_pilot), dt);

@@ -8,6 +8,7 @@
 //! latest pilot).
 
 pub mod bus;
+pub mod engage;
 mod report;
 
 pub use self::bus::PILOT_WAIT;

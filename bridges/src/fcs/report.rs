@@ -28,6 +28,8 @@ pub struct FcsReport {
     pub schedule: Option<vtol_control::schedule::ScheduleCost>,
     /// What it published, by topic (Health included).
     pub published: crate::io::Published,
+    /// Laws engaged in flight at the pilot's request, and requests refused.
+    pub engagement: super::engage::Requests,
 }
 
 impl std::fmt::Display for FcsReport {
@@ -46,6 +48,11 @@ impl std::fmt::Display for FcsReport {
         )?;
         if let Some(c) = &self.schedule {
             write!(f, ", scheduled on airspeed: {c}")?;
+        }
+        let e = &self.engagement;
+        if !e.switches.is_empty() || e.refused > 0 {
+            let list: Vec<String> = e.switches.iter().map(|s| s.to_string()).collect();
+            write!(f, ", {} law switches in flight [{}], {} steps with a refused law request", list.len(), list.join("; "), e.refused)?;
         }
         if let Some((reached, of)) = self.waypoints {
             write!(f, ", waypoints reached {reached}/{of}, {} design switches", self.design_switches)?;

@@ -2,6 +2,7 @@
 //! the values of one instant ([`PilotValues`]) and pilot scripts ([`script`]). The pilot
 //! bridge of `vtol-bridges` publishes them (and the keyboard and game-controller sources).
 
+pub mod law_events;
 mod options;
 pub mod script;
 

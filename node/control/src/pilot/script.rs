@@ -36,6 +36,11 @@
 //! at_s = 1.0
 //! value = 1
 //!
+//! [[law]]              # engage a law in flight (pilot/law_events.rs)
+//! at_s = 12.0
+//! axis = "pitch"
+//! law = "att"
+//!
 //! [[event]]
 //! at_s = 10.0
 //! action = "fail"        # fail | stuck | clear | wind
@@ -65,7 +70,8 @@
 //! `units = "command"`: values in the command units at the edge of the law that flies the
 //! axis ([`CommandScaling::edge_unit`]: deg for ACAH, deg/s for RCHH, m/s for VRC and TRC),
 //! turned into stick by [`CommandScaling::command_to_stick`] with the session's laws and
-//! full-stick authorities. `units = "stick"`: raw stick, −1..1 (vertical lever 0..1). Any
+//! full-stick authorities; with `[[law]]` events, in the units of the law in force at each
+//! time ([`super::law_events`]). `units = "stick"`: raw stick, −1..1 (vertical lever 0..1). Any
 //! value beyond full stick is an error (it would be clamped silently otherwise).
 //!
 //! ## Events
@@ -80,6 +86,7 @@ use toml::Spanned;
 use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
+use super::law_events::{LawEvents, RawLaw};
 use crate::error::{line_of_offset, ControlError};
 use crate::laws::{Axis, CommandScaling, LawSelection};
 
@@ -306,6 +313,8 @@ pub struct PilotScript {
     pub mode: Vec<(f64, u32)>,
     /// Events, sorted by time.
     pub events: Vec<ScriptEvent>,
+    /// Laws engaged in flight (`[[law]]`).
+    pub law_events: LawEvents,
     laws: LawSelection,
     scaling: CommandScaling,
 }
@@ -324,6 +333,7 @@ struct RawScript {
     buttons: Option<Vec<Spanned<RawSwitch>>>,
     mode: Option<Vec<Spanned<RawSwitch>>>,
     event: Option<Vec<Spanned<RawEvent>>>,
+    law: Option<Vec<Spanned<RawLaw>>>,
 }
 
 #[derive(Deserialize)]
@@ -420,17 +430,22 @@ impl PilotScript {
             buttons: Vec::new(),
             mode: Vec::new(),
             events: Vec::new(),
+            law_events: LawEvents::parse(raw.law.as_deref().unwrap_or(&[]), &name, text, laws)?,
             laws: *laws,
             scaling: *scaling,
         };
+        if let (false, Some(first)) = (script.law_events.is_empty(), raw.mode.as_deref().and_then(|m| m.first())) {
+            let why = "a script with [[law]] events cannot also set [[mode]]: both are the pilot input's mode";
+            return Err(w.at(first.get_ref().at_s.span(), why));
+        }
         let lists = [&raw.pitch, &raw.roll, &raw.yaw, &raw.vertical];
         for (i, axis) in Axis::ALL.into_iter().enumerate() {
             let centre = if axis == Axis::Vertical && units == ScriptUnits::Stick { 0.5 } else { 0.0 };
-            let range = |v: f64| script.stick_of(axis, v);
+            let range = |t: f64, v: f64| script.stick_of(axis, v, t);
             let limits = if axis == Axis::Vertical { (0.0, 1.0) } else { (-1.0, 1.0) };
             script.axes[i] = profile(&w, lists[i].as_deref().unwrap_or(&[]), axis.name(), centre, &range, limits)?;
         }
-        script.transition = profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &|v| v, (0.0, 1.0))?;
+        script.transition = profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &|_, v| v, (0.0, 1.0))?;
         script.buttons = switches(&w, raw.buttons.as_deref().unwrap_or(&[]), "buttons")?;
         script.mode = switches(&w, raw.mode.as_deref().unwrap_or(&[]), "mode")?;
         for ev in raw.event.as_deref().unwrap_or(&[]) {
@@ -440,12 +455,17 @@ impl PilotScript {
         Ok(script)
     }
 
-    /// Stick position of a value of `axis` in the script's units (not clamped).
-    fn stick_of(&self, axis: Axis, value: f64) -> f64 {
+    /// The laws in force at `t`, s: the session's, and those `[[law]]` events engaged.
+    pub fn laws_at(&self, t: f64) -> LawSelection {
+        self.law_events.at(&self.laws, t)
+    }
+
+    /// Stick position of a value of `axis` at `t` in the script's units (not clamped).
+    fn stick_of(&self, axis: Axis, value: f64, t: f64) -> f64 {
         match self.units {
             ScriptUnits::Stick => value,
             ScriptUnits::Command => {
-                let law = self.laws.of(axis);
+                let law = self.laws_at(t).of(axis);
                 let si = CommandScaling::edge_to_si(law, value);
                 // Unclamped: one unit of stick commands stick_to_command(1) − stick_to_command(0).
                 let centre = if axis == Axis::Vertical { 0.5 } else { 0.0 };
@@ -462,7 +482,7 @@ impl PilotScript {
         match self.units {
             ScriptUnits::Stick => v,
             ScriptUnits::Command => {
-                let law = self.laws.of(axis);
+                let law = self.laws_at(t).of(axis);
                 self.scaling.command_to_stick(axis, law, CommandScaling::edge_to_si(law, v))
             }
         }
@@ -470,7 +490,7 @@ impl PilotScript {
 
     /// The command at the edge (deg, deg/s, m/s of the axis's law) of `axis` at `t`.
     pub fn command_at(&self, axis: Axis, t: f64) -> f64 {
-        let law = self.laws.of(axis);
+        let law = self.laws_at(t).of(axis);
         CommandScaling::si_to_edge(law, self.scaling.stick_to_command(axis, law, self.axis_at(axis, t)))
     }
 
@@ -484,7 +504,7 @@ impl PilotScript {
             throttle: self.axis_at(Axis::Vertical, t),
             transition: self.transition.value_at(t),
             buttons: switch(&self.buttons),
-            mode: switch(&self.mode),
+            mode: if self.law_events.is_empty() { switch(&self.mode) } else { self.law_events.mode_at(&self.laws, t) },
         }
     }
 
@@ -499,7 +519,7 @@ fn profile(
     raw: &[Spanned<RawSegment>],
     axis: &str,
     centre: f64,
-    stick: &dyn Fn(f64) -> f64,
+    stick: &dyn Fn(f64, f64) -> f64,
     (lo, hi): (f64, f64),
 ) -> Result<Profile, ControlError> {
     let mut segs: Vec<(Segment, Range<usize>)> = Vec::new();
@@ -576,10 +596,13 @@ fn profile(
                 ));
             }
         }
+        // Under the laws in force at its start and at its end (a law may be engaged between).
         for v in seg.extremes(level) {
-            let s = stick(v);
-            if !(s >= lo - 1e-12 && s <= hi + 1e-12) {
-                return Err(w.at(span.clone(), format!("{axis}: value {v} is beyond full stick (stick {s:.4}, range {lo}..{hi})")));
+            for t in [seg.start(), seg.end()] {
+                let s = stick(t, v);
+                if !(s >= lo - 1e-12 && s <= hi + 1e-12) {
+                    return Err(w.at(span.clone(), format!("{axis}: value {v} is beyond full stick (stick {s:.4}, range {lo}..{hi})")));
+                }
             }
         }
         level = seg.level_after(level);

@@ -276,6 +276,16 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         interactive: f.pilot.input != PilotSource::Script,
         laws: f.fcs.laws,
         scaling: f.fcs.scaling,
+        // The attitude laws' datum over the schedule's grid (trimmed again here, as the fcs
+        // bridge trims it: a few ms); without a schedule, the node's trim point's.
+        datum: match &f.schedule {
+            Some(s) => Some(vtol_control::fcs::AttitudeDatum::scheduled(&vtol_control::schedule::TrimGrid::new(
+                &aircraft.aircraft,
+                s,
+                f.initial.altitude_m,
+            )?)),
+            None => None,
+        },
         dt_s: f.dt_s,
         queue_depth: match &transport {
             vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,

@@ -15,9 +15,12 @@ use serde::Serialize;
 use vtol_bus::validated::Input;
 pub use vtol_bus::validated::InputCounters;
 use vtol_bus::Bus;
+use vtol_control::fcs::{decode_mode, AttitudeDatum};
 use vtol_control::laws::{Axis, CommandScaling, LawSelection};
 use vtol_messages::topics::{self, publisher_id};
-use vtol_messages::{AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
+use vtol_messages::{
+    AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason, TrimPoint,
+};
 
 pub use self::effectors::{EffectorLog, EffectorSample};
 pub use self::stats::AxisStats;
@@ -65,6 +68,9 @@ pub struct MonitorView {
     pub laws: LawSelection,
     /// Full-stick authorities.
     pub scaling: CommandScaling,
+    /// The attitude laws' datum when the FCS is scheduled (`None`: the node's trim point's,
+    /// read from its `TrimPoint`).
+    pub datum: Option<AttitudeDatum>,
     /// Fixed step, s.
     pub dt_s: f64,
     /// Receive-queue depth.
@@ -83,8 +89,15 @@ pub struct Monitor {
     health: Input<Health>,
     status: Input<EffectorStatus>,
     demand: Input<EffectorDemand>,
+    trim: Input<TrimPoint>,
     counters: InputCounters,
     laws: LawSelection,
+    /// The laws in force as the pilot asks (`PilotInput.mode`); a refused request keeps
+    /// them, as the FCS does.
+    laws_now: LawSelection,
+    /// The attitude laws' datum, and whether it is the schedule's (else the trim point's).
+    datum: AttitudeDatum,
+    scheduled_datum: bool,
     scaling: CommandScaling,
     names: BTreeMap<u64, String>,
     processes: BTreeMap<String, ProcessHealth>,
@@ -118,6 +131,7 @@ impl Monitor {
         let health = Input::new(&bus, &topics::health(&s), hash)?;
         let status = Input::new(&bus, &topics::effector_status(&s), hash)?;
         let demand = Input::new(&bus, &topics::effector_demand(&s), hash)?;
+        let trim = Input::new(&bus, &topics::trim_point(&s), hash)?;
         let samples = SampleLog::new(view.laws);
         Ok(Monitor {
             state,
@@ -125,8 +139,12 @@ impl Monitor {
             health,
             status,
             demand,
+            trim,
             counters: InputCounters::default(),
             laws: view.laws,
+            laws_now: view.laws,
+            scheduled_datum: view.datum.is_some(),
+            datum: view.datum.unwrap_or_else(|| AttitudeDatum::fixed([0.0; 3])),
             scaling: view.scaling,
             names,
             processes: BTreeMap::new(),
@@ -168,9 +186,18 @@ impl Monitor {
             let n = (d.effector_count as usize).min(d.value.len());
             self.effectors.push(d.header.time, &d.value[..n]);
         }
+        while let Some(tp) = self.trim.try_next(&mut self.counters)? {
+            if !self.scheduled_datum {
+                self.datum = AttitudeDatum::fixed(tp.euler);
+            }
+        }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
+            if let Ok(laws) = decode_mode(p.mode, &self.laws) {
+                self.laws_now = laws;
+            }
             let c = self.command_of(&p);
-            self.samples.pilot(p.header.step, c);
+            let laws = (self.laws_now != self.laws).then_some(self.laws_now);
+            self.samples.pilot_under(p.header.step, c, laws);
         }
         // States in batches: what is queued, then a short sleep, instead of a wake-up per
         // state. On the lockstep loop's core the monitor's wake-up per step was one more
@@ -250,7 +277,7 @@ impl Monitor {
         let stick = [p.pitch, p.roll, p.yaw, p.throttle];
         let mut c = [0.0; 4];
         for (i, axis) in Axis::ALL.iter().enumerate() {
-            c[i] = self.scaling.stick_to_command(*axis, self.laws.of(*axis), stick[i]);
+            c[i] = self.scaling.stick_to_command(*axis, self.laws_now.of(*axis), stick[i]);
         }
         c
     }
@@ -273,6 +300,8 @@ impl Monitor {
                 velocity_ned: s.velocity_ned,
                 position_ned: s.position_ned,
                 command: [f64::NAN; 4],
+                datum: self.datum.at(s.airspeed),
+                laws: None,
             },
         );
     }

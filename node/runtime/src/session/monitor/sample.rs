@@ -3,7 +3,7 @@
 //! paper's Figure 25 criteria). Shared by the tracking report and the per-axis statistics.
 
 use serde::Serialize;
-use vtol_control::laws::{Axis, Law};
+use vtol_control::laws::{Axis, Law, LawSelection};
 
 /// One aircraft state with the pilot's commands in force at its step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -22,6 +22,13 @@ pub struct Sample {
     /// Command of each axis (pitch, roll, yaw, vertical) in SI, from the stick and the laws;
     /// NaN before the first pilot input.
     pub command: [f64; 4],
+    /// The trim roll and pitch the attitude laws hold with the stick centred at this
+    /// state's airspeed, rad ([`vtol_control::fcs::AttitudeDatum`]): ACAH and ACVH
+    /// command the attitude about it.
+    pub datum: [f64; 2],
+    /// The laws in force at this step when the pilot engaged others than the session's
+    /// (`None`: the session's).
+    pub laws: Option<LawSelection>,
 }
 
 /// The response of `axis` flown under `law`, in SI, the quantity its command sets.
@@ -30,8 +37,9 @@ pub fn response(s: &Sample, axis: Axis, law: Law) -> f64 {
     let [p, q, r] = s.rates;
     let [vn, ve, vd] = s.velocity_ned;
     match (axis, law) {
-        (Axis::Pitch, Law::Acah | Law::Acvh) => theta,
-        (Axis::Roll, Law::Acah | Law::Acvh) => phi,
+        // About the trim attitude, as the laws command it.
+        (Axis::Pitch, Law::Acah | Law::Acvh) => theta - s.datum[1],
+        (Axis::Roll, Law::Acah | Law::Acvh) => phi - s.datum[0],
         // Euler angle rates (ZYX kinematics).
         (Axis::Pitch, Law::Att) => q * phi.cos() - r * phi.sin(),
         (Axis::Roll, Law::Att) => p + (q * phi.sin() + r * phi.cos()) * theta.tan(),

@@ -82,6 +82,10 @@ impl AxisAccumulator {
 
     /// Adds the next sample (in time order); one without a command (NaN) is skipped.
     pub fn push(&mut self, s: &Sample) {
+        if s.laws.is_some_and(|l| l.of(self.axis) != self.law) {
+            // Flown under a law engaged in flight: other units, not this law's figures.
+            return;
+        }
         let c = s.command[self.ai];
         let r = response(s, self.axis, self.law);
         if !c.is_finite() || !r.is_finite() {

@@ -60,6 +60,8 @@ pub fn track_axis(samples: &[Sample], axis: Axis, law: Law) -> Vec<CommandReport
 #[derive(Clone, Debug)]
 pub struct AxisTracker {
     axis: Axis,
+    /// The session's law of the axis, and the law in force (a pilot may engage another).
+    session_law: Law,
     law: Law,
     ai: usize,
     stretch: Option<Stretch>,
@@ -86,14 +88,17 @@ impl AxisTracker {
     /// An empty tracker of `axis` flown under `law`.
     pub fn new(axis: Axis, law: Law) -> AxisTracker {
         let ai = Axis::ALL.iter().position(|&a| a == axis).unwrap_or(0);
-        AxisTracker { axis, law, ai, stretch: None, reports: Vec::new() }
+        AxisTracker { axis, session_law: law, law, ai, stretch: None, reports: Vec::new() }
     }
 
     /// Adds the next sample (in time order).
     pub fn push(&mut self, x: &Sample) {
         let c = x.command[self.ai];
-        if self.stretch.as_ref().is_some_and(|s| s.command.to_bits() != c.to_bits()) {
+        let law = x.laws.map_or(self.session_law, |l| l.of(self.axis));
+        if law != self.law || self.stretch.as_ref().is_some_and(|s| s.command.to_bits() != c.to_bits()) {
+            // A law engaged in flight ends the stretch too: its command has other units.
             self.close();
+            self.law = law;
         }
         let (axis, law, b) = (self.axis, self.law, band(self.law));
         let s = self.stretch.get_or_insert_with(|| Stretch {
@@ -257,8 +262,9 @@ pub const PLOT_SAMPLES: usize = 3000;
 #[derive(Clone, Debug)]
 pub struct SampleLog {
     pending: VecDeque<(u64, Sample)>,
-    /// Pilot commands by step, from the last one at or before the oldest pending state on.
-    pilot_by_step: BTreeMap<u64, [f64; 4]>,
+    /// Pilot commands by step (and the laws they command, when not the session's), from
+    /// the last one at or before the oldest pending state on.
+    pilot_by_step: BTreeMap<u64, ([f64; 4], Option<LawSelection>)>,
     trackers: Vec<AxisTracker>,
     /// Whether `trackers` run (a row per stretch of constant command), or only `stats`.
     rows: bool,
@@ -300,9 +306,14 @@ impl SampleLog {
         self
     }
 
-    /// The pilot's commands (SI) from `step` on.
+    /// The pilot's commands (SI) from `step` on, under the session's laws.
     pub fn pilot(&mut self, step: u64, command: [f64; 4]) {
-        self.pilot_by_step.insert(step, command);
+        self.pilot_by_step.insert(step, (command, None));
+    }
+
+    /// The pilot's commands (SI) from `step` on, under `laws` (`None`: the session's).
+    pub fn pilot_under(&mut self, step: u64, command: [f64; 4], laws: Option<LawSelection>) {
+        self.pilot_by_step.insert(step, (command, laws));
     }
 
     /// Watches the position after a failure of `effector` at `at_s` (samples already final
@@ -315,8 +326,8 @@ impl SampleLog {
     /// Adds the state of `step` (later than the last one); states older than [`PENDING_S`]
     /// become final.
     pub fn state(&mut self, step: u64, sample: Sample) {
-        let command = self.command_at(step).unwrap_or([f64::NAN; 4]);
-        let s = Sample { command, ..sample };
+        let (command, laws) = self.command_at(step).unwrap_or(([f64::NAN; 4], None));
+        let s = Sample { command, laws, ..sample };
         self.first.get_or_insert(s);
         self.last = Some(s);
         self.pending.push_back((step, s));
@@ -325,14 +336,14 @@ impl SampleLog {
         }
     }
 
-    fn command_at(&self, step: u64) -> Option<[f64; 4]> {
+    fn command_at(&self, step: u64) -> Option<([f64; 4], Option<LawSelection>)> {
         self.pilot_by_step.range(..=step).next_back().map(|(_, c)| *c)
     }
 
     fn finalize_oldest(&mut self) {
         let Some((step, mut s)) = self.pending.pop_front() else { return };
-        if let Some(c) = self.command_at(step) {
-            s.command = c;
+        if let Some((c, laws)) = self.command_at(step) {
+            (s.command, s.laws) = (c, laws);
         }
         // Only the command in force at this step is needed from now on.
         while let Some(second) = self.pilot_by_step.keys().nth(1) {
