@@ -146,7 +146,7 @@ mod tests {
             ("[[law]]\nat_s = 1.0\naxis = \"pitch\"\nlaw = \"trc\"\n", 2, "trc must fly both"),
             ("[[law]]\nat_s = -1.0\naxis = \"pitch\"\nlaw = \"att\"\n", 2, "from 0 on"),
             ("[[law]]\nat_s = 1.0\naxis = \"pich\"\nlaw = \"att\"\n", 3, "pich"),
-            ("[[law]]\nat_s = 1.0\naxis = \"pitch\"\nlaw = \"att\"\n[[mode]]\nat_s = 1.0\nvalue = 3\n", 5, "[[mode]]"),
+            ("[[law]]\nat_s = 1.0\naxis = \"pitch\"\nlaw = \"att\"\n[[mode]]\nat_s = 1.0\nvalue = 3\n", 6, "[[mode]]"),
         ];
         for (text, line, needle) in cases {
             let e = parse(text).map(|_| ()).unwrap_err().to_string();

@@ -561,6 +561,27 @@ mod tests {
         assert!((r.max_distance_m - (4.0f64 + 1.0).sqrt()).abs() < 1e-9);
     }
 
+    /// A law engaged in flight ends the stretch: the rows after it are the new law's, in its
+    /// units; the attitude is measured about the datum.
+    #[test]
+    fn a_law_switch_starts_a_row_of_the_new_law_and_attitudes_are_about_the_datum() {
+        let att = LawSelection { pitch: Law::Att, ..LawSelection::default() };
+        let datum = [0.0, 7.5f64.to_radians()];
+        let samples: Vec<Sample> = (0..6000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let laws = (t >= 3.0).then_some(att);
+                Sample { t, euler: [0.0, datum[1], 0.0], command: [0.0; 4], datum, laws, ..Default::default() }
+            })
+            .collect();
+        let r = track_axis(&samples, Axis::Pitch, Law::Acah);
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert_eq!((r[0].law.as_str(), r[0].unit.as_str(), r[0].to_s), ("acah", "deg", 2.999));
+        assert_eq!((r[1].law.as_str(), r[1].unit.as_str(), r[1].from_s), ("att", "deg/s", 3.0));
+        // The trim pitch held with the stick centred: no error about the datum.
+        assert!(r.iter().all(|x| x.pass && x.steady_state_error.abs() < 1e-12), "{r:?}");
+    }
+
     #[test]
     fn responses_of_the_laws() {
         let s = Sample { euler: [0.1, -0.05, 0.3], rates: [0.01, 0.02, 0.2], velocity_ned: [3.0, 1.0, -1.5], ..Default::default() };
