@@ -2,7 +2,7 @@
 //! Figure 25), titled by the quantity the axis's law commands, in its unit (under TRC the
 //! pitch and roll panels are ground speeds in m/s); then the allocation's effector demands
 //! as fractions of their ranges with the saturated stretches shaded; a marker at each
-//! effector failure on every panel.
+//! effector failure and at each law engaged in flight on every panel.
 
 use std::path::Path;
 
@@ -15,8 +15,11 @@ use super::summary::PlotOutline;
 /// The panels of a session's plot (what [`write()`] draws).
 pub fn panels(mon: &Monitor) -> Vec<Panel> {
     let laws = mon.laws();
-    let markers: Vec<Marker> =
+    let mut markers: Vec<Marker> =
         mon.failure_times().into_iter().map(|(t, name)| Marker { x: t, label: format!("{name} failed at {t:.2} s") }).collect();
+    // Laws engaged in flight: a marker each; an axis's panel keeps its session law's
+    // quantity and shows the command only while that law flies.
+    markers.extend(mon.law_switch_times().iter().map(|(t, what)| Marker { x: *t, label: format!("{what} engaged at {t:.2} s") }));
     let mut panels = Vec::new();
     for (ai, axis) in Axis::ALL.iter().enumerate() {
         let law = laws.of(*axis);
@@ -29,7 +32,10 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
             title: format!("{}: {} ({}), {unit}", axis.name(), monitor::quantity(*axis, law), law.name().to_uppercase()),
             y_label: unit.into(),
             series: vec![
-                Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
+                Series {
+                    name: "command".into(),
+                    points: pts(&|s| if s.laws.is_none_or(|l| l.of(*axis) == law) { s.command[ai] } else { f64::NAN }),
+                },
                 Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
             ],
             markers: markers.clone(),

@@ -98,6 +98,8 @@ pub struct Monitor {
     /// The attitude laws' datum, and whether it is the schedule's (else the trim point's).
     datum: AttitudeDatum,
     scheduled_datum: bool,
+    /// Laws engaged in flight as the pilot's inputs asked: (time s, "axis law").
+    law_switches: Vec<(f64, String)>,
     scaling: CommandScaling,
     names: BTreeMap<u64, String>,
     processes: BTreeMap<String, ProcessHealth>,
@@ -145,6 +147,7 @@ impl Monitor {
             laws_now: view.laws,
             scheduled_datum: view.datum.is_some(),
             datum: view.datum.unwrap_or_else(|| AttitudeDatum::fixed([0.0; 3])),
+            law_switches: Vec::new(),
             scaling: view.scaling,
             names,
             processes: BTreeMap::new(),
@@ -193,6 +196,9 @@ impl Monitor {
         }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
             if let Ok(laws) = decode_mode(p.mode, &self.laws) {
+                for axis in Axis::ALL.into_iter().filter(|a| laws.of(*a) != self.laws_now.of(*a)) {
+                    self.law_switches.push((p.header.time, format!("{} {}", axis.name(), laws.of(axis).name())));
+                }
                 self.laws_now = laws;
             }
             let c = self.command_of(&p);
@@ -348,6 +354,11 @@ impl Monitor {
     /// The laws in use.
     pub fn laws(&self) -> LawSelection {
         self.laws
+    }
+
+    /// The laws engaged in flight as (time s, "axis law"), in order.
+    pub fn law_switch_times(&self) -> &[(f64, String)] {
+        &self.law_switches
     }
 
     /// The failures as (time s, effector name), in order.
