@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use vtol_control::laws::{Axis, CommandScaling};
+use vtol_control::laws::{Axis, CommandScaling, Law};
 use vtol_plot::{panel_plot, Marker, Panel, PlotError, Series};
 
 use super::monitor::{self, Monitor};
@@ -31,13 +31,15 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
         panels.push(Panel {
             title: format!("{}: {} ({}), {unit}", axis.name(), monitor::quantity(*axis, law), law.name().to_uppercase()),
             y_label: unit.into(),
-            series: vec![
-                Series {
-                    name: "command".into(),
-                    points: pts(&|s| if s.laws.is_none_or(|l| l.of(*axis) == law) { s.command[ai] } else { f64::NAN }),
-                },
-                Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
-            ],
+            series: {
+                // The command while the panel's law flies: one series per stretch (a line
+                // across a stretch under another law would draw a command nobody gave).
+                let mut runs = command_runs(mon.samples.plot_samples(), *axis, law, ai, &edge).into_iter();
+                let mut series = vec![Series { name: "command".into(), points: runs.next().unwrap_or_default() }];
+                series.push(Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) });
+                series.extend(runs.map(|points| Series { name: "command (again)".into(), points }));
+                series
+            },
             markers: markers.clone(),
             ..Panel::default()
         });
@@ -54,6 +56,24 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
         markers,
     });
     panels
+}
+
+/// The (t, command) points of `axis` in edge units while `law` flies it, one list per
+/// stretch between laws engaged in flight.
+fn command_runs(samples: &[monitor::Sample], axis: Axis, law: Law, ai: usize, edge: &dyn Fn(f64) -> f64) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for s in samples {
+        if s.laws.is_none_or(|l| l.of(axis) == law) {
+            let v = edge(s.command[ai]);
+            if let (true, Some(r)) = (v.is_finite(), runs.last_mut()) {
+                r.push((s.t, v));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 /// Draws the plot of the session `name` seen by `mon` into `path`; returns what it shows.
