@@ -66,7 +66,13 @@ impl ClosedLoop {
 
     /// [`ClosedLoop::hover`] in straight and level flight at `airspeed_m_s` (the FCS and the
     /// allocation designed there, as the unscheduled bridges design at the node's trim).
-    pub fn level(external: &Aircraft, airspeed_m_s: f64, altitude_m: f64, options: &FcsOptions, dt: f64) -> Result<ClosedLoop, ControlError> {
+    pub fn level(
+        external: &Aircraft,
+        airspeed_m_s: f64,
+        altitude_m: f64,
+        options: &FcsOptions,
+        dt: f64,
+    ) -> Result<ClosedLoop, ControlError> {
         let ac = external.with_actuator_mode(ActuatorMode::Internal);
         let n_states = ac.n_states();
         let mut sim = Simulation::new(ac, dt).map_err(engine("closed-loop engine"))?;

@@ -92,9 +92,7 @@ fn transient(samples: &[Sample], at_s: f64) -> Transient {
         t.vertical_m_s = t.vertical_m_s.max((s.velocity_ned[2] - s0.velocity_ned[2]).abs());
     }
     // The demand across the switch step, against its steps just before (continuity).
-    let step = |a: &Sample, b: &Sample| {
-        (0..3).map(|i| (b.demand.moment_body[i] - a.demand.moment_body[i]).abs()).fold(0.0, f64::max)
-    };
+    let step = |a: &Sample, b: &Sample| (0..3).map(|i| (b.demand.moment_body[i] - a.demand.moment_body[i]).abs()).fold(0.0, f64::max);
     let before = samples[k0 - 100..k0].windows(2).map(|w| step(&w[0], &w[1])).fold(0.0, f64::max);
     t.moment_step = [step(&samples[k0 - 1], &samples[k0]), before];
     println!(
@@ -142,7 +140,8 @@ fn hover_acah_to_att_in_pitch_at_a_held_attitude() {
 fn hover_rchh_to_sas_in_yaw_during_a_turn() {
     let session = LawSelection::default();
     let sas = LawSelection { yaw: Law::Sas, ..session };
-    let flight = Flight { session, engaged: vec![(7.0, sas)], commands: |t| [0.0, 0.0, if t >= 1.0 { 15f64.to_radians() } else { 0.0 }, 0.0] };
+    let flight =
+        Flight { session, engaged: vec![(7.0, sas)], commands: |t| [0.0, 0.0, if t >= 1.0 { 15f64.to_radians() } else { 0.0 }, 0.0] };
     let s = fly(0.0, &flight, 10.5);
     let r = s.iter().find(|x| x.t >= 6.99).unwrap().rates[2].to_degrees();
     assert!((r - 15.0).abs() < 2.0, "RCHH turned at {r} deg/s before the switch");

@@ -45,7 +45,11 @@ impl LawEvents {
     /// session's `laws`, refusing a time that is negative or not finite, a law its axis cannot
     /// fly, and a selection the axes cannot fly together.
     pub(super) fn parse(raw: &[Spanned<RawLaw>], path: &str, text: &str, laws: &LawSelection) -> Result<LawEvents, ControlError> {
-        let at = |span: std::ops::Range<usize>, why: String| ControlError::File { path: path.into(), line: line_of_offset(text, span.start), why };
+        let at = |span: std::ops::Range<usize>, why: String| ControlError::File {
+            path: path.into(),
+            line: line_of_offset(text, span.start),
+            why,
+        };
         let mut events = Vec::with_capacity(raw.len());
         for r in raw {
             let r = r.get_ref();
