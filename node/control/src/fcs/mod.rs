@@ -49,7 +49,9 @@
 //!    come from the Euler-rate references by the 3-2-1 kinematics, a feedforward −a_r·ω_ref
 //!    holds a commanded rate against the damping. The lag states are estimated by the exact
 //!    discrete lag driven by the (clamped) demand. Anti-windup: ν is clamped to the
-//!    channel's authority and the integrators integrate conditionally.
+//!    channel's authority and the integrators integrate conditionally. The attitude
+//!    commands of ACAH and ACVH are about the trim attitude ([`datum`]); laws are engaged in
+//!    flight at the pilot's request, with a bumpless transfer ([`engage`]).
 //! 6. **Bus loop**: the fcs bridge of `vtol-bridges` (TrimPoint → design; AircraftState k
 //!    and PilotInput k → ControlDemand k).
 //!
