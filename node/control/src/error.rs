@@ -60,7 +60,7 @@ pub enum ControlError {
     },
     /// A pilot's request to engage laws in flight was refused.
     #[error("law engagement: {0}")]
-    Mode(#[from] crate::fcs::ModeError),
+    Mode(#[from] crate::law_mode::ModeError),
     /// The engine's simulation refused a value or a step of a bus-free loop.
     #[error("{what}: {source}")]
     Engine {

@@ -18,7 +18,7 @@
 //! down) … 1 pull; yaw −1 left … 1 right; throttle 0 … 1 with 0.5 the centre of `vrc`.
 //! Command units: SI inside (rad, rad/s, m/s); degrees only in the named fields here and in
 //! pilot scripts. ACAH and ACVH command the attitude about the trim attitude
-//! ([`crate::fcs::datum`]). The laws of a session are `[fcs.laws]`; a pilot may engage
+//! ([`crate::schedule::datum`]). The laws of a session are `[fcs.laws]`; a pilot may engage
 //! others in flight ([`crate::fcs::engage`], `[[law]]` events of a pilot script).
 
 use serde::{Deserialize, Serialize};

@@ -22,6 +22,7 @@ pub mod closed_loop;
 pub mod controllers;
 mod error;
 pub mod fcs;
+pub mod law_mode;
 pub mod laws;
 pub mod pilot;
 pub mod plan;

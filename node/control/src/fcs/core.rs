@@ -6,10 +6,11 @@ use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
-use super::engage::{self, Engagement};
+use super::engage::{self, Engagement, LawSwitch};
 use super::options::FcsOptions;
 use crate::error::ControlError;
-use crate::laws::{Axis, Law};
+use crate::law_mode::{encode_mode, ModeError};
+use crate::laws::{Axis, Law, LawSelection};
 use crate::pilot::PilotValues;
 use crate::state::{MeasuredState, TrimReference};
 
@@ -410,6 +411,40 @@ impl Fcs {
             ground_speed: ground_ref,
         };
         WrenchDemand { force_body: force.to_array(), moment_body: moment.to_array() }
+    }
+}
+
+impl Fcs {
+    /// The laws in force.
+    pub fn laws(&self) -> LawSelection {
+        self.options.laws
+    }
+
+    /// Engages `laws` from the next step on, with a bumpless transfer on every axis whose
+    /// law changes (module doc); returns those changes (none: nothing to do). A selection
+    /// the axes cannot fly is refused and the laws in force are kept.
+    pub fn engage(&mut self, laws: LawSelection) -> Result<Vec<LawSwitch>, ModeError> {
+        laws.check().map_err(|(_, why)| ModeError::Refused { mode: encode_mode(&laws), why })?;
+        let old = self.options.laws;
+        let mut switches = Vec::new();
+        for axis in Axis::ALL {
+            let (from, to) = (old.of(axis), laws.of(axis));
+            if from == to {
+                continue;
+            }
+            switches.push(LawSwitch { axis, from, to });
+            if let Some(i) = engage::loop_index(axis) {
+                // Before the first step there is no old law to transfer from.
+                self.engagement.pending[i] = self.started;
+                self.engagement.rebase |= self.started;
+                if i < 2 {
+                    // An ACVH hold is captured anew at the switch.
+                    self.vel[i].hold = None;
+                }
+            }
+        }
+        self.options.laws = laws;
+        Ok(switches)
     }
 }
 

@@ -2,16 +2,11 @@
 //! `PilotInput.mode`), and the transfer from one law to another without a transient.
 //!
 //! # The request: `PilotInput.mode`
-//! The contract's pilot input has a "requested flight mode (0 = default of the FCS)". A
-//! mode with bit 31 set ([`LAW_MODE_FLAG`]) is a law selection: four bits per axis in
-//! [`Axis::ALL`] order (pitch bits 0–3, roll 4–7, yaw 8–11, vertical 12–15), each the code
-//! of a law ([`law_code`]: 1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc) or 0 for the
-//! session's own law on that axis. Any mode without the flag (0 included) asks for the
-//! session's laws (`[fcs.laws]`), so every existing session, script and recording means
-//! what it meant. The request is a function of the step's input alone (no latch): a pilot
-//! restarted mid-session, or a recording replayed, asks for the same laws at the same
-//! steps. A selection the axes cannot fly ([`LawSelection::check`]) or an unknown code is
-//! refused ([`ModeError`]) and the laws in force are kept.
+//! Encoded as [`crate::law_mode`] says (bit 31 set, a law code per axis; no flag: the
+//! session's laws). The request is a function of the step's input alone (no latch): a
+//! pilot restarted mid-session, or a recording replayed, asks for the same laws at the same
+//! steps. A selection the axes cannot fly (`LawSelection::check`) or an unknown code is
+//! refused ([`crate::law_mode::ModeError`]) and the laws in force are kept.
 //!
 //! # Bumpless transfer
 //! At the step a law changes on an axis ([`crate::fcs::Fcs::engage`]), the new law starts
@@ -37,69 +32,7 @@
 use serde::Serialize;
 
 use super::loops::{AngleLoop, RateLoop, VelocityLoop};
-use crate::laws::{Axis, Law, LawSelection};
-
-/// Bit of `PilotInput.mode` that marks a law selection (module doc).
-pub const LAW_MODE_FLAG: u32 = 1 << 31;
-
-/// Every law, in code order (code = index + 1).
-const LAWS: [Law; 7] = [Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh, Law::Rchh, Law::Vrc];
-
-/// The 4-bit code of a law in a mode (module doc).
-pub fn law_code(law: Law) -> u32 {
-    LAWS.iter().position(|l| *l == law).map_or(0, |i| i as u32 + 1)
-}
-
-/// Why a mode's law selection was refused.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum ModeError {
-    /// A nibble holds no law's code.
-    #[error("pilot mode {mode:#010x}: code {code} on the {axis} axis is no law (1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc)")]
-    UnknownCode {
-        /// The mode.
-        mode: u32,
-        /// Axis name.
-        axis: &'static str,
-        /// The code.
-        code: u32,
-    },
-    /// The laws cannot fly these axes together.
-    #[error("pilot mode {mode:#010x}: {why}")]
-    Refused {
-        /// The mode.
-        mode: u32,
-        /// Why (names the axis).
-        why: String,
-    },
-}
-
-/// The mode asking for `laws`, every axis named (module doc).
-pub fn encode_mode(laws: &LawSelection) -> u32 {
-    Axis::ALL.iter().enumerate().fold(LAW_MODE_FLAG, |m, (i, a)| m | (law_code(laws.of(*a)) << (4 * i)))
-}
-
-/// The laws `mode` asks for, the session's `session` where it names none (module doc).
-pub fn decode_mode(mode: u32, session: &LawSelection) -> Result<LawSelection, ModeError> {
-    if mode & LAW_MODE_FLAG == 0 {
-        return Ok(*session);
-    }
-    let mut laws = *session;
-    for (i, axis) in Axis::ALL.into_iter().enumerate() {
-        let code = (mode >> (4 * i)) & 0xf;
-        if code == 0 {
-            continue;
-        }
-        let law = *LAWS.get(code as usize - 1).ok_or(ModeError::UnknownCode { mode, axis: axis.name(), code })?;
-        match axis {
-            Axis::Pitch => laws.pitch = law,
-            Axis::Roll => laws.roll = law,
-            Axis::Yaw => laws.yaw = law,
-            Axis::Vertical => laws.vertical = law,
-        }
-    }
-    laws.check().map_err(|(_, why)| ModeError::Refused { mode, why })?;
-    Ok(laws)
-}
+use crate::laws::{Axis, Law};
 
 /// One law engaged in place of another on one axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -133,40 +66,6 @@ pub(super) struct Engagement {
     /// becomes the measured heading moves the roll and pitch errors at a pitched attitude),
     /// so all three are re-based to keep every demand continuous.
     pub rebase: bool,
-}
-
-impl super::core::Fcs {
-    /// The laws in force.
-    pub fn laws(&self) -> LawSelection {
-        self.options.laws
-    }
-
-    /// Engages `laws` from the next step on, with a bumpless transfer on every axis whose
-    /// law changes (module doc); returns those changes (none: nothing to do). A selection
-    /// the axes cannot fly is refused and the laws in force are kept.
-    pub fn engage(&mut self, laws: LawSelection) -> Result<Vec<LawSwitch>, ModeError> {
-        laws.check().map_err(|(_, why)| ModeError::Refused { mode: encode_mode(&laws), why })?;
-        let old = self.options.laws;
-        let mut switches = Vec::new();
-        for axis in Axis::ALL {
-            let (from, to) = (old.of(axis), laws.of(axis));
-            if from == to {
-                continue;
-            }
-            switches.push(LawSwitch { axis, from, to });
-            if let Some(i) = loop_index(axis) {
-                // Before the first step there is no old law to transfer from.
-                self.engagement.pending[i] = self.started;
-                self.engagement.rebase |= self.started;
-                if i < 2 {
-                    // An ACVH hold is captured anew at the switch.
-                    self.vel[i].hold = None;
-                }
-            }
-        }
-        self.options.laws = laws;
-        Ok(switches)
-    }
 }
 
 /// The index of an attitude axis in the FCS's loops (roll 0, pitch 1, yaw 2).
@@ -217,27 +116,6 @@ fn back_calculate(raw0: f64, want: f64, k: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn modes_encode_and_decode_law_selections() {
-        let session = LawSelection::default();
-        // Without the flag: the session's laws, whatever else the mode holds.
-        assert_eq!(decode_mode(0, &session), Ok(session));
-        assert_eq!(decode_mode(0x0000_0123, &session), Ok(session));
-        let att = LawSelection { pitch: Law::Att, ..session };
-        assert_eq!(decode_mode(encode_mode(&att), &session), Ok(att));
-        // A nibble 0 keeps the session's law on that axis.
-        assert_eq!(decode_mode(LAW_MODE_FLAG | 2, &session), Ok(att));
-        for laws in [LawSelection { pitch: Law::Trc, roll: Law::Trc, ..session }, LawSelection { yaw: Law::Sas, ..session }] {
-            assert_eq!(decode_mode(encode_mode(&laws), &session), Ok(laws));
-        }
-        assert_eq!(encode_mode(&session), LAW_MODE_FLAG | 0x7611);
-        assert!(matches!(decode_mode(LAW_MODE_FLAG | 9, &session), Err(ModeError::UnknownCode { code: 9, axis: "pitch", .. })));
-        // ACAH cannot fly yaw; TRC needs both horizontal axes.
-        assert!(matches!(decode_mode(LAW_MODE_FLAG | 0x100, &session), Err(ModeError::Refused { .. })));
-        let e = decode_mode(LAW_MODE_FLAG | 4, &session).unwrap_err().to_string();
-        assert!(e.contains("trc must fly both"), "{e}");
-    }
 
     #[test]
     fn back_calculation_gives_the_old_output() {

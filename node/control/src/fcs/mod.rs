@@ -50,7 +50,7 @@
 //!    holds a commanded rate against the damping. The lag states are estimated by the exact
 //!    discrete lag driven by the (clamped) demand. Anti-windup: ν is clamped to the
 //!    channel's authority and the integrators integrate conditionally. The attitude
-//!    commands of ACAH and ACVH are about the trim attitude ([`datum`]); laws are engaged in
+//!    commands of ACAH and ACVH are about the trim attitude ([`crate::schedule::datum`]); laws are engaged in
 //!    flight at the pilot's request, with a bumpless transfer ([`engage`]).
 //! 6. **Bus loop**: the fcs bridge of `vtol-bridges` (TrimPoint → design; AircraftState k
 //!    and PilotInput k → ControlDemand k).
@@ -59,7 +59,6 @@
 //! engine with internal actuators, RK4 at 1 ms; [`crate::closed_loop`]).
 
 pub mod core;
-pub mod datum;
 pub mod design;
 pub mod engage;
 pub mod loops;
@@ -67,6 +66,6 @@ pub mod lqr;
 mod options;
 
 pub use self::core::{Fcs, References, WrenchDemand};
-pub use datum::AttitudeDatum;
-pub use engage::{decode_mode, encode_mode, LawSwitch, ModeError, LAW_MODE_FLAG};
+pub use crate::law_mode::{decode_mode, encode_mode, ModeError, LAW_MODE_FLAG};
+pub use engage::LawSwitch;
 pub use options::FcsOptions;

@@ -11,7 +11,7 @@
 //! axes keep theirs. Events at one time apply together, and the selection they make must be
 //! one the axes can fly ([`LawSelection::check`]: TRC on pitch and roll at the same
 //! `at_s`). The pilot sends the selection in force in every `PilotInput.mode`
-//! ([`crate::fcs::encode_mode`]; 0 while it is the session's `[fcs.laws]`), and the script's
+//! ([`crate::law_mode`]; 0 while it is the session's `[fcs.laws]`), and the script's
 //! axis values are in the command units of the law in force at each time: a step written at
 //! the switch gives the new law its command (`value = 0.0` deg/s under ATT holds the
 //! attitude ACAH left). A script with `[[law]]` events cannot also set `[[mode]]`: both are
@@ -21,8 +21,12 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{line_of_offset, ControlError};
-use crate::fcs::encode_mode;
+use crate::law_mode::encode_mode;
 use crate::laws::{Axis, Law, LawSelection};
+
+/// Tolerance on event times, s: the rule of the script's segments
+/// (`pilot::script::TIME_TOLERANCE_S`: an event at t applies from t − 1 ns on).
+const START_TOLERANCE_S: f64 = 1e-9;
 
 /// One `[[law]]` table as written.
 #[derive(Deserialize)]
@@ -82,7 +86,7 @@ impl LawEvents {
     pub fn at(&self, laws: &LawSelection, t: f64) -> LawSelection {
         let mut l = *laws;
         for &(at, axis, law) in &self.events {
-            if t < at - super::script::TIME_TOLERANCE_S {
+            if t < at - START_TOLERANCE_S {
                 break;
             }
             match axis {
@@ -110,7 +114,7 @@ impl LawEvents {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fcs::decode_mode;
+    use crate::law_mode::decode_mode;
     use crate::pilot::PilotScript;
     use std::path::Path;
     use vtol_dynamics::model::ActuatorMode;
@@ -141,6 +145,11 @@ mod tests {
         // Back to the session's laws: mode 0, and 3 deg under ACAH.
         assert_eq!(s.input_at(9.0).mode, 0);
         assert!((s.input_at(9.0).pitch - 0.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn events_take_the_segments_time_tolerance() {
+        assert_eq!(START_TOLERANCE_S, crate::pilot::script::TIME_TOLERANCE_S);
     }
 
     #[test]

@@ -35,11 +35,13 @@
 //! point as before.
 
 mod allocation;
+pub mod datum;
 mod fcs;
 mod grid;
 mod options;
 
 pub use allocation::{ScheduledAllocator, STOPPED_FRACTION};
+pub use datum::AttitudeDatum;
 pub use fcs::{interpolate_design, ScheduledFcs};
 pub use grid::{locate, ScheduleCost, TrimGrid};
 pub use options::{Interpolation, ScheduleOptions, MAX_POINTS};

@@ -279,7 +279,7 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         // The attitude laws' datum over the schedule's grid (trimmed again here, as the fcs
         // bridge trims it: a few ms); without a schedule, the node's trim point's.
         datum: match &f.schedule {
-            Some(s) => Some(vtol_control::fcs::AttitudeDatum::scheduled(&vtol_control::schedule::TrimGrid::new(
+            Some(s) => Some(vtol_control::schedule::AttitudeDatum::scheduled(&vtol_control::schedule::TrimGrid::new(
                 &aircraft.aircraft,
                 s,
                 f.initial.altitude_m,

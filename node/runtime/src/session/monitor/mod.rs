@@ -15,8 +15,9 @@ use serde::Serialize;
 use vtol_bus::validated::Input;
 pub use vtol_bus::validated::InputCounters;
 use vtol_bus::Bus;
-use vtol_control::fcs::{decode_mode, AttitudeDatum};
+use vtol_control::law_mode::decode_mode;
 use vtol_control::laws::{Axis, CommandScaling, LawSelection};
+use vtol_control::schedule::AttitudeDatum;
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{
     AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason, TrimPoint,

@@ -23,7 +23,7 @@ pub struct Sample {
     /// NaN before the first pilot input.
     pub command: [f64; 4],
     /// The trim roll and pitch the attitude laws hold with the stick centred at this
-    /// state's airspeed, rad ([`vtol_control::fcs::AttitudeDatum`]): ACAH and ACVH
+    /// state's airspeed, rad ([`vtol_control::schedule::AttitudeDatum`]): ACAH and ACVH
     /// command the attitude about it.
     pub datum: [f64; 2],
     /// The laws in force at this step when the pilot engaged others than the session's

@@ -2,7 +2,7 @@
 //! stick holds.
 //!
 //! The laws command the stick's attitude *about the trim attitude* of the flight condition
-//! ([`super::core::Fcs::step`]: the reference is θ₀ + command, with θ₀ the design's trim
+//! ([`crate::fcs::Fcs::step`]: the reference is θ₀ + command, with θ₀ the design's trim
 //! pitch, interpolated on airspeed when the design is scheduled): a pilot expects a centred
 //! stick to hold the trimmed attitude, and a Lift+Cruise trims 7.5° nose up at 40 m/s
 //! (the wing's angle of attack), about 0° in hover. So a stick command of −5° under ACAH
@@ -14,7 +14,7 @@
 
 use vtol_dynamics::state::RigidBody;
 
-use crate::schedule::{locate, TrimGrid};
+use super::grid::{locate, TrimGrid};
 
 /// The trim roll and pitch the attitude laws hold with the stick centred, as a function of
 /// airspeed (module doc).
