@@ -2,11 +2,11 @@
 //! Figure 25), titled by the quantity the axis's law commands, in its unit (under TRC the
 //! pitch and roll panels are ground speeds in m/s); then the allocation's effector demands
 //! as fractions of their ranges with the saturated stretches shaded; a marker at each
-//! effector failure on every panel.
+//! effector failure and at each law engaged in flight on every panel.
 
 use std::path::Path;
 
-use vtol_control::laws::{Axis, CommandScaling};
+use vtol_control::laws::{Axis, CommandScaling, Law};
 use vtol_plot::{panel_plot, Marker, Panel, PlotError, Series};
 
 use super::monitor::{self, Monitor};
@@ -15,8 +15,11 @@ use super::summary::PlotOutline;
 /// The panels of a session's plot (what [`write()`] draws).
 pub fn panels(mon: &Monitor) -> Vec<Panel> {
     let laws = mon.laws();
-    let markers: Vec<Marker> =
+    let mut markers: Vec<Marker> =
         mon.failure_times().into_iter().map(|(t, name)| Marker { x: t, label: format!("{name} failed at {t:.2} s") }).collect();
+    // Laws engaged in flight: a marker each; an axis's panel keeps its session law's
+    // quantity and shows the command only while that law flies.
+    markers.extend(mon.law_switch_times().iter().map(|(t, what)| Marker { x: *t, label: format!("{what} engaged at {t:.2} s") }));
     let mut panels = Vec::new();
     for (ai, axis) in Axis::ALL.iter().enumerate() {
         let law = laws.of(*axis);
@@ -28,10 +31,15 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
         panels.push(Panel {
             title: format!("{}: {} ({}), {unit}", axis.name(), monitor::quantity(*axis, law), law.name().to_uppercase()),
             y_label: unit.into(),
-            series: vec![
-                Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
-                Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
-            ],
+            series: {
+                // The command while the panel's law flies: one series per stretch (a line
+                // across a stretch under another law would draw a command nobody gave).
+                let mut runs = command_runs(mon.samples.plot_samples(), *axis, law, ai, &edge).into_iter();
+                let mut series = vec![Series { name: "command".into(), points: runs.next().unwrap_or_default() }];
+                series.push(Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) });
+                series.extend(runs.map(|points| Series { name: "command (again)".into(), points }));
+                series
+            },
             markers: markers.clone(),
             ..Panel::default()
         });
@@ -48,6 +56,24 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
         markers,
     });
     panels
+}
+
+/// The (t, command) points of `axis` in edge units while `law` flies it, one list per
+/// stretch between laws engaged in flight.
+fn command_runs(samples: &[monitor::Sample], axis: Axis, law: Law, ai: usize, edge: &dyn Fn(f64) -> f64) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for s in samples {
+        if s.laws.is_none_or(|l| l.of(axis) == law) {
+            let v = edge(s.command[ai]);
+            if let (true, Some(r)) = (v.is_finite(), runs.last_mut()) {
+                r.push((s.t, v));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 /// Draws the plot of the session `name` seen by `mon` into `path`; returns what it shows.
