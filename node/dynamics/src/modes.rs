@@ -10,41 +10,38 @@
 //! triple zero reads as "x_N", "y_E", "heading", not as an arbitrary mixture.
 //!
 //! # Participation
-//! Components are compared after dividing each by its state's characteristic size
-//! ([`LinearModel::state_scales`]: velocities and positions by V_s = max(|v|, 1 m/s) (and
-//! V_s·1 s), angles by 1 rad, rates by 1 rad/s, actuators by their range), then normalized
-//! to sum to 1. Position components are ignored by the labels of non-zero eigenvalues
-//! (a slow mode always drifts far; that does not make it a "position" mode). Scale-free
-//! participation factors (left × right eigenvectors) would avoid the choice of scales but
-//! are ill-defined for the repeated eigenvalues met here (positions, identical motors).
-//! They are used where the scaled shares fail: in hover (V_s at its 1 m/s floor), for the
-//! rigid-body rules of a *simple real* eigenvalue (see Labels). There a velocity is compared
-//! with an attitude, and the
-//! velocity a mode carries per radian of attitude is ~g/|λ| (gravity acting through the
-//! tilt for a time 1/|λ|): 15 m/s at λ = −0.65 s⁻¹ in hover, where V_s = 1 m/s. The
-//! scaled shares then call every hover subsidence a speed mode. The participation
-//! factor of state i, |l_i r_i| / Σ_j |l_j r_j| (l the left eigenvector, A^T l = λ l, by
-//! the same inverse iteration), measures how much the eigenvalue belongs to that state's
-//! own dynamics, whatever the units (Pérez-Arriaga, Verghese & Schweppe, "Selective modal
-//! analysis", IEEE Trans. PAS-101, 1982).
+//! A simple eigenvalue (real or complex) is labelled by its participation factors
+//! p_i = |l_i r_i| / Σ_j |l_j r_j| (r the right eigenvector, l the left one, A^T l = λ l, by
+//! the same inverse iteration): how much the eigenvalue belongs to state i's own dynamics,
+//! whatever the units (Pérez-Arriaga, Verghese & Schweppe, "Selective modal analysis",
+//! IEEE Trans. PAS-101, 1982). States that nothing depends on (N, E, heading: their columns
+//! of A are zero) get l_i = 0 and so no participation in any non-zero mode, which is what a
+//! label wants: a slow mode that drifts far is not a "position" mode for that.
+//! Participation factors are ill-defined for a repeated eigenvalue (the zeros of N, E and
+//! heading, identical motors): a cluster is labelled by its right vectors' components after
+//! dividing each by its state's characteristic size ([`LinearModel::state_scales`]:
+//! velocities and positions by V_s = max(|v|, 1 m/s) (and V_s·1 s), angles by 1 rad, rates by
+//! 1 rad/s, actuators by their range), normalized to sum to 1 (`dominant_states` reports
+//! these scaled shares for every mode; `participation` the factors of a simple one).
 //!
 //! # Labels
 //! The paper's vocabulary: `heave`, `pitch subsidence`, `phugoid`, `short period` in the
 //! longitudinal plane (u, w, e_y, q); `roll subsidence`, `yaw`, `spiral`,
 //! `lateral phugoid`, `dutch roll` in the lateral one (v, e_x, e_z, p, r); `position` for
-//! the zero eigenvalues of N, E and altitude; `heading` for the zero eigenvalue of e_z;
-//! `motor/actuator` for any mode of the actuator states (their rows of A do not depend on
-//! the rigid body, so rigid modes have exactly zero actuator components); `inflow` for a
-//! mode dominated by element states (Pitt–Peters dynamic inflow). Rules:
-//! complex longitudinal: u ≥ w → phugoid, else short period; real longitudinal: largest of
-//! w (heave), pitch e_y+q (pitch subsidence), u (phugoid, aperiodic); complex lateral: yaw
-//! (e_z + r) ≥ roll (e_x + p) → dutch roll, else lateral phugoid; real lateral: yaw largest →
-//! yaw, v largest → lateral phugoid (aperiodic), roll largest → roll subsidence when the
-//! rate dominates the angle, else spiral. In hover a simple real eigenvalue is classified
-//! (slow displacement, longitudinal or lateral, then these rules) by its participation
-//! factors; a complex one, a member of a cluster, or any mode in forward flight (where V_s is
-//! the airspeed and the labels were set with the shares) by the scaled shares (the complex
-//! rules compare like with like: u with w, angle plus rate with angle plus rate).
+//! the modes of N, E and altitude (the zeros, and the slow altitude mode of the density
+//! gradient); `heading` for the zero eigenvalue of e_z; `motor/actuator` for any mode of the
+//! actuator states; `inflow` for a mode of element states (Pitt–Peters dynamic inflow).
+//! A simple eigenvalue takes the state group with the largest participation ([`group`]):
+//! position (N, E, altitude), heave (w), pitch (u, e_y, q), roll (v, e_x, p), yaw (r, e_z),
+//! actuators, element states. Within its group: heave and pitch, complex: q ≥ u + e_y →
+//! `short period` (the pitch rate leads), else `phugoid` (speed and attitude exchange);
+//! heave, real: `heave`; pitch, real: e_y + q ≥ u → `pitch subsidence`, else `phugoid`
+//! (aperiodic); roll and yaw, complex: r + e_z ≥ e_x + p → `dutch roll`, else `lateral
+//! phugoid` (sideslip, in both oscillations, left out of the comparison); roll, real:
+//! v ≥ e_x + p → `lateral phugoid` (aperiodic), p > e_x → `roll subsidence`, else `spiral`
+//! (the bank angle leads, its rate follows); yaw, real: e_x + e_z > r → `spiral` (the
+//! attitudes lead: the bank and heading divergence of forward flight), else `yaw` (a
+//! yaw-rate subsidence). A cluster takes the same rules from its scaled shares.
 
 use nalgebra::{Complex, DMatrix, DVector, Schur, SVD};
 
@@ -71,6 +68,14 @@ pub struct Mode {
     /// 5 % each, largest first. Serialized as `[{"state", "weight"}]`.
     #[serde(serialize_with = "participations")]
     pub dominant_states: Vec<(String, f64)>,
+    /// The state group the label comes from ([`group`]): `position`, `heave`, `pitch`,
+    /// `roll`, `yaw`, `actuator`, `element`.
+    pub group: String,
+    /// Participation factors |l_i r_i| / Σ|l_j r_j| of a simple eigenvalue (state name,
+    /// factor), at least 5 % each, largest first; empty for a repeated eigenvalue.
+    /// Serialized as `[{"state", "weight"}]`.
+    #[serde(serialize_with = "participations")]
+    pub participation: Vec<(String, f64)>,
 }
 
 /// `(state, weight)` pairs as `{"state": .., "weight": ..}` objects.
@@ -120,8 +125,6 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
         .collect();
     eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     let scales: Vec<f64> = if lin.state_scales.len() == n { lin.state_scales.clone() } else { vec![1.0; n] };
-    // Hover: the velocity scale V_s is at its 1 m/s floor (u is state 3).
-    let hover = scales.get(3).is_some_and(|&v| v <= 1.0);
 
     let mut out = Vec::new();
     let mut done = vec![false; eig.len()];
@@ -142,9 +145,8 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
                 let v = inverse_iteration(a, C::new(mean, 0.0), scale).unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
                 vectors.push(v);
             }
-            // A simple eigenvalue's left eigenvector gives its participation factors (in
-            // hover only, see the module doc).
-            let left = (members.len() == 1 && hover).then(|| inverse_iteration(&a.transpose(), C::new(mean, 0.0), scale)).flatten();
+            // A simple eigenvalue's left eigenvector gives its participation factors.
+            let left = (members.len() == 1).then(|| inverse_iteration(&a.transpose(), C::new(mean, 0.0), scale)).flatten();
             for (&j, v) in members.iter().zip(&vectors) {
                 done[j] = true;
                 out.push(make_mode(lin, eig[j], v, left.as_ref(), &scales, scale));
@@ -152,7 +154,12 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
         } else {
             done[k] = true;
             let v = inverse_iteration(a, lam, scale).unwrap_or_else(|| DVector::from_element(n, C::new(0.0, 0.0)));
-            out.push(make_mode(lin, lam, &v, None, &scales, scale));
+            // A repeated pair (the longitudinal and lateral modes of a symmetric aircraft
+            // in vertical flight) has no participation factors: its shares label it.
+            let tol = 1e-6 * lam.norm().max(1.0);
+            let repeated = eig.iter().enumerate().any(|(j, e)| j != k && (*e - lam).norm() <= tol);
+            let left = (!repeated).then(|| inverse_iteration(&a.transpose(), lam, scale)).flatten();
+            out.push(make_mode(lin, lam, &v, left.as_ref(), &scales, scale));
         }
     }
     out.sort_by(|x, y| x.natural_frequency_rad_s.total_cmp(&y.natural_frequency_rad_s));
@@ -225,7 +232,7 @@ fn aligned_null_space(a: &DMatrix<f64>, lam: f64, scales: &[f64], k: usize) -> V
     (0..pivots.len()).map(|c| DVector::from_fn(n, |i, _| C::new(w[(i, c)] * scales[i], 0.0))).collect()
 }
 
-/// `left`: the left eigenvector of a simple real eigenvalue (participation factors).
+/// `left`: the left eigenvector of a simple eigenvalue (participation factors).
 fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, left: Option<&DVector<C>>, scales: &[f64], scale: f64) -> Mode {
     let n = v.len();
     let normalized = |mut x: Vec<f64>| {
@@ -239,14 +246,34 @@ fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, left: Option<&DVector<C>
     let participation = left.and_then(|l| normalized((0..n).map(|i| (l[i] * v[i]).norm()).collect()));
     let wn = lam.norm();
     let zero = wn <= 1e-7 * scale;
-    let mut dominant: Vec<(String, f64)> = share
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| **s >= 0.05)
-        .map(|(i, s)| (lin.state_names.get(i).cloned().unwrap_or_else(|| format!("x{i}")), *s))
-        .collect();
-    dominant.sort_by(|x, y| y.1.total_cmp(&x.1));
-    dominant.truncate(6);
+    let largest = |x: &[f64]| {
+        let mut d: Vec<(String, f64)> = x
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s >= 0.05)
+            .map(|(i, s)| (lin.state_names.get(i).cloned().unwrap_or_else(|| format!("x{i}")), *s))
+            .collect();
+        d.sort_by(|x, y| y.1.total_cmp(&x.1));
+        d.truncate(6);
+        d
+    };
+    let n_act = actuator_states(lin);
+    // A zero eigenvalue is a repeated one's member or a pure integrator: its scaled shares
+    // decide (participation factors of a zero eigenvalue of N, E or heading are 1 on that
+    // state, which the shares also give).
+    // The shares of a mode that is not slow ignore the displacements (any mode drifts far).
+    let mut moving = share.clone();
+    if wn >= 0.1 {
+        moving.iter_mut().take(3).for_each(|s| *s = 0.0);
+    }
+    let basis = match &participation {
+        Some(f) if !zero => f.as_slice(),
+        _ => moving.as_slice(),
+    };
+    // Rigid-body modes have exactly zero actuator components (the actuator rows of A do not
+    // depend on the rigid body), so in the shares any actuator component makes the mode theirs.
+    let actuated = participation.is_none() && share.iter().skip(RIGID_STATES_12).take(n_act).sum::<f64>() > 1e-4;
+    let g = if actuated { Group::Actuator } else { group(basis, n_act) };
     Mode {
         eigenvalue_re: lam.re,
         eigenvalue_im: lam.im,
@@ -254,8 +281,10 @@ fn make_mode(lin: &LinearModel, lam: C, v: &DVector<C>, left: Option<&DVector<C>
         damping_ratio: if wn > 0.0 { -lam.re / wn } else { 0.0 },
         period_s: (lam.im > 0.0).then(|| 2.0 * std::f64::consts::PI / lam.im),
         time_to_half_or_double_s: (lam.re != 0.0).then(|| std::f64::consts::LN_2 / lam.re.abs()),
-        label: label(lam, &share, participation.as_deref(), zero, actuator_states(lin)).to_string(),
-        dominant_states: dominant,
+        label: label(lam, basis, g, zero).to_string(),
+        dominant_states: largest(&share),
+        group: g.name().to_string(),
+        participation: participation.as_deref().map(largest).unwrap_or_default(),
     }
 }
 
@@ -265,83 +294,91 @@ fn actuator_states(lin: &LinearModel) -> usize {
     lin.state_names.iter().skip(RIGID_STATES_12).take_while(|n| lin.input_names.contains(n)).count()
 }
 
-/// `s`: scaled shares; `part`: participation factors (simple real eigenvalues), which then
-/// decide the rigid-body rules.
-fn label(lam: C, s: &[f64], part: Option<&[f64]>, zero: bool, n_actuators: usize) -> &'static str {
-    let get = |i: usize| s.get(i).copied().unwrap_or(0.0);
-    let act: f64 = s.iter().skip(RIGID_STATES_12).take(n_actuators).sum();
-    if act > 1e-4 {
-        return "motor/actuator";
+/// The state groups a mode is labelled from (module doc, Labels).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    /// N, E, altitude.
+    Position,
+    /// w.
+    Heave,
+    /// u, e_y, q.
+    Pitch,
+    /// v, e_x, p.
+    Roll,
+    /// r, e_z.
+    Yaw,
+    /// The actuator states.
+    Actuator,
+    /// Element states (dynamic inflow).
+    Element,
+}
+
+impl Group {
+    /// Its name in [`Mode::group`].
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::Position => "position",
+            Group::Heave => "heave",
+            Group::Pitch => "pitch",
+            Group::Roll => "roll",
+            Group::Yaw => "yaw",
+            Group::Actuator => "actuator",
+            Group::Element => "element",
+        }
     }
-    // Element states couple with the rigid body (inflow responds to heave, and back), so
-    // only a mode they dominate is theirs.
-    let element: f64 = s.iter().skip(RIGID_STATES_12 + n_actuators).sum();
-    if element > 0.5 {
-        return "inflow";
-    }
-    let (pos, alt) = (get(0) + get(1), get(2));
-    let (u, v, w) = (get(3), get(4), get(5));
+}
+
+/// The rigid-body states of each group, indices into the 12 rigid-body states (N, E, z,
+/// u, v, w, e_x, e_y, e_z, p, q, r).
+const RIGID_GROUPS: [(Group, &[usize]); 5] =
+    [(Group::Position, &[0, 1, 2]), (Group::Heave, &[5]), (Group::Pitch, &[3, 7, 10]), (Group::Roll, &[4, 6, 9]), (Group::Yaw, &[8, 11])];
+
+/// The group with the largest sum of `weights` (participation factors or scaled shares,
+/// one per state; `n_actuators` actuator states after the 12 rigid-body ones, element
+/// states after those). Ties (within 1e-3) go to the group listed first: the undamped
+/// altitude oscillation of a hover (w and z, one half each) is a position mode.
+pub fn group(weights: &[f64], n_actuators: usize) -> Group {
+    let get = |i: usize| weights.get(i).copied().unwrap_or(0.0);
+    let mut sums: Vec<(Group, f64)> = RIGID_GROUPS.iter().map(|(g, idx)| (*g, idx.iter().map(|&i| get(i)).sum())).collect();
+    sums.push((Group::Actuator, weights.iter().skip(RIGID_STATES_12).take(n_actuators).sum()));
+    sums.push((Group::Element, weights.iter().skip(RIGID_STATES_12 + n_actuators).sum()));
+    let top = sums.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    sums.iter().find(|s| s.1 >= top - 1e-3).map_or(Group::Position, |s| s.0)
+}
+
+/// The label of a mode in group `g` from its per-state `w`eights (module doc, Labels).
+fn label(lam: C, w: &[f64], g: Group, zero: bool) -> &'static str {
+    let get = |i: usize| w.get(i).copied().unwrap_or(0.0);
+    let (u, v) = (get(3), get(4));
     let (ex, ey, ez) = (get(6), get(7), get(8));
     let (p, q, r) = (get(9), get(10), get(11));
-    let lon = u + w + ey + q;
-    let lat = v + ex + ez + p + r;
-    if zero {
-        if pos + alt >= 0.5 {
-            return "position";
-        }
-        if ez >= 0.5 {
-            return "heading";
-        }
-    }
     let complex = lam.im > 0.0;
-    // A slow mode that is mostly displacement (e.g. the altitude oscillation from the
-    // density gradient in hover) is a position mode too. Shares alone would also call so
-    // any slow mode that drifts far (the yaw subsidence of canted hover rotors, y_E 0.63):
-    // a simple real one must belong to the displacement states by participation.
-    let displacement = match part {
-        Some(f) if !complex => f.iter().take(3).sum::<f64>(),
-        _ => pos + alt,
-    };
-    if displacement >= 0.5 && lam.norm() < 0.1 {
-        return "position";
-    }
-    let (u, v, w, ex, ey, ez, p, q, r, lon, lat) = match part {
-        Some(f) if !complex => {
-            let g = |i: usize| f.get(i).copied().unwrap_or(0.0);
-            (g(3), g(4), g(5), g(6), g(7), g(8), g(9), g(10), g(11), g(3) + g(5) + g(7) + g(10), g(4) + g(6) + g(8) + g(9) + g(11))
-        }
-        _ => (u, v, w, ex, ey, ez, p, q, r, lon, lat),
-    };
-    if lon >= lat {
-        if complex {
-            if u >= w {
-                "phugoid"
-            } else {
+    match g {
+        Group::Actuator => "motor/actuator",
+        Group::Element => "inflow",
+        Group::Position => "position",
+        Group::Yaw if zero && ez >= r => "heading",
+        Group::Heave | Group::Pitch if complex => {
+            if q >= u + ey {
                 "short period"
+            } else {
+                "phugoid"
             }
-        } else if w >= u && w >= ey + q {
-            "heave"
-        } else if ey + q >= u {
-            "pitch subsidence"
-        } else {
-            "phugoid"
         }
-    } else {
-        let (roll, yaw) = (ex + p, ez + r);
-        if complex {
-            if yaw >= roll {
+        Group::Heave => "heave",
+        Group::Pitch if ey + q >= u => "pitch subsidence",
+        Group::Pitch => "phugoid",
+        Group::Roll | Group::Yaw if complex => {
+            if ez + r >= ex + p {
                 "dutch roll"
             } else {
                 "lateral phugoid"
             }
-        } else if yaw >= roll && yaw >= v {
-            "yaw"
-        } else if v >= roll {
-            "lateral phugoid"
-        } else if p > ex {
-            "roll subsidence"
-        } else {
-            "spiral"
         }
+        Group::Roll if v >= ex + p => "lateral phugoid",
+        Group::Roll if p > ex => "roll subsidence",
+        Group::Roll => "spiral",
+        Group::Yaw if ex + ez > r => "spiral",
+        Group::Yaw => "yaw",
     }
 }

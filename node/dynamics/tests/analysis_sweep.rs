@@ -187,10 +187,10 @@ fn bad_sweeps_are_errors() {
 }
 
 /// At 8 m/s (transition: lift rotors and wing share the weight) the modes are rigid-body
-/// ones: phugoid, short period and a lateral oscillation (roll-dominated here, so labelled
-/// "lateral phugoid"), one unstable real lateral root (about +1 1/s; its label, spiral or
-/// roll subsidence, follows which of yaw and roll leads, which changes with the cant sign)
-/// and the stable roll subsidence. The cant moves them but keeps that structure. (Near
+/// ones: phugoid, short period and a lateral oscillation whose largest participation is the
+/// yaw rate's (r 0.37 against roll p + φ 0.33, sideslip 0.28: "dutch roll"), one unstable
+/// real lateral root led by the bank angle (about +1 1/s, φ 0.38: "spiral") and the stable
+/// roll subsidence. The cant moves them but keeps that structure. (Near
 /// 8 m/s the trim also has solutions with a dutch roll and a yaw divergence instead; the
 /// file's 3 inflow passes make this sweep land on the family above at every cant, see
 /// `aircraft/quad_lift_cruise.toml`.)
@@ -228,17 +228,17 @@ fn cant_sweep_in_transition_keeps_the_modes() {
     };
     for (p, s) in points.iter().zip(&ok) {
         assert_eq!(s.eigenvalue_count, 12, "cant {}", p.value);
-        assert_eq!(oscillatory(s), ["lateral phugoid", "phugoid", "short period"], "cant {}", p.value);
+        assert_eq!(oscillatory(s), ["dutch roll", "phugoid", "short period"], "cant {}", p.value);
         let r = real(s);
         assert_eq!(r.len(), 2, "cant {}: {r:?}", p.value);
         assert!(r[0].0 < 0.0 && r[0].1 == "roll subsidence", "cant {}: {r:?}", p.value);
-        assert!(r[1].0 > 0.0 && (r[1].1 == "spiral" || r[1].1 == "roll subsidence"), "cant {}: {r:?}", p.value);
+        assert!(r[1].0 > 0.0 && r[1].1 == "spiral", "cant {}: {r:?}", p.value);
     }
     // The cant changes the dynamics (the lateral pair moves by > 1e-3 1/s) and the power
     // rises on both sides of 0.
     let pair =
         |s: &StabilityPoint, name: &str| s.modes.iter().find(|m| m.label == name).map(|m| (m.eigenvalue_re, m.eigenvalue_im)).unwrap();
-    let (a, b) = (pair(ok[0], "lateral phugoid"), pair(ok[2], "lateral phugoid"));
+    let (a, b) = (pair(ok[0], "dutch roll"), pair(ok[2], "dutch roll"));
     assert!((a.0 - b.0).hypot(a.1 - b.1) > 1e-3, "{a:?} vs {b:?}");
     assert!(ok[0].total_power_w > ok[2].total_power_w && ok[4].total_power_w > ok[2].total_power_w);
 }
