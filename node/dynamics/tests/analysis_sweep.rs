@@ -4,6 +4,7 @@
 use vtol_dynamics::analysis::sweep::{build_with, parse_range, sweep, StabilityPoint};
 use vtol_dynamics::atmosphere::AirState;
 use vtol_dynamics::dynamics::Environment;
+use vtol_dynamics::linearize::linearize;
 use vtol_dynamics::loads::ElementFlow;
 use vtol_dynamics::model::{ActuatorMode, ElementModel};
 use vtol_dynamics::rotor::RotorOperating;
@@ -47,10 +48,20 @@ fn only(s: &StabilityPoint, name: &str, cant: f64) -> f64 {
 /// * heave stable, and with the longitudinal modes (phugoid, pitch subsidence) barely moved by
 ///   the cant (within 5 % over ±10°, while the roll subsidence moves by > 30 %): paper agrees.
 /// * phugoid unstable at every cant: paper agrees (rotor H-force above the CG, M_u > 0).
-/// * dihedral (negative) cant: roll subsidence more stable than uncanted (−0.79 → −1.07 s⁻¹ at
-///   −5°), growing with |cant|; no aperiodic lateral divergence: paper agrees ("spiral less
-///   unstable with dihedral": here none at all).
-/// * outboard cant from +3°: an unstable real mode (spiral), more unstable with the cant.
+/// * dihedral (negative) cant: roll subsidence more stable than uncanted (−0.76 → −1.03 s⁻¹ at
+///   −5°), growing with |cant|: paper agrees.
+/// * **Differs from the paper: the spiral.** The paper keeps the spiral unstable at every cant
+///   (less so with dihedral). Here no real lateral root is unstable from −10° to +1°. The
+///   hover lateral cubic (below) has the product of its roots g·L_v, so its real root has
+///   the sign of L_v = ∂ṗ/∂v (asserted from A at every cant): L_v < 0 up to +1° (the rotors
+///   sit above the CG; their H-forces and, with dihedral cant, the extra thrust of the rotor
+///   the sideslip blows into roll the aircraft away from the sideslip), and that real root
+///   is the stable roll subsidence. L_v changes sign at +2°, where a divergence led by the
+///   bank angle (the spiral by participation) appears and grows with the cant (outboard:
+///   asserted from +3°). The fourth lateral root is a yaw-rate subsidence (participation of
+///   r ≥ 0.9), stable at every cant. For the paper's spiral to stay unstable at −5° its
+///   aircraft must have L_v > 0 there: its rotors nearer the CG, or a fuselage and tail in
+///   the downwash that this model does not have.
 /// * **Differs from the paper**: the lateral phugoid is unstable at 0° and more so with dihedral
 ///   cant (Re 0.12 → 0.26 s⁻¹ at −5°), where the paper keeps it stable at −5°. Why, in this
 ///   model: dihedral cant adds a rolling moment away from sideslip (the rotor on the side the
@@ -140,15 +151,38 @@ fn cant_sweep_in_hover_gives_the_hover_modes_and_the_power_law() {
         let phugoid = only(s, "phugoid", c);
         assert!(phugoid > 0.0 && (phugoid / only(ok[zero], "phugoid", 0.0) - 1.0).abs() < 0.1, "cant {c}: phugoid {phugoid}");
         let spiral: Vec<f64> = s.modes.iter().filter(|m| m.label == "spiral").map(|m| m.eigenvalue_re).collect();
+        // The hover lateral cubic's product of roots is g·L_v: its real root has the sign of
+        // the rolling acceleration per sideslip speed L_v = A[p, v].
+        let ac = build_with(&text, "q", &[], &param, c, ActuatorMode::External).unwrap();
+        let lin = linearize(&ac, &s.trim.state, &s.trim.effectors, &Environment::default());
+        let (iv, ip) = (4, 9);
+        assert_eq!((lin.state_names[iv].as_str(), lin.state_names[ip].as_str()), ("v", "p"));
+        let l_v = lin.a[(ip, iv)];
+        eprintln!("cant {c:+5.1} deg: L_v = {l_v:+.4} 1/(m s)");
+        let yaw = s.modes.iter().find(|m| m.label == "yaw").unwrap();
         if c <= 1.0 {
-            // Dihedral: a stable roll subsidence, more stable than uncanted; no spiral.
+            // Dihedral: L_v < 0, a stable roll subsidence, more stable than uncanted; no
+            // unstable real lateral root, so no spiral (the paper: unstable at every cant).
+            // The fourth lateral root is a yaw-rate subsidence (participation of r ≥ 0.9),
+            // stable: the root the paper would call the spiral is stable in this model.
+            assert!(l_v < 0.0, "cant {c}: L_v {l_v}");
             let roll = only(s, "roll subsidence", c);
             assert!(spiral.is_empty(), "cant {c}: spiral {spiral:?}");
+            assert!(yaw.eigenvalue_re < 0.0 && yaw.participation[0].0 == "r" && yaw.participation[0].1 >= 0.9, "cant {c}: {yaw:?}");
+            let real_lateral_unstable = s
+                .modes
+                .iter()
+                .filter(|m| m.eigenvalue_im == 0.0 && (m.group == "roll" || m.group == "yaw") && m.eigenvalue_re > 0.0)
+                .count();
+            assert_eq!(real_lateral_unstable, 0, "cant {c}");
             if c < 0.0 {
                 assert!(roll < only(ok[zero], "roll subsidence", 0.0), "cant {c}: roll subsidence {roll}");
             }
         }
         if c >= 3.0 {
+            // Outboard: L_v > 0, and the real root is an unstable divergence led by the bank
+            // angle: the spiral.
+            assert!(l_v > 0.0, "cant {c}: L_v {l_v}");
             assert!(spiral.len() == 1 && spiral[0] > 0.0, "cant {c}: spiral {spiral:?}");
         }
 
