@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use vtol_dynamics::analysis::sweep::{parse_range, power_curve, reference_power, root_locus, sweep};
+use vtol_dynamics::analysis::sweep::{parse_range, power_change_curve, reference_power, reference_value, root_locus, sweep};
 use vtol_dynamics::model::ActuatorMode;
 
 use crate::aircraft::{load, overrides, print_report, AircraftArgs};
@@ -28,7 +28,8 @@ pub struct Args {
     /// Root-locus PNG (real vs imaginary part, one series per value).
     #[arg(long, value_name = "PNG")]
     pub plot: Option<PathBuf>,
-    /// Total power versus the parameter, PNG.
+    /// Relative power change ΔP/P0 (%) versus the parameter, PNG (P0 at the value 0, else the
+    /// first value).
     #[arg(long, value_name = "PNG")]
     pub power_plot: Option<PathBuf>,
 }
@@ -59,12 +60,13 @@ pub fn run(args: &Args) -> Result<()> {
     }
     crate::output::plot(&args.plot, |png| {
         let series: Vec<Series> = root_locus(&points, &param).into_iter().map(Series::from).collect();
-        vtol_plot::points_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series, 0)
+        vtol_plot::locus_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series)
     })?;
     crate::output::plot(&args.power_plot, |png| {
-        let title = format!("{}: total power at {} m/s", ac.name, args.speed);
-        let series = [Series { name: "total rotor power".into(), points: power_curve(&points) }];
-        plot::line_plot(png, &title, &param, "power (kW)", &series)
+        let v0 = reference_value(&points).unwrap_or(0.0);
+        let title = format!("{}: power change at {} m/s, P0 at {param} = {v0}", ac.name, args.speed);
+        let series = [Series { name: "total rotor power".into(), points: power_change_curve(&points) }];
+        plot::line_plot(png, &title, &param, "ΔP/P0 (%)", &series)
     })?;
     Ok(())
 }

@@ -54,7 +54,7 @@ pub fn bar_plot(path: &Path, title: &str, y_label: &str, categories: &[String], 
     }
     let width = 0.8 / series.len().max(1) as f64;
     for (i, s) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
+        let color = crate::palette::qualitative(i);
         let bars = s.values.iter().enumerate().filter_map(|(k, v)| v.map(|v| (k, v))).map(move |(k, v)| {
             let x = k as f64 - 0.4 + width * i as f64;
             Rectangle::new([(x, 0.0), (x + width * 0.9, v)], color.filled())

@@ -4,7 +4,9 @@
 //! Depends on plotters only.
 
 mod bars;
+mod chart;
 mod line;
+mod palette;
 mod scatter;
 
 use std::path::PathBuf;
@@ -13,8 +15,10 @@ use plotters::backend::{BitMapBackend, DrawingBackend};
 use plotters::drawing::DrawingAreaErrorKind;
 
 pub use bars::{bar_plot, Bars};
+pub use chart::{chart_plot, Chart, Style};
 pub use line::{line_plot, panel_plot, Marker, Panel, Series};
-pub use scatter::points_plot;
+pub use palette::{qualitative, sequential};
+pub use scatter::{locus_plot, points_plot};
 
 /// What plotters reports when drawing into, or writing, a PNG fails.
 pub type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;

@@ -96,7 +96,7 @@ fn find_file(dir: &Path, name: &str, depth: usize) -> Option<PathBuf> {
 }
 
 /// Axis range with a margin; never empty.
-fn range(values: impl Iterator<Item = f64>, include_zero: bool) -> (f64, f64) {
+pub(crate) fn range(values: impl Iterator<Item = f64>, include_zero: bool) -> (f64, f64) {
     let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
     if !lo.is_finite() || !hi.is_finite() {
         return (0.0, 1.0);
@@ -110,51 +110,10 @@ fn range(values: impl Iterator<Item = f64>, include_zero: bool) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Draws `series` as lines with markers into a 1000×650 PNG at `path`.
+/// Draws `series` as lines with markers, the y axis from zero, the legend right of the
+/// data ([`crate::chart_plot`] with every style [`crate::Style::LineMarkers`]).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), PlotError> {
-    let text = font_available();
-    let err = |source| PlotError { path: path.to_path_buf(), source };
-    let root = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), false);
-    let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), true);
-    let mut builder = ChartBuilder::on(&root);
-    builder.margin(20);
-    if text {
-        builder.caption(title, (FAMILY, 28)).x_label_area_size(50).y_label_area_size(70);
-    } else {
-        builder.x_label_area_size(5).y_label_area_size(5);
-    }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
-    {
-        let mut mesh = chart.configure_mesh();
-        if text {
-            mesh.x_desc(x_label).y_desc(y_label).label_style((FAMILY, 18)).axis_desc_style((FAMILY, 20));
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
-        mesh.draw().map_err(err)?;
-    }
-    for (i, s) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        let line = chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(3))).map_err(err)?;
-        if text {
-            line.label(s.name.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
-        }
-        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
-    }
-    if text && !series.is_empty() {
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 18))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(err)?;
-    }
-    root.present().map_err(err)?;
-    Ok(())
+    crate::chart_plot(path, &crate::Chart { title, x_label, y_label, series, styles: &[], colors: &[], y_from_zero: true })
 }
 
 /// The legend box in the chart's upper right corner (scatter plots, bar charts).
@@ -227,7 +186,7 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
         let shade = RGBColor(230, 60, 60).mix(0.18);
         chart.draw_series(panel.spans.iter().map(|&(a, b)| Rectangle::new([(a, y0), (b.max(a), y1)], shade.filled()))).map_err(err)?;
         for (i, s) in panel.series.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
+            let color = crate::palette::qualitative(i);
             chart.draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2))).map_err(err)?;
         }
         let red = RGBColor(200, 0, 0);
@@ -241,7 +200,7 @@ pub fn panel_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> 
         if text {
             let mut y = 28;
             for (i, s) in panel.series.iter().enumerate() {
-                let color = Palette99::pick(i).to_rgba();
+                let color = crate::palette::qualitative(i);
                 legend_area.draw(&PathElement::new(vec![(6, y + 7), (28, y + 7)], color.stroke_width(3))).map_err(err)?;
                 legend_area.draw(&Text::new(s.name.clone(), (34, y), (FAMILY, 12))).map_err(err)?;
                 y += 13;

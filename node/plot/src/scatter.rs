@@ -1,11 +1,12 @@
-//! Point and closed-polygon plots to PNG (root loci, attainable-set zonogons), with the font
-//! handling of [`crate::line`].
+//! Point and closed-polygon plots to PNG (root loci, attainable-set polygons), with the font
+//! handling of [`crate::line`]; the legend in a column right of the data.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::line::{font_available, legend_upper_right, Series, FAMILY};
+use crate::line::{font_available, Series, FAMILY};
+use crate::palette::{qualitative, sequential};
 use crate::PlotError;
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -21,16 +22,39 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Each series as markers; the first `closed` series also as closed outlines (polygons).
+/// Colours from the qualitative palette (unrelated series).
 pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], closed: usize) -> Result<(), PlotError> {
+    draw(path, title, x_label, y_label, series, closed, &|i| qualitative(i))
+}
+
+/// A root locus: each series (one value of a swept parameter, in order) as markers in a
+/// sequential colour from the first value to the last, so a root's path reads as a gradient.
+pub fn locus_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), PlotError> {
+    let n = series.len();
+    draw(path, title, x_label, y_label, series, 0, &|i| sequential(i, n))
+}
+
+/// Width of the legend column, px.
+const LEGEND_W: u32 = 240;
+
+fn draw(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    closed: usize,
+    color: &dyn Fn(usize) -> RGBColor,
+) -> Result<(), PlotError> {
     let text = font_available();
     let err = |source| PlotError { path: path.to_path_buf(), source };
-    let root = BitMapBackend::new(path, (1000, 750)).into_drawing_area();
+    let width = 1000 + LEGEND_W;
+    let root = BitMapBackend::new(path, (width, 750)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
     let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-    // An empty band on the right for the legend, so that it hides no point.
-    let x1 = if text && !series.is_empty() { x1 + 0.3 * (x1 - x0) } else { x1 };
-    let mut builder = ChartBuilder::on(&root);
+    let (plot_area, legend_area) = root.split_horizontally(width - LEGEND_W);
+    let mut builder = ChartBuilder::on(&plot_area);
     builder.margin(20);
     if text {
         builder.caption(title, (FAMILY, 26)).x_label_area_size(50).y_label_area_size(70);
@@ -48,19 +72,24 @@ pub fn points_plot(path: &Path, title: &str, x_label: &str, y_label: &str, serie
         mesh.draw().map_err(err)?;
     }
     for (i, s) in series.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        let marks = chart.draw_series(s.points.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map_err(err)?;
-        if text {
-            marks.label(s.name.as_str()).legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
-        }
+        let c = color(i);
+        chart.draw_series(s.points.iter().map(|&p| Cross::new(p, 5, c.stroke_width(2)))).map_err(err)?;
         if i < closed && s.points.len() > 1 {
             let mut ring = s.points.clone();
             ring.push(s.points[0]);
-            chart.draw_series(LineSeries::new(ring, color.stroke_width(2))).map_err(err)?;
+            chart.draw_series(LineSeries::new(ring, c.stroke_width(2))).map_err(err)?;
         }
     }
-    if text && !series.is_empty() {
-        legend_upper_right(&mut chart).map_err(err)?;
+    if text {
+        // Rows of 20 px from below the caption; a long list (a fine sweep) in smaller rows.
+        let row = if series.len() > 30 { 12 } else { 20 };
+        let mut y = 70;
+        for (i, s) in series.iter().enumerate() {
+            let c = color(i);
+            legend_area.draw(&Cross::new((16, y + row / 2 - 1), 5, c.stroke_width(2))).map_err(err)?;
+            legend_area.draw(&Text::new(s.name.clone(), (30, y), (FAMILY, row.min(16) as i32 - 1))).map_err(err)?;
+            y += row;
+        }
     }
     root.present().map_err(err)?;
     Ok(())

@@ -165,19 +165,31 @@ pub fn sweep(
 /// The reference power of a sweep: the total power at the value 0 if it was swept and
 /// trimmed, else at the first value, W (the P/P_ref of the paper's Figure 18).
 pub fn reference_power(points: &[SweepPoint]) -> Option<f64> {
-    points.iter().find(|p| p.value == 0.0).or(points.first()).and_then(|p| p.outcome.as_ref().ok()).map(|s| s.total_power_w)
+    reference(points).and_then(|p| p.outcome.as_ref().ok()).map(|s| s.total_power_w)
 }
 
-/// The root locus of a sweep (the paper's Figure 17): the eigenvalues (Re, Im) of each
+/// The swept value of [`reference_power`]: 0 if it was swept, else the first value.
+pub fn reference_value(points: &[SweepPoint]) -> Option<f64> {
+    reference(points).map(|p| p.value)
+}
+
+fn reference(points: &[SweepPoint]) -> Option<&SweepPoint> {
+    points.iter().find(|p| p.value == 0.0).or(points.first())
+}
+
+/// The root locus of a sweep (the paper's Figure 18): the eigenvalues (Re, Im) of each
 /// trimmed value, named `<param> = <value>`.
 pub fn root_locus(points: &[SweepPoint], param: &str) -> Vec<(String, Vec<(f64, f64)>)> {
     let name = |v: f64| format!("{param} = {}", crate::text::num(v, 4));
     points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (name(p.value), s.eigenvalues()))).collect()
 }
 
-/// Total power (kW) against the swept value where it trims (the paper's Figure 18).
-pub fn power_curve(points: &[SweepPoint]) -> Vec<(f64, f64)> {
-    points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s.total_power_w / 1e3))).collect()
+/// The relative power change ΔP/P0 (%) against the swept value where it trims, P0 the
+/// [`reference_power`] (the paper's Figure 17: the hover power's increase with the cant
+/// over the uncanted aircraft's). Empty when the reference does not trim.
+pub fn power_change_curve(points: &[SweepPoint]) -> Vec<(f64, f64)> {
+    let Some(p0) = reference_power(points) else { return Vec::new() };
+    points.iter().filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, 100.0 * (s.total_power_w / p0 - 1.0)))).collect()
 }
 
 /// One eigenmode, as a sweep reports it.
