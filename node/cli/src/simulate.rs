@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use serde_json::json;
 use vtol_dynamics::dynamics::Environment;
+use vtol_dynamics::ground::GroundPlane;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::simulation::{open_loop_schedule, parse_wind_ned, run_open_loop, OpenLoopStart, Simulation};
 
@@ -73,6 +74,12 @@ pub struct Args {
     /// With --controller: the time-history PNG (default `flight.png` in the output directory).
     #[arg(long, value_name = "FILE.png", requires = "controller")]
     pub plot: Option<PathBuf>,
+    /// A ground plane at this altitude, m: the gear rests on it, the rotors feel its effect.
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub ground_height: Option<f64>,
+    /// Start at rest on the gear, on the --ground-height plane.
+    #[arg(long, requires = "ground_height", conflicts_with = "speed")]
+    pub on_ground: bool,
     /// Machine-readable summary.
     #[arg(long)]
     pub json: bool,
@@ -90,6 +97,7 @@ pub fn run(args: &Args) -> Result<()> {
     let trimmed = args.speed.map(|speed| args.condition.trim_at(&external, speed, &still_air)).transpose()?;
     let start = match (&trimmed, args.speed) {
         (Some(t), Some(speed)) => OpenLoopStart::Trimmed(t, speed),
+        _ if args.on_ground => OpenLoopStart::OnGround,
         _ => OpenLoopStart::AtRest(args.condition.altitude.unwrap_or(ac.description.envelope.altitude_m)),
     };
     let duration = args.n_steps.map_or(args.duration, |n| n as f64 * args.dt);
@@ -107,7 +115,7 @@ pub fn run(args: &Args) -> Result<()> {
         (None, Some(_)) => None,
         (explicit, _) => Some(args.output_dir.file(explicit.as_deref(), "simulate", &args.aircraft.aircraft, "history.csv")?),
     };
-    let env = Environment { wind_ned: wind, ..still_air };
+    let env = Environment { wind_ned: wind, ground: args.ground_height.map(GroundPlane::at), ..still_air };
     let (sim, history, report) = run_open_loop(ac, env, start, &schedule, args.dt, steps, output.is_some().then_some(args.every))?;
     let ac = sim.aircraft();
     if let Some(path) = &output {

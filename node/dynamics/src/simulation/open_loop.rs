@@ -40,6 +40,9 @@ pub enum OpenLoopStart<'a> {
     Trimmed(&'a TrimResult, f64),
     /// At rest, level, at this altitude (m), every effector at its trim reference.
     AtRest(f64),
+    /// At rest on the gear on the environment's ground plane
+    /// ([`Simulation::rest_on_ground`]), every effector at its trim reference.
+    OnGround,
 }
 
 impl OpenLoopStart<'_> {
@@ -47,7 +50,7 @@ impl OpenLoopStart<'_> {
     pub fn base(&self, ac: &Aircraft) -> Vec<f64> {
         match self {
             OpenLoopStart::Trimmed(t, _) => t.effectors.clone(),
-            OpenLoopStart::AtRest(_) => ac.effectors.iter().map(|e| e.reference).collect(),
+            OpenLoopStart::AtRest(_) | OpenLoopStart::OnGround => ac.effectors.iter().map(|e| e.reference).collect(),
         }
     }
 
@@ -61,6 +64,7 @@ impl OpenLoopStart<'_> {
                 t.residual_norm
             ),
             OpenLoopStart::AtRest(_) => "at rest, effectors at their trim references (not trimmed)".to_string(),
+            OpenLoopStart::OnGround => "at rest on the ground, effectors at their trim references (not trimmed)".to_string(),
         }
     }
 }
@@ -142,6 +146,10 @@ pub fn run_open_loop(
     match start {
         OpenLoopStart::Trimmed(t, _) => sim.start_from_still_air_trim(t)?,
         OpenLoopStart::AtRest(altitude_m) => sim.start_at_rest(altitude_m)?,
+        OpenLoopStart::OnGround => {
+            let base = start.base(sim.aircraft());
+            sim.rest_on_ground(&base)?
+        }
     }
     let t0 = Instant::now();
     let history = sim.run_history(steps, schedule, record_every)?;
