@@ -28,8 +28,7 @@ pub struct Args {
     /// Root-locus PNG (real vs imaginary part, one series per value).
     #[arg(long, value_name = "PNG")]
     pub plot: Option<PathBuf>,
-    /// Relative power change ΔP/P0 (%) versus the parameter, PNG (P0 at the value 0, else the
-    /// first value).
+    /// Relative power change ΔP/P0 (%) versus the parameter, PNG (P0 at 0, else the first value).
     #[arg(long, value_name = "PNG")]
     pub power_plot: Option<PathBuf>,
 }
@@ -63,8 +62,7 @@ pub fn run(args: &Args) -> Result<()> {
         vtol_plot::locus_plot(png, &format!("{}: eigenvalues over {param}", ac.name), "Re λ (1/s)", "Im λ (rad/s)", &series)
     })?;
     crate::output::plot(&args.power_plot, |png| {
-        let v0 = reference_value(&points).unwrap_or(0.0);
-        let title = format!("{}: power change at {} m/s, P0 at {param} = {v0}", ac.name, args.speed);
+        let title = format!("{}: power change at {} m/s, P0 at {param} = {}", ac.name, args.speed, reference_value(&points).unwrap_or(0.0));
         let series = [Series { name: "total rotor power".into(), points: power_change_curve(&points) }];
         plot::line_plot(png, &title, &param, "ΔP/P0 (%)", &series)
     })?;
