@@ -49,6 +49,9 @@ pub struct Args {
     /// (applied after the `--set`s; repeatable: several cants on one plot).
     #[arg(long, value_name = "PATH=VALUE", allow_hyphen_values = true)]
     pub overlay: Vec<String>,
+    /// PNG of the 3-D sets (the file's and each overlay's) on --axes3, default lateral,vertical,yaw.
+    #[arg(long, value_name = "PNG")]
+    pub plot3d: Option<PathBuf>,
     /// PNG of the authority per axis over the baseline's, for the file and each overlay
     /// (bars, the paper's Figure 23).
     #[arg(long, value_name = "PNG")]
@@ -92,6 +95,14 @@ pub fn run(args: &Args) -> Result<()> {
         let bars: Vec<_> = study.bars().into_iter().map(|(name, v)| vtol_plot::Bars { name, values: v.to_vec() }).collect();
         let title = format!("{}: authority over the baseline's at {} m/s", ac.name, args.speed);
         vtol_plot::bar_plot(png, &title, "normalised authority", &AXES.map(String::from), &bars)
+    })?;
+    let axes3 = parse_axes::<3>(args.axes3.as_deref().unwrap_or("lateral,vertical,yaw"))?;
+    let solids = if args.plot3d.is_some() { study.solids(axes3)? } else { Vec::new() };
+    crate::output::plot(&args.plot3d, |png| {
+        let solids: Vec<_> = solids.into_iter().map(|(name, faces)| vtol_plot::Solid { name, faces }).collect();
+        let (labels, title) =
+            (axes3.map(|k| format!("{} ({})", AXES[k], AXIS_UNITS[k])), format!("{}: attainable set at {} m/s", ac.name, args.speed));
+        vtol_plot::solid_plot(png, &title, labels.each_ref().map(String::as_str), &solids)
     })?;
     crate::output::plot(&args.plot, |png| {
         let series: Vec<Series> = study.projection(i, j, args.linearised).into_iter().map(Series::from).collect();

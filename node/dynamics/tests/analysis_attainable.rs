@@ -201,3 +201,34 @@ fn three_dimensional_facets_bound_the_nonlinear_vertices() {
         assert!(outside, "{file}: the linearised set lies within the nonlinear one");
     }
 }
+
+/// The faces of a 3-D set (what `vtol attainable --plot3d` draws): each lies in its own facet
+/// plane and inside every other (to 1e-9 of the scale), has at least three corners, and
+/// every corner is a vertex of the set (a sum of its segments). On (lateral, vertical, yaw)
+/// and (vertical, roll, yaw), with cant (a lateral authority) and without.
+#[test]
+fn three_dimensional_faces_lie_on_the_facets() {
+    let d =
+        |f: &vtol_dynamics::analysis::attainable::Facet, v: &[f64; 3]| f.normal.iter().zip(v).map(|(n, x)| n * x).sum::<f64>() - f.offset;
+    for (file, cant, names) in [
+        ("quad_lift_cruise.toml", Some(-10.0), ["lateral", "vertical", "yaw"]),
+        ("quad_lift_cruise.toml", Some(-5.0), ["vertical", "roll", "yaw"]),
+        ("lift_cruise.toml", None, ["vertical", "roll", "yaw"]),
+    ] {
+        let axes = names.map(|n| axis_index(n).unwrap());
+        let a = set(file, cant);
+        let (facets, faces) = (a.facets(axes).unwrap(), a.faces(axes).unwrap());
+        assert_eq!(facets.len(), faces.len());
+        let p = |v: &[f64; 6]| axes.map(|k| v[k]);
+        let scale = a.vertices.iter().flat_map(&p).fold(0.0f64, |m, x| m.max(x.abs()));
+        for (k, face) in faces.iter().enumerate() {
+            assert!(face.len() >= 3, "{file} {names:?}: face {k} has {} corners", face.len());
+            for c in face {
+                assert!(d(&facets[k], c).abs() <= 1e-9 * scale, "{file} {names:?}: face {k} off its plane");
+                assert!(facets.iter().all(|f| d(f, c) <= 1e-9 * scale), "{file} {names:?}: face {k} outside the set");
+                let is_vertex = a.vertices.iter().any(|v| p(v).iter().zip(c).all(|(x, y)| (x - y).abs() <= 1e-9 * scale));
+                assert!(is_vertex, "{file} {names:?}: corner {c:?} of face {k} is not a vertex of the set");
+            }
+        }
+    }
+}

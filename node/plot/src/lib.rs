@@ -1,6 +1,7 @@
 //! `vtol-plot`: the PNG plots of the `vtol` command and of the validation report
 //! (docs/validation.md): line plots, stacked panels sharing an x axis, and point plots with
-//! closed polygons (root loci, attainable-set zonogons), grouped bars (normalised authority).
+//! closed polygons (root loci, attainable-set zonogons), grouped bars (normalised authority),
+//! 3-D solids (attainable sets on three axes).
 //! Depends on plotters only.
 
 mod bars;
@@ -8,6 +9,7 @@ mod chart;
 mod line;
 mod palette;
 mod scatter;
+mod solid;
 
 use std::path::PathBuf;
 
@@ -19,6 +21,7 @@ pub use chart::{chart_plot, Chart, Style};
 pub use line::{line_plot, panel_plot, Marker, Panel, Series};
 pub use palette::{qualitative, sequential};
 pub use scatter::{locus_plot, points_plot};
+pub use solid::{solid_plot, Solid};
 
 /// What plotters reports when drawing into, or writing, a PNG fails.
 pub type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;

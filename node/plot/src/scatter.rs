@@ -87,7 +87,7 @@ fn draw(
         for (i, s) in series.iter().enumerate() {
             let c = color(i);
             legend_area.draw(&Cross::new((16, y + row / 2 - 1), 5, c.stroke_width(2))).map_err(err)?;
-            legend_area.draw(&Text::new(s.name.clone(), (30, y), (FAMILY, row.min(16) as i32 - 1))).map_err(err)?;
+            legend_area.draw(&Text::new(s.name.clone(), (30, y), (FAMILY, row.min(16) - 1))).map_err(err)?;
             y += row;
         }
     }

@@ -299,6 +299,62 @@ impl AttainableSet {
         Ok(out)
     }
 
+    /// The faces of the nonlinear set on the axes `axes` (as [`AttainableSet::facets`]), each
+    /// a polygon of 3-D points (closed: the last joins the first): the face of normal n is
+    /// b + {Σ tₖ sₖ, tₖ ∈ [0, 1]} over the segments in its plane (|n·sₖ| ≤ 1e-9 of their
+    /// scale), b = v₀ + Σ over the segments with n·sₖ > 0: a zonogon, whose vertices are the
+    /// partial sums of its segments taken in the order of their angle in the plane.
+    pub fn faces(&self, axes: [usize; 3]) -> Result<Vec<Vec<[f64; 3]>>, AttainableError> {
+        let facets = self.facets(axes)?;
+        let p = |v: &[f64; 6]| axes.map(|k| v[k]);
+        let v0 = p(&self.vertices[0]);
+        let seg: Vec<[f64; 3]> = (0..self.b.len())
+            .map(|i| {
+                let v = p(&self.vertices[1 << i]);
+                [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]]
+            })
+            .collect();
+        let dot3 = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let add = |a: [f64; 3], b: &[f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+        let big = seg.iter().fold(f64::MIN_POSITIVE, |m, s| m.max(dot3(s, s).sqrt()));
+        let faces = facets.iter().map(|f| {
+            let n = f.normal;
+            let in_plane: Vec<[f64; 3]> = seg.iter().filter(|s| dot3(&n, s).abs() <= 1e-9 * big).copied().collect();
+            let mut base = seg.iter().filter(|s| dot3(&n, s) > 1e-9 * big).fold(v0, add);
+            // In-plane axes e1 (the first segment's direction) and e2 = n × e1; each segment
+            // turned into the half-plane of angles [0, π) (its flip moves the base).
+            let e1 = in_plane[0].map(|x| x / dot3(&in_plane[0], &in_plane[0]).sqrt());
+            let e2 = [n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0]];
+            let mut g: Vec<(f64, [f64; 3])> = in_plane
+                .iter()
+                .map(|s| {
+                    let angle = dot3(s, &e2).atan2(dot3(s, &e1));
+                    if angle < 0.0 || angle >= std::f64::consts::PI - 1e-12 {
+                        base = add(base, s);
+                        let flipped = s.map(|x| -x);
+                        (dot3(&flipped, &e2).atan2(dot3(&flipped, &e1)).max(0.0), flipped)
+                    } else {
+                        (angle, *s)
+                    }
+                })
+                .collect();
+            g.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut ring = vec![base];
+            let mut at = base;
+            for (_, s) in &g {
+                at = add(at, s);
+                ring.push(at);
+            }
+            for (_, s) in &g {
+                at = add(at, &s.map(|x| -x));
+                ring.push(at);
+            }
+            ring.pop();
+            ring
+        });
+        Ok(faces.collect())
+    }
+
     /// Support function of the zonotope: max over the set of d·a.
     pub fn support(&self, d: &[f64; 6]) -> f64 {
         dot(d, &self.centre) + self.generators.iter().map(|g| dot(d, g).abs()).sum::<f64>()
