@@ -304,7 +304,7 @@ impl AttainableSet {
     /// b + {Σ tₖ sₖ, tₖ ∈ [0, 1]} over the segments in its plane (|n·sₖ| ≤ 1e-9 of their
     /// scale), b = v₀ + Σ over the segments with n·sₖ > 0: a zonogon, whose vertices are the
     /// partial sums of its segments taken in the order of their angle in the plane.
-    pub fn faces(&self, axes: [usize; 3]) -> Result<Vec<Vec<[f64; 3]>>, AttainableError> {
+    pub fn faces(&self, axes: [usize; 3]) -> Result<Vec<Face>, AttainableError> {
         let facets = self.facets(axes)?;
         let p = |v: &[f64; 6]| axes.map(|k| v[k]);
         let v0 = p(&self.vertices[0]);
@@ -329,7 +329,7 @@ impl AttainableSet {
                 .iter()
                 .map(|s| {
                     let angle = dot3(s, &e2).atan2(dot3(s, &e1));
-                    if angle < 0.0 || angle >= std::f64::consts::PI - 1e-12 {
+                    if !(0.0..std::f64::consts::PI - 1e-12).contains(&angle) {
                         base = add(base, s);
                         let flipped = s.map(|x| -x);
                         (dot3(&flipped, &e2).atan2(dot3(&flipped, &e1)).max(0.0), flipped)
@@ -450,6 +450,10 @@ pub fn normalised(set: &AttainableSet, baseline: &AttainableSet) -> [Option<f64>
     let big = baseline.authority.iter().fold(0.0f64, |m, v| m.max(*v));
     std::array::from_fn(|k| (baseline.authority[k] > 1e-9 * big && big > 0.0).then(|| set.authority[k] / baseline.authority[k]))
 }
+
+/// A face of a 3-D attainable set: its corners in order, closed (the last joins the first),
+/// in the three axes' units ([`AttainableSet::faces`]).
+pub type Face = Vec<[f64; 3]>;
 
 /// A facet plane of a 3-D attainable set: n·a ≤ offset ([`AttainableSet::facets`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]

@@ -3,7 +3,7 @@
 //! configurations on the same axes (several cants on one plot, Figures 21-22), each the
 //! attainable set at the same trim condition.
 
-use super::attainable::{axis_index, normalised, AttainableError, AttainableSet};
+use super::attainable::{axis_index, normalised, AttainableError, AttainableSet, Face};
 use super::sweep::{parse_range, SweepError};
 
 /// The sets of one study.
@@ -46,7 +46,7 @@ impl Study {
 
     /// The 3-D sets on `axes` (the paper's Figure 22): the file's, then each overlay's, as
     /// named faces ([`AttainableSet::faces`]).
-    pub fn solids(&self, axes: [usize; 3]) -> Result<Vec<(String, Vec<Vec<[f64; 3]>>)>, AttainableError> {
+    pub fn solids(&self, axes: [usize; 3]) -> Result<Vec<(String, Vec<Face>)>, AttainableError> {
         let configs = std::iter::once(("as given".to_string(), &self.set)).chain(self.overlays.iter().map(|(o, s)| (o.clone(), s)));
         configs.map(|(name, s)| Ok((name, s.faces(axes)?))).collect()
     }
