@@ -14,15 +14,19 @@
 //! p_i = |l_i r_i| / Σ_j |l_j r_j| (r the right eigenvector, l the left one, A^T l = λ l, by
 //! the same inverse iteration): how much the eigenvalue belongs to state i's own dynamics,
 //! whatever the units (Pérez-Arriaga, Verghese & Schweppe, "Selective modal analysis",
-//! IEEE Trans. PAS-101, 1982). States that nothing depends on (N, E, heading: their columns
-//! of A are zero) get l_i = 0 and so no participation in any non-zero mode, which is what a
-//! label wants: a slow mode that drifts far is not a "position" mode for that.
+//! IEEE Trans. PAS-101, 1982). States that nothing depends on (N, E, and the heading at a
+//! level attitude: their columns of A are zero) get l_i = 0 and so no participation in any
+//! non-zero mode, which is what a label wants: a slow mode that drifts far is not a
+//! "position" mode for that.
 //! Participation factors are ill-defined for a repeated eigenvalue (the zeros of N, E and
-//! heading, identical motors): a cluster is labelled by its right vectors' components after
+//! heading, identical motors, the coinciding longitudinal and lateral pairs of a symmetric
+//! aircraft in vertical flight) and for a zero one: those are labelled by the right vectors'
+//! components after
 //! dividing each by its state's characteristic size ([`LinearModel::state_scales`]:
 //! velocities and positions by V_s = max(|v|, 1 m/s) (and V_s·1 s), angles by 1 rad, rates by
 //! 1 rad/s, actuators by their range), normalized to sum to 1 (`dominant_states` reports
-//! these scaled shares for every mode; `participation` the factors of a simple one).
+//! these scaled shares for every mode; `participation` the factors of a simple one), the
+//! displacements left out unless the mode is slow (|λ| < 0.1 s⁻¹).
 //!
 //! # Labels
 //! The paper's vocabulary: `heave`, `pitch subsidence`, `phugoid`, `short period` in the
