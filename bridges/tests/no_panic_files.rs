@@ -22,7 +22,7 @@ fn sessions() -> PathBuf {
 fn pilot_scripts_with_mutated_values_load_or_are_refused_clearly() {
     // The default session's aircraft and laws (`sessions/default.toml`).
     let aircraft = load_aircraft(&sessions().join("../aircraft/lift_cruise.toml"), &[], ActuatorMode::External).unwrap().aircraft;
-    let laws = &LawSelection { pitch: Law::Acah, roll: Law::Acah, yaw: Law::Rchh, vertical: Law::Vrc };
+    let laws = &LawSelection { pitch: Law::Acah, roll: Law::Acah, yaw: Law::Rchh, vertical: Law::Vrc, speed: None };
     let scaling = &CommandScaling::default();
     let mut rng = SplitMix64(0x9170);
     let (mut ok, mut refused) = (0, 0);

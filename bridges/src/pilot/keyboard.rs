@@ -94,7 +94,7 @@ fn stick_index(axis: Axis) -> Option<usize> {
         Axis::Pitch => Some(0),
         Axis::Roll => Some(1),
         Axis::Yaw => Some(2),
-        Axis::Vertical => None,
+        Axis::Vertical | Axis::Speed => None,
     }
 }
 

@@ -14,6 +14,16 @@
 //! - `rchh` rate command, heading hold (yaw): pedal → yaw rate, heading held when centred;
 //! - `vrc` vertical rate command (vertical): lever → climb rate, height held when centred.
 //!
+//! Wing-borne laws (`crate::fcs::wingborne`), for the transition and cruise:
+//! - `pac` pitch attitude command about the scheduled trim pitch (pitch): flown as ACAH,
+//!   whose attitude is held about the trim attitude of the schedule; the monitor measures
+//!   the pitch about that trim (centred stick: the trim pitch of the current airspeed);
+//! - `ct` coordinated turn, heading hold (yaw): the heading rate of a coordinated turn at
+//!   the bank flown (g·tan φ / V), the sideslip fed back to zero, plus the pedal's rate as
+//!   under `rchh`; the heading held when level with the pedals centred;
+//! - `ash` airspeed command and hold on the speed axis (the transition lever, 0 … 1 →
+//!   0 … `airspeed_m_s`): a body-x force demand about the scheduled trim force.
+//!
 //! Stick conventions are those of `PilotInput`: roll −1 left … 1 right; pitch −1 push (nose
 //! down) … 1 pull; yaw −1 left … 1 right; throttle 0 … 1 with 0.5 the centre of `vrc`.
 //! Command units: SI inside (rad, rad/s, m/s); degrees only in the named fields here and in
@@ -39,6 +49,12 @@ pub enum Law {
     Rchh,
     /// Vertical rate command.
     Vrc,
+    /// Pitch attitude command about the scheduled trim pitch.
+    Pac,
+    /// Coordinated turn, heading hold.
+    Ct,
+    /// Airspeed command and hold.
+    Ash,
 }
 
 impl Law {
@@ -52,6 +68,9 @@ impl Law {
             Law::Acvh => "acvh",
             Law::Rchh => "rchh",
             Law::Vrc => "vrc",
+            Law::Pac => "pac",
+            Law::Ct => "ct",
+            Law::Ash => "ash",
         }
     }
 }
@@ -68,6 +87,9 @@ pub enum Axis {
     Yaw,
     /// Collective / throttle lever.
     Vertical,
+    /// Transition lever, under a speed law ([`LawSelection::speed`]); not in
+    /// [`Axis::ALL`], the four stick axes every session flies.
+    Speed,
 }
 
 impl Axis {
@@ -81,15 +103,18 @@ impl Axis {
             Axis::Roll => "roll",
             Axis::Yaw => "yaw",
             Axis::Vertical => "vertical",
+            Axis::Speed => "speed",
         }
     }
 
     /// The laws this axis can fly.
     pub fn allowed(self) -> &'static [Law] {
         match self {
-            Axis::Pitch | Axis::Roll => &[Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh],
-            Axis::Yaw => &[Law::Rchh, Law::Sas],
+            Axis::Pitch => &[Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh, Law::Pac],
+            Axis::Roll => &[Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh],
+            Axis::Yaw => &[Law::Rchh, Law::Sas, Law::Ct],
             Axis::Vertical => &[Law::Vrc],
+            Axis::Speed => &[Law::Ash],
         }
     }
 }
@@ -106,30 +131,35 @@ pub struct LawSelection {
     pub yaw: Law,
     /// Vertical axis.
     pub vertical: Law,
+    /// Speed axis (the transition lever): none, the body-x force is the trim force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<Law>,
 }
 
 impl Default for LawSelection {
     /// The paper's hover set: ACAH in pitch and roll, RCHH in yaw, VRC in heave.
     fn default() -> Self {
-        LawSelection { pitch: Law::Acah, roll: Law::Acah, yaw: Law::Rchh, vertical: Law::Vrc }
+        LawSelection { pitch: Law::Acah, roll: Law::Acah, yaw: Law::Rchh, vertical: Law::Vrc, speed: None }
     }
 }
 
 impl LawSelection {
-    /// The law of `axis`.
+    /// The law of `axis` (the speed axis without a law: [`Law::Ash`], never flown; see
+    /// [`LawSelection::speed`]).
     pub fn of(&self, axis: Axis) -> Law {
         match axis {
             Axis::Pitch => self.pitch,
             Axis::Roll => self.roll,
             Axis::Yaw => self.yaw,
             Axis::Vertical => self.vertical,
+            Axis::Speed => self.speed.unwrap_or(Law::Ash),
         }
     }
 
     /// Refuses a law on an axis it cannot fly, and TRC on one horizontal axis only; the
     /// error names the axis.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
-        for axis in Axis::ALL {
+        for axis in Axis::ALL.into_iter().chain([Axis::Speed]) {
             let law = self.of(axis);
             if !axis.allowed().contains(&law) {
                 let allowed: Vec<&str> = axis.allowed().iter().map(|l| l.name()).collect();
@@ -162,6 +192,8 @@ pub struct CommandScaling {
     pub yaw_rate_deg_s: f64,
     /// `vrc`: climb rate at full lever (0.5 from centre), m/s.
     pub vertical_speed_m_s: f64,
+    /// `ash`: airspeed at the transition lever's full travel (1; 0 is hover), m/s.
+    pub airspeed_m_s: f64,
 }
 
 impl Default for CommandScaling {
@@ -173,6 +205,7 @@ impl Default for CommandScaling {
             velocity_m_s: 5.0,
             yaw_rate_deg_s: 30.0,
             vertical_speed_m_s: 3.0,
+            airspeed_m_s: 40.0,
         }
     }
 }
@@ -194,6 +227,7 @@ impl CommandScaling {
             ("velocity_m_s", self.velocity_m_s),
             ("yaw_rate_deg_s", self.yaw_rate_deg_s),
             ("vertical_speed_m_s", self.vertical_speed_m_s),
+            ("airspeed_m_s", self.airspeed_m_s),
         ];
         for (name, v) in fields {
             if !(v.is_finite() && v > 0.0) {
@@ -214,12 +248,14 @@ impl CommandScaling {
             (_, Law::Sas) => deg(self.rate_deg_s),
             (Axis::Pitch, Law::Trc) => -self.velocity_m_s,
             (_, Law::Trc) => self.velocity_m_s,
-            (_, Law::Rchh) => deg(self.yaw_rate_deg_s),
+            (_, Law::Rchh | Law::Ct) => deg(self.yaw_rate_deg_s),
             (_, Law::Vrc) => 2.0 * self.vertical_speed_m_s,
+            (_, Law::Pac) => deg(self.attitude_deg),
+            (_, Law::Ash) => self.airspeed_m_s,
         }
     }
 
-    /// Stick position (−1…1; throttle 0…1) → command in SI.
+    /// Stick position (−1…1; throttle 0…1, transition lever 0…1 from hover) → command in SI.
     pub fn stick_to_command(&self, axis: Axis, law: Law, stick: f64) -> f64 {
         let centred = if axis == Axis::Vertical { stick - 0.5 } else { stick };
         centred * self.gain(axis, law)
@@ -228,19 +264,19 @@ impl CommandScaling {
     /// Command in SI → stick position, clamped to the stick's range.
     pub fn command_to_stick(&self, axis: Axis, law: Law, command: f64) -> f64 {
         let s = command / self.gain(axis, law);
-        if axis == Axis::Vertical {
-            (s + 0.5).clamp(0.0, 1.0)
-        } else {
-            s.clamp(-1.0, 1.0)
+        match axis {
+            Axis::Vertical => (s + 0.5).clamp(0.0, 1.0),
+            Axis::Speed => s.clamp(0.0, 1.0),
+            _ => s.clamp(-1.0, 1.0),
         }
     }
 
     /// The unit of a command at the edge (pilot scripts, summaries): "deg", "deg/s", "m/s".
     pub fn edge_unit(law: Law) -> &'static str {
         match law {
-            Law::Acah | Law::Acvh => "deg",
-            Law::Att | Law::Sas | Law::Rchh => "deg/s",
-            Law::Trc | Law::Vrc => "m/s",
+            Law::Acah | Law::Acvh | Law::Pac => "deg",
+            Law::Att | Law::Sas | Law::Rchh | Law::Ct => "deg/s",
+            Law::Trc | Law::Vrc | Law::Ash => "m/s",
         }
     }
 
@@ -268,10 +304,11 @@ mod tests {
     #[test]
     fn stick_and_command_are_inverse_within_range() {
         let s = CommandScaling::default();
-        for axis in Axis::ALL {
+        for axis in Axis::ALL.into_iter().chain([Axis::Speed]) {
             for &law in axis.allowed() {
                 for stick in [-0.8, -0.25, 0.0, 0.3, 0.9] {
                     let stick = if axis == Axis::Vertical { 0.5 + stick / 2.0 } else { stick };
+                    let stick = if axis == Axis::Speed { f64::abs(stick) } else { stick };
                     let c = s.stick_to_command(axis, law, stick);
                     assert!((s.command_to_stick(axis, law, c) - stick).abs() < 1e-12, "{axis:?} {law:?}");
                 }
@@ -283,6 +320,9 @@ mod tests {
         // TRC: a push is forward.
         assert!(s.stick_to_command(Axis::Pitch, Law::Trc, -1.0) > 0.0);
         assert_eq!(s.command_to_stick(Axis::Roll, Law::Acah, 10.0), 1.0);
+        // The transition lever: 0 hover, 1 the full airspeed.
+        assert_eq!(s.stick_to_command(Axis::Speed, Law::Ash, 0.75), 30.0);
+        assert_eq!(s.command_to_stick(Axis::Speed, Law::Ash, -3.0), 0.0);
     }
 
     #[test]
@@ -292,6 +332,13 @@ mod tests {
         assert_eq!(bad.check().unwrap_err().0, "yaw");
         let half_trc = LawSelection { pitch: Law::Trc, ..Default::default() };
         assert!(half_trc.check().is_err());
+        let wing = LawSelection { pitch: Law::Pac, yaw: Law::Ct, speed: Some(Law::Ash), ..Default::default() };
+        assert!(wing.check().is_ok());
+        assert_eq!(LawSelection { roll: Law::Pac, ..Default::default() }.check().unwrap_err().0, "roll");
+        assert_eq!(LawSelection { speed: Some(Law::Vrc), ..Default::default() }.check().unwrap_err().0, "speed");
+        let parsed: LawSelection =
+            toml::from_str("pitch = \"pac\"\nroll = \"acah\"\nyaw = \"ct\"\nvertical = \"vrc\"\nspeed = \"ash\"\n").unwrap();
+        assert_eq!(parsed, wing);
         assert!(CommandScaling { velocity_m_s: 0.0, ..Default::default() }.check().is_err());
         assert!(CommandScaling { attitude_deg: 90.0, ..Default::default() }.check().is_ok());
         for bad in [90.5, 1e300, f64::NAN, 0.0] {

@@ -150,7 +150,7 @@ fn default_session_bands() {
 }
 
 fn laws(pitch: Law, roll: Law, yaw: Law) -> LawSelection {
-    LawSelection { pitch, roll, yaw, vertical: Law::Vrc }
+    LawSelection { pitch, roll, yaw, vertical: Law::Vrc, speed: None }
 }
 
 /// TRC, zero translational rate commanded: a 2 m/s gust-like velocity perturbation (north,

@@ -446,7 +446,8 @@ impl Allocator {
     /// the same aircraft, options and allocation variables (built by
     /// [`Allocator::with_variables`]): trim effectors, trim wrench and effectiveness columns
     /// are interpolated, the axis authorities recomputed from the interpolated columns, the
-    /// limits and weights (the same in both) kept. The kept decompositions are dropped (the
+    /// limits kept, the weights interpolated geometrically where they differ (scheduled
+    /// weights, [`crate::schedule`]). The kept decompositions are dropped (the
     /// columns changed); the priorities set by [`Allocator::set_axis_priority`] stay. No heap
     /// allocation. False (and nothing changed) when the three do not match in size or
     /// variables.
@@ -459,6 +460,13 @@ impl Allocator {
         for j in 0..m {
             self.u0[j] = mix(lo.u0[j], hi.u0[j]).clamp(self.umin[j], self.umax[j]);
             self.v0[j] = to_v(self.squared[j], self.u0[j]);
+            // Weights scheduled on the grid (`[schedule] effector_weights`): geometric
+            // between the points; equal ones copied (the weights of an unscheduled grid).
+            self.w_inv[j] = if lo.w_inv[j] != hi.w_inv[j] && lo.w_inv[j] > 0.0 && hi.w_inv[j] > 0.0 {
+                lo.w_inv[j] * (hi.w_inv[j] / lo.w_inv[j]).powf(t)
+            } else {
+                lo.w_inv[j]
+            };
             for i in 0..6 {
                 self.b[j][i] = mix(lo.b[j][i], hi.b[j][i]);
                 self.b_u[j][i] = mix(lo.b_u[j][i], hi.b_u[j][i]);

@@ -7,6 +7,7 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
 use super::options::FcsOptions;
+use super::wingborne::{airspeed_and_sideslip, heading_rate_command, SpeedHold};
 use crate::error::ControlError;
 use crate::laws::{Axis, Law};
 use crate::pilot::PilotValues;
@@ -41,6 +42,8 @@ pub struct References {
     pub w_down: f64,
     /// Ground-speed references in heading axes (forward, right), m/s (TRC, ACVH hold).
     pub ground_speed: [f64; 2],
+    /// Airspeed reference, m/s (`ash`; NaN without a speed law).
+    pub airspeed: f64,
 }
 
 pub use super::loops::{ATTITUDE_MODEL_RAD_S, MODEL_AUTHORITY, RATE_MODEL_TAU_S, VELOCITY_MODEL_TAU_S};
@@ -98,6 +101,8 @@ pub struct Fcs {
     lag_height: f64,
     /// Velocity loops (lateral, forward).
     vel: [VelocityMemory; 2],
+    /// Speed axis (`ash`).
+    speed: SpeedHold,
     /// Command models: roll, pitch, yaw (angle in x, rate in v), vertical (down position,
     /// down velocity).
     models: [Model; 4],
@@ -148,6 +153,12 @@ impl Fcs {
         options.scaling.check().map_err(|(k, why)| ControlError::Design { what: format!("fcs scaling ({k})"), why })?;
         let tilt_max = options.scaling.attitude_deg.to_radians();
         let design = Design::new(ac, x0, u0, &Environment::default(), dt, tilt_max)?;
+        if options.laws.speed.is_some() && design.speed.is_none() {
+            return Err(ControlError::Design {
+                what: "fcs laws (speed)".into(),
+                why: "`ash` needs a body-x force (a pusher): the aircraft has no Fx authority at the trim point".into(),
+            });
+        }
         Ok(Fcs {
             design,
             options: options.clone(),
@@ -156,6 +167,7 @@ impl Fcs {
             z_height: 0.0,
             lag_height: 0.0,
             vel: [VelocityMemory::default(); 2],
+            speed: SpeedHold::default(),
             models: [Model::default(); 4],
             started: false,
             saturated_steps: 0,
@@ -201,6 +213,7 @@ impl Fcs {
             Axis::Roll => pilot.roll,
             Axis::Yaw => pilot.yaw,
             Axis::Vertical => pilot.throttle,
+            Axis::Speed => pilot.transition,
         };
         let stick = if stick.is_finite() {
             stick
@@ -299,7 +312,7 @@ impl Fcs {
                     (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
                     ground_ref[vi] = v_ref;
                 }
-                (Law::Acah | Law::Acvh, None) => {
+                (Law::Acah | Law::Acvh | Law::Pac, None) => {
                     self.vel[i].hold = None;
                     model.angle(e0[i] + cmd, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
                     (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
@@ -317,11 +330,17 @@ impl Fcs {
                 }
             }
         }
-        // Yaw: RCHH heading reference integrates the rate model; SAS: rate only.
-        let yaw_cmd = self.command(Axis::Yaw, pilot);
+        // Yaw: RCHH heading reference integrates the rate model; CT likewise, its rate that
+        // of the coordinated turn at the roll reference (wingborne module doc); SAS: rate only.
+        let (airspeed, beta) = airspeed_and_sideslip(state.velocity_body);
+        let yaw_cmd = match laws.yaw {
+            Law::Ct => heading_rate_command(self.command(Axis::Yaw, pilot), angle_ref[0], airspeed, beta),
+            _ => self.command(Axis::Yaw, pilot),
+        };
+        let v_cmd = self.command(Axis::Speed, pilot);
         let ym = &mut self.models[2];
         ym.rate(yaw_cmd, RATE_MODEL_TAU_S, a_max[2], dt);
-        if laws.yaw != Law::Rchh {
+        if !matches!(laws.yaw, Law::Rchh | Law::Ct) {
             ym.x = psi;
         }
         ym.x = wrap(ym.x);
@@ -369,6 +388,14 @@ impl Fcs {
         integrate(&mut self.z_height, h.k[0], e_z, dt, sat_z, raw_z);
         self.lag_height += h.alpha * (nu_z - self.lag_height);
         any_sat |= sat_z;
+        // Speed (ASH): the transition lever's airspeed, a body-x force about the trim force.
+        let nu_x = if laws.speed.is_some() {
+            let (nu, sat) = self.speed.step(v_cmd, airspeed, d.speed.as_ref(), dt);
+            any_sat |= sat;
+            Some(nu)
+        } else {
+            None
+        };
         if any_sat {
             self.saturated_steps += 1;
         }
@@ -379,12 +406,16 @@ impl Fcs {
         let tilt = (e0[0].cos() * e0[1].cos()) / (cf * ct).max(MIN_TILT_COSINE);
         let mut force = d.trim_force;
         force.z = (d.trim_force.z + d.mass * nu_z) * tilt;
+        if let Some(nu_x) = nu_x {
+            force.x = d.trim_force.x + d.mass * nu_x;
+        }
         self.last = References {
             euler: [angle_ref[0], angle_ref[1], psi_ref],
             rates: rate_ref.to_array(),
             z_down: vm.x,
             w_down: vm.v,
             ground_speed: ground_ref,
+            airspeed: if nu_x.is_some() { self.speed.reference() } else { f64::NAN },
         };
         WrenchDemand { force_body: force.to_array(), moment_body: moment.to_array() }
     }

@@ -110,6 +110,9 @@ pub struct Design {
     pub forward: VelocityLoop,
     /// TRC/ACVH lateral-speed loop (roll).
     pub lateral: VelocityLoop,
+    /// Airspeed loop on the body-x force (`ash`, [`super::wingborne`]); None where the
+    /// aircraft has no Fx authority (or the loop does not design).
+    pub speed: Option<RateLoop>,
 }
 
 /// Index of the 12-state linear model (linearize module doc).
@@ -393,6 +396,10 @@ impl Design {
             &VELOCITY_WEIGHTS,
             dt,
         )?;
+        // The speed axis: no damping (the scheduled trim force cancels the drag's variation,
+        // wingborne module doc), the lag of the Fx channel.
+        // Optional: only `ash` flies it, and the FCS refuses `ash` without it.
+        let speed = rate_loop("speed axis", 0.0, tau[0], authority[0] / ac.mass_kg, &super::wingborne::SPEED_WEIGHTS, dt).ok();
         Ok(Design {
             dt,
             trim_force: diag.total.force,
@@ -408,6 +415,7 @@ impl Design {
             rate,
             forward,
             lateral,
+            speed,
         })
     }
 }
@@ -432,6 +440,13 @@ impl std::fmt::Display for Design {
         }
         for (name, l) in [("forward", &self.forward), ("lateral", &self.lateral)] {
             writeln!(f, "  trc {name}: k = {:?}, rho {:.6}", l.k.map(|v| (v * 1e4).round() / 1e4), l.rho)?;
+        }
+        if let Some(l) = &self.speed {
+            writeln!(
+                f,
+                "  speed: k = [{:.4}, {:.4}, {:.4}], tau {:.3}, nu_max {:.4}, rho {:.6}",
+                l.k[0], l.k[1], l.k[2], l.tau_s, l.nu_max, l.rho
+            )?;
         }
         Ok(())
     }

@@ -1,5 +1,5 @@
-//! The flight control laws: ACAH, ATT, SAS, TRC, ACVH, RCHH, VRC per axis (the
-//! paper's section 8, laws as in [`crate::laws`]), with gains designed from the engine's
+//! The flight control laws: ACAH, ATT, SAS, TRC, ACVH, RCHH, VRC per axis and the
+//! wing-borne PAC, CT and ASH ([`wingborne`]) (the paper's section 8, laws as in [`crate::laws`]), with gains designed from the engine's
 //! linear model at the trim point. The demand ([`WrenchDemand`]) is the TOTAL aero + propulsive
 //! body wrench demand (trim wrench + control increment; gravity excluded), FRD, about the CG.
 //!
@@ -61,6 +61,7 @@ pub mod design;
 pub mod loops;
 pub mod lqr;
 mod options;
+pub mod wingborne;
 
 pub use self::core::{Fcs, References, WrenchDemand};
 pub use options::FcsOptions;

@@ -36,9 +36,19 @@ impl ScheduledAllocator {
         let t0 = Instant::now();
         let env = Environment::default();
         let at = |v: f64| move |source| ControlError::ScheduleDesign { airspeed_m_s: v, source: Box::new(source) };
+        // The options of each point: the scheduled weight factors on `[allocation]`'s.
+        let point_options: Vec<AllocationOptions> = (0..grid.points.len())
+            .map(|k| {
+                let mut o = options.clone();
+                for (name, w) in &grid.effector_weights {
+                    *o.effector_weight.entry(name.clone()).or_insert(1.0) *= w[k];
+                }
+                o
+            })
+            .collect();
         let mut allocators = Vec::with_capacity(grid.points.len());
-        for (v, p) in grid.airspeeds_m_s.iter().zip(&grid.points) {
-            allocators.push(Allocator::with_environment(ac, &p.state, &p.effectors, options, &env).map_err(at(*v))?);
+        for ((v, p), o) in grid.airspeeds_m_s.iter().zip(&grid.points).zip(&point_options) {
+            allocators.push(Allocator::with_environment(ac, &p.state, &p.effectors, o, &env).map_err(at(*v))?);
         }
         let m = ac.n_effectors();
         let stopped = |j: usize| {
@@ -48,7 +58,7 @@ impl ScheduledAllocator {
         let common: Vec<bool> = (0..m).map(|j| allocators.iter().all(|a| a.variables()[j]) && !stopped(j)).collect();
         for (k, (v, p)) in grid.airspeeds_m_s.iter().zip(&grid.points).enumerate() {
             if allocators[k].variables() != common.as_slice() {
-                allocators[k] = Allocator::with_variables(ac, &p.state, &p.effectors, options, &env, &common).map_err(at(*v))?;
+                allocators[k] = Allocator::with_variables(ac, &p.state, &p.effectors, &point_options[k], &env, &common).map_err(at(*v))?;
             }
         }
         let Some(current) = allocators.first().cloned() else {

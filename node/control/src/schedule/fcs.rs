@@ -83,6 +83,19 @@ pub fn interpolate_design(out: &mut Design, a: &Design, b: &Design, t: f64) {
     lerp_angle(&mut out.height, &a.height, &b.height, t);
     lerp_velocity(&mut out.forward, &a.forward, &b.forward, t);
     lerp_velocity(&mut out.lateral, &a.lateral, &b.lateral, t);
+    // The speed loop where both ends have one; else the end that has one (no Fx authority
+    // at the other).
+    match (a.speed.as_ref(), b.speed.as_ref()) {
+        (Some(x), Some(y)) => match out.speed.as_mut() {
+            Some(o) => lerp_rate(o, x, y, t),
+            None => {
+                let mut o = x.clone();
+                lerp_rate(&mut o, x, y, t);
+                out.speed = Some(o);
+            }
+        },
+        (x, y) => out.speed = x.or(y).cloned(),
+    }
 }
 
 impl ScheduledFcs {

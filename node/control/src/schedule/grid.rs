@@ -19,6 +19,8 @@ pub struct TrimGrid {
     pub points: Vec<TrimResult>,
     /// Wall-clock time the trims took, s.
     pub trim_s: f64,
+    /// Allocation weight factors per grid point (`[schedule] effector_weights`).
+    pub effector_weights: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 /// What a schedule cost to build (reported by the bridges at start).
@@ -61,7 +63,12 @@ impl TrimGrid {
             };
             points.push(r.map_err(|source| ControlError::ScheduleTrim { airspeed_m_s: v, source })?);
         }
-        Ok(TrimGrid { airspeeds_m_s: options.airspeeds_m_s.clone(), points, trim_s: t0.elapsed().as_secs_f64() })
+        Ok(TrimGrid {
+            airspeeds_m_s: options.airspeeds_m_s.clone(),
+            points,
+            trim_s: t0.elapsed().as_secs_f64(),
+            effector_weights: options.effector_weights.clone(),
+        })
     }
 }
 
@@ -110,7 +117,7 @@ mod tests {
         for e in weak.effectors.iter_mut() {
             e.max *= 0.3;
         }
-        let o = ScheduleOptions { airspeeds_m_s: vec![0.0, 60.0], interpolation: Default::default() };
+        let o = ScheduleOptions { airspeeds_m_s: vec![0.0, 60.0], interpolation: Default::default(), effector_weights: Default::default() };
         let e = TrimGrid::new(&weak, &o, 50.0).unwrap_err().to_string();
         assert!(e.starts_with("schedule point at 0 m/s does not trim"), "{e}");
     }

@@ -25,6 +25,9 @@ pub enum Interpolation {
 /// [schedule]
 /// airspeeds_m_s = [0, 10, 20, 30, 40]   # strictly increasing, within the envelope
 /// interpolation = "linear"              # the default and only one
+/// # optional: allocation weight factors per grid point (multiplying `[allocation]
+/// # effector_weight`), interpolated geometrically between points: parks the lift rotors
+/// effector_weights = { lift_1 = [1, 1, 1, 100, 10000] }
 /// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -34,6 +37,13 @@ pub struct ScheduleOptions {
     /// Interpolation between grid points.
     #[serde(default)]
     pub interpolation: Interpolation,
+    /// Allocation weight factors of named effectors at each grid point (one per airspeed,
+    /// finite, > 0), multiplying `[allocation] effector_weight`; an effector not named keeps
+    /// its weight at every point. Between points the weight is interpolated geometrically
+    /// (linear in its logarithm: a factor of 10000 is passed through by decades, not
+    /// halved at once). Empty: the allocation weights are not scheduled.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub effector_weights: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 impl ScheduleOptions {
@@ -50,6 +60,14 @@ impl ScheduleOptions {
         if let Some(w) = v.windows(2).find(|w| w[1] <= w[0]) {
             return Err(("airspeeds_m_s", format!("{} m/s after {} m/s: the airspeeds must be strictly increasing", w[1], w[0])));
         }
+        for (name, w) in &self.effector_weights {
+            if w.len() != v.len() {
+                return Err(("effector_weights", format!("{name}: {} factors for {} airspeeds (one per grid point)", w.len(), v.len())));
+            }
+            if let Some(bad) = w.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                return Err(("effector_weights", format!("{name}: {bad}: every factor must be finite and > 0")));
+            }
+        }
         Ok(())
     }
 
@@ -64,6 +82,9 @@ impl ScheduleOptions {
         if let Some(s) = self.airspeeds_m_s.iter().find(|s| **s < lo || **s > hi) {
             return Err(bad(format!("airspeeds_m_s: {s} m/s is outside the aircraft's envelope [{lo}, {hi}] m/s")));
         }
+        if let Some(name) = self.effector_weights.keys().find(|n| ac.effector_index(n).is_none()) {
+            return Err(bad(format!("effector_weights: no effector `{name}`")));
+        }
         Ok(())
     }
 }
@@ -73,7 +94,7 @@ mod tests {
     use super::*;
 
     fn with(v: &[f64]) -> ScheduleOptions {
-        ScheduleOptions { airspeeds_m_s: v.to_vec(), interpolation: Interpolation::Linear }
+        ScheduleOptions { airspeeds_m_s: v.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() }
     }
 
     #[test]
@@ -95,6 +116,14 @@ mod tests {
         assert_eq!(parsed.airspeeds_m_s, [0.0, 10.5]);
         assert!(toml::from_str::<ScheduleOptions>("airspeeds_m_s = [0, 1]\ninterpolation = \"cubic\"\n").is_err());
         assert!(toml::from_str::<ScheduleOptions>("airspeed = [0, 1]\n").is_err());
+        let weighted: ScheduleOptions = toml::from_str("airspeeds_m_s = [0, 10]\neffector_weights = { lift_1 = [1, 1e4] }\n").unwrap();
+        assert!(weighted.check().is_ok());
+        for (text, needle) in [("[1]", "1 factors for 2 airspeeds"), ("[1, 0]", "0: every factor")] {
+            let o: ScheduleOptions =
+                toml::from_str(&format!("airspeeds_m_s = [0, 10]\neffector_weights = {{ lift_1 = {text} }}\n")).unwrap();
+            let (key, why) = o.check().unwrap_err();
+            assert!(key == "effector_weights" && why.contains(needle), "{why}");
+        }
     }
 
     #[test]
@@ -103,5 +132,8 @@ mod tests {
         assert!(with(&[0.0, 40.0]).validate(&ac).is_ok());
         let e = with(&[0.0, 100.0]).validate(&ac).unwrap_err().to_string();
         assert!(e.contains("100 m/s is outside the aircraft's envelope [0, 67] m/s"), "{e}");
+        let mut o = with(&[0.0, 40.0]);
+        o.effector_weights.insert("lift_99".into(), vec![1.0, 2.0]);
+        assert!(o.validate(&ac).unwrap_err().to_string().contains("no effector `lift_99`"));
     }
 }

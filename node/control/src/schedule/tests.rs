@@ -13,7 +13,7 @@ const GRID: [f64; 5] = [0.0, 10.0, 20.0, 30.0, 40.0];
 
 fn setup() -> (Aircraft, TrimGrid) {
     let ac = crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft;
-    let o = ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear };
+    let o = ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
     let grid = TrimGrid::new(&ac, &o, 50.0).expect("grid trims");
     (ac, grid)
 }

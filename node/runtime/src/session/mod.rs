@@ -150,6 +150,21 @@ impl Session {
     }
 }
 
+/// The trim pitch at each point of the session's schedule (airspeed, rad), for the
+/// monitor's `pac` pitch; empty without a schedule or with a law other than `pac` in pitch
+/// (nothing to trim again then).
+fn trim_pitch_schedule(ac: &vtol_dynamics::model::Aircraft, f: &SessionFile) -> Vec<(f64, f64)> {
+    let Some(schedule) = f.schedule.as_ref().filter(|_| f.fcs.laws.pitch == vtol_control::laws::Law::Pac) else {
+        return Vec::new();
+    };
+    match vtol_control::schedule::TrimGrid::new(ac, schedule, f.initial.altitude_m) {
+        Ok(g) => {
+            g.airspeeds_m_s.iter().zip(&g.points).map(|(v, p)| (*v, vtol_dynamics::state::RigidBody::read(&p.state).euler()[1])).collect()
+        }
+        Err(_) => Vec::new(),
+    }
+}
+
 /// What [`run`] needs besides the session.
 pub struct Launcher {
     /// Where logs, plans, results and `summary.json` go.
@@ -276,6 +291,7 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         interactive: f.pilot.input != PilotSource::Script,
         laws: f.fcs.laws,
         scaling: f.fcs.scaling,
+        trim_pitch: trim_pitch_schedule(&aircraft.aircraft, f),
         dt_s: f.dt_s,
         queue_depth: match &transport {
             vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,

@@ -74,6 +74,9 @@ pub struct MonitorView {
     pub interactive: bool,
     /// Each effector's limits, SI (min, max), in order.
     pub effector_limits: Vec<(f64, f64)>,
+    /// The schedule's trim pitch at each grid airspeed (airspeed m/s, pitch rad), for `pac`;
+    /// empty without a schedule.
+    pub trim_pitch: Vec<(f64, f64)>,
 }
 
 /// The monitor's bus side.
@@ -102,6 +105,7 @@ pub struct Monitor {
     queue_depth: usize,
     /// How long [`Monitor::poll`] sleeps after a batch of states (adapted to the rate).
     batch_sleep: Duration,
+    trim_pitch: Vec<(f64, f64)>,
     /// Declared last: the ports above are dropped before the connection.
     _bus: Bus,
 }
@@ -139,6 +143,7 @@ impl Monitor {
             dt_s: view.dt_s,
             queue_depth: view.queue_depth,
             batch_sleep: MAX_BATCH_SLEEP / 4,
+            trim_pitch: view.trim_pitch,
             _bus: bus,
         })
     }
@@ -273,8 +278,20 @@ impl Monitor {
                 velocity_ned: s.velocity_ned,
                 position_ned: s.position_ned,
                 command: [f64::NAN; 4],
+                airspeed: s.airspeed,
+                trim_pitch: self.trim_pitch_at(s.airspeed),
             },
         );
+    }
+
+    /// The schedule's trim pitch at `airspeed` (linear between grid points, the ends held), rad.
+    fn trim_pitch_at(&self, airspeed: f64) -> f64 {
+        let grid: Vec<f64> = self.trim_pitch.iter().map(|p| p.0).collect();
+        if grid.len() < 2 {
+            return self.trim_pitch.first().map_or(0.0, |p| p.1);
+        }
+        let (i, t) = vtol_control::schedule::locate(&grid, airspeed);
+        self.trim_pitch[i].1 + t * (self.trim_pitch[i + 1].1 - self.trim_pitch[i].1)
     }
 
     /// Makes the commands of every sample final (lockstep: the pilot answers each state):

@@ -3,6 +3,7 @@
 //! paper's Figure 25 criteria). Shared by the tracking report and the per-axis statistics.
 
 use serde::Serialize;
+use vtol_control::fcs::wingborne::turn_rate;
 use vtol_control::laws::{Axis, Law};
 
 /// One aircraft state with the pilot's commands in force at its step.
@@ -22,6 +23,10 @@ pub struct Sample {
     /// Command of each axis (pitch, roll, yaw, vertical) in SI, from the stick and the laws;
     /// NaN before the first pilot input.
     pub command: [f64; 4],
+    /// Airspeed, m/s.
+    pub airspeed: f64,
+    /// Trim pitch of the schedule at the airspeed, rad (`pac`; 0 without a schedule).
+    pub trim_pitch: f64,
 }
 
 /// The response of `axis` flown under `law`, in SI, the quantity its command sets.
@@ -42,6 +47,9 @@ pub fn response(s: &Sample, axis: Axis, law: Law) -> f64 {
         (Axis::Roll, Law::Trc) => -vn * psi.sin() + ve * psi.cos(),
         (Axis::Yaw, Law::Rchh) => (q * phi.sin() + r * phi.cos()) / theta.cos(),
         (Axis::Vertical, Law::Vrc) => -vd,
+        (Axis::Pitch, Law::Pac) => theta - s.trim_pitch,
+        // The heading rate beyond the coordinated turn's at the bank flown: the pedal's.
+        (Axis::Yaw, Law::Ct) => (q * phi.sin() + r * phi.cos()) / theta.cos() - turn_rate(phi, s.airspeed),
         _ => f64::NAN,
     }
 }
@@ -62,16 +70,19 @@ pub fn quantity(axis: Axis, law: Law) -> &'static str {
         (Axis::Roll, Law::Trc) => "lateral ground speed",
         (Axis::Yaw, Law::Rchh) => "heading rate",
         (Axis::Vertical, Law::Vrc) => "climb rate",
+        (Axis::Pitch, Law::Pac) => "pitch attitude about trim",
+        (Axis::Yaw, Law::Ct) => "heading rate beyond the turn's",
         _ => "not commanded",
     }
 }
 
 /// The band a response must settle in: attitude ±1°, rates ±2°/s, speeds
-/// ±0.2 m/s; SI.
+/// ±0.2 m/s, airspeed ±1 m/s; SI.
 pub fn band(law: Law) -> f64 {
     match law {
-        Law::Acah | Law::Acvh => 1f64.to_radians(),
-        Law::Att | Law::Sas | Law::Rchh => 2f64.to_radians(),
+        Law::Acah | Law::Acvh | Law::Pac => 1f64.to_radians(),
+        Law::Att | Law::Sas | Law::Rchh | Law::Ct => 2f64.to_radians(),
         Law::Trc | Law::Vrc => 0.2,
+        Law::Ash => 1.0,
     }
 }
