@@ -7,7 +7,7 @@ use vtol_dynamics::state::{RigidBody, RIGID_STATES};
 
 use super::design::Design;
 use super::options::FcsOptions;
-use super::wingborne::{airspeed_and_sideslip, heading_rate_command, SpeedHold};
+use super::wingborne::{airspeed_and_sideslip, heading_rate_command, pusher_share, SpeedHold, G};
 use crate::error::ControlError;
 use crate::laws::{Axis, Law};
 use crate::pilot::PilotValues;
@@ -272,6 +272,22 @@ impl Fcs {
         ];
         let tilt_lim = self.options.scaling.attitude_deg.to_radians();
 
+        // Speed (ASH): the transition lever's airspeed; the acceleration increment split
+        // between the pusher (a body-x force about the trim force) and the pitch attitude
+        // (the rotors' thrust tilted) by the airspeed (wingborne module doc).
+        let (airspeed, beta) = airspeed_and_sideslip(state.velocity_body);
+        let v_cmd = self.command(Axis::Speed, pilot);
+        let mut speed_sat = false;
+        let nu_x = if laws.speed.is_some() {
+            let (nu, sat) = self.speed.step(v_cmd, airspeed, d.speed.as_ref(), dt);
+            speed_sat = sat;
+            Some(nu)
+        } else {
+            None
+        };
+        let share = pusher_share(airspeed);
+        let pitch_for_speed = nu_x.map_or(0.0, |nu| -(1.0 - share) * nu / G);
+
         // Horizontal axes, i = 0 roll (lateral speed), 1 pitch (forward speed).
         let speed = heading_axes(v_ned, psi);
         let mut angle_ref = [phi, theta];
@@ -314,7 +330,8 @@ impl Fcs {
                 }
                 (Law::Acah | Law::Acvh | Law::Pac, None) => {
                     self.vel[i].hold = None;
-                    model.angle(e0[i] + cmd, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
+                    let target = if i == 1 && nu_x.is_some() { e0[i] + cmd + pitch_for_speed } else { e0[i] + cmd };
+                    model.angle(target, ATTITUDE_MODEL_RAD_S, a_max[i], dt);
                     (angle_ref[i], euler_rate_ref[i], euler_acc_ref[i]) = (model.x, model.v, model.a);
                 }
                 (Law::Att, None) => {
@@ -332,12 +349,10 @@ impl Fcs {
         }
         // Yaw: RCHH heading reference integrates the rate model; CT likewise, its rate that
         // of the coordinated turn at the roll reference (wingborne module doc); SAS: rate only.
-        let (airspeed, beta) = airspeed_and_sideslip(state.velocity_body);
         let yaw_cmd = match laws.yaw {
             Law::Ct => heading_rate_command(self.command(Axis::Yaw, pilot), angle_ref[0], airspeed, beta),
             _ => self.command(Axis::Yaw, pilot),
         };
-        let v_cmd = self.command(Axis::Speed, pilot);
         let ym = &mut self.models[2];
         ym.rate(yaw_cmd, RATE_MODEL_TAU_S, a_max[2], dt);
         if !matches!(laws.yaw, Law::Rchh | Law::Ct) {
@@ -387,15 +402,7 @@ impl Fcs {
         let (nu_z, raw_z, sat_z) = h.control(self.z_height, e_z, e_w, self.lag_height, vm.v, vm.a);
         integrate(&mut self.z_height, h.k[0], e_z, dt, sat_z, raw_z);
         self.lag_height += h.alpha * (nu_z - self.lag_height);
-        any_sat |= sat_z;
-        // Speed (ASH): the transition lever's airspeed, a body-x force about the trim force.
-        let nu_x = if laws.speed.is_some() {
-            let (nu, sat) = self.speed.step(v_cmd, airspeed, d.speed.as_ref(), dt);
-            any_sat |= sat;
-            Some(nu)
-        } else {
-            None
-        };
+        any_sat |= sat_z | speed_sat;
         if any_sat {
             self.saturated_steps += 1;
         }
@@ -407,7 +414,7 @@ impl Fcs {
         let mut force = d.trim_force;
         force.z = (d.trim_force.z + d.mass * nu_z) * tilt;
         if let Some(nu_x) = nu_x {
-            force.x = d.trim_force.x + d.mass * nu_x;
+            force.x = d.trim_force.x + d.mass * share * nu_x;
         }
         self.last = References {
             euler: [angle_ref[0], angle_ref[1], psi_ref],

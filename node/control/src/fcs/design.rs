@@ -399,7 +399,17 @@ impl Design {
         // The speed axis: no damping (the scheduled trim force cancels the drag's variation,
         // wingborne module doc), the lag of the Fx channel.
         // Optional: only `ash` flies it, and the FCS refuses `ash` without it.
-        let speed = rate_loop("speed axis", 0.0, tau[0], authority[0] / ac.mass_kg, &super::wingborne::SPEED_WEIGHTS, dt).ok();
+        // The loop is designed for the slower of the pusher and the attitude path (the rotors
+        // tilted, at low speed), with at least the authority of that path.
+        let speed = rate_loop(
+            "speed axis",
+            0.0,
+            tau[0].max(super::wingborne::SPEED_MIN_TAU_S),
+            (authority[0] / ac.mass_kg).max(super::wingborne::SPEED_TILT_ACCEL_M_S2),
+            &super::wingborne::SPEED_WEIGHTS,
+            dt,
+        )
+        .ok();
         Ok(Design {
             dt,
             trim_force: diag.total.force,

@@ -48,6 +48,24 @@ pub const BLEND_TO_M_S: f64 = 22.0;
 /// Sideslip feedback of the coordinated turn, 1/s: β decays with a time constant of 2 s.
 pub const SIDESLIP_GAIN: f64 = 0.5;
 
+/// Below this airspeed the speed axis accelerates by the pitch attitude alone (the rotors'
+/// thrust tilted, as a helicopter does), m/s: the Lift+Cruise's pusher is trimmed stopped up
+/// to 10 m/s, where its thrust has no first-order effect on Ω (∂T/∂Ω = 0 at Ω = 0), so the
+/// allocation cannot use it there.
+pub const PUSHER_FROM_M_S: f64 = 14.0;
+/// Above this airspeed the pusher alone accelerates (trimmed at 1490 rpm at 20 m/s), m/s.
+pub const PUSHER_TO_M_S: f64 = 24.0;
+/// The authority the speed loop assumes at least, m/s² (the attitude path: about 10° of tilt).
+pub const SPEED_TILT_ACCEL_M_S2: f64 = 1.7;
+/// The shortest lag the speed loop is designed for, s (the attitude path's response).
+pub const SPEED_MIN_TAU_S: f64 = 0.6;
+
+/// The pusher's share of the speed axis's acceleration at airspeed `v` (the rest by pitch
+/// attitude): 0 below [`PUSHER_FROM_M_S`], 1 above [`PUSHER_TO_M_S`], linear between.
+pub fn pusher_share(v: f64) -> f64 {
+    ((v - PUSHER_FROM_M_S) / (PUSHER_TO_M_S - PUSHER_FROM_M_S)).clamp(0.0, 1.0)
+}
+
 /// Speed command model: first order, s.
 pub const SPEED_MODEL_TAU_S: f64 = 2.0;
 /// Largest acceleration the speed command model asks for, m/s².

@@ -285,7 +285,12 @@ impl Monitor {
     }
 
     /// The schedule's trim pitch at `airspeed` (linear between grid points, the ends held), rad.
+    /// With a speed law, NaN where the pitch attitude is also the speed axis's control (the
+    /// pusher's share below 1, `vtol_control::fcs::wingborne`): the airspeed band checks it there.
     fn trim_pitch_at(&self, airspeed: f64) -> f64 {
+        if self.laws.speed.is_some() && vtol_control::fcs::wingborne::pusher_share(airspeed) < 1.0 {
+            return f64::NAN;
+        }
         let grid: Vec<f64> = self.trim_pitch.iter().map(|p| p.0).collect();
         if grid.len() < 2 {
             return self.trim_pitch.first().map_or(0.0, |p| p.1);

@@ -108,6 +108,10 @@ impl AxisTracker {
         });
         let err = response(x, axis, law) - c;
         s.to = x.t;
+        if !err.is_finite() {
+            // Not measured at this sample (`pac` below the pusher's speeds): neither in nor out.
+            return;
+        }
         if err.abs() > b {
             (s.any_out, s.last_out) = (true, true);
         } else if s.last_out {
