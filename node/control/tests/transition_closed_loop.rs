@@ -51,7 +51,7 @@ fn the_lift_cruise_flies_the_transition_profile_in_its_bands() {
     let _ = t0;
     let health = vec![EffectorState::HEALTHY; ext.n_effectors()];
     let trace = std::env::var_os("TRANSITION_TRACE").is_some();
-    let duration = 150.0;
+    let duration = 160.0;
     let steps = (duration / DT).round() as u64;
     let (mut worst_h, mut worst_beta) = (0.0f64, 0.0f64);
     let mut top_speed = 0.0f64;

@@ -279,7 +279,10 @@ impl Fcs {
         let v_cmd = self.command(Axis::Speed, pilot);
         let mut speed_sat = false;
         let nu_x = if laws.speed.is_some() {
-            let (nu, sat) = self.speed.step(v_cmd, airspeed, d.speed.as_ref(), dt);
+            // Signed by the forward velocity: near hover a drift backwards must read as a
+            // negative speed, not as a positive airspeed to slow down from.
+            let v_signed = if state.velocity_body[0] < 0.0 { -airspeed } else { airspeed };
+            let (nu, sat) = self.speed.step(v_cmd, v_signed, d.speed.as_ref(), dt);
             speed_sat = sat;
             Some(nu)
         } else {

@@ -318,6 +318,9 @@ pub struct SessionFile {
     /// The live Foxglove viewer.
     #[serde(default)]
     pub viewer: ViewerOptions,
+    /// Flight-envelope bands the monitor checks (none by default).
+    #[serde(default)]
+    pub bands: super::monitor::Bands,
 }
 
 impl SessionFile {
@@ -492,6 +495,7 @@ impl Session {
         file.fcs.laws.check().map_err(|(key, why)| err("fcs.laws", key, why))?;
         file.fcs.scaling.check().map_err(|(key, why)| err("fcs.scaling", key, why))?;
         file.allocation.check().map_err(|(key, why)| err("allocation", key, why))?;
+        file.bands.check().map_err(|(key, why)| err("bands", key, why))?;
         if let Some(s) = &file.schedule {
             s.check().map_err(|(key, why)| err("schedule", key, why))?;
         }

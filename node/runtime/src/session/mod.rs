@@ -150,17 +150,22 @@ impl Session {
     }
 }
 
-/// The trim pitch at each point of the session's schedule (airspeed, rad), for the
-/// monitor's `pac` pitch; empty without a schedule or with a law other than `pac` in pitch
-/// (nothing to trim again then).
-fn trim_pitch_schedule(ac: &vtol_dynamics::model::Aircraft, f: &SessionFile) -> Vec<(f64, f64)> {
-    let Some(schedule) = f.schedule.as_ref().filter(|_| f.fcs.laws.pitch == vtol_control::laws::Law::Pac) else {
+/// The trims of the session's schedule for the monitor: (airspeed, pitch rad, effector
+/// values) at each grid point; empty without a schedule, or when neither `pac` nor a band
+/// needs them (nothing trimmed again then).
+fn schedule_trims(ac: &vtol_dynamics::model::Aircraft, f: &SessionFile) -> Vec<(f64, f64, Vec<f64>)> {
+    let needed = f.fcs.laws.pitch == vtol_control::laws::Law::Pac || !f.bands.is_empty();
+    let Some(schedule) = f.schedule.as_ref().filter(|_| needed) else {
         return Vec::new();
     };
     match vtol_control::schedule::TrimGrid::new(ac, schedule, f.initial.altitude_m) {
-        Ok(g) => {
-            g.airspeeds_m_s.iter().zip(&g.points).map(|(v, p)| (*v, vtol_dynamics::state::RigidBody::read(&p.state).euler()[1])).collect()
-        }
+        Ok(g) => g
+            .airspeeds_m_s
+            .iter()
+            .zip(&g.points)
+            .map(|(v, p)| (*v, vtol_dynamics::state::RigidBody::read(&p.state).euler()[1], p.effectors.clone()))
+            .collect(),
+        // Refused before anything starts (Session::check_files).
         Err(_) => Vec::new(),
     }
 }
@@ -284,6 +289,7 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         let _ = crate::supervisor::pin(std::process::id(), c);
     }
     let bus = vtol_bus::connect(&transport, &wire_session, "monitor").map_err(|e| SessionError::Connect(Box::new(e)))?;
+    let trims = schedule_trims(&aircraft.aircraft, f);
     let view = MonitorView {
         aircraft_hash: aircraft.hash,
         effector_names: aircraft.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
@@ -291,7 +297,9 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         interactive: f.pilot.input != PilotSource::Script,
         laws: f.fcs.laws,
         scaling: f.fcs.scaling,
-        trim_pitch: trim_pitch_schedule(&aircraft.aircraft, f),
+        trim_pitch: trims.iter().map(|(v, pitch, _)| (*v, *pitch)).collect(),
+        trim_effectors: trims.into_iter().map(|(v, _, u)| (v, u)).collect(),
+        bands: f.bands,
         dt_s: f.dt_s,
         queue_depth: match &transport {
             vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,

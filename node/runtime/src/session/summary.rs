@@ -45,6 +45,8 @@ pub struct RunSummary {
     pub axis_stats: Vec<AxisStats>,
     /// Steps with an effector demand saturated (on a limit it was not on at the trim).
     pub saturated_steps: u64,
+    /// The flight-envelope bands of `[bands]`, checked.
+    pub bands: Vec<crate::session::monitor::BandReport>,
     pub failures: Vec<FailureReport>,
     pub processes: Vec<ProcessHealth>,
     pub deadline_misses: u64,
@@ -201,6 +203,10 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
             t.unit
         ));
     }
+    let bands = mon.bands.reports();
+    for b in bands.iter().filter(|b| !b.pass) {
+        reasons.push(format!("{} band: {:.3} {} at {:.2} s ({}), limit {} {}", b.band, b.worst, b.unit, b.at_s, b.detail, b.limit, b.unit));
+    }
     let procs: Vec<ProcessHealth> = mon.processes().values().cloned().collect();
     let node = mon.processes().get("node");
     let sim = mon.sim_time();
@@ -228,6 +234,7 @@ pub fn summarize(plan: &SessionPlan, mon: &mut Monitor, end: RunEnd) -> RunSumma
         tracking,
         axis_stats: mon.samples.axis_stats(),
         saturated_steps: mon.effectors.saturated_steps(),
+        bands,
         failures,
         deadline_misses: node.map_or(0, |n| n.overruns),
         skipped_steps: node.map_or(0, |n| n.skipped_steps),

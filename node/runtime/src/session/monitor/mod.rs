@@ -3,6 +3,7 @@
 //! deadline misses, rejected messages, failures), computed from the received samples by
 //! [`tracking`]'s pure functions.
 
+pub mod bands;
 mod effectors;
 mod sample;
 pub mod stats;
@@ -19,6 +20,7 @@ use vtol_control::laws::{Axis, CommandScaling, LawSelection};
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason};
 
+pub use self::bands::{BandReport, BandWatch, Bands};
 pub use self::effectors::{EffectorLog, EffectorSample};
 pub use self::stats::AxisStats;
 pub use self::tracking::*;
@@ -77,6 +79,11 @@ pub struct MonitorView {
     /// The schedule's trim pitch at each grid airspeed (airspeed m/s, pitch rad), for `pac`;
     /// empty without a schedule.
     pub trim_pitch: Vec<(f64, f64)>,
+    /// The flight-envelope bands to check (`[bands]`).
+    pub bands: Bands,
+    /// The schedule's trim effector values at each grid airspeed (where an effector is
+    /// parked, for the saturation band); empty without a schedule.
+    pub trim_effectors: Vec<(f64, Vec<f64>)>,
 }
 
 /// The monitor's bus side.
@@ -99,6 +106,8 @@ pub struct Monitor {
     pub failures: Vec<(usize, u64)>,
     /// The allocation's effector demands, for the plot, and its saturated steps.
     pub effectors: EffectorLog,
+    /// The flight-envelope bands (`[bands]`).
+    pub bands: BandWatch,
     started: Option<Instant>,
     dt_s: f64,
     /// Depth of the monitor's receive queues (the session's).
@@ -123,6 +132,7 @@ impl Monitor {
         let status = Input::new(&bus, &topics::effector_status(&s), hash)?;
         let demand = Input::new(&bus, &topics::effector_demand(&s), hash)?;
         let samples = SampleLog::new(view.laws);
+        let bands = BandWatch::new(view.bands, view.effector_limits.clone(), view.effector_names.clone(), view.trim_effectors);
         Ok(Monitor {
             state,
             pilot,
@@ -138,6 +148,7 @@ impl Monitor {
             samples: if view.interactive { samples.statistics_only() } else { samples },
             effector_names: view.effector_names,
             failures: Vec::new(),
+            bands,
             effectors: EffectorLog::new(view.effector_limits),
             started: None,
             dt_s: view.dt_s,
@@ -172,10 +183,15 @@ impl Monitor {
         while let Some(d) = self.demand.try_next(&mut self.counters)? {
             let n = (d.effector_count as usize).min(d.value.len());
             self.effectors.push(d.header.time, &d.value[..n]);
+            self.bands.demand(d.header.time, &d.value[..n]);
         }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
             let c = self.command_of(&p);
             self.samples.pilot(p.header.step, c);
+            if let Some(law) = self.laws.speed {
+                let v = self.scaling.stick_to_command(Axis::Speed, law, p.transition);
+                self.bands.speed_command(p.header.step as f64 * self.dt_s, v);
+            }
         }
         // States in batches: what is queued, then a short sleep, instead of a wake-up per
         // state. On the lockstep loop's core the monitor's wake-up per step was one more
@@ -267,6 +283,7 @@ impl Monitor {
         if self.started.is_none() {
             self.started = Some(Instant::now());
         }
+        self.bands.state(s.header.time, -s.position_ned[2], s.airspeed, s.beta);
         // The command is the pilot input's of this step (lockstep: it follows the state, and
         // the log waits for it) or the last one's.
         self.samples.state(
