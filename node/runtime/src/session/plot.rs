@@ -1,8 +1,9 @@
 //! The session's PNG, beside its summary: commands against responses, one panel per axis (the paper's
 //! Figure 25), titled by the quantity the axis's law commands, in its unit (under TRC the
 //! pitch and roll panels are ground speeds in m/s); then the allocation's effector demands
-//! as fractions of their ranges with the saturated stretches shaded; a marker at each
-//! effector failure on every panel.
+//! as fractions of their ranges with the saturated stretches shaded (rotor speeds among them);
+//! with a speed axis or flight-envelope bands, the airspeed against its command and the
+//! altitude against the start's before them; a marker at each effector failure on every panel.
 
 use std::path::Path;
 
@@ -31,6 +32,33 @@ pub fn panels(mon: &Monitor) -> Vec<Panel> {
             series: vec![
                 Series { name: "command".into(), points: pts(&|s| s.command[ai]) },
                 Series { name: "response".into(), points: pts(&|s| monitor::response(s, *axis, law)) },
+            ],
+            markers: markers.clone(),
+            ..Panel::default()
+        });
+    }
+    // The flight envelope of a session with a speed axis or bands: airspeed against its
+    // command, altitude against the start's.
+    if laws.speed.is_some() || !mon.bands.bands().is_empty() {
+        let samples = mon.samples.plot_samples();
+        let h0 = samples.first().map_or(0.0, |s| -s.position_ned[2]);
+        let mut speed = vec![Series { name: "airspeed".into(), points: samples.iter().map(|s| (s.t, s.airspeed)).collect() }];
+        if laws.speed.is_some() {
+            speed.insert(0, Series { name: "command".into(), points: mon.bands.speed_commands().to_vec() });
+        }
+        panels.push(Panel {
+            title: "airspeed, m/s".into(),
+            y_label: "m/s".into(),
+            series: speed,
+            markers: markers.clone(),
+            ..Panel::default()
+        });
+        panels.push(Panel {
+            title: "altitude, m".into(),
+            y_label: "m".into(),
+            series: vec![
+                Series { name: "start".into(), points: samples.iter().map(|s| (s.t, h0)).collect() },
+                Series { name: "altitude".into(), points: samples.iter().map(|s| (s.t, -s.position_ned[2])).collect() },
             ],
             markers: markers.clone(),
             ..Panel::default()

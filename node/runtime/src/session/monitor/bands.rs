@@ -101,7 +101,13 @@ pub struct BandWatch {
     /// The airspeed command in force and since when.
     speed_cmd: Option<(f64, f64)>,
     speed: (f64, f64, f64),
+    /// The airspeed command for the plot: (t, m/s), at most one per `plot_dt` s.
+    speed_plot: Vec<(f64, f64)>,
+    plot_dt: f64,
 }
+
+/// Airspeed commands kept for the plot: below twice this many (the spacing doubles).
+pub const PLOT_COMMANDS: usize = 2000;
 
 impl BandWatch {
     /// Watches `bands` over effectors with these limits and names; `trims`: the schedule's
@@ -121,6 +127,8 @@ impl BandWatch {
             saturation: (0.0, 0.0, 0),
             speed_cmd: None,
             speed: (0.0, 0.0, f64::NAN),
+            speed_plot: Vec::new(),
+            plot_dt: 0.05,
         }
     }
 
@@ -132,6 +140,27 @@ impl BandWatch {
         if self.speed_cmd.is_none_or(|(c, _)| c.to_bits() != v_cmd.to_bits()) {
             self.speed_cmd = Some((v_cmd, t));
         }
+        if self.speed_plot.last().is_none_or(|(t0, _)| t - t0 >= self.plot_dt) {
+            self.speed_plot.push((t, v_cmd));
+            if self.speed_plot.len() >= 2 * PLOT_COMMANDS {
+                let mut k = 0;
+                self.speed_plot.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.plot_dt *= 2.0;
+            }
+        }
+    }
+
+    /// The airspeed commands kept for the plot, (t s, m/s).
+    pub fn speed_commands(&self) -> &[(f64, f64)] {
+        &self.speed_plot
+    }
+
+    /// The bands checked.
+    pub fn bands(&self) -> &Bands {
+        &self.bands
     }
 
     /// A state at `t`: altitude (m), airspeed (m/s), sideslip (rad).
