@@ -17,7 +17,6 @@ use vtol_control::schedule::{Interpolation, ScheduleOptions, ScheduledAllocator,
 use vtol_control::state::MeasuredState;
 use vtol_dynamics::model::ActuatorMode;
 use vtol_dynamics::simulation::Simulation;
-use vtol_dynamics::state::RIGID_STATES;
 use vtol_dynamics::trim::FlightCondition;
 
 const DT: f64 = 1e-3;
@@ -47,9 +46,10 @@ fn the_lift_cruise_flies_the_transition_profile_in_its_bands() {
 
     let ac = ext.with_actuator_mode(ActuatorMode::Internal);
     let mut sim = Simulation::new(ac, DT).unwrap();
-    let t0 = sim.trim(&FlightCondition { altitude_m: 50.0, ..FlightCondition::level(0.0) }).unwrap().clone();
-    let _ = t0;
+    // The engine starts at the hover trim, as the node does.
+    sim.trim(&FlightCondition { altitude_m: 50.0, ..FlightCondition::level(0.0) }).unwrap();
     let health = vec![EffectorState::HEALTHY; ext.n_effectors()];
+    // A trace every second with TRANSITION_TRACE set (debugging aid).
     let trace = std::env::var_os("TRANSITION_TRACE").is_some();
     let duration = 160.0;
     let steps = (duration / DT).round() as u64;
@@ -95,7 +95,6 @@ fn the_lift_cruise_flies_the_transition_profile_in_its_bands() {
         top_speed = top_speed.max(v);
         sim.set_commands(&u).unwrap();
         sim.step().unwrap();
-        let _ = RIGID_STATES;
     }
     eprintln!("altitude error {worst_h:.2} m, sideslip {:.2} deg, top speed {top_speed:.2} m/s", worst_beta.to_degrees());
     assert!(top_speed >= 39.0, "{top_speed}");

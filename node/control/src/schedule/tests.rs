@@ -116,3 +116,35 @@ fn at_a_grid_point_the_schedule_is_that_points_design() {
     let lift = ac.effector_index("lift_1").unwrap();
     assert!(!alloc.current().variables()[lift]);
 }
+
+/// `effector_weights`: at 40 m/s the lift rotors ten thousand times dearer stay (nearly)
+/// parked for a roll demand the unweighted schedule gives them a share of; at the grid
+/// points where the factor is 1 the allocation is that of the unweighted schedule, bit for
+/// bit.
+#[test]
+fn scheduled_weights_park_the_lift_rotors_in_cruise_only() {
+    let ac = crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft;
+    let mut o =
+        ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
+    let plain = TrimGrid::new(&ac, &o, 50.0).unwrap();
+    for i in 1..=12 {
+        o.effector_weights.insert(format!("lift_{i}"), vec![1.0, 1.0, 1.0, 1.0, 1e4]);
+    }
+    let weighted = TrimGrid::new(&ac, &o, 50.0).unwrap();
+    let healthy = vec![EffectorState::HEALTHY; ac.n_effectors()];
+    let lift: Vec<usize> = (1..=12).map(|i| ac.effector_index(&format!("lift_{i}")).unwrap()).collect();
+    let use_of_lift = |grid: &TrimGrid, v: f64| {
+        let mut a = ScheduledAllocator::new(&ac, grid, &AllocationOptions::default()).unwrap();
+        a.schedule_at(v);
+        let w = a.current().trim_wrench();
+        let u0 = a.current().trim_effectors().to_vec();
+        let u = a.allocate(v, [w[0], w[1], w[2]], [w[3] + 300.0, w[4], w[5]], &healthy).to_vec();
+        (lift.iter().map(|&j| (u[j] - u0[j]).abs()).sum::<f64>(), u)
+    };
+    let (plain_40, _) = use_of_lift(&plain, 40.0);
+    let (weighted_40, _) = use_of_lift(&weighted, 40.0);
+    assert!(weighted_40 < 0.01 * plain_40, "lift rotors moved {weighted_40} rad/s weighted, {plain_40} unweighted");
+    for v in [0.0, 15.0, 30.0] {
+        assert_eq!(use_of_lift(&plain, v).1, use_of_lift(&weighted, v).1, "{v} m/s");
+    }
+}
