@@ -228,7 +228,14 @@ fn aircraft_files_never_panic_and_errors_name_the_file() {
 
 #[test]
 fn session_files_never_panic_and_errors_name_the_file() {
-    campaign("session", session, &[read("sessions/default.toml"), read("sessions/rotor_failure.toml")], true, Some(SESSION_NAME), 20_000);
+    campaign(
+        "session",
+        session,
+        &[read("sessions/default.toml"), read("sessions/rotor_failure.toml"), read("sessions/transition.toml")],
+        true,
+        Some(SESSION_NAME),
+        20_000,
+    );
 }
 
 #[test]
@@ -236,7 +243,7 @@ fn pilot_scripts_never_panic_and_errors_name_the_file() {
     campaign(
         "pilot_script",
         pilot_script,
-        &[read("sessions/default_pilot.toml"), read("sessions/rotor_failure_pilot.toml")],
+        &[read("sessions/default_pilot.toml"), read("sessions/rotor_failure_pilot.toml"), read("sessions/transition_pilot.toml")],
         true,
         Some(PILOT_NAME),
         20_000,
