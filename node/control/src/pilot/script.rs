@@ -27,7 +27,8 @@
 //! to_s = 8.0
 //! value = 1.0
 //!
-//! [[transition]]         # transition lever, always stick units 0..1 (same segments)
+//! [[transition]]         # transition lever, stick units 0..1 (same segments); m/s of
+//!                        # airspeed in command units when the session flies a speed law
 //! kind = "step"
 //! at_s = 9.0
 //! value = 0.2
@@ -430,7 +431,8 @@ impl PilotScript {
             let limits = if axis == Axis::Vertical { (0.0, 1.0) } else { (-1.0, 1.0) };
             script.axes[i] = profile(&w, lists[i].as_deref().unwrap_or(&[]), axis.name(), centre, &range, limits)?;
         }
-        script.transition = profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &|v| v, (0.0, 1.0))?;
+        let lever = |v: f64| script.lever_of(v);
+        script.transition = profile(&w, raw.transition.as_deref().unwrap_or(&[]), "transition", 0.0, &lever, (0.0, 1.0))?;
         script.buttons = switches(&w, raw.buttons.as_deref().unwrap_or(&[]), "buttons")?;
         script.mode = switches(&w, raw.mode.as_deref().unwrap_or(&[]), "mode")?;
         for ev in raw.event.as_deref().unwrap_or(&[]) {
@@ -438,6 +440,15 @@ impl PilotScript {
         }
         script.events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         Ok(script)
+    }
+
+    /// Transition-lever position of a value in the script's units: in command units under a
+    /// speed law, an airspeed (m/s) over the full-lever airspeed; else the lever itself.
+    fn lever_of(&self, value: f64) -> f64 {
+        match (self.units, self.laws.speed) {
+            (ScriptUnits::Command, Some(law)) => value / self.scaling.stick_to_command(Axis::Speed, law, 1.0),
+            _ => value,
+        }
     }
 
     /// Stick position of a value of `axis` in the script's units (not clamped).
@@ -482,7 +493,7 @@ impl PilotScript {
             roll: self.axis_at(Axis::Roll, t),
             yaw: self.axis_at(Axis::Yaw, t),
             throttle: self.axis_at(Axis::Vertical, t),
-            transition: self.transition.value_at(t),
+            transition: self.lever_of(self.transition.value_at(t)).clamp(0.0, 1.0),
             buttons: switch(&self.buttons),
             mode: switch(&self.mode),
         }
@@ -811,6 +822,23 @@ mod tests {
         let laws = LawSelection { pitch: Law::Sas, roll: Law::Sas, ..Default::default() };
         let s = PilotScript::parse(&text, Path::new("p.toml"), &laws, &CommandScaling::default(), &aircraft()).unwrap();
         assert!((s.input_at(1.0).pitch + 5.0 / 60.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_transition_lever_is_an_airspeed_in_command_units_under_a_speed_law() {
+        let text = "units = \"command\"\n[[transition]]\nkind = \"ramp\"\nfrom_s = 0.0\nto_s = 10.0\nto = 30.0\n";
+        let laws = LawSelection { speed: Some(Law::Ash), ..Default::default() };
+        let scaling = CommandScaling { airspeed_m_s: 40.0, ..Default::default() };
+        let s = PilotScript::parse(text, Path::new("t.toml"), &laws, &scaling, &aircraft()).unwrap();
+        assert!((s.input_at(10.0).transition - 0.75).abs() < 1e-12);
+        assert!((s.input_at(5.0).transition - 0.375).abs() < 1e-12);
+        // Beyond the full-lever airspeed: refused, as every value beyond full stick.
+        let fast = text.replace("to = 30.0", "to = 50.0");
+        assert!(PilotScript::parse(&fast, Path::new("t.toml"), &laws, &scaling, &aircraft()).is_err());
+        // Without a speed law the lever stays in stick units.
+        let stick = text.replace("to = 30.0", "to = 0.5");
+        let s = PilotScript::parse(&stick, Path::new("t.toml"), &LawSelection::default(), &scaling, &aircraft()).unwrap();
+        assert_eq!(s.input_at(10.0).transition, 0.5);
     }
 
     #[test]
