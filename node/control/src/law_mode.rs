@@ -4,10 +4,11 @@
 //!
 //! A mode with bit 31 set ([`LAW_MODE_FLAG`]) is a law selection: four bits per axis in
 //! [`Axis::ALL`] order (pitch bits 0–3, roll 4–7, yaw 8–11, vertical 12–15), each the code
-//! of a law ([`law_code`]: 1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc) or 0 for the
-//! session's own law on that axis. Any mode without the flag (0 included) asks for the
-//! session's laws (`[fcs.laws]`), so every existing session, script and recording means
-//! what it meant.
+//! of a law ([`law_code`]: 1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc, 8 pac,
+//! 9 ct) or 0 for the session's own law on that axis. The speed axis (`ash`, the transition
+//! lever) is not in a mode: its law is the session's throughout. Any mode without the flag
+//! (0 included) asks for the session's laws (`[fcs.laws]`), so every existing session,
+//! script and recording means what it meant.
 
 use crate::laws::{Axis, Law, LawSelection};
 
@@ -15,7 +16,7 @@ use crate::laws::{Axis, Law, LawSelection};
 pub const LAW_MODE_FLAG: u32 = 1 << 31;
 
 /// Every law, in code order (code = index + 1).
-const LAWS: [Law; 7] = [Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh, Law::Rchh, Law::Vrc];
+const LAWS: [Law; 9] = [Law::Acah, Law::Att, Law::Sas, Law::Trc, Law::Acvh, Law::Rchh, Law::Vrc, Law::Pac, Law::Ct];
 
 /// The 4-bit code of a law in a mode (module doc).
 pub fn law_code(law: Law) -> u32 {
@@ -26,7 +27,7 @@ pub fn law_code(law: Law) -> u32 {
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ModeError {
     /// A nibble holds no law's code.
-    #[error("pilot mode {mode:#010x}: code {code} on the {axis} axis is no law (1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc)")]
+    #[error("pilot mode {mode:#010x}: code {code} on the {axis} axis is no law (1 acah, 2 att, 3 sas, 4 trc, 5 acvh, 6 rchh, 7 vrc, 8 pac, 9 ct)")]
     UnknownCode {
         /// The mode.
         mode: u32,
@@ -62,12 +63,7 @@ pub fn decode_mode(mode: u32, session: &LawSelection) -> Result<LawSelection, Mo
             continue;
         }
         let law = *LAWS.get(code as usize - 1).ok_or(ModeError::UnknownCode { mode, axis: axis.name(), code })?;
-        match axis {
-            Axis::Pitch => laws.pitch = law,
-            Axis::Roll => laws.roll = law,
-            Axis::Yaw => laws.yaw = law,
-            Axis::Vertical => laws.vertical = law,
-        }
+        laws.set(axis, law);
     }
     laws.check().map_err(|(_, why)| ModeError::Refused { mode, why })?;
     Ok(laws)
@@ -91,7 +87,9 @@ mod tests {
             assert_eq!(decode_mode(encode_mode(&laws), &session), Ok(laws));
         }
         assert_eq!(encode_mode(&session), LAW_MODE_FLAG | 0x7611);
-        assert!(matches!(decode_mode(LAW_MODE_FLAG | 9, &session), Err(ModeError::UnknownCode { code: 9, axis: "pitch", .. })));
+        assert!(matches!(decode_mode(LAW_MODE_FLAG | 10, &session), Err(ModeError::UnknownCode { code: 10, axis: "pitch", .. })));
+        let wingborne = LawSelection { pitch: Law::Pac, yaw: Law::Ct, ..session };
+        assert_eq!(decode_mode(encode_mode(&wingborne), &session), Ok(wingborne));
         // ACAH cannot fly yaw; TRC needs both horizontal axes.
         assert!(matches!(decode_mode(LAW_MODE_FLAG | 0x100, &session), Err(ModeError::Refused { .. })));
         let e = decode_mode(LAW_MODE_FLAG | 4, &session).unwrap_err().to_string();

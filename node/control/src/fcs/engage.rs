@@ -74,7 +74,7 @@ pub(super) fn loop_index(axis: Axis) -> Option<usize> {
         Axis::Roll => Some(0),
         Axis::Pitch => Some(1),
         Axis::Yaw => Some(2),
-        Axis::Vertical => None,
+        Axis::Vertical | Axis::Speed => None,
     }
 }
 

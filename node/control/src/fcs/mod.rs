@@ -1,5 +1,5 @@
-//! The flight control laws: ACAH, ATT, SAS, TRC, ACVH, RCHH, VRC per axis (the
-//! paper's section 8, laws as in [`crate::laws`]), with gains designed from the engine's
+//! The flight control laws: ACAH, ATT, SAS, TRC, ACVH, RCHH, VRC per axis and the
+//! wing-borne PAC, CT and ASH ([`wingborne`]) (the paper's section 8, laws as in [`crate::laws`]), with gains designed from the engine's
 //! linear model at the trim point. The demand ([`WrenchDemand`]) is the TOTAL aero + propulsive
 //! body wrench demand (trim wrench + control increment; gravity excluded), FRD, about the CG.
 //!
@@ -64,6 +64,7 @@ pub mod engage;
 pub mod loops;
 pub mod lqr;
 mod options;
+pub mod wingborne;
 
 pub use self::core::{Fcs, References, WrenchDemand};
 pub use crate::law_mode::{decode_mode, encode_mode, ModeError, LAW_MODE_FLAG};

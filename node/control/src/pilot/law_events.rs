@@ -62,6 +62,12 @@ impl LawEvents {
                 return Err(at(r.at_s.span(), format!("law: at_s = {t} must be a time from 0 on")));
             }
             let (axis, law) = (*r.axis.get_ref(), *r.law.get_ref());
+            if axis == Axis::Speed {
+                return Err(at(
+                    r.axis.span(),
+                    "law: the speed axis flies the session's law throughout; it is not engaged in flight".into(),
+                ));
+            }
             if !axis.allowed().contains(&law) {
                 let allowed: Vec<&str> = axis.allowed().iter().map(|l| l.name()).collect();
                 let why = format!("law `{}` cannot fly the {} axis (allowed: {})", law.name(), axis.name(), allowed.join(", "));
@@ -89,12 +95,7 @@ impl LawEvents {
             if t < at - START_TOLERANCE_S {
                 break;
             }
-            match axis {
-                Axis::Pitch => l.pitch = law,
-                Axis::Roll => l.roll = law,
-                Axis::Yaw => l.yaw = law,
-                Axis::Vertical => l.vertical = law,
-            }
+            l.set(axis, law);
         }
         l
     }

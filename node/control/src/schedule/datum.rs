@@ -74,7 +74,11 @@ mod tests {
     #[test]
     fn the_datum_is_the_scheduled_designs_trim_attitude() {
         let ac = crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft;
-        let o = ScheduleOptions { airspeeds_m_s: vec![0.0, 20.0, 40.0], interpolation: Default::default() };
+        let o = ScheduleOptions {
+            airspeeds_m_s: vec![0.0, 20.0, 40.0],
+            interpolation: Default::default(),
+            effector_weights: Default::default(),
+        };
         let grid = TrimGrid::new(&ac, &o, 50.0).unwrap();
         let datum = AttitudeDatum::scheduled(&grid);
         let mut fcs = ScheduledFcs::new(&ac, &grid, &FcsOptions::default(), 1e-3).unwrap();

@@ -150,6 +150,17 @@ impl Session {
     }
 }
 
+/// The trims of the session's schedule for the monitor: (airspeed, pitch rad, effector
+/// values) at each grid point; empty without a schedule.
+fn schedule_trims(grid: Option<&vtol_control::schedule::TrimGrid>) -> Vec<(f64, f64, Vec<f64>)> {
+    let Some(g) = grid else { return Vec::new() };
+    g.airspeeds_m_s
+        .iter()
+        .zip(&g.points)
+        .map(|(v, p)| (*v, vtol_dynamics::state::RigidBody::read(&p.state).euler()[1], p.effectors.clone()))
+        .collect()
+}
+
 /// What [`run`] needs besides the session.
 pub struct Launcher {
     /// Where logs, plans, results and `summary.json` go.
@@ -269,6 +280,13 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         let _ = crate::supervisor::pin(std::process::id(), c);
     }
     let bus = vtol_bus::connect(&transport, &wire_session, "monitor").map_err(|e| SessionError::Connect(Box::new(e)))?;
+    // The schedule's grid trimmed again here, as the fcs and allocation bridges trim it (a
+    // few ms): the attitude laws' datum, PAC's trim pitch and the bands' parked effectors.
+    let grid = match &f.schedule {
+        Some(s) => Some(vtol_control::schedule::TrimGrid::new(&aircraft.aircraft, s, f.initial.altitude_m)?),
+        None => None,
+    };
+    let trims = schedule_trims(grid.as_ref());
     let view = MonitorView {
         aircraft_hash: aircraft.hash,
         effector_names: aircraft.aircraft.effectors.iter().map(|e| e.name.clone()).collect(),
@@ -276,16 +294,11 @@ pub fn run(session: Session, l: &Launcher, rep: &mut dyn Reporter) -> Result<Out
         interactive: f.pilot.input != PilotSource::Script,
         laws: f.fcs.laws,
         scaling: f.fcs.scaling,
-        // The attitude laws' datum over the schedule's grid (trimmed again here, as the fcs
-        // bridge trims it: a few ms); without a schedule, the node's trim point's.
-        datum: match &f.schedule {
-            Some(s) => Some(vtol_control::schedule::AttitudeDatum::scheduled(&vtol_control::schedule::TrimGrid::new(
-                &aircraft.aircraft,
-                s,
-                f.initial.altitude_m,
-            )?)),
-            None => None,
-        },
+        // The attitude laws' datum over the grid; without a schedule, the node's trim point's.
+        datum: grid.as_ref().map(vtol_control::schedule::AttitudeDatum::scheduled),
+        trim_pitch: trims.iter().map(|(v, pitch, _)| (*v, *pitch)).collect(),
+        trim_effectors: trims.into_iter().map(|(v, _, u)| (v, u)).collect(),
+        bands: f.bands,
         dt_s: f.dt_s,
         queue_depth: match &transport {
             vtol_bus::TransportConfig::Iceoryx2(c) => c.queue_depth,

@@ -3,6 +3,7 @@
 //! deadline misses, rejected messages, failures), computed from the received samples by
 //! [`tracking`]'s pure functions.
 
+pub mod bands;
 mod effectors;
 mod sample;
 pub mod stats;
@@ -23,6 +24,7 @@ use vtol_messages::{
     AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason, TrimPoint,
 };
 
+pub use self::bands::{BandReport, BandWatch, Bands};
 pub use self::effectors::{EffectorLog, EffectorSample};
 pub use self::stats::AxisStats;
 pub use self::tracking::*;
@@ -81,6 +83,14 @@ pub struct MonitorView {
     pub interactive: bool,
     /// Each effector's limits, SI (min, max), in order.
     pub effector_limits: Vec<(f64, f64)>,
+    /// The schedule's trim pitch at each grid airspeed (airspeed m/s, pitch rad), for `pac`;
+    /// empty without a schedule.
+    pub trim_pitch: Vec<(f64, f64)>,
+    /// The flight-envelope bands to check (`[bands]`).
+    pub bands: Bands,
+    /// The schedule's trim effector values at each grid airspeed (where an effector is
+    /// parked, for the saturation band); empty without a schedule.
+    pub trim_effectors: Vec<(f64, Vec<f64>)>,
 }
 
 /// The monitor's bus side.
@@ -112,12 +122,15 @@ pub struct Monitor {
     pub failures: Vec<(usize, u64)>,
     /// The allocation's effector demands, for the plot, and its saturated steps.
     pub effectors: EffectorLog,
+    /// The flight-envelope bands (`[bands]`).
+    pub bands: BandWatch,
     started: Option<Instant>,
     dt_s: f64,
     /// Depth of the monitor's receive queues (the session's).
     queue_depth: usize,
     /// How long [`Monitor::poll`] sleeps after a batch of states (adapted to the rate).
     batch_sleep: Duration,
+    trim_pitch: Vec<(f64, f64)>,
     /// Declared last: the ports above are dropped before the connection.
     _bus: Bus,
 }
@@ -136,6 +149,7 @@ impl Monitor {
         let demand = Input::new(&bus, &topics::effector_demand(&s), hash)?;
         let trim = Input::new(&bus, &topics::trim_point(&s), hash)?;
         let samples = SampleLog::new(view.laws);
+        let bands = BandWatch::new(view.bands, view.effector_limits.clone(), view.effector_names.clone(), view.trim_effectors);
         Ok(Monitor {
             state,
             pilot,
@@ -156,11 +170,13 @@ impl Monitor {
             samples: if view.interactive { samples.statistics_only() } else { samples },
             effector_names: view.effector_names,
             failures: Vec::new(),
+            bands,
             effectors: EffectorLog::new(view.effector_limits),
             started: None,
             dt_s: view.dt_s,
             queue_depth: view.queue_depth,
             batch_sleep: MAX_BATCH_SLEEP / 4,
+            trim_pitch: view.trim_pitch,
             _bus: bus,
         })
     }
@@ -189,6 +205,7 @@ impl Monitor {
         while let Some(d) = self.demand.try_next(&mut self.counters)? {
             let n = (d.effector_count as usize).min(d.value.len());
             self.effectors.push(d.header.time, &d.value[..n]);
+            self.bands.demand(d.header.time, &d.value[..n]);
         }
         while let Some(tp) = self.trim.try_next(&mut self.counters)? {
             if !self.scheduled_datum {
@@ -205,6 +222,10 @@ impl Monitor {
             let c = self.command_of(&p);
             let laws = (self.laws_now != self.laws).then_some(self.laws_now);
             self.samples.pilot_under(p.header.step, c, laws);
+            if let Some(law) = self.laws.speed {
+                let v = self.scaling.stick_to_command(Axis::Speed, law, p.transition);
+                self.bands.speed_command(p.header.step as f64 * self.dt_s, v);
+            }
         }
         // States in batches: what is queued, then a short sleep, instead of a wake-up per
         // state. On the lockstep loop's core the monitor's wake-up per step was one more
@@ -296,6 +317,7 @@ impl Monitor {
         if self.started.is_none() {
             self.started = Some(Instant::now());
         }
+        self.bands.state(s.header.time, -s.position_ned[2], s.airspeed, s.beta);
         // The command is the pilot input's of this step (lockstep: it follows the state, and
         // the log waits for it) or the last one's.
         self.samples.state(
@@ -309,8 +331,25 @@ impl Monitor {
                 command: [f64::NAN; 4],
                 datum: self.datum.at(s.airspeed),
                 laws: None,
+                airspeed: s.airspeed,
+                trim_pitch: self.trim_pitch_at(s.airspeed),
             },
         );
+    }
+
+    /// The schedule's trim pitch at `airspeed` (linear between grid points, the ends held), rad.
+    /// With a speed law, NaN where the pitch attitude is also the speed axis's control (the
+    /// pusher's share below 1, `vtol_control::fcs::wingborne`): the airspeed band checks it there.
+    fn trim_pitch_at(&self, airspeed: f64) -> f64 {
+        if self.laws.speed.is_some() && vtol_control::fcs::wingborne::pusher_share(airspeed) < 1.0 {
+            return f64::NAN;
+        }
+        let grid: Vec<f64> = self.trim_pitch.iter().map(|p| p.0).collect();
+        if grid.len() < 2 {
+            return self.trim_pitch.first().map_or(0.0, |p| p.1);
+        }
+        let (i, t) = vtol_control::schedule::locate(&grid, airspeed);
+        self.trim_pitch[i].1 + t * (self.trim_pitch[i + 1].1 - self.trim_pitch[i].1)
     }
 
     /// Makes the commands of every sample final (lockstep: the pilot answers each state):
