@@ -46,6 +46,14 @@ pub const HEADING_WEIGHTS: AngleWeights = AngleWeights { integral: 2.0 * DEG, er
 /// Heave (VRC height): the band is ±0.2 m/s of vertical speed: 0.2 m is 1 s of it.
 pub const HEIGHT_WEIGHTS: AngleWeights = AngleWeights { integral: 0.2, error: 0.2, rate: 0.2, control_fraction: 0.5 };
 
+/// The authority the speed loop assumes at least, m/s² (the attitude path: about 10° of tilt).
+pub const SPEED_TILT_ACCEL_M_S2: f64 = 1.7;
+/// The shortest lag the speed loop is designed for, s (the attitude path's response).
+pub const SPEED_MIN_TAU_S: f64 = 0.6;
+/// Bryson maxima of the speed loop (states ∫e_V, e_V, lag): the speed band of the
+/// transition session (±1 m/s) on the error, 2 m on its integral.
+pub const SPEED_WEIGHTS: RateWeights = RateWeights { integral: 2.0, rate: 1.0, control_fraction: 0.5 };
+
 /// Bryson maxima of a rate loop (SAS; states ∫ė, ė, lag).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateWeights {
@@ -404,9 +412,9 @@ impl Design {
         let speed = rate_loop(
             "speed axis",
             0.0,
-            tau[0].max(super::wingborne::SPEED_MIN_TAU_S),
-            (authority[0] / ac.mass_kg).max(super::wingborne::SPEED_TILT_ACCEL_M_S2),
-            &super::wingborne::SPEED_WEIGHTS,
+            tau[0].max(SPEED_MIN_TAU_S),
+            (authority[0] / ac.mass_kg).max(SPEED_TILT_ACCEL_M_S2),
+            &SPEED_WEIGHTS,
             dt,
         )
         .ok();

@@ -12,7 +12,7 @@
 //! force follows the measured airspeed, the drag's variation with speed is cancelled and the
 //! design plant is u' = a, a' = (ν − a)/τ with τ the lag of the Fx channel (the pusher's
 //! motor): the rate loop of SAS with no damping, its gains by LQR with Bryson's maxima
-//! [`SPEED_WEIGHTS`] ([`super::design`]). Airspeed is |v_body| (the FCS sees no wind:
+//! [`super::design::SPEED_WEIGHTS`]. Airspeed is |v_body| (the FCS sees no wind:
 //! the designs are made in still air).
 //!
 //! # Coordinated turn (`ct`)
@@ -55,10 +55,6 @@ pub const SIDESLIP_GAIN: f64 = 0.5;
 pub const PUSHER_FROM_M_S: f64 = 14.0;
 /// Above this airspeed the pusher alone accelerates (trimmed at 1490 rpm at 20 m/s), m/s.
 pub const PUSHER_TO_M_S: f64 = 24.0;
-/// The authority the speed loop assumes at least, m/s² (the attitude path: about 10° of tilt).
-pub const SPEED_TILT_ACCEL_M_S2: f64 = 1.7;
-/// The shortest lag the speed loop is designed for, s (the attitude path's response).
-pub const SPEED_MIN_TAU_S: f64 = 0.6;
 
 /// The pusher's share of the speed axis's acceleration at airspeed `v` (the rest by pitch
 /// attitude): 0 below [`PUSHER_FROM_M_S`], 1 above [`PUSHER_TO_M_S`], linear between.
@@ -70,10 +66,6 @@ pub fn pusher_share(v: f64) -> f64 {
 pub const SPEED_MODEL_TAU_S: f64 = 2.0;
 /// Largest acceleration the speed command model asks for, m/s².
 pub const SPEED_ACCEL_M_S2: f64 = 1.5;
-
-/// Bryson maxima of the speed loop (states ∫e_V, e_V, lag): the speed band of the
-/// transition session (±1 m/s) on the error, 2 m on its integral.
-pub const SPEED_WEIGHTS: super::design::RateWeights = super::design::RateWeights { integral: 2.0, rate: 1.0, control_fraction: 0.5 };
 
 /// The weight of the turn coordination at airspeed `v` (module doc, "Blend").
 pub fn coordination(v: f64) -> f64 {
@@ -162,7 +154,7 @@ mod tests {
         a.view_mut((1, 1), (2, 2)).copy_from(&phi);
         let mut b = DMatrix::zeros(3, 1);
         b.view_mut((1, 0), (2, 1)).copy_from(&gamma);
-        let w = SPEED_WEIGHTS;
+        let w = super::super::design::SPEED_WEIGHTS;
         let (k, rho) = dlqr(&a, &b, &bryson(&[w.integral, w.rate, f64::INFINITY]), &bryson(&[nu_max * w.control_fraction])).unwrap();
         RateLoop { k: [k[(0, 0)], k[(0, 1)], k[(0, 2)]], damping: 0.0, tau_s: tau, alpha: 1.0 - (-dt / tau).exp(), nu_max, rho }
     }
