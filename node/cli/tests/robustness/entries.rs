@@ -126,22 +126,33 @@ pub fn session(data: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-fn default_session() -> &'static (Session, Aircraft) {
-    static S: OnceLock<(Session, Aircraft)> = OnceLock::new();
+/// The sessions whose laws and scaling a pilot script may be written for: the default one
+/// (the hover laws) and the transition one (a speed law: `[[transition]]` in m/s).
+fn script_sessions() -> &'static [(Session, Aircraft); 2] {
+    static S: OnceLock<[(Session, Aircraft); 2]> = OnceLock::new();
     S.get_or_init(|| {
-        let s = Session::load(&repo().join("sessions/default.toml")).expect("sessions/default.toml");
-        let a = vtol_bridges::context::load_aircraft(&s.file.aircraft, &[], ActuatorMode::External).expect("its aircraft");
-        (s, a.aircraft)
+        ["sessions/default.toml", "sessions/transition.toml"].map(|f| {
+            let s = Session::load(&repo().join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            let a = vtol_bridges::context::load_aircraft(&s.file.aircraft, &[], ActuatorMode::External).expect("its aircraft");
+            (s, a.aircraft)
+        })
     })
 }
 
-/// A pilot script of the default session (its laws, scaling and aircraft): parse, check,
-/// then what the pilot bridge computes from it (the event schedule, inputs along the script).
+/// A pilot script of the default or the transition session (their laws, scaling and
+/// aircraft; accepted when either session takes it, else the default session's error):
+/// parse, check, then what the pilot bridge computes from it (the event schedule, inputs
+/// along the script).
 pub fn pilot_script(data: &[u8]) -> Result<(), String> {
-    let (s, aircraft) = default_session();
     let path = repo().join("sessions").join(PILOT_NAME);
-    let script = PilotScript::parse(&text(data), &path, &s.file.fcs.laws, &s.file.fcs.scaling, aircraft).map_err(|e| e.to_string())?;
-    let mut schedule = script.schedule(s.file.dt_s);
+    let parse =
+        |(s, aircraft): &(Session, Aircraft)| PilotScript::parse(&text(data), &path, &s.file.fcs.laws, &s.file.fcs.scaling, aircraft);
+    let [default, transition] = script_sessions();
+    let (script, dt) = match parse(default) {
+        Ok(script) => (script, default.0.file.dt_s),
+        Err(e) => (parse(transition).map_err(|_| e.to_string())?, transition.0.file.dt_s),
+    };
+    let mut schedule = script.schedule(dt);
     for k in [0, 1, 1000, 1_000_000, u64::MAX] {
         schedule.due(k);
     }
