@@ -5,33 +5,15 @@
 
 mod common;
 
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
-use common::{root, wait_bounded, VTOL};
-use serde_json::Value;
+use common::{root, run_session, VTOL};
 
 #[test]
 fn cruise_session_with_the_schedule_passes_every_band_in_lockstep() {
-    let out = std::env::temp_dir().join(format!("vtol-e2e-cruise-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let child = Command::new(VTOL)
-        .arg("run")
-        .arg(root().join("sessions/cruise.toml"))
-        .args(["--session-name", &format!("e2e-cruise-{}", std::process::id())])
-        .arg("--output-dir")
-        .arg(&out)
-        .arg("--quiet")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("vtol run");
     // 30 s simulated in lockstep take about 3 s here; 300 s is a hung session.
-    let (ok, stdout, stderr) = wait_bounded(child, Duration::from_secs(300), &out);
-    let describe = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("summary");
-    assert!(ok, "{describe}");
-    assert_eq!(s["completed"], true, "{describe}");
+    let (s, out, describe) = run_session("cruise.toml", None, Duration::from_secs(300));
     let tracking = s["tracking"].as_array().expect("tracking");
     // The turn (roll 3°, heading rate 0.7°/s) and the climb and descent at 0.5 m/s.
     let commanded = tracking.iter().filter(|t| t["command"].as_f64().unwrap().abs() > 1e-9).count();

@@ -16,32 +16,15 @@
 mod common;
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::time::Duration;
 
-use common::{root, VTOL};
+use common::run_session;
 use serde_json::Value;
 
-/// Runs `session` under its own name and base port; its summary, the output directory and
-/// a description of the run for failures.
+/// Runs `session` under its own name and base port ([`run_session`], 300 s at most: each
+/// takes a few seconds here).
 fn run(session: &str, port: u16) -> (Value, PathBuf, String) {
-    let stem = session.trim_end_matches(".toml");
-    let out = std::env::temp_dir().join(format!("vtol-e2e-{stem}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let o = Command::new(VTOL)
-        .arg("run")
-        .arg(root().join("sessions").join(session))
-        .args(["--session-name", &format!("e2e-{stem}-{}", std::process::id())])
-        .args(["--base-port", &port.to_string()])
-        .arg("--output-dir")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .expect("vtol run");
-    let describe = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("summary");
-    assert!(o.status.success(), "{session}: {describe}");
-    assert_eq!(s["completed"], true, "{session}: {describe}");
-    (s, out, describe)
+    run_session(session, Some(port), Duration::from_secs(300))
 }
 
 fn tracking(s: &Value) -> &Vec<Value> {

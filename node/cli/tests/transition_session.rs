@@ -7,28 +7,14 @@
 
 mod common;
 
-use std::process::Command;
+use std::time::Duration;
 
-use common::{root, VTOL};
-use serde_json::Value;
+use common::run_session;
 
 #[test]
 fn transition_session_passes_its_bands_in_lockstep() {
-    let out = std::env::temp_dir().join(format!("vtol-e2e-transition-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let o = Command::new(VTOL)
-        .arg("run")
-        .arg(root().join("sessions/transition.toml"))
-        .args(["--session-name", &format!("e2e-transition-{}", std::process::id())])
-        .arg("--output-dir")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .expect("vtol run");
-    let describe = format!("stdout:\n{}\nstderr:\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("summary");
-    assert!(o.status.success(), "{describe}");
-    assert_eq!(s["completed"], true, "{describe}");
+    // 160 s simulated take about 20 s here; 600 s is a hung session.
+    let (s, out, describe) = run_session("transition.toml", None, Duration::from_secs(600));
     for t in s["tracking"].as_array().expect("tracking") {
         assert_eq!(t["pass"], true, "command not tracked: {t}\n{describe}");
     }

@@ -177,3 +177,27 @@ pub fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, Str
     }
     (status.is_some_and(|s| s.success()), stdout, stderr)
 }
+
+/// `vtol run sessions/<session>` in lockstep as the file says, under a session name of its
+/// own (and `base_port` when given), bounded by [`wait_bounded`]: its summary, its output
+/// directory and a description of the run for failures. It must succeed and complete.
+pub fn run_session(session: &str, base_port: Option<u16>, limit: Duration) -> (Value, PathBuf, String) {
+    let stem = session.trim_end_matches(".toml");
+    let out = std::env::temp_dir().join(format!("vtol-e2e-{stem}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut cmd = Command::new(VTOL);
+    cmd.arg("run").arg(root().join("sessions").join(session));
+    cmd.args(["--session-name", &format!("e2e-{stem}-{}", std::process::id())]);
+    if let Some(port) = base_port {
+        cmd.args(["--base-port", &port.to_string()]);
+    }
+    cmd.arg("--output-dir").arg(&out).arg("--quiet");
+    let child = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("vtol run");
+    let (ok, stdout, stderr) = wait_bounded(child, limit, &out);
+    let describe = format!("stdout:\n{stdout}\nstderr:\n{stderr}");
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap_or_else(|e| panic!("{session}: no summary.json ({e})\n{describe}"));
+    let s: Value = serde_json::from_str(&text).expect("summary");
+    assert!(ok, "{session}: {describe}");
+    assert_eq!(s["completed"], true, "{session}: {describe}");
+    (s, out, describe)
+}

@@ -210,7 +210,7 @@ fn angle_loop(
     })
 }
 
-fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeights, dt: f64) -> Result<RateLoop, ControlError> {
+pub(super) fn rate_loop(what: &str, damping: f64, tau: f64, nu_authority: f64, w: &RateWeights, dt: f64) -> Result<RateLoop, ControlError> {
     if !(nu_authority > 0.0 && nu_authority.is_finite()) {
         return Err(design_err(what, "no control authority at the trim point"));
     }

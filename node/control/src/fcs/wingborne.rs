@@ -140,23 +140,11 @@ impl SpeedHold {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fcs::lqr::{bryson, dlqr, zoh};
-    use nalgebra::DMatrix;
 
-    /// The speed loop as the design makes it: u' = a, a' = (ν − a)/τ, ∫e.
+    /// The speed loop as the design makes it (no damping, [`super::super::design::SPEED_WEIGHTS`]).
     fn speed_loop(tau: f64, nu_max: f64, dt: f64) -> RateLoop {
-        let ac = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, -1.0 / tau]);
-        let bc = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / tau]);
-        let (phi, gamma) = zoh(&ac, &bc, dt);
-        let mut a = DMatrix::zeros(3, 3);
-        a[(0, 0)] = 1.0;
-        a[(0, 1)] = dt;
-        a.view_mut((1, 1), (2, 2)).copy_from(&phi);
-        let mut b = DMatrix::zeros(3, 1);
-        b.view_mut((1, 0), (2, 1)).copy_from(&gamma);
-        let w = super::super::design::SPEED_WEIGHTS;
-        let (k, rho) = dlqr(&a, &b, &bryson(&[w.integral, w.rate, f64::INFINITY]), &bryson(&[nu_max * w.control_fraction])).unwrap();
-        RateLoop { k: [k[(0, 0)], k[(0, 1)], k[(0, 2)]], damping: 0.0, tau_s: tau, alpha: 1.0 - (-dt / tau).exp(), nu_max, rho }
+        let w = &super::super::design::SPEED_WEIGHTS;
+        super::super::design::rate_loop("speed axis", 0.0, tau, nu_max, w, dt).expect("designs")
     }
 
     #[test]
