@@ -121,6 +121,31 @@ fn the_airframe_follows_the_square_cube_law() {
     }
 }
 
+/// A new lifting-rotor radius R rescales the rotor from the file's R₀ at constant CT, CP and
+/// solidity: kt ∝ R⁴, kq ∝ R⁵, and the spin inertia ∝ R⁵ (blade mass ∝ R³ times R²); the
+/// speed limit keeps the thrust margin, Ω_max ∝ √k/(R/R₀)².
+#[test]
+fn the_lifting_rotors_follow_their_radius() {
+    let d = design(QUAD, &[]);
+    let plan = ScalingPlan::new(&d.aircraft_text, &d.file.scaling).unwrap();
+    let m = 1.3 * plan.file_mass_kg;
+    let r = 1.2;
+    let overrides = plan.overrides(m, r * plan.file_radius_m);
+    let value = |path: &str| overrides.iter().find(|o| o.path == path).unwrap_or_else(|| panic!("no override of {path}")).value;
+    for (path, file, factor) in [
+        ("elements.rotors.rotor.radius_m", 0.127, r),
+        ("elements.rotors.rotor.model.kt_n_s2_per_rad2", 1.2451e-5, r.powi(4)),
+        ("elements.rotors.rotor.model.kq_n_m_s2_per_rad2", 1.9266e-7, r.powi(5)),
+        ("elements.rotors.rotor.spin_inertia_kg_m2", 9.0e-5, r.powi(5)),
+    ] {
+        let expected = file * factor;
+        assert!((value(path) - expected).abs() < 1e-12 * expected, "{path}: {} against {expected}", value(path));
+    }
+    // The scaled file builds: every override names a field of the file.
+    let ac = load_aircraft(&d.aircraft_text, "quadrotor.toml", &overrides, ActuatorMode::External).unwrap().1;
+    assert!((ac.mass_kg - m).abs() < 1e-9 * m);
+}
+
 #[test]
 fn infeasible_and_divergent_designs_are_refused() {
     // A pack sized for energy that cannot deliver the peak power.

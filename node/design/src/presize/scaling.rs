@@ -12,7 +12,9 @@
 //! the tail arms), so a part of the inertia about the aircraft's CG, m·r², scales by k only.
 //! The lifting rotors take the design's radius (fixed, or from the gross
 //! mass at a disk loading), with the chord (performance model) at constant solidity, the
-//! thrust and torque coefficients (coefficient model: kt ∝ R⁴, kq ∝ R⁵ at constant CT, CP).
+//! thrust and torque coefficients (coefficient model: kt ∝ R⁴, kq ∝ R⁵ at constant CT, CP),
+//! and the spin inertia ∝ R⁵ (geometrically similar blades at constant solidity: blade mass
+//! ∝ R·c·t ∝ R³, times R²; it sets the rotor's speed response and gyroscopic moments).
 //! Their speed limit keeps the file's thrust margin T_max/W: with T ∝ R⁴Ω² at constant CT,
 //! Ω_max ∝ √(m/m_file)·(R_file/R)². (The loop sizes the motors by torque and power, not by
 //! speed; a speed limit held fixed would make every gross mass above the file's thrust
@@ -97,6 +99,9 @@ impl ScalingPlan {
         let file_radius_m = num(rotor.get("radius_m")).ok_or_else(|| bad("the lifting rotor has no radius_m".into()))?;
         let base = format!("elements.{}.rotor", scaling.lifting_element);
         let mut scaled_with_radius = Vec::new();
+        if let Some(v) = num(rotor.get("spin_inertia_kg_m2")) {
+            scaled_with_radius.push((format!("{base}.spin_inertia_kg_m2"), v, 5.0));
+        }
         if let Some(model) = rotor.get("model").and_then(Value::as_table) {
             for (key, exponent) in [("chord_m", 1.0), ("kt_n_s2_per_rad2", 4.0), ("kq_n_m_s2_per_rad2", 5.0)] {
                 if let Some(v) = num(model.get(key)) {

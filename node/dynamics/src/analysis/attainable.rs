@@ -248,6 +248,20 @@ impl AttainableSet {
         convex_hull(&self.vertices.iter().map(|v| (v[i], v[j])).collect::<Vec<_>>())
     }
 
+    /// The all-minimum corner v₀ projected on `axes`, and each effector's segment sᵢ: the
+    /// change of the vertex with only effector i at its maximum.
+    fn segments(&self, axes: [usize; 3]) -> ([f64; 3], Vec<[f64; 3]>) {
+        let p = |v: &[f64; 6]| axes.map(|k| v[k]);
+        let v0 = p(&self.vertices[0]);
+        let seg = (0..self.b.len())
+            .map(|i| {
+                let v = p(&self.vertices[1 << i]);
+                [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]]
+            })
+            .collect();
+        (v0, seg)
+    }
+
     /// The facets of the nonlinear set projected on the axes `axes` (three of [`AXES`]), as
     /// planes n·a ≤ offset with unit normals. In hover every effector's contribution is a
     /// segment sᵢ (its vertex change from the all-minimum corner), checked on the vertices
@@ -256,13 +270,7 @@ impl AttainableSet {
     /// signs, duplicates once), each with offset h(n) = n·v₀ + Σ max(0, n·sᵢ).
     pub fn facets(&self, axes: [usize; 3]) -> Result<Vec<Facet>, AttainableError> {
         let p = |v: &[f64; 6]| axes.map(|k| v[k]);
-        let v0 = p(&self.vertices[0]);
-        let seg: Vec<[f64; 3]> = (0..self.b.len())
-            .map(|i| {
-                let v = p(&self.vertices[1 << i]);
-                [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]]
-            })
-            .collect();
+        let (v0, seg) = self.segments(axes);
         let scale = self.vertices.iter().flat_map(&p).fold(f64::MIN_POSITIVE, |m, x| m.max(x.abs()));
         let mut error = 0.0f64;
         for (k, v) in self.vertices.iter().enumerate() {
@@ -306,14 +314,7 @@ impl AttainableSet {
     /// partial sums of its segments taken in the order of their angle in the plane.
     pub fn faces(&self, axes: [usize; 3]) -> Result<Vec<Face>, AttainableError> {
         let facets = self.facets(axes)?;
-        let p = |v: &[f64; 6]| axes.map(|k| v[k]);
-        let v0 = p(&self.vertices[0]);
-        let seg: Vec<[f64; 3]> = (0..self.b.len())
-            .map(|i| {
-                let v = p(&self.vertices[1 << i]);
-                [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]]
-            })
-            .collect();
+        let (v0, seg) = self.segments(axes);
         let dot3 = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let add = |a: [f64; 3], b: &[f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
         let big = seg.iter().fold(f64::MIN_POSITIVE, |m, s| m.max(dot3(s, s).sqrt()));

@@ -174,17 +174,19 @@ pub fn failures(
     let options = &options;
     let nominal = case(optimal_trim(ac, condition, env, options).map_err(FailureError::Nominal)?, None, &lifting_rotors);
     let names: Vec<String> = ac.rotor_names().map(String::from).collect();
-    let mut cases = Vec::new();
-    for combo in combinations(lifting.len(), engines_out) {
+    // The cases are independent: they run on all the cores, each from the same nominal
+    // optimum, so the result does not depend on the number of threads.
+    let combos = combinations(lifting.len(), engines_out);
+    let mut cases = parallel_map(&combos, |combo| {
         let mut o = options.clone();
-        for &c in &combo {
+        for &c in combo {
             o.trim.fixed_effectors.push((lifting[c].1, 0.0));
         }
         let failed: Vec<usize> = combo.iter().map(|&c| lifting[c].0).collect();
         // The failed configuration itself: the all-engines optimum with these rotors
         // stopped, a start that needs no converged standard trim of the case.
         let mut stopped = nominal.optimum.trim.clone();
-        for &c in &combo {
+        for &c in combo {
             stopped.effectors[lifting[c].1] = 0.0;
         }
         let outcome = optimal_trim_from(ac, condition, env, &o, &[stopped]).map(|t| case(t, Some(&nominal), &lifting_rotors));
@@ -197,8 +199,8 @@ pub fn failures(
                 (Err(reason), Some(hover_certificate(ac, condition, env, &o.trim, o.max_attitude_rad, o.residual_tolerance)))
             }
         };
-        cases.push(FailureCase { failed_names: failed.iter().map(|&r| names[r].clone()).collect(), failed, outcome, certificate });
-    }
+        FailureCase { failed_names: failed.iter().map(|&r| names[r].clone()).collect(), failed, outcome, certificate }
+    });
     cases.sort_by(|a, b| match (&a.outcome, &b.outcome) {
         (Err(_), Ok(_)) => std::cmp::Ordering::Less,
         (Ok(_), Err(_)) => std::cmp::Ordering::Greater,
@@ -206,6 +208,38 @@ pub fn failures(
         (Ok(x), Ok(y)) => y.thrust_ratio.total_cmp(&x.thrust_ratio).then(a.failed.cmp(&b.failed)),
     });
     Ok(FailureAnalysis { nominal, candidates: lifting.iter().map(|l| l.0).collect(), cases })
+}
+
+/// `f` over `items` on every available core, results in the order of `items`. The items are
+/// handed out one at a time (an atomic counter), so a slow case does not hold up a batch.
+fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(items.len());
+    if threads <= 1 {
+        return items.iter().map(&f).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(item) = items.get(i) else { return done };
+            done.push((i, f(item)));
+        }
+    };
+    let mut indexed: Vec<(usize, R)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+        let mut all = work();
+        for w in workers {
+            match w.join() {
+                Ok(d) => all.extend(d),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        all
+    });
+    indexed.sort_by_key(|(i, _)| *i);
+    indexed.into_iter().map(|(_, r)| r).collect()
 }
 
 /// The nominal (all engines operative) maxima, for the report.
@@ -322,7 +356,19 @@ impl FailureAnalysis {
 
 #[cfg(test)]
 mod tests {
-    use super::combinations;
+    use super::{combinations, parallel_map};
+
+    #[test]
+    fn parallel_map_keeps_the_order_of_its_items() {
+        // Uneven work (the later items finish first) must not reorder the results.
+        let items: Vec<u64> = (0..40).collect();
+        let out = parallel_map(&items, |&i| {
+            std::thread::sleep(std::time::Duration::from_micros(40 - i));
+            i * i
+        });
+        assert_eq!(out, items.iter().map(|i| i * i).collect::<Vec<_>>());
+        assert!(parallel_map(&[] as &[u64], |&i| i).is_empty());
+    }
 
     #[test]
     fn combination_counts_are_binomial() {
