@@ -1,10 +1,15 @@
 //! The lockstep session against its floor (BENCHMARKS.md, "Lockstep ring"): the default
 //! session's loop (node + pilot + FCS + allocation + actuators, five processes, five hops
-//! per step, all on one core over iceoryx2) beside rings of the same five processes and
-//! hops that do nothing but pass one message on:
+//! per step, all on one core over iceoryx2, beside the launcher's monitor) beside raw rings
+//! of the same processes and hops:
 //!
-//! - `raw`: iceoryx2 directly, one publish-subscribe and one event service per hop, each
-//!   process blocked in its listener until its message comes (DESIGN.md, Transports);
+//! - `load`: raw iceoryx2 carrying the session's transport load ([`load`]): its six
+//!   processes, its ports, its six signed messages a step at their sizes, each verified by
+//!   every subscriber, the monitor's batched reads; none of the bridges' own work. The
+//!   session's ratio is read against this ring;
+//! - `raw`: iceoryx2 directly, five processes passing one unsigned `AircraftState` on, one
+//!   publish-subscribe and one event service per hop, each process blocked in its listener
+//!   until its message comes (DESIGN.md, Transports): lighter than the session's transport;
 //! - `bus`: the same ring through `vtol-bus` (iceoryx2 transport, open bus): our message
 //!   validation, stamping and wait on top of the raw ring;
 //! - `session`: `vtol run sessions/default.toml`, its node's own loop rate (steps over the
@@ -17,6 +22,8 @@
 //! cargo build --workspace --release --locked
 //! target/release/examples/ring_bench [ROUNDS=3] [STEPS=20000]
 //! ```
+
+mod load;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -157,24 +164,36 @@ fn pass_on(i: usize, steps: u64, mut send: impl FnMut(u64) -> Hop<()>, receive: 
     Ok(())
 }
 
-/// A ring of [`HOPS`] processes of this example, each pinned to `core`: steps/s of hop 0.
+/// A ring of processes of this example ([`HOPS`], or the session's six for `load`), each
+/// pinned to `core`: steps/s of hop 0.
 fn ring(layer: &str, steps: u64, core: usize, round: usize) -> Result<f64, String> {
     let name = format!("ring-bench-{layer}-{}-{round}", std::process::id());
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    // The session's credentials (as `vtol run` draws them), for the ring that signs.
+    let credentials = std::env::temp_dir().join(format!("{name}-credentials"));
+    let processes = if layer == "load" {
+        let session = Session::new(&name).map_err(|e| e.to_string())?;
+        bus::auth::SessionKeys::generate(&session)
+            .and_then(|k| k.write_files(&credentials, &load::PROCESSES))
+            .map_err(|e| format!("cannot write the ring's credentials: {e}"))?;
+        load::PROCESSES.len()
+    } else {
+        HOPS
+    };
+    let args =
+        |i: usize| [layer.to_string(), name.clone(), i.to_string(), steps.to_string(), core.to_string(), credentials.display().to_string()];
     // The others first, so that hop 0 finds them subscribed.
     let mut others = Vec::new();
-    for i in (1..HOPS).rev() {
+    for i in (1..processes).rev() {
         let child = Command::new(&exe)
-            .args(["--hop", layer, &name, &i.to_string(), &steps.to_string(), &core.to_string()])
+            .arg("--hop")
+            .args(args(i))
             .stdout(Stdio::null())
             .spawn()
             .map_err(|e| format!("cannot start hop {i}: {e}"))?;
         others.push(child);
     }
-    let first = Command::new(&exe)
-        .args(["--hop", layer, &name, "0", &steps.to_string(), &core.to_string()])
-        .output()
-        .map_err(|e| format!("cannot start hop 0: {e}"))?;
+    let first = Command::new(&exe).arg("--hop").args(args(0)).output().map_err(|e| format!("cannot start hop 0: {e}"))?;
     for mut c in others {
         let deadline = Instant::now() + Duration::from_secs(10);
         while c.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
@@ -183,6 +202,7 @@ fn ring(layer: &str, steps: u64, core: usize, round: usize) -> Result<f64, Strin
         let _ = c.kill();
         let _ = c.wait();
     }
+    let _ = std::fs::remove_dir_all(&credentials);
     let text = String::from_utf8_lossy(&first.stdout);
     text.trim().parse().map_err(|_| format!("{layer} ring: {}{}", text, String::from_utf8_lossy(&first.stderr)))
 }
@@ -221,13 +241,17 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().map(String::as_str) == Some("--hop") {
-        let [_, layer, ring, i, steps, core] = &args[..] else {
-            eprintln!("usage: ring_bench --hop raw|bus RING INDEX STEPS CORE");
+        let [_, layer, ring, i, steps, core, credentials] = &args[..] else {
+            eprintln!("usage: ring_bench --hop load|raw|bus RING INDEX STEPS CORE CREDENTIALS_DIR");
             std::process::exit(2);
         };
         let (i, steps, core) = (i.parse().unwrap_or(0), steps.parse().unwrap_or(1), core.parse().unwrap_or(0));
         pin(core);
-        let r = if layer == "raw" { raw_hop(ring, i, steps) } else { bus_hop(ring, i, steps) };
+        let r = match layer.as_str() {
+            "load" => load::hop(ring, i, steps, credentials),
+            "raw" => raw_hop(ring, i, steps),
+            _ => bus_hop(ring, i, steps),
+        };
         if let Err(e) = r {
             eprintln!("ring_bench hop {i} ({layer}): {e}");
             std::process::exit(1);
@@ -237,27 +261,28 @@ fn main() {
     let number = |k: usize, default: u64| args.get(k).and_then(|a| a.parse().ok()).unwrap_or(default);
     // The default session's placement: every process on core 0.
     let (rounds, steps, core) = (number(0, 3) as usize, number(1, 20_000), 0);
-    println!("{HOPS} processes, {HOPS} hops per step, all on core {core}; {steps} steps per run, {rounds} rounds");
-    println!("| round | raw iceoryx2 ring, steps/s | vtol-bus ring, steps/s | session loop, steps/s | session / raw | session / bus |");
-    println!("|---|---|---|---|---|---|");
-    let (mut raw, mut via_bus, mut sess) = (Vec::new(), Vec::new(), Vec::new());
+    println!("{HOPS} hops per step, all on core {core}; {steps} steps per run, {rounds} rounds");
+    println!("| round | raw ring with the session's load, steps/s | raw ring of one message, steps/s | vtol-bus ring, steps/s | session loop, steps/s | session / raw with its load | session / raw of one message |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut all: [Vec<f64>; 4] = Default::default();
     for round in 0..rounds {
+        let l = ring("load", steps, core, round);
         let r = ring("raw", steps, core, round);
         let b = ring("bus", steps, core, round);
         let s = session(steps, round);
-        match (r, b, s) {
-            (Ok(r), Ok(b), Ok(s)) => {
-                println!("| {} | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", round + 1, s / r, s / b);
-                raw.push(r);
-                via_bus.push(b);
-                sess.push(s);
+        match (l, r, b, s) {
+            (Ok(l), Ok(r), Ok(b), Ok(s)) => {
+                println!("| {} | {l:.0} | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", round + 1, s / l, s / r);
+                for (v, x) in all.iter_mut().zip([l, r, b, s]) {
+                    v.push(x);
+                }
             }
-            (r, b, s) => eprintln!("round {}: raw {r:?}, bus {b:?}, session {s:?}", round + 1),
+            (l, r, b, s) => eprintln!("round {}: load {l:?}, raw {r:?}, bus {b:?}, session {s:?}", round + 1),
         }
     }
-    if !raw.is_empty() {
-        let (r, b, s) = (median(raw), median(via_bus), median(sess));
-        println!("| median | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", s / r, s / b);
+    if !all[0].is_empty() {
+        let [l, r, b, s] = all.map(median);
+        println!("| median | {l:.0} | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", s / l, s / r);
     }
     let _ = vtol_bus::cleanup_dead_iceoryx2_nodes();
 }
