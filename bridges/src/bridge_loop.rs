@@ -274,8 +274,10 @@ pub fn run<B: Bridge>(bridge: &mut B, bus: &Bus, options: LoopOptions<'_>, stop:
                 continue;
             }
             if let (Some(w), true, Some(c)) = (wait, waiting, bridge.companion()) {
-                let started = Instant::now();
-                while !c.has(k) && !stop.load(Ordering::Relaxed) {
+                // Usually the companion is there by now (waited for first, or queued before
+                // the primary): no clock read then.
+                let started = (!c.has(k)).then(Instant::now);
+                while let Some(started) = started.filter(|_| !c.has(k) && !stop.load(Ordering::Relaxed)) {
                     let waited = started.elapsed();
                     if waited >= w.bound {
                         end.companion_timeouts += 1;

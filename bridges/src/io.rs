@@ -143,7 +143,12 @@ impl HealthReporter {
 
     /// Time until the next report is due (bounds a bridge's waits).
     pub fn due_in(&self) -> Duration {
-        self.next.saturating_duration_since(Instant::now())
+        self.due_after(Instant::now())
+    }
+
+    /// Time from `now` until the next report is due.
+    pub fn due_after(&self, now: Instant) -> Duration {
+        self.next.saturating_duration_since(now)
     }
 }
 
@@ -153,7 +158,10 @@ pub const MAX_WAIT: Duration = Duration::from_millis(20);
 
 /// The deadline of the next wait: now + [`MAX_WAIT`], earlier if Health is due.
 pub fn next_deadline(health: &HealthReporter) -> Instant {
-    Instant::now() + MAX_WAIT.min(health.due_in()).max(Duration::from_micros(100))
+    // One clock read for both (the loop's turn reads the clock a few times a step, five
+    // processes a step on the loop's one core).
+    let now = Instant::now();
+    now + MAX_WAIT.min(health.due_after(now)).max(Duration::from_micros(100))
 }
 
 /// The session of a context (re-exported for bridges' tests).

@@ -215,7 +215,11 @@ impl Bridge for FcsBridge<'_> {
         if let Some((_, p)) = pilots.range(..=k).next_back() {
             self.last_pilot = *p;
         }
-        *pilots = pilots.split_off(&k);
+        // The inputs of earlier steps are done with (removed in place: `split_off` would
+        // allocate a new tree every step).
+        while let Some(e) = pilots.first_entry().filter(|e| *e.key() < k) {
+            e.remove();
+        }
         // The laws the pilot asks for at this step (engaged in flight, bumpless).
         let mode = self.last_pilot.mode;
         if let Some(laws) = self.report.engagement.wanted(mode, &self.options.laws, k) {

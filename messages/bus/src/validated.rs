@@ -97,10 +97,10 @@ impl<M: Message> Input<M> {
         self.sub.topic()
     }
 
-    fn check(&mut self, msg: &M) -> Result<(), RejectReason> {
+    fn check(&mut self, msg: &M, now: Instant) -> Result<(), RejectReason> {
         msg.validate()?;
         msg.header().check_origin(M::KIND, self.session_id, self.aircraft_hash)?;
-        self.gate.accept(msg.header())
+        self.gate.accept_since(msg.header(), now)
     }
 
     /// `None`: nothing queued; `Some(Ok(m))`: accepted; `Some(Err(reason))`: refused and
@@ -114,11 +114,13 @@ impl<M: Message> Input<M> {
             Ok(None) => Ok(None),
             Ok(Some(msg)) => {
                 counters.received += 1;
-                match self.check(&msg) {
+                // One clock read per message, for the sequence gate and the arrival time.
+                let now = Instant::now();
+                match self.check(&msg, now) {
                     Ok(()) => {
                         counters.accepted += 1;
                         self.last_step = Some(msg.header().step);
-                        self.last_at = Some(Instant::now());
+                        self.last_at = Some(now);
                         Ok(Some(Ok(msg)))
                     }
                     Err(RejectReason::DuplicateSequence) => {

@@ -63,16 +63,32 @@ impl SequenceGate {
 
     /// Checks `header` and, if accepted, records it as the publisher's latest.
     pub fn accept(&mut self, header: &MessageHeader) -> Result<(), RejectReason> {
-        self.accept_at(header, std::time::Instant::now(), new_epoch())
+        self.accept_since(header, std::time::Instant::now())
+    }
+
+    /// [`SequenceGate::accept`] at `now`, a clock read the receiver shares with what else
+    /// needs one for this message (an input's arrival time): on a lockstep loop every
+    /// process reads a few messages a step, and each read of the clock counts there.
+    pub fn accept_since(&mut self, header: &MessageHeader, now: std::time::Instant) -> Result<(), RejectReason> {
+        self.accept_with(header, now, new_epoch)
     }
 
     /// [`SequenceGate::accept`] at wall time `now`, with the receiver's clock at `now_ns`
     /// (ns since the Unix epoch), for tests that control time.
     pub fn accept_at(&mut self, header: &MessageHeader, now: std::time::Instant, now_ns: u64) -> Result<(), RejectReason> {
-        if header.publisher_epoch > now_ns.saturating_add(MAX_EPOCH_AHEAD_NS) {
+        self.accept_with(header, now, || now_ns)
+    }
+
+    /// The check, with the receiver's wall clock (ns since the Unix epoch) read only for an
+    /// epoch not yet accepted from this publisher: the epoch of its latest accepted message
+    /// was checked against the clock when it was first seen, and the clock only advances.
+    fn accept_with(&mut self, header: &MessageHeader, now: std::time::Instant, now_ns: impl FnOnce() -> u64) -> Result<(), RejectReason> {
+        let last = self.last.get(&header.publisher_id);
+        let known_epoch = last.is_some_and(|&(epoch, ..)| epoch == header.publisher_epoch);
+        if !known_epoch && header.publisher_epoch > now_ns().saturating_add(MAX_EPOCH_AHEAD_NS) {
             return Err(RejectReason::OutOfLimits);
         }
-        match self.last.get(&header.publisher_id) {
+        match last {
             Some(&(epoch, seq, _, when)) if header.publisher_epoch == epoch => {
                 if header.sequence == seq {
                     return Err(RejectReason::DuplicateSequence);

@@ -20,7 +20,14 @@
 //!
 //! ```text
 //! cargo build --workspace --release --locked
-//! target/release/examples/ring_bench [ROUNDS=3] [STEPS=20000]
+//! target/release/examples/ring_bench [ROUNDS=3] [STEPS=20000] [CORE=0]
+//! ```
+//!
+//! CORE other than the session file's 0 runs everything on that core instead (the session
+//! from a copy of its file that says so), away from other loops pinned to core 0 on a
+//! shared machine.
+//!
+//! ```text
 //! ```
 
 mod load;
@@ -207,21 +214,35 @@ fn ring(layer: &str, steps: u64, core: usize, round: usize) -> Result<f64, Strin
     text.trim().parse().map_err(|_| format!("{layer} ring: {}{}", text, String::from_utf8_lossy(&first.stderr)))
 }
 
-/// The default session in lockstep (all on its file's core, 0) for `steps` steps: the
-/// node's own steps/s.
-fn session(steps: u64, round: usize) -> Result<f64, String> {
+/// The default session in lockstep (all on `core`) for `steps` steps: the node's own steps/s.
+fn session(steps: u64, round: usize, core: usize) -> Result<f64, String> {
     let name = format!("ring-bench-session-{}-{round}", std::process::id());
     let out = std::env::temp_dir().join(&name);
     let duration = format!("{}", steps as f64 * 1e-3);
+    let sessions = repo().join("sessions");
+    let mut file = sessions.join("default.toml");
+    if core != 0 {
+        // The same session on another core: its relative paths made absolute.
+        let text = std::fs::read_to_string(&file).map_err(|e| e.to_string())?;
+        let text = text
+            .replace("\"../aircraft/", &format!("\"{}/../aircraft/", sessions.display()))
+            .replace("script = \"", &format!("script = \"{}/", sessions.display()))
+            .replace("\ncore = 0", &format!("\ncore = {core}"));
+        file = std::env::temp_dir().join(format!("{name}.toml"));
+        std::fs::write(&file, text).map_err(|e| e.to_string())?;
+    }
     let run = Command::new(sibling("vtol"))
         .arg("run")
-        .arg(repo().join("sessions/default.toml"))
+        .arg(&file)
         .args(["--session-name", &name, "--duration", &duration, "--pacing", "lockstep", "--cpu", "one_core", "--quiet", "--output-dir"])
         .arg(&out)
         .output()
         .map_err(|e| format!("cannot run vtol: {e}"))?;
     let result = std::fs::read_to_string(out.join("results/node.json"));
     let _ = std::fs::remove_dir_all(&out);
+    if core != 0 {
+        let _ = std::fs::remove_file(&file);
+    }
     if !run.status.success() {
         return Err(format!("vtol run failed: {}{}", String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr)));
     }
@@ -259,8 +280,8 @@ fn main() {
         return;
     }
     let number = |k: usize, default: u64| args.get(k).and_then(|a| a.parse().ok()).unwrap_or(default);
-    // The default session's placement: every process on core 0.
-    let (rounds, steps, core) = (number(0, 3) as usize, number(1, 20_000), 0);
+    // The default session's placement: every process on one core (its file's: 0).
+    let (rounds, steps, core) = (number(0, 3) as usize, number(1, 20_000), number(2, 0) as usize);
     println!("{HOPS} hops per step, all on core {core}; {steps} steps per run, {rounds} rounds");
     println!("| round | raw ring with the session's load, steps/s | raw ring of one message, steps/s | vtol-bus ring, steps/s | session loop, steps/s | session / raw with its load | session / raw of one message |");
     println!("|---|---|---|---|---|---|---|");
@@ -269,7 +290,7 @@ fn main() {
         let l = ring("load", steps, core, round);
         let r = ring("raw", steps, core, round);
         let b = ring("bus", steps, core, round);
-        let s = session(steps, round);
+        let s = session(steps, round, core);
         match (l, r, b, s) {
             (Ok(l), Ok(r), Ok(b), Ok(s)) => {
                 println!("| {} | {l:.0} | {r:.0} | {b:.0} | {s:.0} | {:.2} | {:.2} |", round + 1, s / l, s / r);
