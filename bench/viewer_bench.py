@@ -50,7 +50,7 @@ def wait_port(port, limit_s):
 
 def node_rate(out):
     """The node's steps/s over its own loop wall time (its result: "... after N steps (S s
-    simulated, W s wall) ..."), as node/runtime/examples/ring_bench.rs reads it."""
+    simulated, W s wall) ..."), as node/runtime/examples/ring_bench/main.rs reads it."""
     result = json.loads((out / "results" / "node.json").read_text())
     steps = float(result["node"]["steps"])
     wall = float(result["report"].split(" s wall")[0].rsplit(" ", 1)[-1])
