@@ -22,8 +22,13 @@ fn bench(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../aircraft/lift_cruise.toml");
     let text = std::fs::read_to_string(path).expect("the Lift+Cruise example");
     let ac = vtol_control::parse_aircraft(&text, path, &[], ActuatorMode::External).expect("parses").aircraft;
-    let schedule =
-        ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
+    let schedule = ScheduleOptions {
+        airspeeds_m_s: GRID.to_vec(),
+        interpolation: Interpolation::Linear,
+        effector_weights: Default::default(),
+        tilt_deg: Default::default(),
+        speed_force_share: Vec::new(),
+    };
     let mut fcs_options = FcsOptions::default();
     // The cruise session's laws (sessions/cruise.toml).
     fcs_options.laws.pitch = Law::Sas;

@@ -31,8 +31,13 @@ fn the_lift_cruise_flies_the_transition_profile_in_its_bands() {
     let path = root().join("aircraft/lift_cruise.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let ext = parse_aircraft(&text, &path.display().to_string(), &[], ActuatorMode::External).unwrap().aircraft;
-    let mut schedule =
-        ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
+    let mut schedule = ScheduleOptions {
+        airspeeds_m_s: GRID.to_vec(),
+        interpolation: Interpolation::Linear,
+        effector_weights: Default::default(),
+        tilt_deg: Default::default(),
+        speed_force_share: Vec::new(),
+    };
     for i in 1..=12 {
         schedule.effector_weights.insert(format!("lift_{i}"), vec![1.0, 1.0, 1.0, 1.0, 1e4]);
     }

@@ -294,7 +294,7 @@ impl Fcs {
         } else {
             None
         };
-        let share = pusher_share(airspeed);
+        let share = d.force_share.unwrap_or_else(|| pusher_share(airspeed));
         let pitch_for_speed = nu_x.map_or(0.0, |nu| -(1.0 - share) * nu / G);
 
         // Horizontal axes, i = 0 roll (lateral speed), 1 pitch (forward speed).

@@ -121,6 +121,11 @@ pub struct Design {
     /// Airspeed loop on the body-x force (`ash`, [`super::wingborne`]); None where the
     /// aircraft has no Fx authority (or the loop does not design).
     pub speed: Option<RateLoop>,
+    /// The speed axis's share flown by the body-x force (the rest by the pitch attitude) at
+    /// this design point, when a schedule gives it (`[schedule] speed_force_share`, a
+    /// tilt-rotor whose tilted rotors push from low speed); None: the Lift+Cruise's pusher
+    /// share of the airspeed, [`super::wingborne::pusher_share`].
+    pub force_share: Option<f64>,
 }
 
 /// Index of the 12-state linear model (linearize module doc).
@@ -434,6 +439,7 @@ impl Design {
             forward,
             lateral,
             speed,
+            force_share: None,
         })
     }
 }

@@ -6,6 +6,7 @@ use std::time::Instant;
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::Aircraft;
 
+use super::corridor::HELD_WEIGHT;
 use super::grid::{locate, ScheduleCost, TrimGrid};
 use crate::allocation::{AllocationInfo, AllocationOptions, Allocator, EffectorState};
 use crate::error::ControlError;
@@ -36,12 +37,16 @@ impl ScheduledAllocator {
         let t0 = Instant::now();
         let env = Environment::default();
         let at = |v: f64| move |source| ControlError::ScheduleDesign { airspeed_m_s: v, source: Box::new(source) };
-        // The options of each point: the scheduled weight factors on `[allocation]`'s.
+        // The options of each point: the scheduled weight factors on `[allocation]`'s, and
+        // the corridor's held tilts left at their trim values (`HELD_WEIGHT`).
         let point_options: Vec<AllocationOptions> = (0..grid.points.len())
             .map(|k| {
                 let mut o = options.clone();
                 for (name, w) in &grid.effector_weights {
                     *o.effector_weight.entry(name.clone()).or_insert(1.0) *= w[k];
+                }
+                for &j in &grid.held_effectors {
+                    *o.effector_weight.entry(ac.effectors[j].name.clone()).or_insert(1.0) *= HELD_WEIGHT;
                 }
                 o
             })

@@ -78,6 +78,8 @@ mod tests {
             airspeeds_m_s: vec![0.0, 20.0, 40.0],
             interpolation: Default::default(),
             effector_weights: Default::default(),
+            tilt_deg: Default::default(),
+            speed_force_share: Vec::new(),
         };
         let grid = TrimGrid::new(&ac, &o, 50.0).unwrap();
         let datum = AttitudeDatum::scheduled(&grid);

@@ -96,6 +96,10 @@ pub fn interpolate_design(out: &mut Design, a: &Design, b: &Design, t: f64) {
         },
         (x, y) => out.speed = x.or(y).cloned(),
     }
+    out.force_share = match (a.force_share, b.force_share) {
+        (Some(x), Some(y)) => Some(lerp(x, y, t)),
+        _ => None,
+    };
 }
 
 impl ScheduledFcs {
@@ -112,7 +116,9 @@ impl ScheduledFcs {
                 // The laws and scaling are checked once, by the FCS that will step.
                 first = Some(Fcs::new(ac, &p.state, &p.effectors, options, dt).map_err(at)?);
             }
-            designs.push(Design::new(ac, &p.state, &p.effectors, &Environment::default(), dt, tilt_max).map_err(at)?);
+            let mut design = Design::new(ac, &p.state, &p.effectors, &Environment::default(), dt, tilt_max).map_err(at)?;
+            design.force_share = grid.speed_force_share.get(designs.len()).copied();
+            designs.push(design);
         }
         let Some(fcs) = first else {
             return Err(ControlError::Design { what: "schedule".into(), why: "no grid point".into() });

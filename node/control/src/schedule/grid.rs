@@ -7,6 +7,7 @@ use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::Aircraft;
 use vtol_dynamics::trim::{trim, trim_from, FlightCondition, TrimOptions, TrimResult};
 
+use super::corridor::Corridor;
 use super::options::ScheduleOptions;
 use crate::error::ControlError;
 
@@ -21,6 +22,12 @@ pub struct TrimGrid {
     pub trim_s: f64,
     /// Allocation weight factors per grid point (`[schedule] effector_weights`).
     pub effector_weights: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Effectors held by the schedule at their trim values (the conversion corridor's
+    /// tilts, `[schedule] tilt_deg`): the allocation does not move them.
+    pub held_effectors: Vec<usize>,
+    /// The speed axis's body-x force share at each point (`[schedule] speed_force_share`;
+    /// empty: the FCS's default by airspeed).
+    pub speed_force_share: Vec<f64>,
 }
 
 /// What a schedule cost to build (reported by the bridges at start).
@@ -43,12 +50,23 @@ impl std::fmt::Display for ScheduleCost {
 impl TrimGrid {
     /// Trims `ac` in straight and level flight at every airspeed of `options` at
     /// `altitude_m` (standard atmosphere, no wind: the environment the designs use), each
-    /// from the default start as the node trims, else from the previous point's solution.
-    /// The options are validated against the aircraft first; a point that trims neither
-    /// way is refused with its airspeed named.
+    /// from the default start as the node trims, else from the previous point's solution;
+    /// with a conversion corridor (`tilt_deg`) along it instead ([`super::corridor`]).
+    /// The options are validated against the aircraft first; a point that does not trim
+    /// is refused with its airspeed named.
     pub fn new(ac: &Aircraft, options: &ScheduleOptions, altitude_m: f64) -> Result<TrimGrid, ControlError> {
         options.validate(ac)?;
         let t0 = Instant::now();
+        if let Some(corridor) = Corridor::new(ac, options) {
+            return Ok(TrimGrid {
+                airspeeds_m_s: options.airspeeds_m_s.clone(),
+                points: corridor.trims(ac, &options.airspeeds_m_s, altitude_m)?,
+                trim_s: t0.elapsed().as_secs_f64(),
+                effector_weights: options.effector_weights.clone(),
+                held_effectors: corridor.held(),
+                speed_force_share: options.speed_force_share.clone(),
+            });
+        }
         let env = Environment::default();
         let trim_options = TrimOptions::default();
         let mut points: Vec<TrimResult> = Vec::with_capacity(options.airspeeds_m_s.len());
@@ -68,6 +86,8 @@ impl TrimGrid {
             points,
             trim_s: t0.elapsed().as_secs_f64(),
             effector_weights: options.effector_weights.clone(),
+            held_effectors: Vec::new(),
+            speed_force_share: options.speed_force_share.clone(),
         })
     }
 }
@@ -117,7 +137,13 @@ mod tests {
         for e in weak.effectors.iter_mut() {
             e.max *= 0.3;
         }
-        let o = ScheduleOptions { airspeeds_m_s: vec![0.0, 60.0], interpolation: Default::default(), effector_weights: Default::default() };
+        let o = ScheduleOptions {
+            airspeeds_m_s: vec![0.0, 60.0],
+            interpolation: Default::default(),
+            effector_weights: Default::default(),
+            tilt_deg: Default::default(),
+            speed_force_share: Vec::new(),
+        };
         let e = TrimGrid::new(&weak, &o, 50.0).unwrap_err().to_string();
         assert!(e.starts_with("schedule point at 0 m/s does not trim"), "{e}");
     }

@@ -10,6 +10,9 @@
 //!    when the default start fails). A point that does not trim, or lies outside the
 //!    aircraft's envelope (`[envelope] min_speed_m_s` to the largest speed), is refused
 //!    with its airspeed named.
+//!    With a conversion corridor (`tilt_deg`, a tilting aircraft) the tilts are held at
+//!    the corridor's angle at each point and the trims follow it by continuation
+//!    (`corridor.rs`, module doc).
 //! 2. **Designs**: at each trim point the FCS loops (LQR, [`crate::fcs::design::Design`])
 //!    and the allocator (effectiveness by central differences,
 //!    [`crate::allocation::Allocator`]). The allocators share their allocation variables
@@ -35,12 +38,14 @@
 //! point as before.
 
 mod allocation;
+mod corridor;
 pub mod datum;
 mod fcs;
 mod grid;
 mod options;
 
 pub use allocation::{ScheduledAllocator, STOPPED_FRACTION};
+pub use corridor::HELD_WEIGHT;
 pub use datum::AttitudeDatum;
 pub use fcs::{interpolate_design, ScheduledFcs};
 pub use grid::{locate, ScheduleCost, TrimGrid};

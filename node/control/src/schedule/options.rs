@@ -2,6 +2,7 @@
 //! them, and their checks (alone and against the aircraft's envelope).
 
 use serde::{Deserialize, Serialize};
+use vtol_dynamics::description::EffectorKind;
 use vtol_dynamics::model::Aircraft;
 
 use crate::error::ControlError;
@@ -28,6 +29,9 @@ pub enum Interpolation {
 /// # optional: allocation weight factors per grid point (multiplying `[allocation]
 /// # effector_weight`), interpolated geometrically between points: parks the lift rotors
 /// effector_weights = { lift_1 = [1, 1, 1, 100, 10000] }
+/// # optional: a conversion corridor, the tilt of named tilt effectors at each grid point
+/// # (deg from the hover position), held there by the trims and the allocation
+/// tilt_deg = { tilt_1 = [0, 30, 60, 90, 90] }
 /// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -44,6 +48,20 @@ pub struct ScheduleOptions {
     /// halved at once). Empty: the allocation weights are not scheduled.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub effector_weights: std::collections::BTreeMap<String, Vec<f64>>,
+    /// The conversion corridor: the angle of named tilt effectors at each grid point (one
+    /// per airspeed, deg, finite, within the effector's limits), tilt = f(V). Each point is
+    /// trimmed with these tilts held, and the allocation does not move them: the schedule
+    /// commands them, interpolated linearly on airspeed (`schedule/corridor.rs`). Empty: every
+    /// effector is trimmed and allocated as before.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub tilt_deg: std::collections::BTreeMap<String, Vec<f64>>,
+    /// The speed axis's share flown by the body-x force at each grid point (one per
+    /// airspeed, 0 to 1; the rest by the pitch attitude), interpolated linearly. A
+    /// tilt-rotor's tilted rotors push from low speed, where pitching the nose down to
+    /// accelerate would unload its wing. Empty: the FCS's share by airspeed, made for the
+    /// Lift+Cruise's pusher (`fcs::wingborne::pusher_share`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub speed_force_share: Vec<f64>,
 }
 
 impl ScheduleOptions {
@@ -68,6 +86,21 @@ impl ScheduleOptions {
                 return Err(("effector_weights", format!("{name}: {bad}: every factor must be finite and > 0")));
             }
         }
+        let s = &self.speed_force_share;
+        if !s.is_empty() && s.len() != v.len() {
+            return Err(("speed_force_share", format!("{} shares for {} airspeeds (one per grid point)", s.len(), v.len())));
+        }
+        if let Some(bad) = s.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+            return Err(("speed_force_share", format!("{bad}: every share must be 0 to 1")));
+        }
+        for (name, t) in &self.tilt_deg {
+            if t.len() != v.len() {
+                return Err(("tilt_deg", format!("{name}: {} angles for {} airspeeds (one per grid point)", t.len(), v.len())));
+            }
+            if let Some(bad) = t.iter().find(|x| !x.is_finite()) {
+                return Err(("tilt_deg", format!("{name}: {bad}: every angle must be finite")));
+            }
+        }
         Ok(())
     }
 
@@ -85,6 +118,18 @@ impl ScheduleOptions {
         if let Some(name) = self.effector_weights.keys().find(|n| ac.effector_index(n).is_none()) {
             return Err(bad(format!("effector_weights: no effector `{name}`")));
         }
+        for (name, t) in &self.tilt_deg {
+            let Some(e) = ac.effector_index(name).map(|j| &ac.effectors[j]) else {
+                return Err(bad(format!("tilt_deg: no effector `{name}`")));
+            };
+            if e.kind != EffectorKind::Tilt {
+                return Err(bad(format!("tilt_deg: `{name}` is not a tilt effector")));
+            }
+            let (lo, hi) = (e.min.to_degrees(), e.max.to_degrees());
+            if let Some(a) = t.iter().find(|a| a.to_radians() < e.min - 1e-12 || a.to_radians() > e.max + 1e-12) {
+                return Err(bad(format!("tilt_deg: {name} = {a} deg is outside its limits [{lo:.6}, {hi:.6}] deg")));
+            }
+        }
         Ok(())
     }
 }
@@ -94,7 +139,13 @@ mod tests {
     use super::*;
 
     fn with(v: &[f64]) -> ScheduleOptions {
-        ScheduleOptions { airspeeds_m_s: v.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() }
+        ScheduleOptions {
+            airspeeds_m_s: v.to_vec(),
+            interpolation: Interpolation::Linear,
+            effector_weights: Default::default(),
+            tilt_deg: Default::default(),
+            speed_force_share: Vec::new(),
+        }
     }
 
     #[test]

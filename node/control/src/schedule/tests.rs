@@ -13,7 +13,13 @@ const GRID: [f64; 5] = [0.0, 10.0, 20.0, 30.0, 40.0];
 
 fn setup() -> (Aircraft, TrimGrid) {
     let ac = crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft;
-    let o = ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
+    let o = ScheduleOptions {
+        airspeeds_m_s: GRID.to_vec(),
+        interpolation: Interpolation::Linear,
+        effector_weights: Default::default(),
+        tilt_deg: Default::default(),
+        speed_force_share: Vec::new(),
+    };
     let grid = TrimGrid::new(&ac, &o, 50.0).expect("grid trims");
     (ac, grid)
 }
@@ -124,8 +130,13 @@ fn at_a_grid_point_the_schedule_is_that_points_design() {
 #[test]
 fn scheduled_weights_park_the_lift_rotors_in_cruise_only() {
     let ac = crate::aircraft::example("lift_cruise.toml", ActuatorMode::External).aircraft;
-    let mut o =
-        ScheduleOptions { airspeeds_m_s: GRID.to_vec(), interpolation: Interpolation::Linear, effector_weights: Default::default() };
+    let mut o = ScheduleOptions {
+        airspeeds_m_s: GRID.to_vec(),
+        interpolation: Interpolation::Linear,
+        effector_weights: Default::default(),
+        tilt_deg: Default::default(),
+        speed_force_share: Vec::new(),
+    };
     let plain = TrimGrid::new(&ac, &o, 50.0).unwrap();
     for i in 1..=12 {
         o.effector_weights.insert(format!("lift_{i}"), vec![1.0, 1.0, 1.0, 1.0, 1e4]);
@@ -146,5 +157,89 @@ fn scheduled_weights_park_the_lift_rotors_in_cruise_only() {
     assert!(weighted_40 < 0.01 * plain_40, "lift rotors moved {weighted_40} rad/s weighted, {plain_40} unweighted");
     for v in [0.0, 15.0, 30.0] {
         assert_eq!(use_of_lift(&plain, v).1, use_of_lift(&weighted, v).1, "{v} m/s");
+    }
+}
+
+/// The tandem tilt-rotor's conversion corridor (as in `sessions/tilt_transition.toml`):
+/// the tilts from 0 (thrust up) in hover to 90° (forward) at 24 m/s.
+pub(crate) const CORRIDOR_V: [f64; 7] = [0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 24.0];
+pub(crate) const CORRIDOR_TILT_DEG: [f64; 7] = [0.0, 10.0, 25.0, 45.0, 65.0, 85.0, 90.0];
+
+fn corridor_grid() -> (Aircraft, TrimGrid) {
+    let ac = crate::aircraft::example("tandem_tilt.toml", ActuatorMode::External).aircraft;
+    let mut o = ScheduleOptions {
+        airspeeds_m_s: CORRIDOR_V.to_vec(),
+        interpolation: Interpolation::Linear,
+        effector_weights: Default::default(),
+        tilt_deg: Default::default(),
+        speed_force_share: Vec::new(),
+    };
+    for i in 1..=4 {
+        o.tilt_deg.insert(format!("tilt_{i}"), CORRIDOR_TILT_DEG.to_vec());
+    }
+    let grid = TrimGrid::new(&ac, &o, 50.0).expect("the corridor trims");
+    (ac, grid)
+}
+
+/// Along the corridor the trims are smooth and inside the limits: between neighbouring
+/// points (4 m/s apart) the pitch changes by at most 1.5°, and every effector by at most 8 %
+/// of its range, per m/s (the standard trims with the tilts free jump by 35 % of the tilt's
+/// range from 4 to 6 m/s, corridor module doc); the pitch stays within 10°; no effector is
+/// at a limit but the held tilts (0° in hover is their minimum) and the lift rotors stopped
+/// where the tilting rotors are forward (24 m/s, parked).
+#[test]
+fn the_corridors_trims_are_smooth_and_inside_the_limits() {
+    let (ac, grid) = corridor_grid();
+    let lift: Vec<usize> = (1..=8).map(|i| ac.effector_index(&format!("lift_{i}")).unwrap()).collect();
+    for (k, p) in grid.points.iter().enumerate() {
+        let row: Vec<String> = ac.effectors.iter().zip(&p.effectors).map(|(e, u)| format!("{:.0}", e.from_si(*u))).collect();
+        eprintln!("{:4} m/s pitch {:5.2}° power {:5.0} W: {}", CORRIDOR_V[k], p.pitch_rad.to_degrees(), p.total_power_w, row.join(" "));
+        assert!(p.pitch_rad.to_degrees().abs() <= 10.0, "{} m/s: pitch {}°", CORRIDOR_V[k], p.pitch_rad.to_degrees());
+        for &j in &p.at_limits {
+            let parked = CORRIDOR_TILT_DEG[k] == 90.0 && lift.contains(&j);
+            assert!(grid.held_effectors.contains(&j) || parked, "{} m/s: {} at a limit", CORRIDOR_V[k], ac.effectors[j].name);
+        }
+        for (j, a) in grid.held_effectors.iter().zip(1..) {
+            assert_eq!(p.effectors[*j], CORRIDOR_TILT_DEG[k].to_radians(), "tilt_{a} held");
+        }
+    }
+    let (mut pitch, mut effector) = (0.0f64, 0.0f64);
+    for (w, v) in grid.points.windows(2).zip(CORRIDOR_V.windows(2)) {
+        let dv = v[1] - v[0];
+        pitch = pitch.max((w[1].pitch_rad - w[0].pitch_rad).abs().to_degrees() / dv);
+        for (j, e) in ac.effectors.iter().enumerate().filter(|(j, _)| !grid.held_effectors.contains(j)) {
+            effector = effector.max((w[1].effectors[j] - w[0].effectors[j]).abs() / (e.max - e.min) / dv);
+        }
+    }
+    eprintln!("largest change per m/s: pitch {pitch:.2}°, effector {:.1} % of its range", 100.0 * effector);
+    assert!(pitch <= 1.5, "pitch {pitch}°/(m/s)");
+    assert!(effector <= 0.08, "effector {effector}/(m/s)");
+}
+
+/// The allocation leaves the held tilts at the corridor's angle, interpolated on airspeed,
+/// whatever the moment demanded, and the FCS designs at every point.
+#[test]
+fn the_allocation_holds_the_corridors_tilts() {
+    let (ac, grid) = corridor_grid();
+    let mut alloc = ScheduledAllocator::new(&ac, &grid, &AllocationOptions::default()).expect("allocators");
+    ScheduledFcs::new(&ac, &grid, &FcsOptions::default(), 0.01).expect("fcs designs");
+    let healthy = vec![EffectorState::HEALTHY; ac.n_effectors()];
+    for v in [0.0, 3.0, 10.0, 17.5, 24.0] {
+        alloc.schedule_at(v);
+        let w = alloc.current().trim_wrench();
+        let (i, t) = locate(&CORRIDOR_V, v);
+        let tilt = (CORRIDOR_TILT_DEG[i] + t * (CORRIDOR_TILT_DEG[i + 1] - CORRIDOR_TILT_DEG[i])).to_radians();
+        for dm in [[20.0, 0.0, 0.0], [0.0, 30.0, 0.0], [0.0, 0.0, 10.0]] {
+            let u = alloc.allocate(v, [w[0], w[1], w[2] - 20.0], [w[3] + dm[0], w[4] + dm[1], w[5] + dm[2]], &healthy).to_vec();
+            for &j in &grid.held_effectors {
+                assert!(
+                    (u[j] - tilt).abs() <= 1e-9,
+                    "{v} m/s {dm:?}: {} at {}° (corridor {}°)",
+                    ac.effectors[j].name,
+                    u[j].to_degrees(),
+                    tilt.to_degrees()
+                );
+            }
+        }
     }
 }
