@@ -5,7 +5,7 @@
 //! Left free, the tilts are trim unknowns like every other effector, and the
 //! over-actuated trim (minimum effector deviation from the file's references,
 //! [`vtol_dynamics::trim`]) of the 21-effector tandem tilt-rotor jumps from one airspeed to
-//! the next: the tilts between 50° and 90°, the front and rear tip rotors unequal, some at
+//! the next: the tilts between 31° and 90°, the front and rear tip rotors unequal, some at
 //! their limits, 11° of pitch at 6 m/s. A conversion corridor (the band of tilt against
 //! airspeed in which a tilt-rotor converts: e.g. the XV-15's, Maisel, Giulianetti & Dugan,
 //! *The History of the XV-15 Tilt Rotor Research Aircraft*, NASA SP-2000-4517, Fig. 37)
@@ -30,8 +30,8 @@
 //!    cruise). Referenced to their previous speed they keep turning at cruise, carrying the
 //!    weight the wing should, at twice the power.
 //!
-//! Pitch is a trim unknown; on the tandem tilt-rotor's corridor it stays within 10° (the
-//! test beside the session file).
+//! Pitch is a trim unknown; on the tandem tilt-rotor's corridor it stays within 10°
+//! (`the_corridors_trims_are_smooth_and_inside_the_limits`, `schedule/tests.rs`).
 
 use vtol_dynamics::dynamics::Environment;
 use vtol_dynamics::model::{Aircraft, ElementModel, Link};
