@@ -51,7 +51,7 @@ impl TrimGrid {
     /// Trims `ac` in straight and level flight at every airspeed of `options` at
     /// `altitude_m` (standard atmosphere, no wind: the environment the designs use), each
     /// from the default start as the node trims, else from the previous point's solution;
-    /// with a conversion corridor (`tilt_deg`) along it instead ([`super::corridor`]).
+    /// with a conversion corridor (`tilt_deg`) along it instead (`schedule/corridor.rs`).
     /// The options are validated against the aircraft first; a point that does not trim
     /// is refused with its airspeed named.
     pub fn new(ac: &Aircraft, options: &ScheduleOptions, altitude_m: f64) -> Result<TrimGrid, ControlError> {

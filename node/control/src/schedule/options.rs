@@ -178,6 +178,35 @@ mod tests {
     }
 
     #[test]
+    fn the_corridor_and_the_force_share_are_checked_point_by_point() {
+        let ac = crate::aircraft::example("tandem_tilt.toml", vtol_dynamics::model::ActuatorMode::External).aircraft;
+        let with_tilt = |name: &str, t: &[f64]| {
+            let mut o = with(&[0.0, 24.0]);
+            o.tilt_deg.insert(name.into(), t.to_vec());
+            o
+        };
+        assert!(with_tilt("tilt_1", &[0.0, 90.0]).validate(&ac).is_ok());
+        for (o, needle) in [
+            (with_tilt("tilt_1", &[0.0]), "1 angles for 2 airspeeds"),
+            (with_tilt("tilt_1", &[0.0, f64::NAN]), "finite"),
+            (with_tilt("tilt_1", &[0.0, 100.0]), "tilt_1 = 100 deg is outside its limits [0.000000, 95.000000] deg"),
+            (with_tilt("lift_1", &[0.0, 90.0]), "`lift_1` is not a tilt effector"),
+            (with_tilt("tilt_9", &[0.0, 90.0]), "no effector `tilt_9`"),
+        ] {
+            let e = o.validate(&ac).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+        let mut o = with(&[0.0, 24.0]);
+        o.speed_force_share = vec![0.0, 1.0];
+        assert!(o.check().is_ok());
+        for (share, needle) in [(vec![1.0], "1 shares for 2 airspeeds"), (vec![0.0, 1.5], "1.5: every share must be 0 to 1")] {
+            o.speed_force_share = share;
+            let (key, why) = o.check().unwrap_err();
+            assert!(key == "speed_force_share" && why.contains(needle), "{why}");
+        }
+    }
+
+    #[test]
     fn validate_refuses_airspeeds_outside_the_envelope() {
         let ac = crate::aircraft::example("lift_cruise.toml", vtol_dynamics::model::ActuatorMode::External).aircraft;
         assert!(with(&[0.0, 40.0]).validate(&ac).is_ok());
