@@ -585,7 +585,7 @@ fn reference_recordings_resimulate_bit_identically() {
         .unwrap_or_default();
     files.sort();
     let names: Vec<String> = files.iter().map(|f| f.file_name().unwrap().to_string_lossy().into_owned()).collect();
-    assert_eq!(names, ["default.mcap", "rotor_failure.mcap"], "the reference recordings of recordings/README.md");
+    assert_eq!(names, ["default.mcap", "rotor_failure.mcap", "transition.mcap"], "the reference recordings of recordings/README.md");
     for f in files {
         let out = vtol(&["resim", f.to_str().unwrap()]);
         let t = text(&out);
