@@ -183,14 +183,21 @@ pub fn wait_bounded(mut child: Child, limit: Duration, out: &Path) -> (bool, Str
 /// directory and a description of the run for failures. It must succeed and complete.
 pub fn run_session(session: &str, base_port: Option<u16>, limit: Duration) -> (Value, PathBuf, String) {
     let stem = session.trim_end_matches(".toml");
-    let out = std::env::temp_dir().join(format!("vtol-e2e-{stem}-{}", std::process::id()));
+    run_session_as(session, stem, base_port, &[], limit)
+}
+
+/// [`run_session`] under the session name and output directory of `tag` (runs of one file
+/// side by side), with more `vtol run` flags (`--pacing realtime`, `--duration-s 40`).
+pub fn run_session_as(session: &str, tag: &str, base_port: Option<u16>, args: &[&str], limit: Duration) -> (Value, PathBuf, String) {
+    let out = std::env::temp_dir().join(format!("vtol-e2e-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let mut cmd = Command::new(VTOL);
     cmd.arg("run").arg(root().join("sessions").join(session));
-    cmd.args(["--session-name", &format!("e2e-{stem}-{}", std::process::id())]);
+    cmd.args(["--session-name", &format!("e2e-{tag}-{}", std::process::id())]);
     if let Some(port) = base_port {
         cmd.args(["--base-port", &port.to_string()]);
     }
+    cmd.args(args);
     cmd.arg("--output-dir").arg(&out).arg("--quiet");
     let child = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("vtol run");
     let (ok, stdout, stderr) = wait_bounded(child, limit, &out);
