@@ -124,6 +124,10 @@ pub fn sim_control(event: &ScriptEvent, apply_at_step: u64) -> SimControl {
             m.command = SimCommand::SetWind.code();
             m.wind_ned = wind_ned;
         }
+        EventAction::Engage { axis, law } => {
+            m.command = SimCommand::EngageLaw.code();
+            m.law_mode = vtol_control::law_mode::axis_mode(axis, law);
+        }
     }
     m
 }
@@ -149,6 +153,8 @@ mod tests {
         let m = sim_control(&ev(EventAction::Stuck { effector: 1, value: 62.5 }), 7);
         assert_eq!((m.failure, m.failure_value), (EffectorHealth::Stuck.code() as u32, 62.5));
         assert_eq!(sim_control(&ev(EventAction::Clear { effector: 0 }), 1).command(), Some(SimCommand::ClearFailure));
+        let m = sim_control(&ev(EventAction::Engage { axis: vtol_control::laws::Axis::Yaw, law: vtol_control::laws::Law::Sas }), 16000);
+        assert_eq!((m.command(), m.law_mode, m.apply_at_step), (Some(SimCommand::EngageLaw), (1 << 31) | (3 << 8), 16000));
         let m = sim_control(&ev(EventAction::Wind { wind_ned: [1.0, 2.0, 0.0] }), 3);
         assert_eq!((m.command(), m.wind_ned), (Some(SimCommand::SetWind), [1.0, 2.0, 0.0]));
     }

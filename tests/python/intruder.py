@@ -98,7 +98,7 @@ def main():
                     header=header(10, pub, i, 0, 0), command=PAUSE, pacing=0, apply_at_step=MAX, step_count=0,
                     airspeed=0.0, flight_path_angle=0.0, heading=0.0, altitude=0.0, realtime_factor=1.0,
                     effector_index=0, failure=0, failure_value=0.0, wind_ned=np.zeros(3, dtype=np.float64),
-                    ack_publisher_id=0, ack_sequence=0, effective_step=0, ack_result=0, reserved=0,
+                    ack_publisher_id=0, ack_sequence=0, effective_step=0, ack_result=0, law_mode=0,
                 )
                 controls.put(bytes(store.serialize_cdr(m, "vtol_msgs/msg/SimControl")))
                 sent["controls"] += 1

@@ -149,7 +149,7 @@ def main():
             command=SET_WIND, pacing=0, apply_at_step=APPLY_NEXT_STEP, step_count=0,
             airspeed=0.0, flight_path_angle=0.0, heading=0.0, altitude=0.0, realtime_factor=1.0,
             effector_index=0, failure=0, failure_value=0.0, wind_ned=np.array(wind, dtype=np.float64),
-            ack_publisher_id=0, ack_sequence=0, effective_step=0, ack_result=0, reserved=0,
+            ack_publisher_id=0, ack_sequence=0, effective_step=0, ack_result=0, law_mode=0,
         )
         payload = bytes(store.serialize_cdr(msg, Control))
         pub.put(payload, attachment=None if key is None else tag(key, payload))

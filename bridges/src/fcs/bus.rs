@@ -1,6 +1,7 @@
 //! The FCS bridge's bus loop around [`Fcs`] (`vtol-control`): TrimPoint (the design point; a new one after a
-//! reset rebuilds the design), AircraftState (the primary input) and PilotInput in;
-//! ControlDemand out, stamped with the state's step.
+//! reset rebuilds the design), AircraftState (the primary input), PilotInput and SimControl
+//! (law engagements, [`super::engage`]) in; ControlDemand out, stamped with the state's step,
+//! and the acknowledgements of the law engagements.
 //!
 //! Lockstep: the demand of step k needs state k and the pilot input of step k (the pilot
 //! answers each state). A pilot silent for [`PILOT_WAIT`] is replaced by its last input (or
@@ -16,7 +17,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, TrimPoint};
+use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, RejectReason, SimControl, TrimPoint};
 
 use vtol_control::controllers::law::WaypointLaw;
 use vtol_control::controllers::waypoints::WaypointPlan;
@@ -127,7 +128,9 @@ struct FcsBridge<'a> {
     trim_in: Input<TrimPoint>,
     state_in: Input<AircraftState>,
     pilots: PilotInputs,
+    control_in: Input<SimControl>,
     out: Output<ControlDemand>,
+    ack_out: Output<SimControl>,
     fcs: Option<Laws>,
     /// The waypoints a controller flies (`[fcs] controller`), and its law once designed.
     waypoints: Option<WaypointPlan>,
@@ -163,10 +166,10 @@ impl FcsBridge<'_> {
 
 impl Bridge for FcsBridge<'_> {
     type Primary = AircraftState;
-    const INPUTS: &'static [MessageKind] = &[TrimPoint::KIND, AircraftState::KIND, PilotInput::KIND];
+    const INPUTS: &'static [MessageKind] = &[TrimPoint::KIND, AircraftState::KIND, PilotInput::KIND, SimControl::KIND];
 
     fn ports(&self) -> Vec<&dyn Port> {
-        vec![&self.trim_in, &self.state_in, &self.pilots.input]
+        vec![&self.trim_in, &self.state_in, &self.pilots.input, &self.control_in]
     }
 
     fn primary(&mut self) -> &mut Input<AircraftState> {
@@ -198,6 +201,16 @@ impl Bridge for FcsBridge<'_> {
             self.trim = Some(tp);
             turn.health.set_state(ProcessState::Running);
         }
+        while let Some(c) = self.control_in.try_next(&mut turn.counters)? {
+            // A controller flying waypoints has no pilot laws to engage.
+            let refusal = match self.waypoints.is_some() && c.command() == Some(vtol_messages::SimCommand::EngageLaw) {
+                true => Some(Err(RejectReason::InvalidCode)),
+                false => self.report.engagement.receive(c, &self.options.laws),
+            };
+            if let Some(r) = refusal {
+                self.acknowledge(&c, turn.last_step.unwrap_or(0), turn.last_time, r)?;
+            }
+        }
         Ok(())
     }
 
@@ -209,15 +222,23 @@ impl Bridge for FcsBridge<'_> {
         if self.law.is_some() {
             return self.step_law(st, turn);
         }
-        let Some(f) = self.fcs.as_mut() else { return Ok(false) };
+        if self.fcs.is_none() {
+            return Ok(false);
+        }
         let k = st.header.step;
         let pilots = &mut self.pilots.by_step;
         if let Some((_, p)) = pilots.range(..=k).next_back() {
             self.last_pilot = *p;
         }
         *pilots = pilots.split_off(&k);
-        // The laws the pilot asks for at this step (engaged in flight, bumpless).
-        let mode = self.last_pilot.mode;
+        // The laws SimControl engages from this step, then the laws the pilot asks for with
+        // them over its request (engaged in flight, bumpless).
+        for c in self.report.engagement.due(k) {
+            let a = crate::actuators::ack_of(&c, k, Ok(()));
+            self.ack(a, k, st.header.time)?;
+        }
+        let Some(f) = self.fcs.as_mut() else { return Ok(false) };
+        let mode = self.report.engagement.mode(self.last_pilot.mode);
         if let Some(laws) = self.report.engagement.wanted(mode, &self.options.laws, k) {
             if laws != f.laws() {
                 match f.engage(laws) {
@@ -235,10 +256,20 @@ impl Bridge for FcsBridge<'_> {
 
     fn count_published(&self, published: &mut Published) {
         self.out.count_into(published);
+        self.ack_out.count_into(published);
     }
 }
 
 impl FcsBridge<'_> {
+    /// Acknowledges the SimControl `c` with `result` at step `k`.
+    fn acknowledge(&mut self, c: &SimControl, k: u64, time_s: f64, result: Result<(), RejectReason>) -> Result<(), BridgeError> {
+        self.ack(crate::actuators::ack_of(c, k, result), k, time_s)
+    }
+
+    fn ack(&mut self, mut a: SimControl, k: u64, time_s: f64) -> Result<(), BridgeError> {
+        self.ack_out.publish(&mut a, k, time_s)
+    }
+
     /// A step of the controller flying the waypoints.
     fn step_law(&mut self, st: AircraftState, turn: &mut Turn) -> Result<bool, BridgeError> {
         let Some(law) = self.law.as_mut() else { return Ok(false) };
@@ -316,7 +347,9 @@ pub fn run_scheduled(
         trim_in: Input::new(&bus, &topics::trim_point(s), hash)?,
         state_in: Input::new(&bus, &topics::aircraft_state(s), hash)?,
         pilots: PilotInputs { input: Input::new(&bus, &topics::pilot_input(s), hash)?, by_step: BTreeMap::new() },
+        control_in: Input::new(&bus, &topics::sim_control(s), hash)?,
         out: Output::new(&bus, &topics::control_demand(s), hash)?,
+        ack_out: Output::new(&bus, &topics::sim_control_ack(s), hash)?,
         fcs: None,
         waypoints,
         law: None,

@@ -54,6 +54,9 @@ impl std::fmt::Display for FcsReport {
             let list: Vec<String> = e.switches.iter().map(|s| s.to_string()).collect();
             write!(f, ", {} law switches in flight [{}], {} steps with a refused law request", list.len(), list.join("; "), e.refused)?;
         }
+        if e.sim_controls + e.sim_controls_refused > 0 {
+            write!(f, ", {} SimControl law engagements ({} refused)", e.sim_controls, e.sim_controls_refused)?;
+        }
         if let Some((reached, of)) = self.waypoints {
             write!(f, ", waypoints reached {reached}/{of}, {} design switches", self.design_switches)?;
         }

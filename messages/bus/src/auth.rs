@@ -310,7 +310,7 @@ pub fn session_plan(processes: &[&str]) -> BTreeMap<String, Vec<String>> {
     }
     plan.insert(t::HEALTH.into(), processes.iter().map(|s| s.to_string()).collect());
     plan.insert(t::SIM_CONTROL.into(), names(&["pilot", "monitor", OPERATOR]));
-    plan.insert(t::SIM_CONTROL_ACK.into(), names(&["node", "actuators"]));
+    plan.insert(t::SIM_CONTROL_ACK.into(), names(&["node", "actuators", "fcs"]));
     plan
 }
 

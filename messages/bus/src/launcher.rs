@@ -139,13 +139,13 @@ pub struct OutsideProcess {
 
 impl OutsideProcess {
     /// The outside process `process` of `session`, with the topics the session's plan
-    /// gives it (every standard topic it may publish on but `health` and `control/sim`:
-    /// the ones its readers wait for).
+    /// gives it (every standard topic it may publish on but `health`, `control/sim` and
+    /// `control/ack`: the ones its readers wait for).
     pub fn new(session: &vtol_messages::Session, process: &str) -> OutsideProcess {
         use vtol_messages::topics as t;
         let topics = crate::auth::session_plan(&[])
             .into_iter()
-            .filter(|(suffix, who)| who.iter().any(|w| w == process) && suffix != t::HEALTH && suffix != t::SIM_CONTROL)
+            .filter(|(suffix, who)| who.iter().any(|w| w == process) && ![t::HEALTH, t::SIM_CONTROL, t::SIM_CONTROL_ACK].contains(&suffix.as_str()))
             .map(|(suffix, _)| format!("{}/{}/{suffix}", t::ROOT, session.name()))
             .collect();
         OutsideProcess { process: process.to_string(), topics }
@@ -457,7 +457,7 @@ mod tests {
         assert_eq!(fcs.topics, ["vtol/out-x/control/demand"]);
         assert_eq!(fcs.waiting_line(), "waiting for an outside fcs on topic vtol/out-x/control/demand");
         let act = OutsideProcess::new(&s, "actuators");
-        assert_eq!(act.topics, ["vtol/out-x/control/ack", "vtol/out-x/effector/command", "vtol/out-x/effector/status"]);
+        assert_eq!(act.topics, ["vtol/out-x/effector/command", "vtol/out-x/effector/status"]);
         assert!(OutsideProcess::new(&s, "pilot").topics == ["vtol/out-x/pilot/input"]);
         assert_eq!(waiting_for_outside(&[]), None);
         assert_eq!(waiting_for_outside(&[fcs.clone(), fcs]).unwrap().matches("; ").count(), 1);

@@ -89,6 +89,11 @@ code_enum! {
         /// `ack_publisher_id`/`ack_sequence` took effect at `effective_step` (`ack_result` 0)
         /// or was refused (`ack_result` = a `RejectReason` code + 1).
         Acknowledge = 9,
+        /// Engage in the FCS the laws of `law_mode` from `apply_at_step` on (a law selection
+        /// encoded as in `PilotInput.mode`: bit 31, four bits per axis; an axis at 0 is left
+        /// to the pilot's request; without bit 31, every axis back to the pilot's request).
+        /// Applied and acknowledged by the FCS bridge, not the node.
+        EngageLaw = 10,
     }
 }
 
@@ -426,8 +431,8 @@ bus_struct! {
 }
 
 bus_struct! {
-    /// Session control: reset, pause, resume, single step, pacing, failures, wind; and its
-    /// acknowledgement. Applied at `apply_at_step` so that lockstep runs stay deterministic.
+    /// Session control: reset, pause, resume, single step, pacing, failures, wind, laws engaged
+    /// in the FCS; and its acknowledgement. Applied at `apply_at_step` so that lockstep runs stay deterministic.
     pub struct SimControl {
         /// Common header.
         pub header: MessageHeader,
@@ -468,8 +473,8 @@ bus_struct! {
         pub effective_step: u64,
         /// Acknowledge: 0 done, else 1 + the `RejectReason` code that refused it.
         pub ack_result: u32,
-        /// Reserved, 0.
-        pub reserved: u32,
+        /// EngageLaw: the laws to engage, encoded as `PilotInput.mode` (0 otherwise).
+        pub law_mode: u32,
     }
 }
 

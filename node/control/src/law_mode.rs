@@ -9,6 +9,11 @@
 //! lever) is not in a mode: its law is the session's throughout. Any mode without the flag
 //! (0 included) asks for the session's laws (`[fcs.laws]`), so every existing session,
 //! script and recording means what it meant.
+//!
+//! A SimControl `EngageLaw` request carries a mode of the same encoding; the FCS latches it
+//! axis by axis ([`latch`]) and lays it over the pilot's request at each step ([`overlay`]):
+//! what reaches the law engagement is one mode either way, so a law engaged by SimControl
+//! switches exactly as the same law asked for by the pilot.
 
 use crate::laws::{Axis, Law, LawSelection};
 
@@ -69,6 +74,42 @@ pub fn decode_mode(mode: u32, session: &LawSelection) -> Result<LawSelection, Mo
     Ok(laws)
 }
 
+/// The mode asking for `law` on `axis` alone (the others left as they are). The speed axis
+/// is not in a mode: its mode names no law.
+pub fn axis_mode(axis: Axis, law: Law) -> u32 {
+    match Axis::ALL.iter().position(|a| *a == axis) {
+        Some(i) => LAW_MODE_FLAG | (law_code(law) << (4 * i)),
+        None => LAW_MODE_FLAG,
+    }
+}
+
+/// The laws a SimControl `EngageLaw` request (`SimControl.law_mode`, same encoding) leaves
+/// engaged on top of those engaged before (`engaged`, a mode): an axis it names takes its
+/// law, the others keep theirs; a request without [`LAW_MODE_FLAG`] releases every axis
+/// (0: none engaged by SimControl).
+pub fn latch(engaged: u32, request: u32) -> u32 {
+    if request & LAW_MODE_FLAG == 0 {
+        return 0;
+    }
+    (0..4).fold(engaged | LAW_MODE_FLAG, |m, i| match (request >> (4 * i)) & 0xf {
+        0 => m,
+        code => (m & !(0xf << (4 * i))) | (code << (4 * i)),
+    })
+}
+
+/// The mode the FCS flies at a step: the pilot's `pilot` mode with the axes that SimControl
+/// engaged (`engaged`, from [`latch`]) in place of the pilot's choice on them. With nothing
+/// engaged it is the pilot's mode, bit for bit; an axis SimControl engaged flies that law
+/// whatever the pilot asks, the others what the pilot asks (its nibble, or the session's law
+/// when the pilot's mode names none).
+pub fn overlay(pilot: u32, engaged: u32) -> u32 {
+    if engaged & LAW_MODE_FLAG == 0 {
+        return pilot;
+    }
+    let base = if pilot & LAW_MODE_FLAG != 0 { pilot } else { LAW_MODE_FLAG };
+    latch(base, engaged)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,5 +135,33 @@ mod tests {
         assert!(matches!(decode_mode(LAW_MODE_FLAG | 0x100, &session), Err(ModeError::Refused { .. })));
         let e = decode_mode(LAW_MODE_FLAG | 4, &session).unwrap_err().to_string();
         assert!(e.contains("trc must fly both"), "{e}");
+    }
+
+    #[test]
+    fn sim_control_engagements_latch_per_axis_and_overlay_the_pilots_request() {
+        let session = LawSelection::default();
+        let att_pitch = LAW_MODE_FLAG | law_code(Law::Att);
+        let sas_yaw = LAW_MODE_FLAG | (law_code(Law::Sas) << 8);
+        assert_eq!((axis_mode(Axis::Pitch, Law::Att), axis_mode(Axis::Yaw, Law::Sas)), (att_pitch, sas_yaw));
+        // Nothing engaged: the pilot's mode, whatever it is.
+        for pilot in [0, 0x0000_0123, att_pitch, encode_mode(&session)] {
+            assert_eq!(overlay(pilot, 0), pilot);
+        }
+        // Latched axis by axis; a request without the flag releases them all.
+        let both = latch(latch(0, att_pitch), sas_yaw);
+        assert_eq!(both, att_pitch | sas_yaw);
+        assert_eq!(latch(both, LAW_MODE_FLAG | law_code(Law::Acah)), LAW_MODE_FLAG | law_code(Law::Acah) | (law_code(Law::Sas) << 8));
+        assert_eq!(latch(both, 0), 0);
+        // Over a pilot asking for the session's laws (0): the same laws as the pilot asking
+        // for them itself, so the FCS engages them alike.
+        let laws = |m| decode_mode(m, &session).unwrap();
+        assert_eq!(laws(overlay(0, att_pitch)), laws(att_pitch));
+        assert_eq!(laws(overlay(0, both)), LawSelection { pitch: Law::Att, yaw: Law::Sas, ..session });
+        // Over a pilot's own selection: the engaged axis wins, the pilot's other axes stay.
+        let pilot = encode_mode(&LawSelection { yaw: Law::Sas, ..session });
+        assert_eq!(laws(overlay(pilot, att_pitch)), LawSelection { pitch: Law::Att, yaw: Law::Sas, ..session });
+        let pilot_att = encode_mode(&LawSelection { pitch: Law::Att, ..session });
+        let acah = LAW_MODE_FLAG | law_code(Law::Acah);
+        assert_eq!(laws(overlay(pilot_att, acah)), session);
     }
 }

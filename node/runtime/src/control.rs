@@ -93,7 +93,8 @@ pub fn action_of(c: &SimControl, effectors: &[Effector]) -> Result<Action, Rejec
             }
         }
         SimCommand::SetWind => Action::Wind(c.wind_ned),
-        SimCommand::Acknowledge => return Err(RejectReason::InvalidCode),
+        // Law engagement is the FCS bridge's (the node leaves it to it): nothing for the engine.
+        SimCommand::Acknowledge | SimCommand::EngageLaw => return Err(RejectReason::InvalidCode),
     })
 }
 

@@ -95,6 +95,8 @@ struct Node {
     control_accepted: u64,
     /// Failure requests left to the external actuators (not accepted, not refused).
     controls_for_actuators: u64,
+    /// Law engagements left to the FCS bridge (not accepted, not refused).
+    controls_for_fcs: u64,
     last_control_at: Option<Duration>,
     queue: ControlQueue,
     /// The SimControl messages of the queued requests (for their acknowledgement).
@@ -231,6 +233,7 @@ impl Node {
             control_received: 0,
             control_accepted: 0,
             controls_for_actuators: 0,
+            controls_for_fcs: 0,
             last_control_at: None,
             queue: ControlQueue::default(),
             pending_sources: Vec::new(),
@@ -559,6 +562,11 @@ impl Node {
             // DESIGN.md: failures are applied (and acknowledged) by whoever runs the
             // actuators, here the actuators bridge: not this node's to accept or refuse.
             self.controls_for_actuators += 1;
+            return Ok(());
+        }
+        if valid.is_ok() && c.command() == Some(SimCommand::EngageLaw) {
+            // The FCS's: it engages the laws (and acknowledges), as it does the pilot's.
+            self.controls_for_fcs += 1;
             return Ok(());
         }
         let verdict = valid
@@ -898,6 +906,7 @@ pub fn run_until(config: NodeConfig, stop: &AtomicBool) -> Result<Summary, NodeE
         resyncs: node.gate.resyncs,
         controls_accepted: node.control_accepted,
         controls_for_actuators: node.controls_for_actuators,
+        controls_for_fcs: node.controls_for_fcs,
         acks: node.acks,
         overruns: node.pacer.counters.overruns,
         skipped: node.pacer.counters.skipped,

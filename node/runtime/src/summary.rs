@@ -43,6 +43,8 @@ pub struct Summary {
     pub controls_accepted: u64,
     /// Failure requests left to the external actuators bridge (it applies and acknowledges them).
     pub controls_for_actuators: u64,
+    /// Law engagements left to the FCS bridge (it applies and acknowledges them).
+    pub controls_for_fcs: u64,
     pub acks: u64,
     pub overruns: u64,
     pub skipped: u64,
@@ -86,7 +88,7 @@ impl Summary {
             concat!(
                 "{{\"transport\":\"{}\",\"stop\":\"{}\",\"steps\":{},\"sim_time_s\":{:?},\"wall_s\":{:?},",
                 "\"states_published\":{},\"published\":{{{}}},\"state_digest\":\"{:016x}\",\"commands_received\":{},\"commands_accepted\":{},\"rejected\":{{{}}},",
-                "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"controls_for_actuators\":{},\"acks\":{},\"overruns\":{},",
+                "\"failsafe_entries\":{},\"resyncs\":{},\"controls_accepted\":{},\"controls_for_actuators\":{},\"controls_for_fcs\":{},\"acks\":{},\"overruns\":{},",
                 "\"skipped\":{},\"stalls\":{},\"lateness_p50_s\":{:?},\"lateness_p99_s\":{:?},\"lateness_max_s\":{:?},",
                 "\"step_duration_max_s\":{:?},\"command_age_p50_s\":{:?},\"command_age_p99_s\":{:?},\"command_age_max_s\":{:?},",
                 "\"final_position_ned\":[{:?},{:?},{:?}],\"peak_gear_load_n\":{:?}}}"
@@ -106,6 +108,7 @@ impl Summary {
             self.resyncs,
             self.controls_accepted,
             self.controls_for_actuators,
+            self.controls_for_fcs,
             self.acks,
             self.overruns,
             self.skipped,

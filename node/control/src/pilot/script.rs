@@ -44,10 +44,12 @@
 //!
 //! [[event]]
 //! at_s = 10.0
-//! action = "fail"        # fail | stuck | clear | wind
+//! action = "fail"        # fail | stuck | clear | wind | engage
 //! effector = "lift_3"    # name from the aircraft file's [[effectors]]
 //! value = 0.0            # fail/stuck: the held value in the effector's file unit
 //! # wind_ned_m_s = [0.0, 3.0, 0.0]   (action = "wind")
+//! # axis = "pitch", law = "att"      (action = "engage": a SimControl EngageLaw, the
+//! #                                   law engaged by the FCS from at_s on, over the pilot's)
 //! ```
 //!
 //! ## Semantics of an axis
@@ -252,6 +254,15 @@ pub enum EventAction {
         /// Wind, NED, m/s.
         wind_ned: [f64; 3],
     },
+    /// The FCS engages `law` on `axis` (a SimControl `EngageLaw`, [`crate::law_mode::latch`]):
+    /// from then on the axis flies it whatever the pilot's input asks. The script's values
+    /// stay in the units of the laws the script itself selects.
+    Engage {
+        /// The axis (not the speed axis).
+        axis: Axis,
+        /// The law.
+        law: crate::laws::Law,
+    },
 }
 
 /// A scripted event.
@@ -365,6 +376,8 @@ struct RawEvent {
     effector: Option<Spanned<String>>,
     value: Option<Spanned<f64>>,
     wind_ned_m_s: Option<Spanned<[f64; 3]>>,
+    axis: Option<Spanned<Axis>>,
+    law: Option<Spanned<crate::laws::Law>>,
 }
 
 /// Error builder: file name and text, to turn spans into lines.
@@ -672,7 +685,13 @@ fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<Scrip
         Some(wv) => Err(w.at(wv.span(), format!("event {what}: wind_ned_m_s belongs to action = \"wind\""))),
         None => Ok(()),
     };
+    if action != "engage" {
+        if let Some(span) = r.axis.as_ref().map(|a| a.span()).or_else(|| r.law.as_ref().map(|l| l.span())) {
+            return Err(w.at(span, format!("event {action}: axis and law belong to action = \"engage\"")));
+        }
+    }
     let action = match action {
+        "engage" => return engage_event(w, r, at_s, line),
         "fail" => {
             no_wind("fail")?;
             let i = effector("fail")?;
@@ -702,9 +721,29 @@ fn event(w: &Where, ev: &Spanned<RawEvent>, aircraft: &Aircraft) -> Result<Scrip
             }
             EventAction::Wind { wind_ned: *wv.get_ref() }
         }
-        other => return Err(w.at(r.action.span(), format!("event: unknown action `{other}` (fail, stuck, clear or wind)"))),
+        other => return Err(w.at(r.action.span(), format!("event: unknown action `{other}` (fail, stuck, clear, wind or engage)"))),
     };
     Ok(ScriptEvent { at_s, action, line })
+}
+
+/// An `engage` event: an axis (not speed) and a law it can fly, nothing else.
+fn engage_event(w: &Where, r: &RawEvent, at_s: f64, line: usize) -> Result<ScriptEvent, ControlError> {
+    let other = r.effector.as_ref().map(|e| e.span()).or_else(|| r.value.as_ref().map(|v| v.span()));
+    if let Some(span) = other.or_else(|| r.wind_ned_m_s.as_ref().map(|v| v.span())) {
+        return Err(w.at(span, "event engage: takes an axis and a law only"));
+    }
+    let missing = |field: &str| w.at(r.action.span(), format!("event engage: missing field `{field}`"));
+    let axis = r.axis.as_ref().ok_or_else(|| missing("axis"))?;
+    let law = r.law.as_ref().ok_or_else(|| missing("law"))?;
+    let (a, l) = (*axis.get_ref(), *law.get_ref());
+    if a == Axis::Speed {
+        return Err(w.at(axis.span(), "event engage: the speed axis flies the session's law throughout"));
+    }
+    if !a.allowed().contains(&l) {
+        let allowed: Vec<&str> = a.allowed().iter().map(|l| l.name()).collect();
+        return Err(w.at(law.span(), format!("event engage: law `{}` cannot fly the {} axis (allowed: {})", l.name(), a.name(), allowed.join(", "))));
+    }
+    Ok(ScriptEvent { at_s, action: EventAction::Engage { axis: a, law: l }, line })
 }
 
 /// When to publish each event: at least [`EVENT_LEAD_STEPS`] before its step.
@@ -882,6 +921,8 @@ mod tests {
         let EventAction::Stuck { effector: 0, value } = s.events[1].action else { panic!("{:?}", s.events[1]) };
         assert!((value - 600.0 * std::f64::consts::PI / 30.0).abs() < 1e-9);
         assert_eq!(s.events[2].action, EventAction::Clear { effector: 0 });
+        let s = parse("[[event]]\nat_s = 6.0\naction = \"engage\"\naxis = \"pitch\"\nlaw = \"att\"\n").unwrap();
+        assert_eq!(s.events[0].action, EventAction::Engage { axis: Axis::Pitch, law: Law::Att });
     }
 
     #[test]
@@ -936,6 +977,9 @@ mod tests {
             (seg("kind = \"step\"\nat_s = 1.0\nvalue = 0.1\nwidth_s = 2.0\n"), 6, "does not belong"),
             (seg("kind = \"step\"\nat_s = 1.0\nvalue = 0.1\nbogus = 2\n"), 6, "bogus"),
             ("[[event]]\nat_s = 5.0\naction = \"explode\"\neffector = \"lift_1\"\n".into(), 3, "unknown action"),
+            ("[[event]]\nat_s = 5.0\naction = \"engage\"\naxis = \"yaw\"\nlaw = \"acah\"\n".into(), 5, "cannot fly the yaw axis"),
+            ("[[event]]\nat_s = 5.0\naction = \"engage\"\naxis = \"pitch\"\n".into(), 3, "missing field `law`"),
+            ("[[event]]\nat_s = 5.0\naction = \"wind\"\nwind_ned_m_s = [0.0, 0.0, 0.0]\naxis = \"pitch\"\n".into(), 5, "belong to action"),
             ("[[event]]\nat_s = 5.0\naction = \"stuck\"\neffector = \"lift_1\"\n".into(), 3, "missing field `value`"),
             ("[[event]]\nat_s = 5.0\naction = \"stuck\"\neffector = \"lift_1\"\nvalue = 9000.0\n".into(), 5, "outside the range"),
             ("[[event]]\nat_s = 5.0\naction = \"fail\"\neffector = \"elevator\"\n".into(), 3, "missing field `value`"),

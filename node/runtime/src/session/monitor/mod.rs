@@ -16,12 +16,13 @@ use serde::Serialize;
 use vtol_bus::validated::Input;
 pub use vtol_bus::validated::InputCounters;
 use vtol_bus::Bus;
-use vtol_control::law_mode::decode_mode;
+use vtol_control::law_mode::{decode_mode, latch, overlay};
 use vtol_control::laws::{Axis, CommandScaling, LawSelection};
 use vtol_control::schedule::AttitudeDatum;
 use vtol_messages::topics::{self, publisher_id};
 use vtol_messages::{
-    AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason, TrimPoint,
+    AircraftState, EffectorDemand, EffectorHealth, EffectorStatus, Health, PilotInput, ProcessState, RejectReason, SimCommand, SimControl,
+    TrimPoint, APPLY_NEXT_STEP,
 };
 
 pub use self::bands::{BandReport, BandWatch, Bands};
@@ -97,6 +98,11 @@ pub struct MonitorView {
 pub struct Monitor {
     state: Input<AircraftState>,
     pilot: Input<PilotInput>,
+    /// SimControl: the law engagements (`EngageLaw`), laid over the pilot's requests as the
+    /// FCS lays them (`vtol_control::law_mode::overlay`), by step.
+    control: Input<SimControl>,
+    engagements: Vec<(u64, u32)>,
+    engaged: u32,
     health: Input<Health>,
     status: Input<EffectorStatus>,
     demand: Input<EffectorDemand>,
@@ -144,6 +150,7 @@ impl Monitor {
         let names = processes.iter().map(|p| (publisher_id(p), p.to_string())).collect();
         let state = Input::new(&bus, &topics::aircraft_state(&s), hash)?;
         let pilot = Input::new(&bus, &topics::pilot_input(&s), hash)?;
+        let control = Input::new(&bus, &topics::sim_control(&s), hash)?;
         let health = Input::new(&bus, &topics::health(&s), hash)?;
         let status = Input::new(&bus, &topics::effector_status(&s), hash)?;
         let demand = Input::new(&bus, &topics::effector_demand(&s), hash)?;
@@ -153,6 +160,9 @@ impl Monitor {
         Ok(Monitor {
             state,
             pilot,
+            control,
+            engagements: Vec::new(),
+            engaged: 0,
             health,
             status,
             demand,
@@ -212,8 +222,18 @@ impl Monitor {
                 self.datum = AttitudeDatum::fixed(tp.euler);
             }
         }
+        while let Some(c) = self.control.try_next(&mut self.counters)? {
+            if c.command() == Some(SimCommand::EngageLaw) && decode_mode(c.law_mode, &self.laws).is_ok() {
+                self.engagements.push((c.apply_at_step, c.law_mode));
+            }
+        }
         while let Some(p) = self.pilot.try_next(&mut self.counters)? {
-            if let Ok(laws) = decode_mode(p.mode, &self.laws) {
+            let k = p.header.step;
+            for (_, m) in self.engagements.iter().filter(|(at, _)| *at <= k || *at == APPLY_NEXT_STEP) {
+                self.engaged = latch(self.engaged, *m);
+            }
+            self.engagements.retain(|(at, _)| *at > k && *at != APPLY_NEXT_STEP);
+            if let Ok(laws) = decode_mode(overlay(p.mode, self.engaged), &self.laws) {
                 for axis in Axis::ALL.into_iter().filter(|a| laws.of(*a) != self.laws_now.of(*a)) {
                     self.law_switches.push((p.header.time, format!("{} {}", axis.name(), laws.of(axis).name())));
                 }
