@@ -57,5 +57,7 @@ mod tests {
         assert_eq!(page_action("c", true), None);
         assert_eq!(page_action("Shift", false), None);
         assert_eq!(page_action("x", false), None);
+        assert_eq!(page_action("2", false), Some(KeyAction::NextLaw(Axis::Roll)));
+        assert_eq!(page_action("0", false), Some(KeyAction::SessionLaws));
     }
 }

@@ -180,7 +180,7 @@ pub fn run(ctx: &BridgeContext, plan: &CockpitPlan, stop: &AtomicBool) -> Result
 
     let mut counters = InputCounters::default();
     let mut snap = Snapshot::default();
-    let mut sticks = KeyboardPilot::default();
+    let mut sticks = KeyboardPilot::with_laws(plan.laws);
     let t0 = Instant::now();
     let (mut last_step, mut last_time) = (0, 0.0);
     let mut shared_at: Option<Instant> = None;

@@ -17,7 +17,9 @@ use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use vtol_messages::{topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, RejectReason, SimControl, TrimPoint};
+use vtol_messages::{
+    topics, AircraftState, ControlDemand, Message, MessageKind, PilotInput, ProcessState, RejectReason, SimControl, TrimPoint,
+};
 
 use vtol_control::controllers::law::WaypointLaw;
 use vtol_control::controllers::waypoints::WaypointPlan;

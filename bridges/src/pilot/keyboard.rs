@@ -1,8 +1,11 @@
 //! Keyboard pilot (realtime pacing only): a terminal in raw mode read with crossterm.
 //!
 //! Keys: arrows or W/S (pitch: up/W = push, nose down) and A/D (roll); Q/E yaw; R/F the
-//! vertical lever up/down; T/G the transition lever; space centres everything; Esc or
-//! Ctrl-C stops the bridge. A terminal reports key presses (and auto-repeats), not
+//! vertical lever up/down; T/G the transition lever; space centres everything; 1, 2, 3, 4
+//! step the law of pitch, roll, yaw, vertical to the next one the axis can fly and 0 gives
+//! every axis back to the session's laws (`vtol_control::pilot::LawSelector`: sent in
+//! `PilotInput.mode`, engaged by the FCS as a script's `[[law]]`); Esc or Ctrl-C stops the
+//! bridge. A terminal reports key presses (and auto-repeats), not
 //! releases, so a stick key counts as held for [`HOLD_S`] after its last press or repeat;
 //! each press moves the stick by [`NUDGE`]. Once released, a stick springs back to centre
 //! exponentially with time constant [`SPRING_TAU_S`]. Levers stay where they are put.
@@ -20,7 +23,8 @@ use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifier
 use nix::sys::termios::{self, OutputFlags, SetArg};
 
 use crate::error::BridgeError;
-use vtol_control::laws::Axis;
+use vtol_control::laws::{Axis, LawSelection};
+use vtol_control::pilot::LawSelector;
 use vtol_control::PilotValues;
 
 /// Stick travel per key press (or auto-repeat).
@@ -34,7 +38,7 @@ pub const HOLD_S: f64 = 0.5;
 pub const SPRING_TAU_S: f64 = 0.3;
 
 /// The key map, as the pilot prints it when it takes the terminal.
-pub const KEY_MAP: &str = "keyboard pilot keys: W/S or Up/Down pitch (W/Up pushes, nose down) | A/D or Left/Right roll | Q/E yaw | R/F vertical lever up/down | T/G transition lever to cruise/hover | space centres | Esc or Ctrl-C quits";
+pub const KEY_MAP: &str = "keyboard pilot keys: W/S or Up/Down pitch (W/Up pushes, nose down) | A/D or Left/Right roll | Q/E yaw | R/F vertical lever up/down | T/G transition lever to cruise/hover | space centres | 1/2/3/4 next law in pitch/roll/yaw/vertical, 0 the session's laws | Esc or Ctrl-C quits";
 
 /// What a key does.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +51,10 @@ pub enum KeyAction {
     Transition(f64),
     /// Centres sticks and the vertical lever.
     Centre,
+    /// Steps the axis's law to the next one it can fly.
+    NextLaw(Axis),
+    /// Every axis back to the session's laws.
+    SessionLaws,
     /// Stops the bridge.
     Quit,
 }
@@ -74,6 +82,11 @@ pub fn key_action(code: KeyCode, modifiers: KeyModifiers) -> Option<KeyAction> {
             't' => KeyAction::Transition(1.0),
             'g' => KeyAction::Transition(-1.0),
             ' ' => KeyAction::Centre,
+            '1' => KeyAction::NextLaw(Axis::Pitch),
+            '2' => KeyAction::NextLaw(Axis::Roll),
+            '3' => KeyAction::NextLaw(Axis::Yaw),
+            '4' => KeyAction::NextLaw(Axis::Vertical),
+            '0' => KeyAction::SessionLaws,
             _ => return None,
         },
         _ => return None,
@@ -87,6 +100,7 @@ pub struct KeyboardPilot {
     /// Last press of pitch, roll, yaw keys, s.
     last_press: [Option<f64>; 3],
     last_advance: Option<f64>,
+    laws: LawSelector,
 }
 
 fn stick_index(axis: Axis) -> Option<usize> {
@@ -99,9 +113,19 @@ fn stick_index(axis: Axis) -> Option<usize> {
 }
 
 impl KeyboardPilot {
+    /// Sticks centred, the session's `laws` asked for.
+    pub fn with_laws(laws: LawSelection) -> KeyboardPilot {
+        KeyboardPilot { laws: LawSelector::new(laws), ..KeyboardPilot::default() }
+    }
+
     /// The present values.
     pub fn values(&self) -> PilotValues {
         self.values
+    }
+
+    /// The laws asked for now.
+    pub fn laws(&self) -> LawSelection {
+        self.laws.laws()
     }
 
     fn stick_mut(&mut self, i: usize) -> &mut f64 {
@@ -126,9 +150,17 @@ impl KeyboardPilot {
             KeyAction::Lever(dir) => self.values.throttle = (self.values.throttle + dir * LEVER_STEP).clamp(0.0, 1.0),
             KeyAction::Transition(dir) => self.values.transition = (self.values.transition + dir * LEVER_STEP).clamp(0.0, 1.0),
             KeyAction::Centre => {
-                let transition = self.values.transition;
-                self.values = PilotValues { transition, ..PilotValues::default() };
+                let (transition, mode) = (self.values.transition, self.values.mode);
+                self.values = PilotValues { transition, mode, ..PilotValues::default() };
                 self.last_press = [None; 3];
+            }
+            KeyAction::NextLaw(axis) => {
+                self.laws.step(axis);
+                self.values.mode = self.laws.mode();
+            }
+            KeyAction::SessionLaws => {
+                self.laws.session_laws();
+                self.values.mode = self.laws.mode();
             }
             KeyAction::Quit => {}
         }
@@ -220,6 +252,29 @@ mod tests {
         assert_eq!(key_action(KeyCode::Char(' '), none), Some(KeyAction::Centre));
         assert_eq!(key_action(KeyCode::Char('c'), KeyModifiers::CONTROL), Some(KeyAction::Quit));
         assert_eq!(key_action(KeyCode::Char('x'), none), None);
+        assert_eq!(key_action(KeyCode::Char('1'), none), Some(KeyAction::NextLaw(Axis::Pitch)));
+        assert_eq!(key_action(KeyCode::Char('3'), none), Some(KeyAction::NextLaw(Axis::Yaw)));
+        assert_eq!(key_action(KeyCode::Char('0'), none), Some(KeyAction::SessionLaws));
+    }
+
+    #[test]
+    fn law_keys_set_the_mode_a_scripts_law_events_would() {
+        use vtol_control::law_mode::{decode_mode, encode_mode};
+        use vtol_control::laws::Law;
+        let session = LawSelection::default();
+        let mut k = KeyboardPilot::with_laws(session);
+        assert_eq!(k.values().mode, 0);
+        k.apply(KeyAction::NextLaw(Axis::Pitch), 1.0);
+        let att = LawSelection { pitch: Law::Att, ..session };
+        assert_eq!((k.laws(), k.values().mode), (att, encode_mode(&att)));
+        // Centring the sticks keeps the laws; two yaw steps give CT; 0 the session's laws.
+        k.apply(KeyAction::Centre, 1.1);
+        assert_eq!(k.values().mode, encode_mode(&att));
+        k.apply(KeyAction::NextLaw(Axis::Yaw), 1.2);
+        k.apply(KeyAction::NextLaw(Axis::Yaw), 1.3);
+        assert_eq!(decode_mode(k.values().mode, &session), Ok(LawSelection { pitch: Law::Att, yaw: Law::Ct, ..session }));
+        k.apply(KeyAction::SessionLaws, 1.4);
+        assert_eq!((k.laws(), k.values().mode), (session, 0));
     }
 
     #[test]

@@ -214,9 +214,9 @@ pub fn run_with(
             let schedule = script.schedule(dt);
             Source::Script(Box::new(script), schedule)
         }
-        PilotSource::Keyboard => Source::Keyboard(keyboard::Terminal::open()?, keyboard::KeyboardPilot::default(), Instant::now()),
+        PilotSource::Keyboard => Source::Keyboard(keyboard::Terminal::open()?, keyboard::KeyboardPilot::with_laws(*laws), Instant::now()),
         #[cfg(feature = "gamepad")]
-        PilotSource::Gamepad => Source::Gamepad(gamepad::GamepadPilot::open()?),
+        PilotSource::Gamepad => Source::Gamepad(gamepad::GamepadPilot::open(*laws)?),
         PilotSource::Cockpit => {
             return Err(refuse("input = \"cockpit\": the cockpit bridge publishes the pilot input (the pilot bridge does not run)"))
         }

@@ -145,7 +145,9 @@ impl OutsideProcess {
         use vtol_messages::topics as t;
         let topics = crate::auth::session_plan(&[])
             .into_iter()
-            .filter(|(suffix, who)| who.iter().any(|w| w == process) && ![t::HEALTH, t::SIM_CONTROL, t::SIM_CONTROL_ACK].contains(&suffix.as_str()))
+            .filter(|(suffix, who)| {
+                who.iter().any(|w| w == process) && ![t::HEALTH, t::SIM_CONTROL, t::SIM_CONTROL_ACK].contains(&suffix.as_str())
+            })
             .map(|(suffix, _)| format!("{}/{}/{suffix}", t::ROOT, session.name()))
             .collect();
         OutsideProcess { process: process.to_string(), topics }

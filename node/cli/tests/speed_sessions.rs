@@ -137,7 +137,8 @@ fn laws_engaged_by_sim_control_switch_bit_for_bit_as_the_pilots_requests() {
     let sas = rows.iter().find(|t| t["axis"] == "yaw" && t["law"] == "sas").unwrap_or_else(|| panic!("{rows:?}"));
     assert!((sas["command"].as_f64().unwrap() - 15.0).abs() < 1e-9, "{sas}");
 
-    let switches = ["step 6000 (6.000 s) pitch acah -> att", "step 11000 (11.000 s) pitch att -> acah", "step 16000 (16.000 s) yaw rchh -> sas"];
+    let switches =
+        ["step 6000 (6.000 s) pitch acah -> att", "step 11000 (11.000 s) pitch att -> acah", "step 16000 (16.000 s) yaw rchh -> sas"];
     let read = |out: &std::path::Path, f: &str| std::fs::read_to_string(out.join(f)).unwrap_or_default();
     let (log, result) = (read(&out_sim, "logs/fcs.log"), read(&out_sim, "results/fcs.json"));
     for sw in switches {
@@ -153,7 +154,12 @@ fn laws_engaged_by_sim_control_switch_bit_for_bit_as_the_pilots_requests() {
     let info = common::vtol_output(&["recording", "info", record.to_str().unwrap(), "--json"]);
     let v: Value = serde_json::from_slice(&info.stdout).unwrap_or_else(|e| panic!("{e}: {}", common::output_text(&info)));
     let count = |suffix: &str| {
-        v["channels"].as_array().unwrap().iter().find(|c| c["topic"].as_str().unwrap().ends_with(suffix)).map(|c| c["messages"].as_u64().unwrap())
+        v["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["topic"].as_str().unwrap().ends_with(suffix))
+            .map(|c| c["messages"].as_u64().unwrap())
     };
     assert_eq!((count("/control/sim"), count("/control/ack")), (Some(3), Some(3)), "{v}");
     for d in [&out_pilot, &out_sim, &dir] {

@@ -251,7 +251,7 @@ events.onerror = () => { text('link', 'disconnected'); $('link').className = 'ba
 events.onmessage = (m) => show(JSON.parse(m.data));
 
 const KEYS = new Set(['ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight', ' ', 'w', 's', 'a', 'd', 'q', 'e', 'r', 'f', 't', 'g',
-  'W', 'S', 'A', 'D', 'Q', 'E', 'R', 'F', 'T', 'G']);
+  'W', 'S', 'A', 'D', 'Q', 'E', 'R', 'F', 'T', 'G', '0', '1', '2', '3', '4']);
 document.addEventListener('keydown', (ev) => {
   if (!lastFrame || !lastFrame.page_pilots) return;
   if (!KEYS.has(ev.key) || ev.ctrlKey || ev.metaKey || ev.altKey) return;

@@ -3,8 +3,10 @@
 //! bridge of `vtol-bridges` publishes them (and the keyboard and game-controller sources).
 
 pub mod law_events;
+pub mod law_select;
 mod options;
 pub mod script;
 
+pub use law_select::LawSelector;
 pub use options::{PilotOptions, PilotSource};
 pub use script::{EventSchedule, PilotScript, PilotValues, ScriptEvent, ScriptUnits};

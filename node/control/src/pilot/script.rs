@@ -741,7 +741,10 @@ fn engage_event(w: &Where, r: &RawEvent, at_s: f64, line: usize) -> Result<Scrip
     }
     if !a.allowed().contains(&l) {
         let allowed: Vec<&str> = a.allowed().iter().map(|l| l.name()).collect();
-        return Err(w.at(law.span(), format!("event engage: law `{}` cannot fly the {} axis (allowed: {})", l.name(), a.name(), allowed.join(", "))));
+        return Err(w.at(
+            law.span(),
+            format!("event engage: law `{}` cannot fly the {} axis (allowed: {})", l.name(), a.name(), allowed.join(", ")),
+        ));
     }
     Ok(ScriptEvent { at_s, action: EventAction::Engage { axis: a, law: l }, line })
 }
