@@ -25,7 +25,9 @@ use crate::model::{ActuatorMode, Aircraft, Effector, ElementModel, RotorBinding,
 use crate::rotor::{FlowUse, RotorOperating, RotorOutput};
 use crate::state::{RigidBody, ACTUATORS, OMEGA, POS, QUAT, RIGID_STATES, VEL};
 
+mod frame;
 mod groups;
+use frame::{Frame, WrenchSum};
 use groups::*;
 
 /// What surrounds the aircraft.
@@ -370,22 +372,6 @@ fn derivative_core<const DIAG: bool>(
     }
 }
 
-/// Per-evaluation quantities every element reads.
-struct Frame {
-    /// Velocity of the CG relative to the air, body axes.
-    v_air: DVec3,
-    /// Body rates.
-    omega: DVec3,
-    /// The flow handed to element models: the air of this evaluation, angular velocity
-    /// zero (models that read it get their own), velocity set per element.
-    flow: ElementFlow,
-    /// Ground-effect terms per rotor ([`Aircraft::rotors`] order); empty in free air.
-    ground_effect: Vec<RotorGround>,
-    /// Each rotor's thrust once evaluated ([`Aircraft::rotors`] order), for the wings in
-    /// their slipstreams; empty without such wings.
-    rotor_thrust: Vec<f64>,
-}
-
 /// Wrench of a wing panel partly in rotor slipstreams (body axes, about the CG): the area-
 /// weighted loads in the free stream and in the free stream plus the rotors' wash
 /// (crate::aero::slipstream), from the rotors' thrust of this evaluation.
@@ -496,27 +482,6 @@ fn element_wrench<const DIAG: bool>(
             }
             w
         }
-    }
-}
-
-#[derive(Clone, Copy)]
-struct WrenchSum {
-    a: f64x4,
-    b: f64x4,
-}
-
-impl WrenchSum {
-    const ZERO: WrenchSum = WrenchSum { a: f64x4::ZERO, b: f64x4::ZERO };
-
-    #[inline(always)]
-    fn add(&mut self, w: Wrench) {
-        self.a += f64x4::new([w.force.x, w.force.y, w.force.z, w.moment.x]);
-        self.b += f64x4::new([w.moment.y, w.moment.z, 0.0, 0.0]);
-    }
-
-    fn wrench(self) -> Wrench {
-        let ([fx, fy, fz, mx], [my, mz, _, _]) = (self.a.to_array(), self.b.to_array());
-        Wrench::new(DVec3::new(fx, fy, fz), DVec3::new(mx, my, mz))
     }
 }
 

@@ -6,7 +6,7 @@
 
 use wide::f64x4;
 
-use super::{Frame, WrenchSum};
+use super::frame::{Frame, WrenchSum};
 use crate::aero::interp::atan2_x4;
 use crate::loads::Wrench;
 use crate::model::plan::{
