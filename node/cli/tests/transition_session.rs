@@ -10,7 +10,10 @@ mod common;
 use std::sync::Mutex;
 use std::time::Duration;
 
-use common::{run_session, run_session_as};
+use common::{assert_tracked_within_bands, distance_flown_m, run_session, run_session_as};
+
+/// The bands of `sessions/transition.toml`, in its order.
+const BANDS: [&str; 4] = ["altitude", "sideslip", "saturation", "speed"];
 
 /// One session at a time: both place their loop on core 0, and the realtime one must have
 /// that core to itself (not the other test's lockstep loop).
@@ -21,22 +24,13 @@ fn transition_session_passes_its_bands_in_lockstep() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     // 160 s simulated take about 20 s here; 600 s is a hung session.
     let (s, out, describe) = run_session("transition.toml", None, Duration::from_secs(600));
-    for t in s["tracking"].as_array().expect("tracking") {
-        assert_eq!(t["pass"], true, "command not tracked: {t}\n{describe}");
-    }
     // Every band of the file, checked and passed.
-    let bands = s["bands"].as_array().expect("bands");
-    let names: Vec<&str> = bands.iter().map(|b| b["band"].as_str().unwrap()).collect();
-    assert_eq!(names, ["altitude", "sideslip", "saturation", "speed"], "{bands:?}");
-    for b in bands {
-        assert_eq!(b["pass"], true, "band left: {b}\n{describe}");
-    }
+    let bands = assert_tracked_within_bands(&s, &BANDS, &describe);
     // The speed band saw the 40 m/s command (its worst is where the command held longest).
     let speed = bands.iter().find(|b| b["band"] == "speed").unwrap();
     assert!(speed["worst"].as_f64().unwrap() < 1.0, "{speed}");
     // Flew forward: more than 2 km from the start.
-    let p = s["last_position_ned"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
-    assert!(p[0].hypot(p[1]) > 2000.0, "{p:?}");
+    assert!(distance_flown_m(&s) > 2000.0, "{}", s["last_position_ned"]);
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -71,15 +65,7 @@ fn transition_session_keeps_real_time_and_its_bands_for_40_s() {
     for p in processes {
         assert_eq!(p["step"].as_u64(), Some(STEPS), "{} did not follow to the end: {p}", p["name"]);
     }
-    for t in s["tracking"].as_array().expect("tracking") {
-        assert_eq!(t["pass"], true, "command not tracked: {t}\n{describe}");
-    }
-    let bands = s["bands"].as_array().expect("bands");
-    assert_eq!(bands.len(), 4, "{bands:?}");
-    for b in bands {
-        assert_eq!(b["pass"], true, "band left: {b}\n{describe}");
-    }
-    let p = s["last_position_ned"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
-    assert!(p[0].hypot(p[1]) > 300.0, "{p:?}");
+    assert_tracked_within_bands(&s, &BANDS, &describe);
+    assert!(distance_flown_m(&s) > 300.0, "{}", s["last_position_ned"]);
     let _ = std::fs::remove_dir_all(&out);
 }

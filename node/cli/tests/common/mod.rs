@@ -208,3 +208,24 @@ pub fn run_session_as(session: &str, tag: &str, base_port: Option<u16>, args: &[
     assert_eq!(s["completed"], true, "{session}: {describe}");
     (s, out, describe)
 }
+
+/// Asserts that every tracked command of a session's summary `s` passed and that its bands are
+/// `names`, in the file's order, each passed; returns the bands for the test's own bounds.
+pub fn assert_tracked_within_bands<'a>(s: &'a Value, names: &[&str], describe: &str) -> &'a [Value] {
+    for t in s["tracking"].as_array().expect("tracking") {
+        assert_eq!(t["pass"], true, "command not tracked: {t}\n{describe}");
+    }
+    let bands = s["bands"].as_array().expect("bands");
+    let found: Vec<&str> = bands.iter().map(|b| b["band"].as_str().unwrap_or("?")).collect();
+    assert_eq!(found, names, "{bands:?}");
+    for b in bands {
+        assert_eq!(b["pass"], true, "band left: {b}\n{describe}");
+    }
+    bands
+}
+
+/// Horizontal distance of a session's last position from its start, m.
+pub fn distance_flown_m(s: &Value) -> f64 {
+    let p: Vec<f64> = s["last_position_ned"].as_array().expect("last_position_ned").iter().map(|v| v.as_f64().unwrap()).collect();
+    p[0].hypot(p[1])
+}
